@@ -1,0 +1,94 @@
+//! One zone's identification data: the measured indoor temperature and the
+//! named inputs, sampled regularly. Plain vectors: reading files is the CLI's job.
+
+use nalgebra::DMatrix;
+
+/// What makes data unusable for a model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DataError {
+    #[error("input `{0}` is missing: the model needs it")]
+    MissingInput(String),
+    #[error("input `{name}` is not a number at sample {index}: inputs must be complete (only measurements may have gaps)")]
+    InputGap { name: String, index: usize },
+    #[error("only {got} measured samples; at least {needed} are needed to estimate {params} parameters")]
+    TooShort {
+        got: usize,
+        needed: usize,
+        params: usize,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZoneData {
+    /// Sampling time, s.
+    pub ts: f64,
+    /// Measured indoor temperature, degC; NaN where missing.
+    pub y: Vec<f64>,
+    /// Inputs by name (`Ta`, `Isol`, `Q` or `Thm`), each as long as `y`.
+    pub inputs: Vec<(String, Vec<f64>)>,
+}
+
+impl ZoneData {
+    pub fn input(&self, name: &str) -> Option<&[f64]> {
+        self.inputs
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_slice())
+    }
+
+    /// The inputs `names` as rows of a matrix, one column per sample.
+    pub fn input_matrix(&self, names: &[String]) -> Result<DMatrix<f64>, DataError> {
+        let mut u = DMatrix::zeros(names.len(), self.y.len());
+        for (row, name) in names.iter().enumerate() {
+            let v = self
+                .input(name)
+                .ok_or_else(|| DataError::MissingInput(name.clone()))?;
+            if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+                return Err(DataError::InputGap {
+                    name: name.clone(),
+                    index,
+                });
+            }
+            u.row_mut(row).copy_from_slice(v);
+        }
+        Ok(u)
+    }
+
+    pub fn len(&self) -> usize {
+        self.y.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.y.is_empty()
+    }
+
+    /// The number of samples with a measurement.
+    pub fn n_measured(&self) -> usize {
+        self.y.iter().filter(|y| y.is_finite()).count()
+    }
+
+    /// The samples `range`.
+    pub fn slice(&self, range: std::ops::Range<usize>) -> ZoneData {
+        ZoneData {
+            ts: self.ts,
+            y: self.y[range.clone()].to_vec(),
+            inputs: self
+                .inputs
+                .iter()
+                .map(|(n, v)| (n.clone(), v[range.clone()].to_vec()))
+                .collect(),
+        }
+    }
+
+    /// The names of inputs that never change: their parameters cannot be identified.
+    pub fn constant_inputs(&self) -> Vec<String> {
+        self.inputs
+            .iter()
+            .filter(|(_, v)| {
+                let first = v.iter().copied().find(|x| x.is_finite());
+                first.is_some_and(|f| v.iter().all(|x| !x.is_finite() || *x == f))
+            })
+            .map(|(n, _)| n.clone())
+            .collect()
+    }
+}

@@ -1,0 +1,437 @@
+//! Maximum-likelihood estimation of a [`ZoneModel`], written once for every
+//! structure: the negative log-likelihood is an argmin cost function over the
+//! free coordinates, minimised by L-BFGS from several Latin-hypercube starts;
+//! at the best optimum the Hessian (central differences of the exact
+//! gradient) gives standard errors and correlations, and flags tell the user
+//! what to distrust.
+
+use std::cell::RefCell;
+use std::time::Instant;
+
+use argmin::core::{CostFunction, Error, Executor, Gradient, State, TerminationReason, TerminationStatus};
+use argmin::solver::linesearch::condition::ArmijoCondition;
+use argmin::solver::linesearch::BacktrackingLineSearch;
+use argmin::solver::quasinewton::LBFGS;
+use nalgebra::{DMatrix, DVector};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::data::{DataError, ZoneData};
+use crate::model::ZoneModel;
+
+/// Estimation settings; the defaults are what `fsid fit` uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Initial guesses per structure. Default 8.
+    pub starts: usize,
+    /// Seed of the Latin-hypercube draw. Default 0.
+    pub seed: u64,
+    /// L-BFGS iterations per start. Default 300.
+    pub max_iters: u64,
+    /// Stop when the gradient's norm (free coordinates) falls below this. Default 1e-5.
+    pub tolerance_grad: f64,
+    /// |correlation| above which two parameters are flagged as a ridge. Default 0.99.
+    pub ridge: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            starts: 8,
+            seed: 0,
+            max_iters: 300,
+            tolerance_grad: 1e-5,
+            ridge: 0.99,
+        }
+    }
+}
+
+impl Settings {
+    pub fn starts(mut self, n: usize) -> Self {
+        self.starts = n.max(1);
+        self
+    }
+    pub fn seed(mut self, s: u64) -> Self {
+        self.seed = s;
+        self
+    }
+}
+
+/// The cost function argmin minimises: `-ln L` over the free coordinates.
+pub struct Likelihood<'a> {
+    model: &'a ZoneModel,
+    data: &'a ZoneData,
+    u: DMatrix<f64>,
+    /// Indices of the estimated parameters; the rest stay at `base`.
+    free: Vec<usize>,
+    base: Vec<f64>,
+    /// The last point evaluated with its gradient: argmin asks for cost and gradient separately.
+    cache: RefCell<Option<(DVector<f64>, f64, DVector<f64>)>>,
+}
+
+impl<'a> Likelihood<'a> {
+    pub fn new(model: &'a ZoneModel, data: &'a ZoneData) -> Result<Self, DataError> {
+        let u = data.input_matrix(model.network.inputs())?;
+        let free: Vec<usize> = (0..model.specs.len()).filter(|&i| model.is_free(i)).collect();
+        let base = model.specs.iter().map(|s| s.fixed.unwrap_or(f64::NAN)).collect();
+        Ok(Self {
+            model,
+            data,
+            u,
+            free,
+            base,
+            cache: RefCell::new(None),
+        })
+    }
+
+    pub fn n_free(&self) -> usize {
+        self.free.len()
+    }
+
+    /// The full parameter vector for free coordinates `eta`.
+    pub fn theta(&self, eta: &DVector<f64>) -> Vec<f64> {
+        let mut theta = self.base.clone();
+        for (k, &i) in self.free.iter().enumerate() {
+            theta[i] = self.model.specs[i].from_free(eta[k]);
+        }
+        theta
+    }
+
+    /// The free coordinates of a full parameter vector.
+    pub fn eta(&self, theta: &[f64]) -> DVector<f64> {
+        DVector::from_iterator(
+            self.free.len(),
+            self.free.iter().map(|&i| self.model.specs[i].to_free(theta[i])),
+        )
+    }
+
+    /// `-ln L` and its gradient in free coordinates; `+inf` where the model breaks down,
+    /// so that line searches step back instead of spinning on NaN.
+    pub fn evaluate(&self, eta: &DVector<f64>) -> (f64, DVector<f64>) {
+        if let Some((e, v, g)) = self.cache.borrow().as_ref() {
+            if e == eta {
+                return (*v, g.clone());
+            }
+        }
+        let theta = self.theta(eta);
+        let (v, g_theta) = self.model.with_gradient(&theta, self.data, &self.u);
+        let g = DVector::from_iterator(
+            self.free.len(),
+            self.free
+                .iter()
+                .enumerate()
+                .map(|(k, &i)| g_theta[i] * self.model.specs[i].slope(eta[k])),
+        );
+        let ok = v.is_finite() && g.iter().all(|x| x.is_finite());
+        let (v, g) = if ok {
+            (v, g)
+        } else {
+            (f64::INFINITY, DVector::zeros(self.free.len()))
+        };
+        *self.cache.borrow_mut() = Some((eta.clone(), v, g.clone()));
+        (v, g)
+    }
+
+    /// `-ln L` alone, the fast path.
+    pub fn value(&self, eta: &DVector<f64>) -> f64 {
+        let v = self
+            .model
+            .negative_log_likelihood(&self.theta(eta), self.data, &self.u);
+        if v.is_finite() {
+            v
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+impl CostFunction for Likelihood<'_> {
+    type Param = DVector<f64>;
+    type Output = f64;
+    fn cost(&self, eta: &Self::Param) -> Result<f64, Error> {
+        Ok(self.evaluate(eta).0)
+    }
+}
+
+impl Gradient for Likelihood<'_> {
+    type Param = DVector<f64>;
+    type Gradient = DVector<f64>;
+    fn gradient(&self, eta: &Self::Param) -> Result<Self::Gradient, Error> {
+        Ok(self.evaluate(eta).1)
+    }
+}
+
+/// Why one start stopped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Start {
+    pub negative_log_likelihood: f64,
+    pub iterations: u64,
+    pub converged: bool,
+    pub reason: String,
+}
+
+/// One estimated parameter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Parameter {
+    pub value: f64,
+    /// Standard error from the Hessian; `null` when fixed or not computable.
+    pub std_err: Option<f64>,
+    pub lower: f64,
+    pub upper: f64,
+    pub at_bound: bool,
+    pub fixed: bool,
+}
+
+/// Something about an estimate to distrust.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Flag {
+    /// No start converged: the best one stopped for another reason.
+    NotConverged { reason: String },
+    /// The Hessian is not positive definite: some direction is flat or the point is not a minimum.
+    SingularHessian,
+    AtBound { parameter: String },
+    /// Two parameters are nearly collinear: only a combination of them is identified.
+    Ridge { parameters: [String; 2], correlation: f64 },
+    /// The standard error is larger than the value itself.
+    LargeStdErr { parameter: String },
+}
+
+impl Flag {
+    /// Whether the flag says the estimation itself failed (rather than that a parameter is weak).
+    pub fn is_failure(&self) -> bool {
+        matches!(self, Flag::NotConverged { .. } | Flag::SingularHessian)
+    }
+}
+
+/// The estimate of one structure: the best of its starts.
+#[derive(Debug, Clone)]
+pub struct Estimate {
+    pub structure: String,
+    pub names: Vec<String>,
+    pub theta: Vec<f64>,
+    pub parameters: Vec<Parameter>,
+    /// Correlations between the free parameters, in the order of `free_names`.
+    pub correlation: Option<DMatrix<f64>>,
+    pub free_names: Vec<String>,
+    /// `ln L` including the `2 pi` constant, comparable with CTSM-R and pySIP.
+    pub log_likelihood: f64,
+    pub n_free: usize,
+    pub n_measured: usize,
+    pub aic: f64,
+    pub bic: f64,
+    pub flags: Vec<Flag>,
+    pub starts: Vec<Start>,
+    pub seconds: f64,
+}
+
+/// Fit `model` to `data`: every start, then the statistics at the best one.
+pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Estimate, DataError> {
+    let clock = Instant::now();
+    let problem = Likelihood::new(model, data)?;
+    let n_free = problem.n_free();
+    let n_measured = data.n_measured();
+    if n_measured < 2 * n_free + 2 {
+        return Err(DataError::TooShort {
+            got: n_measured,
+            needed: 2 * n_free + 2,
+            params: n_free,
+        });
+    }
+    let starts = latin_hypercube(model, &problem, settings);
+    let runs: Vec<(DVector<f64>, Start)> = starts
+        .into_par_iter()
+        .map(|eta0| minimise(model, data, eta0, settings))
+        .collect();
+    let best = runs
+        .iter()
+        .min_by(|a, b| a.1.negative_log_likelihood.total_cmp(&b.1.negative_log_likelihood))
+        .expect("at least one start");
+    let eta = best.0.clone();
+    let mut estimate = statistics(model, &problem, &eta, settings);
+    if !runs.iter().any(|r| r.1.converged) {
+        estimate.flags.insert(
+            0,
+            Flag::NotConverged {
+                reason: best.1.reason.clone(),
+            },
+        );
+    }
+    estimate.starts = runs.into_iter().map(|r| r.1).collect();
+    estimate.seconds = clock.elapsed().as_secs_f64();
+    Ok(estimate)
+}
+
+/// `starts` points, one per stratum of every free parameter's start range.
+fn latin_hypercube(model: &ZoneModel, problem: &Likelihood, settings: &Settings) -> Vec<DVector<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
+    let n = settings.starts.max(1);
+    let free: Vec<usize> = problem.free.clone();
+    let mut columns: Vec<Vec<f64>> = Vec::with_capacity(free.len());
+    for &i in &free {
+        let mut strata: Vec<usize> = (0..n).collect();
+        strata.shuffle(&mut rng);
+        columns.push(
+            strata
+                .into_iter()
+                .map(|s| model.specs[i].start_at((s as f64 + rng.random::<f64>()) / n as f64))
+                .collect(),
+        );
+    }
+    (0..n)
+        .map(|k| DVector::from_iterator(free.len(), columns.iter().map(|c| c[k])))
+        .collect()
+}
+
+fn minimise(model: &ZoneModel, data: &ZoneData, eta0: DVector<f64>, settings: &Settings) -> (DVector<f64>, Start) {
+    let problem = Likelihood::new(model, data).expect("checked by fit");
+    let failed = |eta: DVector<f64>, reason: String| {
+        (
+            eta,
+            Start {
+                negative_log_likelihood: f64::INFINITY,
+                iterations: 0,
+                converged: false,
+                reason,
+            },
+        )
+    };
+    if !problem.value(&eta0).is_finite() {
+        return failed(eta0, "the initial guess gives no finite likelihood".into());
+    }
+    let linesearch = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).expect("valid constant"));
+    let solver = LBFGS::new(linesearch, 10)
+        .with_tolerance_grad(settings.tolerance_grad)
+        .expect("valid tolerance")
+        .with_tolerance_cost(1e-12)
+        .expect("valid tolerance");
+    let result = Executor::new(problem, solver)
+        .configure(|s| s.param(eta0.clone()).max_iters(settings.max_iters))
+        .run();
+    match result {
+        Ok(res) => {
+            let state = res.state();
+            let eta = state.get_best_param().cloned().unwrap_or(eta0);
+            let status = state.get_termination_status();
+            let (converged, reason) = match status {
+                TerminationStatus::Terminated(r) => (
+                    matches!(
+                        r,
+                        TerminationReason::SolverConverged | TerminationReason::TargetCostReached
+                    ),
+                    format!("{r:?}"),
+                ),
+                TerminationStatus::NotTerminated => (false, "not terminated".into()),
+            };
+            (
+                eta,
+                Start {
+                    negative_log_likelihood: state.get_best_cost(),
+                    iterations: state.get_iter(),
+                    converged,
+                    reason,
+                },
+            )
+        }
+        // A line search that finds no descent from a point already at the optimum ends in an error.
+        Err(e) => failed(eta0, e.to_string()),
+    }
+}
+
+/// Standard errors, correlations and flags at the optimum `eta`.
+fn statistics(model: &ZoneModel, problem: &Likelihood, eta: &DVector<f64>, settings: &Settings) -> Estimate {
+    let theta = problem.theta(eta);
+    let nll = problem.value(eta);
+    let names = model.names();
+    let n_free = problem.n_free();
+    let n_measured = problem.data.n_measured();
+    let hessian = hessian(problem, eta);
+    let covariance = hessian.clone().cholesky().map(|c| c.inverse());
+    let mut flags = Vec::new();
+    if covariance.is_none() {
+        flags.push(Flag::SingularHessian);
+    }
+    let mut parameters: Vec<Parameter> = model
+        .specs
+        .iter()
+        .zip(&theta)
+        .map(|(s, &v)| Parameter {
+            value: v,
+            std_err: None,
+            lower: s.lower,
+            upper: s.upper,
+            at_bound: s.fixed.is_none() && s.at_bound(v),
+            fixed: s.fixed.is_some(),
+        })
+        .collect();
+    for (p, name) in parameters.iter().zip(&names) {
+        if p.at_bound {
+            flags.push(Flag::AtBound {
+                parameter: name.clone(),
+            });
+        }
+    }
+    let free_names: Vec<String> = problem.free.iter().map(|&i| names[i].clone()).collect();
+    let correlation = covariance.as_ref().map(|cov| {
+        for (k, &i) in problem.free.iter().enumerate() {
+            let se = model.specs[i].slope(eta[k]).abs() * cov[(k, k)].sqrt();
+            parameters[i].std_err = Some(se);
+            // Noise intensities and initial states near zero are no identifiability warning.
+            let physical = i < model.network.parameters().len();
+            if physical && se > theta[i].abs() {
+                flags.push(Flag::LargeStdErr {
+                    parameter: names[i].clone(),
+                });
+            }
+        }
+        let d = cov.diagonal().map(f64::sqrt);
+        DMatrix::from_fn(n_free, n_free, |a, b| cov[(a, b)] / (d[a] * d[b]))
+    });
+    if let Some(corr) = &correlation {
+        for a in 0..n_free {
+            for b in a + 1..n_free {
+                if corr[(a, b)].abs() > settings.ridge {
+                    flags.push(Flag::Ridge {
+                        parameters: [free_names[a].clone(), free_names[b].clone()],
+                        correlation: corr[(a, b)],
+                    });
+                }
+            }
+        }
+    }
+    let k = n_free as f64;
+    Estimate {
+        structure: model.structure.clone(),
+        names,
+        theta,
+        parameters,
+        correlation,
+        free_names,
+        log_likelihood: -nll,
+        n_free,
+        n_measured,
+        aic: 2.0 * k + 2.0 * nll,
+        bic: k * (n_measured as f64).ln() + 2.0 * nll,
+        flags,
+        starts: Vec::new(),
+        seconds: 0.0,
+    }
+}
+
+/// The Hessian of `-ln L` in free coordinates by central differences of the exact gradient.
+fn hessian(problem: &Likelihood, eta: &DVector<f64>) -> DMatrix<f64> {
+    let n = eta.len();
+    let h = 1e-4;
+    let mut hess = DMatrix::zeros(n, n);
+    for i in 0..n {
+        let (mut up, mut down) = (eta.clone(), eta.clone());
+        up[i] += h;
+        down[i] -= h;
+        let col = (problem.evaluate(&up).1 - problem.evaluate(&down).1) / (2.0 * h);
+        hess.set_column(i, &col);
+    }
+    (&hess + hess.transpose()) * 0.5
+}

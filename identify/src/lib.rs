@@ -1,0 +1,31 @@
+//! `identify`: from building measurements to grey-box RC zone models.
+//!
+//! The pieces, in the order data flows through them:
+//! - [`rc::RcNetwork`] draws a thermal network and yields a [`StateSpace`];
+//!   [`structures`] holds the zone structures of 1 to 3 states.
+//! - [`discretize`] makes it discrete (zero-order hold, Van Loan noise).
+//! - [`kalman::KalmanFilter`] filters any linear model; [`likelihood`] is the
+//!   fast single-output negative log-likelihood with its exact gradient.
+//! - [`model::ZoneModel`] puts network and noise under one parameter vector;
+//!   [`estimate::fit`] finds its maximum-likelihood estimate.
+//!
+//! This crate knows nothing of files or of the MPC: it takes plain vectors.
+
+pub mod data;
+pub mod discretize;
+pub mod estimate;
+pub mod kalman;
+pub mod likelihood;
+pub mod model;
+pub mod params;
+pub mod rc;
+pub mod rows;
+pub mod scales;
+pub mod simulate;
+pub mod statespace;
+pub mod structures;
+
+pub use data::ZoneData;
+pub use estimate::{fit, Estimate, Settings};
+pub use model::ZoneModel;
+pub use statespace::{DiscreteStateSpace, StateSpace};

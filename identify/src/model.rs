@@ -1,0 +1,199 @@
+//! The stochastic grey-box model of one zone, the object that estimation works
+//! on: an RC network plus its noise, `dx = (A x + B u) dt + sigma dw`,
+//! `y_k = Ti_k + e_k`, `x_0 ~ N(x0, P0)`, all under one parameter vector.
+//!
+//! The vector is laid out as the network's parameters (`Ci`, `Rea`, ...), then
+//! one process-noise intensity per state (`sigma_Ti`, ... in K/sqrt(s)), the
+//! measurement noise `sigma_y` (K), and the initial states (`x0_Ti`, ... degC).
+
+use nalgebra::DMatrix;
+
+use crate::data::ZoneData;
+use crate::discretize::{self, Discrete};
+use crate::likelihood::{self, Record, Sensitivity};
+use crate::params::ParamSpec;
+use crate::rc::RcNetwork;
+use crate::scales::Scales;
+use crate::statespace::StateSpace;
+use crate::structures::{Heating, Options, Structure};
+
+/// The initial state covariance, K^2: the initial states are estimated, so this
+/// only has to let the first measurements pull them.
+const P0: f64 = 1.0;
+
+#[derive(Debug, Clone)]
+pub struct ZoneModel {
+    pub structure: String,
+    pub network: RcNetwork,
+    pub specs: Vec<ParamSpec>,
+    n_network: usize,
+}
+
+/// The noise part of a parameter vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Noise {
+    /// Continuous process-noise covariance `sigma sigma'` (K^2/s), diagonal.
+    pub qc: DMatrix<f64>,
+    /// Measurement-noise variance (K^2).
+    pub r: f64,
+    pub x0: Vec<f64>,
+    pub p0: DMatrix<f64>,
+}
+
+impl ZoneModel {
+    /// The model of `structure` with bounds and start ranges scaled to the data.
+    pub fn new(structure: &dyn Structure, options: Options, scales: &Scales) -> Self {
+        let network = structure.network(options);
+        let mut specs: Vec<ParamSpec> = network
+            .parameters()
+            .iter()
+            .map(|name| scales.network_spec(name))
+            .collect();
+        // Without a heat-flow input, scaling every C and Aw by k and every R by
+        // 1/k leaves the model unchanged: hold Ci to fix that scale.
+        if options.heating == Heating::Medium {
+            if let Some(ci) = specs.iter_mut().find(|s| s.name == "Ci") {
+                ci.fixed = Some(scales.capacity);
+            }
+        }
+        let n_network = specs.len();
+        for state in network.states() {
+            specs.push(scales.process_noise_spec(state));
+        }
+        specs.push(scales.measurement_noise_spec());
+        for state in network.states() {
+            specs.push(scales.initial_state_spec(state));
+        }
+        Self {
+            structure: structure.name().to_string(),
+            network,
+            specs,
+            n_network,
+        }
+    }
+
+    pub fn n_states(&self) -> usize {
+        self.network.states().len()
+    }
+
+    pub fn names(&self) -> Vec<String> {
+        self.specs.iter().map(|s| s.name.clone()).collect()
+    }
+
+    pub fn state_space(&self, theta: &[f64]) -> StateSpace {
+        self.network.state_space(&theta[..self.n_network])
+    }
+
+    pub fn noise(&self, theta: &[f64]) -> Noise {
+        let n = self.n_states();
+        let sig = &theta[self.n_network..self.n_network + n];
+        let sy = theta[self.n_network + n];
+        Noise {
+            qc: DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+                n,
+                sig.iter().map(|s| s * s),
+            )),
+            r: sy * sy,
+            x0: theta[self.n_network + n + 1..].to_vec(),
+            p0: DMatrix::identity(n, n) * P0,
+        }
+    }
+
+    /// `-ln L` of the data under parameters `theta`.
+    pub fn negative_log_likelihood(&self, theta: &[f64], data: &ZoneData, u: &DMatrix<f64>) -> f64 {
+        let ss = self.state_space(theta);
+        let noise = self.noise(theta);
+        let discrete = discretize::discretize(&ss.a, &ss.b, &noise.qc, data.ts);
+        let model = likelihood::Model {
+            discrete: &discrete,
+            c: ss.c.as_slice(),
+            r: noise.r,
+            x0: &noise.x0,
+            p0: &noise.p0,
+        };
+        likelihood::negative_log_likelihood(&model, Record { y: &data.y, u })
+    }
+
+    /// `-ln L` and its exact gradient with respect to `theta`.
+    pub fn with_gradient(&self, theta: &[f64], data: &ZoneData, u: &DMatrix<f64>) -> (f64, Vec<f64>) {
+        let ss = self.state_space(theta);
+        let noise = self.noise(theta);
+        let discrete = discretize::discretize(&ss.a, &ss.b, &noise.qc, data.ts);
+        let sens = self.sensitivities(theta, &ss, &noise, data.ts);
+        let model = likelihood::Model {
+            discrete: &discrete,
+            c: ss.c.as_slice(),
+            r: noise.r,
+            x0: &noise.x0,
+            p0: &noise.p0,
+        };
+        likelihood::with_gradient(&model, &sens, Record { y: &data.y, u })
+    }
+
+    /// The derivative of the discrete model with respect to every entry of `theta`.
+    fn sensitivities(&self, theta: &[f64], ss: &StateSpace, noise: &Noise, ts: f64) -> Vec<Sensitivity> {
+        let n = self.n_states();
+        let mut out = Vec::with_capacity(theta.len());
+        let gamma = discretize::input_integral(&ss.a, ts);
+        let zero_q = DMatrix::zeros(n, n);
+        for (da, db) in self.network.jacobian(&theta[..self.n_network]) {
+            let s = if da.iter().any(|&v| v != 0.0) {
+                let d = discretize::derivative(&ss.a, &ss.b, &noise.qc, ts, &da, &db, &zero_q);
+                Sensitivity {
+                    ad: Some(d.ad),
+                    bd: Some(d.bd),
+                    qd: Some(d.qd),
+                    ..Default::default()
+                }
+            } else {
+                Sensitivity {
+                    bd: Some(&gamma * db),
+                    ..Default::default()
+                }
+            };
+            out.push(s);
+        }
+        for i in 0..n {
+            let sigma = theta[self.n_network + i];
+            let mut dqc = DMatrix::zeros(n, n);
+            dqc[(i, i)] = 2.0 * sigma;
+            out.push(Sensitivity {
+                qd: Some(discretize::process_noise(&ss.a, &dqc, ts)),
+                ..Default::default()
+            });
+        }
+        out.push(Sensitivity {
+            r: 2.0 * theta[self.n_network + n],
+            ..Default::default()
+        });
+        for i in 0..n {
+            let mut e = vec![0.0; n];
+            e[i] = 1.0;
+            out.push(Sensitivity {
+                x0: Some(e),
+                ..Default::default()
+            });
+        }
+        out
+    }
+
+    /// The discrete matrices under `theta` for sampling time `ts`.
+    pub fn discrete(&self, theta: &[f64], ts: f64) -> Discrete {
+        let ss = self.state_space(theta);
+        discretize::discretize(&ss.a, &ss.b, &self.noise(theta).qc, ts)
+    }
+
+    /// Parameter values from free coordinates (fixed ones at their value).
+    pub fn from_free(&self, eta: &[f64]) -> Vec<f64> {
+        self.specs
+            .iter()
+            .zip(eta)
+            .map(|(s, &e)| s.fixed.unwrap_or_else(|| s.from_free(e)))
+            .collect()
+    }
+
+    /// Whether a parameter is estimated.
+    pub fn is_free(&self, i: usize) -> bool {
+        self.specs[i].fixed.is_none()
+    }
+}

@@ -1,0 +1,136 @@
+//! Parameters as the optimizer sees them: every physical value maps to an
+//! unbounded free coordinate, by a log for positive ones (`R`, `C`) and a logit
+//! for bounded ones (`Aw`, noise intensities), so the search never leaves the
+//! physical domain.
+
+use serde::{Deserialize, Serialize};
+
+/// The map between a parameter's value and its free coordinate `eta`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Transform {
+    /// `value = exp(eta)`: positive, unbounded above; `lower`/`upper` are the plausible range.
+    Log,
+    /// `value = lower + (upper - lower) / (1 + exp(-eta))`: strictly inside the bounds.
+    Logit,
+    /// `value = eta`: unconstrained, such as an initial temperature.
+    None,
+}
+
+/// One parameter: its name, bounds, transform, the range initial guesses are
+/// drawn from, and whether it is held fixed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParamSpec {
+    pub name: String,
+    pub lower: f64,
+    pub upper: f64,
+    pub transform: Transform,
+    /// Initial guesses are drawn between these two values (log-uniformly for `Log`).
+    pub start_range: (f64, f64),
+    /// A value the estimator must not change.
+    pub fixed: Option<f64>,
+}
+
+/// How close to a bound, as a share of the range (or of the log range), counts as "at" it.
+const AT_BOUND: f64 = 1e-3;
+
+impl ParamSpec {
+    pub fn to_free(&self, value: f64) -> f64 {
+        match self.transform {
+            Transform::Log => value.ln(),
+            Transform::Logit => {
+                let z = ((value - self.lower) / (self.upper - self.lower)).clamp(1e-12, 1.0 - 1e-12);
+                (z / (1.0 - z)).ln()
+            }
+            Transform::None => value,
+        }
+    }
+
+    pub fn from_free(&self, eta: f64) -> f64 {
+        match self.transform {
+            Transform::Log => eta.exp(),
+            Transform::Logit => self.lower + (self.upper - self.lower) * sigmoid(eta),
+            Transform::None => eta,
+        }
+    }
+
+    /// `d value / d eta`.
+    pub fn slope(&self, eta: f64) -> f64 {
+        match self.transform {
+            Transform::Log => eta.exp(),
+            Transform::Logit => {
+                let s = sigmoid(eta);
+                (self.upper - self.lower) * s * (1.0 - s)
+            }
+            Transform::None => 1.0,
+        }
+    }
+
+    /// Whether an estimate sits at (or, for `Log`, beyond) a bound.
+    pub fn at_bound(&self, value: f64) -> bool {
+        match self.transform {
+            Transform::Log => {
+                let span = (self.upper / self.lower).ln();
+                value.ln() < self.lower.ln() + AT_BOUND * span
+                    || value.ln() > self.upper.ln() - AT_BOUND * span
+            }
+            Transform::Logit => {
+                let z = (value - self.lower) / (self.upper - self.lower);
+                !(AT_BOUND..=1.0 - AT_BOUND).contains(&z)
+            }
+            Transform::None => value < self.lower || value > self.upper,
+        }
+    }
+
+    /// The free coordinate at share `q` in [0, 1] of the start range.
+    pub fn start_at(&self, q: f64) -> f64 {
+        let (a, b) = self.start_range;
+        match self.transform {
+            Transform::Log => a.ln() + q * (b.ln() - a.ln()),
+            _ => self.to_free(a + q * (b - a)),
+        }
+    }
+}
+
+fn sigmoid(x: f64) -> f64 {
+    1.0 / (1.0 + (-x).exp())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn spec(transform: Transform) -> ParamSpec {
+        ParamSpec {
+            name: "p".into(),
+            lower: 0.5,
+            upper: 4.0,
+            transform,
+            start_range: (1.0, 2.0),
+            fixed: None,
+        }
+    }
+
+    #[test]
+    fn transforms_round_trip_and_their_slopes_are_derivatives() {
+        for t in [Transform::Log, Transform::Logit, Transform::None] {
+            let s = spec(t);
+            for v in [0.7, 1.3, 3.9] {
+                let eta = s.to_free(v);
+                assert_relative_eq!(s.from_free(eta), v, max_relative = 1e-12);
+                let h = 1e-6;
+                let fd = (s.from_free(eta + h) - s.from_free(eta - h)) / (2.0 * h);
+                assert_relative_eq!(s.slope(eta), fd, max_relative = 1e-7);
+            }
+        }
+    }
+
+    #[test]
+    fn logit_flags_values_near_its_bounds() {
+        let s = spec(Transform::Logit);
+        assert!(s.at_bound(0.5 + 1e-5));
+        assert!(s.at_bound(4.0 - 1e-5));
+        assert!(!s.at_bound(2.0));
+    }
+}

@@ -1,0 +1,162 @@
+//! Linear state spaces, continuous and discrete, with named signals.
+//!
+//! `StateSpace` is the currency between the crates: the RC builder makes one,
+//! estimation fills its numbers, the MPC discretizes and predicts with it.
+
+use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+use crate::discretize;
+
+/// Continuous-time `dx/dt = A x + B u`, `y = C x + D u`, with the names of
+/// states, inputs and outputs (`T_living`, `Q_living`, ...).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StateSpace {
+    #[serde(with = "crate::rows")]
+    pub a: DMatrix<f64>,
+    #[serde(with = "crate::rows")]
+    pub b: DMatrix<f64>,
+    #[serde(with = "crate::rows")]
+    pub c: DMatrix<f64>,
+    #[serde(with = "crate::rows")]
+    pub d: DMatrix<f64>,
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+}
+
+/// Discrete-time `x[k+1] = A x[k] + B u[k]`, `y[k] = C x[k] + D u[k]` for a
+/// zero-order hold over `ts` seconds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DiscreteStateSpace {
+    #[serde(with = "crate::rows")]
+    pub a: DMatrix<f64>,
+    #[serde(with = "crate::rows")]
+    pub b: DMatrix<f64>,
+    #[serde(with = "crate::rows")]
+    pub c: DMatrix<f64>,
+    #[serde(with = "crate::rows")]
+    pub d: DMatrix<f64>,
+    pub ts: f64,
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+}
+
+/// What is wrong with matrices given directly.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ShapeError {
+    #[error("matrix {matrix} is {got_rows}x{got_cols}, expected {rows}x{cols}")]
+    Mismatch {
+        matrix: &'static str,
+        got_rows: usize,
+        got_cols: usize,
+        rows: usize,
+        cols: usize,
+    },
+    #[error("{what} has {got} names for {expected} entries")]
+    Names {
+        what: &'static str,
+        got: usize,
+        expected: usize,
+    },
+}
+
+fn check(
+    matrix: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), ShapeError> {
+    if m.nrows() != rows || m.ncols() != cols {
+        return Err(ShapeError::Mismatch {
+            matrix,
+            got_rows: m.nrows(),
+            got_cols: m.ncols(),
+            rows,
+            cols,
+        });
+    }
+    Ok(())
+}
+
+fn check_names(what: &'static str, names: &[String], expected: usize) -> Result<(), ShapeError> {
+    if names.len() != expected {
+        return Err(ShapeError::Names {
+            what,
+            got: names.len(),
+            expected,
+        });
+    }
+    Ok(())
+}
+
+impl StateSpace {
+    /// A state space given directly (white- or black-box), its shapes checked.
+    pub fn new(
+        a: DMatrix<f64>,
+        b: DMatrix<f64>,
+        c: DMatrix<f64>,
+        d: DMatrix<f64>,
+        states: Vec<String>,
+        inputs: Vec<String>,
+        outputs: Vec<String>,
+    ) -> Result<Self, ShapeError> {
+        let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
+        check("A", &a, n, n)?;
+        check("B", &b, n, m)?;
+        check("C", &c, p, n)?;
+        check("D", &d, p, m)?;
+        check_names("states", &states, n)?;
+        check_names("inputs", &inputs, m)?;
+        check_names("outputs", &outputs, p)?;
+        Ok(Self {
+            a,
+            b,
+            c,
+            d,
+            states,
+            inputs,
+            outputs,
+        })
+    }
+
+    pub fn n_states(&self) -> usize {
+        self.a.nrows()
+    }
+    pub fn n_inputs(&self) -> usize {
+        self.b.ncols()
+    }
+    pub fn n_outputs(&self) -> usize {
+        self.c.nrows()
+    }
+
+    /// Zero-order-hold discretization over `ts` seconds (python-control's `c2d(sys, Ts, 'zoh')`).
+    pub fn c2d(&self, ts: f64) -> DiscreteStateSpace {
+        let (ad, bd) = discretize::zoh(&self.a, &self.b, ts);
+        DiscreteStateSpace {
+            a: ad,
+            b: bd,
+            c: self.c.clone(),
+            d: self.d.clone(),
+            ts,
+            states: self.states.clone(),
+            inputs: self.inputs.clone(),
+            outputs: self.outputs.clone(),
+        }
+    }
+}
+
+impl DiscreteStateSpace {
+    /// Pure simulation from `x0`: the outputs for inputs `u` (one column per sample).
+    pub fn simulate(&self, x0: &[f64], u: &DMatrix<f64>) -> DMatrix<f64> {
+        let mut x = nalgebra::DVector::from_column_slice(x0);
+        let mut y = DMatrix::zeros(self.c.nrows(), u.ncols());
+        for k in 0..u.ncols() {
+            let uk = u.column(k);
+            y.set_column(k, &(&self.c * &x + &self.d * uk));
+            x = &self.a * &x + &self.b * uk;
+        }
+        y
+    }
+}

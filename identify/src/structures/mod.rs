@@ -1,0 +1,122 @@
+//! The library of zone structures with 1 to 3 states, named as in Bacher &
+//! Madsen (2011), "Identifying suitable models for the heat dynamics of
+//! buildings". Each structure is one small file that draws its RC network.
+//!
+//! States: `Ti` indoor air, `Te` building envelope, `Th` heater, `Tm` interior
+//! thermal mass. Parameters: capacities `Ci`, `Ce`, `Ch`, `Cm` (J/K),
+//! resistances `Ria`, `Rie`, `Rea`, `Rih`, `Rim` (K/W), solar apertures `Aw`
+//! (onto the indoor air) and optionally `Ae` (onto the envelope), in m2.
+//! Inputs: `Ta` ambient temperature (degC), `Isol` global horizontal
+//! irradiance (W/m2) and the zone's heating: a heat flow `Q` (W), or a heating
+//! medium temperature `Thm` (degC) behind a resistance `Rhm`.
+
+mod ti;
+mod tite;
+mod titeth;
+mod tith;
+mod titm;
+mod titmte;
+
+use crate::rc::{Gain, RcNetwork};
+
+/// How the zone's heating enters its model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Heating {
+    /// A heat flow `Q` in W into the heater node (`Th` where there is one, else `Ti`).
+    #[default]
+    Power,
+    /// A heating medium temperature `Thm` in degC, coupled to the heater node through `Rhm`.
+    Medium,
+}
+
+/// The choices that change a structure's network beyond its name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Options {
+    pub heating: Heating,
+    /// A second solar aperture `Ae` onto the envelope node `Te`, where there is one.
+    pub envelope_aperture: bool,
+}
+
+/// A zone structure: a name and the network it draws.
+pub trait Structure: Send + Sync {
+    /// The Bacher & Madsen name, such as `TiTeTh`.
+    fn name(&self) -> &'static str;
+    fn network(&self, options: Options) -> RcNetwork;
+}
+
+/// Every structure, from one state to three.
+pub fn all() -> Vec<&'static dyn Structure> {
+    vec![
+        &ti::Ti,
+        &tite::TiTe,
+        &tith::TiTh,
+        &titm::TiTm,
+        &titeth::TiTeTh,
+        &titmte::TiTmTe,
+    ]
+}
+
+/// The structure called `name` (case-insensitive).
+pub fn by_name(name: &str) -> Option<&'static dyn Structure> {
+    all()
+        .into_iter()
+        .find(|s| s.name().eq_ignore_ascii_case(name))
+}
+
+/// The names of every structure, for help texts and errors.
+pub fn names() -> Vec<&'static str> {
+    all().iter().map(|s| s.name()).collect()
+}
+
+/// The heating of `node` as `options` say.
+fn heated(net: RcNetwork, node: &str, options: Options) -> RcNetwork {
+    match options.heating {
+        Heating::Power => net.heat(node, "Q", Gain::Fixed(1.0)),
+        Heating::Medium => net.boundary(node, "Thm", "Rhm"),
+    }
+}
+
+/// The solar aperture `Aw` onto the indoor air, and `Ae` onto the envelope if asked.
+fn sunlit(net: RcNetwork, options: Options) -> RcNetwork {
+    let net = net.heat("Ti", "Isol", Gain::Param("Aw".into()));
+    if options.envelope_aperture && net.states().iter().any(|s| s == "Te") {
+        net.heat("Te", "Isol", Gain::Param("Ae".into()))
+    } else {
+        net
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_structure_is_measured_on_ti_and_takes_the_three_inputs() {
+        for s in all() {
+            let net = s.network(Options::default());
+            let ss = net.state_space(&vec![1.0; net.parameters().len()]);
+            assert_eq!(ss.outputs, ["Ti"], "{}", s.name());
+            let mut inputs = ss.inputs.clone();
+            inputs.sort();
+            assert_eq!(inputs, ["Isol", "Q", "Ta"], "{}", s.name());
+            assert_eq!(
+                s.name().matches('T').count(),
+                ss.n_states(),
+                "{} names its states",
+                s.name()
+            );
+        }
+    }
+
+    #[test]
+    fn medium_heating_replaces_q_by_thm() {
+        let net = by_name("titeth").unwrap().network(Options {
+            heating: Heating::Medium,
+            envelope_aperture: true,
+        });
+        assert!(net.inputs().contains(&"Thm".to_string()));
+        assert!(!net.inputs().contains(&"Q".to_string()));
+        assert!(net.parameters().contains(&"Rhm".to_string()));
+        assert!(net.parameters().contains(&"Ae".to_string()));
+    }
+}
