@@ -10,7 +10,9 @@ pub enum DataError {
     MissingInput(String),
     #[error("input `{name}` is not a number at sample {index}: inputs must be complete (only measurements may have gaps)")]
     InputGap { name: String, index: usize },
-    #[error("only {got} measured samples; at least {needed} are needed to estimate {params} parameters")]
+    #[error(
+        "only {got} measured samples; at least {needed} are needed to estimate {params} parameters"
+    )]
     TooShort {
         got: usize,
         needed: usize,

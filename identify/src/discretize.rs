@@ -2,6 +2,11 @@
 //! zero-order hold through the matrix exponential of `[[A, B], [0, 0]] ts`, and
 //! the discrete process-noise covariance by Van Loan's method (1978).
 //!
+//! Van Loan's matrix holds `exp(-A ts)`, which overflows for stiff models over
+//! long steps (a heater mode of 0.05 1/s over a day is e^4320). So it is taken
+//! over a step `ts / 2^k` short enough that `|A| ts / 2^k <= 1/2`, and doubled
+//! back up with `Qd(2t) = Qd(t) + Ad(t) Qd(t) Ad(t)'`, which is exact.
+//!
 //! Also the derivatives of the discrete matrices with respect to a change of the
 //! continuous ones, through the Frechet derivative of the exponential (the
 //! upper-right block of `exp([[X, E], [0, X]])`), so that the likelihood's
@@ -30,10 +35,26 @@ pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, ts: f64) -> (DMatrix<f64>, DMatri
 /// The discrete covariance `Qd = int_0^ts e^(A s) Qc e^(A' s) ds` (Van Loan).
 pub fn process_noise(a: &DMatrix<f64>, qc: &DMatrix<f64>, ts: f64) -> DMatrix<f64> {
     let n = a.nrows();
-    let g = van_loan_matrix(a, qc, ts).exp();
-    let g12 = g.view((0, n), (n, n));
-    let g22 = g.view((n, n), (n, n));
-    symmetric(&(g22.transpose() * g12))
+    let (halvings, t0) = short_step(a, ts);
+    let g = van_loan_matrix(a, qc, t0).exp();
+    let mut ad = g.view((n, n), (n, n)).transpose();
+    let mut qd = g.view((n, n), (n, n)).transpose() * g.view((0, n), (n, n));
+    for _ in 0..halvings {
+        qd = &qd + &ad * &qd * ad.transpose();
+        ad = &ad * &ad;
+    }
+    symmetric(&qd)
+}
+
+/// How often `ts` must be halved for Van Loan's matrix to stay tame, and the short step.
+fn short_step(a: &DMatrix<f64>, ts: f64) -> (u32, f64) {
+    let size = a.norm() * ts;
+    let halvings = if size > 0.5 {
+        (size / 0.5).log2().ceil() as u32
+    } else {
+        0
+    };
+    (halvings, ts / 2f64.powi(halvings as i32))
 }
 
 /// `Ad`, `Bd` and `Qd` together.
@@ -66,15 +87,39 @@ pub fn derivative(
 ) -> Discrete {
     let (n, m) = (a.nrows(), b.ncols());
     let l = frechet(&augmented_zoh(a, b, ts), &augmented_zoh(da, db, ts));
-    let g = van_loan_matrix(a, qc, ts);
-    let (eg, lg) = exp_and_frechet(&g, &van_loan_matrix(da, dqc, ts));
-    let (g12, g22) = (eg.view((0, n), (n, n)), eg.view((n, n), (n, n)));
-    let (dg12, dg22) = (lg.view((0, n), (n, n)), lg.view((n, n), (n, n)));
     Discrete {
         ad: l.view((0, 0), (n, n)).into_owned(),
         bd: l.view((0, n), (n, m)).into_owned(),
-        qd: symmetric(&(dg22.transpose() * g12 + g22.transpose() * dg12)),
+        qd: process_noise_derivative(a, qc, ts, da, dqc),
     }
+}
+
+/// The derivative of [`process_noise`]: Van Loan's Frechet derivative over the
+/// short step, then the product rule through every doubling.
+fn process_noise_derivative(
+    a: &DMatrix<f64>,
+    qc: &DMatrix<f64>,
+    ts: f64,
+    da: &DMatrix<f64>,
+    dqc: &DMatrix<f64>,
+) -> DMatrix<f64> {
+    let n = a.nrows();
+    let (halvings, t0) = short_step(a, ts);
+    let (g, dg) = exp_and_frechet(&van_loan_matrix(a, qc, t0), &van_loan_matrix(da, dqc, t0));
+    let (g12, g22) = (g.view((0, n), (n, n)), g.view((n, n), (n, n)));
+    let (dg12, dg22) = (dg.view((0, n), (n, n)), dg.view((n, n), (n, n)));
+    let mut ad = g22.transpose();
+    let mut qd = g22.transpose() * g12;
+    let mut dad = dg22.transpose();
+    let mut dqd = dg22.transpose() * g12 + g22.transpose() * dg12;
+    for _ in 0..halvings {
+        let m = &dad * &qd * ad.transpose();
+        dqd = &dqd + &ad * &dqd * ad.transpose() + &m + m.transpose();
+        qd = &qd + &ad * &qd * ad.transpose();
+        dad = &dad * &ad + &ad * &dad;
+        ad = &ad * &ad;
+    }
+    symmetric(&dqd)
 }
 
 fn augmented_zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, ts: f64) -> DMatrix<f64> {

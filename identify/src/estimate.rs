@@ -1,6 +1,12 @@
 //! Maximum-likelihood estimation of a [`ZoneModel`], written once for every
 //! structure: the negative log-likelihood is an argmin cost function over the
-//! free coordinates, minimised by L-BFGS from several Latin-hypercube starts;
+//! free coordinates, minimised by argmin's trust-region method (Steihaug's
+//! conjugate gradients) from several Latin-hypercube starts. Its Hessian is the
+//! Fisher information of the innovations, which the filter accumulates in the
+//! same pass (Fisher scoring): always positive semidefinite, and close to the
+//! true Hessian at the optimum. (Line-search quasi-Newton methods were tried first: the
+//! likelihood is so steep in the capacities that their first, unscaled step
+//! throws the parameters to e^30.)
 //! at the best optimum the Hessian (central differences of the exact
 //! gradient) gives standard errors and correlations, and flags tell the user
 //! what to distrust.
@@ -8,10 +14,11 @@
 use std::cell::RefCell;
 use std::time::Instant;
 
-use argmin::core::{CostFunction, Error, Executor, Gradient, State, TerminationReason, TerminationStatus};
-use argmin::solver::linesearch::condition::ArmijoCondition;
-use argmin::solver::linesearch::BacktrackingLineSearch;
-use argmin::solver::quasinewton::LBFGS;
+use argmin::core::{
+    CostFunction, Error, Executor, Gradient, Hessian, IterState, Problem, Solver, State,
+    TerminationReason, TerminationStatus, KV,
+};
+use argmin::solver::trustregion::{Steihaug, TrustRegion};
 use nalgebra::{DMatrix, DVector};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -29,9 +36,10 @@ pub struct Settings {
     pub starts: usize,
     /// Seed of the Latin-hypercube draw. Default 0.
     pub seed: u64,
-    /// L-BFGS iterations per start. Default 300.
+    /// Trust-region iterations per start. Default 200.
     pub max_iters: u64,
-    /// Stop when the gradient's norm (free coordinates) falls below this. Default 1e-5.
+    /// A start has converged when the largest entry of the gradient of `-ln L`
+    /// per sample (free coordinates) falls below this. Default 1e-6.
     pub tolerance_grad: f64,
     /// |correlation| above which two parameters are flagged as a ridge. Default 0.99.
     pub ridge: f64,
@@ -42,8 +50,8 @@ impl Default for Settings {
         Self {
             starts: 8,
             seed: 0,
-            max_iters: 300,
-            tolerance_grad: 1e-5,
+            max_iters: 200,
+            tolerance_grad: 1e-6,
             ridge: 0.99,
         }
     }
@@ -60,6 +68,14 @@ impl Settings {
     }
 }
 
+#[derive(Clone)]
+struct Point {
+    eta: DVector<f64>,
+    value: f64,
+    gradient: DVector<f64>,
+    information: DMatrix<f64>,
+}
+
 /// The cost function argmin minimises: `-ln L` over the free coordinates.
 pub struct Likelihood<'a> {
     model: &'a ZoneModel,
@@ -68,15 +84,21 @@ pub struct Likelihood<'a> {
     /// Indices of the estimated parameters; the rest stay at `base`.
     free: Vec<usize>,
     base: Vec<f64>,
-    /// The last point evaluated with its gradient: argmin asks for cost and gradient separately.
-    cache: RefCell<Option<(DVector<f64>, f64, DVector<f64>)>>,
+    /// The last point evaluated: argmin asks for cost, gradient and Hessian separately.
+    cache: RefCell<Option<Point>>,
 }
 
 impl<'a> Likelihood<'a> {
     pub fn new(model: &'a ZoneModel, data: &'a ZoneData) -> Result<Self, DataError> {
         let u = data.input_matrix(model.network.inputs())?;
-        let free: Vec<usize> = (0..model.specs.len()).filter(|&i| model.is_free(i)).collect();
-        let base = model.specs.iter().map(|s| s.fixed.unwrap_or(f64::NAN)).collect();
+        let free: Vec<usize> = (0..model.specs.len())
+            .filter(|&i| model.is_free(i))
+            .collect();
+        let base = model
+            .specs
+            .iter()
+            .map(|s| s.fixed.unwrap_or(f64::NAN))
+            .collect();
         Ok(Self {
             model,
             data,
@@ -104,35 +126,63 @@ impl<'a> Likelihood<'a> {
     pub fn eta(&self, theta: &[f64]) -> DVector<f64> {
         DVector::from_iterator(
             self.free.len(),
-            self.free.iter().map(|&i| self.model.specs[i].to_free(theta[i])),
+            self.free
+                .iter()
+                .map(|&i| self.model.specs[i].to_free(theta[i])),
         )
     }
 
     /// `-ln L` and its gradient in free coordinates; `+inf` where the model breaks down,
-    /// so that line searches step back instead of spinning on NaN.
+    /// so that the optimizer steps back instead of spinning on NaN.
     pub fn evaluate(&self, eta: &DVector<f64>) -> (f64, DVector<f64>) {
-        if let Some((e, v, g)) = self.cache.borrow().as_ref() {
-            if e == eta {
-                return (*v, g.clone());
+        let p = self.point(eta);
+        (p.value, p.gradient)
+    }
+
+    fn point(&self, eta: &DVector<f64>) -> Point {
+        if let Some(p) = self.cache.borrow().as_ref() {
+            if &p.eta == eta {
+                return p.clone();
             }
         }
         let theta = self.theta(eta);
-        let (v, g_theta) = self.model.with_gradient(&theta, self.data, &self.u);
-        let g = DVector::from_iterator(
-            self.free.len(),
-            self.free
-                .iter()
-                .enumerate()
-                .map(|(k, &i)| g_theta[i] * self.model.specs[i].slope(eta[k])),
-        );
-        let ok = v.is_finite() && g.iter().all(|x| x.is_finite());
-        let (v, g) = if ok {
-            (v, g)
+        let e = self.model.evaluate(&theta, self.data, &self.u, true);
+        let slope: Vec<f64> = self
+            .free
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| self.model.specs[i].slope(eta[k]))
+            .collect();
+        let nf = self.free.len();
+        let gradient = DVector::from_fn(nf, |k, _| e.gradient[self.free[k]] * slope[k]);
+        let info = e.information.expect("asked for");
+        let information = DMatrix::from_fn(nf, nf, |a, b| {
+            info[(self.free[a], self.free[b])] * slope[a] * slope[b]
+        });
+        let finite = e.value.is_finite()
+            && gradient.iter().all(|x| x.is_finite())
+            && information.iter().all(|x| x.is_finite());
+        let p = if finite {
+            Point {
+                eta: eta.clone(),
+                value: e.value,
+                gradient,
+                information,
+            }
         } else {
-            (f64::INFINITY, DVector::zeros(self.free.len()))
+            Point {
+                eta: eta.clone(),
+                value: f64::INFINITY,
+                gradient: DVector::zeros(nf),
+                information: DMatrix::identity(nf, nf),
+            }
         };
-        *self.cache.borrow_mut() = Some((eta.clone(), v, g.clone()));
-        (v, g)
+        *self.cache.borrow_mut() = Some(p.clone());
+        p
+    }
+
+    fn per_sample(&self) -> f64 {
+        self.data.n_measured().max(1) as f64
     }
 
     /// `-ln L` alone, the fast path.
@@ -148,11 +198,13 @@ impl<'a> Likelihood<'a> {
     }
 }
 
+/// argmin sees `-ln L` per measured sample, so that tolerances mean the same for a
+/// week of data and for a year.
 impl CostFunction for Likelihood<'_> {
     type Param = DVector<f64>;
     type Output = f64;
     fn cost(&self, eta: &Self::Param) -> Result<f64, Error> {
-        Ok(self.evaluate(eta).0)
+        Ok(self.evaluate(eta).0 / self.per_sample())
     }
 }
 
@@ -160,7 +212,67 @@ impl Gradient for Likelihood<'_> {
     type Param = DVector<f64>;
     type Gradient = DVector<f64>;
     fn gradient(&self, eta: &Self::Param) -> Result<Self::Gradient, Error> {
-        Ok(self.evaluate(eta).1)
+        Ok(self.evaluate(eta).1 / self.per_sample())
+    }
+}
+
+impl Hessian for Likelihood<'_> {
+    type Param = DVector<f64>;
+    type Hessian = DMatrix<f64>;
+    fn hessian(&self, eta: &Self::Param) -> Result<Self::Hessian, Error> {
+        Ok(self.point(eta).information / self.per_sample())
+    }
+}
+
+type TrState = IterState<DVector<f64>, DVector<f64>, (), DMatrix<f64>, (), f64>;
+
+/// argmin's trust region never stops by itself: this adds the stopping rules,
+/// a small gradient (converged) or no decrease over several iterations (stalled).
+#[derive(Clone)]
+struct Stopping<S> {
+    inner: S,
+    tolerance_grad: f64,
+    best: f64,
+    stalled: u32,
+}
+
+/// Iterations without a decrease of the cost after which a start has stalled.
+const STALL: u32 = 12;
+
+impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
+    fn name(&self) -> &str {
+        "trust region (Steihaug) with stopping rules"
+    }
+    fn init(&mut self, p: &mut Problem<O>, s: TrState) -> Result<(TrState, Option<KV>), Error> {
+        self.inner.init(p, s)
+    }
+    fn next_iter(
+        &mut self,
+        p: &mut Problem<O>,
+        s: TrState,
+    ) -> Result<(TrState, Option<KV>), Error> {
+        self.inner.next_iter(p, s)
+    }
+    fn terminate(&mut self, state: &TrState) -> TerminationStatus {
+        let small = state
+            .get_gradient()
+            .is_some_and(|g| g.amax() <= self.tolerance_grad);
+        if small {
+            return TerminationStatus::Terminated(TerminationReason::SolverConverged);
+        }
+        let cost = state.get_cost();
+        if !self.best.is_finite() || cost < self.best - 1e-12 * self.best.abs().max(1.0) {
+            self.best = cost;
+            self.stalled = 0;
+        } else {
+            self.stalled += 1;
+        }
+        if self.stalled >= STALL {
+            return TerminationStatus::Terminated(TerminationReason::SolverExit(
+                "no further decrease".into(),
+            ));
+        }
+        TerminationStatus::NotTerminated
     }
 }
 
@@ -190,14 +302,23 @@ pub struct Parameter {
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Flag {
     /// No start converged: the best one stopped for another reason.
-    NotConverged { reason: String },
+    NotConverged {
+        reason: String,
+    },
     /// The Hessian is not positive definite: some direction is flat or the point is not a minimum.
     SingularHessian,
-    AtBound { parameter: String },
+    AtBound {
+        parameter: String,
+    },
     /// Two parameters are nearly collinear: only a combination of them is identified.
-    Ridge { parameters: [String; 2], correlation: f64 },
+    Ridge {
+        parameters: [String; 2],
+        correlation: f64,
+    },
     /// The standard error is larger than the value itself.
-    LargeStdErr { parameter: String },
+    LargeStdErr {
+        parameter: String,
+    },
 }
 
 impl Flag {
@@ -248,7 +369,10 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
         .collect();
     let best = runs
         .iter()
-        .min_by(|a, b| a.1.negative_log_likelihood.total_cmp(&b.1.negative_log_likelihood))
+        .min_by(|a, b| {
+            a.1.negative_log_likelihood
+                .total_cmp(&b.1.negative_log_likelihood)
+        })
         .expect("at least one start");
     let eta = best.0.clone();
     let mut estimate = statistics(model, &problem, &eta, settings);
@@ -266,7 +390,11 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
 }
 
 /// `starts` points, one per stratum of every free parameter's start range.
-fn latin_hypercube(model: &ZoneModel, problem: &Likelihood, settings: &Settings) -> Vec<DVector<f64>> {
+fn latin_hypercube(
+    model: &ZoneModel,
+    problem: &Likelihood,
+    settings: &Settings,
+) -> Vec<DVector<f64>> {
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
     let n = settings.starts.max(1);
     let free: Vec<usize> = problem.free.clone();
@@ -286,7 +414,12 @@ fn latin_hypercube(model: &ZoneModel, problem: &Likelihood, settings: &Settings)
         .collect()
 }
 
-fn minimise(model: &ZoneModel, data: &ZoneData, eta0: DVector<f64>, settings: &Settings) -> (DVector<f64>, Start) {
+fn minimise(
+    model: &ZoneModel,
+    data: &ZoneData,
+    eta0: DVector<f64>,
+    settings: &Settings,
+) -> (DVector<f64>, Start) {
     let problem = Likelihood::new(model, data).expect("checked by fit");
     let failed = |eta: DVector<f64>, reason: String| {
         (
@@ -302,12 +435,16 @@ fn minimise(model: &ZoneModel, data: &ZoneData, eta0: DVector<f64>, settings: &S
     if !problem.value(&eta0).is_finite() {
         return failed(eta0, "the initial guess gives no finite likelihood".into());
     }
-    let linesearch = BacktrackingLineSearch::new(ArmijoCondition::new(1e-4).expect("valid constant"));
-    let solver = LBFGS::new(linesearch, 10)
-        .with_tolerance_grad(settings.tolerance_grad)
-        .expect("valid tolerance")
-        .with_tolerance_cost(1e-12)
-        .expect("valid tolerance");
+    let solver = Stopping {
+        inner: TrustRegion::new(Steihaug::new().with_max_iters(50))
+            .with_radius(1.0)
+            .expect("valid radius")
+            .with_max_radius(10.0)
+            .expect("valid radius"),
+        tolerance_grad: settings.tolerance_grad,
+        best: f64::INFINITY,
+        stalled: 0,
+    };
     let result = Executor::new(problem, solver)
         .configure(|s| s.param(eta0.clone()).max_iters(settings.max_iters))
         .run();
@@ -315,34 +452,41 @@ fn minimise(model: &ZoneModel, data: &ZoneData, eta0: DVector<f64>, settings: &S
         Ok(res) => {
             let state = res.state();
             let eta = state.get_best_param().cloned().unwrap_or(eta0);
-            let status = state.get_termination_status();
-            let (converged, reason) = match status {
-                TerminationStatus::Terminated(r) => (
-                    matches!(
-                        r,
-                        TerminationReason::SolverConverged | TerminationReason::TargetCostReached
-                    ),
-                    format!("{r:?}"),
-                ),
+            let gradient_small = state
+                .get_gradient()
+                .is_some_and(|g| g.amax() <= 100.0 * settings.tolerance_grad);
+            let (converged, reason) = match state.get_termination_status() {
+                TerminationStatus::Terminated(TerminationReason::SolverConverged) => {
+                    (true, "gradient below tolerance".to_string())
+                }
+                // A stall with a nearly flat gradient is the optimum up to rounding.
+                TerminationStatus::Terminated(TerminationReason::SolverExit(why)) => {
+                    (gradient_small, why.clone())
+                }
+                TerminationStatus::Terminated(r) => (false, format!("{r:?}")),
                 TerminationStatus::NotTerminated => (false, "not terminated".into()),
             };
             (
                 eta,
                 Start {
-                    negative_log_likelihood: state.get_best_cost(),
+                    negative_log_likelihood: state.get_best_cost() * data.n_measured() as f64,
                     iterations: state.get_iter(),
                     converged,
                     reason,
                 },
             )
         }
-        // A line search that finds no descent from a point already at the optimum ends in an error.
         Err(e) => failed(eta0, e.to_string()),
     }
 }
 
 /// Standard errors, correlations and flags at the optimum `eta`.
-fn statistics(model: &ZoneModel, problem: &Likelihood, eta: &DVector<f64>, settings: &Settings) -> Estimate {
+fn statistics(
+    model: &ZoneModel,
+    problem: &Likelihood,
+    eta: &DVector<f64>,
+    settings: &Settings,
+) -> Estimate {
     let theta = problem.theta(eta);
     let nll = problem.value(eta);
     let names = model.names();

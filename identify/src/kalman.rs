@@ -187,9 +187,8 @@ mod tests {
     fn gain_converges_to_the_riccati_solution() {
         let (q, r) = (0.04, 0.09);
         let m = |v: f64| DMatrix::from_element(1, 1, v);
-        let mut kf =
-            KalmanFilter::new(scalar_model(1.0), m(q), m(r), DVector::zeros(1), m(10.0))
-                .keep_history();
+        let mut kf = KalmanFilter::new(scalar_model(1.0), m(q), m(r), DVector::zeros(1), m(10.0))
+            .keep_history();
         let u = DVector::zeros(1);
         for _ in 0..200 {
             kf.update(&DVector::from_element(1, 0.3), &u);

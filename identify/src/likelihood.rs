@@ -48,22 +48,42 @@ pub struct Record<'a> {
     pub u: &'a DMatrix<f64>,
 }
 
+/// What one pass of the filter returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    /// `-ln L`.
+    pub value: f64,
+    /// `d(-ln L)/dp`, one entry per sensitivity.
+    pub gradient: Vec<f64>,
+    /// The Fisher information of the innovations, `sum_k de_k de_k' / S_k +
+    /// 0.5 dS_k dS_k' / S_k^2` (the Gauss-Newton part of the Hessian, as in
+    /// prediction-error methods), when asked for: positive semidefinite and,
+    /// unlike the outer product of per-sample gradients, not inflated by large
+    /// innovations far from the optimum.
+    pub information: Option<DMatrix<f64>>,
+}
+
 /// `-ln L`.
 pub fn negative_log_likelihood(model: &Model, data: Record) -> f64 {
-    dispatch(model, &[], data).0
+    dispatch(model, &[], data, false).value
 }
 
-/// `-ln L` and its gradient, one entry per sensitivity.
-pub fn with_gradient(model: &Model, sens: &[Sensitivity], data: Record) -> (f64, Vec<f64>) {
-    dispatch(model, sens, data)
+/// `-ln L`, its gradient and, if `information`, the Fisher information.
+pub fn evaluate(
+    model: &Model,
+    sens: &[Sensitivity],
+    data: Record,
+    information: bool,
+) -> Evaluation {
+    dispatch(model, sens, data, information)
 }
 
-fn dispatch(model: &Model, sens: &[Sensitivity], data: Record) -> (f64, Vec<f64>) {
+fn dispatch(model: &Model, sens: &[Sensitivity], data: Record, info: bool) -> Evaluation {
     match model.discrete.ad.nrows() {
-        1 => filter::<1>(model, sens, data),
-        2 => filter::<2>(model, sens, data),
-        3 => filter::<3>(model, sens, data),
-        4 => filter::<4>(model, sens, data),
+        1 => filter::<1>(model, sens, data, info),
+        2 => filter::<2>(model, sens, data, info),
+        3 => filter::<3>(model, sens, data, info),
+        4 => filter::<4>(model, sens, data, info),
         n => panic!("the fast likelihood is built for 1 to {MAX_STATES} states, not {n}"),
     }
 }
@@ -91,7 +111,12 @@ struct Direction<const N: usize> {
 /// Relative change of the predicted covariance below which the filter is steady.
 const STEADY: f64 = 1e-13;
 
-fn filter<const N: usize>(model: &Model, sens: &[Sensitivity], data: Record) -> (f64, Vec<f64>) {
+fn filter<const N: usize>(
+    model: &Model,
+    sens: &[Sensitivity],
+    data: Record,
+    info: bool,
+) -> Evaluation {
     let ad = square::<N>(&model.discrete.ad);
     let qd = square::<N>(&model.discrete.qd);
     let c = Vector::<N>::from_column_slice(model.c);
@@ -117,6 +142,9 @@ fn filter<const N: usize>(model: &Model, sens: &[Sensitivity], data: Record) -> 
         .collect();
     let mut nll = 0.0;
     let mut grad = vec![0.0; sens.len()];
+    let mut de_all = nalgebra::DVector::zeros(sens.len());
+    let mut ds_all = nalgebra::DVector::zeros(sens.len());
+    let mut information = info.then(|| DMatrix::zeros(sens.len(), sens.len()));
     let mut steady = false;
     let (mut s, mut gain, mut p_updated) = (0.0, Vector::<N>::zeros(), p);
     for (k, &y) in data.y.iter().enumerate() {
@@ -141,10 +169,16 @@ fn filter<const N: usize>(model: &Model, sens: &[Sensitivity], data: Record) -> 
             }
             let e = y - c.dot(&x);
             nll += 0.5 * (s.ln() + e * e / s + LN_2PI);
-            for (g, d) in grad.iter_mut().zip(dirs.iter_mut()) {
+            for (j, (g, d)) in grad.iter_mut().zip(dirs.iter_mut()).enumerate() {
                 let de = -c.dot(&d.dx);
                 *g += 0.5 * (d.ds / s + 2.0 * e * de / s - e * e * d.ds / (s * s));
                 d.dx += d.dk * e + gain * de;
+                de_all[j] = de;
+                ds_all[j] = d.ds;
+            }
+            if let Some(m) = &mut information {
+                m.syger(1.0 / s, &de_all, &de_all, 1.0);
+                m.syger(0.5 / (s * s), &ds_all, &ds_all, 1.0);
             }
             x += gain * e;
         } else {
@@ -181,7 +215,14 @@ fn filter<const N: usize>(model: &Model, sens: &[Sensitivity], data: Record) -> 
             steady = settled;
         }
     }
-    (nll, grad)
+    if let Some(m) = &mut information {
+        m.fill_upper_triangle_with_lower_triangle();
+    }
+    Evaluation {
+        value: nll,
+        gradient: grad,
+        information,
+    }
 }
 
 fn changed<const N: usize>(new: &Matrix<N>, old: &Matrix<N>) -> f64 {

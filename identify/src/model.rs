@@ -115,7 +115,24 @@ impl ZoneModel {
     }
 
     /// `-ln L` and its exact gradient with respect to `theta`.
-    pub fn with_gradient(&self, theta: &[f64], data: &ZoneData, u: &DMatrix<f64>) -> (f64, Vec<f64>) {
+    pub fn with_gradient(
+        &self,
+        theta: &[f64],
+        data: &ZoneData,
+        u: &DMatrix<f64>,
+    ) -> (f64, Vec<f64>) {
+        let e = self.evaluate(theta, data, u, false);
+        (e.value, e.gradient)
+    }
+
+    /// `-ln L`, its gradient and, if `information`, the BHHH matrix, all with respect to `theta`.
+    pub fn evaluate(
+        &self,
+        theta: &[f64],
+        data: &ZoneData,
+        u: &DMatrix<f64>,
+        information: bool,
+    ) -> likelihood::Evaluation {
         let ss = self.state_space(theta);
         let noise = self.noise(theta);
         let discrete = discretize::discretize(&ss.a, &ss.b, &noise.qc, data.ts);
@@ -127,11 +144,17 @@ impl ZoneModel {
             x0: &noise.x0,
             p0: &noise.p0,
         };
-        likelihood::with_gradient(&model, &sens, Record { y: &data.y, u })
+        likelihood::evaluate(&model, &sens, Record { y: &data.y, u }, information)
     }
 
     /// The derivative of the discrete model with respect to every entry of `theta`.
-    fn sensitivities(&self, theta: &[f64], ss: &StateSpace, noise: &Noise, ts: f64) -> Vec<Sensitivity> {
+    fn sensitivities(
+        &self,
+        theta: &[f64],
+        ss: &StateSpace,
+        noise: &Noise,
+        ts: f64,
+    ) -> Vec<Sensitivity> {
         let n = self.n_states();
         let mut out = Vec::with_capacity(theta.len());
         let gamma = discretize::input_integral(&ss.a, ts);

@@ -39,7 +39,8 @@ impl ParamSpec {
         match self.transform {
             Transform::Log => value.ln(),
             Transform::Logit => {
-                let z = ((value - self.lower) / (self.upper - self.lower)).clamp(1e-12, 1.0 - 1e-12);
+                let z =
+                    ((value - self.lower) / (self.upper - self.lower)).clamp(1e-12, 1.0 - 1e-12);
                 (z / (1.0 - z)).ln()
             }
             Transform::None => value,

@@ -137,7 +137,11 @@ impl RcNetwork {
             c,
             states: self.nodes.clone(),
             inputs: self.inputs.clone(),
-            outputs: self.measured.iter().map(|&i| self.nodes[i].clone()).collect(),
+            outputs: self
+                .measured
+                .iter()
+                .map(|&i| self.nodes[i].clone())
+                .collect(),
         }
     }
 
@@ -319,11 +323,8 @@ mod tests {
                 -1.0 / (rie * ce) - 1.0 / (rea * ce),
             ],
         );
-        let b = DMatrix::from_row_slice(
-            2,
-            3,
-            &[0.0, 1.0 / ci, aw / ci, 1.0 / (rea * ce), 0.0, 0.0],
-        );
+        let b =
+            DMatrix::from_row_slice(2, 3, &[0.0, 1.0 / ci, aw / ci, 1.0 / (rea * ce), 0.0, 0.0]);
         assert_relative_eq!(ss.a, a, max_relative = 1e-15);
         assert_relative_eq!(ss.b, b, max_relative = 1e-15);
         assert_eq!(ss.c, DMatrix::from_row_slice(1, 2, &[1.0, 0.0]));

@@ -129,7 +129,10 @@ fn least_squares(rows: &[Vec<f64>], v: &[f64]) -> Option<DVector<f64>> {
         return None;
     }
     let m = DMatrix::from_fn(rows.len(), k, |i, j| rows[i][j]);
-    let x = m.svd(true, true).solve(&DVector::from_column_slice(v), 1e-12).ok()?;
+    let x = m
+        .svd(true, true)
+        .solve(&DVector::from_column_slice(v), 1e-12)
+        .ok()?;
     x.iter().all(|x| x.is_finite()).then_some(x)
 }
 
@@ -139,7 +142,11 @@ fn heat_loss(data: &ZoneData) -> Option<(f64, f64)> {
     let (q, ta) = (data.input("Q")?, data.input("Ta")?);
     let isol = data.input("Isol");
     let per_day = ((86_400.0 / data.ts).round() as usize).max(1);
-    let window = if data.len() >= 3 * per_day { per_day } else { 1 };
+    let window = if data.len() >= 3 * per_day {
+        per_day
+    } else {
+        1
+    };
     let (mut rows, mut rhs) = (Vec::new(), Vec::new());
     for start in (0..data.len()).step_by(window) {
         let idx: Vec<usize> = (start..(start + window).min(data.len()))
@@ -148,7 +155,8 @@ fn heat_loss(data: &ZoneData) -> Option<(f64, f64)> {
         if idx.is_empty() {
             continue;
         }
-        let mean = |f: &dyn Fn(usize) -> f64| idx.iter().map(|&i| f(i)).sum::<f64>() / idx.len() as f64;
+        let mean =
+            |f: &dyn Fn(usize) -> f64| idx.iter().map(|&i| f(i)).sum::<f64>() / idx.len() as f64;
         let dt = mean(&|i| data.y[i] - ta[i]);
         let mut row = vec![dt];
         if let Some(s) = isol {

@@ -31,7 +31,8 @@ pub fn measurements(
         .expect("a covariance is positive semidefinite")
         .l();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut normal = |k: usize| DVector::from_iterator(k, (0..k).map(|_| StandardNormal.sample(&mut rng)));
+    let mut normal =
+        |k: usize| DVector::from_iterator(k, (0..k).map(|_| StandardNormal.sample(&mut rng)));
     let mut x = DVector::from_column_slice(x0);
     let mut y = DMatrix::zeros(ss.n_outputs(), u.ncols());
     for k in 0..u.ncols() {

@@ -1,0 +1,70 @@
+//! The fast likelihood against the general Kalman filter, and its exact
+//! gradient against central differences, for every structure.
+
+mod common;
+
+use approx::assert_relative_eq;
+use identify::kalman::{self, KalmanFilter};
+use identify::structures;
+use nalgebra::{DMatrix, DVector};
+
+#[test]
+fn fast_likelihood_equals_the_general_kalman_filter_with_gaps() {
+    for s in structures::all() {
+        let (model, theta, mut data) = common::synthetic(s.name(), 600, 3);
+        for k in [5, 6, 7, 100, 350] {
+            data.y[k] = f64::NAN;
+        }
+        let u = common::input_matrix(&model, &data);
+        let fast = model.negative_log_likelihood(&theta, &data, &u);
+        let ss = model.state_space(&theta);
+        let noise = model.noise(&theta);
+        let d = model.discrete(&theta, data.ts);
+        let mut dss = ss.c2d(data.ts);
+        dss.a = d.ad;
+        dss.b = d.bd;
+        let filter = KalmanFilter::new(
+            dss,
+            d.qd,
+            DMatrix::from_element(1, 1, noise.r),
+            DVector::from_column_slice(&noise.x0),
+            noise.p0.clone(),
+        );
+        let y = DMatrix::from_row_slice(1, data.len(), &data.y);
+        let general = kalman::run(filter, &u, &y).neg_log_likelihood;
+        assert_relative_eq!(fast, general, max_relative = 1e-10);
+    }
+}
+
+#[test]
+fn gradient_matches_central_differences() {
+    for s in structures::all() {
+        let (model, theta, mut data) = common::synthetic(s.name(), 500, 4);
+        data.y[40] = f64::NAN;
+        let u = common::input_matrix(&model, &data);
+        // Away from the truth, so the gradient is far from zero.
+        let theta: Vec<f64> = theta
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v * (1.0 + 0.1 * ((i % 3) as f64 - 1.0)))
+            .collect();
+        let (_, grad) = model.with_gradient(&theta, &data, &u);
+        for (i, g) in grad.iter().enumerate() {
+            let h = (theta[i].abs() * 1e-5).max(1e-7);
+            let (mut up, mut down) = (theta.clone(), theta.clone());
+            up[i] += h;
+            down[i] -= h;
+            let fd = (model.negative_log_likelihood(&up, &data, &u)
+                - model.negative_log_likelihood(&down, &data, &u))
+                / (2.0 * h);
+            // Compared as derivatives with respect to ln(theta), the optimizer's own scale.
+            let (exact, diff) = (g * theta[i], fd * theta[i]);
+            assert!(
+                (exact - diff).abs() <= 1e-5 * exact.abs().max(1e-2),
+                "{} d/d{}: exact {g}, difference {fd}",
+                s.name(),
+                model.names()[i]
+            );
+        }
+    }
+}
