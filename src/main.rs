@@ -1,1 +1,164 @@
-fn main() {}
+//! `fsid`: from building measurements to a controller model. A thin binary
+//! over the `identify` and `mpc` crates: argument parsing, files, reports.
+//!
+//! Exit codes: 0 success; 1 the work failed (bad input file, unusable data:
+//! the message names file, column and row); 2 the command line was wrong.
+
+mod bench;
+mod fit;
+mod modelfile;
+mod table;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{anyhow, Result};
+use clap::{Args, Parser, Subcommand};
+use identify::Settings;
+
+use crate::table::ReadOptions;
+
+#[derive(Parser)]
+#[command(
+    name = "fsid",
+    version,
+    about = "From building measurements to a grey-box model and a model predictive controller"
+)]
+struct Cli {
+    /// Print only errors and warnings.
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fit grey-box RC models of every zone by maximum likelihood.
+    #[command(after_help = FIT_EXAMPLES)]
+    Fit(FitCli),
+    /// Measure the estimator's speed (figures for BENCHMARKS.md).
+    Bench(bench::BenchArgs),
+}
+
+const FIT_EXAMPLES: &str = "\
+Columns: `time` (seconds, or ISO 8601 timestamps), `Ta` (degC), `Isol` (global
+horizontal irradiance, W/m2), and per zone `T_<zone>` (degC) with `Q_<zone>` (W)
+or `Thm_<zone>` (heating medium temperature, degC). Renames apply first, then scales.
+
+Examples:
+  fsid fit data.csv
+  fsid fit data.csv --zone living --structure Ti,TiTe,TiTeTh --starts 12 -o living.json
+  fsid fit data.csv --train 2021-01-01..2021-01-15
+  # the Dutch house of Leprince et al. (';'-separated, solar in kW/m2):
+  fsid fit blg_1.csv --delimiter ';' --time t --rename yTi=T_house \\
+      --rename Thm=Thm_house --rename Ps=Isol --scale Isol=1000";
+
+#[derive(Args)]
+struct FitCli {
+    /// The data file: CSV or Parquet.
+    data: PathBuf,
+    #[command(flatten)]
+    read: ReadCli,
+    /// Fit only this zone (repeatable; default: every `T_<zone>` column).
+    #[arg(long = "zone", value_name = "NAME")]
+    zones: Vec<String>,
+    /// Structures to try, comma separated (default: all of Ti, TiTe, TiTh, TiTm, TiTeTh, TiTmTe).
+    #[arg(long = "structure", value_delimiter = ',', value_name = "A,B,..")]
+    structures: Vec<String>,
+    /// Add a second solar aperture `Ae` onto the envelope node, where the structure has one.
+    #[arg(long)]
+    envelope_aperture: bool,
+    /// Initial guesses per structure (Latin hypercube).
+    #[arg(long, default_value_t = Settings::default().starts)]
+    starts: usize,
+    /// Seed of the initial guesses.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Training window FROM..TO (seconds of the time column, or timestamps; either end may be open).
+    #[arg(long, value_name = "FROM..TO")]
+    train: Option<String>,
+    /// Where to write the model.
+    #[arg(short, long, default_value = "model.json")]
+    output: PathBuf,
+}
+
+/// How to read a data file.
+#[derive(Args)]
+struct ReadCli {
+    /// Column separator of a CSV file (default `,`).
+    #[arg(long, value_name = "CHAR")]
+    delimiter: Option<char>,
+    /// The time column, if it is not called `time`.
+    #[arg(long, value_name = "COLUMN")]
+    time: Option<String>,
+    /// Rename a column: OLD=NEW (repeatable).
+    #[arg(long = "rename", value_name = "OLD=NEW")]
+    renames: Vec<String>,
+    /// Multiply a column (its new name) by a factor: NAME=FACTOR, e.g. Isol=1000 for kW/m2 (repeatable).
+    #[arg(long = "scale", value_name = "NAME=FACTOR")]
+    scales: Vec<String>,
+}
+
+impl ReadCli {
+    fn options(&self) -> Result<ReadOptions> {
+        let pair = |s: &String, flag: &str| {
+            s.split_once('=')
+                .map(|(a, b)| (a.trim().to_string(), b.trim().to_string()))
+                .ok_or_else(|| anyhow!("--{flag} `{s}`: expected NAME=VALUE"))
+        };
+        let delimiter = match self.delimiter {
+            None => None,
+            Some(c) if c.is_ascii() => Some(c as u8),
+            Some(c) => return Err(anyhow!("--delimiter `{c}`: expected one ASCII character")),
+        };
+        Ok(ReadOptions {
+            delimiter,
+            time: self.time.clone(),
+            renames: self
+                .renames
+                .iter()
+                .map(|r| pair(r, "rename"))
+                .collect::<Result<_>>()?,
+            scales: self
+                .scales
+                .iter()
+                .map(|s| {
+                    let (name, f) = pair(s, "scale")?;
+                    let factor = f
+                        .parse::<f64>()
+                        .map_err(|_| anyhow!("--scale `{s}`: `{f}` is not a number"))?;
+                    Ok((name, factor))
+                })
+                .collect::<Result<_>>()?,
+        })
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Fit(f) => fit::run(fit::FitArgs {
+            read: f.read.options()?,
+            data: f.data,
+            zones: f.zones,
+            structures: f.structures,
+            envelope_aperture: f.envelope_aperture,
+            settings: Settings::default().starts(f.starts).seed(f.seed),
+            train: f.train,
+            output: f.output,
+            quiet: cli.quiet,
+        }),
+        Command::Bench(b) => bench::run(b),
+    }
+}

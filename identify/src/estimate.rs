@@ -335,7 +335,7 @@ pub struct Estimate {
     pub names: Vec<String>,
     pub theta: Vec<f64>,
     pub parameters: Vec<Parameter>,
-    /// Correlations between the free parameters, in the order of `free_names`.
+    /// Correlations between the free parameters not at a bound, in the order of `free_names`.
     pub correlation: Option<DMatrix<f64>>,
     pub free_names: Vec<String>,
     /// `ln L` including the `2 pi` constant, comparable with CTSM-R and pySIP.
@@ -492,12 +492,6 @@ fn statistics(
     let names = model.names();
     let n_free = problem.n_free();
     let n_measured = problem.data.n_measured();
-    let hessian = hessian(problem, eta);
-    let covariance = hessian.clone().cholesky().map(|c| c.inverse());
-    let mut flags = Vec::new();
-    if covariance.is_none() {
-        flags.push(Flag::SingularHessian);
-    }
     let mut parameters: Vec<Parameter> = model
         .specs
         .iter()
@@ -511,6 +505,7 @@ fn statistics(
             fixed: s.fixed.is_some(),
         })
         .collect();
+    let mut flags = Vec::new();
     for (p, name) in parameters.iter().zip(&names) {
         if p.at_bound {
             flags.push(Flag::AtBound {
@@ -518,10 +513,26 @@ fn statistics(
             });
         }
     }
-    let free_names: Vec<String> = problem.free.iter().map(|&i| names[i].clone()).collect();
+    // A parameter at a bound is held there: the transform is flat, so it would
+    // make the Hessian singular. The statistics are those of the interior ones.
+    let interior: Vec<usize> = (0..n_free)
+        .filter(|&k| !parameters[problem.free[k]].at_bound)
+        .collect();
+    let free_names: Vec<String> = interior
+        .iter()
+        .map(|&k| names[problem.free[k]].clone())
+        .collect();
+    let covariance = hessian(problem, eta, &interior)
+        .cholesky()
+        .map(|c| c.inverse());
+    if covariance.is_none() {
+        flags.push(Flag::SingularHessian);
+    }
+    let n_interior = interior.len();
     let correlation = covariance.as_ref().map(|cov| {
-        for (k, &i) in problem.free.iter().enumerate() {
-            let se = model.specs[i].slope(eta[k]).abs() * cov[(k, k)].sqrt();
+        for (a, &k) in interior.iter().enumerate() {
+            let i = problem.free[k];
+            let se = model.specs[i].slope(eta[k]).abs() * cov[(a, a)].sqrt();
             parameters[i].std_err = Some(se);
             // Noise intensities and initial states near zero are no identifiability warning.
             let physical = i < model.network.parameters().len();
@@ -532,11 +543,11 @@ fn statistics(
             }
         }
         let d = cov.diagonal().map(f64::sqrt);
-        DMatrix::from_fn(n_free, n_free, |a, b| cov[(a, b)] / (d[a] * d[b]))
+        DMatrix::from_fn(n_interior, n_interior, |a, b| cov[(a, b)] / (d[a] * d[b]))
     });
     if let Some(corr) = &correlation {
-        for a in 0..n_free {
-            for b in a + 1..n_free {
+        for a in 0..n_interior {
+            for b in a + 1..n_interior {
                 if corr[(a, b)].abs() > settings.ridge {
                     flags.push(Flag::Ridge {
                         parameters: [free_names[a].clone(), free_names[b].clone()],
@@ -565,17 +576,20 @@ fn statistics(
     }
 }
 
-/// The Hessian of `-ln L` in free coordinates by central differences of the exact gradient.
-fn hessian(problem: &Likelihood, eta: &DVector<f64>) -> DMatrix<f64> {
-    let n = eta.len();
+/// The Hessian of `-ln L` over the free coordinates `which`, by central
+/// differences of the exact gradient.
+fn hessian(problem: &Likelihood, eta: &DVector<f64>, which: &[usize]) -> DMatrix<f64> {
+    let n = which.len();
     let h = 1e-4;
     let mut hess = DMatrix::zeros(n, n);
-    for i in 0..n {
+    for (a, &i) in which.iter().enumerate() {
         let (mut up, mut down) = (eta.clone(), eta.clone());
         up[i] += h;
         down[i] -= h;
-        let col = (problem.evaluate(&up).1 - problem.evaluate(&down).1) / (2.0 * h);
-        hess.set_column(i, &col);
+        let (gu, gd) = (problem.evaluate(&up).1, problem.evaluate(&down).1);
+        for (b, &j) in which.iter().enumerate() {
+            hess[(b, a)] = (gu[j] - gd[j]) / (2.0 * h);
+        }
     }
     (&hess + hess.transpose()) * 0.5
 }

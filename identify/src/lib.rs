@@ -12,6 +12,7 @@
 //! This crate knows nothing of files or of the MPC: it takes plain vectors.
 
 pub mod data;
+pub mod diagnostics;
 pub mod discretize;
 pub mod estimate;
 pub mod kalman;

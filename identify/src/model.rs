@@ -6,10 +6,11 @@
 //! one process-noise intensity per state (`sigma_Ti`, ... in K/sqrt(s)), the
 //! measurement noise `sigma_y` (K), and the initial states (`x0_Ti`, ... degC).
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
-use crate::data::ZoneData;
+use crate::data::{DataError, ZoneData};
 use crate::discretize::{self, Discrete};
+use crate::kalman::{self, FilterRun, KalmanFilter};
 use crate::likelihood::{self, Record, Sensitivity};
 use crate::params::ParamSpec;
 use crate::rc::RcNetwork;
@@ -198,6 +199,26 @@ impl ZoneModel {
             });
         }
         out
+    }
+
+    /// The general Kalman filter run over `data` under `theta`: one-step
+    /// predictions, updated outputs and innovations, for reports.
+    pub fn filter_run(&self, theta: &[f64], data: &ZoneData) -> Result<FilterRun, DataError> {
+        let u = data.input_matrix(self.network.inputs())?;
+        let noise = self.noise(theta);
+        let d = self.discrete(theta, data.ts);
+        let mut model = self.state_space(theta).c2d(data.ts);
+        model.a = d.ad;
+        model.b = d.bd;
+        let filter = KalmanFilter::new(
+            model,
+            d.qd,
+            DMatrix::from_element(1, 1, noise.r),
+            DVector::from_column_slice(&noise.x0),
+            noise.p0,
+        );
+        let y = DMatrix::from_row_slice(1, data.len(), &data.y);
+        Ok(kalman::run(filter, &u, &y))
     }
 
     /// The discrete matrices under `theta` for sampling time `ts`.

@@ -84,13 +84,14 @@ impl Scales {
         }
     }
 
-    /// Process-noise intensity of a state, K/sqrt(s): from 0 to 2 K of spread per sample.
+    /// Process-noise intensity of a state, K/sqrt(s): from 0 to 10 K of spread per sample
+    /// (a heater node driven by an on/off medium needs that much).
     pub fn process_noise_spec(&self, state: &str) -> ParamSpec {
         let per_step = 1.0 / self.ts.sqrt();
         ParamSpec {
             name: format!("sigma_{state}"),
             lower: 0.0,
-            upper: 2.0 * per_step,
+            upper: 10.0 * per_step,
             transform: Transform::Logit,
             start_range: (1e-3 * per_step, 0.3 * per_step),
             fixed: None,

@@ -3,7 +3,7 @@
 //! estimator is tested, and how a user can check a model's spread.
 
 use nalgebra::{DMatrix, DVector};
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -42,4 +42,28 @@ pub fn measurements(
         x = &d.ad * &x + &d.bd * uk + &l * normal(n);
     }
     y
+}
+
+/// Inputs of a winter period sampled every `ts` seconds: ambient temperature
+/// with a daily and a slower swing (degC), a clear-sky-like global irradiance
+/// (W/m2), and a 3 kW heater switched at random every 2 to 15 samples, a rich,
+/// PRBS-like excitation. Named `Ta`, `Isol`, `Q`.
+pub fn winter_inputs(n: usize, ts: f64, seed: u64) -> Vec<(String, Vec<f64>)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let day = |k: usize| (k as f64 * ts / 86_400.0) * std::f64::consts::TAU;
+    let ta = (0..n)
+        .map(|k| 3.0 + 4.0 * (day(k) - 2.0).sin() + 2.0 * (day(k) / 5.3).sin())
+        .collect();
+    let isol = (0..n)
+        .map(|k| (600.0 * (day(k) - std::f64::consts::FRAC_PI_2).sin()).max(0.0))
+        .collect();
+    let mut q = Vec::with_capacity(n);
+    let mut on = false;
+    while q.len() < n {
+        on = !on;
+        let hold = rng.random_range(2..16);
+        q.extend(std::iter::repeat_n(if on { 3000.0 } else { 0.0 }, hold));
+    }
+    q.truncate(n);
+    vec![("Ta".into(), ta), ("Isol".into(), isol), ("Q".into(), q)]
 }

@@ -4,9 +4,7 @@
 mod common;
 
 use approx::assert_relative_eq;
-use identify::kalman::{self, KalmanFilter};
 use identify::structures;
-use nalgebra::{DMatrix, DVector};
 
 #[test]
 fn fast_likelihood_equals_the_general_kalman_filter_with_gaps() {
@@ -17,21 +15,7 @@ fn fast_likelihood_equals_the_general_kalman_filter_with_gaps() {
         }
         let u = common::input_matrix(&model, &data);
         let fast = model.negative_log_likelihood(&theta, &data, &u);
-        let ss = model.state_space(&theta);
-        let noise = model.noise(&theta);
-        let d = model.discrete(&theta, data.ts);
-        let mut dss = ss.c2d(data.ts);
-        dss.a = d.ad;
-        dss.b = d.bd;
-        let filter = KalmanFilter::new(
-            dss,
-            d.qd,
-            DMatrix::from_element(1, 1, noise.r),
-            DVector::from_column_slice(&noise.x0),
-            noise.p0.clone(),
-        );
-        let y = DMatrix::from_row_slice(1, data.len(), &data.y);
-        let general = kalman::run(filter, &u, &y).neg_log_likelihood;
+        let general = model.filter_run(&theta, &data).unwrap().neg_log_likelihood;
         assert_relative_eq!(fast, general, max_relative = 1e-10);
     }
 }

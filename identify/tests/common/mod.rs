@@ -5,34 +5,8 @@ use identify::scales::Scales;
 use identify::structures::{self, Options};
 use identify::{simulate, ZoneData, ZoneModel};
 use nalgebra::DMatrix;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 pub const TS: f64 = 900.0;
-
-/// Inputs of a winter fortnight: ambient with a daily swing, a clear-sky-like
-/// irradiance, and a heater switched at random (a rich, PRBS-like excitation).
-pub fn inputs(n: usize, seed: u64) -> Vec<(String, Vec<f64>)> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let day = |k: usize| (k as f64 * TS / 86_400.0) * std::f64::consts::TAU;
-    let ta: Vec<f64> = (0..n)
-        .map(|k| 3.0 + 4.0 * (day(k) - 2.0).sin() + 2.0 * (day(k) / 5.3).sin())
-        .collect();
-    let isol: Vec<f64> = (0..n)
-        .map(|k| (600.0 * (day(k) - std::f64::consts::FRAC_PI_2).sin()).max(0.0))
-        .collect();
-    let mut q = Vec::with_capacity(n);
-    let mut on = false;
-    while q.len() < n {
-        on = !on;
-        let hold = rng.random_range(2..16);
-        for _ in 0..hold {
-            q.push(if on { 3000.0 } else { 0.0 });
-        }
-    }
-    q.truncate(n);
-    vec![("Ta".into(), ta), ("Isol".into(), isol), ("Q".into(), q)]
-}
 
 /// Plausible true values of every network parameter of the structures. The
 /// heater and the interior mass get time constants of an hour or more, so that
@@ -57,7 +31,7 @@ pub fn truth(name: &str) -> f64 {
 /// A model of `structure` with its true parameter vector and data sampled from it.
 pub fn synthetic(structure: &str, n: usize, seed: u64) -> (ZoneModel, Vec<f64>, ZoneData) {
     let s = structures::by_name(structure).unwrap();
-    let inputs = inputs(n, seed);
+    let inputs = simulate::winter_inputs(n, TS, seed);
     let placeholder = ZoneData {
         ts: TS,
         y: vec![20.0; n],
@@ -95,4 +69,23 @@ pub fn synthetic(structure: &str, n: usize, seed: u64) -> (ZoneModel, Vec<f64>, 
 
 pub fn input_matrix(model: &ZoneModel, data: &ZoneData) -> DMatrix<f64> {
     data.input_matrix(model.network.inputs()).unwrap()
+}
+
+/// `../shared/data/...` beside the checkout, where the third-party data lives.
+pub fn shared(path: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/data")
+        .join(path)
+}
+
+/// The rows of a Modelica text table (`#1`, `double name(rows,cols)`, then numbers).
+pub fn modelica_table(path: &std::path::Path) -> Vec<Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .filter(|l| {
+            let t = l.trim_start();
+            !(t.is_empty() || t.starts_with('#') || t.starts_with("double"))
+        })
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect()
 }

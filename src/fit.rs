@@ -1,0 +1,414 @@
+//! `fsid fit`: every zone of a data file, every structure asked for, by
+//! maximum likelihood; a table on screen and `model.json` on disk.
+
+use std::collections::BTreeMap;
+use std::io::Read;
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use anyhow::{anyhow, bail, Context, Result};
+use identify::data::DataError;
+use identify::estimate::{Estimate, Flag};
+use identify::scales::Scales;
+use identify::structures::{self, Heating, Options, Structure};
+use identify::{Settings, StateSpace, ZoneData, ZoneModel};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use sha2::{Digest, Sha256};
+
+use crate::modelfile::{self, Attempt, Correlation, DataSource, ModelFile, Noise, Window};
+use crate::table::{ReadOptions, Table};
+
+/// What `fsid fit` was asked to do.
+pub struct FitArgs {
+    pub data: PathBuf,
+    pub read: ReadOptions,
+    pub zones: Vec<String>,
+    pub structures: Vec<String>,
+    pub envelope_aperture: bool,
+    pub settings: Settings,
+    pub train: Option<String>,
+    pub output: PathBuf,
+    pub quiet: bool,
+}
+
+/// One zone's data as the estimator takes it, with where it came from.
+struct ZoneJob {
+    zone: String,
+    data: ZoneData,
+    options: Options,
+    columns: BTreeMap<String, String>,
+}
+
+pub fn run(args: FitArgs) -> Result<()> {
+    let table = Table::read(&args.data, &args.read)?;
+    let ts = table.sampling_time()?;
+    let rows = train_rows(&table, args.train.as_deref())?;
+    let zones = zones(&table, &args.zones)?;
+    let structures = chosen_structures(&args.structures)?;
+    let jobs: Vec<ZoneJob> = zones
+        .iter()
+        .map(|z| zone_job(&table, z, ts, rows.clone(), args.envelope_aperture))
+        .collect::<Result<_>>()?;
+    for job in &jobs {
+        warn_constant_inputs(&table, job);
+    }
+    let tasks: Vec<(usize, &'static dyn Structure)> = (0..jobs.len())
+        .flat_map(|j| structures.iter().map(move |s| (j, *s)))
+        .collect();
+    let bar = progress(tasks.len(), args.quiet);
+    let failure = Mutex::new(None);
+    let estimates: Vec<Option<(usize, ZoneModel, Estimate)>> = tasks
+        .par_iter()
+        .map(|&(j, s)| {
+            let job = &jobs[j];
+            let model = ZoneModel::new(s, job.options, &Scales::from_data(&job.data));
+            bar.set_message(format!("{} {}", job.zone, s.name()));
+            let result = identify::fit(&model, &job.data, &args.settings);
+            bar.inc(1);
+            match result {
+                Ok(e) => Some((j, model, e)),
+                Err(e) => {
+                    failure
+                        .lock()
+                        .unwrap()
+                        .get_or_insert_with(|| data_error(&table, job, rows.start, e));
+                    None
+                }
+            }
+        })
+        .collect();
+    bar.finish_and_clear();
+    if let Some(e) = failure.into_inner().unwrap() {
+        return Err(e);
+    }
+    let mut file = ModelFile {
+        fsid_version: env!("CARGO_PKG_VERSION").to_string(),
+        data: source(&table)?,
+        sampling_time: ts,
+        train: Window {
+            from: table.time[rows.start],
+            to: table.time[rows.end - 1] + ts,
+        },
+        zones: BTreeMap::new(),
+    };
+    for (j, job) in jobs.iter().enumerate() {
+        let attempts: Vec<Attempt> = estimates
+            .iter()
+            .flatten()
+            .filter(|(k, _, _)| *k == j)
+            .map(|(_, model, est)| attempt(job, model, est))
+            .collect::<Result<_>>()?;
+        let chosen = choose(&attempts);
+        if !args.quiet {
+            print_table(job, &attempts, &chosen);
+        }
+        file.zones.insert(
+            job.zone.clone(),
+            modelfile::Zone {
+                chosen,
+                criterion: "bic".into(),
+                columns: job.columns.clone(),
+                measured: format!("T_{}", job.zone),
+                attempts,
+            },
+        );
+    }
+    modelfile::write_atomic(&args.output, &file)?;
+    if !args.quiet {
+        println!("wrote {}", args.output.display());
+    }
+    Ok(())
+}
+
+/// The rows of the training window `FROM..TO` (either end may be left open).
+fn train_rows(table: &Table, train: Option<&str>) -> Result<std::ops::Range<usize>> {
+    let file = table.path.display();
+    let Some(spec) = train else {
+        return Ok(0..table.len());
+    };
+    let (from, to) = spec.split_once("..").ok_or_else(|| {
+        anyhow!("--train `{spec}`: expected FROM..TO, such as 0..1209600 or 2021-11-22..2021-12-06")
+    })?;
+    let bound = |s: &str, default: f64| -> Result<f64> {
+        if s.trim().is_empty() {
+            return Ok(default);
+        }
+        crate::table::parse_time(s, table.timestamps)
+            .ok_or_else(|| anyhow!("--train `{spec}`: `{s}` is not a time of this file (seconds, or a timestamp when the file has them)"))
+    };
+    let (t0, t1) = (bound(from, f64::NEG_INFINITY)?, bound(to, f64::INFINITY)?);
+    let start = table.time.partition_point(|&t| t < t0);
+    let end = table.time.partition_point(|&t| t < t1);
+    if start >= end {
+        bail!(
+            "{file}: --train `{spec}` holds no rows: the data runs from {} to {}",
+            table.time[0],
+            table.time[table.len() - 1]
+        );
+    }
+    Ok(start..end)
+}
+
+/// The zones: every `T_<zone>` column, or those named by `--zone`.
+fn zones(table: &Table, asked: &[String]) -> Result<Vec<String>> {
+    let file = table.path.display();
+    let found: Vec<String> = table
+        .names()
+        .filter_map(|n| n.strip_prefix("T_"))
+        .map(str::to_string)
+        .collect();
+    if found.is_empty() {
+        bail!("{file}: no zone temperature column `T_<zone>`; rename yours, e.g. --rename yTi=T_living");
+    }
+    if asked.is_empty() {
+        return Ok(found);
+    }
+    for z in asked {
+        if !found.contains(z) {
+            bail!(
+                "{file}: --zone {z}: no column `T_{z}` (zones in the file: {})",
+                found.join(", ")
+            );
+        }
+    }
+    Ok(asked.to_vec())
+}
+
+fn chosen_structures(asked: &[String]) -> Result<Vec<&'static dyn Structure>> {
+    if asked.is_empty() {
+        return Ok(structures::all());
+    }
+    asked
+        .iter()
+        .map(|name| {
+            structures::by_name(name).ok_or_else(|| {
+                anyhow!(
+                    "--structure {name}: unknown structure (known: {})",
+                    structures::names().join(", ")
+                )
+            })
+        })
+        .collect()
+}
+
+fn zone_job(
+    table: &Table,
+    zone: &str,
+    ts: f64,
+    rows: std::ops::Range<usize>,
+    envelope_aperture: bool,
+) -> Result<ZoneJob> {
+    let file = table.path.display();
+    let (heat_column, heating) = if table.has(&format!("Q_{zone}")) {
+        (format!("Q_{zone}"), Heating::Power)
+    } else if table.has(&format!("Thm_{zone}")) {
+        (format!("Thm_{zone}"), Heating::Medium)
+    } else {
+        bail!("{file}: zone `{zone}` has no heating column: expected `Q_{zone}` (W) or `Thm_{zone}` (degC)");
+    };
+    let heat_input = match heating {
+        Heating::Power => "Q",
+        Heating::Medium => "Thm",
+    };
+    let mut columns = BTreeMap::new();
+    columns.insert("Ta".to_string(), "Ta".to_string());
+    columns.insert("Isol".to_string(), "Isol".to_string());
+    columns.insert(heat_input.to_string(), heat_column);
+    let y = table.column(&format!("T_{zone}"))?[rows.clone()].to_vec();
+    let mut inputs = Vec::new();
+    for (input, column) in &columns {
+        let values = table.column(column)?;
+        inputs.push((input.clone(), values[rows.clone()].to_vec()));
+    }
+    Ok(ZoneJob {
+        zone: zone.to_string(),
+        data: ZoneData { ts, y, inputs },
+        options: Options {
+            heating,
+            envelope_aperture,
+        },
+        columns,
+    })
+}
+
+fn warn_constant_inputs(table: &Table, job: &ZoneJob) {
+    for input in job.data.constant_inputs() {
+        let what = match input.as_str() {
+            "Isol" => "the solar aperture Aw",
+            "Ta" => "the resistances to ambient",
+            _ => "the heating parameters",
+        };
+        eprintln!(
+            "warning: {}: column `{}` never changes in the training window: {what} cannot be identified",
+            table.path.display(),
+            job.columns[&input]
+        );
+    }
+}
+
+/// An estimator data error as a line naming file, column and row.
+fn data_error(table: &Table, job: &ZoneJob, first_row: usize, e: DataError) -> anyhow::Error {
+    let file = table.path.display();
+    match e {
+        DataError::InputGap { name, index } => anyhow!(
+            "{file}: column `{}`, row {}: missing value in an input; inputs must be complete (only temperatures may have gaps)",
+            job.columns[&name],
+            first_row + index + 1
+        ),
+        DataError::TooShort { got, needed, params } => anyhow!(
+            "{file}: zone `{}`: too little data: {got} measured samples of `T_{}` in the training window, at least {needed} needed for {params} parameters",
+            job.zone,
+            job.zone
+        ),
+        other => anyhow!("{file}: zone `{}`: {other}", job.zone),
+    }
+}
+
+fn progress(n: usize, quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(n as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} fitting [{bar:30}] {pos}/{len} {msg} ({elapsed})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+fn source(table: &Table) -> Result<DataSource> {
+    let mut hasher = Sha256::new();
+    let mut f = std::fs::File::open(&table.path)
+        .with_context(|| format!("{}: cannot open", table.path.display()))?;
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = f.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        hasher.update(&buf[..n]);
+    }
+    Ok(DataSource {
+        file: table
+            .path
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default(),
+        sha256: format!("{:x}", hasher.finalize()),
+        rows: table.len(),
+    })
+}
+
+fn attempt(job: &ZoneJob, model: &ZoneModel, est: &Estimate) -> Result<Attempt> {
+    let run = model
+        .filter_run(&est.theta, &job.data)
+        .map_err(|e| anyhow!("zone `{}`: {e}", job.zone))?;
+    let e: Vec<f64> = run
+        .innovations
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite())
+        .collect();
+    let one_step_rmse = (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt();
+    let noise = model.noise(&est.theta);
+    Ok(Attempt {
+        structure: est.structure.clone(),
+        n_states: model.n_states(),
+        log_likelihood: est.log_likelihood,
+        n_parameters: est.n_free,
+        aic: est.aic,
+        bic: est.bic,
+        one_step_rmse,
+        seconds: est.seconds,
+        parameters: est
+            .names
+            .iter()
+            .cloned()
+            .zip(est.parameters.iter().cloned())
+            .collect(),
+        correlation: est.correlation.as_ref().map(|m| Correlation {
+            names: est.free_names.clone(),
+            matrix: m.clone(),
+        }),
+        flags: est.flags.clone(),
+        starts: est.starts.clone(),
+        state_space: zone_names(model.state_space(&est.theta), job),
+        noise: Noise {
+            process_covariance: noise.qc,
+            measurement_variance: noise.r,
+            x0: noise.x0,
+            p0: noise.p0,
+        },
+    })
+}
+
+/// The structure's generic names made the zone's: `Ti` -> `Ti_living`, `Q` -> `Q_living`, output `T_living`.
+fn zone_names(mut ss: StateSpace, job: &ZoneJob) -> StateSpace {
+    ss.states = ss
+        .states
+        .iter()
+        .map(|s| format!("{s}_{}", job.zone))
+        .collect();
+    ss.inputs = ss.inputs.iter().map(|i| job.columns[i].clone()).collect();
+    ss.outputs = vec![format!("T_{}", job.zone)];
+    ss
+}
+
+/// The lowest BIC among attempts whose estimation did not fail (among all, if every one did).
+fn choose(attempts: &[Attempt]) -> String {
+    let ok = |a: &&Attempt| !a.flags.iter().any(Flag::is_failure);
+    let pool: Vec<&Attempt> = if attempts.iter().any(|a| ok(&a)) {
+        attempts.iter().filter(ok).collect()
+    } else {
+        attempts.iter().collect()
+    };
+    pool.iter()
+        .min_by(|a, b| a.bic.total_cmp(&b.bic))
+        .map(|a| a.structure.clone())
+        .unwrap_or_default()
+}
+
+fn print_table(job: &ZoneJob, attempts: &[Attempt], chosen: &str) {
+    println!(
+        "zone {} ({} samples every {} s)",
+        job.zone,
+        job.data.len(),
+        job.data.ts
+    );
+    println!(
+        "  {:<9} {:>6} {:>6} {:>11} {:>11} {:>11} {:>10} {:>8}  flags",
+        "structure", "states", "params", "lnL", "AIC", "BIC", "RMSE1 [K]", "time [s]"
+    );
+    for a in attempts {
+        let mark = if a.structure == chosen { "*" } else { " " };
+        println!(
+            "{mark} {:<9} {:>6} {:>6} {:>11.1} {:>11.1} {:>11.1} {:>10.4} {:>8.2}  {}",
+            a.structure,
+            a.n_states,
+            a.n_parameters,
+            a.log_likelihood,
+            a.aic,
+            a.bic,
+            a.one_step_rmse,
+            a.seconds,
+            flag_summary(&a.flags)
+        );
+    }
+    println!("  * chosen: lowest BIC");
+}
+
+fn flag_summary(flags: &[Flag]) -> String {
+    flags
+        .iter()
+        .map(|f| match f {
+            Flag::NotConverged { .. } => "not converged".to_string(),
+            Flag::SingularHessian => "singular Hessian".to_string(),
+            Flag::AtBound { parameter } => format!("{parameter} at bound"),
+            Flag::Ridge { parameters, .. } => format!("ridge {}~{}", parameters[0], parameters[1]),
+            Flag::LargeStdErr { parameter } => format!("{parameter} se>value"),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
