@@ -51,6 +51,10 @@ pub fn run(args: FitArgs) -> Result<()> {
         .map(|z| zone_job(&table, z, ts, rows.clone(), args.envelope_aperture))
         .collect::<Result<_>>()?;
     for job in &jobs {
+        let names: Vec<String> = job.columns.keys().cloned().collect();
+        job.data
+            .input_matrix(&names)
+            .map_err(|e| data_error(&table, job, rows.start, e))?;
         warn_constant_inputs(&table, job);
     }
     let tasks: Vec<(usize, &'static dyn Structure)> = (0..jobs.len())

@@ -4,7 +4,6 @@
 //! Exit codes: 0 success; 1 the work failed (bad input file, unusable data:
 //! the message names file, column and row); 2 the command line was wrong.
 
-mod bench;
 mod fit;
 mod modelfile;
 mod table;
@@ -37,8 +36,6 @@ enum Command {
     /// Fit grey-box RC models of every zone by maximum likelihood.
     #[command(after_help = FIT_EXAMPLES)]
     Fit(FitCli),
-    /// Measure the estimator's speed (figures for BENCHMARKS.md).
-    Bench(bench::BenchArgs),
 }
 
 const FIT_EXAMPLES: &str = "\
@@ -159,6 +156,5 @@ fn run(cli: Cli) -> Result<()> {
             output: f.output,
             quiet: cli.quiet,
         }),
-        Command::Bench(b) => bench::run(b),
     }
 }

@@ -129,6 +129,10 @@ fn least_squares(rows: &[Vec<f64>], v: &[f64]) -> Option<DVector<f64>> {
     if rows.len() < k + 1 {
         return None;
     }
+    // nalgebra's SVD can loop forever on NaN: refuse non-finite data up front.
+    if rows.iter().flatten().chain(v).any(|x| !x.is_finite()) {
+        return None;
+    }
     let m = DMatrix::from_fn(rows.len(), k, |i, j| rows[i][j]);
     let x = m
         .svd(true, true)

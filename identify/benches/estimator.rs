@@ -1,0 +1,73 @@
+//! The estimator's speed on the sizes the issues name: one negative
+//! log-likelihood of a 3-state model over 1,700 samples, and complete fits
+//! with all their starts. Medians over repeats; run with
+//! `cargo bench -p identify --bench estimator`, record in BENCHMARKS.md.
+//! (No criterion: a median of wall times is all these figures need, and it
+//! spares every build 45 s.)
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::time::{Duration, Instant};
+
+use identify::{fit, Settings};
+
+const SAMPLES: usize = 1700;
+
+fn main() {
+    println!(
+        "identify estimator: {SAMPLES} samples every {} s, {} threads",
+        common::TS,
+        rayon::current_num_threads()
+    );
+    println!("{:<44} {:>10}", "what", "median");
+    for name in ["Ti", "TiTe", "TiTeTh"] {
+        let (model, theta, data) = common::synthetic(name, SAMPLES, 11);
+        let u = common::input_matrix(&model, &data);
+        let nll = median(2000, || {
+            std::hint::black_box(model.negative_log_likelihood(&theta, &data, &u));
+        });
+        let full = median(300, || {
+            std::hint::black_box(model.evaluate(&theta, &data, &u, true));
+        });
+        row(&format!("{name}: -lnL"), nll);
+        row(
+            &format!("{name}: -lnL + exact gradient + information"),
+            full,
+        );
+    }
+    for name in ["Ti", "TiTe", "TiTeTh"] {
+        let (model, _, data) = common::synthetic(name, SAMPLES, 11);
+        let settings = Settings::default();
+        let t = median(7, || {
+            std::hint::black_box(fit(&model, &data, &settings).expect("valid data"));
+        });
+        row(
+            &format!("{name}: complete fit, {} starts", settings.starts),
+            t,
+        );
+    }
+}
+
+fn row(what: &str, d: Duration) {
+    let s = d.as_secs_f64();
+    let shown = if s < 1e-3 {
+        format!("{:.1} us", s * 1e6)
+    } else {
+        format!("{:.1} ms", s * 1e3)
+    };
+    println!("{what:<44} {shown:>10}");
+}
+
+fn median(n: usize, mut f: impl FnMut()) -> Duration {
+    f();
+    let mut t: Vec<Duration> = (0..n)
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            start.elapsed()
+        })
+        .collect();
+    t.sort();
+    t[n / 2]
+}

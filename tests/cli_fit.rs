@@ -1,0 +1,320 @@
+//! `fsid fit` as a user runs it: real files, bad files, and what comes out.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use identify::scales::Scales;
+use identify::structures::{self, Options};
+use identify::{simulate, ZoneData, ZoneModel};
+use serde_json::Value;
+
+fn fsid(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fsid"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("fsid runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+fn shared(path: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/data")
+        .join(path)
+}
+
+/// A CSV of one zone `living` sampled from a TiTe model with known parameters.
+fn synthetic_csv(dir: &Path, n: usize) -> PathBuf {
+    let ts = 900.0;
+    let inputs = simulate::winter_inputs(n, ts, 7);
+    let data = ZoneData {
+        ts,
+        y: vec![20.0; n],
+        inputs,
+    };
+    let model = ZoneModel::new(
+        structures::by_name("TiTe").unwrap(),
+        Options::default(),
+        &Scales::from_data(&data),
+    );
+    // Ci, Ce, Rie, Rea, Aw, then noise and initial states.
+    let theta = [2e6, 1.5e7, 2e-3, 7e-3, 3.0, 0.002, 0.001, 0.1, 19.0, 18.0];
+    assert_eq!(model.names().len(), theta.len());
+    let ss = model.state_space(&theta);
+    let noise = model.noise(&theta);
+    let u = data.input_matrix(model.network.inputs()).unwrap();
+    let y = simulate::measurements(&ss, &noise.qc, noise.r, &noise.x0, &u, ts, 8);
+    let mut csv = String::from("time,Ta,Isol,T_living,Q_living\n");
+    for k in 0..n {
+        let get = |name: &str| data.input(name).unwrap()[k];
+        csv += &format!(
+            "{},{},{},{},{}\n",
+            k as f64 * ts,
+            get("Ta"),
+            get("Isol"),
+            y[(0, k)],
+            get("Q")
+        );
+    }
+    let path = dir.join("data.csv");
+    std::fs::write(&path, csv).unwrap();
+    path
+}
+
+/// Rewrite line `row` (1-based data row) of a CSV with `f`.
+fn edit_row(path: &Path, row: usize, f: impl Fn(&str) -> String) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let lines: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| if i == row { f(l) } else { l.to_string() })
+        .collect();
+    std::fs::write(path, lines.join("\n") + "\n").unwrap();
+}
+
+/// One error line naming what it must, a non-zero exit, and no model file.
+fn fails_with(dir: &Path, args: &[&str], needles: &[&str]) {
+    let out = fsid(args, dir);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("warning:")).collect();
+    assert_eq!(lines.len(), 1, "one line, got: {err}");
+    assert!(lines[0].starts_with("error: "), "{err}");
+    for n in needles {
+        assert!(lines[0].contains(n), "`{n}` missing from: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        !dir.join("model.json").exists(),
+        "a model file was left behind"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}
+
+#[test]
+fn fits_a_synthetic_zone_and_writes_the_documented_model_file() {
+    let dir = tempfile::tempdir().unwrap();
+    synthetic_csv(dir.path(), 1344);
+    let out = fsid(
+        &["fit", "data.csv", "--structure", "Ti,TiTe", "--starts", "4"],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(table.contains("zone living"), "{table}");
+    let model: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("model.json")).unwrap())
+            .unwrap();
+    assert_eq!(model["sampling_time"], 900.0);
+    assert_eq!(model["data"]["file"], "data.csv");
+    assert_eq!(model["data"]["sha256"].as_str().unwrap().len(), 64);
+    let zone = &model["zones"]["living"];
+    assert_eq!(zone["chosen"], "TiTe", "the true structure wins on BIC");
+    let tite = zone["attempts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["structure"] == "TiTe")
+        .unwrap();
+    let rie = &tite["parameters"]["Rie"];
+    let (v, se) = (
+        rie["value"].as_f64().unwrap(),
+        rie["std_err"].as_f64().unwrap(),
+    );
+    assert!((v - 2e-3).abs() < 3.0 * se, "Rie {v} +- {se}");
+    assert_eq!(
+        tite["state_space"]["states"],
+        serde_json::json!(["Ti_living", "Te_living"])
+    );
+    assert_eq!(
+        tite["state_space"]["outputs"],
+        serde_json::json!(["T_living"])
+    );
+    assert!(tite["state_space"]["inputs"]
+        .as_array()
+        .unwrap()
+        .contains(&"Q_living".into()));
+    assert_eq!(tite["state_space"]["a"].as_array().unwrap().len(), 2);
+    let rmse = tite["one_step_rmse"].as_f64().unwrap();
+    assert!(rmse > 0.05 && rmse < 0.3, "one-step RMSE {rmse}");
+    assert!(
+        tite["log_likelihood"].as_f64().unwrap()
+            > zone["attempts"][0]["log_likelihood"].as_f64().unwrap()
+    );
+}
+
+#[test]
+fn loads_the_dutch_house_with_flags_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = shared("measured/dutch_house_blg1/blg_1.csv");
+    let out = fsid(
+        &[
+            "fit",
+            data.to_str().unwrap(),
+            "--delimiter",
+            ";",
+            "--time",
+            "t",
+            "--rename",
+            "yTi=T_house",
+            "--rename",
+            "Thm=Thm_house",
+            "--rename",
+            "Ps=Isol",
+            "--scale",
+            "Isol=1000",
+            "--structure",
+            "Ti,TiTe",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let model: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("model.json")).unwrap())
+            .unwrap();
+    assert_eq!(model["data"]["rows"], 4181);
+    let attempts = model["zones"]["house"]["attempts"].as_array().unwrap();
+    let ll: Vec<f64> = attempts
+        .iter()
+        .map(|a| a["log_likelihood"].as_f64().unwrap())
+        .collect();
+    assert!(ll[1] > ll[0], "lnL TiTe {} > Ti {}", ll[1], ll[0]);
+    assert_eq!(model["zones"]["house"]["columns"]["Thm"], "Thm_house");
+}
+
+#[test]
+fn gaps_in_the_temperature_are_skipped_updates() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = synthetic_csv(dir.path(), 800);
+    for row in [10, 11, 12, 400] {
+        edit_row(&path, row, |l| {
+            let mut cells: Vec<&str> = l.split(',').collect();
+            cells[3] = "";
+            cells.join(",")
+        });
+    }
+    let out = fsid(&["fit", "data.csv", "--structure", "Ti", "-q"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn an_input_that_never_changes_is_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = synthetic_csv(dir.path(), 800);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let flat: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let mut c: Vec<String> = l.split(',').map(str::to_string).collect();
+            if i > 0 {
+                c[2] = "0".into();
+            }
+            c.join(",")
+        })
+        .collect();
+    std::fs::write(&path, flat.join("\n")).unwrap();
+    let out = fsid(&["fit", "data.csv", "--structure", "Ti", "-q"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("warning:") && err.contains("`Isol` never changes") && err.contains("Aw"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_files_get_one_clear_line_and_no_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let fit = ["fit", "data.csv", "--structure", "Ti", "--starts", "2"];
+
+    synthetic_csv(d, 300);
+    fails_with(d, &["fit", "nothere.csv"], &["nothere.csv", "no such file"]);
+    fails_with(
+        d,
+        &["fit", "data.csv", "--structure", "TiXx"],
+        &["TiXx", "unknown structure", "TiTeTh"],
+    );
+    fails_with(
+        d,
+        &["fit", "data.csv", "--zone", "attic"],
+        &["T_attic", "living"],
+    );
+    fails_with(
+        d,
+        &["fit", "data.csv", "--train", "1e9..2e9"],
+        &["--train", "no rows"],
+    );
+
+    // A missing column.
+    let path = synthetic_csv(d, 300);
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("time,Ta,", "time,Tamb,");
+    std::fs::write(&path, text).unwrap();
+    fails_with(d, &fit, &["data.csv", "missing column `Ta`"]);
+
+    // A word among the numbers.
+    let path = synthetic_csv(d, 300);
+    edit_row(&path, 57, |l| {
+        let mut c: Vec<&str> = l.split(',').collect();
+        c[1] = "warm";
+        c.join(",")
+    });
+    fails_with(d, &fit, &["data.csv", "`Ta`", "row 57", "`warm`"]);
+
+    // Time that goes backwards, and time that repeats.
+    let path = synthetic_csv(d, 300);
+    edit_row(&path, 101, |l| {
+        l.replacen(&l[..l.find(',').unwrap()], "0", 1)
+    });
+    fails_with(d, &fit, &["data.csv", "row 101", "backwards"]);
+    let path = synthetic_csv(d, 300);
+    edit_row(&path, 101, |l| {
+        l.replacen(&l[..l.find(',').unwrap()], "89100", 1)
+    });
+    fails_with(d, &fit, &["data.csv", "row 101", "repeats"]);
+
+    // Irregular sampling.
+    let path = synthetic_csv(d, 300);
+    edit_row(&path, 150, |l| {
+        l.replacen(&l[..l.find(',').unwrap()], "134200", 1)
+    });
+    fails_with(
+        d,
+        &fit,
+        &["data.csv", "row 150", "irregular sampling", "900"],
+    );
+
+    // A gap in an input.
+    let path = synthetic_csv(d, 300);
+    edit_row(&path, 42, |l| {
+        let mut c: Vec<&str> = l.split(',').collect();
+        c[4] = "";
+        c.join(",")
+    });
+    fails_with(
+        d,
+        &fit,
+        &[
+            "data.csv",
+            "`Q_living`",
+            "row 42",
+            "inputs must be complete",
+        ],
+    );
+
+    // Too little data.
+    synthetic_csv(d, 5);
+    fails_with(d, &fit, &["data.csv", "too little data"]);
+}
