@@ -25,6 +25,7 @@ pub mod scales;
 pub mod simulate;
 pub mod statespace;
 pub mod structures;
+pub mod validation;
 
 pub use data::ZoneData;
 pub use estimate::{fit, Estimate, Settings};

@@ -1,0 +1,272 @@
+//! How good is a zone model, and the controller model made of all of them:
+//! the four RMSEs of the paper's figure 4, aggregation of the zone models into
+//! one block-diagonal state space, and its controllability.
+
+use std::ops::Range;
+
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use crate::discretize;
+use crate::kalman::KalmanFilter;
+use crate::model::Noise;
+use crate::statespace::{DiscreteStateSpace, StateSpace};
+
+/// The paper's figure 4 for one zone, in K.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Scores {
+    /// Pure simulation over the training window from the estimated initial state.
+    pub rmse_sim_train: f64,
+    /// Pure simulation over the validation window, from the Kalman estimate at its first sample.
+    pub rmse_sim_validation: f64,
+    /// One-step-ahead predictions over the validation window.
+    pub rmse_one_step: f64,
+    /// The Kalman-updated output over the validation window.
+    pub rmse_kalman_updated: f64,
+}
+
+/// The initial covariance of a filter started from the first measurement on every state, K^2.
+const COLD_START_P0: f64 = 10.0;
+
+/// Score a model on measurements `y` with inputs `u` (ordered as `ss.inputs`,
+/// one column per sample). The filter for the validation scores runs from the
+/// first sample of the record with every state at the first measurement, so
+/// the validation window may lie before or after the training one.
+pub fn scores(
+    ss: &StateSpace,
+    noise: &Noise,
+    ts: f64,
+    u: &DMatrix<f64>,
+    y: &[f64],
+    train: Range<usize>,
+    validation: Range<usize>,
+) -> Scores {
+    let model = discrete(ss, noise, ts);
+    let sim_train = simulate(&model.0, &noise.x0, u, train.clone());
+    let mut filter = cold_filter(&model, noise, y);
+    let (mut one_step, mut updated) = (Vec::new(), Vec::new());
+    let mut x_validation = None;
+    for k in 0..validation.end {
+        let uk = u.column(k).into_owned();
+        let yk = DVector::from_element(1, y[k]);
+        let predicted = filter.output(&uk)[0];
+        filter.update(&yk, &uk);
+        if k == validation.start {
+            x_validation = Some(filter.x.clone());
+        }
+        if k >= validation.start {
+            one_step.push(y[k] - predicted);
+            updated.push(y[k] - filter.output(&uk)[0]);
+        }
+        filter.predict(&uk);
+    }
+    let x0 = x_validation.expect("validation window inside the record");
+    let sim_validation = simulate(&model.0, x0.as_slice(), u, validation.clone());
+    Scores {
+        rmse_sim_train: rmse_against(&sim_train, &y[train]),
+        rmse_sim_validation: rmse_against(&sim_validation, &y[validation]),
+        rmse_one_step: rms(&one_step),
+        rmse_kalman_updated: rms(&updated),
+    }
+}
+
+fn discrete(ss: &StateSpace, noise: &Noise, ts: f64) -> (DiscreteStateSpace, DMatrix<f64>) {
+    let d = discretize::discretize(&ss.a, &ss.b, &noise.qc, ts);
+    let mut model = ss.c2d(ts);
+    model.a = d.ad;
+    model.b = d.bd;
+    (model, d.qd)
+}
+
+fn cold_filter(
+    model: &(DiscreteStateSpace, DMatrix<f64>),
+    noise: &Noise,
+    y: &[f64],
+) -> KalmanFilter {
+    let n = model.0.a.nrows();
+    let first = y.iter().copied().find(|v| v.is_finite()).unwrap_or(20.0);
+    KalmanFilter::new(
+        model.0.clone(),
+        model.1.clone(),
+        DMatrix::from_element(1, 1, noise.r),
+        DVector::from_element(n, first),
+        DMatrix::identity(n, n) * COLD_START_P0,
+    )
+}
+
+/// The output of a pure simulation over `window` from state `x0`.
+pub fn simulate(
+    model: &DiscreteStateSpace,
+    x0: &[f64],
+    u: &DMatrix<f64>,
+    window: Range<usize>,
+) -> Vec<f64> {
+    let u = u.columns(window.start, window.len()).into_owned();
+    model.simulate(x0, &u).row(0).iter().copied().collect()
+}
+
+fn rmse_against(sim: &[f64], y: &[f64]) -> f64 {
+    let e: Vec<f64> = sim.iter().zip(y).map(|(s, y)| y - s).collect();
+    rms(&e)
+}
+
+/// Root mean square over the finite entries.
+pub fn rms(e: &[f64]) -> f64 {
+    let finite: Vec<f64> = e.iter().copied().filter(|v| v.is_finite()).collect();
+    (finite.iter().map(|v| v * v).sum::<f64>() / finite.len().max(1) as f64).sqrt()
+}
+
+/// The controller model: the zone models side by side.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Aggregate {
+    pub state_space: StateSpace,
+    /// Continuous process-noise covariance, K^2/s.
+    #[serde(with = "crate::rows")]
+    pub process_covariance: DMatrix<f64>,
+    /// Measurement-noise covariance of the outputs, K^2.
+    #[serde(with = "crate::rows")]
+    pub measurement_covariance: DMatrix<f64>,
+    pub x0: Vec<f64>,
+    #[serde(with = "crate::rows")]
+    pub p0: DMatrix<f64>,
+}
+
+/// Put zone models (with named inputs) into one block-diagonal state space.
+/// Inputs that only some zones take (their own heating) come first, in zone
+/// order; then the inputs every zone shares (`Ta`, `Isol`).
+pub fn aggregate(zones: &[(&StateSpace, &Noise)]) -> Aggregate {
+    let shared: Vec<String> = zones[0]
+        .0
+        .inputs
+        .iter()
+        .filter(|i| zones.iter().all(|(ss, _)| ss.inputs.contains(i)))
+        .cloned()
+        .collect();
+    let mut inputs: Vec<String> = Vec::new();
+    for (ss, _) in zones {
+        for i in &ss.inputs {
+            if !shared.contains(i) && !inputs.contains(i) {
+                inputs.push(i.clone());
+            }
+        }
+    }
+    inputs.extend(shared);
+    let n: usize = zones.iter().map(|(ss, _)| ss.n_states()).sum();
+    let p: usize = zones.iter().map(|(ss, _)| ss.n_outputs()).sum();
+    let m = inputs.len();
+    let mut agg = Aggregate {
+        state_space: StateSpace {
+            a: DMatrix::zeros(n, n),
+            b: DMatrix::zeros(n, m),
+            c: DMatrix::zeros(p, n),
+            d: DMatrix::zeros(p, m),
+            states: Vec::new(),
+            inputs: inputs.clone(),
+            outputs: Vec::new(),
+        },
+        process_covariance: DMatrix::zeros(n, n),
+        measurement_covariance: DMatrix::zeros(p, p),
+        x0: Vec::new(),
+        p0: DMatrix::zeros(n, n),
+    };
+    let (mut row, mut out) = (0, 0);
+    for (ss, noise) in zones {
+        let (ni, pi) = (ss.n_states(), ss.n_outputs());
+        let s = &mut agg.state_space;
+        s.a.view_mut((row, row), (ni, ni)).copy_from(&ss.a);
+        s.c.view_mut((out, row), (pi, ni)).copy_from(&ss.c);
+        for (j, name) in ss.inputs.iter().enumerate() {
+            let col = inputs
+                .iter()
+                .position(|i| i == name)
+                .expect("collected above");
+            s.b.view_mut((row, col), (ni, 1)).copy_from(&ss.b.column(j));
+            s.d.view_mut((out, col), (pi, 1)).copy_from(&ss.d.column(j));
+        }
+        s.states.extend(ss.states.iter().cloned());
+        s.outputs.extend(ss.outputs.iter().cloned());
+        agg.process_covariance
+            .view_mut((row, row), (ni, ni))
+            .copy_from(&noise.qc);
+        agg.p0.view_mut((row, row), (ni, ni)).copy_from(&noise.p0);
+        for o in 0..pi {
+            agg.measurement_covariance[(out + o, out + o)] = noise.r;
+        }
+        agg.x0.extend(noise.x0.iter().copied());
+        row += ni;
+        out += pi;
+    }
+    agg
+}
+
+/// The Popov-Belevitch-Hautus test: `(A, B)` is controllable when
+/// `[A - lambda I, B]` has full row rank for every eigenvalue `lambda` of `A`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Controllability {
+    pub controllable: bool,
+    /// The smallest over all eigenvalues of `sigma_min / sigma_max` of
+    /// `[A - lambda I, B]`, with `A` scaled to unit norm and every column of `B` too.
+    pub margin: f64,
+    pub tolerance: f64,
+    /// The eigenvalue (1/s, real part) whose mode is hardest to reach.
+    pub weakest_mode: f64,
+}
+
+/// Below this relative singular value a mode counts as unreachable.
+pub const CONTROLLABILITY_TOLERANCE: f64 = 1e-8;
+
+pub fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Controllability {
+    let n = a.nrows();
+    let scale = a.norm().max(f64::MIN_POSITIVE);
+    let a = a / scale;
+    let columns: Vec<DVector<f64>> = b
+        .column_iter()
+        .filter(|c| c.norm() > 0.0)
+        .map(|c| c.normalize())
+        .collect();
+    let m = columns.len();
+    let mut worst = (f64::INFINITY, 0.0);
+    for lambda in a.complex_eigenvalues().iter() {
+        let mut pbh = DMatrix::from_element(n, n + m, Complex::new(0.0, 0.0));
+        for i in 0..n {
+            for j in 0..n {
+                pbh[(i, j)] = Complex::new(a[(i, j)], 0.0);
+            }
+            pbh[(i, i)] -= lambda;
+            for (k, c) in columns.iter().enumerate() {
+                pbh[(i, n + k)] = Complex::new(c[i], 0.0);
+            }
+        }
+        let sv = pbh.singular_values();
+        let ratio = sv.min() / sv.max().max(f64::MIN_POSITIVE);
+        if ratio < worst.0 {
+            worst = (ratio, lambda.re * scale);
+        }
+    }
+    Controllability {
+        controllable: worst.0 > CONTROLLABILITY_TOLERANCE,
+        margin: worst.0,
+        tolerance: CONTROLLABILITY_TOLERANCE,
+        weakest_mode: worst.1,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_mode_no_input_reaches_is_uncontrollable() {
+        let a =
+            DMatrix::from_row_slice(3, 3, &[-2e-4, 1e-4, 0.0, 1e-4, -3e-4, 0.0, 0.0, 0.0, -1e-5]);
+        let b = DMatrix::from_row_slice(3, 2, &[1e-6, 2e-5, 0.0, 0.0, 0.0, 0.0]);
+        let c = controllability(&a, &b);
+        assert!(!c.controllable, "{c:?}");
+        assert!((c.weakest_mode + 1e-5).abs() < 1e-12);
+        // Coupling the third state to the first makes it reachable.
+        let mut a2 = a.clone();
+        a2[(2, 0)] = 5e-6;
+        a2[(2, 2)] = -1.5e-5;
+        assert!(controllability(&a2, &b).controllable);
+    }
+}
