@@ -1,5 +1,8 @@
 //! `fsid fit`: every zone of a data file, every structure asked for, by
-//! maximum likelihood; a table on screen and `model.json` on disk.
+//! maximum likelihood on the training window; each attempt scored on the
+//! validation window by the RMSE of a pure simulation (the paper's
+//! criterion), the best chosen per zone, and the chosen zone models
+//! aggregated into one controller model. A table on screen, `model.json` on disk.
 
 use std::collections::BTreeMap;
 use std::io::Read;
@@ -11,12 +14,13 @@ use identify::data::DataError;
 use identify::estimate::{Estimate, Flag};
 use identify::scales::Scales;
 use identify::structures::{self, Heating, Options, Structure};
+use identify::validation;
 use identify::{Settings, StateSpace, ZoneData, ZoneModel};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 
-use crate::modelfile::{self, Attempt, Correlation, DataSource, ModelFile, Noise, Window};
+use crate::modelfile::{self, Aggregate, Attempt, Correlation, DataSource, ModelFile, Noise, Window};
 use crate::table::{ReadOptions, Table};
 
 /// What `fsid fit` was asked to do.
@@ -28,6 +32,7 @@ pub struct FitArgs {
     pub envelope_aperture: bool,
     pub settings: Settings,
     pub train: Option<String>,
+    pub validate: Option<String>,
     pub output: PathBuf,
     pub quiet: bool,
 }
@@ -35,6 +40,8 @@ pub struct FitArgs {
 /// One zone's data as the estimator takes it, with where it came from.
 struct ZoneJob {
     zone: String,
+    /// The whole record; the estimator sees the training rows of it (`data`).
+    record: ZoneData,
     data: ZoneData,
     options: Options,
     columns: BTreeMap<String, String>,
@@ -43,7 +50,7 @@ struct ZoneJob {
 pub fn run(args: FitArgs) -> Result<()> {
     let table = Table::read(&args.data, &args.read)?;
     let ts = table.sampling_time()?;
-    let rows = train_rows(&table, args.train.as_deref())?;
+    let (rows, validate) = windows(&table, args.train.as_deref(), args.validate.as_deref())?;
     let zones = zones(&table, &args.zones)?;
     let structures = chosen_structures(&args.structures)?;
     let jobs: Vec<ZoneJob> = zones
@@ -52,9 +59,9 @@ pub fn run(args: FitArgs) -> Result<()> {
         .collect::<Result<_>>()?;
     for job in &jobs {
         let names: Vec<String> = job.columns.keys().cloned().collect();
-        job.data
+        job.record
             .input_matrix(&names)
-            .map_err(|e| data_error(&table, job, rows.start, e))?;
+            .map_err(|e| data_error(&table, job, 0, e))?;
         warn_constant_inputs(&table, job);
     }
     let tasks: Vec<(usize, &'static dyn Structure)> = (0..jobs.len())
@@ -62,7 +69,7 @@ pub fn run(args: FitArgs) -> Result<()> {
         .collect();
     let bar = progress(tasks.len(), args.quiet);
     let failure = Mutex::new(None);
-    let estimates: Vec<Option<(usize, ZoneModel, Estimate)>> = tasks
+    let attempts: Vec<Option<(usize, Attempt)>> = tasks
         .par_iter()
         .map(|&(j, s)| {
             let job = &jobs[j];
@@ -71,7 +78,7 @@ pub fn run(args: FitArgs) -> Result<()> {
             let result = identify::fit(&model, &job.data, &args.settings);
             bar.inc(1);
             match result {
-                Ok(e) => Some((j, model, e)),
+                Ok(est) => Some((j, attempt(job, &model, &est, rows.clone(), validate.clone()))),
                 Err(e) => {
                     failure
                         .lock()
@@ -86,23 +93,26 @@ pub fn run(args: FitArgs) -> Result<()> {
     if let Some(e) = failure.into_inner().unwrap() {
         return Err(e);
     }
+    let window = |r: &std::ops::Range<usize>| Window {
+        from: table.time[r.start],
+        to: table.time[r.end - 1] + ts,
+    };
     let mut file = ModelFile {
         fsid_version: env!("CARGO_PKG_VERSION").to_string(),
         data: source(&table)?,
         sampling_time: ts,
-        train: Window {
-            from: table.time[rows.start],
-            to: table.time[rows.end - 1] + ts,
-        },
+        train: window(&rows),
+        validate: window(&validate),
         zones: BTreeMap::new(),
+        aggregate: None,
     };
     for (j, job) in jobs.iter().enumerate() {
-        let attempts: Vec<Attempt> = estimates
+        let attempts: Vec<Attempt> = attempts
             .iter()
             .flatten()
-            .filter(|(k, _, _)| *k == j)
-            .map(|(_, model, est)| attempt(job, model, est))
-            .collect::<Result<_>>()?;
+            .filter(|(k, _)| *k == j)
+            .map(|(_, a)| a.clone())
+            .collect();
         let chosen = choose(&attempts);
         if !args.quiet {
             print_table(job, &attempts, &chosen);
@@ -111,13 +121,18 @@ pub fn run(args: FitArgs) -> Result<()> {
             job.zone.clone(),
             modelfile::Zone {
                 chosen,
-                criterion: "bic".into(),
+                criterion: "rmse_sim_validation".into(),
                 columns: job.columns.clone(),
                 measured: format!("T_{}", job.zone),
                 attempts,
             },
         );
     }
+    let aggregate = Aggregate::of(&file.zones, ts);
+    if !args.quiet {
+        print_aggregate(&aggregate);
+    }
+    file.aggregate = Some(aggregate);
     modelfile::write_atomic(&args.output, &file)?;
     if !args.quiet {
         println!("wrote {}", args.output.display());
@@ -125,33 +140,47 @@ pub fn run(args: FitArgs) -> Result<()> {
     Ok(())
 }
 
-/// The rows of the training window `FROM..TO` (either end may be left open).
-fn train_rows(table: &Table, train: Option<&str>) -> Result<std::ops::Range<usize>> {
+/// The training and validation rows. By default the first and second half;
+/// with one window given, the other is the rest after it (or before it).
+fn windows(
+    table: &Table,
+    train: Option<&str>,
+    validate: Option<&str>,
+) -> Result<(std::ops::Range<usize>, std::ops::Range<usize>)> {
     let file = table.path.display();
-    let Some(spec) = train else {
-        return Ok(0..table.len());
-    };
-    let (from, to) = spec.split_once("..").ok_or_else(|| {
-        anyhow!("--train `{spec}`: expected FROM..TO, such as 0..1209600 or 2021-11-22..2021-12-06")
-    })?;
-    let bound = |s: &str, default: f64| -> Result<f64> {
-        if s.trim().is_empty() {
-            return Ok(default);
+    let n = table.len();
+    let rest = |w: &std::ops::Range<usize>, flag: &str| -> Result<std::ops::Range<usize>> {
+        if w.end < n {
+            Ok(w.end..n)
+        } else if w.start > 0 {
+            Ok(0..w.start)
+        } else {
+            bail!("{file}: {flag} covers all the data: give the other window too")
         }
-        crate::table::parse_time(s, table.timestamps)
-            .ok_or_else(|| anyhow!("--train `{spec}`: `{s}` is not a time of this file (seconds, or a timestamp when the file has them)"))
     };
-    let (t0, t1) = (bound(from, f64::NEG_INFINITY)?, bound(to, f64::INFINITY)?);
-    let start = table.time.partition_point(|&t| t < t0);
-    let end = table.time.partition_point(|&t| t < t1);
-    if start >= end {
+    let (t, v) = match (train, validate) {
+        (None, None) => (0..n / 2, n / 2..n),
+        (Some(t), None) => {
+            let t = table.window(t, "--train")?;
+            let v = rest(&t, "--train")?;
+            (t, v)
+        }
+        (None, Some(v)) => {
+            let v = table.window(v, "--validate")?;
+            (rest(&v, "--validate")?, v)
+        }
+        (Some(t), Some(v)) => (table.window(t, "--train")?, table.window(v, "--validate")?),
+    };
+    if t.start < v.end && v.start < t.end {
         bail!(
-            "{file}: --train `{spec}` holds no rows: the data runs from {} to {}",
-            table.time[0],
-            table.time[table.len() - 1]
+            "{file}: the validation window ({} to {}) overlaps the training window ({} to {}): validate on data the fit has not seen",
+            table.show_time(table.time[v.start]),
+            table.show_time(table.time[v.end - 1]),
+            table.show_time(table.time[t.start]),
+            table.show_time(table.time[t.end - 1])
         );
     }
-    Ok(start..end)
+    Ok((t, v))
 }
 
 /// The zones: every `T_<zone>` column, or those named by `--zone`.
@@ -219,15 +248,16 @@ fn zone_job(
     columns.insert("Ta".to_string(), "Ta".to_string());
     columns.insert("Isol".to_string(), "Isol".to_string());
     columns.insert(heat_input.to_string(), heat_column);
-    let y = table.column(&format!("T_{zone}"))?[rows.clone()].to_vec();
+    let y = table.column(&format!("T_{zone}"))?;
     let mut inputs = Vec::new();
     for (input, column) in &columns {
-        let values = table.column(column)?;
-        inputs.push((input.clone(), values[rows.clone()].to_vec()));
+        inputs.push((input.clone(), table.column(column)?));
     }
+    let record = ZoneData { ts, y, inputs };
     Ok(ZoneJob {
         zone: zone.to_string(),
-        data: ZoneData { ts, y, inputs },
+        data: record.slice(rows),
+        record,
         options: Options {
             heating,
             envelope_aperture,
@@ -305,19 +335,25 @@ fn source(table: &Table) -> Result<DataSource> {
     })
 }
 
-fn attempt(job: &ZoneJob, model: &ZoneModel, est: &Estimate) -> Result<Attempt> {
-    let run = model
-        .filter_run(&est.theta, &job.data)
-        .map_err(|e| anyhow!("zone `{}`: {e}", job.zone))?;
-    let e: Vec<f64> = run
-        .innovations
-        .iter()
-        .copied()
-        .filter(|x| x.is_finite())
-        .collect();
-    let one_step_rmse = (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt();
+fn attempt(
+    job: &ZoneJob,
+    model: &ZoneModel,
+    est: &Estimate,
+    train: std::ops::Range<usize>,
+    validate: std::ops::Range<usize>,
+) -> Attempt {
     let noise = model.noise(&est.theta);
-    Ok(Attempt {
+    let ss = model.state_space(&est.theta);
+    let u = job
+        .record
+        .input_matrix(model.network.inputs())
+        .expect("inputs checked before fitting");
+    let scores = validation::scores(&ss, &noise, job.data.ts, &u, &job.record.y, train, validate);
+    let one_step_rmse = model
+        .filter_run(&est.theta, &job.data)
+        .map(|run| validation::rms(run.innovations.as_slice()))
+        .expect("inputs checked before fitting");
+    Attempt {
         structure: est.structure.clone(),
         n_states: model.n_states(),
         log_likelihood: est.log_likelihood,
@@ -325,27 +361,23 @@ fn attempt(job: &ZoneJob, model: &ZoneModel, est: &Estimate) -> Result<Attempt> 
         aic: est.aic,
         bic: est.bic,
         one_step_rmse,
+        scores,
         seconds: est.seconds,
-        parameters: est
-            .names
-            .iter()
-            .cloned()
-            .zip(est.parameters.iter().cloned())
-            .collect(),
+        parameters: est.names.iter().cloned().zip(est.parameters.iter().cloned()).collect(),
         correlation: est.correlation.as_ref().map(|m| Correlation {
             names: est.free_names.clone(),
             matrix: m.clone(),
         }),
         flags: est.flags.clone(),
         starts: est.starts.clone(),
-        state_space: zone_names(model.state_space(&est.theta), job),
+        state_space: zone_names(ss, job),
         noise: Noise {
             process_covariance: noise.qc,
             measurement_variance: noise.r,
             x0: noise.x0,
             p0: noise.p0,
         },
-    })
+    }
 }
 
 /// The structure's generic names made the zone's: `Ti` -> `Ti_living`, `Q` -> `Q_living`, output `T_living`.
@@ -360,7 +392,8 @@ fn zone_names(mut ss: StateSpace, job: &ZoneJob) -> StateSpace {
     ss
 }
 
-/// The lowest BIC among attempts whose estimation did not fail (among all, if every one did).
+/// The lowest validation RMSE of a pure simulation among attempts whose
+/// estimation did not fail (among all, if every one did).
 fn choose(attempts: &[Attempt]) -> String {
     let ok = |a: &&Attempt| !a.flags.iter().any(Flag::is_failure);
     let pool: Vec<&Attempt> = if attempts.iter().any(|a| ok(&a)) {
@@ -369,7 +402,7 @@ fn choose(attempts: &[Attempt]) -> String {
         attempts.iter().collect()
     };
     pool.iter()
-        .min_by(|a, b| a.bic.total_cmp(&b.bic))
+        .min_by(|a, b| a.scores.rmse_sim_validation.total_cmp(&b.scores.rmse_sim_validation))
         .map(|a| a.structure.clone())
         .unwrap_or_default()
 }
@@ -382,13 +415,13 @@ fn print_table(job: &ZoneJob, attempts: &[Attempt], chosen: &str) {
         job.data.ts
     );
     println!(
-        "  {:<9} {:>6} {:>6} {:>11} {:>11} {:>11} {:>10} {:>8}  flags",
-        "structure", "states", "params", "lnL", "AIC", "BIC", "RMSE1 [K]", "time [s]"
+        "  {:<9} {:>6} {:>6} {:>11} {:>11} {:>11} {:>9} {:>9} {:>8}  flags",
+        "structure", "states", "params", "lnL", "AIC", "BIC", "1-step", "sim val", "time [s]"
     );
     for a in attempts {
         let mark = if a.structure == chosen { "*" } else { " " };
         println!(
-            "{mark} {:<9} {:>6} {:>6} {:>11.1} {:>11.1} {:>11.1} {:>10.4} {:>8.2}  {}",
+            "{mark} {:<9} {:>6} {:>6} {:>11.1} {:>11.1} {:>11.1} {:>9.4} {:>9.4} {:>8.2}  {}",
             a.structure,
             a.n_states,
             a.n_parameters,
@@ -396,11 +429,26 @@ fn print_table(job: &ZoneJob, attempts: &[Attempt], chosen: &str) {
             a.aic,
             a.bic,
             a.one_step_rmse,
+            a.scores.rmse_sim_validation,
             a.seconds,
             flag_summary(&a.flags)
         );
     }
-    println!("  * chosen: lowest BIC");
+    println!("  lnL, AIC, BIC and 1-step RMSE [K] on the training window; sim val: RMSE [K] of a pure simulation of the validation window");
+    println!("  * chosen: lowest sim val");
+}
+
+fn print_aggregate(agg: &Aggregate) {
+    let c = &agg.controllability;
+    println!(
+        "aggregate: {} states, {} inputs, {} outputs; {} (PBH margin {:.2e}, tolerance {:.0e})",
+        agg.n_states,
+        agg.state_space.n_inputs(),
+        agg.state_space.n_outputs(),
+        if c.controllable { "controllable" } else { "NOT controllable" },
+        c.margin,
+        c.tolerance
+    );
 }
 
 fn flag_summary(flags: &[Flag]) -> String {

@@ -46,7 +46,7 @@ or `Thm_<zone>` (heating medium temperature, degC). Renames apply first, then sc
 Examples:
   fsid fit data.csv
   fsid fit data.csv --zone living --structure Ti,TiTe,TiTeTh --starts 12 -o living.json
-  fsid fit data.csv --train 2021-01-01..2021-01-15
+  fsid fit data.csv --train 2021-01-01..2021-01-15 --validate 2021-01-15..2021-02-01
   # the Dutch house of Leprince et al. (';'-separated, solar in kW/m2):
   fsid fit blg_1.csv --delimiter ';' --time t --rename yTi=T_house \\
       --rename Thm=Thm_house --rename Ps=Isol --scale Isol=1000";
@@ -72,9 +72,12 @@ struct FitCli {
     /// Seed of the initial guesses.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Training window FROM..TO (seconds of the time column, or timestamps; either end may be open).
+    /// Training window FROM..TO (seconds of the time column, or timestamps; either end may be open). Default: the first half.
     #[arg(long, value_name = "FROM..TO")]
     train: Option<String>,
+    /// Validation window FROM..TO, which must not overlap training. Default: the second half (or the rest beside --train).
+    #[arg(long, value_name = "FROM..TO")]
+    validate: Option<String>,
     /// Where to write the model.
     #[arg(short, long, default_value = "model.json")]
     output: PathBuf,
@@ -153,6 +156,7 @@ fn run(cli: Cli) -> Result<()> {
             envelope_aperture: f.envelope_aperture,
             settings: Settings::default().starts(f.starts).seed(f.seed),
             train: f.train,
+            validate: f.validate,
             output: f.output,
             quiet: cli.quiet,
         }),

@@ -8,6 +8,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use identify::estimate::{Flag, Parameter, Start};
+use identify::validation::{self, Controllability, Scores};
 use identify::StateSpace;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -19,7 +20,10 @@ pub struct ModelFile {
     /// Seconds between samples.
     pub sampling_time: f64,
     pub train: Window,
+    pub validate: Window,
     pub zones: BTreeMap<String, Zone>,
+    /// The chosen zone models as one controller model.
+    pub aggregate: Option<Aggregate>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -40,7 +44,8 @@ pub struct Window {
 pub struct Zone {
     /// The structure chosen for this zone.
     pub chosen: String,
-    /// How it was chosen: `bic` (lowest BIC among the attempts that did not fail).
+    /// How it was chosen: `rmse_sim_validation`, the lowest RMSE of a pure
+    /// simulation of the validation window among the attempts that did not fail.
     pub criterion: String,
     /// Which data columns feed the model's inputs, by input name (`Ta`, `Isol`, `Q` or `Thm`).
     pub columns: BTreeMap<String, String>,
@@ -61,6 +66,8 @@ pub struct Attempt {
     pub bic: f64,
     /// RMS of the one-step-ahead prediction errors on the training data, K.
     pub one_step_rmse: f64,
+    /// The paper's figure 4 (simulation on training and validation, one-step and Kalman-updated on validation), K.
+    pub scores: Scores,
     pub seconds: f64,
     pub parameters: BTreeMap<String, Parameter>,
     pub correlation: Option<Correlation>,
@@ -90,6 +97,97 @@ pub struct Noise {
     /// Initial state covariance, K^2.
     #[serde(with = "identify::rows")]
     pub p0: DMatrix<f64>,
+}
+
+/// The controller model: the chosen zone models side by side.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Aggregate {
+    pub n_states: usize,
+    /// `(zone, structure)` in state order.
+    pub zones: Vec<(String, String)>,
+    /// Continuous; inputs `Q_<zone>` (or `Thm_<zone>`) for every zone, then `Ta`, `Isol`; outputs `T_<zone>`.
+    pub state_space: StateSpace,
+    /// The same, discretized for the data's sampling time, with its process noise.
+    pub discrete: Discrete,
+    /// Continuous process-noise covariance, K^2/s.
+    #[serde(with = "identify::rows")]
+    pub process_covariance: DMatrix<f64>,
+    /// Measurement-noise covariance of the outputs, K^2.
+    #[serde(with = "identify::rows")]
+    pub measurement_covariance: DMatrix<f64>,
+    /// Initial state (degC) and its covariance (K^2), for the observer.
+    pub x0: Vec<f64>,
+    #[serde(with = "identify::rows")]
+    pub p0: DMatrix<f64>,
+    pub controllability: Controllability,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Discrete {
+    pub ts: f64,
+    #[serde(with = "identify::rows")]
+    pub a: DMatrix<f64>,
+    #[serde(with = "identify::rows")]
+    pub b: DMatrix<f64>,
+    /// Discrete process-noise covariance `Qd`, K^2.
+    #[serde(with = "identify::rows")]
+    pub process_covariance: DMatrix<f64>,
+}
+
+impl Aggregate {
+    /// The chosen attempt of every zone, side by side.
+    pub fn of(zones: &BTreeMap<String, Zone>, ts: f64) -> Aggregate {
+        let chosen: Vec<(&String, &Attempt)> = zones
+            .iter()
+            .map(|(name, z)| (name, z.chosen_attempt()))
+            .collect();
+        let noises: Vec<identify::model::Noise> = chosen.iter().map(|(_, a)| a.noise.identified()).collect();
+        let parts: Vec<_> = chosen
+            .iter()
+            .zip(&noises)
+            .map(|((_, a), n)| (&a.state_space, n))
+            .collect();
+        let agg = validation::aggregate(&parts);
+        let ss = agg.state_space;
+        let d = identify::discretize::discretize(&ss.a, &ss.b, &agg.process_covariance, ts);
+        Aggregate {
+            n_states: ss.n_states(),
+            zones: chosen.iter().map(|(z, a)| ((*z).clone(), a.structure.clone())).collect(),
+            controllability: validation::controllability(&ss.a, &ss.b),
+            discrete: Discrete {
+                ts,
+                a: d.ad,
+                b: d.bd,
+                process_covariance: d.qd,
+            },
+            state_space: ss,
+            process_covariance: agg.process_covariance,
+            measurement_covariance: agg.measurement_covariance,
+            x0: agg.x0,
+            p0: agg.p0,
+        }
+    }
+}
+
+impl Zone {
+    pub fn chosen_attempt(&self) -> &Attempt {
+        self.attempts
+            .iter()
+            .find(|a| a.structure == self.chosen)
+            .expect("the chosen structure is one of the attempts")
+    }
+}
+
+impl Noise {
+    /// As the `identify` crate takes it.
+    pub fn identified(&self) -> identify::model::Noise {
+        identify::model::Noise {
+            qc: self.process_covariance.clone(),
+            r: self.measurement_variance,
+            x0: self.x0.clone(),
+            p0: self.p0.clone(),
+        }
+    }
 }
 
 /// Write `value` as pretty JSON to `path` through a temporary file in the same folder.

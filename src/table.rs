@@ -116,6 +116,48 @@ impl Table {
         Ok(values)
     }
 
+    /// The rows of a window `FROM..TO` given with `flag` (either end may be open):
+    /// seconds of the time column, or timestamps when the file has them.
+    pub fn window(&self, spec: &str, flag: &str) -> Result<std::ops::Range<usize>> {
+        let file = self.path.display();
+        let (from, to) = spec.split_once("..").ok_or_else(|| {
+            anyhow!("{flag} `{spec}`: expected FROM..TO, such as 0..1209600 or 2021-11-22..2021-12-06")
+        })?;
+        let bound = |s: &str, open: f64| -> Result<f64> {
+            if s.trim().is_empty() {
+                return Ok(open);
+            }
+            parse_time(s, self.timestamps).ok_or_else(|| {
+                anyhow!("{flag} `{spec}`: `{s}` is not a time of this file (seconds, or a timestamp when the file has them)")
+            })
+        };
+        let (t0, t1) = (bound(from, f64::NEG_INFINITY)?, bound(to, f64::INFINITY)?);
+        self.rows_between(t0, t1).ok_or_else(|| {
+            anyhow!(
+                "{file}: {flag} `{spec}` holds no rows: the data runs from {} to {}",
+                self.show_time(self.time[0]),
+                self.show_time(self.time[self.len() - 1])
+            )
+        })
+    }
+
+    /// The rows with `t0 <= time < t1`, if there are any.
+    pub fn rows_between(&self, t0: f64, t1: f64) -> Option<std::ops::Range<usize>> {
+        let start = self.time.partition_point(|&t| t < t0);
+        let end = self.time.partition_point(|&t| t < t1);
+        (start < end).then_some(start..end)
+    }
+
+    /// A time as the file wrote it: a timestamp or seconds.
+    pub fn show_time(&self, t: f64) -> String {
+        if self.timestamps {
+            DateTime::from_timestamp_millis((t * 1e3) as i64)
+                .map_or(t.to_string(), |d| d.format("%Y-%m-%d %H:%M:%S").to_string())
+        } else {
+            t.to_string()
+        }
+    }
+
     /// The sampling time, if the samples are regular (within 1 % of the median step).
     pub fn sampling_time(&self) -> Result<f64> {
         let file = self.path.display();
