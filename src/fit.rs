@@ -20,7 +20,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 
-use crate::modelfile::{self, Aggregate, Attempt, Correlation, DataSource, ModelFile, Noise, Window};
+use crate::modelfile::{
+    self, Aggregate, Attempt, Correlation, DataSource, ModelFile, Noise, Window,
+};
 use crate::table::{ReadOptions, Table};
 
 /// What `fsid fit` was asked to do.
@@ -78,7 +80,10 @@ pub fn run(args: FitArgs) -> Result<()> {
             let result = identify::fit(&model, &job.data, &args.settings);
             bar.inc(1);
             match result {
-                Ok(est) => Some((j, attempt(job, &model, &est, rows.clone(), validate.clone()))),
+                Ok(est) => Some((
+                    j,
+                    attempt(job, &model, &est, rows.clone(), validate.clone()),
+                )),
                 Err(e) => {
                     failure
                         .lock()
@@ -363,7 +368,12 @@ fn attempt(
         one_step_rmse,
         scores,
         seconds: est.seconds,
-        parameters: est.names.iter().cloned().zip(est.parameters.iter().cloned()).collect(),
+        parameters: est
+            .names
+            .iter()
+            .cloned()
+            .zip(est.parameters.iter().cloned())
+            .collect(),
         correlation: est.correlation.as_ref().map(|m| Correlation {
             names: est.free_names.clone(),
             matrix: m.clone(),
@@ -392,8 +402,14 @@ fn zone_names(mut ss: StateSpace, job: &ZoneJob) -> StateSpace {
     ss
 }
 
-/// The lowest validation RMSE of a pure simulation among attempts whose
-/// estimation did not fail (among all, if every one did).
+/// Validation RMSEs within this share of the best count as equally good.
+const PARSIMONY: f64 = 0.02;
+
+/// The cross-validated choice: among attempts whose estimation did not fail
+/// (among all, if every one did), the simplest one (fewest states, then fewest
+/// parameters) whose validation simulation RMSE is within 2 % of the best. A
+/// structure that nests the truth fits as well to the last decimal; this keeps
+/// the choice from turning on noise.
 fn choose(attempts: &[Attempt]) -> String {
     let ok = |a: &&Attempt| !a.flags.iter().any(Flag::is_failure);
     let pool: Vec<&Attempt> = if attempts.iter().any(|a| ok(&a)) {
@@ -401,8 +417,15 @@ fn choose(attempts: &[Attempt]) -> String {
     } else {
         attempts.iter().collect()
     };
+    let rmse = |a: &&Attempt| a.scores.rmse_sim_validation;
+    let best = pool.iter().map(rmse).fold(f64::INFINITY, f64::min);
     pool.iter()
-        .min_by(|a, b| a.scores.rmse_sim_validation.total_cmp(&b.scores.rmse_sim_validation))
+        .filter(|a| rmse(a) <= best * (1.0 + PARSIMONY))
+        .min_by(|a, b| {
+            (a.n_states, a.n_parameters)
+                .cmp(&(b.n_states, b.n_parameters))
+                .then(rmse(a).total_cmp(&rmse(b)))
+        })
         .map(|a| a.structure.clone())
         .unwrap_or_default()
 }
@@ -435,7 +458,7 @@ fn print_table(job: &ZoneJob, attempts: &[Attempt], chosen: &str) {
         );
     }
     println!("  lnL, AIC, BIC and 1-step RMSE [K] on the training window; sim val: RMSE [K] of a pure simulation of the validation window");
-    println!("  * chosen: lowest sim val");
+    println!("  * chosen: the simplest within 2 % of the lowest sim val");
 }
 
 fn print_aggregate(agg: &Aggregate) {
@@ -445,7 +468,11 @@ fn print_aggregate(agg: &Aggregate) {
         agg.n_states,
         agg.state_space.n_inputs(),
         agg.state_space.n_outputs(),
-        if c.controllable { "controllable" } else { "NOT controllable" },
+        if c.controllable {
+            "controllable"
+        } else {
+            "NOT controllable"
+        },
         c.margin,
         c.tolerance
     );

@@ -44,8 +44,9 @@ pub struct Window {
 pub struct Zone {
     /// The structure chosen for this zone.
     pub chosen: String,
-    /// How it was chosen: `rmse_sim_validation`, the lowest RMSE of a pure
-    /// simulation of the validation window among the attempts that did not fail.
+    /// How it was chosen: `rmse_sim_validation`, the simplest attempt (fewest
+    /// states, then parameters) within 2 % of the lowest RMSE of a pure
+    /// simulation of the validation window, among the attempts that did not fail.
     pub criterion: String,
     /// Which data columns feed the model's inputs, by input name (`Ta`, `Isol`, `Q` or `Thm`).
     pub columns: BTreeMap<String, String>,
@@ -141,7 +142,8 @@ impl Aggregate {
             .iter()
             .map(|(name, z)| (name, z.chosen_attempt()))
             .collect();
-        let noises: Vec<identify::model::Noise> = chosen.iter().map(|(_, a)| a.noise.identified()).collect();
+        let noises: Vec<identify::model::Noise> =
+            chosen.iter().map(|(_, a)| a.noise.identified()).collect();
         let parts: Vec<_> = chosen
             .iter()
             .zip(&noises)
@@ -152,7 +154,10 @@ impl Aggregate {
         let d = identify::discretize::discretize(&ss.a, &ss.b, &agg.process_covariance, ts);
         Aggregate {
             n_states: ss.n_states(),
-            zones: chosen.iter().map(|(z, a)| ((*z).clone(), a.structure.clone())).collect(),
+            zones: chosen
+                .iter()
+                .map(|(z, a)| ((*z).clone(), a.structure.clone()))
+                .collect(),
             controllability: validation::controllability(&ss.a, &ss.b),
             discrete: Discrete {
                 ts,

@@ -121,7 +121,9 @@ impl Table {
     pub fn window(&self, spec: &str, flag: &str) -> Result<std::ops::Range<usize>> {
         let file = self.path.display();
         let (from, to) = spec.split_once("..").ok_or_else(|| {
-            anyhow!("{flag} `{spec}`: expected FROM..TO, such as 0..1209600 or 2021-11-22..2021-12-06")
+            anyhow!(
+                "{flag} `{spec}`: expected FROM..TO, such as 0..1209600 or 2021-11-22..2021-12-06"
+            )
         })?;
         let bound = |s: &str, open: f64| -> Result<f64> {
             if s.trim().is_empty() {

@@ -318,3 +318,146 @@ fn bad_files_get_one_clear_line_and_no_model() {
     synthetic_csv(d, 5);
     fails_with(d, &fit, &["data.csv", "too little data"]);
 }
+
+/// Three zones sampled from a 1-, a 2- and a 3-state model, four weeks at 15 minutes.
+fn three_zone_csv(dir: &Path) -> PathBuf {
+    let (ts, n) = (900.0, 2688);
+    let truths: [(&str, &str, Vec<f64>); 3] = [
+        // Ci, Ria, Aw; sigma_Ti, sigma_y; x0
+        ("hall", "Ti", vec![3e6, 6e-3, 2.0, 0.002, 0.1, 19.0]),
+        // Ci, Ce, Rie, Rea, Aw; sigmas, sigma_y; x0s
+        (
+            "bath",
+            "TiTe",
+            vec![2e6, 1.5e7, 2e-3, 7e-3, 3.0, 0.002, 0.001, 0.1, 19.0, 18.0],
+        ),
+        // Ci, Ce, Ch, Rie, Rea, Rih, Aw; sigmas, sigma_y; x0s
+        (
+            "living",
+            "TiTeTh",
+            vec![
+                2e6, 1.5e7, 1e6, 2e-3, 7e-3, 4e-3, 3.0, 0.002, 0.001, 0.001, 0.1, 19.0, 18.0, 19.0,
+            ],
+        ),
+    ];
+    let shared = simulate::winter_inputs(n, ts, 21);
+    let mut columns: Vec<(String, Vec<f64>)> = vec![
+        ("Ta".into(), shared[0].1.clone()),
+        ("Isol".into(), shared[1].1.clone()),
+    ];
+    for (k, (zone, structure, theta)) in truths.iter().enumerate() {
+        // Each zone its own heater sequence.
+        let own = simulate::winter_inputs(n, ts, 30 + k as u64);
+        let inputs = vec![shared[0].clone(), shared[1].clone(), own[2].clone()];
+        let data = ZoneData {
+            ts,
+            y: vec![20.0; n],
+            inputs,
+        };
+        let model = ZoneModel::new(
+            structures::by_name(structure).unwrap(),
+            Options::default(),
+            &Scales::from_data(&data),
+        );
+        assert_eq!(model.names().len(), theta.len(), "{structure}");
+        let ss = model.state_space(theta);
+        let noise = model.noise(theta);
+        let u = data.input_matrix(model.network.inputs()).unwrap();
+        let y = simulate::measurements(&ss, &noise.qc, noise.r, &noise.x0, &u, ts, 40 + k as u64);
+        columns.push((format!("T_{zone}"), y.row(0).iter().copied().collect()));
+        columns.push((format!("Q_{zone}"), own[2].1.clone()));
+    }
+    let mut csv = String::from("time");
+    for (name, _) in &columns {
+        csv += &format!(",{name}");
+    }
+    csv += "\n";
+    for k in 0..n {
+        csv += &format!("{}", k as f64 * ts);
+        for (_, v) in &columns {
+            csv += &format!(",{}", v[k]);
+        }
+        csv += "\n";
+    }
+    let path = dir.join("house.csv");
+    std::fs::write(&path, csv).unwrap();
+    path
+}
+
+#[test]
+fn cross_validation_finds_the_true_number_of_states_and_aggregates() {
+    let dir = tempfile::tempdir().unwrap();
+    three_zone_csv(dir.path());
+    if let Ok(keep) = std::env::var("FSID_KEEP") {
+        std::fs::copy(dir.path().join("house.csv"), keep).unwrap();
+    }
+    let out = fsid(&["fit", "house.csv", "--starts", "6", "-q"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let model: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("model.json")).unwrap())
+            .unwrap();
+    let mut total = 0;
+    for (zone, states) in [("hall", 1), ("bath", 2), ("living", 3)] {
+        let z = &model["zones"][zone];
+        assert_eq!(z["criterion"], "rmse_sim_validation");
+        let chosen = z["attempts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|a| a["structure"] == z["chosen"])
+            .unwrap();
+        assert_eq!(chosen["n_states"], states, "{zone}: chose {}", z["chosen"]);
+        total += states;
+        // The paper's ordering: the Kalman-updated output beats the one-step prediction and the noise.
+        let s = &chosen["scores"];
+        let (updated, one_step) = (
+            s["rmse_kalman_updated"].as_f64().unwrap(),
+            s["rmse_one_step"].as_f64().unwrap(),
+        );
+        assert!(
+            updated < one_step && updated < 0.1,
+            "{zone}: updated {updated}, one-step {one_step}"
+        );
+    }
+    let agg = &model["aggregate"];
+    assert_eq!(agg["n_states"], total);
+    assert_eq!(
+        agg["state_space"]["inputs"],
+        serde_json::json!(["Q_bath", "Q_hall", "Q_living", "Ta", "Isol"])
+    );
+    assert_eq!(agg["discrete"]["a"].as_array().unwrap().len(), total);
+    assert_eq!(agg["controllability"]["controllable"], true);
+    assert_eq!(model["train"]["to"], model["validate"]["from"]);
+}
+
+#[test]
+fn validation_windows_that_overlap_or_miss_the_data_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    synthetic_csv(dir.path(), 400);
+    fails_with(
+        dir.path(),
+        &[
+            "fit",
+            "data.csv",
+            "--structure",
+            "Ti",
+            "--train",
+            "0..200000",
+            "--validate",
+            "100000..300000",
+        ],
+        &["overlaps the training window"],
+    );
+    fails_with(
+        dir.path(),
+        &[
+            "fit",
+            "data.csv",
+            "--structure",
+            "Ti",
+            "--validate",
+            "1e8..2e8",
+        ],
+        &["--validate", "holds no rows"],
+    );
+}
