@@ -353,7 +353,8 @@ fn attempt(
         .record
         .input_matrix(model.network.inputs())
         .expect("inputs checked before fitting");
-    let scores = validation::scores(&ss, &noise, job.data.ts, &u, &job.record.y, train, validate);
+    let scores =
+        validation::scores(&ss, &noise, job.data.ts, &u, &job.record.y, train, validate).scores;
     let one_step_rmse = model
         .filter_run(&est.theta, &job.data)
         .map(|run| validation::rms(run.innovations.as_slice()))

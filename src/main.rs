@@ -6,7 +6,9 @@
 
 mod fit;
 mod modelfile;
+mod plots;
 mod table;
+mod validate;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -36,6 +38,9 @@ enum Command {
     /// Fit grey-box RC models of every zone by maximum likelihood.
     #[command(after_help = FIT_EXAMPLES)]
     Fit(FitCli),
+    /// How good is a model: the RMSEs of the paper's figure 4, residual diagnostics, plots.
+    #[command(after_help = VALIDATE_EXAMPLES)]
+    Validate(ValidateCli),
 }
 
 const FIT_EXAMPLES: &str = "\
@@ -50,6 +55,34 @@ Examples:
   # the Dutch house of Leprince et al. (';'-separated, solar in kW/m2):
   fsid fit blg_1.csv --delimiter ';' --time t --rename yTi=T_house \\
       --rename Thm=Thm_house --rename Ps=Isol --scale Isol=1000";
+
+const VALIDATE_EXAMPLES: &str = "\
+Per zone: RMSE of a pure simulation of the training and the validation window,
+of the one-step-ahead prediction and of the Kalman-updated output (validation
+window), the Ljung-Box test and the nCPBES of the one-step residuals.
+
+Examples:
+  fsid validate model.json data.csv
+  fsid validate model.json data.csv --from 1209600 --to 2419200 --out report/";
+
+#[derive(Args)]
+struct ValidateCli {
+    /// The model file from `fsid fit`.
+    model: PathBuf,
+    /// The data file (read with the same options as for `fsid fit`).
+    data: PathBuf,
+    #[command(flatten)]
+    read: ReadCli,
+    /// Start of the validation window (default: the model's own).
+    #[arg(long, value_name = "T")]
+    from: Option<String>,
+    /// End of the validation window.
+    #[arg(long, value_name = "T")]
+    to: Option<String>,
+    /// Write validate.json and SVG plots into this folder.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
 
 #[derive(Args)]
 struct FitCli {
@@ -158,6 +191,15 @@ fn run(cli: Cli) -> Result<()> {
             train: f.train,
             validate: f.validate,
             output: f.output,
+            quiet: cli.quiet,
+        }),
+        Command::Validate(v) => validate::run(validate::ValidateArgs {
+            read: v.read.options()?,
+            model: v.model,
+            data: v.data,
+            from: v.from,
+            to: v.to,
+            out: v.out,
             quiet: cli.quiet,
         }),
     }

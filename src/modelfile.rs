@@ -195,8 +195,16 @@ impl Noise {
     }
 }
 
-/// Write `value` as pretty JSON to `path` through a temporary file in the same folder.
+/// Write `value` as pretty JSON to `path`, atomically.
 pub fn write_atomic<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let mut text = serde_json::to_vec_pretty(value)?;
+    text.push(b'\n');
+    write_file_atomic(path, &text)
+}
+
+/// Write `bytes` to `path` through a temporary file in the same folder, so
+/// that a failure never leaves a partial file.
+pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -208,16 +216,14 @@ pub fn write_atomic<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let write = || -> Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
-        serde_json::to_writer_pretty(&mut f, value)?;
-        f.write_all(b"\n")?;
+        f.write_all(bytes)?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)?;
         Ok(())
     };
     write()
-        .map_err(|e| {
+        .inspect_err(|_| {
             let _ = std::fs::remove_file(&tmp);
-            e
         })
         .with_context(|| format!("{}: cannot write", path.display()))
 }

@@ -25,6 +25,16 @@ pub struct Scores {
     pub rmse_kalman_updated: f64,
 }
 
+/// The scores with the series behind them, for diagnostics and plots.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Validation {
+    pub scores: Scores,
+    /// `y - C x[k|k-1]` over the validation window.
+    pub one_step_residuals: Vec<f64>,
+    /// The pure simulation of the validation window.
+    pub simulated: Vec<f64>,
+}
+
 /// The initial covariance of a filter started from the first measurement on every state, K^2.
 const COLD_START_P0: f64 = 10.0;
 
@@ -40,7 +50,7 @@ pub fn scores(
     y: &[f64],
     train: Range<usize>,
     validation: Range<usize>,
-) -> Scores {
+) -> Validation {
     let model = discrete(ss, noise, ts);
     let sim_train = simulate(&model.0, &noise.x0, u, train.clone());
     let mut filter = cold_filter(&model, noise, y);
@@ -62,11 +72,15 @@ pub fn scores(
     }
     let x0 = x_validation.expect("validation window inside the record");
     let sim_validation = simulate(&model.0, x0.as_slice(), u, validation.clone());
-    Scores {
-        rmse_sim_train: rmse_against(&sim_train, &y[train]),
-        rmse_sim_validation: rmse_against(&sim_validation, &y[validation]),
-        rmse_one_step: rms(&one_step),
-        rmse_kalman_updated: rms(&updated),
+    Validation {
+        scores: Scores {
+            rmse_sim_train: rmse_against(&sim_train, &y[train]),
+            rmse_sim_validation: rmse_against(&sim_validation, &y[validation]),
+            rmse_one_step: rms(&one_step),
+            rmse_kalman_updated: rms(&updated),
+        },
+        one_step_residuals: one_step,
+        simulated: sim_validation,
     }
 }
 

@@ -1,0 +1,235 @@
+//! The plots users would rather look at than read, as SVG: measured against
+//! simulated, residual autocorrelation with its 95 % band, the cumulated
+//! periodogram with its Kolmogorov-Smirnov band, and RMSE bars like the
+//! paper's figure 4. Each file is rendered in memory and written atomically.
+
+use std::path::Path;
+
+use anyhow::{anyhow, Result};
+use identify::diagnostics::CumulatedPeriodogram;
+use identify::validation::Scores;
+use plotters::prelude::*;
+
+use crate::modelfile::write_file_atomic;
+
+const SIZE: (u32, u32) = (900, 420);
+
+/// Render with `draw` into an SVG string and write it to `path`.
+fn svg(
+    path: &Path,
+    draw: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<()>,
+) -> Result<()> {
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        draw(&root)?;
+        root.present().map_err(plot_error)?;
+    }
+    write_file_atomic(path, text.as_bytes())
+}
+
+fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("cannot draw the plot: {e:?}")
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    let pad = ((hi - lo) * 0.05).max(0.1);
+    (lo - pad, hi + pad)
+}
+
+/// Measured and simulated temperature over the validation window.
+pub fn simulation(
+    path: &Path,
+    zone: &str,
+    hours: &[f64],
+    measured: &[f64],
+    simulated: &[f64],
+) -> Result<()> {
+    svg(path, |root| {
+        let (lo, hi) = range(measured.iter().chain(simulated).copied());
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("{zone}: measured and simulated (validation)"),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..hours.last().copied().unwrap_or(1.0), lo..hi)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("time [h]")
+            .y_desc("T [degC]")
+            .draw()
+            .map_err(plot_error)?;
+        let points = |v: &[f64]| -> Vec<(f64, f64)> {
+            hours
+                .iter()
+                .zip(v)
+                .filter(|(_, y)| y.is_finite())
+                .map(|(t, y)| (*t, *y))
+                .collect()
+        };
+        chart
+            .draw_series(LineSeries::new(points(measured), &BLACK))
+            .map_err(plot_error)?
+            .label("measured")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        chart
+            .draw_series(LineSeries::new(points(simulated), &RED))
+            .map_err(plot_error)?
+            .label("simulated")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+        chart
+            .configure_series_labels()
+            .border_style(BLACK)
+            .background_style(WHITE)
+            .draw()
+            .map_err(plot_error)
+    })
+}
+
+/// Residual autocorrelation by lag with the 95 % white-noise band.
+pub fn autocorrelation(path: &Path, zone: &str, acf: &[f64], band: f64) -> Result<()> {
+    svg(path, |root| {
+        let lags = acf.len() as f64;
+        let lo = acf.iter().copied().fold(-band, f64::min) - 0.05;
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("{zone}: autocorrelation of the one-step residuals"),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(-0.5..lags, lo..1.05)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("lag [samples]")
+            .y_desc("ACF")
+            .draw()
+            .map_err(plot_error)?;
+        chart
+            .draw_series(acf.iter().enumerate().map(|(k, r)| {
+                PathElement::new(vec![(k as f64, 0.0), (k as f64, *r)], BLUE.stroke_width(3))
+            }))
+            .map_err(plot_error)?;
+        for b in [band, -band] {
+            chart
+                .draw_series(LineSeries::new(vec![(-0.5, b), (lags, b)], RED))
+                .map_err(plot_error)?;
+        }
+        Ok(())
+    })
+}
+
+/// The cumulated periodogram against white noise's diagonal and its band.
+pub fn periodogram(path: &Path, zone: &str, cp: &CumulatedPeriodogram) -> Result<()> {
+    svg(path, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("{zone}: cumulated periodogram (nCPBES {:.4})", cp.ncpbes),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..0.5, 0.0..1.0)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("frequency [1/sample]")
+            .y_desc("cumulated periodogram")
+            .draw()
+            .map_err(plot_error)?;
+        for offset in [0.0, cp.band, -cp.band] {
+            let colour = if offset == 0.0 { BLACK } else { RED };
+            chart
+                .draw_series(LineSeries::new(
+                    [0.0, 0.5]
+                        .iter()
+                        .map(|f| (*f, (2.0 * f + offset).clamp(0.0, 1.0))),
+                    colour,
+                ))
+                .map_err(plot_error)?;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                cp.frequency
+                    .iter()
+                    .zip(&cp.cumulated)
+                    .map(|(f, c)| (*f, *c)),
+                BLUE,
+            ))
+            .map_err(plot_error)?;
+        Ok(())
+    })
+}
+
+/// The paper's figure 4: four RMSEs per zone as grouped bars.
+pub fn rmse_bars(path: &Path, zones: &[(String, Scores)]) -> Result<()> {
+    svg(path, |root| {
+        let metrics = [
+            ("simulation, training", RGBColor(31, 119, 180)),
+            ("simulation, validation", RGBColor(255, 127, 14)),
+            ("one-step prediction", RGBColor(44, 160, 44)),
+            ("Kalman updated", RGBColor(214, 39, 40)),
+        ];
+        let value = |s: &Scores, m: usize| {
+            [
+                s.rmse_sim_train,
+                s.rmse_sim_validation,
+                s.rmse_one_step,
+                s.rmse_kalman_updated,
+            ][m]
+        };
+        let top = zones
+            .iter()
+            .flat_map(|(_, s)| (0..4).map(move |m| value(s, m)))
+            .filter(|v| v.is_finite())
+            .fold(0.1, f64::max)
+            * 1.15;
+        let mut chart = ChartBuilder::on(root)
+            .caption("RMSE per zone", ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(0.0..zones.len() as f64, 0.0..top)
+            .map_err(plot_error)?;
+        let names: Vec<String> = zones.iter().map(|(z, _)| z.clone()).collect();
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(zones.len().max(1))
+            .x_label_formatter(&|x| names.get(x.floor() as usize).cloned().unwrap_or_default())
+            .y_desc("RMSE [K]")
+            .draw()
+            .map_err(plot_error)?;
+        for (m, (label, colour)) in metrics.iter().enumerate() {
+            chart
+                .draw_series(zones.iter().enumerate().map(|(i, (_, s))| {
+                    let x0 = i as f64 + 0.1 + 0.2 * m as f64;
+                    Rectangle::new([(x0, 0.0), (x0 + 0.2, value(s, m))], colour.filled())
+                }))
+                .map_err(plot_error)?
+                .label(*label)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 15, y + 5)], colour.filled())
+                });
+        }
+        chart
+            .configure_series_labels()
+            .border_style(BLACK)
+            .background_style(WHITE)
+            .draw()
+            .map_err(plot_error)
+    })
+}

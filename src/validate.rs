@@ -1,0 +1,271 @@
+//! `fsid validate model.json data.csv`: how good is the model. Per zone the
+//! paper's figure 4 (RMSE of pure simulation on the training and validation
+//! windows, of the one-step prediction, of the Kalman-updated output) and the
+//! residual diagnostics (autocorrelation, Ljung-Box, cumulated periodogram and
+//! nCPBES); a table on screen, and with `--out DIR` `validate.json` and plots.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, bail, Context, Result};
+use identify::diagnostics;
+use identify::validation::{self, Scores, Validation};
+use nalgebra::DMatrix;
+use serde::Serialize;
+
+use crate::modelfile::{self, ModelFile, Window};
+use crate::plots;
+use crate::table::{ReadOptions, Table};
+
+pub struct ValidateArgs {
+    pub model: PathBuf,
+    pub data: PathBuf,
+    pub read: ReadOptions,
+    pub from: Option<String>,
+    pub to: Option<String>,
+    pub out: Option<PathBuf>,
+    pub quiet: bool,
+}
+
+/// Lags of the residual autocorrelation shown, and of the Ljung-Box test.
+const ACF_LAGS: usize = 48;
+const LJUNG_BOX_LAGS: usize = 24;
+
+/// What `validate.json` holds for one zone.
+#[derive(Debug, Clone, Serialize)]
+pub struct ZoneReport {
+    pub structure: String,
+    pub rmse_sim_train: f64,
+    pub rmse_sim_validation: f64,
+    pub rmse_one_step: f64,
+    pub rmse_kalman_updated: f64,
+    /// Autocorrelation of the one-step residuals at lags 0..=48, and the 95 % band half-width.
+    pub acf: Vec<f64>,
+    pub acf_band: f64,
+    pub ljung_box: LjungBox,
+    /// Normalised cumulated-periodogram boundary excess sum (Leprince et al. 2022); 0 for white residuals.
+    pub ncpbes: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct LjungBox {
+    pub lags: usize,
+    pub statistic: f64,
+    pub p_value: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Report {
+    model: String,
+    data: String,
+    train: Window,
+    validate: Window,
+    zones: BTreeMap<String, ZoneReport>,
+}
+
+pub fn run(args: ValidateArgs) -> Result<()> {
+    let model = read_model(&args.model)?;
+    let table = Table::read(&args.data, &args.read)?;
+    let file = table.path.display();
+    let ts = table.sampling_time()?;
+    if (ts - model.sampling_time).abs() > 1e-6 * ts {
+        bail!(
+            "{file}: sampled every {ts} s, but {} was fitted on data sampled every {} s: a model from another data set",
+            args.model.display(),
+            model.sampling_time
+        );
+    }
+    let train = table
+        .rows_between(model.train.from, model.train.to)
+        .ok_or_else(|| {
+            anyhow!(
+                "{file}: holds none of the training window of {} ({} to {})",
+                args.model.display(),
+                table.show_time(model.train.from),
+                table.show_time(model.train.to)
+            )
+        })?;
+    let validate = validation_rows(&table, &model, &args, &train)?;
+    let mut reports = BTreeMap::new();
+    let mut series = Vec::new();
+    for (zone, z) in &model.zones {
+        let attempt = z.chosen_attempt();
+        let ss = &attempt.state_space;
+        let u = inputs(&table, &args.model, zone, &ss.inputs)?;
+        let y = table.column(&z.measured).map_err(|_| {
+            anyhow!("{file}: no column `{}`, which zone `{zone}` of {} measures: a model from another data set", z.measured, args.model.display())
+        })?;
+        let v = validation::scores(
+            ss,
+            &attempt.noise.identified(),
+            ts,
+            &u,
+            &y,
+            train.clone(),
+            validate.clone(),
+        );
+        reports.insert(zone.clone(), report(&attempt.structure, &v));
+        series.push((zone.clone(), y[validate.clone()].to_vec(), v));
+    }
+    if !args.quiet {
+        print_table(&reports);
+    }
+    if let Some(dir) = &args.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+        let times: Vec<f64> = table.time[validate.clone()]
+            .iter()
+            .map(|t| (t - table.time[validate.start]) / 3600.0)
+            .collect();
+        for (zone, measured, v) in &series {
+            plots::simulation(
+                &dir.join(format!("{zone}_simulation.svg")),
+                zone,
+                &times,
+                measured,
+                &v.simulated,
+            )?;
+            plots::autocorrelation(
+                &dir.join(format!("{zone}_acf.svg")),
+                zone,
+                &reports[zone].acf,
+                reports[zone].acf_band,
+            )?;
+            plots::periodogram(
+                &dir.join(format!("{zone}_cpgram.svg")),
+                zone,
+                &diagnostics::cumulated_periodogram(&v.one_step_residuals),
+            )?;
+        }
+        let bars: Vec<(String, Scores)> = series
+            .iter()
+            .map(|(z, _, v)| (z.clone(), v.scores))
+            .collect();
+        plots::rmse_bars(&dir.join("rmse.svg"), &bars)?;
+        let report = Report {
+            model: args.model.display().to_string(),
+            data: args.data.display().to_string(),
+            train: model.train,
+            validate: Window {
+                from: table.time[validate.start],
+                to: table.time[validate.end - 1] + ts,
+            },
+            zones: reports,
+        };
+        modelfile::write_atomic(&dir.join("validate.json"), &report)?;
+        if !args.quiet {
+            println!("wrote {}", dir.join("validate.json").display());
+        }
+    }
+    Ok(())
+}
+
+fn read_model(path: &Path) -> Result<ModelFile> {
+    let name = path.display();
+    let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read"))?;
+    let model: ModelFile = serde_json::from_str(&text)
+        .map_err(|e| anyhow!("{name}: not an fsid model file ({e}); make one with `fsid fit`"))?;
+    for (zone, z) in &model.zones {
+        if !z.attempts.iter().any(|a| a.structure == z.chosen) {
+            bail!(
+                "{name}: zone `{zone}` chose `{}`, which is not among its attempts",
+                z.chosen
+            );
+        }
+    }
+    if model.zones.is_empty() {
+        bail!("{name}: the model has no zones");
+    }
+    Ok(model)
+}
+
+/// `--from`/`--to`, or the model's own validation window; never overlapping training.
+fn validation_rows(
+    table: &Table,
+    model: &ModelFile,
+    args: &ValidateArgs,
+    train: &Range<usize>,
+) -> Result<Range<usize>> {
+    let file = table.path.display();
+    let rows = if args.from.is_some() || args.to.is_some() {
+        let spec = format!(
+            "{}..{}",
+            args.from.clone().unwrap_or_default(),
+            args.to.clone().unwrap_or_default()
+        );
+        table.window(&spec, "--from/--to")?
+    } else {
+        table.rows_between(model.validate.from, model.validate.to).ok_or_else(|| {
+            anyhow!("{file}: holds none of the validation window of {} ({} to {}); give one with --from/--to", args.model.display(), table.show_time(model.validate.from), table.show_time(model.validate.to))
+        })?
+    };
+    if rows.start < train.end && train.start < rows.end {
+        bail!(
+            "{file}: the validation window ({} to {}) overlaps the model's training window ({} to {}): validate on data the fit has not seen",
+            table.show_time(table.time[rows.start]),
+            table.show_time(table.time[rows.end - 1]),
+            table.show_time(table.time[train.start]),
+            table.show_time(table.time[train.end - 1])
+        );
+    }
+    Ok(rows)
+}
+
+/// The inputs a zone model takes, as columns of the data file.
+fn inputs(table: &Table, model: &Path, zone: &str, names: &[String]) -> Result<DMatrix<f64>> {
+    let file = table.path.display();
+    let mut u = DMatrix::zeros(names.len(), table.len());
+    for (i, name) in names.iter().enumerate() {
+        if !table.has(name) {
+            bail!("{file}: no column `{name}`, which zone `{zone}` of {} takes as input: a model from another data set", model.display());
+        }
+        let v = table.column(name)?;
+        if let Some(row) = v.iter().position(|x| !x.is_finite()) {
+            bail!("{file}: column `{name}`, row {}: missing value in an input; inputs must be complete", row + 1);
+        }
+        u.row_mut(i).copy_from_slice(&v);
+    }
+    Ok(u)
+}
+
+fn report(structure: &str, v: &Validation) -> ZoneReport {
+    let e = &v.one_step_residuals;
+    let (statistic, p_value) = diagnostics::ljung_box_test(e, LJUNG_BOX_LAGS);
+    ZoneReport {
+        structure: structure.to_string(),
+        rmse_sim_train: v.scores.rmse_sim_train,
+        rmse_sim_validation: v.scores.rmse_sim_validation,
+        rmse_one_step: v.scores.rmse_one_step,
+        rmse_kalman_updated: v.scores.rmse_kalman_updated,
+        acf: diagnostics::autocorrelation(e, ACF_LAGS),
+        acf_band: diagnostics::acf_band(e.iter().filter(|x| x.is_finite()).count()),
+        ljung_box: LjungBox {
+            lags: LJUNG_BOX_LAGS,
+            statistic,
+            p_value,
+        },
+        ncpbes: diagnostics::cumulated_periodogram(e).ncpbes,
+    }
+}
+
+fn print_table(reports: &BTreeMap<String, ZoneReport>) {
+    println!(
+        "{:<12} {:<9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8}",
+        "zone", "structure", "sim train", "sim val", "1-step", "updated", "LB p", "nCPBES"
+    );
+    for (zone, r) in reports {
+        println!(
+            "{:<12} {:<9} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.3} {:>8.4}",
+            zone,
+            r.structure,
+            r.rmse_sim_train,
+            r.rmse_sim_validation,
+            r.rmse_one_step,
+            r.rmse_kalman_updated,
+            r.ljung_box.p_value,
+            r.ncpbes
+        );
+    }
+    println!("RMSE in K. 1-step and updated on the validation window; LB p: Ljung-Box test of the one-step residuals over {LJUNG_BOX_LAGS} lags (small: not white)");
+}
