@@ -208,8 +208,17 @@ pub fn rmse_bars(path: &Path, zones: &[(String, Scores)]) -> Result<()> {
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_labels(zones.len().max(1))
-            .x_label_formatter(&|x| names.get(x.floor() as usize).cloned().unwrap_or_default())
+            // A tick every tenth of a group; only the group's middle one is named.
+            .x_labels(10 * zones.len().max(1) + 1)
+            .x_label_formatter(&|x| {
+                let middle = (x - x.floor() - 0.5).abs() < 0.05;
+                let name = names.get(x.floor() as usize).cloned().unwrap_or_default();
+                if middle {
+                    name
+                } else {
+                    String::new()
+                }
+            })
             .y_desc("RMSE [K]")
             .draw()
             .map_err(plot_error)?;

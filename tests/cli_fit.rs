@@ -428,6 +428,98 @@ fn cross_validation_finds_the_true_number_of_states_and_aggregates() {
     assert_eq!(agg["discrete"]["a"].as_array().unwrap().len(), total);
     assert_eq!(agg["controllability"]["controllable"], true);
     assert_eq!(model["train"]["to"], model["validate"]["from"]);
+
+    // fsid validate on the same file: the figure-4 table, validate.json and the plots.
+    let out = fsid(
+        &["validate", "model.json", "house.csv", "--out", "report"],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report: Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("report/validate.json")).unwrap(),
+    )
+    .unwrap();
+    for zone in ["hall", "bath", "living"] {
+        let z = &report["zones"][zone];
+        let get = |k: &str| z[k].as_f64().unwrap_or_else(|| panic!("{zone}: {k}"));
+        // As in the paper: Kalman-updated below one-step and below the noise (sigma 0.1 K).
+        assert!(get("rmse_kalman_updated") < get("rmse_one_step"), "{zone}");
+        assert!(get("rmse_kalman_updated") < 0.1, "{zone}");
+        assert!(get("rmse_one_step") < get("rmse_sim_validation"), "{zone}");
+        assert!(get("rmse_sim_train") > 0.0);
+        // The true structure leaves white residuals.
+        assert!(
+            z["ljung_box"]["p_value"].as_f64().unwrap() > 0.01,
+            "{zone}: {}",
+            z["ljung_box"]
+        );
+        assert_eq!(z["acf"].as_array().unwrap().len(), 49);
+        for plot in ["simulation", "acf", "cpgram"] {
+            let svg = std::fs::read_to_string(dir.path().join(format!("report/{zone}_{plot}.svg")))
+                .unwrap();
+            assert!(
+                svg.starts_with("<svg") && (svg.contains("<polyline") || svg.contains("<path")),
+                "{zone} {plot}"
+            );
+        }
+    }
+    let bars = std::fs::read_to_string(dir.path().join("report/rmse.svg")).unwrap();
+    assert!(bars.contains("Kalman updated") && bars.contains("living"));
+}
+
+#[test]
+fn validate_refuses_a_model_from_another_data_set_and_bad_windows() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    synthetic_csv(d, 400);
+    let out = fsid(
+        &[
+            "fit",
+            "data.csv",
+            "--structure",
+            "Ti",
+            "--starts",
+            "2",
+            "-o",
+            "living.json",
+            "-q",
+        ],
+        d,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    // Another zone's data: the model's zone `living` has no column there.
+    let text = std::fs::read_to_string(d.join("data.csv"))
+        .unwrap()
+        .replace("T_living,Q_living", "T_attic,Q_attic");
+    std::fs::write(d.join("attic.csv"), text).unwrap();
+    fails_with(
+        d,
+        &["validate", "living.json", "attic.csv"],
+        &["attic.csv", "zone `living`", "another data set"],
+    );
+    fails_with(
+        d,
+        &["validate", "living.json", "data.csv", "--from", "1e8"],
+        &["holds no rows"],
+    );
+    fails_with(
+        d,
+        &[
+            "validate",
+            "living.json",
+            "data.csv",
+            "--from",
+            "0",
+            "--to",
+            "100000",
+        ],
+        &["overlaps the model's training window"],
+    );
+    fails_with(
+        d,
+        &["validate", "data.csv", "data.csv"],
+        &["data.csv", "not an fsid model file"],
+    );
 }
 
 #[test]
