@@ -43,6 +43,13 @@ pub struct Settings {
     pub tolerance_grad: f64,
     /// |correlation| above which two parameters are flagged as a ridge. Default 0.99.
     pub ridge: f64,
+    /// Every start runs this many iterations; then only the [`Settings::finalists`]
+    /// best go on to `max_iters` (successive halving: the starts that crawl for
+    /// a hundred iterations to an optimum another start already holds are the
+    /// bulk of the work otherwise). Default 20.
+    pub screen_iters: u64,
+    /// Starts that go on after the screen. Default 2.
+    pub finalists: usize,
 }
 
 impl Default for Settings {
@@ -53,6 +60,8 @@ impl Default for Settings {
             max_iters: 200,
             tolerance_grad: 1e-6,
             ridge: 0.99,
+            screen_iters: 20,
+            finalists: 2,
         }
     }
 }
@@ -203,8 +212,16 @@ impl<'a> Likelihood<'a> {
 impl CostFunction for Likelihood<'_> {
     type Param = DVector<f64>;
     type Output = f64;
+    /// The trust region asks for the cost alone at every trial point and for the
+    /// gradient and Hessian only where it accepts the step: the value-only filter
+    /// is a tenth of the price.
     fn cost(&self, eta: &Self::Param) -> Result<f64, Error> {
-        Ok(self.evaluate(eta).0 / self.per_sample())
+        if let Some(p) = self.cache.borrow().as_ref() {
+            if &p.eta == eta {
+                return Ok(p.value / self.per_sample());
+            }
+        }
+        Ok(self.value(eta) / self.per_sample())
     }
 }
 
@@ -227,17 +244,22 @@ impl Hessian for Likelihood<'_> {
 type TrState = IterState<DVector<f64>, DVector<f64>, (), DMatrix<f64>, (), f64>;
 
 /// argmin's trust region never stops by itself: this adds the stopping rules,
-/// a small gradient (converged) or no decrease over several iterations (stalled).
+/// a small gradient, or `-ln L` improving by less than [`COST_TOLERANCE`]
+/// over [`COST_WINDOW`] iterations. The second ends the long crawls along
+/// ridges and into bounds of over-parameterised structures, where a thousandth
+/// of a log-likelihood unit is worth nothing.
 #[derive(Clone)]
 struct Stopping<S> {
     inner: S,
     tolerance_grad: f64,
-    best: f64,
-    stalled: u32,
+    /// [`COST_TOLERANCE`] in the per-sample units argmin sees.
+    tolerance_cost: f64,
+    history: Vec<f64>,
 }
 
-/// Iterations without a decrease of the cost after which a start has stalled.
-const STALL: u32 = 12;
+/// Improvement of `-ln L` (whole record) over [`COST_WINDOW`] iterations below which a start has converged.
+pub const COST_TOLERANCE: f64 = 1e-3;
+pub const COST_WINDOW: usize = 10;
 
 impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
     fn name(&self) -> &str {
@@ -261,16 +283,12 @@ impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
             return TerminationStatus::Terminated(TerminationReason::SolverConverged);
         }
         let cost = state.get_cost();
-        if !self.best.is_finite() || cost < self.best - 1e-12 * self.best.abs().max(1.0) {
-            self.best = cost;
-            self.stalled = 0;
-        } else {
-            self.stalled += 1;
-        }
-        if self.stalled >= STALL {
-            return TerminationStatus::Terminated(TerminationReason::SolverExit(
-                "no further decrease".into(),
-            ));
+        self.history.push(cost);
+        let n = self.history.len();
+        if n > COST_WINDOW && self.history[n - 1 - COST_WINDOW] - cost < self.tolerance_cost {
+            return TerminationStatus::Terminated(TerminationReason::SolverExit(format!(
+                "-lnL improved by less than {COST_TOLERANCE} over {COST_WINDOW} iterations"
+            )));
         }
         TerminationStatus::NotTerminated
     }
@@ -363,10 +381,12 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
         });
     }
     let starts = latin_hypercube(model, &problem, settings);
-    let runs: Vec<(DVector<f64>, Start)> = starts
+    let screen = settings.screen_iters.min(settings.max_iters);
+    let mut runs: Vec<(DVector<f64>, Start)> = starts
         .into_par_iter()
-        .map(|eta0| minimise(model, data, eta0, settings))
+        .map(|eta0| minimise(model, data, eta0, screen, settings))
         .collect();
+    finals(model, data, &mut runs, settings);
     let best = runs
         .iter()
         .min_by(|a, b| {
@@ -387,6 +407,47 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
     estimate.starts = runs.into_iter().map(|r| r.1).collect();
     estimate.seconds = clock.elapsed().as_secs_f64();
     Ok(estimate)
+}
+
+/// The screen's best starts that have not converged go on to `max_iters`; the
+/// others keep their screened result.
+fn finals(
+    model: &ZoneModel,
+    data: &ZoneData,
+    runs: &mut [(DVector<f64>, Start)],
+    settings: &Settings,
+) {
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by(|&a, &b| {
+        runs[a]
+            .1
+            .negative_log_likelihood
+            .total_cmp(&runs[b].1.negative_log_likelihood)
+    });
+    let (go_on, screened_out) = order.split_at(settings.finalists.min(order.len()));
+    let rest = settings.max_iters.saturating_sub(settings.screen_iters);
+    let continued: Vec<(usize, (DVector<f64>, Start))> = go_on
+        .par_iter()
+        .filter(|&&i| !runs[i].1.converged && rest > 0)
+        .map(|&i| {
+            let (eta, mut start) = minimise(model, data, runs[i].0.clone(), rest, settings);
+            start.iterations += runs[i].1.iterations;
+            (i, (eta, start))
+        })
+        .collect();
+    for (i, run) in continued {
+        if run.1.negative_log_likelihood <= runs[i].1.negative_log_likelihood {
+            runs[i] = run;
+        }
+    }
+    for &i in screened_out {
+        if !runs[i].1.converged {
+            runs[i].1.reason = format!(
+                "screened out after {} iterations, behind the best {} starts",
+                runs[i].1.iterations, settings.finalists
+            );
+        }
+    }
 }
 
 /// `starts` points, one per stratum of every free parameter's start range.
@@ -418,6 +479,7 @@ fn minimise(
     model: &ZoneModel,
     data: &ZoneData,
     eta0: DVector<f64>,
+    max_iters: u64,
     settings: &Settings,
 ) -> (DVector<f64>, Start) {
     let problem = Likelihood::new(model, data).expect("checked by fit");
@@ -442,26 +504,22 @@ fn minimise(
             .with_max_radius(10.0)
             .expect("valid radius"),
         tolerance_grad: settings.tolerance_grad,
-        best: f64::INFINITY,
-        stalled: 0,
+        tolerance_cost: COST_TOLERANCE / data.n_measured().max(1) as f64,
+        history: Vec::new(),
     };
     let result = Executor::new(problem, solver)
-        .configure(|s| s.param(eta0.clone()).max_iters(settings.max_iters))
+        .configure(|s| s.param(eta0.clone()).max_iters(max_iters))
         .run();
     match result {
         Ok(res) => {
             let state = res.state();
             let eta = state.get_best_param().cloned().unwrap_or(eta0);
-            let gradient_small = state
-                .get_gradient()
-                .is_some_and(|g| g.amax() <= 100.0 * settings.tolerance_grad);
             let (converged, reason) = match state.get_termination_status() {
                 TerminationStatus::Terminated(TerminationReason::SolverConverged) => {
                     (true, "gradient below tolerance".to_string())
                 }
-                // A stall with a nearly flat gradient is the optimum up to rounding.
                 TerminationStatus::Terminated(TerminationReason::SolverExit(why)) => {
-                    (gradient_small, why.clone())
+                    (true, why.clone())
                 }
                 TerminationStatus::Terminated(r) => (false, format!("{r:?}")),
                 TerminationStatus::NotTerminated => (false, "not terminated".into()),

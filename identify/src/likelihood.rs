@@ -101,8 +101,13 @@ struct Direction<const N: usize> {
     dqd: Option<Matrix<N>>,
     dbu: Option<DMatrix<f64>>,
     dr: f64,
+    /// Whether the parameter moves the covariances at all. An aperture or an
+    /// initial state does not: its `dP` stays zero and is never computed.
+    moves_covariance: bool,
     dx: Vector<N>,
+    /// `dP[k|k-1]` and `dP[k|k]`.
     dp: Matrix<N>,
+    dp_updated: Matrix<N>,
     // Cached at the update; constant once the filter is steady.
     ds: f64,
     dk: Vector<N>,
@@ -131,20 +136,24 @@ fn filter<const N: usize>(
             dqd: s.qd.as_ref().map(square::<N>),
             dbu: s.bd.as_ref().map(|b| b * data.u),
             dr: s.r,
+            moves_covariance: s.ad.is_some() || s.qd.is_some() || s.r != 0.0,
             dx: s
                 .x0
                 .as_ref()
                 .map_or(Vector::<N>::zeros(), |v| Vector::<N>::from_column_slice(v)),
             dp: Matrix::<N>::zeros(),
+            dp_updated: Matrix::<N>::zeros(),
             ds: 0.0,
             dk: Vector::<N>::zeros(),
         })
         .collect();
+    let np = sens.len();
     let mut nll = 0.0;
-    let mut grad = vec![0.0; sens.len()];
-    let mut de_all = nalgebra::DVector::zeros(sens.len());
-    let mut ds_all = nalgebra::DVector::zeros(sens.len());
-    let mut information = info.then(|| DMatrix::zeros(sens.len(), sens.len()));
+    let mut grad = vec![0.0; np];
+    // Columns de_k / sqrt(S_k) and dS_k / (sqrt(2) S_k), so that the information is
+    // one matrix product (a blocked gemm) at the end rather than a rank-1 update per sample.
+    let capacity = if info { np * data.y.len() } else { 0 };
+    let (mut de_cols, mut ds_cols) = (Vec::with_capacity(capacity), Vec::with_capacity(capacity));
     let mut steady = false;
     let (mut s, mut gain, mut p_updated) = (0.0, Vector::<N>::zeros(), p);
     for (k, &y) in data.y.iter().enumerate() {
@@ -158,31 +167,34 @@ fn filter<const N: usize>(
                 s = c.dot(&pc) + r;
                 gain = pc / s;
                 p_updated = p - gain * pc.transpose();
-                for d in dirs.iter_mut() {
+                for d in dirs.iter_mut().filter(|d| d.moves_covariance) {
                     let dpc = d.dp * c;
                     d.ds = c.dot(&dpc) + d.dr;
                     d.dk = (dpc - gain * d.ds) / s;
                     // d(P - pc pc' / s) = dP - dk pc' - pc dk' - ds K K'
-                    d.dp -= d.dk * pc.transpose() + pc * d.dk.transpose();
-                    d.dp -= gain * gain.transpose() * d.ds;
+                    d.dp_updated = d.dp
+                        - (d.dk * pc.transpose() + pc * d.dk.transpose())
+                        - gain * gain.transpose() * d.ds;
                 }
             }
             let e = y - c.dot(&x);
             nll += 0.5 * (s.ln() + e * e / s + LN_2PI);
-            for (j, (g, d)) in grad.iter_mut().zip(dirs.iter_mut()).enumerate() {
+            let (root_s, ds_scale) = (s.sqrt(), std::f64::consts::FRAC_1_SQRT_2 / s);
+            for (g, d) in grad.iter_mut().zip(dirs.iter_mut()) {
                 let de = -c.dot(&d.dx);
                 *g += 0.5 * (d.ds / s + 2.0 * e * de / s - e * e * d.ds / (s * s));
                 d.dx += d.dk * e + gain * de;
-                de_all[j] = de;
-                ds_all[j] = d.ds;
-            }
-            if let Some(m) = &mut information {
-                m.syger(1.0 / s, &de_all, &de_all, 1.0);
-                m.syger(0.5 / (s * s), &ds_all, &ds_all, 1.0);
+                if info {
+                    de_cols.push(de / root_s);
+                    ds_cols.push(d.ds * ds_scale);
+                }
             }
             x += gain * e;
         } else {
             p_updated = p;
+            for d in dirs.iter_mut() {
+                d.dp_updated = d.dp;
+            }
         }
         // Predict. The covariance parts only while the filter is not steady.
         for d in dirs.iter_mut() {
@@ -197,12 +209,13 @@ fn filter<const N: usize>(
         }
         x = ad * x + Vector::<N>::from_iterator(bu.column(k).iter().copied());
         if !steady {
-            let p_next = ad * p_updated * ad.transpose() + qd;
+            let pa = p_updated * ad.transpose();
+            let p_next = ad * pa + qd;
             let mut settled = measured && changed(&p_next, &p) < STEADY;
-            for d in dirs.iter_mut() {
-                let mut dp = ad * d.dp * ad.transpose();
+            for d in dirs.iter_mut().filter(|d| d.moves_covariance) {
+                let mut dp = ad * d.dp_updated * ad.transpose();
                 if let Some(dad) = &d.dad {
-                    let m = dad * p_updated * ad.transpose();
+                    let m = dad * pa;
                     dp += m + m.transpose();
                 }
                 if let Some(dqd) = &d.dqd {
@@ -215,9 +228,12 @@ fn filter<const N: usize>(
             steady = settled;
         }
     }
-    if let Some(m) = &mut information {
-        m.fill_upper_triangle_with_lower_triangle();
-    }
+    let information = info.then(|| {
+        let samples = de_cols.len() / np.max(1);
+        let de = DMatrix::from_vec(np, samples, de_cols);
+        let ds = DMatrix::from_vec(np, samples, ds_cols);
+        &de * de.transpose() + &ds * ds.transpose()
+    });
     Evaluation {
         value: nll,
         gradient: grad,
