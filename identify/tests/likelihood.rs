@@ -52,3 +52,49 @@ fn gradient_matches_central_differences() {
         }
     }
 }
+
+/// The Fisher information the optimizer uses, `sum de de'/S + 0.5 dS dS'/S^2`,
+/// against the same sum built from central differences of the general filter's
+/// innovations and their variances.
+#[test]
+fn information_matches_differences_of_the_innovations() {
+    for name in ["TiTe", "TiTeTh"] {
+        let (model, theta, mut data) = common::synthetic(name, 300, 5);
+        data.y[30] = f64::NAN;
+        let u = common::input_matrix(&model, &data);
+        let info = model.evaluate(&theta, &data, &u, true).information.unwrap();
+        let run = |t: &[f64]| model.filter_run(t, &data).unwrap();
+        let base = run(&theta);
+        let p = theta.len();
+        let (mut de, mut ds) = (vec![Vec::new(); p], vec![Vec::new(); p]);
+        for j in 0..p {
+            let h = (theta[j].abs() * 1e-6).max(1e-9);
+            let (mut up, mut down) = (theta.clone(), theta.clone());
+            up[j] += h;
+            down[j] -= h;
+            let (ru, rd) = (run(&up), run(&down));
+            de[j] = (0..data.len()).map(|k| (ru.innovations[k] - rd.innovations[k]) / (2.0 * h)).collect();
+            ds[j] = (0..data.len()).map(|k| (ru.variances[k] - rd.variances[k]) / (2.0 * h)).collect();
+        }
+        for a in 0..p {
+            for b in 0..p {
+                let fd: f64 = (0..data.len())
+                    .filter(|&k| data.y[k].is_finite())
+                    .map(|k| {
+                        let s = base.variances[k];
+                        de[a][k] * de[b][k] / s + 0.5 * ds[a][k] * ds[b][k] / (s * s)
+                    })
+                    .sum();
+                // In log coordinates, as the optimizer sees them.
+                let scale = theta[a] * theta[b];
+                let (exact, diff) = (info[(a, b)] * scale, fd * scale);
+                assert!(
+                    (exact - diff).abs() <= 1e-4 * exact.abs().max(1e-2),
+                    "{name} info[{}, {}]: {exact} vs {diff}",
+                    model.names()[a],
+                    model.names()[b]
+                );
+            }
+        }
+    }
+}
