@@ -32,6 +32,8 @@ pub struct FitArgs {
     pub zones: Vec<String>,
     pub structures: Vec<String>,
     pub envelope_aperture: bool,
+    /// Couple every zone's air to the other zones' measured temperatures.
+    pub coupled: bool,
     pub settings: Settings,
     pub train: Option<String>,
     pub validate: Option<String>,
@@ -46,6 +48,8 @@ struct ZoneJob {
     record: ZoneData,
     data: ZoneData,
     options: Options,
+    /// Neighbour temperature inputs of a coupled model (`T_<zone>`).
+    neighbours: Vec<String>,
     columns: BTreeMap<String, String>,
 }
 
@@ -57,7 +61,25 @@ pub fn run(args: FitArgs) -> Result<()> {
     let structures = chosen_structures(&args.structures)?;
     let jobs: Vec<ZoneJob> = zones
         .iter()
-        .map(|z| zone_job(&table, z, ts, rows.clone(), args.envelope_aperture))
+        .map(|z| {
+            let neighbours = if args.coupled {
+                all_zones(&table)
+                    .into_iter()
+                    .filter(|o| o != z)
+                    .map(|o| format!("T_{o}"))
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            zone_job(
+                &table,
+                z,
+                ts,
+                rows.clone(),
+                args.envelope_aperture,
+                neighbours,
+            )
+        })
         .collect::<Result<_>>()?;
     for job in &jobs {
         let names: Vec<String> = job.columns.keys().cloned().collect();
@@ -75,7 +97,12 @@ pub fn run(args: FitArgs) -> Result<()> {
         .par_iter()
         .map(|&(j, s)| {
             let job = &jobs[j];
-            let model = ZoneModel::new(s, job.options, &Scales::from_data(&job.data));
+            let model = ZoneModel::coupled(
+                s,
+                job.options,
+                &job.neighbours,
+                &Scales::from_data(&job.data),
+            );
             bar.set_message(format!("{} {}", job.zone, s.name()));
             let result = identify::fit(&model, &job.data, &args.settings);
             bar.inc(1);
@@ -191,11 +218,7 @@ fn windows(
 /// The zones: every `T_<zone>` column, or those named by `--zone`.
 fn zones(table: &Table, asked: &[String]) -> Result<Vec<String>> {
     let file = table.path.display();
-    let found: Vec<String> = table
-        .names()
-        .filter_map(|n| n.strip_prefix("T_"))
-        .map(str::to_string)
-        .collect();
+    let found = all_zones(table);
     if found.is_empty() {
         bail!("{file}: no zone temperature column `T_<zone>`; rename yours, e.g. --rename yTi=T_living");
     }
@@ -211,6 +234,14 @@ fn zones(table: &Table, asked: &[String]) -> Result<Vec<String>> {
         }
     }
     Ok(asked.to_vec())
+}
+
+fn all_zones(table: &Table) -> Vec<String> {
+    table
+        .names()
+        .filter_map(|n| n.strip_prefix("T_"))
+        .map(str::to_string)
+        .collect()
 }
 
 fn chosen_structures(asked: &[String]) -> Result<Vec<&'static dyn Structure>> {
@@ -236,6 +267,7 @@ fn zone_job(
     ts: f64,
     rows: std::ops::Range<usize>,
     envelope_aperture: bool,
+    neighbours: Vec<String>,
 ) -> Result<ZoneJob> {
     let file = table.path.display();
     let (heat_column, heating) = if table.has(&format!("Q_{zone}")) {
@@ -253,6 +285,9 @@ fn zone_job(
     columns.insert("Ta".to_string(), "Ta".to_string());
     columns.insert("Isol".to_string(), "Isol".to_string());
     columns.insert(heat_input.to_string(), heat_column);
+    for n in &neighbours {
+        columns.insert(n.clone(), n.clone());
+    }
     let y = table.column(&format!("T_{zone}"))?;
     let mut inputs = Vec::new();
     for (input, column) in &columns {
@@ -267,6 +302,7 @@ fn zone_job(
             heating,
             envelope_aperture,
         },
+        neighbours,
         columns,
     })
 }
@@ -276,6 +312,7 @@ fn warn_constant_inputs(table: &Table, job: &ZoneJob) {
         let what = match input.as_str() {
             "Isol" => "the solar aperture Aw",
             "Ta" => "the resistances to ambient",
+            n if n.starts_with("T_") => "the coupling resistance",
             _ => "the heating parameters",
         };
         eprintln!(

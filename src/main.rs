@@ -99,6 +99,9 @@ struct FitCli {
     /// Add a second solar aperture `Ae` onto the envelope node, where the structure has one.
     #[arg(long)]
     envelope_aperture: bool,
+    /// The coupled variant: every zone's air also coupled to the other zones' measured temperatures.
+    #[arg(long)]
+    coupled: bool,
     /// Initial guesses per structure (Latin hypercube).
     #[arg(long, default_value_t = Settings::default().starts)]
     starts: usize,
@@ -187,6 +190,7 @@ fn run(cli: Cli) -> Result<()> {
             zones: f.zones,
             structures: f.structures,
             envelope_aperture: f.envelope_aperture,
+            coupled: f.coupled,
             settings: Settings::default().starts(f.starts).seed(f.seed),
             train: f.train,
             validate: f.validate,

@@ -553,3 +553,41 @@ fn validation_windows_that_overlap_or_miss_the_data_are_refused() {
         &["--validate", "holds no rows"],
     );
 }
+
+#[test]
+fn the_coupled_variant_closes_neighbour_temperatures_in_the_aggregate() {
+    let dir = tempfile::tempdir().unwrap();
+    three_zone_csv(dir.path());
+    let out = fsid(
+        &[
+            "fit",
+            "house.csv",
+            "--coupled",
+            "--structure",
+            "Ti,TiTe",
+            "--starts",
+            "3",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let model: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("model.json")).unwrap())
+            .unwrap();
+    let hall = &model["zones"]["hall"]["attempts"][0];
+    assert!(hall["parameters"]["R_T_living"]["value"].as_f64().unwrap() > 0.0);
+    assert!(hall["state_space"]["inputs"]
+        .as_array()
+        .unwrap()
+        .contains(&"T_bath".into()));
+    let inputs = model["aggregate"]["state_space"]["inputs"]
+        .as_array()
+        .unwrap();
+    assert!(
+        inputs
+            .iter()
+            .all(|i| !i.as_str().unwrap().starts_with("T_")),
+        "{inputs:?}"
+    );
+}

@@ -44,7 +44,23 @@ pub struct Noise {
 impl ZoneModel {
     /// The model of `structure` with bounds and start ranges scaled to the data.
     pub fn new(structure: &dyn Structure, options: Options, scales: &Scales) -> Self {
-        let network = structure.network(options);
+        Self::coupled(structure, options, &[], scales)
+    }
+
+    /// The same, with the indoor air also coupled to neighbouring zones'
+    /// temperatures: each name in `neighbours` becomes a boundary input behind a
+    /// resistance `R_<name>` (the paper's coupled variant).
+    pub fn coupled(
+        structure: &dyn Structure,
+        options: Options,
+        neighbours: &[String],
+        scales: &Scales,
+    ) -> Self {
+        let network = neighbours
+            .iter()
+            .fold(structure.network(options), |net, n| {
+                net.boundary("Ti", n, &format!("R_{n}"))
+            });
         let mut specs: Vec<ParamSpec> = network
             .parameters()
             .iter()

@@ -147,8 +147,33 @@ pub struct Aggregate {
 
 /// Put zone models (with named inputs) into one block-diagonal state space.
 /// Inputs that only some zones take (their own heating) come first, in zone
-/// order; then the inputs every zone shares (`Ta`, `Isol`).
+/// order; then the inputs every zone shares (`Ta`, `Isol`). An input that is
+/// another zone's output (a coupled model's neighbour temperature) is closed
+/// through that zone's states: `B u` becomes part of `A x`.
 pub fn aggregate(zones: &[(&StateSpace, &Noise)]) -> Aggregate {
+    let mut agg = side_by_side(zones);
+    close_couplings(&mut agg.state_space);
+    agg
+}
+
+/// Fold every input named as an output into `A` (and `C` for `D`), and drop it.
+fn close_couplings(ss: &mut StateSpace) {
+    while let Some(i) = ss.inputs.iter().position(|name| ss.outputs.contains(name)) {
+        let o = ss
+            .outputs
+            .iter()
+            .position(|n| *n == ss.inputs[i])
+            .expect("found above");
+        let c_row = ss.c.row(o).into_owned();
+        ss.a += ss.b.column(i) * &c_row;
+        ss.c += ss.d.column(i) * &c_row;
+        ss.b = ss.b.clone().remove_column(i);
+        ss.d = ss.d.clone().remove_column(i);
+        ss.inputs.remove(i);
+    }
+}
+
+fn side_by_side(zones: &[(&StateSpace, &Noise)]) -> Aggregate {
     let shared: Vec<String> = zones[0]
         .0
         .inputs
@@ -268,6 +293,37 @@ pub fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Controllability {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rc::RcNetwork;
+
+    /// Two one-state zones coupled through `R_T_b` and `R_T_a`: the aggregate
+    /// holds the coupling in `A` and no temperature among its inputs.
+    #[test]
+    fn coupled_zones_are_closed_through_their_states() {
+        let zone = |me: &str, other: &str, c: f64, r: f64| {
+            let net = RcNetwork::new()
+                .node("Ti", "Ci")
+                .boundary("Ti", "Ta", "Ria")
+                .boundary("Ti", &format!("T_{other}"), "Rn")
+                .measure("Ti");
+            let mut ss = net.state_space(&[c, 0.01, r]);
+            ss.states = vec![format!("Ti_{me}")];
+            ss.outputs = vec![format!("T_{me}")];
+            ss
+        };
+        let (a, b) = (zone("a", "b", 2e6, 4e-3), zone("b", "a", 3e6, 5e-3));
+        let noise = Noise {
+            qc: DMatrix::zeros(1, 1),
+            r: 0.01,
+            x0: vec![20.0],
+            p0: DMatrix::identity(1, 1),
+        };
+        let agg = aggregate(&[(&a, &noise), (&b, &noise)]);
+        let ss = agg.state_space;
+        assert_eq!(ss.inputs, ["Ta"]);
+        assert!((ss.a[(0, 1)] - 1.0 / (4e-3 * 2e6)).abs() < 1e-18);
+        assert!((ss.a[(1, 0)] - 1.0 / (5e-3 * 3e6)).abs() < 1e-18);
+        assert!((ss.a[(0, 0)] - a.a[(0, 0)]).abs() < 1e-18);
+    }
 
     #[test]
     fn a_mode_no_input_reaches_is_uncontrollable() {

@@ -73,8 +73,12 @@ fn information_matches_differences_of_the_innovations() {
             up[j] += h;
             down[j] -= h;
             let (ru, rd) = (run(&up), run(&down));
-            de[j] = (0..data.len()).map(|k| (ru.innovations[k] - rd.innovations[k]) / (2.0 * h)).collect();
-            ds[j] = (0..data.len()).map(|k| (ru.variances[k] - rd.variances[k]) / (2.0 * h)).collect();
+            de[j] = (0..data.len())
+                .map(|k| (ru.innovations[k] - rd.innovations[k]) / (2.0 * h))
+                .collect();
+            ds[j] = (0..data.len())
+                .map(|k| (ru.variances[k] - rd.variances[k]) / (2.0 * h))
+                .collect();
         }
         for a in 0..p {
             for b in 0..p {
