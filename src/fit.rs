@@ -203,15 +203,7 @@ fn windows(
         }
         (Some(t), Some(v)) => (table.window(t, "--train")?, table.window(v, "--validate")?),
     };
-    if t.start < v.end && v.start < t.end {
-        bail!(
-            "{file}: the validation window ({} to {}) overlaps the training window ({} to {}): validate on data the fit has not seen",
-            table.show_time(table.time[v.start]),
-            table.show_time(table.time[v.end - 1]),
-            table.show_time(table.time[t.start]),
-            table.show_time(table.time[t.end - 1])
-        );
-    }
+    table.check_apart(&v, &t, "the training window")?;
     Ok((t, v))
 }
 

@@ -5,6 +5,7 @@
 //!
 //! polars lives here and nowhere else: the library crates take plain vectors.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -118,7 +119,7 @@ impl Table {
 
     /// The rows of a window `FROM..TO` given with `flag` (either end may be open):
     /// seconds of the time column, or timestamps when the file has them.
-    pub fn window(&self, spec: &str, flag: &str) -> Result<std::ops::Range<usize>> {
+    pub fn window(&self, spec: &str, flag: &str) -> Result<Range<usize>> {
         let file = self.path.display();
         let (from, to) = spec.split_once("..").ok_or_else(|| {
             anyhow!(
@@ -144,10 +145,32 @@ impl Table {
     }
 
     /// The rows with `t0 <= time < t1`, if there are any.
-    pub fn rows_between(&self, t0: f64, t1: f64) -> Option<std::ops::Range<usize>> {
+    pub fn rows_between(&self, t0: f64, t1: f64) -> Option<Range<usize>> {
         let start = self.time.partition_point(|&t| t < t0);
         let end = self.time.partition_point(|&t| t < t1);
         (start < end).then_some(start..end)
+    }
+
+    /// Refuse a validation window that overlaps the training window: the
+    /// validation must be on data the fit has not seen. `training` names it in
+    /// the message ("the training window", "the model's training window").
+    pub fn check_apart(
+        &self,
+        validation: &Range<usize>,
+        train: &Range<usize>,
+        training: &str,
+    ) -> Result<()> {
+        if validation.start < train.end && train.start < validation.end {
+            bail!(
+                "{}: the validation window ({} to {}) overlaps {training} ({} to {}): validate on data the fit has not seen",
+                self.path.display(),
+                self.show_time(self.time[validation.start]),
+                self.show_time(self.time[validation.end - 1]),
+                self.show_time(self.time[train.start]),
+                self.show_time(self.time[train.end - 1])
+            );
+        }
+        Ok(())
     }
 
     /// A time as the file wrote it: a timestamp or seconds.

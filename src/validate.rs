@@ -200,15 +200,7 @@ fn validation_rows(
             anyhow!("{file}: holds none of the validation window of {} ({} to {}); give one with --from/--to", args.model.display(), table.show_time(model.validate.from), table.show_time(model.validate.to))
         })?
     };
-    if rows.start < train.end && train.start < rows.end {
-        bail!(
-            "{file}: the validation window ({} to {}) overlaps the model's training window ({} to {}): validate on data the fit has not seen",
-            table.show_time(table.time[rows.start]),
-            table.show_time(table.time[rows.end - 1]),
-            table.show_time(table.time[train.start]),
-            table.show_time(table.time[train.end - 1])
-        );
-    }
+    table.check_apart(&rows, train, "the model's training window")?;
     Ok(rows)
 }
 

@@ -16,6 +16,11 @@ fn fsid(args: &[&str], dir: &Path) -> Output {
         .expect("fsid runs")
 }
 
+fn read_json(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).to_string()
 }
@@ -110,9 +115,7 @@ fn fits_a_synthetic_zone_and_writes_the_documented_model_file() {
     assert!(out.status.success(), "{}", stderr(&out));
     let table = String::from_utf8_lossy(&out.stdout);
     assert!(table.contains("zone living"), "{table}");
-    let model: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("model.json")).unwrap())
-            .unwrap();
+    let model = read_json(&dir.path().join("model.json"));
     assert_eq!(model["sampling_time"], 900.0);
     assert_eq!(model["data"]["file"], "data.csv");
     assert_eq!(model["data"]["sha256"].as_str().unwrap().len(), 64);
@@ -178,9 +181,7 @@ fn loads_the_dutch_house_with_flags_only() {
         dir.path(),
     );
     assert!(out.status.success(), "{}", stderr(&out));
-    let model: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("model.json")).unwrap())
-            .unwrap();
+    let model = read_json(&dir.path().join("model.json"));
     assert_eq!(model["data"]["rows"], 4181);
     let attempts = model["zones"]["house"]["attempts"].as_array().unwrap();
     let ll: Vec<f64> = attempts
@@ -393,9 +394,7 @@ fn cross_validation_finds_the_true_number_of_states_and_aggregates() {
     }
     let out = fsid(&["fit", "house.csv", "--starts", "6", "-q"], dir.path());
     assert!(out.status.success(), "{}", stderr(&out));
-    let model: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("model.json")).unwrap())
-            .unwrap();
+    let model = read_json(&dir.path().join("model.json"));
     let mut total = 0;
     for (zone, states) in [("hall", 1), ("bath", 2), ("living", 3)] {
         let z = &model["zones"][zone];
@@ -435,10 +434,7 @@ fn cross_validation_finds_the_true_number_of_states_and_aggregates() {
         dir.path(),
     );
     assert!(out.status.success(), "{}", stderr(&out));
-    let report: Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("report/validate.json")).unwrap(),
-    )
-    .unwrap();
+    let report = read_json(&dir.path().join("report/validate.json"));
     for zone in ["hall", "bath", "living"] {
         let z = &report["zones"][zone];
         let get = |k: &str| z[k].as_f64().unwrap_or_else(|| panic!("{zone}: {k}"));
@@ -572,9 +568,7 @@ fn the_coupled_variant_closes_neighbour_temperatures_in_the_aggregate() {
         dir.path(),
     );
     assert!(out.status.success(), "{}", stderr(&out));
-    let model: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("model.json")).unwrap())
-            .unwrap();
+    let model = read_json(&dir.path().join("model.json"));
     let hall = &model["zones"]["hall"]["attempts"][0];
     assert!(hall["parameters"]["R_T_living"]["value"].as_f64().unwrap() > 0.0);
     assert!(hall["state_space"]["inputs"]
