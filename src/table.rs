@@ -387,6 +387,40 @@ mod tests {
         assert!(parse_timestamp("22/11/2021").is_none());
     }
 
+    /// A Parquet file with a datetime column reads as a CSV would.
+    #[test]
+    fn parquet_with_timestamps_reads_to_seconds_and_numbers() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("data.parquet");
+        let ms: Vec<i64> = (0..4).map(|k| 1_637_571_600_000 + k * 900_000).collect();
+        let time = Series::new("time".into(), ms)
+            .cast(&DataType::Datetime(TimeUnit::Milliseconds, None))
+            .unwrap();
+        let mut df = DataFrame::new(
+            4,
+            vec![
+                time.into(),
+                Series::new("Ta".into(), [1.0f64, 2.0, 3.0, 4.0]).into(),
+                Series::new("Q_a".into(), [0i32, 3000, 3000, 0]).into(),
+            ],
+        )
+        .unwrap();
+        ParquetWriter::new(std::fs::File::create(&path).unwrap())
+            .finish(&mut df)
+            .unwrap();
+        let options = ReadOptions {
+            scales: vec![("Ta".into(), 2.0)],
+            ..Default::default()
+        };
+        let table = Table::read(&path, &options).unwrap();
+        assert!(table.timestamps);
+        assert_eq!(table.time[0], 1_637_571_600.0);
+        assert_eq!(table.sampling_time().unwrap(), 900.0);
+        assert_eq!(table.column("Ta").unwrap(), [2.0, 4.0, 6.0, 8.0]);
+        assert_eq!(table.column("Q_a").unwrap(), [0.0, 3000.0, 3000.0, 0.0]);
+        assert_eq!(table.show_time(table.time[1]), "2021-11-22 09:15:00");
+    }
+
     #[test]
     fn missing_cells_are_nan_and_words_are_errors() {
         assert!(parse_number(Some("")).unwrap().is_nan());
