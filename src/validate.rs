@@ -167,17 +167,51 @@ fn read_model(path: &Path) -> Result<ModelFile> {
     let model: ModelFile = serde_json::from_str(&text)
         .map_err(|e| anyhow!("{name}: not an fsid model file ({e}); make one with `fsid fit`"))?;
     for (zone, z) in &model.zones {
-        if !z.attempts.iter().any(|a| a.structure == z.chosen) {
+        let Some(a) = z.attempts.iter().find(|a| a.structure == z.chosen) else {
             bail!(
                 "{name}: zone `{zone}` chose `{}`, which is not among its attempts",
                 z.chosen
             );
-        }
+        };
+        check_attempt(a)
+            .map_err(|e| anyhow!("{name}: zone `{zone}`, structure `{}`: {e}", a.structure))?;
     }
     if model.zones.is_empty() {
         bail!("{name}: the model has no zones");
     }
     Ok(model)
+}
+
+/// A hand-edited or damaged model must fail here with a line, not in the numerics.
+fn check_attempt(a: &crate::modelfile::Attempt) -> Result<()> {
+    let ss = &a.state_space;
+    identify::StateSpace::new(
+        ss.a.clone(),
+        ss.b.clone(),
+        ss.c.clone(),
+        ss.d.clone(),
+        ss.states.clone(),
+        ss.inputs.clone(),
+        ss.outputs.clone(),
+    )?;
+    let n = ss.n_states();
+    let noise = &a.noise;
+    if noise.process_covariance.shape() != (n, n)
+        || noise.p0.shape() != (n, n)
+        || noise.x0.len() != n
+    {
+        bail!("the noise terms do not match its {n} states");
+    }
+    if ss.n_outputs() != 1 {
+        bail!("a zone model has one output, this one {}", ss.n_outputs());
+    }
+    if !(noise.measurement_variance.is_finite() && noise.measurement_variance > 0.0) {
+        bail!(
+            "measurement_variance must be positive, not {}",
+            noise.measurement_variance
+        );
+    }
+    Ok(())
 }
 
 /// `--from`/`--to`, or the model's own validation window; never overlapping training.

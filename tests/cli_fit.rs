@@ -174,6 +174,10 @@ fn loads_the_dutch_house_with_flags_only() {
             "Ps=Isol",
             "--scale",
             "Isol=1000",
+            "--train",
+            "2021-11-22..2021-12-13",
+            "--validate",
+            "2021-12-13 00:00..",
             "--structure",
             "Ti,TiTe",
             "-q",
@@ -182,6 +186,9 @@ fn loads_the_dutch_house_with_flags_only() {
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let model = read_json(&dir.path().join("model.json"));
+    // Timestamp windows: 22 Nov 09:00 (the first row) to 13 Dec, then 13 Dec to the end.
+    assert_eq!(model["train"]["from"], 1_637_571_600.0);
+    assert_eq!(model["validate"]["from"], 1_639_353_600.0);
     assert_eq!(model["data"]["rows"], 4181);
     let attempts = model["zones"]["house"]["attempts"].as_array().unwrap();
     let ll: Vec<f64> = attempts
@@ -515,6 +522,24 @@ fn validate_refuses_a_model_from_another_data_set_and_bad_windows() {
         d,
         &["validate", "data.csv", "data.csv"],
         &["data.csv", "not an fsid model file"],
+    );
+    // A damaged model file: a measurement variance of zero, and a matrix of the wrong size.
+    let text = std::fs::read_to_string(d.join("living.json")).unwrap();
+    let mut model: Value = serde_json::from_str(&text).unwrap();
+    model["zones"]["living"]["attempts"][0]["noise"]["measurement_variance"] = 0.0.into();
+    std::fs::write(d.join("bad.json"), model.to_string()).unwrap();
+    fails_with(
+        d,
+        &["validate", "bad.json", "data.csv"],
+        &["bad.json", "zone `living`", "measurement_variance"],
+    );
+    let mut model: Value = serde_json::from_str(&text).unwrap();
+    model["zones"]["living"]["attempts"][0]["state_space"]["a"] = serde_json::json!([[1.0, 2.0]]);
+    std::fs::write(d.join("bad.json"), model.to_string()).unwrap();
+    fails_with(
+        d,
+        &["validate", "bad.json", "data.csv"],
+        &["bad.json", "matrix A"],
     );
 }
 
