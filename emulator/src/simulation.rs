@@ -1,0 +1,236 @@
+//! Time integration of the network: implicit (backward) Euler on every node,
+//! steps of at most 60 s, so that the stiff surface and air nodes are stable
+//! at any step. The matrix `C/dt + G` is constant and factorised once per step
+//! length (faer's sparse LU: the network has a few links per node); the
+//! temperature-dependent part of the inside convection enters as a
+//! correction evaluated at the start of each step, equal and opposite on
+//! surface and air, so the energy balance still closes exactly.
+
+use std::collections::HashMap;
+
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use faer::Mat;
+use weather::solar::{self, Sky, SkyState};
+use weather::Weather;
+
+use crate::building::Building;
+use crate::network::{natural_convection, Boundary, Network, NOMINAL_CONVECTION};
+
+/// Internal step, s.
+pub const MAX_STEP: f64 = 60.0;
+
+/// Heat that crossed the building's boundary, J, since the start.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergyLog {
+    /// Heaters, internal gains and absorbed sun.
+    pub heat_in: f64,
+    /// To ambient air, sky and ground (negative when they heat the building).
+    pub heat_out: f64,
+}
+
+pub struct Emulator {
+    pub building: Building,
+    pub network: Network,
+    weather: Weather,
+    /// The year the sun is computed for (weather time is within a typical year).
+    year: i32,
+    /// Seconds since 1 January 00:00, local standard time of the weather file.
+    pub time: f64,
+    pub state: Vec<f64>,
+    factors: HashMap<u64, faer::sparse::linalg::solvers::Lu<usize, f64>>,
+    pub energy: EnergyLog,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum EmulatorError {
+    #[error("the network's matrix could not be factorised: {0}")]
+    Factorisation(String),
+}
+
+impl Emulator {
+    /// The building at time `start` (s since 1 January), every node at `initial` degC.
+    pub fn new(building: Building, weather: Weather, start: f64, initial: f64) -> Emulator {
+        let network = Network::build(&building);
+        let n = network.capacity.len();
+        Emulator {
+            building,
+            network,
+            weather,
+            year: 2021,
+            time: start,
+            state: vec![initial; n],
+            factors: HashMap::new(),
+            energy: EnergyLog::default(),
+        }
+    }
+
+    /// The air temperature of every zone, degC, in the building's zone order.
+    pub fn zone_temperatures(&self) -> Vec<f64> {
+        self.network
+            .zones
+            .iter()
+            .map(|z| self.state[z.air])
+            .collect()
+    }
+
+    /// Heat stored relative to all nodes at 0 degC, J.
+    pub fn stored_heat(&self) -> f64 {
+        self.network
+            .capacity
+            .iter()
+            .zip(&self.state)
+            .map(|(c, t)| c * t)
+            .sum()
+    }
+
+    /// Advance by `interval` seconds with heater powers `heat` (W per zone) held.
+    pub fn advance(&mut self, interval: f64, heat: &[f64]) -> Result<(), EmulatorError> {
+        assert_eq!(
+            heat.len(),
+            self.network.zones.len(),
+            "one heater power per zone"
+        );
+        let steps = (interval / MAX_STEP).ceil().max(1.0) as usize;
+        let dt = interval / steps as f64;
+        for _ in 0..steps {
+            self.step(dt, heat)?;
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, dt: f64, heat: &[f64]) -> Result<(), EmulatorError> {
+        let t = self.time + dt;
+        let w = self.weather.at(t);
+        let boundary = |b: Boundary, ground: f64| match b {
+            Boundary::Ambient => w.dry_bulb,
+            Boundary::Sky => w.sky_temperature,
+            Boundary::Ground => ground,
+        };
+        let ground = self.building.defaults.ground_temperature;
+        let net = &self.network;
+        let n = net.capacity.len();
+        let mut rhs: Vec<f64> = (0..n)
+            .map(|i| net.capacity[i] / dt * self.state[i])
+            .collect();
+        for &(i, b, g) in &net.boundaries {
+            rhs[i] += g * boundary(b, ground);
+        }
+        let sources = self.sources(t, heat);
+        for (i, q) in &sources {
+            rhs[*i] += q;
+        }
+        // The nonlinear part of the inside convection, at the start of the step.
+        for c in &net.convection {
+            let dtemp = self.state[c.surface] - self.state[c.air];
+            let dh = natural_convection(c.facing, dtemp) - NOMINAL_CONVECTION;
+            let q = dh * c.area * dtemp;
+            rhs[c.surface] -= q;
+            rhs[c.air] += q;
+        }
+        let key = dt.to_bits();
+        if !self.factors.contains_key(&key) {
+            let lu = self.factorise(dt)?;
+            self.factors.insert(key, lu);
+        }
+        let mut x = Mat::<f64>::from_fn(n, 1, |i, _| rhs[i]);
+        self.factors[&key].solve_in_place(&mut x);
+        let net = &self.network;
+        let out: f64 = net
+            .boundaries
+            .iter()
+            .map(|&(i, b, g)| g * (x[(i, 0)] - boundary(b, ground)))
+            .sum();
+        self.energy.heat_out += out * dt;
+        self.energy.heat_in += sources.iter().map(|s| s.1).sum::<f64>() * dt;
+        for (i, s) in self.state.iter_mut().enumerate() {
+            *s = x[(i, 0)];
+        }
+        self.time = t;
+        Ok(())
+    }
+
+    /// `C/dt + G` with every boundary conductance on the diagonal.
+    fn factorise(
+        &self,
+        dt: f64,
+    ) -> Result<faer::sparse::linalg::solvers::Lu<usize, f64>, EmulatorError> {
+        let net = &self.network;
+        let n = net.capacity.len();
+        let mut diag: Vec<f64> = net.capacity.iter().map(|c| c / dt).collect();
+        let mut entries = Vec::with_capacity(n + 2 * net.links.len());
+        for &(a, b, g) in &net.links {
+            diag[a] += g;
+            diag[b] += g;
+            entries.push(Triplet::new(a, b, -g));
+            entries.push(Triplet::new(b, a, -g));
+        }
+        for &(i, _, g) in &net.boundaries {
+            diag[i] += g;
+        }
+        entries.extend(diag.iter().enumerate().map(|(i, &d)| Triplet::new(i, i, d)));
+        let m = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries)
+            .map_err(|e| EmulatorError::Factorisation(format!("{e:?}")))?;
+        m.sp_lu()
+            .map_err(|e| EmulatorError::Factorisation(format!("{e:?}")))
+    }
+
+    /// Heat into nodes at time `t`: heaters, internal gains, absorbed and transmitted sun.
+    fn sources(&self, t: f64, heat: &[f64]) -> Vec<(usize, f64)> {
+        let b = &self.building;
+        let net = &self.network;
+        let mut q = Vec::new();
+        let hour = ((t / 3600.0).floor() as i64).rem_euclid(24) as usize;
+        for ((zone, nodes), &p) in b.zones.iter().zip(&net.zones).zip(heat) {
+            let conv = b.defaults.heater_convective;
+            q.push((nodes.air, conv * p));
+            q.push((nodes.star, (1.0 - conv) * p));
+            if let Some(s) = &zone.gains {
+                let g = b.schedules[s].watts_per_m2[hour] * zone.floor_area;
+                q.push((nodes.air, b.defaults.gains_convective * g));
+                q.push((nodes.star, (1.0 - b.defaults.gains_convective) * g));
+            }
+        }
+        let w = self.weather.at(t);
+        if w.ghi <= 0.0 && w.dni <= 0.0 {
+            return q;
+        }
+        let loc = &self.weather.location;
+        let unix = solar::unix_time(self.year, t, loc.time_zone);
+        let sky = SkyState {
+            sun: solar::position(unix, loc.latitude, loc.longitude),
+            dni: w.dni,
+            ghi: w.ghi,
+            dhi: w.dhi,
+            dni_extra: solar::extraterrestrial((t / 86_400.0).floor() + 1.0),
+            albedo: b.defaults.albedo,
+        };
+        for s in &net.sunlit {
+            let i = solar::on_surface(&sky, s.tilt, s.azimuth, Sky::Perez);
+            q.push((s.node, s.absorbing_area * i.total()));
+        }
+        for g in &net.glazing {
+            let i = solar::on_surface(&sky, g.tilt, g.azimuth, Sky::Perez);
+            let cos = solar::cos_incidence(sky.sun, g.tilt, g.azimuth);
+            let transmitted = g.effective_area
+                * (i.beam * incidence_modifier(cos)
+                    + DIFFUSE_MODIFIER * (i.sky_diffuse + i.ground_diffuse));
+            for &(node, share) in &g.targets {
+                q.push((node, share * transmitted));
+            }
+        }
+        q
+    }
+}
+
+/// Transmission relative to normal incidence for diffuse light.
+const DIFFUSE_MODIFIER: f64 = 0.9;
+
+/// ASHRAE's incidence angle modifier `1 - b0 (1/cos - 1)`, `b0 = 0.1`, for the beam.
+fn incidence_modifier(cos: f64) -> f64 {
+    if cos <= 0.0 {
+        0.0
+    } else {
+        (1.0 - 0.1 * (1.0 / cos - 1.0)).max(0.0)
+    }
+}
