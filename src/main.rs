@@ -4,6 +4,7 @@
 //! Exit codes: 0 success; 1 the work failed (bad input file, unusable data:
 //! the message names file, column and row); 2 the command line was wrong.
 
+mod excite;
 mod fit;
 mod modelfile;
 mod plots;
@@ -35,6 +36,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Make identification data: the emulator under the hysteresis controller, with noisy sensors.
+    #[command(after_help = EXCITE_EXAMPLES)]
+    Excite(ExciteCli),
+    /// The emulator's building: `fsid emulator info`.
+    #[command(subcommand)]
+    Emulator(EmulatorCli),
     /// Fit grey-box RC models of every zone by maximum likelihood.
     #[command(after_help = FIT_EXAMPLES)]
     Fit(FitCli),
@@ -55,6 +62,58 @@ Examples:
   # the Dutch house of Leprince et al. (';'-separated, solar in kW/m2):
   fsid fit blg_1.csv --delimiter ';' --time t --rename yTi=T_house \\
       --rename Thm=Thm_house --rename Ps=Isol --scale Isol=1000";
+
+const EXCITE_EXAMPLES: &str = "\
+The default house (datasets/house.toml, nine zones) on the default climate
+(datasets/weather/Uccle.TMY), both built in, for January after one day of
+warm-up: 3 kW on when the living room falls below 21 degC, off above 23, split
+by floor area. Columns: time (s since 1 January), Ta, Isol, T_<zone> (measured,
+with noise), Q_<zone>, Ttrue_<zone> (noise-free).
+
+Examples:
+  fsid excite -o data.csv
+  fsid excite --days 28 --step 900 --seed 7 -o january.csv
+  fsid excite --building my-house.toml --weather site.epw --sensor kitchen";
+
+#[derive(Args)]
+struct ExciteCli {
+    /// Day of the year of the first sample (1 = 1 January).
+    #[arg(long, default_value_t = 1.0)]
+    start: f64,
+    /// Days of data.
+    #[arg(long, default_value_t = 31.0)]
+    days: f64,
+    /// Seconds between samples.
+    #[arg(long, default_value_t = 3600.0)]
+    step: f64,
+    /// Seed of the measurement noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Standard deviation of the measurement noise, degC.
+    #[arg(long, default_value_t = 0.3)]
+    noise: f64,
+    /// Building file (TOML; default: the built-in nine-zone house).
+    #[arg(long, value_name = "FILE")]
+    building: Option<PathBuf>,
+    /// Weather file: .mos, .TMY, .epw, TMY3 .csv or plain .csv (default: the built-in Uccle TMY).
+    #[arg(long, value_name = "FILE")]
+    weather: Option<PathBuf>,
+    /// The zone whose temperature the thermostat reads.
+    #[arg(long, default_value = "living")]
+    sensor: String,
+    #[arg(short, long, default_value = "data.csv")]
+    output: PathBuf,
+}
+
+#[derive(Subcommand)]
+enum EmulatorCli {
+    /// Zones, floor areas, the UA value and the number of states.
+    Info {
+        /// Building file (default: the built-in nine-zone house).
+        #[arg(long, value_name = "FILE")]
+        building: Option<PathBuf>,
+    },
+}
 
 const VALIDATE_EXAMPLES: &str = "\
 Per zone: RMSE of a pure simulation of the training and the validation window,
@@ -197,6 +256,19 @@ fn run(cli: Cli) -> Result<()> {
             output: f.output,
             quiet: cli.quiet,
         }),
+        Command::Excite(x) => excite::run(excite::ExciteArgs {
+            start_day: x.start,
+            days: x.days,
+            step: x.step,
+            seed: x.seed,
+            noise: x.noise,
+            building: x.building,
+            weather: x.weather,
+            sensor: x.sensor,
+            output: x.output,
+            quiet: cli.quiet,
+        }),
+        Command::Emulator(EmulatorCli::Info { building }) => excite::info(&building),
         Command::Validate(v) => validate::run(validate::ValidateArgs {
             read: v.read.options()?,
             model: v.model,

@@ -112,7 +112,7 @@ fn the_energy_balance_closes_over_a_month() {
     let stored0 = e.stored_heat();
     for h in 0..(31 * 24) {
         let on = (h / 5) % 2 == 0;
-        let heat = vec![if on { 600.0 } else { 0.0 }; 9];
+        let heat = vec![if on { 400.0 } else { 0.0 }; 9];
         e.advance(3600.0, &heat).unwrap();
     }
     let change = e.stored_heat() - stored0;
@@ -177,8 +177,8 @@ fn bad_building_files_name_the_key() {
     );
     fails(
         &good.replace(
-            "volume = 26.0\ninfiltration = 0.5",
-            "volume = 0.0\ninfiltration = 0.5",
+            "volume = 26.0\ninfiltration = 0.15",
+            "volume = 0.0\ninfiltration = 0.15",
         ),
         &["zones[2] (hall).volume", "positive"],
     );

@@ -96,11 +96,17 @@ impl Weather {
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase())
             .unwrap_or_default();
-        match ext.as_str() {
-            "epw" => epw::parse(&file, &text),
-            "csv" if tmy3::looks_like(&text) => tmy3::parse(&file, &text),
-            "csv" => csv::parse(&file, &text),
-            _ => modelica::parse(&file, &text),
+        Weather::parse(&file, &ext, &text)
+    }
+
+    /// Parse weather text in the format of the file extension `ext` (as [`Weather::read`]);
+    /// `file` names it in errors.
+    pub fn parse(file: &str, ext: &str, text: &str) -> Result<Weather, WeatherError> {
+        match ext {
+            "epw" => epw::parse(file, text),
+            "csv" if tmy3::looks_like(text) => tmy3::parse(file, text),
+            "csv" => csv::parse(file, text),
+            _ => modelica::parse(file, text),
         }
     }
 

@@ -1,0 +1,200 @@
+//! `fsid excite`: identification data from the emulator. The house runs on
+//! its weather under the paper's hysteresis controller (3 kW on below 21
+//! degC in the living room, off above 23, split by floor area) after a day of
+//! warm-up. The thermostat acts at every internal step of the emulator (a
+//! minute), as a real one would between the logger's samples; each sample
+//! holds every zone temperature with seeded white noise and the mean heating
+//! power of the interval that follows it (what an energy meter logs), in
+//! fsid's column convention. `fsid emulator info`
+//! describes the building.
+
+use std::path::PathBuf;
+
+use anyhow::{anyhow, bail, Result};
+use emulator::{Building, Emulator};
+use indicatif::{ProgressBar, ProgressStyle};
+use mpc::hysteresis::Hysteresis;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use weather::Weather;
+
+use crate::modelfile::write_file_atomic;
+
+/// The shipped defaults, built in so that `fsid excite` works from any folder.
+const DEFAULT_BUILDING: &str = include_str!("../datasets/house.toml");
+const DEFAULT_WEATHER: &str = include_str!("../datasets/weather/Uccle.TMY");
+
+pub struct ExciteArgs {
+    /// Day of the year the data starts (1 = 1 January).
+    pub start_day: f64,
+    pub days: f64,
+    pub step: f64,
+    pub seed: u64,
+    pub noise: f64,
+    pub building: Option<PathBuf>,
+    pub weather: Option<PathBuf>,
+    pub sensor: String,
+    pub output: PathBuf,
+    pub quiet: bool,
+}
+
+/// Warm-up before the first sample, s: the paper's one day.
+const WARM_UP: f64 = 86_400.0;
+
+pub fn load_building(path: &Option<PathBuf>) -> Result<Building> {
+    Ok(match path {
+        Some(p) => Building::read(p)?,
+        None => Building::parse("datasets/house.toml (built in)", DEFAULT_BUILDING)?,
+    })
+}
+
+pub fn load_weather(path: &Option<PathBuf>) -> Result<Weather> {
+    let w = match path {
+        Some(p) => Weather::read(p)?,
+        None => Weather::parse(
+            "datasets/weather/Uccle.TMY (built in)",
+            "tmy",
+            DEFAULT_WEATHER,
+        )?,
+    };
+    if !(w.location.latitude.is_finite() && w.location.longitude.is_finite()) {
+        bail!("the weather file has no location (a #LOCATION line): the sun cannot be placed");
+    }
+    Ok(w)
+}
+
+pub fn run(args: ExciteArgs) -> Result<()> {
+    if !(args.step > 0.0 && args.days > 0.0 && args.noise >= 0.0) {
+        bail!("--step and --days must be positive and --noise not negative");
+    }
+    let building = load_building(&args.building)?;
+    let weather = load_weather(&args.weather)?;
+    let sensor = building
+        .zones
+        .iter()
+        .position(|z| z.name == args.sensor)
+        .ok_or_else(|| {
+            anyhow!(
+                "--sensor {}: no such zone (zones: {})",
+                args.sensor,
+                zone_names(&building)
+            )
+        })?;
+    let areas: Vec<f64> = building.zones.iter().map(|z| z.floor_area).collect();
+    let names: Vec<String> = building.zones.iter().map(|z| z.name.clone()).collect();
+    let start = (args.start_day - 1.0) * 86_400.0;
+    let mut plant = Emulator::new(building, weather.clone(), start - WARM_UP, 20.0);
+    let mut controller = Hysteresis::new(&areas);
+    let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
+    let noise = Normal::new(0.0, args.noise).expect("a non-negative sigma");
+    let warm_steps = (WARM_UP / args.step).round() as usize;
+    let steps = (args.days * 86_400.0 / args.step).round() as usize;
+    let bar = progress(warm_steps + steps, args.quiet);
+    let mut csv = header(&names);
+    let substeps = (args.step / emulator::simulation::MAX_STEP).ceil() as usize;
+    let dt = args.step / substeps as f64;
+    for k in 0..warm_steps + steps {
+        let (t0, truth) = (plant.time, plant.zone_temperatures());
+        let measured: Vec<f64> = truth.iter().map(|t| t + noise.sample(&mut rng)).collect();
+        let mut mean_heat = vec![0.0; names.len()];
+        for _ in 0..substeps {
+            let heat = controller.control(plant.zone_temperatures()[sensor]);
+            plant.advance(dt, &heat)?;
+            for (m, h) in mean_heat.iter_mut().zip(&heat) {
+                *m += h / substeps as f64;
+            }
+        }
+        if k >= warm_steps {
+            let w = weather.at(t0);
+            row(
+                &mut csv, t0, w.dry_bulb, w.ghi, &measured, &mean_heat, &truth,
+            );
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    write_file_atomic(&args.output, csv.as_bytes())?;
+    if !args.quiet {
+        println!(
+            "wrote {}: {steps} samples every {} s from day {}, {} zones, noise sigma {} degC (seed {})",
+            args.output.display(),
+            args.step,
+            args.start_day,
+            names.len(),
+            args.noise,
+            args.seed
+        );
+    }
+    Ok(())
+}
+
+fn header(zones: &[String]) -> String {
+    let mut h = String::from("time,Ta,Isol");
+    for prefix in ["T", "Q", "Ttrue"] {
+        for z in zones {
+            h += &format!(",{prefix}_{z}");
+        }
+    }
+    h + "\n"
+}
+
+fn row(
+    csv: &mut String,
+    t: f64,
+    ta: f64,
+    isol: f64,
+    measured: &[f64],
+    heat: &[f64],
+    truth: &[f64],
+) {
+    use std::fmt::Write;
+    let _ = write!(csv, "{t},{ta:.3},{isol:.2}");
+    for v in measured {
+        let _ = write!(csv, ",{v:.4}");
+    }
+    for v in heat {
+        let _ = write!(csv, ",{v:.2}");
+    }
+    for v in truth {
+        let _ = write!(csv, ",{v:.4}");
+    }
+    csv.push('\n');
+}
+
+fn progress(n: usize, quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(n as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} simulating [{bar:30}] {pos}/{len} steps ({elapsed})",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar
+}
+
+fn zone_names(b: &Building) -> String {
+    b.zones
+        .iter()
+        .map(|z| z.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `fsid emulator info`: the zones, their floor areas, the UA value, the states.
+pub fn info(building: &Option<PathBuf>) -> Result<()> {
+    let b = load_building(building)?;
+    let net = emulator::network::Network::build(&b);
+    println!("{}", b.name);
+    println!("{:<12} {:>10} {:>10}", "zone", "floor [m2]", "volume [m3]");
+    for z in &b.zones {
+        println!("{:<12} {:>10.1} {:>10.1}", z.name, z.floor_area, z.volume);
+    }
+    println!("floor area {:.1} m2, UA {:.1} W/K", b.floor_area(), net.ua);
+    println!("{} states", net.n_states());
+    Ok(())
+}

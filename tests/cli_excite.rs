@@ -1,0 +1,127 @@
+//! `fsid excite` and `fsid emulator info` as a user runs them, and the
+//! pipeline they start: excite, fit, validate.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn fsid(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fsid"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("fsid runs")
+}
+
+fn ok(o: Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).to_string()
+}
+
+#[test]
+fn emulator_info_describes_the_default_house() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = ok(fsid(&["emulator", "info"], dir.path()));
+    assert!(
+        out.contains("living") && out.contains("landing") && out.contains("UA"),
+        "{out}"
+    );
+    let states: usize = out
+        .lines()
+        .find_map(|l| l.strip_suffix(" states"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no `N states` line: {out}"));
+    assert!(states >= 400, "{states} states");
+}
+
+/// The hysteresis run: four January weeks, the thermostat in the living room;
+/// then the identification and validation of all nine zones on it.
+#[test]
+fn excite_then_fit_then_validate() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(fsid(&["excite", "--days", "28", "--seed", "3", "-q"], d));
+    let text = std::fs::read_to_string(d.join("data.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..3], ["time", "Ta", "Isol"]);
+    assert_eq!(header.iter().filter(|h| h.starts_with("T_")).count(), 9);
+    assert_eq!(header.iter().filter(|h| h.starts_with("Q_")).count(), 9);
+    assert_eq!(header.iter().filter(|h| h.starts_with("Ttrue_")).count(), 9);
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 28 * 24);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (living, truth) = (col("T_living"), col("Ttrue_living"));
+    let noise: Vec<f64> = rows.iter().map(|r| r[living] - r[truth]).collect();
+    let sigma = (noise.iter().map(|e| e * e).sum::<f64>() / noise.len() as f64).sqrt();
+    assert!((sigma - 0.3).abs() < 0.03, "noise sigma {sigma}");
+    for r in &rows {
+        assert!(
+            (20.5..24.0).contains(&r[truth]),
+            "living room at {}",
+            r[truth]
+        );
+        let total: f64 = header
+            .iter()
+            .zip(r)
+            .filter(|(h, _)| h.starts_with("Q_"))
+            .map(|(_, q)| q)
+            .sum();
+        assert!(
+            (-0.05..=3000.05).contains(&total),
+            "heat {total} (shares rounded to 0.01 W)"
+        );
+    }
+    ok(fsid(&["fit", "data.csv", "--starts", "4", "-q"], d));
+    ok(fsid(
+        &[
+            "validate",
+            "model.json",
+            "data.csv",
+            "--out",
+            "report",
+            "-q",
+        ],
+        d,
+    ));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report/validate.json")).unwrap())
+            .unwrap();
+    // The filter's update never makes the output worse than its prediction. (That it
+    // beats the 0.3 K noise in every zone holds on synthetic zones with known noise,
+    // tests/cli_fit.rs; on this emulator data some zones come out at 0.3 to 0.5 K:
+    // a zone whose estimated process noise is zero has a blind observer.)
+    let zones = report["zones"].as_object().unwrap();
+    assert_eq!(zones.len(), 9);
+    for (zone, z) in zones {
+        let (updated, one_step) = (
+            z["rmse_kalman_updated"].as_f64().unwrap(),
+            z["rmse_one_step"].as_f64().unwrap(),
+        );
+        assert!(
+            updated <= one_step,
+            "{zone}: updated {updated}, one-step {one_step}"
+        );
+    }
+}
+
+#[test]
+fn excite_refuses_an_unknown_sensor_and_a_bad_building() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = fsid(&["excite", "--sensor", "attic", "--days", "1"], dir.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("--sensor attic") && err.contains("living"),
+        "{err}"
+    );
+    std::fs::write(dir.path().join("b.toml"), "name = \"x\"\n").unwrap();
+    let o = fsid(
+        &["excite", "--building", "b.toml", "--days", "1"],
+        dir.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("b.toml"));
+    assert!(!dir.path().join("data.csv").exists());
+}
