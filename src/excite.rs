@@ -35,6 +35,10 @@ pub struct ExciteArgs {
     pub building: Option<PathBuf>,
     pub weather: Option<PathBuf>,
     pub sensor: String,
+    /// The thermostat's band, degC.
+    pub band: (f64, f64),
+    /// Its total power when on, W.
+    pub power: f64,
     pub output: PathBuf,
     pub quiet: bool,
 }
@@ -65,8 +69,8 @@ pub fn load_weather(path: &Option<PathBuf>) -> Result<Weather> {
 }
 
 pub fn run(args: ExciteArgs) -> Result<()> {
-    if !(args.step > 0.0 && args.days > 0.0 && args.noise >= 0.0) {
-        bail!("--step and --days must be positive and --noise not negative");
+    if !(args.step > 0.0 && args.days > 0.0 && args.noise >= 0.0 && args.power >= 0.0) {
+        bail!("--step and --days must be positive, --noise and --power not negative");
     }
     let building = load_building(&args.building)?;
     let weather = load_weather(&args.weather)?;
@@ -85,7 +89,9 @@ pub fn run(args: ExciteArgs) -> Result<()> {
     let names: Vec<String> = building.zones.iter().map(|z| z.name.clone()).collect();
     let start = (args.start_day - 1.0) * 86_400.0;
     let mut plant = Emulator::new(building, weather.clone(), start - WARM_UP, 20.0);
-    let mut controller = Hysteresis::new(&areas);
+    let mut controller = Hysteresis::new(&areas)
+        .band(args.band.0, args.band.1)
+        .power(args.power);
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
     let noise = Normal::new(0.0, args.noise).expect("a non-negative sigma");
     let warm_steps = (WARM_UP / args.step).round() as usize;

@@ -101,6 +101,12 @@ struct ExciteCli {
     /// The zone whose temperature the thermostat reads.
     #[arg(long, default_value = "living")]
     sensor: String,
+    /// The thermostat's band LOW..HIGH, degC: on below LOW, off above HIGH.
+    #[arg(long, default_value = "21..23", value_name = "LOW..HIGH")]
+    band: String,
+    /// The thermostat's total heating power when on, W (split by floor area).
+    #[arg(long, default_value_t = 3000.0)]
+    power: f64,
     #[arg(short, long, default_value = "data.csv")]
     output: PathBuf,
 }
@@ -230,6 +236,20 @@ impl ReadCli {
     }
 }
 
+/// `LOW..HIGH` in degC.
+fn parse_band(s: &str) -> Result<(f64, f64)> {
+    let bad = || anyhow!("--band `{s}`: expected LOW..HIGH in degC, such as 21..23");
+    let (lo, hi) = s.split_once("..").ok_or_else(bad)?;
+    let (lo, hi) = (
+        lo.trim().parse::<f64>().map_err(|_| bad())?,
+        hi.trim().parse::<f64>().map_err(|_| bad())?,
+    );
+    if lo >= hi {
+        return Err(bad());
+    }
+    Ok((lo, hi))
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
@@ -265,6 +285,8 @@ fn run(cli: Cli) -> Result<()> {
             building: x.building,
             weather: x.weather,
             sensor: x.sensor,
+            band: parse_band(&x.band)?,
+            power: x.power,
             output: x.output,
             quiet: cli.quiet,
         }),

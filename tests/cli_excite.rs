@@ -39,7 +39,12 @@ fn emulator_info_describes_the_default_house() {
 fn excite_then_fit_then_validate() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok(fsid(&["excite", "--days", "28", "--seed", "3", "-q"], d));
+    ok(fsid(
+        &[
+            "excite", "--days", "28", "--seed", "3", "--band", "21..23", "--power", "3000", "-q",
+        ],
+        d,
+    ));
     let text = std::fs::read_to_string(d.join("data.csv")).unwrap();
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -116,6 +121,9 @@ fn excite_refuses_an_unknown_sensor_and_a_bad_building() {
         err.contains("--sensor attic") && err.contains("living"),
         "{err}"
     );
+    let o = fsid(&["excite", "--band", "23..21", "--days", "1"], dir.path());
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--band `23..21`"));
     std::fs::write(dir.path().join("b.toml"), "name = \"x\"\n").unwrap();
     let o = fsid(
         &["excite", "--building", "b.toml", "--days", "1"],

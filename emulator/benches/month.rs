@@ -25,5 +25,8 @@ fn main() {
         times.push(clock.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
-    println!("one month, {states} states, 60 s steps: median {:.3} s (of {times:.3?})", times[2]);
+    println!(
+        "one month, {states} states, 60 s steps: median {:.3} s (of {times:.3?})",
+        times[2]
+    );
 }
