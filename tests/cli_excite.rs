@@ -1,16 +1,10 @@
 //! `fsid excite` and `fsid emulator info` as a user runs them, and the
 //! pipeline they start: excite, fit, validate.
 
-use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn fsid(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fsid"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("fsid runs")
-}
+mod common;
+use common::fsid;
 
 fn ok(o: Output) -> String {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

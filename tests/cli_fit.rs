@@ -1,20 +1,15 @@
 //! `fsid fit` as a user runs it: real files, bad files, and what comes out.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod common;
+use common::fsid;
 
 use identify::scales::Scales;
 use identify::structures::{self, Options};
 use identify::{simulate, ZoneData, ZoneModel};
 use serde_json::Value;
-
-fn fsid(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_fsid"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("fsid runs")
-}
 
 fn read_json(path: &Path) -> Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

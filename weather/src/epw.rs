@@ -10,6 +10,7 @@ use crate::{
 };
 
 /// The raw columns every format comes down to, with EPW's missing codes still in.
+#[derive(Default)]
 pub(crate) struct Columns {
     pub time: Vec<f64>,
     pub dry_bulb: Vec<f64>,
@@ -98,18 +99,7 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<Weather, WeatherError> {
         return Err(err(1, "an EPW file starts with a LOCATION line".into()));
     }
     let location = crate::parse_location(file, 1, first)?;
-    let mut c = Columns {
-        time: vec![],
-        dry_bulb: vec![],
-        dew_point: vec![],
-        infrared: vec![],
-        ghi: vec![],
-        dni: vec![],
-        dhi: vec![],
-        wind_direction: vec![],
-        wind_speed: vec![],
-        opaque_cover: vec![],
-    };
+    let mut c = Columns::default();
     for (i, line) in lines.skip(7) {
         if line.trim().is_empty() {
             continue;

@@ -66,18 +66,7 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<Weather, WeatherError> {
         col("Wspd (m/s)")?,
         col("OpqCld (tenths)")?,
     ];
-    let mut c = Columns {
-        time: vec![],
-        dry_bulb: vec![],
-        dew_point: vec![],
-        infrared: vec![],
-        ghi: vec![],
-        dni: vec![],
-        dhi: vec![],
-        wind_direction: vec![],
-        wind_speed: vec![],
-        opaque_cover: vec![],
-    };
+    let mut c = Columns::default();
     for (i, line) in lines.enumerate() {
         let line_no = i + 3;
         if line.trim().is_empty() {
