@@ -9,7 +9,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::data::{DataError, ZoneData};
-use crate::discretize::{self, Discrete};
+use crate::discretize;
 use crate::kalman::{self, FilterRun, KalmanFilter};
 use crate::likelihood::{self, Record, Sensitivity};
 use crate::params::ParamSpec;
@@ -142,7 +142,7 @@ impl ZoneModel {
         (e.value, e.gradient)
     }
 
-    /// `-ln L`, its gradient and, if `information`, the BHHH matrix, all with respect to `theta`.
+    /// `-ln L`, its gradient and, if `information`, the Fisher information, all with respect to `theta`.
     pub fn evaluate(
         &self,
         theta: &[f64],
@@ -222,25 +222,16 @@ impl ZoneModel {
     pub fn filter_run(&self, theta: &[f64], data: &ZoneData) -> Result<FilterRun, DataError> {
         let u = data.input_matrix(self.network.inputs())?;
         let noise = self.noise(theta);
-        let d = self.discrete(theta, data.ts);
-        let mut model = self.state_space(theta).c2d(data.ts);
-        model.a = d.ad;
-        model.b = d.bd;
+        let (model, qd) = self.state_space(theta).c2d_with_noise(&noise.qc, data.ts);
         let filter = KalmanFilter::new(
             model,
-            d.qd,
+            qd,
             DMatrix::from_element(1, 1, noise.r),
             DVector::from_column_slice(&noise.x0),
             noise.p0,
         );
         let y = DMatrix::from_row_slice(1, data.len(), &data.y);
         Ok(kalman::run(filter, &u, &y))
-    }
-
-    /// The discrete matrices under `theta` for sampling time `ts`.
-    pub fn discrete(&self, theta: &[f64], ts: f64) -> Discrete {
-        let ss = self.state_space(theta);
-        discretize::discretize(&ss.a, &ss.b, &self.noise(theta).qc, ts)
     }
 
     /// Parameter values from free coordinates (fixed ones at their value).

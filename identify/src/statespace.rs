@@ -134,6 +134,17 @@ impl StateSpace {
     /// Zero-order-hold discretization over `ts` seconds (python-control's `c2d(sys, Ts, 'zoh')`).
     pub fn c2d(&self, ts: f64) -> DiscreteStateSpace {
         let (ad, bd) = discretize::zoh(&self.a, &self.b, ts);
+        self.discrete(ad, bd, ts)
+    }
+
+    /// The same with the discrete process-noise covariance `Qd` of a continuous
+    /// one `qc` (Van Loan), for a Kalman filter on the model.
+    pub fn c2d_with_noise(&self, qc: &DMatrix<f64>, ts: f64) -> (DiscreteStateSpace, DMatrix<f64>) {
+        let d = discretize::discretize(&self.a, &self.b, qc, ts);
+        (self.discrete(d.ad, d.bd, ts), d.qd)
+    }
+
+    fn discrete(&self, ad: DMatrix<f64>, bd: DMatrix<f64>, ts: f64) -> DiscreteStateSpace {
         DiscreteStateSpace {
             a: ad,
             b: bd,

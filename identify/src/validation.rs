@@ -7,7 +7,6 @@ use std::ops::Range;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::discretize;
 use crate::kalman::KalmanFilter;
 use crate::model::Noise;
 use crate::statespace::{DiscreteStateSpace, StateSpace};
@@ -51,7 +50,7 @@ pub fn scores(
     train: Range<usize>,
     validation: Range<usize>,
 ) -> Validation {
-    let model = discrete(ss, noise, ts);
+    let model = ss.c2d_with_noise(&noise.qc, ts);
     let sim_train = simulate(&model.0, &noise.x0, u, train.clone());
     let mut filter = cold_filter(&model, noise, y);
     let (mut one_step, mut updated) = (Vec::new(), Vec::new());
@@ -82,14 +81,6 @@ pub fn scores(
         one_step_residuals: one_step,
         simulated: sim_validation,
     }
-}
-
-fn discrete(ss: &StateSpace, noise: &Noise, ts: f64) -> (DiscreteStateSpace, DMatrix<f64>) {
-    let d = discretize::discretize(&ss.a, &ss.b, &noise.qc, ts);
-    let mut model = ss.c2d(ts);
-    model.a = d.ad;
-    model.b = d.bd;
-    (model, d.qd)
 }
 
 fn cold_filter(
