@@ -12,7 +12,6 @@ use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Result};
 use emulator::{Building, Emulator};
-use indicatif::{ProgressBar, ProgressStyle};
 use mpc::hysteresis::Hysteresis;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -96,7 +95,7 @@ pub fn run(args: ExciteArgs) -> Result<()> {
     let noise = Normal::new(0.0, args.noise).expect("a non-negative sigma");
     let warm_steps = (WARM_UP / args.step).round() as usize;
     let steps = (args.days * 86_400.0 / args.step).round() as usize;
-    let bar = progress(warm_steps + steps, args.quiet);
+    let bar = crate::progress::bar(warm_steps + steps, "simulating", args.quiet);
     let mut csv = header(&names);
     let substeps = (args.step / emulator::simulation::MAX_STEP).ceil() as usize;
     let dt = args.step / substeps as f64;
@@ -166,21 +165,6 @@ fn row(
         let _ = write!(csv, ",{v:.4}");
     }
     csv.push('\n');
-}
-
-fn progress(n: usize, quiet: bool) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(n as u64);
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} simulating [{bar:30}] {pos}/{len} steps ({elapsed})",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar
 }
 
 fn zone_names(b: &Building) -> String {

@@ -16,7 +16,6 @@ use identify::scales::Scales;
 use identify::structures::{self, Heating, Options, Structure};
 use identify::validation;
 use identify::{Settings, StateSpace, ZoneData, ZoneModel};
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 
@@ -91,7 +90,7 @@ pub fn run(args: FitArgs) -> Result<()> {
     let tasks: Vec<(usize, &'static dyn Structure)> = (0..jobs.len())
         .flat_map(|j| structures.iter().map(move |s| (j, *s)))
         .collect();
-    let bar = progress(tasks.len(), args.quiet);
+    let bar = crate::progress::bar(tasks.len(), "fitting", args.quiet);
     let failure = Mutex::new(None);
     let attempts: Vec<Option<(usize, Attempt)>> = tasks
         .par_iter()
@@ -331,19 +330,6 @@ fn data_error(table: &Table, job: &ZoneJob, first_row: usize, e: DataError) -> a
         ),
         other => anyhow!("{file}: zone `{}`: {other}", job.zone),
     }
-}
-
-fn progress(n: usize, quiet: bool) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(n as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} fitting [{bar:30}] {pos}/{len} {msg} ({elapsed})")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    bar
 }
 
 fn source(table: &Table) -> Result<DataSource> {

@@ -8,6 +8,7 @@ mod excite;
 mod fit;
 mod modelfile;
 mod plots;
+mod progress;
 mod table;
 mod validate;
 
