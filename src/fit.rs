@@ -46,6 +46,8 @@ struct ZoneJob {
     /// The whole record; the estimator sees the training rows of it (`data`).
     record: ZoneData,
     data: ZoneData,
+    /// Bounds and start ranges from the training data, shared by every structure.
+    scales: Scales,
     options: Options,
     /// Neighbour temperature inputs of a coupled model (`T_<zone>`).
     neighbours: Vec<String>,
@@ -96,12 +98,7 @@ pub fn run(args: FitArgs) -> Result<()> {
         .par_iter()
         .map(|&(j, s)| {
             let job = &jobs[j];
-            let model = ZoneModel::coupled(
-                s,
-                job.options,
-                &job.neighbours,
-                &Scales::from_data(&job.data),
-            );
+            let model = ZoneModel::coupled(s, job.options, &job.neighbours, &job.scales);
             bar.set_message(format!("{} {}", job.zone, s.name()));
             let result = identify::fit(&model, &job.data, &args.settings);
             bar.inc(1);
@@ -285,9 +282,11 @@ fn zone_job(
         inputs.push((input.clone(), table.column(column)?));
     }
     let record = ZoneData { ts, y, inputs };
+    let data = record.slice(rows);
     Ok(ZoneJob {
         zone: zone.to_string(),
-        data: record.slice(rows),
+        scales: Scales::from_data(&data),
+        data,
         record,
         options: Options {
             heating,
