@@ -1,7 +1,20 @@
-//! `mpc`: the closed loop of the paper's figure 2: plants, controllers,
-//! predictor, observer (the Kalman filter of `identify`), optimizer and the
-//! simulation that runs them. For now the rule-based controller
-//! ([`hysteresis::Hysteresis`]) that makes identification data; the rest
-//! comes with the closed loop. It depends on `identify`, never the other way round.
+//! `mpc`: the closed loop of the paper's figure 2. A [`simulation::Simulation`]
+//! owns a [`plant::Plant`] and a [`controller::Controller`] and runs them; the
+//! model predictive controller ([`controllers::mpc::Mpc`]) is a
+//! [`predictor::Predictor`], an [`observer::Observer`] (the Kalman filter of
+//! `identify`) and an [`optimizer::Optimizer`] (the paper's LP, by Clarabel).
+//! KPIs follow BOPTEST ([`kpi`]). It depends on `identify`, never the other
+//! way round.
 
+pub mod comfort;
+pub mod controller;
+pub mod controllers;
 pub mod hysteresis;
+pub mod kpi;
+pub mod observer;
+pub mod optimizer;
+pub mod plant;
+pub mod plants;
+pub mod predictor;
+pub mod price;
+pub mod simulation;

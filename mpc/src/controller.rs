@@ -1,0 +1,22 @@
+//! The controller: measured outputs in, plant inputs out, once per step.
+
+/// A failure the loop cannot go on from (a controller that can fall back does so itself).
+#[derive(Debug, thiserror::Error)]
+#[error("the controller: {0}")]
+pub struct ControllerError(pub String);
+
+pub trait Controller {
+    /// The plant inputs over the interval from `t`, given the measurements
+    /// (both in the plant's order).
+    fn control(&mut self, t: f64, measured: &[f64]) -> Result<Vec<f64>, ControllerError>;
+    /// The names of the signals it records at each step.
+    fn signal_names(&self) -> Vec<String> {
+        Vec::new()
+    }
+    /// The values of those signals at the last step, appended to `out`.
+    fn signals(&self, _out: &mut Vec<f64>) {}
+    /// Steps at which it could not do its job and fell back.
+    fn fallbacks(&self) -> usize {
+        0
+    }
+}

@@ -1,0 +1,4 @@
+//! The controllers, one file each.
+
+pub mod mpc;
+pub mod thermostat;

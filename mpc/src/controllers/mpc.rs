@@ -1,0 +1,372 @@
+//! The model predictive controller of the paper's figure 2: at each step the
+//! observer turns the measurements into a state, the predictor gives the
+//! weather ahead, the optimizer plans the heat over the horizon, and the
+//! first step of the plan is applied. When the LP fails the loop goes on:
+//! the previous plan, shifted by the steps since it was made, or, when
+//! there is none left, the thermostat on the comfort schedule; each such
+//! step is logged and counted.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::comfort::ComfortSchedule;
+use crate::controller::{Controller, ControllerError};
+use crate::controllers::thermostat::Thermostat;
+use crate::observer::{Estimate, Observer};
+use crate::optimizer::{Horizon, Optimizer, Plan};
+use crate::predictor::{Predictor, DISTURBANCES};
+use crate::price::Price;
+
+/// Where each model signal comes from: model inputs are plant heat inputs
+/// or forecast disturbances; model outputs are plant outputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wiring {
+    /// For each plant input, its model input.
+    pub controls: Vec<usize>,
+    /// For each disturbance of the predictor, its model input.
+    pub disturbances: Vec<usize>,
+    /// For each model output, its plant output.
+    pub outputs: Vec<usize>,
+}
+
+impl Wiring {
+    /// Matches the model's signals to the plant's by name, or says which does not match.
+    pub fn new(
+        model_inputs: &[String],
+        model_outputs: &[String],
+        plant_inputs: &[String],
+        plant_outputs: &[String],
+    ) -> Result<Self, String> {
+        let find = |names: &[String], n: &str| names.iter().position(|x| x == n);
+        for m in model_inputs {
+            if find(plant_inputs, m).is_none() && !DISTURBANCES.contains(&m.as_str()) {
+                return Err(format!(
+                    "the model's input {m} is neither a plant input ({}) nor a forecast disturbance (Ta, Isol)",
+                    plant_inputs.join(", ")
+                ));
+            }
+        }
+        let controls = plant_inputs
+            .iter()
+            .map(|p| {
+                find(model_inputs, p).ok_or_else(|| {
+                    format!("the plant's input {p} is not an input of the model: fit a model of every heated zone")
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let disturbances = DISTURBANCES
+            .iter()
+            .map(|d| {
+                find(model_inputs, d).ok_or_else(|| {
+                    format!("the model has no input {d}: expected Q_<zone>, Ta and Isol")
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let outputs = model_outputs
+            .iter()
+            .map(|o| {
+                find(plant_outputs, o).ok_or_else(|| {
+                    format!(
+                        "the model's output {o} is not a plant output ({})",
+                        plant_outputs.join(", ")
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            controls,
+            disturbances,
+            outputs,
+        })
+    }
+
+    /// The model's input matrix split into heat (in the plant's input order,
+    /// the LP's `u`) and disturbances (in the predictor's order).
+    pub fn split(&self, b: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+        (
+            b.select_columns(&self.controls),
+            b.select_columns(&self.disturbances),
+        )
+    }
+}
+
+/// The names of the model the controller runs, for its recorded signals.
+#[derive(Debug, Clone)]
+pub struct Names {
+    pub states: Vec<String>,
+    pub outputs: Vec<String>,
+}
+
+pub struct Mpc {
+    pub predictor: Box<dyn Predictor>,
+    pub observer: Box<dyn Observer>,
+    pub optimizer: Box<dyn Optimizer>,
+    pub comfort: ComfortSchedule,
+    pub price: Price,
+    /// The control step, s.
+    pub step: f64,
+    pub horizon: usize,
+    wiring: Wiring,
+    names: Names,
+    n_model_inputs: usize,
+    fallback: Thermostat,
+    /// The model inputs applied over the last interval.
+    previous: Option<DVector<f64>>,
+    /// The last plan the LP found, and the steps since.
+    plan: Option<(Plan, usize)>,
+    last: Option<StepRecord>,
+    fallbacks: usize,
+}
+
+/// What one step leaves to record.
+struct StepRecord {
+    estimate: Estimate,
+    forecast: DVector<f64>,
+    bounds: (f64, f64),
+    price: f64,
+    objective: f64,
+    iterations: f64,
+    slack: f64,
+    fell_back: bool,
+}
+
+/// The pieces of an [`Mpc`].
+pub struct Blocks {
+    pub predictor: Box<dyn Predictor>,
+    pub observer: Box<dyn Observer>,
+    pub optimizer: Box<dyn Optimizer>,
+}
+
+impl Mpc {
+    /// `u_max` is the fallback thermostat's heat per zone, W.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        blocks: Blocks,
+        wiring: Wiring,
+        names: Names,
+        n_model_inputs: usize,
+        comfort: ComfortSchedule,
+        price: Price,
+        step: f64,
+        horizon: usize,
+        u_max: f64,
+    ) -> Self {
+        let fallback = Thermostat::new(comfort.clone(), wiring.controls.len(), u_max);
+        Self {
+            predictor: blocks.predictor,
+            observer: blocks.observer,
+            optimizer: blocks.optimizer,
+            comfort,
+            price,
+            step,
+            horizon,
+            wiring,
+            names,
+            n_model_inputs,
+            fallback,
+            previous: None,
+            plan: None,
+            last: None,
+            fallbacks: 0,
+        }
+    }
+
+    /// Comfort bounds for y_1..y_N and the price over steps 0..N-1.
+    fn schedule(&self, t: f64) -> (DMatrix<f64>, DMatrix<f64>, Vec<f64>) {
+        let ny = self.wiring.outputs.len();
+        let (mut low, mut high) = (
+            DMatrix::zeros(ny, self.horizon),
+            DMatrix::zeros(ny, self.horizon),
+        );
+        for k in 0..self.horizon {
+            let (l, h) = self.comfort.at(t + (k + 1) as f64 * self.step);
+            low.column_mut(k).fill(l);
+            high.column_mut(k).fill(h);
+        }
+        let price = (0..self.horizon)
+            .map(|k| self.price.at(t + k as f64 * self.step))
+            .collect();
+        (low, high, price)
+    }
+
+    /// The heat per plant input when the LP has no answer.
+    fn fall_back(&mut self, t: f64, measured: &[f64]) -> Result<Vec<f64>, ControllerError> {
+        self.fallbacks += 1;
+        if let Some((plan, age)) = &self.plan {
+            if *age < plan.u.ncols() {
+                let column = plan.u.column(*age);
+                tracing::warn!(t, age, "the LP failed: applying the previous plan, shifted");
+                return Ok(column.iter().copied().collect());
+            }
+        }
+        tracing::warn!(
+            t,
+            "the LP failed and no plan is left: the thermostat takes over"
+        );
+        self.fallback.control(t, measured)
+    }
+}
+
+impl Controller for Mpc {
+    fn control(&mut self, t: f64, measured: &[f64]) -> Result<Vec<f64>, ControllerError> {
+        let y = DVector::from_iterator(
+            self.wiring.outputs.len(),
+            self.wiring.outputs.iter().map(|&i| measured[i]),
+        );
+        let estimate = self.observer.observe(&y, self.previous.as_ref());
+        let d = self
+            .predictor
+            .forecast(t, self.step, self.horizon)
+            .map_err(|e| ControllerError(e.to_string()))?;
+        let (low, high, price) = self.schedule(t);
+        let horizon = Horizon {
+            x0: &estimate.x,
+            disturbances: &d,
+            low: &low,
+            high: &high,
+            price: &price,
+        };
+        let (heat, objective, iterations, slack, fell_back) = match self.optimizer.plan(&horizon) {
+            Ok(plan) => {
+                let heat = plan.u.column(0).iter().copied().collect();
+                let stats = (
+                    plan.objective,
+                    plan.iterations as f64,
+                    plan.delta.column(0).sum(),
+                );
+                self.plan = Some((plan, 0));
+                (heat, stats.0, stats.1, stats.2, false)
+            }
+            Err(e) => {
+                tracing::debug!(t, error = %e, "LP");
+                let heat = self.fall_back(t, measured)?;
+                (heat, f64::NAN, f64::NAN, f64::NAN, true)
+            }
+        };
+        if let Some((_, age)) = &mut self.plan {
+            *age += 1;
+        }
+        let mut inputs = DVector::zeros(self.n_model_inputs);
+        for (p, &m) in self.wiring.controls.iter().enumerate() {
+            inputs[m] = heat[p];
+        }
+        for (r, &m) in self.wiring.disturbances.iter().enumerate() {
+            inputs[m] = d[(r, 0)];
+        }
+        self.previous = Some(inputs);
+        self.last = Some(StepRecord {
+            estimate,
+            forecast: d.column(0).into_owned(),
+            bounds: self.comfort.at(t),
+            price: price[0],
+            objective,
+            iterations,
+            slack,
+            fell_back,
+        });
+        Ok(heat)
+    }
+
+    fn signal_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = DISTURBANCES.iter().map(|d| d.to_string()).collect();
+        names.extend(
+            [
+                "T_low",
+                "T_high",
+                "price",
+                "objective",
+                "iterations",
+                "slack",
+                "fallback",
+            ]
+            .map(String::from),
+        );
+        for o in &self.names.outputs {
+            names.push(format!("{o}_predicted"));
+            names.push(format!("{o}_updated"));
+        }
+        for s in &self.names.states {
+            names.push(format!("x_{s}"));
+            names.push(format!("sigma_{s}"));
+        }
+        for s in &self.names.states {
+            for o in &self.names.outputs {
+                names.push(format!("K_{s}_{o}"));
+            }
+        }
+        names
+    }
+
+    fn signals(&self, out: &mut Vec<f64>) {
+        let Some(r) = &self.last else { return };
+        out.extend(r.forecast.iter());
+        out.extend([
+            r.bounds.0,
+            r.bounds.1,
+            r.price,
+            r.objective,
+            r.iterations,
+            r.slack,
+            r.fell_back as u8 as f64,
+        ]);
+        for o in 0..self.names.outputs.len() {
+            out.push(r.estimate.predicted[o]);
+            out.push(r.estimate.updated[o]);
+        }
+        for s in 0..self.names.states.len() {
+            out.push(r.estimate.x[s]);
+            out.push(r.estimate.sigma[s]);
+        }
+        for s in 0..self.names.states.len() {
+            for o in 0..self.names.outputs.len() {
+                out.push(r.estimate.gain[(s, o)]);
+            }
+        }
+    }
+
+    fn fallbacks(&self) -> usize {
+        self.fallbacks
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(v: &[&str]) -> Vec<String> {
+        v.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn wiring_matches_by_name_and_says_what_is_missing() {
+        let model_in = names(&["Q_b", "Q_a", "Ta", "Isol"]);
+        let w = Wiring::new(
+            &model_in,
+            &names(&["T_b", "T_a"]),
+            &names(&["Q_a", "Q_b"]),
+            &names(&["T_a", "T_b"]),
+        )
+        .unwrap();
+        assert_eq!(w.controls, [1, 0]);
+        assert_eq!(w.disturbances, [2, 3]);
+        assert_eq!(w.outputs, [1, 0]);
+        let e = Wiring::new(
+            &model_in,
+            &names(&["T_a"]),
+            &names(&["Q_a", "Q_c"]),
+            &names(&["T_a"]),
+        )
+        .unwrap_err();
+        assert_eq!(e, "the model's input Q_b is neither a plant input (Q_a, Q_c) nor a forecast disturbance (Ta, Isol)");
+        let e = Wiring::new(
+            &names(&["Q_a", "Ta"]),
+            &names(&["T_a"]),
+            &names(&["Q_a"]),
+            &names(&["T_a"]),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e,
+            "the model has no input Isol: expected Q_<zone>, Ta and Isol"
+        );
+    }
+}

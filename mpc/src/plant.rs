@@ -1,0 +1,21 @@
+//! The plant: the building the loop controls, an emulator or a real one,
+//! behind one trait. Measurement noise is not the plant's business: the
+//! simulation adds it, so that every plant is measured the same way.
+
+/// A failure of the plant: the loop stops and keeps what it had.
+#[derive(Debug, thiserror::Error)]
+#[error("the plant: {0}")]
+pub struct PlantError(pub String);
+
+pub trait Plant {
+    /// The outputs' names: zone temperatures `T_<zone>`, degC.
+    fn outputs(&self) -> &[String];
+    /// The inputs' names: heat per zone `Q_<zone>`, W.
+    fn inputs(&self) -> &[String];
+    /// The plant's clock, s.
+    fn time(&self) -> f64;
+    /// The outputs now, noise-free where the plant knows them.
+    fn read(&mut self) -> Result<Vec<f64>, PlantError>;
+    /// Applies `inputs` (in the order of [`Plant::inputs`]) for `interval` seconds.
+    fn advance(&mut self, interval: f64, inputs: &[f64]) -> Result<(), PlantError>;
+}

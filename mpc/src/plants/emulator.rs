@@ -1,0 +1,57 @@
+//! fsid's own emulator (the `emulator` crate), in process.
+
+use emulator::{Building, Emulator};
+use weather::Weather;
+
+use crate::plant::{Plant, PlantError};
+
+pub struct EmulatorPlant {
+    pub emulator: Emulator,
+    outputs: Vec<String>,
+    inputs: Vec<String>,
+}
+
+impl EmulatorPlant {
+    /// The house at time `start` (s of the weather's year), every node at `initial` degC.
+    pub fn new(building: Building, weather: Weather, start: f64, initial: f64) -> Self {
+        let outputs = building
+            .zones
+            .iter()
+            .map(|z| format!("T_{}", z.name))
+            .collect();
+        let inputs = building
+            .zones
+            .iter()
+            .map(|z| format!("Q_{}", z.name))
+            .collect();
+        Self {
+            emulator: Emulator::new(building, weather, start, initial),
+            outputs,
+            inputs,
+        }
+    }
+}
+
+impl Plant for EmulatorPlant {
+    fn outputs(&self) -> &[String] {
+        &self.outputs
+    }
+
+    fn inputs(&self) -> &[String] {
+        &self.inputs
+    }
+
+    fn time(&self) -> f64 {
+        self.emulator.time
+    }
+
+    fn read(&mut self) -> Result<Vec<f64>, PlantError> {
+        Ok(self.emulator.zone_temperatures())
+    }
+
+    fn advance(&mut self, interval: f64, inputs: &[f64]) -> Result<(), PlantError> {
+        self.emulator
+            .advance(interval, inputs)
+            .map_err(|e| PlantError(e.to_string()))
+    }
+}

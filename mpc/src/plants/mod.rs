@@ -1,0 +1,3 @@
+//! The plants, one file each.
+
+pub mod emulator;

@@ -1,0 +1,181 @@
+//! The loop of the paper's figure 2, written once over [`Plant`] and
+//! [`Controller`]: at the start of each step the plant's outputs are
+//! measured (with seeded white noise), the controller chooses the inputs,
+//! and the plant runs with them for the step, in substeps at which the KPIs
+//! are integrated. Every signal that crosses a block boundary is recorded,
+//! one row per step.
+
+use std::time::Instant;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use crate::controller::Controller;
+use crate::kpi::{KpiCalculator, Kpis};
+use crate::plant::Plant;
+
+/// The loop's settings, with the paper's defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationSettings {
+    /// When the loop stops, on the plant's clock, s.
+    pub end: f64,
+    /// Control step, s. Default 3600.
+    pub step: f64,
+    /// Plant substep for the KPIs, s. Default 60 (BOPTEST samples at 30 s;
+    /// the emulator steps at most 60 s anyway).
+    pub substep: f64,
+    /// Measurement noise on every output, degC. Default 0.3 (the paper's).
+    pub noise: f64,
+    pub seed: u64,
+}
+
+impl Default for SimulationSettings {
+    fn default() -> Self {
+        Self {
+            end: 0.0,
+            step: 3600.0,
+            substep: 60.0,
+            noise: 0.3,
+            seed: 1,
+        }
+    }
+}
+
+/// A table of recorded signals: `time` and one column per signal.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Record {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Record {
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[i]).collect())
+    }
+}
+
+/// Why the loop stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stop {
+    Finished,
+    /// The plant or the controller failed at this time; what came before is kept.
+    Failed {
+        time: f64,
+        error: String,
+    },
+}
+
+pub struct Outcome {
+    pub record: Record,
+    pub kpis: Kpis,
+    pub stop: Stop,
+}
+
+pub struct Simulation<P: Plant, C: Controller> {
+    pub plant: P,
+    pub controller: C,
+    pub settings: SimulationSettings,
+    pub kpis: KpiCalculator,
+}
+
+impl<P: Plant, C: Controller> Simulation<P, C> {
+    pub fn new(plant: P, controller: C, settings: SimulationSettings, kpis: KpiCalculator) -> Self {
+        Self {
+            plant,
+            controller,
+            settings,
+            kpis,
+        }
+    }
+
+    /// The number of control steps from the plant's time to the end.
+    pub fn steps(&self) -> usize {
+        ((self.settings.end - self.plant.time()) / self.settings.step)
+            .round()
+            .max(0.0) as usize
+    }
+
+    fn columns(&self) -> Vec<String> {
+        let mut c = vec!["time".to_string()];
+        c.extend(self.plant.outputs().iter().cloned());
+        c.extend(self.plant.outputs().iter().map(|o| format!("{o}_measured")));
+        c.extend(self.plant.inputs().iter().cloned());
+        c.push("controller_seconds".into());
+        c.extend(self.controller.signal_names());
+        c
+    }
+
+    /// Runs to the end, calling `on_step` after each step.
+    pub fn run(&mut self, on_step: &mut dyn FnMut()) -> Outcome {
+        let mut record = Record {
+            columns: self.columns(),
+            rows: Vec::new(),
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(self.settings.seed);
+        let noise = Normal::new(0.0, self.settings.noise.max(0.0)).expect("a finite sigma");
+        let mut stop = Stop::Finished;
+        for _ in 0..self.steps() {
+            let t = self.plant.time();
+            if let Err(error) = self.step(t, &mut rng, &noise, &mut record) {
+                tracing::error!(t, %error, "the loop stops");
+                stop = Stop::Failed { time: t, error };
+                break;
+            }
+            on_step();
+        }
+        Outcome {
+            record,
+            kpis: self.kpis.finish(self.controller.fallbacks()),
+            stop,
+        }
+    }
+
+    fn step(
+        &mut self,
+        t: f64,
+        rng: &mut ChaCha8Rng,
+        noise: &Normal<f64>,
+        record: &mut Record,
+    ) -> Result<(), String> {
+        let truth = self.plant.read().map_err(|e| e.to_string())?;
+        let measured: Vec<f64> = truth.iter().map(|y| y + noise.sample(rng)).collect();
+        let clock = Instant::now();
+        let u = self
+            .controller
+            .control(t, &measured)
+            .map_err(|e| e.to_string())?;
+        let seconds = clock.elapsed().as_secs_f64();
+        if u.len() != self.plant.inputs().len() || u.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "the controller gave {} inputs ({u:?}) for the plant's {}",
+                u.len(),
+                self.plant.inputs().len()
+            ));
+        }
+        self.kpis.add_step(seconds);
+        let mut row = vec![t];
+        row.extend(&truth);
+        row.extend(&measured);
+        row.extend(&u);
+        row.push(seconds);
+        self.controller.signals(&mut row);
+        record.rows.push(row);
+        self.advance(t, truth, &u)
+    }
+
+    /// The plant over one step, in substeps.
+    fn advance(&mut self, t: f64, mut y0: Vec<f64>, u: &[f64]) -> Result<(), String> {
+        let n = (self.settings.step / self.settings.substep).ceil().max(1.0) as usize;
+        let dt = self.settings.step / n as f64;
+        for i in 0..n {
+            self.plant.advance(dt, u).map_err(|e| e.to_string())?;
+            let y1 = self.plant.read().map_err(|e| e.to_string())?;
+            let t0 = t + i as f64 * dt;
+            self.kpis.add(t0, &y0, t0 + dt, &y1, u);
+            y0 = y1;
+        }
+        Ok(())
+    }
+}
