@@ -4,6 +4,7 @@
 //! Exit codes: 0 success; 1 the work failed (bad input file, unusable data:
 //! the message names file, column and row); 2 the command line was wrong.
 
+mod deploy;
 mod excite;
 mod fit;
 mod modelfile;
@@ -49,6 +50,129 @@ enum Command {
     /// How good is a model: the RMSEs of the paper's figure 4, residual diagnostics, plots.
     #[command(after_help = VALIDATE_EXAMPLES)]
     Validate(ValidateCli),
+    /// Run the model as an MPC against the emulator, closed loop: KPIs, table, plots.
+    #[command(name = "deploy-mpc", after_help = DEPLOY_EXAMPLES)]
+    DeployMpc(DeployCli),
+}
+
+const DEPLOY_EXAMPLES: &str = "\
+The aggregate of model.json, discretized at --step, runs as the paper's MPC:
+a time-varying Kalman filter, a perfect weather forecast and the LP of
+equation 3 (Clarabel), against the emulator warmed up for a day, with 0.3
+degC noise on every measurement. Default: 1 December to 31 March. Writes
+closed_loop.csv / .parquet, kpis.json (BOPTEST's tdis_tot, ener_tot,
+cost_tot, time_rat) and figures 5 to 7 as SVG into --out.
+
+Comfort file (TOML; every key optional):
+  first_weekday = \"monday\"
+  [weekday]  from = 7.0, to = 22.0, low = 21.0, high = 24.0
+  [weekend]  from = 9.0, to = 23.0, low = 20.0, high = 25.0
+  [night]    low = 17.0, high = 26.0
+Price file: CSV with columns time (s) and price (per kWh), a staircase.
+
+Examples:
+  fsid deploy-mpc model.json --baseline
+  fsid deploy-mpc model.json --start 01-08 --days 14 --out jan/
+  fsid deploy-mpc model.json --comfort office.toml --price tariff.csv --horizon 48";
+
+#[derive(Args)]
+struct DeployCli {
+    /// The model file from `fsid fit` (its aggregate is the controller model).
+    model: PathBuf,
+    /// The plant: `emulator` (the built-in house, or --building).
+    #[arg(long, default_value = "emulator")]
+    plant: String,
+    /// Building file for the emulator (default: the built-in nine-zone house).
+    #[arg(long, value_name = "FILE")]
+    building: Option<PathBuf>,
+    /// Weather file of the plant (default: the built-in Uccle TMY).
+    #[arg(long, value_name = "FILE")]
+    weather: Option<PathBuf>,
+    /// First day: MM-DD of the weather year, or the day of the year (1 = 1 January).
+    #[arg(long, default_value = "12-01")]
+    start: String,
+    /// Days to run (default: to 31 March).
+    #[arg(long, default_value_t = 121.0)]
+    days: f64,
+    /// Control step, s.
+    #[arg(long, default_value_t = 3600.0)]
+    step: f64,
+    /// Steps in the horizon.
+    #[arg(long, default_value_t = 24)]
+    horizon: usize,
+    /// Comfort checkpoints per step: the bounds hold every step/N inside it, not only at its end.
+    #[arg(long, default_value_t = 4)]
+    checkpoints: usize,
+    /// Comfort schedule (TOML; default: 21-24 degC weekdays 7-22 h, 20-25 weekends 9-23 h, 17-26 at night).
+    #[arg(long, value_name = "FILE")]
+    comfort: Option<PathBuf>,
+    /// Price of heat (CSV: time, price per kWh; default: 1).
+    #[arg(long, value_name = "FILE")]
+    price: Option<PathBuf>,
+    /// Weather forecast: `perfect` (the plant's weather file) or `csv:FILE` (time, Ta, Isol).
+    #[arg(long, default_value = "perfect")]
+    forecast: String,
+    /// Also run the thermostat baseline (every zone at the comfort lower bound) and compare.
+    #[arg(long)]
+    baseline: bool,
+    /// How the LP is written: condensed (states eliminated) or sparse.
+    #[arg(long, default_value = "condensed")]
+    formulation: String,
+    /// Weight of a kelvin hour of discomfort, in price units.
+    #[arg(long, default_value_t = mpc::optimizer::LpSettings::default().weight)]
+    weight: f64,
+    /// Heat per zone at most, W.
+    #[arg(long, default_value_t = 2000.0)]
+    u_max: f64,
+    /// Initial variance of every observer state, K^2.
+    #[arg(long, default_value_t = 4.0)]
+    p0: f64,
+    /// Process noise added to every observer state, K per step (standard deviation).
+    #[arg(long, default_value_t = 0.1)]
+    observer_noise: f64,
+    /// How far inside the comfort bounds the MPC aims, K.
+    #[arg(long, default_value_t = 0.2)]
+    margin: f64,
+    /// Measurement noise on every zone temperature, degC.
+    #[arg(long, default_value_t = 0.3)]
+    noise: f64,
+    /// Seed of the measurement noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "mpc")]
+    out: PathBuf,
+}
+
+/// `MM-DD` or a day of the year, as seconds after 1 January 00:00.
+fn parse_start(s: &str) -> Result<f64> {
+    const DAYS: [u32; 12] = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
+    let bad =
+        || anyhow!("--start `{s}`: expected MM-DD (such as 12-01) or a day of the year (1 to 365)");
+    let day = match s.split_once('-') {
+        Some((m, d)) => {
+            let (m, d): (usize, u32) =
+                (m.parse().map_err(|_| bad())?, d.parse().map_err(|_| bad())?);
+            if !(1..=12).contains(&m) || d == 0 || d > DAYS[m - 1] {
+                return Err(bad());
+            }
+            DAYS[..m - 1].iter().sum::<u32>() as f64 + d as f64
+        }
+        None => s
+            .parse::<f64>()
+            .ok()
+            .filter(|d| (1.0..366.0).contains(d))
+            .ok_or_else(bad)?,
+    };
+    Ok((day - 1.0) * 86_400.0)
+}
+
+fn parse_formulation(s: &str) -> Result<mpc::optimizer::Formulation> {
+    match s {
+        "condensed" => Ok(mpc::optimizer::Formulation::Condensed),
+        "sparse" => Ok(mpc::optimizer::Formulation::Sparse),
+        _ => Err(anyhow!("--formulation `{s}`: expected condensed or sparse")),
+    }
 }
 
 const FIT_EXAMPLES: &str = "\
@@ -301,5 +425,38 @@ fn run(cli: Cli) -> Result<()> {
             out: v.out,
             quiet: cli.quiet,
         }),
+        Command::DeployMpc(d) => {
+            let quiet = cli.quiet;
+            let deployed = deploy::run(deploy::DeployArgs {
+                model: d.model,
+                plant: d.plant,
+                building: d.building,
+                weather: d.weather,
+                start: parse_start(&d.start)?,
+                days: d.days,
+                step: d.step,
+                horizon: d.horizon,
+                checkpoints: d.checkpoints,
+                comfort: d.comfort,
+                price: d.price,
+                forecast: d.forecast,
+                baseline: d.baseline,
+                formulation: parse_formulation(&d.formulation)?,
+                weight: d.weight,
+                u_max: d.u_max,
+                p0: d.p0,
+                observer_noise: d.observer_noise,
+                margin: d.margin,
+                noise: d.noise,
+                seed: d.seed,
+                out: d.out.clone(),
+                quiet,
+            })?;
+            if !quiet {
+                print!("{}", deploy::summary(&deployed));
+                println!("wrote {} ({:.1} s)", d.out.display(), deployed.seconds);
+            }
+            Ok(())
+        }
     }
 }

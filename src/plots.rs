@@ -19,9 +19,17 @@ fn svg(
     path: &Path,
     draw: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<()>,
 ) -> Result<()> {
+    svg_sized(path, SIZE, draw)
+}
+
+fn svg_sized(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<SVGBackend, plotters::coord::Shift>) -> Result<()>,
+) -> Result<()> {
     let mut text = String::new();
     {
-        let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
         draw(&root)?;
         root.present().map_err(plot_error)?;
@@ -240,5 +248,118 @@ pub fn rmse_bars(path: &Path, zones: &[(String, Scores)]) -> Result<()> {
             .background_style(WHITE)
             .draw()
             .map_err(plot_error)
+    })
+}
+
+/// One curve of a time plot.
+pub struct Line<'a> {
+    pub label: String,
+    pub values: &'a [f64],
+    pub colour: RGBColor,
+}
+
+/// One panel of a time plot: curves, and optionally a shaded band (lower, upper).
+pub struct Panel<'a> {
+    pub title: String,
+    pub y_desc: &'a str,
+    pub lines: Vec<Line<'a>>,
+    pub band: Option<(&'a [f64], &'a [f64])>,
+}
+
+/// A colour for the i-th of many curves (matplotlib's tab10).
+pub fn colour(i: usize) -> RGBColor {
+    const TAB10: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    let (r, g, b) = TAB10[i % 10];
+    RGBColor(r, g, b)
+}
+
+/// Panels stacked over a shared time axis in hours; a legend where a panel
+/// has few enough curves to name.
+pub fn time_panels(path: &Path, hours: &[f64], panels: &[Panel]) -> Result<()> {
+    let height = 320 * panels.len().max(1) as u32;
+    svg_sized(path, (1000, height), |root| {
+        let areas = root.split_evenly((panels.len().max(1), 1));
+        let end = hours.last().copied().unwrap_or(1.0).max(hours[0] + 1e-9);
+        for (area, panel) in areas.iter().zip(panels) {
+            let band = panel
+                .band
+                .iter()
+                .flat_map(|(a, b)| a.iter().chain(b.iter()));
+            let (lo, hi) = range(
+                panel
+                    .lines
+                    .iter()
+                    .flat_map(|l| l.values.iter())
+                    .chain(band)
+                    .copied(),
+            );
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, ("sans-serif", 18))
+                .margin(10)
+                .x_label_area_size(32)
+                .y_label_area_size(60)
+                .build_cartesian_2d(hours[0]..end, lo..hi)
+                .map_err(plot_error)?;
+            chart
+                .configure_mesh()
+                .x_desc("time [h]")
+                .y_desc(panel.y_desc)
+                .draw()
+                .map_err(plot_error)?;
+            if let Some((lower, upper)) = panel.band {
+                let mut outline: Vec<(f64, f64)> =
+                    hours.iter().zip(upper).map(|(t, y)| (*t, *y)).collect();
+                outline.extend(hours.iter().zip(lower).rev().map(|(t, y)| (*t, *y)));
+                outline.retain(|(_, y)| y.is_finite());
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        outline,
+                        RGBColor(180, 200, 240).mix(0.6).filled(),
+                    )))
+                    .map_err(plot_error)?
+                    .label("+-1 sigma")
+                    .legend(|(x, y)| {
+                        Rectangle::new(
+                            [(x, y - 5), (x + 15, y + 5)],
+                            RGBColor(180, 200, 240).filled(),
+                        )
+                    });
+            }
+            for line in &panel.lines {
+                let points: Vec<(f64, f64)> = hours
+                    .iter()
+                    .zip(line.values)
+                    .filter(|(_, y)| y.is_finite())
+                    .map(|(t, y)| (*t, *y))
+                    .collect();
+                let c = line.colour;
+                chart
+                    .draw_series(LineSeries::new(points, c))
+                    .map_err(plot_error)?
+                    .label(line.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+            }
+            if panel.lines.len() <= 14 {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .border_style(BLACK)
+                    .background_style(WHITE.mix(0.8))
+                    .draw()
+                    .map_err(plot_error)?;
+            }
+        }
+        Ok(())
     })
 }

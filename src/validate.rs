@@ -161,7 +161,7 @@ pub fn run(args: ValidateArgs) -> Result<()> {
     Ok(())
 }
 
-fn read_model(path: &Path) -> Result<ModelFile> {
+pub fn read_model(path: &Path) -> Result<ModelFile> {
     let name = path.display();
     let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read"))?;
     let model: ModelFile = serde_json::from_str(&text)

@@ -7,7 +7,13 @@
 //!      low_k - delta_k <= y_k <= high_k + delta_k,   0 <= u_k <= u_max,   delta_k >= 0
 //! ```
 //!
-//! with one slack per output and step. Two formulations of the same program:
+//! with one slack per output and step. The comfort bounds hold at
+//! checkpoints inside each step too (every quarter hour by default), not
+//! only at its end: heat is held over the step, and a room's air relaxes
+//! within minutes after a preheating hour, so a plan that is comfortable at
+//! the samples dips below the bound in between.
+//!
+//! Two formulations of the same program:
 //! `Sparse` keeps the states as variables tied by equality rows; `Condensed`
 //! eliminates them (y = F x0 + Gu U + Gd D), leaving only heat and slack as
 //! variables. Both keep the constraint matrix fixed between steps: only `b`
@@ -113,16 +119,47 @@ pub struct LpModel {
     pub bu: DMatrix<f64>,
     pub bd: DMatrix<f64>,
     pub c: DMatrix<f64>,
+    /// The comfort checkpoints inside a step: the model discretized over a
+    /// fraction of the step, ending with the whole step (`a`, `bu`, `bd`).
+    pub checkpoints: Vec<Checkpoint>,
+}
+
+/// The state-transition over part of a step, `x(t_k + tau) = a x_k + bu u_k + bd d_k`.
+#[derive(Debug, Clone)]
+pub struct Checkpoint {
+    pub a: DMatrix<f64>,
+    pub bu: DMatrix<f64>,
+    pub bd: DMatrix<f64>,
+}
+
+impl LpModel {
+    /// Comfort checked only at the end of each step.
+    pub fn sampled(a: DMatrix<f64>, bu: DMatrix<f64>, bd: DMatrix<f64>, c: DMatrix<f64>) -> Self {
+        let end = Checkpoint {
+            a: a.clone(),
+            bu: bu.clone(),
+            bd: bd.clone(),
+        };
+        Self {
+            a,
+            bu,
+            bd,
+            c,
+            checkpoints: vec![end],
+        }
+    }
 }
 
 /// The paper's equation 3, solved by Clarabel with its structure kept between steps.
 pub struct LinearMpc {
     model: LpModel,
     settings: LpSettings,
-    /// `C A^i Bu` (K per kW), `C A^i Bd` and `C A^i` for i = 0..=N.
-    markov_u: Vec<DMatrix<f64>>,
-    markov_d: Vec<DMatrix<f64>>,
-    powers: Vec<DMatrix<f64>>,
+    /// Per checkpoint j: `C A_j`, `C Bu_j` (K per kW), `C Bd_j`.
+    c_a: Vec<DMatrix<f64>>,
+    c_bu: Vec<DMatrix<f64>>,
+    c_bd: Vec<DMatrix<f64>>,
+    /// `C A_j A^p Bu` (K per kW) for p = 0..N-1: heat at step i seen at checkpoint j of step i+p+1.
+    markov: Vec<Vec<DMatrix<f64>>>,
     a_matrix: CscMatrix<f64>,
     cones: Vec<SupportedConeT<f64>>,
     solver: Option<DefaultSolver<f64>>,
@@ -136,19 +173,34 @@ impl LinearMpc {
                 "the horizon, step and weight must be positive and u_max not negative".into(),
             ));
         }
-        let mut powers = vec![DMatrix::identity(model.a.nrows(), model.a.ncols())];
-        for i in 0..n {
-            powers.push(&model.a * &powers[i]);
+        if model.checkpoints.is_empty() {
+            return Err(OptimizerError::Setup(
+                "no comfort checkpoint in a step".into(),
+            ));
         }
-        let powers: Vec<DMatrix<f64>> = powers.iter().map(|p| &model.c * p).collect();
-        let markov_u = powers.iter().map(|p| p * &model.bu * 1000.0).collect();
-        let markov_d = powers.iter().map(|p| p * &model.bd).collect();
+        let c = &model.c;
+        let c_a: Vec<_> = model.checkpoints.iter().map(|p| c * &p.a).collect();
+        let c_bu = model
+            .checkpoints
+            .iter()
+            .map(|p| c * &p.bu * 1000.0)
+            .collect();
+        let c_bd = model.checkpoints.iter().map(|p| c * &p.bd).collect();
+        let mut powers_bu = vec![&model.bu * 1000.0];
+        for p in 1..n {
+            powers_bu.push(&model.a * &powers_bu[p - 1]);
+        }
+        let markov = c_a
+            .iter()
+            .map(|ca| powers_bu.iter().map(|pb| ca * pb).collect())
+            .collect();
         let mut lp = Self {
             model,
             settings,
-            markov_u,
-            markov_d,
-            powers,
+            c_a,
+            c_bu,
+            c_bd,
+            markov,
             a_matrix: CscMatrix::zeros((0, 0)),
             cones: Vec::new(),
             solver: None,
@@ -169,6 +221,7 @@ impl LinearMpc {
             nx: self.model.a.nrows(),
             nu: self.model.bu.ncols(),
             ny: self.model.c.nrows(),
+            m: self.model.checkpoints.len(),
             states: matches!(self.settings.formulation, Formulation::Sparse),
         }
     }
@@ -201,27 +254,34 @@ impl LinearMpc {
             row += d.n * d.nx;
             cones.push(SupportedConeT::ZeroConeT(d.n * d.nx));
         }
-        // The output y_{k+1} as a row over the variables, for sign +1 (upper) and -1 (lower).
+        // The output at checkpoint j of step k as a row over the variables,
+        // for sign -1 (lower bound) and +1 (upper); its slack is that of y_{k+1}.
         for sign in [-1.0, 1.0] {
             for k in 0..d.n {
-                for o in 0..d.ny {
-                    let r = row + k * d.ny + o;
-                    if d.states {
-                        for s in 0..d.nx {
-                            t.push(r, d.x(k, s), sign * self.model.c[(o, s)]);
-                        }
-                    } else {
-                        for j in 0..=k {
-                            let g = &self.markov_u[k - j];
-                            for i in 0..d.nu {
-                                t.push(r, d.u(j, i), sign * g[(o, i)]);
+                for j in 0..d.m {
+                    for o in 0..d.ny {
+                        let r = row + (k * d.m + j) * d.ny + o;
+                        if d.states && k > 0 {
+                            for s in 0..d.nx {
+                                t.push(r, d.x(k - 1, s), sign * self.c_a[j][(o, s)]);
                             }
                         }
+                        if !d.states {
+                            for i in 0..k {
+                                let g = &self.markov[j][k - 1 - i];
+                                for q in 0..d.nu {
+                                    t.push(r, d.u(i, q), sign * g[(o, q)]);
+                                }
+                            }
+                        }
+                        for q in 0..d.nu {
+                            t.push(r, d.u(k, q), sign * self.c_bu[j][(o, q)]);
+                        }
+                        t.push(r, d.delta(k, o), -1.0);
                     }
-                    t.push(r, d.delta(k, o), -1.0);
                 }
             }
-            row += d.n * d.ny;
+            row += d.n * d.m * d.ny;
         }
         for sign in [-1.0, 1.0] {
             for k in 0..d.n {
@@ -243,21 +303,16 @@ impl LinearMpc {
         (t.into_csc(row, d.vars()), cones)
     }
 
-    /// The outputs `y_1 .. y_N` with no heat: the response to the state and the forecast.
-    fn free_response(&self, h: &Horizon) -> DMatrix<f64> {
-        let d = self.dims();
-        let mut f = DMatrix::zeros(d.ny, d.n);
-        for k in 0..d.n {
-            let mut y = &self.powers[k + 1] * h.x0;
-            for j in 0..=k {
-                y += &self.markov_d[k - j] * h.disturbances.column(j);
-            }
-            f.set_column(k, &y);
+    /// The states `x_0 .. x_{N-1}` with no heat: the response to the initial state and the forecast.
+    fn free_states(&self, h: &Horizon) -> Vec<DVector<f64>> {
+        let mut x = vec![h.x0.clone()];
+        for k in 1..self.settings.horizon {
+            x.push(&self.model.a * &x[k - 1] + &self.model.bd * h.disturbances.column(k - 1));
         }
-        f
+        x
     }
 
-    fn rhs(&self, h: &Horizon, free: &DMatrix<f64>) -> Vec<f64> {
+    fn rhs(&self, h: &Horizon, free: &[DVector<f64>]) -> Vec<f64> {
         let d = self.dims();
         let mut b = Vec::with_capacity(self.a_matrix.m);
         if d.states {
@@ -269,16 +324,31 @@ impl LinearMpc {
                 b.extend(r.iter());
             }
         }
-        // With the states eliminated the free response moves to the right-hand side.
-        let offset = |k: usize, o: usize| if d.states { 0.0 } else { free[(o, k)] };
+        // What of each checkpoint's output is not a variable: with the states
+        // eliminated, the free response; with states, the forecast's direct
+        // effect and, in the first step, the known initial state.
+        let mut offset = DMatrix::zeros(d.ny, d.n * d.m);
         for k in 0..d.n {
-            for o in 0..d.ny {
-                b.push(offset(k, o) - h.low[(o, k)]);
+            for j in 0..d.m {
+                let mut y = &self.c_bd[j] * h.disturbances.column(k);
+                if !d.states || k == 0 {
+                    y += &self.c_a[j] * &free[k];
+                }
+                offset.set_column(k * d.m + j, &y);
             }
         }
-        for k in 0..d.n {
-            for o in 0..d.ny {
-                b.push(h.high[(o, k)] - offset(k, o));
+        for sign in [-1.0, 1.0] {
+            for k in 0..d.n {
+                for j in 0..d.m {
+                    for o in 0..d.ny {
+                        let f = offset[(o, k * d.m + j)];
+                        b.push(if sign < 0.0 {
+                            f - h.low[(o, k)]
+                        } else {
+                            h.high[(o, k)] - f
+                        });
+                    }
+                }
             }
         }
         b.extend(std::iter::repeat_n(0.0, d.n * d.nu));
@@ -331,7 +401,7 @@ impl LinearMpc {
 impl Optimizer for LinearMpc {
     fn plan(&mut self, h: &Horizon) -> Result<Plan, OptimizerError> {
         self.check(h)?;
-        let free = self.free_response(h);
+        let free = self.free_states(h);
         let b = self.rhs(h, &free);
         let q = self.cost(h);
         let solver = match &mut self.solver {
@@ -359,23 +429,22 @@ impl Optimizer for LinearMpc {
         }
         let z = sol.x.clone();
         let (objective, iterations) = (sol.obj_val, sol.iterations);
-        Ok(self.unpack(&z, &free, objective, iterations))
+        Ok(self.unpack(&z, h, objective, iterations))
     }
 }
 
 impl LinearMpc {
-    fn unpack(&self, z: &[f64], free: &DMatrix<f64>, objective: f64, iterations: u32) -> Plan {
+    fn unpack(&self, z: &[f64], h: &Horizon, objective: f64, iterations: u32) -> Plan {
         let d = self.dims();
         let u = DMatrix::from_fn(d.nu, d.n, |i, k| 1000.0 * z[d.u(k, i)].max(0.0));
         let delta = DMatrix::from_fn(d.ny, d.n, |o, k| z[d.delta(k, o)].max(0.0));
-        let mut outputs = free.clone();
+        let mut outputs = DMatrix::zeros(d.ny, d.n);
+        let mut x = h.x0.clone();
         for k in 0..d.n {
-            for j in 0..=k {
-                outputs.set_column(
-                    k,
-                    &(outputs.column(k) + &self.markov_u[k - j] * u.column(j) / 1000.0),
-                );
-            }
+            x = &self.model.a * &x
+                + &self.model.bu * u.column(k)
+                + &self.model.bd * h.disturbances.column(k);
+            outputs.set_column(k, &(&self.model.c * &x));
         }
         Plan {
             u,
@@ -405,6 +474,8 @@ struct Dims {
     nx: usize,
     nu: usize,
     ny: usize,
+    /// Comfort checkpoints per step.
+    m: usize,
     states: bool,
 }
 
@@ -464,12 +535,7 @@ mod tests {
     /// 20 degC with Ta = 0 and 20 degC wanted at both steps.
     fn room(u_max: f64, formulation: Formulation) -> LinearMpc {
         let m = |v: f64| DMatrix::from_element(1, 1, v);
-        let model = LpModel {
-            a: m(0.5),
-            bu: m(0.001),
-            bd: m(0.5),
-            c: m(1.0),
-        };
+        let model = LpModel::sampled(m(0.5), m(0.001), m(0.5), m(1.0));
         let settings = LpSettings {
             horizon: 2,
             u_max,
@@ -534,6 +600,52 @@ mod tests {
             // The structure is reused: a second solve with a new price still answers right.
             let p = solve(&mut lp, [2.0, 1.0]);
             assert_relative_eq!(p.objective, 27.0 + 250.0, max_relative = 1e-6);
+        }
+    }
+
+    /// Half a step: x = 0.5 x0 + 0.001 u; the whole: 0.25 x0 + 0.0015 u. From
+    /// 10 degC to 20: the end of the step needs 11.67 kW, the half 15 kW.
+    #[test]
+    fn comfort_holds_at_the_checkpoints_inside_a_step() {
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        for f in [Formulation::Condensed, Formulation::Sparse] {
+            let mut model = LpModel::sampled(m(0.25), m(0.0015), m(0.0), m(1.0));
+            let settings = LpSettings {
+                horizon: 2,
+                u_max: 50_000.0,
+                formulation: f,
+                ..LpSettings::default()
+            };
+            let x0 = DVector::from_element(1, 10.0);
+            let d = DMatrix::zeros(1, 2);
+            let low = DMatrix::from_element(1, 2, 20.0);
+            let high = DMatrix::from_element(1, 2, 90.0);
+            let price = [1.0, 1.0];
+            let h = Horizon {
+                x0: &x0,
+                disturbances: &d,
+                low: &low,
+                high: &high,
+                price: &price,
+            };
+            let end_only = LinearMpc::new(model.clone(), settings.clone())
+                .unwrap()
+                .plan(&h)
+                .unwrap();
+            assert_relative_eq!(end_only.u[(0, 0)], 17.5 / 0.0015, max_relative = 1e-6);
+            model.checkpoints.insert(
+                0,
+                Checkpoint {
+                    a: m(0.5),
+                    bu: m(0.001),
+                    bd: m(0.0),
+                },
+            );
+            let both = LinearMpc::new(model, settings).unwrap().plan(&h).unwrap();
+            assert_relative_eq!(both.u[(0, 0)], 15_000.0, max_relative = 1e-6);
+            // Step 1 from T1 = 2.5 + 22.5 = 25, above the bound: now the end
+            // binds, (20 - 6.25) / 0.0015 (the half needs only 7.5 kW).
+            assert_relative_eq!(both.u[(0, 1)], 13.75 / 0.0015, max_relative = 1e-6);
         }
     }
 }

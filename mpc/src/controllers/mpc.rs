@@ -105,6 +105,9 @@ pub struct Mpc {
     /// The control step, s.
     pub step: f64,
     pub horizon: usize,
+    /// How far inside the comfort bounds the plan aims, K: the model is not
+    /// the house, and a plan on the bound is below it half the time.
+    pub margin: f64,
     wiring: Wiring,
     names: Names,
     n_model_inputs: usize,
@@ -159,6 +162,7 @@ impl Mpc {
             price,
             step,
             horizon,
+            margin: 0.0,
             wiring,
             names,
             n_model_inputs,
@@ -179,8 +183,10 @@ impl Mpc {
         );
         for k in 0..self.horizon {
             let (l, h) = self.comfort.at(t + (k + 1) as f64 * self.step);
-            low.column_mut(k).fill(l);
-            high.column_mut(k).fill(h);
+            // The margin never crosses the bounds over: at most half the band.
+            let m = self.margin.min(0.5 * (h - l));
+            low.column_mut(k).fill(l + m);
+            high.column_mut(k).fill(h - m);
         }
         let price = (0..self.horizon)
             .map(|k| self.price.at(t + k as f64 * self.step))

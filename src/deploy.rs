@@ -1,0 +1,664 @@
+//! `fsid deploy-mpc`: the identified aggregate model as an MPC against the
+//! emulator, and what it is worth. Everything that can be wrong with the
+//! inputs (model against plant, comfort file, weather coverage) is checked
+//! before the loop starts; the loop then runs to the end or stops with what
+//! it had. Writes the recorded table (CSV and Parquet), `kpis.json` and the
+//! paper's figures 5 to 7.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{anyhow, bail, Context, Result};
+use identify::kalman::KalmanFilter;
+use mpc::comfort::ComfortSchedule;
+use mpc::controllers::mpc::{Blocks, Mpc, Names, Wiring};
+use mpc::controllers::thermostat::Thermostat;
+use mpc::kpi::{KpiCalculator, Kpis};
+use mpc::observer::KalmanObserver;
+use mpc::optimizer::{Checkpoint, Formulation, LinearMpc, LpModel, LpSettings};
+use mpc::plant::Plant;
+use mpc::plants::emulator::EmulatorPlant;
+use mpc::predictor::{PerfectForecast, Predictor, Tabulated};
+use mpc::price::Price;
+use mpc::simulation::{Outcome, Record, Simulation, SimulationSettings, Stop};
+use nalgebra::{DMatrix, DVector};
+use polars::prelude::*;
+use serde::Serialize;
+
+use crate::modelfile::{write_atomic, write_file_atomic, Aggregate};
+use crate::plots::{self, Line, Panel};
+use crate::table::{ReadOptions, Table};
+
+pub struct DeployArgs {
+    pub model: PathBuf,
+    pub plant: String,
+    pub building: Option<PathBuf>,
+    pub weather: Option<PathBuf>,
+    /// Seconds after 1 January 00:00 of the weather year.
+    pub start: f64,
+    pub days: f64,
+    pub step: f64,
+    pub horizon: usize,
+    /// Comfort checkpoints per step (1: at the samples only).
+    pub checkpoints: usize,
+    pub comfort: Option<PathBuf>,
+    pub price: Option<PathBuf>,
+    pub forecast: String,
+    pub baseline: bool,
+    pub formulation: Formulation,
+    pub weight: f64,
+    pub u_max: f64,
+    /// Initial state variance of the observer, K^2.
+    pub p0: f64,
+    /// Process noise added to every observer state, K per step (standard deviation).
+    pub observer_noise: f64,
+    /// How far inside the comfort bounds the MPC aims, K.
+    pub margin: f64,
+    pub noise: f64,
+    pub seed: u64,
+    pub out: PathBuf,
+    pub quiet: bool,
+}
+
+/// Warm-up before the start, s: the paper's one day, under the thermostat.
+const WARM_UP: f64 = 86_400.0;
+/// The observer's unmeasured states at the first step, degC (the paper's).
+const INITIAL_STATE: f64 = 20.0;
+
+#[derive(Serialize)]
+struct KpiFile {
+    mpc: Kpis,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    baseline: Option<Kpis>,
+    settings: SettingsEcho,
+}
+
+#[derive(Serialize)]
+pub struct SettingsEcho {
+    pub model: String,
+    pub start: f64,
+    pub days: f64,
+    pub step: f64,
+    pub horizon: usize,
+    pub checkpoints: usize,
+    pub u_max: f64,
+    pub margin: f64,
+    pub observer_noise: f64,
+    pub weight: f64,
+    pub noise: f64,
+    pub seed: u64,
+    pub formulation: Formulation,
+    pub forecast: String,
+}
+
+/// What a run leaves for the summary.
+pub struct Deployed {
+    pub mpc: Kpis,
+    pub baseline: Option<Kpis>,
+    pub seconds: f64,
+}
+
+pub fn run(args: DeployArgs) -> Result<Deployed> {
+    let clock = Instant::now();
+    let setup = Setup::new(&args)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
+    let steps = (args.days * 86_400.0 / args.step).round() as usize;
+    let bar = crate::progress::bar(steps, "MPC", args.quiet);
+    let mut sim = setup.mpc_simulation(&args)?;
+    let outcome = sim.run(&mut || bar.inc(1));
+    bar.finish_and_clear();
+    let baseline = if args.baseline {
+        let bar = crate::progress::bar((args.days * 1440.0) as usize, "baseline", args.quiet);
+        let mut b = setup.baseline_simulation(&args)?;
+        let out = b.run(&mut || bar.inc(1));
+        bar.finish_and_clear();
+        check_stop(&out, "the baseline")?;
+        Some(out.kpis)
+    } else {
+        None
+    };
+    write_outputs(&args, &setup, &outcome, &baseline)?;
+    check_stop(&outcome, "the MPC")?;
+    Ok(Deployed {
+        mpc: outcome.kpis,
+        baseline,
+        seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+fn check_stop(o: &Outcome, who: &str) -> Result<()> {
+    match &o.stop {
+        Stop::Finished => Ok(()),
+        Stop::Failed { time, error } => Err(anyhow!(
+            "{who} stopped at t = {time} s after {} steps: {error} (what it had is written)",
+            o.kpis.steps
+        )),
+    }
+}
+
+/// Everything read and checked before the loop.
+struct Setup {
+    aggregate: Aggregate,
+    building: emulator::Building,
+    weather: weather::Weather,
+    comfort: ComfortSchedule,
+    price: Price,
+    forecast: Option<Tabulated>,
+    zones: Vec<String>,
+    floor_area: f64,
+}
+
+impl Setup {
+    fn new(args: &DeployArgs) -> Result<Self> {
+        if args.plant != "emulator" {
+            bail!(
+                "--plant {}: expected `emulator` (FMU plants are not in this version)",
+                args.plant
+            );
+        }
+        if !(args.step > 0.0
+            && args.days > 0.0
+            && args.horizon > 0
+            && args.checkpoints > 0
+            && args.u_max >= 0.0
+            && args.weight > 0.0
+            && args.p0 > 0.0)
+        {
+            bail!("--step, --days, --horizon, --weight and --p0 must be positive, --u-max not negative");
+        }
+        let model = crate::validate::read_model(&args.model)?;
+        let name = args.model.display();
+        let aggregate = model.aggregate.ok_or_else(|| {
+            anyhow!("{name}: the model has no aggregate; fit it again with `fsid fit`")
+        })?;
+        let building = crate::excite::load_building(&args.building)?;
+        let weather = crate::excite::load_weather(&args.weather)?;
+        let comfort = match &args.comfort {
+            Some(p) => ComfortSchedule::read(p)?,
+            None => ComfortSchedule::default(),
+        };
+        let price = match &args.price {
+            Some(p) => read_price(p)?,
+            None => Price::default(),
+        };
+        let zones: Vec<String> = building.zones.iter().map(|z| z.name.clone()).collect();
+        let floor_area = building.zones.iter().map(|z| z.floor_area).sum();
+        let forecast = forecast(&args.forecast)?;
+        let setup = Self {
+            aggregate,
+            building,
+            weather,
+            comfort,
+            price,
+            forecast,
+            zones,
+            floor_area,
+        };
+        setup.check(args)?;
+        Ok(setup)
+    }
+
+    /// Model against plant, and forecast coverage: one line each, before the loop.
+    fn check(&self, args: &DeployArgs) -> Result<()> {
+        let name = args.model.display();
+        let ss = &self.aggregate.state_space;
+        let plant = self.plant(args.start);
+        Wiring::new(&ss.inputs, &ss.outputs, plant.inputs(), plant.outputs())
+            .map_err(|e| anyhow!("{name}: {e}"))?;
+        if ss.d.iter().any(|v| *v != 0.0) {
+            bail!("{name}: the aggregate has a direct feedthrough (D != 0); the MPC needs a strictly proper model");
+        }
+        let end = args.start + args.days * 86_400.0 + args.horizon as f64 * args.step;
+        self.predictor().covers(args.start, end).map_err(|e| {
+            let source = match &args.forecast[..] {
+                "perfect" => args
+                    .weather
+                    .as_ref()
+                    .map_or("the weather".into(), |p| p.display().to_string()),
+                f => f.to_string(),
+            };
+            anyhow!("{source}: {e}")
+        })?;
+        Ok(())
+    }
+
+    fn plant(&self, start: f64) -> EmulatorPlant {
+        EmulatorPlant::new(
+            self.building.clone(),
+            self.weather.clone(),
+            start,
+            INITIAL_STATE,
+        )
+    }
+
+    fn predictor(&self) -> Box<dyn Predictor> {
+        match &self.forecast {
+            Some(t) => Box::new(t.clone()),
+            None => Box::new(PerfectForecast {
+                weather: self.weather.clone(),
+            }),
+        }
+    }
+
+    fn kpis(&self, step: f64) -> KpiCalculator {
+        KpiCalculator::new(
+            self.comfort.clone(),
+            self.price.clone(),
+            self.floor_area,
+            self.zones.clone(),
+            step,
+        )
+    }
+
+    /// The plant after the day of warm-up under the thermostat, at `start`.
+    fn warmed_up(&self, args: &DeployArgs) -> EmulatorPlant {
+        let thermostat = Thermostat::new(self.comfort.clone(), self.zones.len(), args.u_max);
+        let settings = SimulationSettings {
+            end: args.start,
+            step: 60.0,
+            noise: 0.0,
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(
+            self.plant(args.start - WARM_UP),
+            thermostat,
+            settings,
+            self.kpis(60.0),
+        );
+        sim.run(&mut || {});
+        sim.plant
+    }
+
+    fn settings(&self, args: &DeployArgs, step: f64) -> SimulationSettings {
+        SimulationSettings {
+            end: args.start + args.days * 86_400.0,
+            step,
+            substep: 60.0_f64.min(step),
+            noise: args.noise,
+            seed: args.seed,
+        }
+    }
+
+    fn mpc_simulation(&self, args: &DeployArgs) -> Result<Simulation<EmulatorPlant, Mpc>> {
+        let plant = self.warmed_up(args);
+        let controller = self.controller(args, &plant)?;
+        Ok(Simulation::new(
+            plant,
+            controller,
+            self.settings(args, args.step),
+            self.kpis(args.step),
+        ))
+    }
+
+    /// The thermostat in every zone at the comfort schedule's lower bound,
+    /// acting every minute as a real one would.
+    fn baseline_simulation(
+        &self,
+        args: &DeployArgs,
+    ) -> Result<Simulation<EmulatorPlant, Thermostat>> {
+        let plant = self.warmed_up(args);
+        let thermostat = Thermostat::new(self.comfort.clone(), self.zones.len(), args.u_max);
+        Ok(Simulation::new(
+            plant,
+            thermostat,
+            self.settings(args, 60.0),
+            self.kpis(60.0),
+        ))
+    }
+
+    fn controller(&self, args: &DeployArgs, plant: &EmulatorPlant) -> Result<Mpc> {
+        let agg = &self.aggregate;
+        let ss = &agg.state_space;
+        let wiring = Wiring::new(&ss.inputs, &ss.outputs, plant.inputs(), plant.outputs())
+            .map_err(|e| anyhow!(e))?;
+        let (discrete, qd) = ss.c2d_with_noise(&agg.process_covariance, args.step);
+        let (bu, bd) = wiring.split(&discrete.b);
+        let mut model = LpModel::sampled(discrete.a.clone(), bu, bd, discrete.c.clone());
+        model.checkpoints = (1..=args.checkpoints)
+            .map(|j| {
+                let part = ss.c2d(args.step * j as f64 / args.checkpoints as f64);
+                let (bu, bd) = wiring.split(&part.b);
+                Checkpoint { a: part.a, bu, bd }
+            })
+            .collect();
+        let lp = LinearMpc::new(
+            model,
+            LpSettings {
+                horizon: args.horizon,
+                step: args.step,
+                u_max: args.u_max,
+                weight: args.weight,
+                formulation: args.formulation,
+            },
+        )?;
+        let n = ss.n_states();
+        // Identification may drive a state's process noise to zero, and a
+        // filter that trusts its model fully stops listening to the sensor.
+        let qd = qd + DMatrix::identity(n, n) * args.observer_noise.powi(2);
+        let filter = KalmanFilter::new(
+            discrete,
+            qd,
+            agg.measurement_covariance.clone(),
+            DVector::from_element(n, INITIAL_STATE),
+            DMatrix::identity(n, n) * args.p0,
+        );
+        let names = Names {
+            states: ss.states.clone(),
+            outputs: ss.outputs.clone(),
+        };
+        let mut mpc = Mpc::new(
+            Blocks {
+                predictor: self.predictor(),
+                observer: Box::new(KalmanObserver::new(filter)),
+                optimizer: Box::new(lp),
+            },
+            wiring,
+            names,
+            ss.inputs.len(),
+            self.comfort.clone(),
+            self.price.clone(),
+            args.step,
+            args.horizon,
+            args.u_max,
+        );
+        mpc.margin = args.margin;
+        Ok(mpc)
+    }
+
+    fn echo(&self, args: &DeployArgs) -> SettingsEcho {
+        SettingsEcho {
+            model: args.model.display().to_string(),
+            start: args.start,
+            days: args.days,
+            step: args.step,
+            horizon: args.horizon,
+            checkpoints: args.checkpoints,
+            u_max: args.u_max,
+            margin: args.margin,
+            observer_noise: args.observer_noise,
+            weight: args.weight,
+            noise: args.noise,
+            seed: args.seed,
+            formulation: args.formulation,
+            forecast: args.forecast.clone(),
+        }
+    }
+}
+
+/// `perfect` (the plant's weather) or `csv:FILE` (columns time, Ta, Isol).
+fn forecast(spec: &str) -> Result<Option<Tabulated>> {
+    if spec == "perfect" {
+        return Ok(None);
+    }
+    if let Some(path) = spec.strip_prefix("csv:") {
+        let t = Table::read(Path::new(path), &ReadOptions::default())?;
+        return Ok(Some(Tabulated {
+            time: t.time.clone(),
+            ta: t.column("Ta")?,
+            isol: t.column("Isol")?,
+        }));
+    }
+    if spec.starts_with("open-meteo:") {
+        bail!(
+            "--forecast {spec}: the emulator runs on its weather file's clock, not on real time; \
+             a web forecast serves a real building (use `perfect` or `csv:FILE` here)"
+        );
+    }
+    bail!("--forecast {spec}: expected `perfect`, `csv:FILE` or `open-meteo:LAT,LON`")
+}
+
+/// A price file: columns `time` (s) and `price` (per kWh).
+fn read_price(path: &Path) -> Result<Price> {
+    let t = Table::read(path, &ReadOptions::default())?;
+    let value = t.column("price")?;
+    if let Some(i) = value.iter().position(|v| !v.is_finite()) {
+        bail!(
+            "{}: row {}: the price is missing or not a number",
+            path.display(),
+            i + 2
+        );
+    }
+    Ok(Price::Series {
+        time: t.time.clone(),
+        value,
+    })
+}
+
+fn write_outputs(
+    args: &DeployArgs,
+    setup: &Setup,
+    outcome: &Outcome,
+    baseline: &Option<Kpis>,
+) -> Result<()> {
+    let out = &args.out;
+    write_record(&out.join("closed_loop.csv"), &outcome.record, false)?;
+    write_record(&out.join("closed_loop.parquet"), &outcome.record, true)?;
+    write_atomic(
+        &out.join("kpis.json"),
+        &KpiFile {
+            mpc: outcome.kpis.clone(),
+            baseline: baseline.clone(),
+            settings: setup.echo(args),
+        },
+    )?;
+    if outcome.record.rows.len() >= 2 {
+        figures(
+            out,
+            &outcome.record,
+            &setup.zones,
+            &setup.aggregate.state_space.states,
+        )?;
+    }
+    Ok(())
+}
+
+fn frame(record: &Record) -> Result<DataFrame> {
+    let columns: Vec<Column> = record
+        .columns
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            Column::new(
+                name.as_str().into(),
+                record.rows.iter().map(|r| r[i]).collect::<Vec<f64>>(),
+            )
+        })
+        .collect();
+    Ok(DataFrame::new(record.rows.len(), columns)?)
+}
+
+fn write_record(path: &Path, record: &Record, parquet: bool) -> Result<()> {
+    let mut df = frame(record)?;
+    let mut bytes = Vec::new();
+    if parquet {
+        ParquetWriter::new(&mut bytes).finish(&mut df)?;
+    } else {
+        CsvWriter::new(&mut bytes).finish(&mut df)?;
+    }
+    write_file_atomic(path, &bytes)
+}
+
+/// The paper's figures 5 (temperatures and heat), 6 (Kalman gains over the
+/// first three days) and 7 (the living room, or the first zone, observed).
+pub fn figures(out: &Path, r: &Record, zones: &[String], states: &[String]) -> Result<()> {
+    let col = |n: &str| r.column(n).unwrap_or_else(|| vec![f64::NAN; r.rows.len()]);
+    let time = col("time");
+    let hours: Vec<f64> = time.iter().map(|t| (t - time[0]) / 3600.0).collect();
+    let temps: Vec<Vec<f64>> = zones.iter().map(|z| col(&format!("T_{z}"))).collect();
+    let heat: Vec<Vec<f64>> = zones
+        .iter()
+        .map(|z| col(&format!("Q_{z}")).iter().map(|q| q / 1000.0).collect())
+        .collect();
+    let (low, high, ta, isol) = (col("T_low"), col("T_high"), col("Ta"), col("Isol"));
+    let mut t_lines: Vec<Line> = zones
+        .iter()
+        .zip(&temps)
+        .enumerate()
+        .map(|(i, (z, v))| Line {
+            label: z.clone(),
+            values: v,
+            colour: plots::colour(i),
+        })
+        .collect();
+    t_lines.push(Line {
+        label: "comfort bounds".into(),
+        values: &low,
+        colour: plotters::style::BLACK,
+    });
+    t_lines.push(Line {
+        label: String::new(),
+        values: &high,
+        colour: plotters::style::BLACK,
+    });
+    let q_lines = zones
+        .iter()
+        .zip(&heat)
+        .enumerate()
+        .map(|(i, (z, v))| Line {
+            label: z.clone(),
+            values: v,
+            colour: plots::colour(i),
+        })
+        .collect();
+    plots::time_panels(
+        &out.join("fig5_closed_loop.svg"),
+        &hours,
+        &[
+            Panel {
+                title: "Zone temperatures (true) and comfort bounds".into(),
+                y_desc: "T [degC]",
+                lines: t_lines,
+                band: None,
+            },
+            Panel {
+                title: "Ambient temperature".into(),
+                y_desc: "Ta [degC]",
+                lines: vec![Line {
+                    label: "Ta".into(),
+                    values: &ta,
+                    colour: plots::colour(0),
+                }],
+                band: None,
+            },
+            Panel {
+                title: "Heat per zone".into(),
+                y_desc: "Q [kW]",
+                lines: q_lines,
+                band: None,
+            },
+            Panel {
+                title: "Global horizontal irradiance".into(),
+                y_desc: "Isol [W/m2]",
+                lines: vec![Line {
+                    label: "Isol".into(),
+                    values: &isol,
+                    colour: plots::colour(1),
+                }],
+                band: None,
+            },
+        ],
+    )?;
+    let three_days = hours.iter().take_while(|h| **h <= 72.0).count().max(2);
+    let outputs: Vec<String> = zones.iter().map(|z| format!("T_{z}")).collect();
+    let gains: Vec<(String, Vec<f64>)> = states
+        .iter()
+        .flat_map(|s| outputs.iter().map(move |o| format!("K_{s}_{o}")))
+        .filter_map(|n| r.column(&n).map(|v| (n, v[..three_days].to_vec())))
+        .filter(|(_, v)| v.iter().any(|k| k.abs() > 1e-9))
+        .collect();
+    plots::time_panels(
+        &out.join("fig6_kalman_gain.svg"),
+        &hours[..three_days],
+        &[Panel {
+            title: format!(
+                "Kalman gain elements, first three days ({} nonzero)",
+                gains.len()
+            ),
+            y_desc: "K [-]",
+            lines: gains
+                .iter()
+                .enumerate()
+                .map(|(i, (n, v))| Line {
+                    label: n.clone(),
+                    values: v,
+                    colour: plots::colour(i),
+                })
+                .collect(),
+            band: None,
+        }],
+    )?;
+    let zone = zones.iter().find(|z| *z == "living").unwrap_or(&zones[0]);
+    let (truth, measured) = (
+        col(&format!("T_{zone}")),
+        col(&format!("T_{zone}_measured")),
+    );
+    let (predicted, updated) = (
+        col(&format!("T_{zone}_predicted")),
+        col(&format!("T_{zone}_updated")),
+    );
+    let sigma = col(&format!("sigma_Ti_{zone}"));
+    let lower: Vec<f64> = updated.iter().zip(&sigma).map(|(u, s)| u - s).collect();
+    let upper: Vec<f64> = updated.iter().zip(&sigma).map(|(u, s)| u + s).collect();
+    plots::time_panels(
+        &out.join("fig7_observer.svg"),
+        &hours,
+        &[Panel {
+            title: format!("{zone}: truth, measurement, one-step prediction and Kalman update"),
+            y_desc: "T [degC]",
+            lines: vec![
+                Line {
+                    label: "measured".into(),
+                    values: &measured,
+                    colour: RGB_GREY,
+                },
+                Line {
+                    label: "truth".into(),
+                    values: &truth,
+                    colour: plotters::style::BLACK,
+                },
+                Line {
+                    label: "one-step prediction".into(),
+                    values: &predicted,
+                    colour: plots::colour(1),
+                },
+                Line {
+                    label: "Kalman update".into(),
+                    values: &updated,
+                    colour: plots::colour(0),
+                },
+            ],
+            band: Some((&lower, &upper)),
+        }],
+    )
+}
+
+const RGB_GREY: plotters::style::RGBColor = plotters::style::RGBColor(170, 170, 170);
+
+/// The headline figures, as the terminal shows them.
+pub fn summary(d: &Deployed) -> String {
+    let row = |name: &str, k: &Kpis| {
+        format!(
+            "{name:<10} {:>12.1} {:>10.2} {:>10.1} {:>10.2} {:>10.1e} {:>9}\n",
+            k.discomfort_kelvin_hours,
+            k.tdis_tot,
+            k.energy_kwh,
+            k.ener_tot,
+            k.time_rat,
+            k.fallbacks
+        )
+    };
+    let mut s = format!(
+        "{:<10} {:>12} {:>10} {:>10} {:>10} {:>10} {:>9}\n",
+        "", "discomfort", "tdis_tot", "energy", "ener_tot", "time_rat", "fallbacks"
+    );
+    s += &format!(
+        "{:<10} {:>12} {:>10} {:>10} {:>10} {:>10} {:>9}\n",
+        "", "[K h]", "[K h/zone]", "[kWh]", "[kWh/m2]", "[-]", ""
+    );
+    s += &row("MPC", &d.mpc);
+    if let Some(b) = &d.baseline {
+        s += &row("thermostat", b);
+    }
+    s
+}
