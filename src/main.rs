@@ -100,8 +100,8 @@ struct DeployCli {
     /// Steps in the horizon.
     #[arg(long, default_value_t = 24)]
     horizon: usize,
-    /// Comfort checkpoints per step: the bounds hold every step/N inside it, not only at its end.
-    #[arg(long, default_value_t = 4)]
+    /// Comfort checkpoints per step: the bounds hold every step/N inside it, not only at its end (1: the paper's).
+    #[arg(long, default_value_t = 1)]
     checkpoints: usize,
     /// Comfort schedule (TOML; default: 21-24 degC weekdays 7-22 h, 20-25 weekends 9-23 h, 17-26 at night).
     #[arg(long, value_name = "FILE")]
