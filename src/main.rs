@@ -32,6 +32,9 @@ struct Cli {
     /// Print only errors and warnings.
     #[arg(long, short, global = true)]
     quiet: bool,
+    /// Also log what each step does (the MPC's solver failures and fallbacks are logged as warnings anyway).
+    #[arg(long, short, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -377,6 +380,16 @@ fn parse_band(s: &str) -> Result<(f64, f64)> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let level = if cli.verbose {
+        tracing::Level::DEBUG
+    } else {
+        tracing::Level::WARN
+    };
+    tracing_subscriber::fmt()
+        .with_max_level(level)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .init();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

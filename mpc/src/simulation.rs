@@ -119,7 +119,7 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         for _ in 0..self.steps() {
             let t = self.plant.time();
             if let Err(error) = self.step(t, &mut rng, &noise, &mut record) {
-                tracing::error!(t, %error, "the loop stops");
+                tracing::debug!(t, %error, "the loop stops");
                 stop = Stop::Failed { time: t, error };
                 break;
             }

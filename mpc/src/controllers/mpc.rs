@@ -375,4 +375,94 @@ mod tests {
             "the model has no input Isol: expected Q_<zone>, Ta and Isol"
         );
     }
+
+    /// An optimizer that answers twice, then never again.
+    struct Flaky {
+        calls: usize,
+    }
+
+    impl Optimizer for Flaky {
+        fn plan(&mut self, h: &Horizon) -> Result<Plan, crate::optimizer::OptimizerError> {
+            self.calls += 1;
+            if self.calls > 2 {
+                return Err(crate::optimizer::OptimizerError::Failed(
+                    clarabel::solver::SolverStatus::NumericalError,
+                ));
+            }
+            let n = h.price.len();
+            Ok(Plan {
+                u: DMatrix::from_fn(1, n, |_, k| 100.0 * (k + 1) as f64),
+                delta: DMatrix::zeros(1, n),
+                outputs: DMatrix::zeros(1, n),
+                objective: 0.0,
+                iterations: 1,
+            })
+        }
+    }
+
+    #[test]
+    fn a_failing_lp_falls_back_to_the_shifted_plan_then_the_thermostat() {
+        use crate::observer::KalmanObserver;
+        use crate::predictor::Tabulated;
+        use identify::kalman::KalmanFilter;
+        use identify::statespace::DiscreteStateSpace;
+        let m = |r: usize, c: usize, v: f64| DMatrix::from_element(r, c, v);
+        let model = DiscreteStateSpace {
+            a: m(1, 1, 0.9),
+            b: m(1, 3, 0.01),
+            c: m(1, 1, 1.0),
+            d: m(1, 3, 0.0),
+            ts: 3600.0,
+            states: names(&["Ti_a"]),
+            inputs: names(&["Q_a", "Ta", "Isol"]),
+            outputs: names(&["T_a"]),
+        };
+        let filter = KalmanFilter::new(
+            model,
+            m(1, 1, 0.01),
+            m(1, 1, 0.09),
+            DVector::from_element(1, 20.0),
+            m(1, 1, 1.0),
+        );
+        let wiring = Wiring::new(
+            &names(&["Q_a", "Ta", "Isol"]),
+            &names(&["T_a"]),
+            &names(&["Q_a"]),
+            &names(&["T_a"]),
+        )
+        .unwrap();
+        let forecast = Tabulated {
+            time: vec![0.0, 1e6],
+            ta: vec![0.0; 2],
+            isol: vec![0.0; 2],
+        };
+        let mut mpc = Mpc::new(
+            Blocks {
+                predictor: Box::new(forecast),
+                observer: Box::new(KalmanObserver::new(filter)),
+                optimizer: Box::new(Flaky { calls: 0 }),
+            },
+            wiring,
+            Names {
+                states: names(&["Ti_a"]),
+                outputs: names(&["T_a"]),
+            },
+            3,
+            ComfortSchedule::default(),
+            Price::default(),
+            3600.0,
+            3,
+            2000.0,
+        );
+        let eight = 8.0 * 3600.0; // Monday 8:00: the lower bound is 21
+        let heat: Vec<f64> = (0..6)
+            .map(|k| mpc.control(eight + k as f64 * 3600.0, &[20.0]).unwrap()[0])
+            .collect();
+        // Two plans, then the second plan's steps 1 and 2, then the thermostat (20 < 21: on).
+        assert_eq!(heat, [100.0, 100.0, 200.0, 300.0, 2000.0, 2000.0]);
+        assert_eq!(mpc.fallbacks(), 4);
+        let mut signals = Vec::new();
+        mpc.signals(&mut signals);
+        assert_eq!(signals.len(), mpc.signal_names().len());
+    }
 }
