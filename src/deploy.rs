@@ -60,6 +60,38 @@ pub struct DeployArgs {
     pub quiet: bool,
 }
 
+impl DeployArgs {
+    /// The paper's example: 1 December to 31 March, hourly steps over 24 hours
+    /// (the CLI's defaults, `fsid deploy-mpc --help`).
+    pub fn defaults(model: PathBuf, out: PathBuf) -> Self {
+        Self {
+            model,
+            plant: "emulator".into(),
+            building: None,
+            weather: None,
+            start: 334.0 * 86_400.0,
+            days: 121.0,
+            step: 3600.0,
+            horizon: 24,
+            checkpoints: 1,
+            comfort: None,
+            price: None,
+            forecast: "perfect".into(),
+            baseline: false,
+            formulation: Formulation::Condensed,
+            weight: LpSettings::default().weight,
+            u_max: 2000.0,
+            p0: 4.0,
+            observer_noise: 0.1,
+            margin: 0.2,
+            noise: 0.3,
+            seed: 1,
+            out,
+            quiet: false,
+        }
+    }
+}
+
 /// Warm-up before the start, s: the paper's one day, under the thermostat.
 const WARM_UP: f64 = 86_400.0;
 /// The observer's unmeasured states at the first step, degC (the paper's).
@@ -95,7 +127,23 @@ pub struct SettingsEcho {
 pub struct Deployed {
     pub mpc: Kpis,
     pub baseline: Option<Kpis>,
+    pub settings: Vec<(String, String)>,
     pub seconds: f64,
+}
+
+impl SettingsEcho {
+    /// As (name, value) pairs, for the report.
+    pub fn pairs(&self) -> Vec<(String, String)> {
+        let value = serde_json::to_value(self).expect("plain settings serialize");
+        value
+            .as_object()
+            .map(|m| {
+                m.iter()
+                    .map(|(k, v)| (k.clone(), v.to_string().trim_matches('"').to_string()))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
 }
 
 pub fn run(args: DeployArgs) -> Result<Deployed> {
@@ -120,9 +168,23 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
     };
     write_outputs(&args, &setup, &outcome, &baseline)?;
     check_stop(&outcome, "the MPC")?;
+    let settings = setup.echo(&args).pairs();
+    if outcome.record.rows.len() >= 2 {
+        let mut html =
+            crate::report::Html::new(&format!("fsid deploy-mpc: {}", args.model.display()));
+        crate::report::deploy_section(
+            &mut html,
+            &args.out,
+            &outcome.kpis,
+            baseline.as_ref(),
+            &settings,
+        )?;
+        html.write(&args.out.join("report.html"))?;
+    }
     Ok(Deployed {
         mpc: outcome.kpis,
         baseline,
+        settings,
         seconds: clock.elapsed().as_secs_f64(),
     })
 }

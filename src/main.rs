@@ -4,12 +4,14 @@
 //! Exit codes: 0 success; 1 the work failed (bad input file, unusable data:
 //! the message names file, column and row); 2 the command line was wrong.
 
+mod demo;
 mod deploy;
 mod excite;
 mod fit;
 mod modelfile;
 mod plots;
 mod progress;
+mod report;
 mod table;
 mod validate;
 
@@ -53,6 +55,8 @@ enum Command {
     /// How good is a model: the RMSEs of the paper's figure 4, residual diagnostics, plots.
     #[command(after_help = VALIDATE_EXAMPLES)]
     Validate(ValidateCli),
+    /// The paper's whole example on the shipped defaults: excite, fit, validate, MPC and baseline, one report.
+    Demo(DemoCli),
     /// Run the model as an MPC against the emulator, closed loop: KPIs, table, plots.
     #[command(name = "deploy-mpc", after_help = DEPLOY_EXAMPLES)]
     DeployMpc(DeployCli),
@@ -77,6 +81,16 @@ Examples:
   fsid deploy-mpc model.json --baseline
   fsid deploy-mpc model.json --start 01-08 --days 14 --out jan/
   fsid deploy-mpc model.json --comfort office.toml --price tariff.csv --horizon 48";
+
+#[derive(Args)]
+struct DemoCli {
+    /// Two weeks of January at 30-minute steps instead of four winter months (under a minute).
+    #[arg(long)]
+    quick: bool,
+    /// Output folder.
+    #[arg(long, default_value = "demo")]
+    out: PathBuf,
+}
 
 #[derive(Args)]
 struct DeployCli {
@@ -436,6 +450,12 @@ fn run(cli: Cli) -> Result<()> {
             from: v.from,
             to: v.to,
             out: v.out,
+            quiet: cli.quiet,
+        })
+        .map(|_| ()),
+        Command::Demo(d) => demo::run(demo::DemoArgs {
+            quick: d.quick,
+            out: d.out,
             quiet: cli.quiet,
         }),
         Command::DeployMpc(d) => {

@@ -64,7 +64,8 @@ struct Report {
     zones: BTreeMap<String, ZoneReport>,
 }
 
-pub fn run(args: ValidateArgs) -> Result<()> {
+/// Returns the per-zone report; with `--out`, also writes validate.json, the plots and report.html.
+pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
     let model = read_model(&args.model)?;
     let table = Table::read(&args.data, &args.read)?;
     let file = table.path.display();
@@ -151,14 +152,26 @@ pub fn run(args: ValidateArgs) -> Result<()> {
                 from: table.time[validate.start],
                 to: table.time[validate.end - 1] + ts,
             },
-            zones: reports,
+            zones: reports.clone(),
         };
         modelfile::write_atomic(&dir.join("validate.json"), &report)?;
+        let mut html =
+            crate::report::Html::new(&format!("fsid validate: {}", args.model.display()));
+        html.paragraph(&format!(
+            "Model {}, data {}.",
+            args.model.display(),
+            args.data.display()
+        ));
+        crate::report::validate_section(&mut html, dir, &reports)?;
+        html.write(&dir.join("report.html"))?;
         if !args.quiet {
-            println!("wrote {}", dir.join("validate.json").display());
+            println!(
+                "wrote {} and report.html",
+                dir.join("validate.json").display()
+            );
         }
     }
-    Ok(())
+    Ok(reports)
 }
 
 pub fn read_model(path: &Path) -> Result<ModelFile> {

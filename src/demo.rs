@@ -1,0 +1,144 @@
+//! `fsid demo`: the paper's whole example on the shipped defaults (the
+//! nine-zone house, the Uccle TMY), one command: excite January, fit every
+//! zone with cross-validation and aggregate, validate, then run the MPC and
+//! the thermostat baseline. Writes every step's files into `--out` and one
+//! `report.html`, and prints the headline figures.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use identify::Settings;
+
+use crate::deploy::{self, DeployArgs};
+use crate::excite::{self, ExciteArgs};
+use crate::fit::{self, FitArgs};
+use crate::report::{self, Html};
+use crate::table::ReadOptions;
+use crate::validate::{self, ValidateArgs};
+
+pub struct DemoArgs {
+    /// Two weeks of closed loop at 30-minute steps instead of four winter months.
+    pub quick: bool,
+    pub out: PathBuf,
+    pub quiet: bool,
+}
+
+pub fn run(args: DemoArgs) -> Result<()> {
+    let clock = Instant::now();
+    let out = &args.out;
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("{}: cannot create the folder", out.display()))?;
+    let (data, model) = (out.join("january.csv"), out.join("model.json"));
+    say(
+        &args,
+        "1/4 excite: January on the nine-zone house, the hysteresis thermostat, 15-minute samples",
+    );
+    excite::run(ExciteArgs {
+        start_day: 1.0,
+        days: 31.0,
+        step: 900.0,
+        seed: 0,
+        noise: 0.3,
+        building: None,
+        weather: None,
+        sensor: "living".into(),
+        band: (21.0, 23.0),
+        power: 3000.0,
+        output: data.clone(),
+        quiet: args.quiet,
+    })?;
+    let fitted = Instant::now();
+    say(
+        &args,
+        "2/4 fit: six structures per zone, two weeks to train, two to validate",
+    );
+    fit::run(FitArgs {
+        data: data.clone(),
+        read: ReadOptions::default(),
+        zones: vec![],
+        structures: vec![],
+        envelope_aperture: false,
+        coupled: false,
+        settings: Settings::default(),
+        train: None,
+        validate: None,
+        output: model.clone(),
+        quiet: args.quiet,
+    })?;
+    let fit_seconds = fitted.elapsed().as_secs_f64();
+    say(&args, "3/4 validate");
+    let reports = validate::run(ValidateArgs {
+        model: model.clone(),
+        data,
+        read: ReadOptions::default(),
+        from: None,
+        to: None,
+        out: Some(out.join("validate")),
+        quiet: args.quiet,
+    })?;
+    say(
+        &args,
+        if args.quick {
+            "4/4 deploy-mpc: 8 to 22 January, 30-minute steps over a day ahead, and the thermostat"
+        } else {
+            "4/4 deploy-mpc: 1 December to 31 March, hourly steps over a day ahead (the paper's), and the thermostat"
+        },
+    );
+    let mut d = DeployArgs::defaults(model.clone(), out.join("mpc"));
+    d.baseline = true;
+    d.quiet = args.quiet;
+    if args.quick {
+        d.start = 7.0 * 86_400.0;
+        d.days = 14.0;
+        d.step = 1800.0;
+        d.horizon = 48;
+    }
+    let deployed = deploy::run(d)?;
+    let m = validate::read_model(&model)?;
+    let mut html = Html::new("fsid demo: the nine-zone house from identification data to MPC");
+    report::fit_section(&mut html, &m);
+    report::validate_section(&mut html, &out.join("validate"), &reports)?;
+    report::deploy_section(
+        &mut html,
+        &out.join("mpc"),
+        &deployed.mpc,
+        deployed.baseline.as_ref(),
+        &deployed.settings,
+    )?;
+    html.write(&out.join("report.html"))?;
+    let states = m.aggregate.as_ref().map_or(0, |a| a.n_states);
+    let chosen: Vec<String> = m
+        .zones
+        .iter()
+        .map(|(z, v)| format!("{z} {}", v.chosen))
+        .collect();
+    println!(
+        "structures: {} ({states} states in all), fitted in {fit_seconds:.1} s",
+        chosen.join(", ")
+    );
+    println!("{:<10} {:>10} {:>10}", "zone", "RMSE sim", "updated");
+    for (zone, r) in &reports {
+        println!(
+            "{zone:<10} {:>10.3} {:>10.3}",
+            r.rmse_sim_validation, r.rmse_kalman_updated
+        );
+    }
+    print!("{}", deploy::summary(&deployed));
+    println!(
+        "wrote {} in {:.1} s",
+        report_path(out).display(),
+        clock.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn say(args: &DemoArgs, what: &str) {
+    if !args.quiet {
+        eprintln!("{what}");
+    }
+}
+
+fn report_path(out: &Path) -> PathBuf {
+    out.join("report.html")
+}
