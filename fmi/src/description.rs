@@ -1,0 +1,238 @@
+//! `modelDescription.xml`, read leniently: real exporters write extra
+//! attributes, vendor annotations and huge variable lists; only what an
+//! importer needs is taken, and what the standard requires is checked.
+
+use crate::FmiError;
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelDescription {
+    pub fmi_version: String,
+    pub model_name: String,
+    pub guid: String,
+    pub generation_tool: Option<String>,
+    pub co_simulation: Option<Interface>,
+    pub model_exchange: Option<Interface>,
+    pub default_experiment: DefaultExperiment,
+    pub variables: Vec<Variable>,
+}
+
+/// One of the FMU's interfaces (co-simulation or model exchange).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interface {
+    pub model_identifier: String,
+    pub can_be_instantiated_only_once_per_process: bool,
+}
+
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub tolerance: Option<f64>,
+    pub step_size: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VariableType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+    Enumeration,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub value_reference: u32,
+    /// `parameter`, `calculatedParameter`, `input`, `output`, `local`, `independent`.
+    pub causality: String,
+    pub variability: String,
+    pub kind: VariableType,
+    pub start: Option<String>,
+    pub unit: Option<String>,
+    pub description: Option<String>,
+}
+
+impl ModelDescription {
+    pub fn parse(text: &str) -> Result<Self, FmiError> {
+        let bad = |m: String| FmiError::Description(m);
+        let doc = roxmltree::Document::parse(text).map_err(|e| bad(format!("not XML ({e})")))?;
+        let root = doc.root_element();
+        if root.tag_name().name() != "fmiModelDescription" {
+            return Err(bad(format!(
+                "the root element is <{}>, expected <fmiModelDescription>",
+                root.tag_name().name()
+            )));
+        }
+        let attr = |name: &str| root.attribute(name).map(str::to_string);
+        let fmi_version = attr("fmiVersion").ok_or_else(|| bad("no fmiVersion".into()))?;
+        if !fmi_version.starts_with("2.") {
+            return Err(bad(format!(
+                "fmiVersion {fmi_version}: fsid imports FMI 2.0"
+            )));
+        }
+        let child = |name: &str| root.children().find(|n| n.has_tag_name(name));
+        let interface = |name: &str| {
+            child(name).map(|n| -> Result<Interface, FmiError> {
+                Ok(Interface {
+                    model_identifier: n
+                        .attribute("modelIdentifier")
+                        .ok_or_else(|| bad(format!("<{name}> has no modelIdentifier")))?
+                        .to_string(),
+                    can_be_instantiated_only_once_per_process: n
+                        .attribute("canBeInstantiatedOnlyOncePerProcess")
+                        == Some("true"),
+                })
+            })
+        };
+        let number =
+            |n: roxmltree::Node, a: &str| n.attribute(a).and_then(|v| v.trim().parse::<f64>().ok());
+        let default_experiment = child("DefaultExperiment")
+            .map(|n| DefaultExperiment {
+                start_time: number(n, "startTime"),
+                stop_time: number(n, "stopTime"),
+                tolerance: number(n, "tolerance"),
+                step_size: number(n, "stepSize"),
+            })
+            .unwrap_or_default();
+        let variables = match child("ModelVariables") {
+            Some(list) => list
+                .children()
+                .filter(|n| n.has_tag_name("ScalarVariable"))
+                .enumerate()
+                .map(|(i, n)| variable(i, n))
+                .collect::<Result<_, _>>()?,
+            None => Vec::new(),
+        };
+        Ok(Self {
+            fmi_version,
+            model_name: attr("modelName").unwrap_or_default(),
+            guid: attr("guid").ok_or_else(|| bad("no guid".into()))?,
+            generation_tool: attr("generationTool"),
+            co_simulation: interface("CoSimulation").transpose()?,
+            model_exchange: interface("ModelExchange").transpose()?,
+            default_experiment,
+            variables,
+        })
+    }
+
+    pub fn variable(&self, name: &str) -> Option<&Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+}
+
+fn variable(i: usize, n: roxmltree::Node) -> Result<Variable, FmiError> {
+    let bad = |m: String| FmiError::Description(format!("ScalarVariable {}: {m}", i + 1));
+    let name = n
+        .attribute("name")
+        .ok_or_else(|| bad("no name".into()))?
+        .to_string();
+    let value_reference = n
+        .attribute("valueReference")
+        .and_then(|v| v.trim().parse().ok())
+        .ok_or_else(|| bad(format!("`{name}` has no valid valueReference")))?;
+    let typed = n
+        .children()
+        .find(|c| {
+            c.is_element()
+                && ["Real", "Integer", "Boolean", "String", "Enumeration"]
+                    .contains(&c.tag_name().name())
+        })
+        .ok_or_else(|| bad(format!("`{name}` has no type element (Real, Integer, ...)")))?;
+    let kind = match typed.tag_name().name() {
+        "Real" => VariableType::Real,
+        "Integer" => VariableType::Integer,
+        "Boolean" => VariableType::Boolean,
+        "String" => VariableType::String,
+        _ => VariableType::Enumeration,
+    };
+    Ok(Variable {
+        name,
+        value_reference,
+        causality: n.attribute("causality").unwrap_or("local").to_string(),
+        variability: n
+            .attribute("variability")
+            .unwrap_or("continuous")
+            .to_string(),
+        kind,
+        start: typed.attribute("start").map(str::to_string),
+        unit: typed
+            .attribute("unit")
+            .or_else(|| typed.attribute("declaredType"))
+            .map(str::to_string),
+        description: n.attribute("description").map(str::to_string),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// In the style of a Modelica tool's export: namespaces, vendor
+    /// annotations, attributes fsid does not know, a derivative list.
+    const DYMOLA_LIKE: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" fmiVersion="2.0"
+  modelName="House.Zone" guid="{8c4e810f-3df3-4a00-8276-176fa3c9f000}" generationTool="Dymola Version 2024x"
+  variableNamingConvention="structured" numberOfEventIndicators="2" vendorExtra="yes">
+  <CoSimulation modelIdentifier="House_Zone" canHandleVariableCommunicationStepSize="true"
+     canBeInstantiatedOnlyOncePerProcess="true" canGetAndSetFMUstate="true"/>
+  <UnitDefinitions><Unit name="K"><BaseUnit K="1"/></Unit></UnitDefinitions>
+  <VendorAnnotations><Tool name="Dymola"><Anything/></Tool></VendorAnnotations>
+  <DefaultExperiment startTime="0.0" stopTime="86400" tolerance="1e-06"/>
+  <ModelVariables>
+    <!-- 1 -->
+    <ScalarVariable name="Q_heat" valueReference="352321536" causality="input" description="heat">
+      <Real unit="W" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="T_zone" valueReference="335544320" causality="output" variability="continuous" initial="calculated">
+      <Real unit="K" min="0.0" nominal="300"/>
+    </ScalarVariable>
+    <ScalarVariable name="n" valueReference="16777216" causality="parameter" variability="fixed">
+      <Integer start="3"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="2"/></Outputs></ModelStructure>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn a_modelica_export_is_read_for_what_an_importer_needs() {
+        let d = ModelDescription::parse(DYMOLA_LIKE).unwrap();
+        assert_eq!(d.guid, "{8c4e810f-3df3-4a00-8276-176fa3c9f000}");
+        let cs = d.co_simulation.as_ref().unwrap();
+        assert_eq!(cs.model_identifier, "House_Zone");
+        assert!(cs.can_be_instantiated_only_once_per_process);
+        assert!(d.model_exchange.is_none());
+        assert_eq!(d.default_experiment.stop_time, Some(86_400.0));
+        assert_eq!(d.variables.len(), 3);
+        let t = d.variable("T_zone").unwrap();
+        assert_eq!(
+            (t.value_reference, t.causality.as_str(), t.unit.as_deref()),
+            (335_544_320, "output", Some("K"))
+        );
+        assert_eq!(d.variable("n").unwrap().kind, VariableType::Integer);
+        assert_eq!(d.variable("Q_heat").unwrap().start.as_deref(), Some("0"));
+    }
+
+    #[test]
+    fn what_is_not_fmi_2_says_why() {
+        let e = ModelDescription::parse(
+            &DYMOLA_LIKE.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\""),
+        )
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "modelDescription.xml: fmiVersion 3.0: fsid imports FMI 2.0"
+        );
+        let e = ModelDescription::parse("<a/>").unwrap_err();
+        assert!(
+            e.to_string().contains("expected <fmiModelDescription>"),
+            "{e}"
+        );
+        let e = ModelDescription::parse(&DYMOLA_LIKE.replace("valueReference=\"16777216\"", ""))
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "modelDescription.xml: ScalarVariable 3: `n` has no valid valueReference"
+        );
+    }
+}

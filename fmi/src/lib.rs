@@ -1,0 +1,112 @@
+//! `fmi`: a thin FMI 2.0 importer. [`Fmu::open`] unzips an FMU into a
+//! temporary folder and reads its `modelDescription.xml`;
+//! [`CoSimulation`] loads `binaries/linux64/<modelIdentifier>.so` and drives
+//! the `fmi2` functions of the co-simulation interface, freeing the
+//! instance on every path (its `Drop`).
+//!
+//! FMUs run in process: a crash inside the FMU's own code takes the caller
+//! with it. fsid accepts that for now (one process per run, nothing shared
+//! to corrupt); what the standard lets an FMU report (`fmi2Error`,
+//! `fmi2Fatal`, a failed instantiation) comes back as an [`FmiError`] with
+//! the FMU's own log lines.
+
+pub mod description;
+mod ffi;
+mod instance;
+
+pub use description::{ModelDescription, Variable, VariableType};
+pub use instance::CoSimulation;
+
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum FmiError {
+    #[error("{file}: {message}")]
+    File { file: String, message: String },
+    #[error("modelDescription.xml: {0}")]
+    Description(String),
+    #[error("{file}: the binary has no function {symbol}: not an FMI 2.0 binary")]
+    Symbol { file: String, symbol: String },
+    #[error("{function} returned {status}{log}")]
+    Call {
+        function: &'static str,
+        status: &'static str,
+        log: String,
+    },
+    #[error("{0}")]
+    Usage(String),
+}
+
+/// An FMU unpacked into a temporary folder (removed when dropped).
+pub struct Fmu {
+    pub path: PathBuf,
+    pub description: ModelDescription,
+    folder: tempfile::TempDir,
+}
+
+impl Fmu {
+    pub fn open(path: &Path) -> Result<Self, FmiError> {
+        let file = path.display().to_string();
+        let fail = |message: String| FmiError::File {
+            file: file.clone(),
+            message,
+        };
+        let reader = std::fs::File::open(path).map_err(|e| fail(format!("cannot open ({e})")))?;
+        let mut zip = zip::ZipArchive::new(reader)
+            .map_err(|_| fail("not an FMU: not a zip archive".into()))?;
+        let folder = tempfile::Builder::new()
+            .prefix("fsid-fmu-")
+            .tempdir()
+            .map_err(|e| fail(format!("cannot unpack ({e})")))?;
+        zip.extract(folder.path())
+            .map_err(|e| fail(format!("cannot unpack ({e})")))?;
+        let xml = std::fs::read_to_string(folder.path().join("modelDescription.xml"))
+            .map_err(|_| fail("not an FMU: no modelDescription.xml at its root".into()))?;
+        let description = ModelDescription::parse(&xml).map_err(|e| fail(e.to_string()))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            description,
+            folder,
+        })
+    }
+
+    /// The unpacked folder.
+    pub fn folder(&self) -> &Path {
+        self.folder.path()
+    }
+
+    /// `binaries/linux64/<modelIdentifier>.so`, which must exist.
+    pub fn binary(&self, model_identifier: &str) -> Result<PathBuf, FmiError> {
+        let so = self
+            .folder()
+            .join("binaries")
+            .join("linux64")
+            .join(format!("{model_identifier}.so"));
+        if so.is_file() {
+            return Ok(so);
+        }
+        let platforms: Vec<String> = std::fs::read_dir(self.folder().join("binaries"))
+            .map(|d| {
+                d.flatten()
+                    .map(|e| e.file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default();
+        Err(FmiError::File {
+            file: self.path.display().to_string(),
+            message: format!(
+                "no Linux binary binaries/linux64/{model_identifier}.so (it has: {})",
+                if platforms.is_empty() {
+                    "no binaries".to_string()
+                } else {
+                    platforms.join(", ")
+                }
+            ),
+        })
+    }
+
+    /// `file://` URI of the `resources` folder, as `fmi2Instantiate` takes it.
+    pub fn resource_uri(&self) -> String {
+        format!("file://{}/resources", self.folder().display())
+    }
+}
