@@ -18,6 +18,7 @@ use mpc::observer::KalmanObserver;
 use mpc::optimizer::{Checkpoint, Formulation, LinearMpc, LpModel, LpSettings};
 use mpc::plant::Plant;
 use mpc::plants::emulator::EmulatorPlant;
+use mpc::plants::fmu::{FmuPlant, PlantMap};
 use mpc::predictor::{PerfectForecast, Predictor, Tabulated};
 use mpc::price::Price;
 use mpc::simulation::{Outcome, Record, Simulation, SimulationSettings, Stop};
@@ -32,6 +33,7 @@ use crate::table::{ReadOptions, Table};
 pub struct DeployArgs {
     pub model: PathBuf,
     pub plant: String,
+    pub plant_map: Option<PathBuf>,
     pub building: Option<PathBuf>,
     pub weather: Option<PathBuf>,
     /// Seconds after 1 January 00:00 of the weather year.
@@ -67,6 +69,7 @@ impl DeployArgs {
         Self {
             model,
             plant: "emulator".into(),
+            plant_map: None,
             building: None,
             weather: None,
             start: 334.0 * 86_400.0,
@@ -202,7 +205,7 @@ fn check_stop(o: &Outcome, who: &str) -> Result<()> {
 /// Everything read and checked before the loop.
 struct Setup {
     aggregate: Aggregate,
-    building: emulator::Building,
+    plant: PlantKind,
     weather: weather::Weather,
     comfort: ComfortSchedule,
     price: Price,
@@ -211,14 +214,69 @@ struct Setup {
     floor_area: f64,
 }
 
-impl Setup {
+/// Where the plant comes from.
+enum PlantKind {
+    Emulator(emulator::Building),
+    Fmu { path: PathBuf, map: PlantMap },
+}
+
+impl PlantKind {
     fn new(args: &DeployArgs) -> Result<Self> {
-        if args.plant != "emulator" {
+        if args.plant == "emulator" {
+            return Ok(PlantKind::Emulator(crate::excite::load_building(
+                &args.building,
+            )?));
+        }
+        let Some(path) = args.plant.strip_prefix("fmu:") else {
             bail!(
-                "--plant {}: expected `emulator` (FMU plants are not in this version)",
+                "--plant {}: expected `emulator` or `fmu:PATH.fmu`",
                 args.plant
             );
+        };
+        let map = args
+            .plant_map
+            .as_ref()
+            .ok_or_else(|| anyhow!("--plant {}: an FMU plant needs --plant-map MAP.toml (which FMU variable is each T_<zone> and Q_<zone>)", args.plant))?;
+        Ok(PlantKind::Fmu {
+            path: PathBuf::from(path),
+            map: PlantMap::read(map).map_err(|e| anyhow!(e))?,
+        })
+    }
+
+    /// The zones, in the plant's output order, each with a `T_` output and a `Q_` input.
+    fn zones(&self) -> Result<Vec<String>> {
+        match self {
+            PlantKind::Emulator(b) => Ok(b.zones.iter().map(|z| z.name.clone()).collect()),
+            PlantKind::Fmu { map, .. } => {
+                let strip = |names: Vec<&String>, prefix: &str| -> Result<Vec<String>> {
+                    names
+                        .iter()
+                        .map(|n| {
+                            n.strip_prefix(prefix)
+                                .map(str::to_string)
+                                .ok_or_else(|| anyhow!("plant map: `{n}`: expected {prefix}<zone>"))
+                        })
+                        .collect()
+                };
+                let outputs = strip(map.outputs.keys().collect(), "T_")?;
+                if outputs != strip(map.inputs.keys().collect(), "Q_")? {
+                    bail!("plant map: the zones of [outputs] ({}) and [inputs] differ: expected T_<zone> and Q_<zone> for the same zones", outputs.join(", "));
+                }
+                Ok(outputs)
+            }
         }
+    }
+
+    fn floor_area(&self) -> f64 {
+        match self {
+            PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).sum(),
+            PlantKind::Fmu { map, .. } => map.floor_area,
+        }
+    }
+}
+
+impl Setup {
+    fn new(args: &DeployArgs) -> Result<Self> {
         if !(args.step > 0.0
             && args.days > 0.0
             && args.horizon > 0
@@ -234,7 +292,7 @@ impl Setup {
         let aggregate = model.aggregate.ok_or_else(|| {
             anyhow!("{name}: the model has no aggregate; fit it again with `fsid fit`")
         })?;
-        let building = crate::excite::load_building(&args.building)?;
+        let plant = PlantKind::new(args)?;
         let weather = crate::excite::load_weather(&args.weather)?;
         let comfort = match &args.comfort {
             Some(p) => ComfortSchedule::read(p)?,
@@ -244,12 +302,12 @@ impl Setup {
             Some(p) => read_price(p)?,
             None => Price::default(),
         };
-        let zones: Vec<String> = building.zones.iter().map(|z| z.name.clone()).collect();
-        let floor_area = building.zones.iter().map(|z| z.floor_area).sum();
+        let zones = plant.zones()?;
+        let floor_area = plant.floor_area();
         let forecast = forecast(&args.forecast)?;
         let setup = Self {
             aggregate,
-            building,
+            plant,
             weather,
             comfort,
             price,
@@ -265,7 +323,7 @@ impl Setup {
     fn check(&self, args: &DeployArgs) -> Result<()> {
         let name = args.model.display();
         let ss = &self.aggregate.state_space;
-        let plant = self.plant(args.start);
+        let plant = self.plant(args.start)?;
         Wiring::new(&ss.inputs, &ss.outputs, plant.inputs(), plant.outputs())
             .map_err(|e| anyhow!("{name}: {e}"))?;
         if ss.d.iter().any(|v| *v != 0.0) {
@@ -285,13 +343,18 @@ impl Setup {
         Ok(())
     }
 
-    fn plant(&self, start: f64) -> EmulatorPlant {
-        EmulatorPlant::new(
-            self.building.clone(),
-            self.weather.clone(),
-            start,
-            INITIAL_STATE,
-        )
+    fn plant(&self, start: f64) -> Result<Box<dyn Plant>> {
+        Ok(match &self.plant {
+            PlantKind::Emulator(b) => Box::new(EmulatorPlant::new(
+                b.clone(),
+                self.weather.clone(),
+                start,
+                INITIAL_STATE,
+            )),
+            PlantKind::Fmu { path, map } => {
+                Box::new(FmuPlant::new(path, map, start).map_err(|e| anyhow!(e))?)
+            }
+        })
     }
 
     fn predictor(&self) -> Box<dyn Predictor> {
@@ -314,7 +377,7 @@ impl Setup {
     }
 
     /// The plant after the day of warm-up under the thermostat, at `start`.
-    fn warmed_up(&self, args: &DeployArgs) -> EmulatorPlant {
+    fn warmed_up(&self, args: &DeployArgs) -> Result<Box<dyn Plant>> {
         let thermostat = Thermostat::new(self.comfort.clone(), self.zones.len(), args.u_max);
         let settings = SimulationSettings {
             end: args.start,
@@ -323,13 +386,14 @@ impl Setup {
             ..Default::default()
         };
         let mut sim = Simulation::new(
-            self.plant(args.start - WARM_UP),
+            self.plant(args.start - WARM_UP)?,
             thermostat,
             settings,
             self.kpis(60.0),
         );
-        sim.run(&mut || {});
-        sim.plant
+        let out = sim.run(&mut || {});
+        check_stop(&out, "the warm-up")?;
+        Ok(sim.plant)
     }
 
     fn settings(&self, args: &DeployArgs, step: f64) -> SimulationSettings {
@@ -342,9 +406,9 @@ impl Setup {
         }
     }
 
-    fn mpc_simulation(&self, args: &DeployArgs) -> Result<Simulation<EmulatorPlant, Mpc>> {
-        let plant = self.warmed_up(args);
-        let controller = self.controller(args, &plant)?;
+    fn mpc_simulation(&self, args: &DeployArgs) -> Result<Simulation<Box<dyn Plant>, Mpc>> {
+        let plant = self.warmed_up(args)?;
+        let controller = self.controller(args, plant.as_ref())?;
         Ok(Simulation::new(
             plant,
             controller,
@@ -358,8 +422,8 @@ impl Setup {
     fn baseline_simulation(
         &self,
         args: &DeployArgs,
-    ) -> Result<Simulation<EmulatorPlant, Thermostat>> {
-        let plant = self.warmed_up(args);
+    ) -> Result<Simulation<Box<dyn Plant>, Thermostat>> {
+        let plant = self.warmed_up(args)?;
         let thermostat = Thermostat::new(self.comfort.clone(), self.zones.len(), args.u_max);
         Ok(Simulation::new(
             plant,
@@ -369,7 +433,7 @@ impl Setup {
         ))
     }
 
-    fn controller(&self, args: &DeployArgs, plant: &EmulatorPlant) -> Result<Mpc> {
+    fn controller(&self, args: &DeployArgs, plant: &dyn Plant) -> Result<Mpc> {
         let agg = &self.aggregate;
         let ss = &agg.state_space;
         let wiring = Wiring::new(&ss.inputs, &ss.outputs, plant.inputs(), plant.outputs())

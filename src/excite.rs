@@ -21,8 +21,8 @@ use weather::Weather;
 use crate::modelfile::write_file_atomic;
 
 /// The shipped defaults, built in so that `fsid excite` works from any folder.
-const DEFAULT_BUILDING: &str = include_str!("../datasets/house.toml");
-const DEFAULT_WEATHER: &str = include_str!("../datasets/weather/Uccle.TMY");
+pub const DEFAULT_BUILDING: &str = include_str!("../datasets/house.toml");
+pub const DEFAULT_WEATHER: &str = include_str!("../datasets/weather/Uccle.TMY");
 
 pub struct ExciteArgs {
     /// Day of the year the data starts (1 = 1 January).

@@ -8,6 +8,7 @@ mod demo;
 mod deploy;
 mod excite;
 mod fit;
+mod fmu;
 mod modelfile;
 mod plots;
 mod progress;
@@ -46,6 +47,9 @@ enum Command {
     /// Make identification data: the emulator under the hysteresis controller, with noisy sensors.
     #[command(after_help = EXCITE_EXAMPLES)]
     Excite(ExciteCli),
+    /// FMI 2.0 FMUs: `info`, `simulate`, and the emulator exported as one.
+    #[command(subcommand)]
+    Fmu(FmuCli),
     /// The emulator's building: `fsid emulator info`.
     #[command(subcommand)]
     Emulator(EmulatorCli),
@@ -96,9 +100,12 @@ struct DemoCli {
 struct DeployCli {
     /// The model file from `fsid fit` (its aggregate is the controller model).
     model: PathBuf,
-    /// The plant: `emulator` (the built-in house, or --building).
+    /// The plant: `emulator` (the built-in house, or --building) or `fmu:PATH.fmu` (FMI 2.0 co-simulation, with --plant-map).
     #[arg(long, default_value = "emulator")]
     plant: String,
+    /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone>, and the floor area (TOML).
+    #[arg(long, value_name = "MAP.toml")]
+    plant_map: Option<PathBuf>,
     /// Building file for the emulator (default: the built-in nine-zone house).
     #[arg(long, value_name = "FILE")]
     building: Option<PathBuf>,
@@ -251,6 +258,39 @@ struct ExciteCli {
     power: f64,
     #[arg(short, long, default_value = "data.csv")]
     output: PathBuf,
+}
+
+#[derive(Subcommand)]
+enum FmuCli {
+    /// FMI version, interfaces, variables (causality, type, unit, start), default experiment.
+    Info { fmu: PathBuf },
+    /// Co-simulate from --start to --stop every --step, writing every Real output at every step (CSV).
+    Simulate {
+        fmu: PathBuf,
+        #[arg(long)]
+        start: Option<f64>,
+        #[arg(long)]
+        stop: Option<f64>,
+        #[arg(long)]
+        step: Option<f64>,
+        /// Inputs: CSV with `time` and a column per FMU input, each value held until the next row.
+        #[arg(long, value_name = "CSV")]
+        inputs: Option<PathBuf>,
+        /// Set a Real parameter or start value before initialization: NAME=VALUE (repeatable).
+        #[arg(long = "set", value_name = "NAME=VALUE")]
+        set: Vec<String>,
+        #[arg(long, default_value = "fmu.csv")]
+        out: PathBuf,
+    },
+    /// Package fsid's emulator (the built-in house, or --building, on --weather) as an FMI 2.0 co-simulation FMU.
+    ExportEmulator {
+        #[arg(long, value_name = "FILE")]
+        building: Option<PathBuf>,
+        #[arg(long, value_name = "FILE")]
+        weather: Option<PathBuf>,
+        #[arg(short, long, default_value = "emulator.fmu")]
+        output: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -443,6 +483,44 @@ fn run(cli: Cli) -> Result<()> {
             quiet: cli.quiet,
         }),
         Command::Emulator(EmulatorCli::Info { building }) => excite::info(&building),
+        Command::Fmu(FmuCli::Info { fmu: f }) => fmu::info(&f),
+        Command::Fmu(FmuCli::Simulate {
+            fmu: f,
+            start,
+            stop,
+            step,
+            inputs,
+            set,
+            out,
+        }) => {
+            let set = set
+                .iter()
+                .map(|s| {
+                    let (n, v) = s
+                        .split_once('=')
+                        .ok_or_else(|| anyhow!("--set `{s}`: expected NAME=VALUE"))?;
+                    let v = v
+                        .trim()
+                        .parse::<f64>()
+                        .map_err(|_| anyhow!("--set `{s}`: `{v}` is not a number"))?;
+                    Ok((n.trim().to_string(), v))
+                })
+                .collect::<Result<_>>()?;
+            fmu::simulate(fmu::SimulateArgs {
+                fmu: f,
+                start,
+                stop,
+                step,
+                inputs,
+                set,
+                out,
+            })
+        }
+        Command::Fmu(FmuCli::ExportEmulator {
+            building,
+            weather,
+            output,
+        }) => fmu::export_emulator(&building, &weather, &output),
         Command::Validate(v) => validate::run(validate::ValidateArgs {
             read: v.read.options()?,
             model: v.model,
@@ -463,6 +541,7 @@ fn run(cli: Cli) -> Result<()> {
             let deployed = deploy::run(deploy::DeployArgs {
                 model: d.model,
                 plant: d.plant,
+                plant_map: d.plant_map,
                 building: d.building,
                 weather: d.weather,
                 start: parse_start(&d.start)?,

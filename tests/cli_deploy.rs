@@ -187,3 +187,110 @@ fn bad_input_gets_one_line_before_the_loop() {
     );
     assert!(!dir.join("bad/kpis.json").exists(), "nothing written");
 }
+
+/// The emulator exported as an FMU and driven through the importer as the
+/// plant closes the same loop as the emulator in process (noise off, so
+/// that the zones' order in the plant map does not change the noise draws).
+#[test]
+fn an_fmu_plant_closes_the_same_loop() {
+    let dir = model();
+    let out = fsid(&["fmu", "export-emulator", "-o", "house.fmu"], dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let zones = [
+        "living", "kitchen", "hall", "office", "bed1", "bed2", "bed3", "bathroom", "landing",
+    ];
+    let mut map = String::from("floor_area = 140.0\n[outputs]\n");
+    for z in zones {
+        map += &format!("T_{z} = \"T_{z}\"\n");
+    }
+    map += "[inputs]\n";
+    for z in zones {
+        map += &format!("Q_{z} = \"Q_{z}\"\n");
+    }
+    std::fs::write(dir.join("map.toml"), &map).unwrap();
+    let common = [
+        "-q",
+        "deploy-mpc",
+        "model.json",
+        "--start",
+        "01-08",
+        "--days",
+        "2",
+        "--noise",
+        "0",
+    ];
+    let via = [
+        &common[..],
+        &[
+            "--plant",
+            "fmu:house.fmu",
+            "--plant-map",
+            "map.toml",
+            "--out",
+            "via-fmu",
+        ],
+    ]
+    .concat();
+    let out = fsid(&via, dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = fsid(&[&common[..], &["--out", "in-process"]].concat(), dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (a, b) = (
+        json(&dir.join("via-fmu/kpis.json")),
+        json(&dir.join("in-process/kpis.json")),
+    );
+    for key in ["energy_kwh", "discomfort_kelvin_hours"] {
+        let (x, y) = (
+            a["mpc"][key].as_f64().unwrap(),
+            b["mpc"][key].as_f64().unwrap(),
+        );
+        assert!(
+            (x - y).abs() <= 1e-6 * y.abs().max(1.0),
+            "{key}: {x} through the FMU, {y} in process"
+        );
+    }
+    // A plant map that names a variable the FMU does not have.
+    std::fs::write(
+        dir.join("badmap.toml"),
+        map.replace("\"T_hall\"", "\"hall.T\""),
+    )
+    .unwrap();
+    fails_with(
+        &[
+            "deploy-mpc",
+            "model.json",
+            "--plant",
+            "fmu:house.fmu",
+            "--plant-map",
+            "badmap.toml",
+            "--out",
+            "bad",
+        ],
+        dir,
+        "house.fmu: no variable `hall.T` (T_hall in the plant map)",
+    );
+    fails_with(
+        &[
+            "deploy-mpc",
+            "model.json",
+            "--plant",
+            "fmu:house.fmu",
+            "--out",
+            "bad",
+        ],
+        dir,
+        "an FMU plant needs --plant-map",
+    );
+}

@@ -19,3 +19,22 @@ pub trait Plant {
     /// Applies `inputs` (in the order of [`Plant::inputs`]) for `interval` seconds.
     fn advance(&mut self, interval: f64, inputs: &[f64]) -> Result<(), PlantError>;
 }
+
+/// A plant chosen at run time.
+impl Plant for Box<dyn Plant> {
+    fn outputs(&self) -> &[String] {
+        (**self).outputs()
+    }
+    fn inputs(&self) -> &[String] {
+        (**self).inputs()
+    }
+    fn time(&self) -> f64 {
+        (**self).time()
+    }
+    fn read(&mut self) -> Result<Vec<f64>, PlantError> {
+        (**self).read()
+    }
+    fn advance(&mut self, interval: f64, inputs: &[f64]) -> Result<(), PlantError> {
+        (**self).advance(interval, inputs)
+    }
+}

@@ -1,3 +1,4 @@
 //! The plants, one file each.
 
 pub mod emulator;
+pub mod fmu;

@@ -1,0 +1,73 @@
+//! `fsid fmu` as a user runs it on the emulator exported as an FMU.
+
+mod common;
+
+use common::fsid;
+
+#[test]
+fn export_info_and_simulate() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = fsid(&["fmu", "export-emulator", "-o", "house.fmu"], d);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = fsid(&["fmu", "info", "house.fmu"], d);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("co-simulation   fsid_emulator"), "{text}");
+    assert!(
+        text.lines()
+            .any(|l| l.starts_with("T_living") && l.contains("output") && l.contains(" K ")),
+        "{text}"
+    );
+
+    // Two hours, heat in the living room after the first: it warms faster than the hall.
+    std::fs::write(d.join("in.csv"), "time,Q_living\n0,0\n3600,3000\n").unwrap();
+    let args = [
+        "fmu",
+        "simulate",
+        "house.fmu",
+        "--start",
+        "864000",
+        "--stop",
+        "871200",
+        "--step",
+        "600",
+        "--inputs",
+        "in.csv",
+        "--set",
+        "T_start=291.15",
+        "--out",
+        "run.csv",
+    ];
+    let out = fsid(&args, d);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("run.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 13, "start and 12 steps");
+    assert_eq!(rows[0][1], 291.15, "T_start was set");
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (living, hall) = (col("T_living"), col("T_hall"));
+    let rise = |c: usize| rows[12][c] - rows[6][c];
+    assert!(
+        rise(living) > rise(hall) + 0.5,
+        "living {} hall {}",
+        rise(living),
+        rise(hall)
+    );
+
+    let out = fsid(&["fmu", "info", "in.csv"], d);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("in.csv: not an FMU: not a zip archive"));
+}
