@@ -41,6 +41,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
         seed: 0,
         noise: 0.3,
         building: None,
+        plant: "emulator".into(),
+        plant_map: None,
         weather: None,
         sensor: "living".into(),
         band: (21.0, 23.0),

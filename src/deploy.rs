@@ -8,6 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use crate::plant::PlantKind;
 use anyhow::{anyhow, bail, Context, Result};
 use identify::kalman::KalmanFilter;
 use mpc::comfort::ComfortSchedule;
@@ -17,8 +18,6 @@ use mpc::kpi::{KpiCalculator, Kpis};
 use mpc::observer::KalmanObserver;
 use mpc::optimizer::{Checkpoint, Formulation, LinearMpc, LpModel, LpSettings};
 use mpc::plant::Plant;
-use mpc::plants::emulator::EmulatorPlant;
-use mpc::plants::fmu::{FmuPlant, PlantMap};
 use mpc::predictor::{PerfectForecast, Predictor, Tabulated};
 use mpc::price::Price;
 use mpc::simulation::{Outcome, Record, Simulation, SimulationSettings, Stop};
@@ -214,67 +213,6 @@ struct Setup {
     floor_area: f64,
 }
 
-/// Where the plant comes from.
-enum PlantKind {
-    Emulator(emulator::Building),
-    Fmu { path: PathBuf, map: PlantMap },
-}
-
-impl PlantKind {
-    fn new(args: &DeployArgs) -> Result<Self> {
-        if args.plant == "emulator" {
-            return Ok(PlantKind::Emulator(crate::excite::load_building(
-                &args.building,
-            )?));
-        }
-        let Some(path) = args.plant.strip_prefix("fmu:") else {
-            bail!(
-                "--plant {}: expected `emulator` or `fmu:PATH.fmu`",
-                args.plant
-            );
-        };
-        let map = args
-            .plant_map
-            .as_ref()
-            .ok_or_else(|| anyhow!("--plant {}: an FMU plant needs --plant-map MAP.toml (which FMU variable is each T_<zone> and Q_<zone>)", args.plant))?;
-        Ok(PlantKind::Fmu {
-            path: PathBuf::from(path),
-            map: PlantMap::read(map).map_err(|e| anyhow!(e))?,
-        })
-    }
-
-    /// The zones, in the plant's output order, each with a `T_` output and a `Q_` input.
-    fn zones(&self) -> Result<Vec<String>> {
-        match self {
-            PlantKind::Emulator(b) => Ok(b.zones.iter().map(|z| z.name.clone()).collect()),
-            PlantKind::Fmu { map, .. } => {
-                let strip = |names: Vec<&String>, prefix: &str| -> Result<Vec<String>> {
-                    names
-                        .iter()
-                        .map(|n| {
-                            n.strip_prefix(prefix)
-                                .map(str::to_string)
-                                .ok_or_else(|| anyhow!("plant map: `{n}`: expected {prefix}<zone>"))
-                        })
-                        .collect()
-                };
-                let outputs = strip(map.outputs.keys().collect(), "T_")?;
-                if outputs != strip(map.inputs.keys().collect(), "Q_")? {
-                    bail!("plant map: the zones of [outputs] ({}) and [inputs] differ: expected T_<zone> and Q_<zone> for the same zones", outputs.join(", "));
-                }
-                Ok(outputs)
-            }
-        }
-    }
-
-    fn floor_area(&self) -> f64 {
-        match self {
-            PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).sum(),
-            PlantKind::Fmu { map, .. } => map.floor_area,
-        }
-    }
-}
-
 impl Setup {
     fn new(args: &DeployArgs) -> Result<Self> {
         if !(args.step > 0.0
@@ -292,7 +230,7 @@ impl Setup {
         let aggregate = model.aggregate.ok_or_else(|| {
             anyhow!("{name}: the model has no aggregate; fit it again with `fsid fit`")
         })?;
-        let plant = PlantKind::new(args)?;
+        let plant = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
         let weather = crate::excite::load_weather(&args.weather)?;
         let comfort = match &args.comfort {
             Some(p) => ComfortSchedule::read(p)?,
@@ -344,17 +282,7 @@ impl Setup {
     }
 
     fn plant(&self, start: f64) -> Result<Box<dyn Plant>> {
-        Ok(match &self.plant {
-            PlantKind::Emulator(b) => Box::new(EmulatorPlant::new(
-                b.clone(),
-                self.weather.clone(),
-                start,
-                INITIAL_STATE,
-            )),
-            PlantKind::Fmu { path, map } => {
-                Box::new(FmuPlant::new(path, map, start).map_err(|e| anyhow!(e))?)
-            }
-        })
+        self.plant.make(&self.weather, start, INITIAL_STATE)
     }
 
     fn predictor(&self) -> Box<dyn Predictor> {

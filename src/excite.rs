@@ -11,7 +11,7 @@
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Result};
-use emulator::{Building, Emulator};
+use emulator::Building;
 use mpc::hysteresis::Hysteresis;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -19,6 +19,7 @@ use rand_distr::{Distribution, Normal};
 use weather::Weather;
 
 use crate::modelfile::write_file_atomic;
+use crate::plant::PlantKind;
 
 /// The shipped defaults, built in so that `fsid excite` works from any folder.
 pub const DEFAULT_BUILDING: &str = include_str!("../datasets/house.toml");
@@ -32,6 +33,9 @@ pub struct ExciteArgs {
     pub seed: u64,
     pub noise: f64,
     pub building: Option<PathBuf>,
+    /// `emulator` or `fmu:PATH.fmu`.
+    pub plant: String,
+    pub plant_map: Option<PathBuf>,
     pub weather: Option<PathBuf>,
     pub sensor: String,
     /// The thermostat's band, degC.
@@ -71,23 +75,22 @@ pub fn run(args: ExciteArgs) -> Result<()> {
     if !(args.step > 0.0 && args.days > 0.0 && args.noise >= 0.0 && args.power >= 0.0) {
         bail!("--step and --days must be positive, --noise and --power not negative");
     }
-    let building = load_building(&args.building)?;
+    let kind = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
     let weather = load_weather(&args.weather)?;
-    let sensor = building
-        .zones
+    let names = kind.zones()?;
+    let sensor = names
         .iter()
-        .position(|z| z.name == args.sensor)
+        .position(|z| *z == args.sensor)
         .ok_or_else(|| {
             anyhow!(
                 "--sensor {}: no such zone (zones: {})",
                 args.sensor,
-                zone_names(&building)
+                names.join(", ")
             )
         })?;
-    let areas: Vec<f64> = building.zones.iter().map(|z| z.floor_area).collect();
-    let names: Vec<String> = building.zones.iter().map(|z| z.name.clone()).collect();
+    let areas = kind.floor_areas()?;
     let start = (args.start_day - 1.0) * 86_400.0;
-    let mut plant = Emulator::new(building, weather.clone(), start - WARM_UP, 20.0);
+    let mut plant = kind.make(&weather, start - WARM_UP, 20.0)?;
     let mut controller = Hysteresis::new(&areas)
         .band(args.band.0, args.band.1)
         .power(args.power);
@@ -100,11 +103,11 @@ pub fn run(args: ExciteArgs) -> Result<()> {
     let substeps = (args.step / emulator::simulation::MAX_STEP).ceil() as usize;
     let dt = args.step / substeps as f64;
     for k in 0..warm_steps + steps {
-        let (t0, truth) = (plant.time, plant.zone_temperatures());
+        let (t0, truth) = (plant.time(), plant.read()?);
         let measured: Vec<f64> = truth.iter().map(|t| t + noise.sample(&mut rng)).collect();
         let mut mean_heat = vec![0.0; names.len()];
         for _ in 0..substeps {
-            let heat = controller.control(plant.zone_temperatures()[sensor]);
+            let heat = controller.control(plant.read()?[sensor]);
             plant.advance(dt, &heat)?;
             for (m, h) in mean_heat.iter_mut().zip(&heat) {
                 *m += h / substeps as f64;
@@ -165,14 +168,6 @@ fn row(
         let _ = write!(csv, ",{v:.4}");
     }
     csv.push('\n');
-}
-
-fn zone_names(b: &Building) -> String {
-    b.zones
-        .iter()
-        .map(|z| z.name.as_str())
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// `fsid emulator info`: the zones, their floor areas, the UA value, the states.

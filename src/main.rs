@@ -10,6 +10,7 @@ mod excite;
 mod fit;
 mod fmu;
 mod modelfile;
+mod plant;
 mod plots;
 mod progress;
 mod report;
@@ -244,6 +245,12 @@ struct ExciteCli {
     /// Building file (TOML; default: the built-in nine-zone house).
     #[arg(long, value_name = "FILE")]
     building: Option<PathBuf>,
+    /// The plant: `emulator`, or `fmu:PATH.fmu` with --plant-map (the heat split equally over its zones).
+    #[arg(long, default_value = "emulator")]
+    plant: String,
+    /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone> (TOML, as for deploy-mpc).
+    #[arg(long, value_name = "MAP.toml")]
+    plant_map: Option<PathBuf>,
     /// Weather file: .mos, .TMY, .epw, TMY3 .csv or plain .csv (default: the built-in Uccle TMY).
     #[arg(long, value_name = "FILE")]
     weather: Option<PathBuf>,
@@ -475,6 +482,8 @@ fn run(cli: Cli) -> Result<()> {
             seed: x.seed,
             noise: x.noise,
             building: x.building,
+            plant: x.plant,
+            plant_map: x.plant_map,
             weather: x.weather,
             sensor: x.sensor,
             band: parse_band(&x.band)?,

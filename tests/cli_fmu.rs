@@ -71,3 +71,66 @@ fn export_info_and_simulate() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("in.csv: not an FMU: not a zip archive"));
 }
+
+/// `fsid excite` on an FMU plant: the thermostat's heat split equally over
+/// the map's zones, every zone logged.
+#[test]
+fn excite_drives_an_fmu_plant() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    assert!(fsid(&["fmu", "export-emulator", "-o", "house.fmu"], d)
+        .status
+        .success());
+    let map = "floor_area = 140.0\n[outputs]\nT_living = \"T_living\"\nT_hall = \"T_hall\"\n[inputs]\nQ_living = \"Q_living\"\nQ_hall = \"Q_hall\"\n";
+    std::fs::write(d.join("map.toml"), map).unwrap();
+    let out = fsid(
+        &[
+            "-q",
+            "excite",
+            "--days",
+            "2",
+            "--plant",
+            "fmu:house.fmu",
+            "--plant-map",
+            "map.toml",
+            "-o",
+            "x.csv",
+        ],
+        d,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("x.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(
+        header,
+        [
+            "time",
+            "Ta",
+            "Isol",
+            "T_hall",
+            "T_living",
+            "Q_hall",
+            "Q_living",
+            "Ttrue_hall",
+            "Ttrue_living"
+        ]
+    );
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 48);
+    assert!(
+        rows.iter().all(|r| (r[5] - r[6]).abs() < 1e-9),
+        "equal shares"
+    );
+    assert!(rows.iter().any(|r| r[6] > 0.0), "the thermostat heats");
+    let out = fsid(&["excite", "--plant", "fmu:house.fmu", "-o", "y.csv"], d);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("an FMU plant needs --plant-map"));
+}

@@ -1,0 +1,97 @@
+//! Where the plant comes from, for `excite` and `deploy-mpc`: fsid's
+//! emulator in process (`--plant emulator`, the built-in house or
+//! `--building`), or an FMI 2.0 co-simulation FMU (`--plant fmu:PATH.fmu`
+//! with `--plant-map MAP.toml`).
+
+use std::path::PathBuf;
+
+use anyhow::{anyhow, bail, Result};
+use mpc::plant::Plant;
+use mpc::plants::emulator::EmulatorPlant;
+use mpc::plants::fmu::{FmuPlant, PlantMap};
+use weather::Weather;
+
+/// Where the plant comes from.
+pub enum PlantKind {
+    Emulator(emulator::Building),
+    Fmu { path: PathBuf, map: PlantMap },
+}
+
+impl PlantKind {
+    pub fn new(
+        plant: &str,
+        plant_map: &Option<PathBuf>,
+        building: &Option<PathBuf>,
+    ) -> Result<Self> {
+        if plant == "emulator" {
+            return Ok(PlantKind::Emulator(crate::excite::load_building(building)?));
+        }
+        let Some(path) = plant.strip_prefix("fmu:") else {
+            bail!("--plant {}: expected `emulator` or `fmu:PATH.fmu`", plant);
+        };
+        let map = plant_map
+            .as_ref()
+            .ok_or_else(|| anyhow!("--plant {}: an FMU plant needs --plant-map MAP.toml (which FMU variable is each T_<zone> and Q_<zone>)", plant))?;
+        Ok(PlantKind::Fmu {
+            path: PathBuf::from(path),
+            map: PlantMap::read(map).map_err(|e| anyhow!(e))?,
+        })
+    }
+
+    /// The zones, in the plant's output order, each with a `T_` output and a `Q_` input.
+    pub fn zones(&self) -> Result<Vec<String>> {
+        match self {
+            PlantKind::Emulator(b) => Ok(b.zones.iter().map(|z| z.name.clone()).collect()),
+            PlantKind::Fmu { map, .. } => {
+                let strip = |names: Vec<&String>, prefix: &str| -> Result<Vec<String>> {
+                    names
+                        .iter()
+                        .map(|n| {
+                            n.strip_prefix(prefix)
+                                .map(str::to_string)
+                                .ok_or_else(|| anyhow!("plant map: `{n}`: expected {prefix}<zone>"))
+                        })
+                        .collect()
+                };
+                let outputs = strip(map.outputs.keys().collect(), "T_")?;
+                if outputs != strip(map.inputs.keys().collect(), "Q_")? {
+                    bail!("plant map: the zones of [outputs] ({}) and [inputs] differ: expected T_<zone> and Q_<zone> for the same zones", outputs.join(", "));
+                }
+                Ok(outputs)
+            }
+        }
+    }
+
+    pub fn floor_area(&self) -> f64 {
+        match self {
+            PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).sum(),
+            PlantKind::Fmu { map, .. } => map.floor_area,
+        }
+    }
+
+    /// Floor areas per zone, for splitting a total heat (equal shares for an FMU).
+    pub fn floor_areas(&self) -> Result<Vec<f64>> {
+        Ok(match self {
+            PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).collect(),
+            PlantKind::Fmu { map, .. } => {
+                let n = self.zones()?.len();
+                vec![map.floor_area / n as f64; n]
+            }
+        })
+    }
+
+    /// The plant at time `start`; the emulator's nodes all at `initial` degC.
+    pub fn make(&self, weather: &Weather, start: f64, initial: f64) -> Result<Box<dyn Plant>> {
+        Ok(match self {
+            PlantKind::Emulator(b) => Box::new(EmulatorPlant::new(
+                b.clone(),
+                weather.clone(),
+                start,
+                initial,
+            )),
+            PlantKind::Fmu { path, map } => {
+                Box::new(FmuPlant::new(path, map, start).map_err(|e| anyhow!(e))?)
+            }
+        })
+    }
+}
