@@ -137,9 +137,13 @@ impl CoSimulation {
         instance_name: &str,
         once_key: Option<String>,
     ) -> Result<Self, FmiError> {
-        let library = unsafe { Library::new(so) }.map_err(|e| FmiError::File {
-            file: file.into(),
-            message: format!("cannot load the binary ({e})"),
+        let library = unsafe { Library::new(so) }.map_err(|e| {
+            // libloading's Display says only "dlopen failed"; the cause is its source.
+            let why = std::error::Error::source(&e).map_or(e.to_string(), |s| s.to_string());
+            FmiError::File {
+                file: file.into(),
+                message: format!("cannot load the binary ({why})"),
+            }
         })?;
         let functions = Functions {
             free_instance: symbol(&library, file, "fmi2FreeInstance")?,
