@@ -45,16 +45,10 @@ impl Predictor for PerfectForecast {
 
     fn covers(&self, from: f64, to: f64) -> Result<(), PredictorError> {
         let w = &self.weather;
-        let (first, last) = (w.time[0], w.time[w.time.len() - 1]);
-        if w.period.is_some() || (first <= from && to <= last) {
-            Ok(())
-        } else {
-            Err(PredictorError::OutOfRange {
-                from: first,
-                to: last,
-                wanted: if from < first { from } else { to },
-            })
+        if w.period.is_some() {
+            return Ok(());
         }
+        span_covers(w.time[0], w.time[w.time.len() - 1], from, to)
     }
 }
 
@@ -101,15 +95,20 @@ impl Predictor for Tabulated {
                 ))
             }
         };
-        if first <= from && to <= last {
-            Ok(())
-        } else {
-            Err(PredictorError::OutOfRange {
-                from: first,
-                to: last,
-                wanted: if from < first { from } else { to },
-            })
-        }
+        span_covers(first, last, from, to)
+    }
+}
+
+/// Whether a record from `first` to `last` holds `from..=to`.
+fn span_covers(first: f64, last: f64, from: f64, to: f64) -> Result<(), PredictorError> {
+    if first <= from && to <= last {
+        Ok(())
+    } else {
+        Err(PredictorError::OutOfRange {
+            from: first,
+            to: last,
+            wanted: if from < first { from } else { to },
+        })
     }
 }
 
