@@ -103,6 +103,12 @@ fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
         }
     }
     assert!(checked >= 9, "every zone's air has a gain: {checked}");
+    // P is recorded whole (its upper triangle); its diagonal is the sigma band squared.
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (p, sigma) = (col("P_Ti_living_Ti_living"), col("sigma_Ti_living"));
+    assert!(rows
+        .iter()
+        .all(|r| (r[p] - r[sigma] * r[sigma]).abs() <= 1e-9 * r[p].abs().max(1e-12)));
     for fig in [
         "fig5_closed_loop.svg",
         "fig6_kalman_gain.svg",

@@ -14,6 +14,8 @@ pub struct Estimate {
     pub x: DVector<f64>,
     /// Its standard deviation per state, sqrt(diag P).
     pub sigma: DVector<f64>,
+    /// Its covariance P, K^2.
+    pub covariance: DMatrix<f64>,
     /// The outputs predicted one step before the measurement came.
     pub predicted: DVector<f64>,
     /// The outputs after the update.
@@ -53,6 +55,7 @@ impl Observer for KalmanObserver {
         Estimate {
             x: self.filter.x.clone(),
             sigma: self.filter.p.diagonal().map(|v| v.max(0.0).sqrt()),
+            covariance: self.filter.p.clone(),
             predicted,
             updated: self.filter.output(&zero),
             gain: innovation.gain,

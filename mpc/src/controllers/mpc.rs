@@ -299,6 +299,12 @@ impl Controller for Mpc {
                 names.push(format!("K_{s}_{o}"));
             }
         }
+        // P is symmetric: its upper triangle.
+        for (i, a) in self.names.states.iter().enumerate() {
+            for b in &self.names.states[i..] {
+                names.push(format!("P_{a}_{b}"));
+            }
+        }
         names
     }
 
@@ -325,6 +331,12 @@ impl Controller for Mpc {
         for s in 0..self.names.states.len() {
             for o in 0..self.names.outputs.len() {
                 out.push(r.estimate.gain[(s, o)]);
+            }
+        }
+        let n = self.names.states.len();
+        for i in 0..n {
+            for j in i..n {
+                out.push(r.estimate.covariance[(i, j)]);
             }
         }
     }
