@@ -392,11 +392,6 @@ struct ReadCli {
 
 impl ReadCli {
     fn options(&self) -> Result<ReadOptions> {
-        let pair = |s: &String, flag: &str| {
-            s.split_once('=')
-                .map(|(a, b)| (a.trim().to_string(), b.trim().to_string()))
-                .ok_or_else(|| anyhow!("--{flag} `{s}`: expected NAME=VALUE"))
-        };
         let delimiter = match self.delimiter {
             None => None,
             Some(c) if c.is_ascii() => Some(c as u8),
@@ -408,21 +403,31 @@ impl ReadCli {
             renames: self
                 .renames
                 .iter()
-                .map(|r| pair(r, "rename"))
+                .map(|r| name_value(r, "rename"))
                 .collect::<Result<_>>()?,
             scales: self
                 .scales
                 .iter()
-                .map(|s| {
-                    let (name, f) = pair(s, "scale")?;
-                    let factor = f
-                        .parse::<f64>()
-                        .map_err(|_| anyhow!("--scale `{s}`: `{f}` is not a number"))?;
-                    Ok((name, factor))
-                })
+                .map(|s| name_number(s, "scale"))
                 .collect::<Result<_>>()?,
         })
     }
+}
+
+/// `NAME=VALUE` of a repeatable `--flag`.
+fn name_value(s: &str, flag: &str) -> Result<(String, String)> {
+    s.split_once('=')
+        .map(|(a, b)| (a.trim().to_string(), b.trim().to_string()))
+        .ok_or_else(|| anyhow!("--{flag} `{s}`: expected NAME=VALUE"))
+}
+
+/// `NAME=NUMBER` of a repeatable `--flag`.
+fn name_number(s: &str, flag: &str) -> Result<(String, f64)> {
+    let (name, v) = name_value(s, flag)?;
+    let number = v
+        .parse::<f64>()
+        .map_err(|_| anyhow!("--{flag} `{s}`: `{v}` is not a number"))?;
+    Ok((name, number))
 }
 
 /// `LOW..HIGH` in degC.
@@ -504,16 +509,7 @@ fn run(cli: Cli) -> Result<()> {
         }) => {
             let set = set
                 .iter()
-                .map(|s| {
-                    let (n, v) = s
-                        .split_once('=')
-                        .ok_or_else(|| anyhow!("--set `{s}`: expected NAME=VALUE"))?;
-                    let v = v
-                        .trim()
-                        .parse::<f64>()
-                        .map_err(|_| anyhow!("--set `{s}`: `{v}` is not a number"))?;
-                    Ok((n.trim().to_string(), v))
-                })
+                .map(|s| name_number(s, "set"))
                 .collect::<Result<_>>()?;
             fmu::simulate(fmu::SimulateArgs {
                 fmu: f,
