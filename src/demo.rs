@@ -4,7 +4,7 @@
 //! the thermostat baseline. Writes every step's files into `--out` and one
 //! `report.html`, and prints the headline figures.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -108,7 +108,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
         deployed.baseline.as_ref(),
         &deployed.settings,
     )?;
-    html.write(&out.join("report.html"))?;
+    let report = out.join("report.html");
+    html.write(&report)?;
     let states = m.aggregate.as_ref().map_or(0, |a| a.n_states);
     let chosen: Vec<String> = m
         .zones
@@ -129,7 +130,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
     print!("{}", deploy::summary(&deployed));
     println!(
         "wrote {} in {:.1} s",
-        report_path(out).display(),
+        report.display(),
         clock.elapsed().as_secs_f64()
     );
     Ok(())
@@ -139,8 +140,4 @@ fn say(args: &DemoArgs, what: &str) {
     if !args.quiet {
         eprintln!("{what}");
     }
-}
-
-fn report_path(out: &Path) -> PathBuf {
-    out.join("report.html")
 }

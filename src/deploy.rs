@@ -304,9 +304,14 @@ impl Setup {
         )
     }
 
+    /// The baseline's controller, which also warms the plant up.
+    fn thermostat(&self, args: &DeployArgs) -> Thermostat {
+        Thermostat::new(self.comfort.clone(), self.zones.len(), args.u_max)
+    }
+
     /// The plant after the day of warm-up under the thermostat, at `start`.
     fn warmed_up(&self, args: &DeployArgs) -> Result<Box<dyn Plant>> {
-        let thermostat = Thermostat::new(self.comfort.clone(), self.zones.len(), args.u_max);
+        let thermostat = self.thermostat(args);
         let settings = SimulationSettings {
             end: args.start,
             step: 60.0,
@@ -352,7 +357,7 @@ impl Setup {
         args: &DeployArgs,
     ) -> Result<Simulation<Box<dyn Plant>, Thermostat>> {
         let plant = self.warmed_up(args)?;
-        let thermostat = Thermostat::new(self.comfort.clone(), self.zones.len(), args.u_max);
+        let thermostat = self.thermostat(args);
         Ok(Simulation::new(
             plant,
             thermostat,

@@ -12,8 +12,6 @@ use nalgebra::{DMatrix, DVector};
 pub struct Estimate {
     /// The updated state.
     pub x: DVector<f64>,
-    /// Its standard deviation per state, sqrt(diag P).
-    pub sigma: DVector<f64>,
     /// Its covariance P, K^2.
     pub covariance: DMatrix<f64>,
     /// The outputs predicted one step before the measurement came.
@@ -22,6 +20,13 @@ pub struct Estimate {
     pub updated: DVector<f64>,
     /// The Kalman gain of this step (states x outputs).
     pub gain: DMatrix<f64>,
+}
+
+impl Estimate {
+    /// The standard deviation of each state, sqrt(diag P), K.
+    pub fn sigma(&self, state: usize) -> f64 {
+        self.covariance[(state, state)].max(0.0).sqrt()
+    }
 }
 
 /// An observer turns measurements into a state estimate.
@@ -54,7 +59,6 @@ impl Observer for KalmanObserver {
         let innovation = self.filter.update(y, &zero);
         Estimate {
             x: self.filter.x.clone(),
-            sigma: self.filter.p.diagonal().map(|v| v.max(0.0).sqrt()),
             covariance: self.filter.p.clone(),
             predicted,
             updated: self.filter.output(&zero),

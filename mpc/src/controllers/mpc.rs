@@ -326,7 +326,7 @@ impl Controller for Mpc {
         }
         for s in 0..self.names.states.len() {
             out.push(r.estimate.x[s]);
-            out.push(r.estimate.sigma[s]);
+            out.push(r.estimate.sigma(s));
         }
         for s in 0..self.names.states.len() {
             for o in 0..self.names.outputs.len() {
