@@ -7,7 +7,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Result};
-use fmi::{CoSimulation, Fmu, VariableType};
+use fmi::{Fmu, Kind, VariableType};
 
 use crate::modelfile::write_file_atomic;
 use crate::table::{ReadOptions, Table};
@@ -72,6 +72,8 @@ pub struct SimulateArgs {
     pub step: Option<f64>,
     pub inputs: Option<PathBuf>,
     pub set: Vec<(String, f64)>,
+    /// Co-simulation where the FMU has it, unless asked.
+    pub interface: Option<Kind>,
     pub out: PathBuf,
 }
 
@@ -105,7 +107,8 @@ pub fn simulate(args: SimulateArgs) -> Result<()> {
         Some(p) => Some(read_inputs(&fmu, p)?),
         None => None,
     };
-    let mut cs = CoSimulation::new(&fmu, "fsid").map_err(|e| anyhow!("{file}: {e}"))?;
+    let mut cs =
+        fmi::instantiate(&fmu, args.interface, "fsid").map_err(|e| anyhow!("{file}: {e}"))?;
     for (name, value) in &args.set {
         let v = d
             .variable(name)
@@ -127,20 +130,20 @@ pub fn simulate(args: SimulateArgs) -> Result<()> {
     let steps = ((stop - start) / step).round() as usize;
     for k in 0..=steps {
         if let Some((refs, table)) = &inputs {
-            let values = table.at(cs.time);
+            let values = table.at(cs.time());
             cs.set_real(refs, &values)
                 .map_err(|e| anyhow!("{file}: {e}"))?;
         }
         cs.get_real(&output_refs, &mut y)
             .map_err(|e| anyhow!("{file}: {e}"))?;
-        let _ = write!(csv, "{}", cs.time);
+        let _ = write!(csv, "{}", cs.time());
         for v in &y {
             let _ = write!(csv, ",{v}");
         }
         csv.push('\n');
         if k < steps {
             cs.do_step(step)
-                .map_err(|e| anyhow!("{file}: at t = {}: {e}", cs.time))?;
+                .map_err(|e| anyhow!("{file}: at t = {}: {e}", cs.time()))?;
         }
     }
     write_file_atomic(&args.out, csv.as_bytes())

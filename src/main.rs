@@ -267,11 +267,26 @@ struct ExciteCli {
     output: PathBuf,
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl From<Interface> for fmi::Kind {
+    fn from(i: Interface) -> Self {
+        match i {
+            Interface::CoSimulation => fmi::Kind::CoSimulation,
+            Interface::ModelExchange => fmi::Kind::ModelExchange,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum FmuCli {
     /// FMI version, interfaces, variables (causality, type, unit, start), default experiment.
     Info { fmu: PathBuf },
-    /// Co-simulate from --start to --stop every --step, writing every Real output at every step (CSV).
+    /// Simulate from --start to --stop every --step, writing every Real output at every step (CSV).
     Simulate {
         fmu: PathBuf,
         #[arg(long)]
@@ -286,6 +301,9 @@ enum FmuCli {
         /// Set a Real parameter or start value before initialization: NAME=VALUE (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
+        /// Which interface: co-simulation (the FMU's own solver) or model exchange (fsid's stiff TR-BDF2 with events); default co-simulation where the FMU has it.
+        #[arg(long, value_enum)]
+        interface: Option<Interface>,
         #[arg(long, default_value = "fmu.csv")]
         out: PathBuf,
     },
@@ -505,6 +523,7 @@ fn run(cli: Cli) -> Result<()> {
             step,
             inputs,
             set,
+            interface,
             out,
         }) => {
             let set = set
@@ -518,6 +537,7 @@ fn run(cli: Cli) -> Result<()> {
                 step,
                 inputs,
                 set,
+                interface: interface.map(Into::into),
                 out,
             })
         }

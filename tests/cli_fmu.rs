@@ -134,3 +134,69 @@ fn excite_drives_an_fmu_plant() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("an FMU plant needs --plant-map"));
 }
+
+#[path = "../fmi/tests/common/mod.rs"]
+mod fmus;
+
+#[test]
+fn a_model_exchange_fmu_is_integrated_by_fsid() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("thermostat", d);
+    let out = fsid(&["fmu", "info", "thermostat.fmu"], d);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("model exchange  thermostat"), "{text}");
+    // Model exchange only: simulate takes it without being told.
+    let out = fsid(
+        &[
+            "fmu",
+            "simulate",
+            "thermostat.fmu",
+            "--stop",
+            "1200",
+            "--step",
+            "60",
+            "--out",
+            "t.csv",
+        ],
+        d,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("t.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(csv.lines().next(), Some("time,Q,step_events,T_out"));
+    // The room falls from 21 degC towards 5 (tau = 10 000 s) and the heater
+    // comes on at 20 degC, at 10 000 ln(16/15) = 645.4 s.
+    for r in &rows {
+        let heating = r[0] > 645.4;
+        assert_eq!(r[1], if heating { 2500.0 } else { 0.0 }, "{r:?}");
+    }
+    let t600 = rows.iter().find(|r| r[0] == 600.0).unwrap()[3];
+    let exact = 5.0 + 16.0 * (-600.0f64 / 1e4).exp();
+    assert!((t600 - exact).abs() < 1e-4, "{t600} vs {exact}");
+
+    let out = fsid(
+        &[
+            "fmu",
+            "simulate",
+            "thermostat.fmu",
+            "--interface",
+            "co-simulation",
+        ],
+        d,
+    );
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        e.contains("the FMU has no co-simulation interface (model exchange only)"),
+        "{e}"
+    );
+}

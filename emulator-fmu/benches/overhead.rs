@@ -8,7 +8,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use emulator::{Building, Emulator};
-use fmi::{CoSimulation, Fmu};
+use fmi::{CoSimulation, Fmu, Simulator};
 use weather::Weather;
 
 fn main() {

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use emulator::{Building, Emulator};
-use fmi::{CoSimulation, Fmu};
+use fmi::{CoSimulation, Fmu, Simulator};
 use weather::Weather;
 
 fn root() -> PathBuf {
@@ -67,7 +67,7 @@ fn the_fmu_reproduces_the_emulator() {
         }
     }
     assert!(worst < 1e-6, "max difference {worst} K");
-    assert!((cs.time - start - 48.0 * 3600.0).abs() < 1e-9);
+    assert!((cs.time() - start - 48.0 * 3600.0).abs() < 1e-9);
 }
 
 #[test]
@@ -77,10 +77,9 @@ fn errors_from_the_fmu_come_back_with_its_log() {
     let mut cs = CoSimulation::new(&fmu, "house").unwrap();
     cs.enter_initialization(0.0, None, None).unwrap();
     cs.exit_initialization().unwrap();
-    // A step from the wrong time: fmi2Error, with the FMU's own words.
-    cs.time = 100.0;
-    let e = cs.do_step(60.0).unwrap_err().to_string();
-    assert!(e.starts_with("fmi2DoStep returned fmi2Error (the FMU's log: [house fmi2Error fsid] fmi2DoStep from t = 100"), "{e}");
+    // The start temperature after initialization: fmi2Error, with the FMU's own words.
+    let e = cs.set_real(&[2000], &[290.0]).unwrap_err().to_string();
+    assert_eq!(e, "fmi2SetReal returned fmi2Error (the FMU's log: [house fmi2Error fsid] value reference 2000 cannot be set now)");
     let e = cs.get_real(&[77], &mut [0.0]).unwrap_err().to_string();
     assert!(e.contains("no Real variable has value reference 77"), "{e}");
 }

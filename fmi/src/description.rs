@@ -14,6 +14,9 @@ pub struct ModelDescription {
     pub model_exchange: Option<Interface>,
     pub default_experiment: DefaultExperiment,
     pub variables: Vec<Variable>,
+    /// The continuous states: the `<Derivatives>` listed in `<ModelStructure>`.
+    pub number_of_states: usize,
+    pub number_of_event_indicators: usize,
 }
 
 /// One of the FMU's interfaces (co-simulation or model exchange).
@@ -104,7 +107,21 @@ impl ModelDescription {
                 .collect::<Result<_, _>>()?,
             None => Vec::new(),
         };
+        let number_of_states = child("ModelStructure")
+            .and_then(|m| m.children().find(|n| n.has_tag_name("Derivatives")))
+            .map_or(0, |d| {
+                d.children().filter(|n| n.has_tag_name("Unknown")).count()
+            });
+        let number_of_event_indicators = match attr("numberOfEventIndicators") {
+            None => 0,
+            Some(v) => v
+                .trim()
+                .parse()
+                .map_err(|_| bad(format!("numberOfEventIndicators=\"{v}\": expected a count")))?,
+        };
         Ok(Self {
+            number_of_states,
+            number_of_event_indicators,
             fmi_version,
             model_name: attr("modelName").unwrap_or_default(),
             guid: attr("guid").ok_or_else(|| bad("no guid".into()))?,
@@ -191,7 +208,8 @@ mod tests {
       <Integer start="3"/>
     </ScalarVariable>
   </ModelVariables>
-  <ModelStructure><Outputs><Unknown index="2"/></Outputs></ModelStructure>
+  <ModelStructure><Outputs><Unknown index="2"/></Outputs>
+    <Derivatives><Unknown index="2"/><Unknown index="3"/></Derivatives></ModelStructure>
 </fmiModelDescription>"#;
 
     #[test]
@@ -204,6 +222,7 @@ mod tests {
         assert!(d.model_exchange.is_none());
         assert_eq!(d.default_experiment.stop_time, Some(86_400.0));
         assert_eq!(d.variables.len(), 3);
+        assert_eq!((d.number_of_states, d.number_of_event_indicators), (2, 2));
         let t = d.variable("T_zone").unwrap();
         assert_eq!(
             (t.value_reference, t.causality.as_str(), t.unit.as_deref()),

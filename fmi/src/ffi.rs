@@ -22,6 +22,7 @@ pub fn status_name(s: Status) -> &'static str {
     .unwrap_or("an unknown status")
 }
 
+pub const MODEL_EXCHANGE: c_int = 0;
 pub const CO_SIMULATION: c_int = 1;
 
 pub type Logger =
@@ -69,3 +70,22 @@ pub type SetRealCall =
     unsafe extern "C" fn(Component, *const c_uint, usize, *const c_double) -> Status;
 pub type IntCall = unsafe extern "C" fn(Component, *const c_uint, usize, *mut c_int) -> Status;
 pub type SetIntCall = unsafe extern "C" fn(Component, *const c_uint, usize, *const c_int) -> Status;
+
+/// fmi2EventInfo.
+#[repr(C)]
+#[derive(Debug, Default, Clone, Copy)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: c_double,
+}
+
+pub type NewDiscreteStates = unsafe extern "C" fn(Component, *mut EventInfo) -> Status;
+pub type CompletedIntegratorStep =
+    unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> Status;
+pub type SetTime = unsafe extern "C" fn(Component, c_double) -> Status;
+pub type SetVector = unsafe extern "C" fn(Component, *const c_double, usize) -> Status;
+pub type GetVector = unsafe extern "C" fn(Component, *mut c_double, usize) -> Status;

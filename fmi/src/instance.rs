@@ -1,6 +1,7 @@
-//! One co-simulation instance: instantiate, set up, initialize, step, get
-//! and set values, terminate and free. Every call's status is checked; the
-//! FMU's log lines travel with an error.
+//! One instance of either interface: load the binary, instantiate, set up,
+//! initialize, get and set values, terminate and free. Every call's status
+//! is checked; the FMU's log lines travel with an error. The interfaces'
+//! own calls live in `cosim.rs` and `model_exchange.rs`.
 
 use std::collections::HashSet;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
@@ -55,7 +56,6 @@ struct Functions {
     enter_initialization_mode: ffi::ComponentCall,
     exit_initialization_mode: ffi::ComponentCall,
     terminate: ffi::ComponentCall,
-    do_step: ffi::DoStep,
     get_real: ffi::RealCall,
     set_real: ffi::SetRealCall,
     get_integer: ffi::IntCall,
@@ -64,21 +64,26 @@ struct Functions {
     set_boolean: ffi::SetIntCall,
 }
 
-pub struct CoSimulation {
+/// Which interface to instantiate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    ModelExchange,
+    CoSimulation,
+}
+
+pub(crate) struct Instance {
     functions: Functions,
-    component: Component,
+    pub(crate) component: Component,
+    pub(crate) library: Library,
     log: Box<Log>,
     _callbacks: Box<CallbackFunctions>,
     /// Set once the FMU said fmi2Fatal: nothing may be called after it, not even free.
     fatal: bool,
     initialized: bool,
     once_key: Option<String>,
-    pub time: f64,
-    // Last, so that the library is unloaded after the instance is freed.
-    _library: Library,
 }
 
-fn symbol<T: Copy>(lib: &Library, file: &str, name: &str) -> Result<T, FmiError> {
+pub(crate) fn symbol<T: Copy>(lib: &Library, file: &str, name: &str) -> Result<T, FmiError> {
     unsafe { lib.get::<T>(name.as_bytes()) }
         .map(|s| *s)
         .map_err(|_| FmiError::Symbol {
@@ -87,17 +92,17 @@ fn symbol<T: Copy>(lib: &Library, file: &str, name: &str) -> Result<T, FmiError>
         })
 }
 
-impl CoSimulation {
-    /// Loads the binary and instantiates the FMU's co-simulation interface.
-    pub fn new(fmu: &Fmu, instance_name: &str) -> Result<Self, FmiError> {
-        let cs = fmu
-            .description
-            .co_simulation
-            .as_ref()
-            .ok_or_else(|| FmiError::File {
-                file: fmu.path.display().to_string(),
-                message: "the FMU has no co-simulation interface (model exchange only)".into(),
-            })?;
+impl Instance {
+    /// Loads the binary and instantiates the FMU's interface of that kind.
+    pub(crate) fn new(fmu: &Fmu, kind: Kind, instance_name: &str) -> Result<Self, FmiError> {
+        let (interface, other) = match kind {
+            Kind::CoSimulation => (&fmu.description.co_simulation, "model exchange"),
+            Kind::ModelExchange => (&fmu.description.model_exchange, "co-simulation"),
+        };
+        let cs = interface.as_ref().ok_or_else(|| FmiError::File {
+            file: fmu.path.display().to_string(),
+            message: format!("the FMU has no {} interface ({other} only)", kind.name()),
+        })?;
         let so = fmu.binary(&cs.model_identifier)?;
         let file = so.display().to_string();
         let once_key = cs
@@ -123,7 +128,7 @@ impl CoSimulation {
                 }
             }
         };
-        let made = Self::load(fmu, &so, &file, instance_name, once_key.clone());
+        let made = Self::load(fmu, kind, &so, &file, instance_name, once_key.clone());
         if made.is_err() {
             release(&once_key);
         }
@@ -132,6 +137,7 @@ impl CoSimulation {
 
     fn load(
         fmu: &Fmu,
+        kind: Kind,
         so: &std::path::Path,
         file: &str,
         instance_name: &str,
@@ -151,7 +157,6 @@ impl CoSimulation {
             enter_initialization_mode: symbol(&library, file, "fmi2EnterInitializationMode")?,
             exit_initialization_mode: symbol(&library, file, "fmi2ExitInitializationMode")?,
             terminate: symbol(&library, file, "fmi2Terminate")?,
-            do_step: symbol(&library, file, "fmi2DoStep")?,
             get_real: symbol(&library, file, "fmi2GetReal")?,
             set_real: symbol(&library, file, "fmi2SetReal")?,
             get_integer: symbol(&library, file, "fmi2GetInteger")?,
@@ -179,7 +184,10 @@ impl CoSimulation {
         let component = unsafe {
             instantiate(
                 name.as_ptr(),
-                ffi::CO_SIMULATION,
+                match kind {
+                    Kind::ModelExchange => ffi::MODEL_EXCHANGE,
+                    Kind::CoSimulation => ffi::CO_SIMULATION,
+                },
                 guid.as_ptr(),
                 resources.as_ptr(),
                 &*callbacks,
@@ -198,17 +206,16 @@ impl CoSimulation {
         Ok(Self {
             functions,
             component,
+            library,
             log,
             _callbacks: callbacks,
             fatal: false,
             initialized: false,
             once_key,
-            time: 0.0,
-            _library: library,
         })
     }
 
-    fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmiError> {
+    pub(crate) fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmiError> {
         if status == ffi::OK || status == ffi::WARNING {
             return Ok(());
         }
@@ -227,7 +234,7 @@ impl CoSimulation {
         })
     }
 
-    fn alive(&self) -> Result<(), FmiError> {
+    pub(crate) fn alive(&self) -> Result<(), FmiError> {
         if self.fatal {
             return Err(FmiError::Usage(
                 "the FMU reported fmi2Fatal earlier: it cannot be called again".into(),
@@ -264,9 +271,7 @@ impl CoSimulation {
         };
         self.check("fmi2SetupExperiment", s)?;
         let s = unsafe { (self.functions.enter_initialization_mode)(self.component) };
-        self.check("fmi2EnterInitializationMode", s)?;
-        self.time = start;
-        Ok(())
+        self.check("fmi2EnterInitializationMode", s)
     }
 
     pub fn exit_initialization(&mut self) -> Result<(), FmiError> {
@@ -274,15 +279,6 @@ impl CoSimulation {
         let s = unsafe { (self.functions.exit_initialization_mode)(self.component) };
         self.check("fmi2ExitInitializationMode", s)?;
         self.initialized = true;
-        Ok(())
-    }
-
-    /// One communication step of `h` seconds from the current time.
-    pub fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
-        self.alive()?;
-        let s = unsafe { (self.functions.do_step)(self.component, self.time, h, 1) };
-        self.check("fmi2DoStep", s)?;
-        self.time += h;
         Ok(())
     }
 
@@ -375,7 +371,16 @@ fn format_log(lines: &str) -> String {
     }
 }
 
-impl Drop for CoSimulation {
+impl Kind {
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::ModelExchange => "model exchange",
+            Kind::CoSimulation => "co-simulation",
+        }
+    }
+}
+
+impl Drop for Instance {
     fn drop(&mut self) {
         if !self.fatal {
             unsafe {

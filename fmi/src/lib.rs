@@ -10,12 +10,17 @@
 //! `fmi2Fatal`, a failed instantiation) comes back as an [`FmiError`] with
 //! the FMU's own log lines.
 
+mod cosim;
 pub mod description;
 mod ffi;
 mod instance;
+pub mod integrator;
+mod model_exchange;
 
+pub use cosim::CoSimulation;
 pub use description::{ModelDescription, Variable, VariableType};
-pub use instance::CoSimulation;
+pub use instance::Kind;
+pub use model_exchange::{EventCounts, ModelExchange};
 
 use std::path::{Path, PathBuf};
 
@@ -35,6 +40,78 @@ pub enum FmiError {
     },
     #[error("{0}")]
     Usage(String),
+}
+
+/// A running FMU, whichever interface: the importer's one view of it.
+/// Values are set and read by value reference; booleans travel as 0 or 1.
+pub trait Simulator {
+    fn time(&self) -> f64;
+    /// Setup and initialization mode; start values may be set before, inputs
+    /// between this and [`Simulator::exit_initialization`].
+    fn enter_initialization(
+        &mut self,
+        start: f64,
+        stop: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Result<(), FmiError>;
+    fn exit_initialization(&mut self) -> Result<(), FmiError>;
+    /// Advances `h` seconds from the current time with the inputs last set.
+    fn do_step(&mut self, h: f64) -> Result<(), FmiError>;
+    fn get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<(), FmiError>;
+    fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), FmiError>;
+    fn get_integer(&mut self, refs: &[u32], values: &mut [i32]) -> Result<(), FmiError>;
+    fn set_integer(&mut self, refs: &[u32], values: &[i32]) -> Result<(), FmiError>;
+    fn get_boolean(&mut self, refs: &[u32], values: &mut [i32]) -> Result<(), FmiError>;
+    fn set_boolean(&mut self, refs: &[u32], values: &[i32]) -> Result<(), FmiError>;
+    /// The FMU's log lines since the last call to this.
+    fn take_log(&mut self) -> Vec<String>;
+}
+
+/// The value calls of [`Simulator`], for an interface that holds an `instance`.
+macro_rules! values_through_instance {
+    () => {
+        fn get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
+            self.instance.get_real(refs, values)
+        }
+        fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), FmiError> {
+            self.instance.set_real(refs, values)
+        }
+        fn get_integer(&mut self, refs: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
+            self.instance.get_integer(refs, values)
+        }
+        fn set_integer(&mut self, refs: &[u32], values: &[i32]) -> Result<(), FmiError> {
+            self.instance.set_integer(refs, values)
+        }
+        fn get_boolean(&mut self, refs: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
+            self.instance.get_boolean(refs, values)
+        }
+        fn set_boolean(&mut self, refs: &[u32], values: &[i32]) -> Result<(), FmiError> {
+            self.instance.set_boolean(refs, values)
+        }
+        fn take_log(&mut self) -> Vec<String> {
+            self.instance.take_log()
+        }
+    };
+}
+pub(crate) use values_through_instance;
+
+/// Instantiates the FMU through `kind`, or, without one, through
+/// co-simulation where the FMU has it (the FMU's own solver knows its
+/// model) and model exchange otherwise.
+pub fn instantiate(
+    fmu: &Fmu,
+    kind: Option<Kind>,
+    instance_name: &str,
+) -> Result<Box<dyn Simulator>, FmiError> {
+    let kind = kind.unwrap_or(if fmu.description.co_simulation.is_some() {
+        Kind::CoSimulation
+    } else {
+        Kind::ModelExchange
+    });
+    Ok(match kind {
+        Kind::CoSimulation => Box::new(CoSimulation::new(fmu, instance_name)?),
+        Kind::ModelExchange => Box::new(ModelExchange::new(fmu, instance_name)?),
+    })
 }
 
 /// An FMU unpacked into a temporary folder (removed when dropped).

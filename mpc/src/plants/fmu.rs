@@ -1,8 +1,10 @@
-//! An FMI 2.0 co-simulation FMU as the plant, through fsid's importer. A
-//! plant map (TOML) names which FMU variable is each fsid signal:
+//! An FMI 2.0 FMU as the plant, through fsid's importer (co-simulation, or
+//! model exchange integrated by fsid). A plant map (TOML) names which FMU
+//! variable is each fsid signal:
 //!
 //! ```toml
 //! floor_area = 140.0          # m2, for the KPIs per floor area
+//! interface = "model-exchange" # optional; default co-simulation where the FMU has it
 //! [outputs]                   # fsid name = FMU variable (unit K or degC)
 //! T_living = "living.TAir"
 //! [inputs]                    # fsid name = FMU variable (W)
@@ -14,7 +16,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use fmi::{CoSimulation, Fmu, VariableType};
+use fmi::{Fmu, Kind, Simulator, VariableType};
 use serde::Deserialize;
 
 use crate::plant::{Plant, PlantError};
@@ -23,10 +25,19 @@ use crate::plant::{Plant, PlantError};
 #[serde(deny_unknown_fields)]
 pub struct PlantMap {
     pub floor_area: f64,
+    #[serde(default)]
+    pub interface: Option<MapInterface>,
     pub outputs: BTreeMap<String, String>,
     pub inputs: BTreeMap<String, String>,
     #[serde(default)]
     pub parameters: BTreeMap<String, f64>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MapInterface {
+    CoSimulation,
+    ModelExchange,
 }
 
 impl PlantMap {
@@ -50,7 +61,7 @@ impl PlantMap {
 }
 
 pub struct FmuPlant {
-    instance: CoSimulation,
+    instance: Box<dyn Simulator>,
     outputs: Vec<String>,
     inputs: Vec<String>,
     output_refs: Vec<u32>,
@@ -97,7 +108,12 @@ impl FmuPlant {
             .iter()
             .map(|(ours, theirs)| real(theirs, ours).map(|r| r.0))
             .collect::<Result<_, _>>()?;
-        let mut instance = CoSimulation::new(&fmu, "fsid").map_err(|e| format!("{file}: {e}"))?;
+        let kind = map.interface.map(|i| match i {
+            MapInterface::CoSimulation => Kind::CoSimulation,
+            MapInterface::ModelExchange => Kind::ModelExchange,
+        });
+        let mut instance =
+            fmi::instantiate(&fmu, kind, "fsid").map_err(|e| format!("{file}: {e}"))?;
         for (name, value) in &map.parameters {
             let (r, _) = real(name, "a parameter")?;
             instance
@@ -132,7 +148,7 @@ impl Plant for FmuPlant {
     }
 
     fn time(&self) -> f64 {
-        self.instance.time
+        self.instance.time()
     }
 
     fn read(&mut self) -> Result<Vec<f64>, PlantError> {

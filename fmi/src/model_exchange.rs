@@ -1,0 +1,319 @@
+//! The model-exchange interface: the FMU gives derivatives and event
+//! indicators, fsid integrates ([`crate::integrator`]). Each communication
+//! step runs the FMI 2.0 protocol (spec. section 3.2.3): continuous-time
+//! mode between events; event mode and the `fmi2NewDiscreteStates`
+//! iteration at time events (`nextEventTime`), state events (an indicator
+//! changed sign) and step events (`fmi2CompletedIntegratorStep` asked).
+//! New inputs restart the integration: a step of an input is a kink in the
+//! solution, which a one-step method takes in its stride.
+
+use crate::ffi::{self, EventInfo};
+use crate::instance::{symbol, Instance, Kind};
+use crate::integrator::{IntegratorError, Ode, Settings, Statistics, Stop, TrBdf2};
+use crate::{FmiError, Fmu, Simulator};
+
+struct Functions {
+    enter_event_mode: ffi::ComponentCall,
+    new_discrete_states: ffi::NewDiscreteStates,
+    enter_continuous_time_mode: ffi::ComponentCall,
+    completed_integrator_step: ffi::CompletedIntegratorStep,
+    set_time: ffi::SetTime,
+    set_continuous_states: ffi::SetVector,
+    get_derivatives: ffi::GetVector,
+    get_event_indicators: ffi::GetVector,
+    get_continuous_states: ffi::GetVector,
+    get_nominals: ffi::GetVector,
+}
+
+/// How many events of each kind the FMU has had.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EventCounts {
+    pub time: usize,
+    pub state: usize,
+    pub step: usize,
+}
+
+pub struct ModelExchange {
+    instance: Instance,
+    functions: Functions,
+    states: usize,
+    indicators: usize,
+    rtol: f64,
+    integrator: Option<TrBdf2>,
+    next_time_event: Option<f64>,
+    time: f64,
+    pub events: EventCounts,
+}
+
+/// The FMU seen as an ODE by the integrator.
+struct System<'a> {
+    instance: &'a mut Instance,
+    functions: &'a Functions,
+}
+
+impl System<'_> {
+    fn call(&mut self, function: &'static str, status: ffi::Status) -> Result<(), FmiError> {
+        self.instance.check(function, status)
+    }
+
+    fn set(&mut self, t: f64, x: &[f64]) -> Result<(), FmiError> {
+        let c = self.instance.component;
+        let s = unsafe { (self.functions.set_time)(c, t) };
+        self.call("fmi2SetTime", s)?;
+        let s = unsafe { (self.functions.set_continuous_states)(c, x.as_ptr(), x.len()) };
+        self.call("fmi2SetContinuousStates", s)
+    }
+
+    fn get(
+        &mut self,
+        function: &'static str,
+        f: ffi::GetVector,
+        out: &mut [f64],
+    ) -> Result<(), FmiError> {
+        let s = unsafe { f(self.instance.component, out.as_mut_ptr(), out.len()) };
+        self.call(function, s)
+    }
+}
+
+impl Ode for System<'_> {
+    type Error = FmiError;
+
+    fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), FmiError> {
+        self.set(t, x)?;
+        self.get("fmi2GetDerivatives", self.functions.get_derivatives, dx)
+    }
+
+    fn indicators(&mut self, t: f64, x: &[f64], z: &mut [f64]) -> Result<(), FmiError> {
+        if z.is_empty() {
+            return Ok(());
+        }
+        self.set(t, x)?;
+        self.get(
+            "fmi2GetEventIndicators",
+            self.functions.get_event_indicators,
+            z,
+        )
+    }
+}
+
+impl ModelExchange {
+    /// Loads the binary and instantiates the FMU's model-exchange interface.
+    pub fn new(fmu: &Fmu, instance_name: &str) -> Result<Self, FmiError> {
+        let instance = Instance::new(fmu, Kind::ModelExchange, instance_name)?;
+        let file = fmu.path.display().to_string();
+        let lib = &instance.library;
+        let functions = Functions {
+            enter_event_mode: symbol(lib, &file, "fmi2EnterEventMode")?,
+            new_discrete_states: symbol(lib, &file, "fmi2NewDiscreteStates")?,
+            enter_continuous_time_mode: symbol(lib, &file, "fmi2EnterContinuousTimeMode")?,
+            completed_integrator_step: symbol(lib, &file, "fmi2CompletedIntegratorStep")?,
+            set_time: symbol(lib, &file, "fmi2SetTime")?,
+            set_continuous_states: symbol(lib, &file, "fmi2SetContinuousStates")?,
+            get_derivatives: symbol(lib, &file, "fmi2GetDerivatives")?,
+            get_event_indicators: symbol(lib, &file, "fmi2GetEventIndicators")?,
+            get_continuous_states: symbol(lib, &file, "fmi2GetContinuousStates")?,
+            get_nominals: symbol(lib, &file, "fmi2GetNominalsOfContinuousStates")?,
+        };
+        Ok(Self {
+            instance,
+            functions,
+            states: fmu.description.number_of_states,
+            indicators: fmu.description.number_of_event_indicators,
+            rtol: 1e-6,
+            integrator: None,
+            next_time_event: None,
+            time: 0.0,
+            events: EventCounts::default(),
+        })
+    }
+
+    /// The integrator's work so far.
+    pub fn statistics(&self) -> Statistics {
+        self.integrator
+            .as_ref()
+            .map(|i| i.statistics)
+            .unwrap_or_default()
+    }
+
+    fn system(&mut self) -> (System<'_>, &mut Option<TrBdf2>) {
+        (
+            System {
+                instance: &mut self.instance,
+                functions: &self.functions,
+            },
+            &mut self.integrator,
+        )
+    }
+
+    fn states_and_nominals(&mut self) -> Result<(Vec<f64>, Vec<f64>), FmiError> {
+        let (mut x, mut nominal) = (vec![0.0; self.states], vec![1.0; self.states]);
+        let (get_x, get_n) = (
+            self.functions.get_continuous_states,
+            self.functions.get_nominals,
+        );
+        let (mut s, _) = self.system();
+        s.get("fmi2GetContinuousStates", get_x, &mut x)?;
+        s.get("fmi2GetNominalsOfContinuousStates", get_n, &mut nominal)?;
+        Ok((x, nominal))
+    }
+
+    /// Event mode until the FMU has no new discrete states, then back to
+    /// continuous time with the integrator restarted from the FMU's states.
+    fn event_iteration(&mut self, enter: bool) -> Result<(), FmiError> {
+        let c = self.instance.component;
+        if enter {
+            let s = unsafe { (self.functions.enter_event_mode)(c) };
+            self.instance.check("fmi2EnterEventMode", s)?;
+        }
+        let mut info = EventInfo {
+            new_discrete_states_needed: 1,
+            ..EventInfo::default()
+        };
+        let mut rounds = 0;
+        while info.new_discrete_states_needed != 0 {
+            let s = unsafe { (self.functions.new_discrete_states)(c, &mut info) };
+            self.instance.check("fmi2NewDiscreteStates", s)?;
+            if info.terminate_simulation != 0 {
+                return Err(FmiError::Usage(format!(
+                    "the FMU ended the simulation at t = {} s (terminateSimulation){}",
+                    self.time,
+                    log_suffix(&self.instance.take_log())
+                )));
+            }
+            rounds += 1;
+            if rounds > 1000 {
+                return Err(FmiError::Usage(format!(
+                    "the FMU's event iteration at t = {} s did not settle in 1000 rounds",
+                    self.time
+                )));
+            }
+        }
+        let s = unsafe { (self.functions.enter_continuous_time_mode)(c) };
+        self.instance.check("fmi2EnterContinuousTimeMode", s)?;
+        self.next_time_event = (info.next_event_time_defined != 0).then_some(info.next_event_time);
+        let (x, nominals) = self.states_and_nominals()?;
+        let (t, rtol, indicators) = (self.time, self.rtol, self.indicators);
+        let (mut system, integrator) = self.system();
+        match integrator {
+            Some(i) => i.restart(&mut system, t, &x),
+            None => TrBdf2::new(
+                &mut system,
+                Settings::new(rtol, &nominals),
+                t,
+                &x,
+                indicators,
+            )
+            .map(|i| *integrator = Some(i)),
+        }
+        .map_err(|e| integration_error(e, t))
+    }
+
+    /// After an accepted step: the FMU's state at its end, and whether it wants a step event.
+    fn completed_step(&mut self, t: f64, x: &[f64]) -> Result<bool, FmiError> {
+        let (mut system, _) = self.system();
+        system.set(t, x)?;
+        let (mut enter, mut terminate) = (0, 0);
+        let s = unsafe {
+            (self.functions.completed_integrator_step)(
+                self.instance.component,
+                1,
+                &mut enter,
+                &mut terminate,
+            )
+        };
+        self.instance.check("fmi2CompletedIntegratorStep", s)?;
+        if terminate != 0 {
+            return Err(FmiError::Usage(format!(
+                "the FMU ended the simulation at t = {t} s (terminateSimulation)"
+            )));
+        }
+        Ok(enter != 0)
+    }
+}
+
+impl Simulator for ModelExchange {
+    crate::values_through_instance!();
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn enter_initialization(
+        &mut self,
+        start: f64,
+        stop: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Result<(), FmiError> {
+        self.instance.enter_initialization(start, stop, tolerance)?;
+        self.rtol = tolerance.unwrap_or(1e-6);
+        self.time = start;
+        Ok(())
+    }
+
+    /// Leaves initialization into event mode, as the standard has it, and
+    /// settles the first event iteration.
+    fn exit_initialization(&mut self) -> Result<(), FmiError> {
+        self.instance.exit_initialization()?;
+        self.event_iteration(false)
+    }
+
+    fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
+        self.instance.alive()?;
+        let t_end = self.time + h;
+        let (x, _) = self.states_and_nominals()?;
+        let t = self.time;
+        let (mut system, integrator) = self.system();
+        let Some(integrator) = integrator else {
+            return Err(FmiError::Usage("do_step before exit_initialization".into()));
+        };
+        integrator
+            .restart(&mut system, t, &x)
+            .map_err(|e| integration_error(e, t))?;
+        loop {
+            let target = match self.next_time_event {
+                // The standard has nextEventTime in the future; a stale one is ignored.
+                Some(te) if te < t_end && te > self.time => te,
+                _ => t_end,
+            };
+            let (mut system, integrator) = self.system();
+            let integrator = integrator
+                .as_mut()
+                .expect("an integrator after initialization");
+            let stop = integrator
+                .step(&mut system, target)
+                .map_err(|e| integration_error(e, integrator.t))?;
+            let (t, x) = (integrator.t, integrator.x.as_slice().to_vec());
+            self.time = t;
+            let step_event = self.completed_step(t, &x)?;
+            let time_event = stop == Stop::Reached && target < t_end;
+            let state_event = matches!(stop, Stop::StateEvent { .. });
+            self.events.time += time_event as usize;
+            self.events.state += state_event as usize;
+            self.events.step += step_event as usize;
+            if time_event || state_event || step_event {
+                self.event_iteration(true)?;
+            }
+            if stop == Stop::Reached && target == t_end {
+                self.time = t_end;
+                return Ok(());
+            }
+        }
+    }
+}
+
+fn integration_error(e: IntegratorError<FmiError>, t: f64) -> FmiError {
+    match e {
+        IntegratorError::System(e) => e,
+        IntegratorError::StepTooSmall { h, .. } => FmiError::Usage(format!(
+            "the integration stalled at t = {t} s (step {h:e} s): the model is not smooth there or diverges"
+        )),
+    }
+}
+
+fn log_suffix(lines: &[String]) -> String {
+    if lines.is_empty() {
+        String::new()
+    } else {
+        format!(" (the FMU's log: {})", lines.join("; "))
+    }
+}

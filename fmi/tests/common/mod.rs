@@ -1,0 +1,37 @@
+//! Builds the test FMUs of `fmi/tests/fmus/` (C sources and their
+//! modelDescription.xml) with the system C compiler, as an exporter would.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// `fmus/<name>.c` and `fmus/<name>.xml` packaged as `<dir>/<name>.fmu`.
+pub fn build(name: &str, dir: &Path) -> PathBuf {
+    let sources = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fmus");
+    let sources = if sources.is_dir() {
+        sources
+    } else {
+        // From the root package's tests, which include this file by path.
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("fmi/tests/fmus")
+    };
+    let so = dir.join(format!("{name}.so"));
+    let status = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()))
+        .args(["-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o"])
+        .arg(&so)
+        .arg(sources.join(format!("{name}.c")))
+        .arg(format!("-I{}", sources.display()))
+        .status()
+        .expect("a C compiler (cc)");
+    assert!(status.success(), "compiling {name}.c");
+    let xml = std::fs::read(sources.join(format!("{name}.xml"))).unwrap();
+    let fmu = dir.join(format!("{name}.fmu"));
+    let mut z = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    z.start_file("modelDescription.xml", options).unwrap();
+    z.write_all(&xml).unwrap();
+    z.start_file(format!("binaries/linux64/{name}.so"), options)
+        .unwrap();
+    z.write_all(&std::fs::read(&so).unwrap()).unwrap();
+    z.finish().unwrap();
+    fmu
+}

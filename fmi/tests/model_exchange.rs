@@ -1,0 +1,136 @@
+//! Model exchange end to end: a C FMU (a room on a thermostat, with state,
+//! time and step events) integrated by fsid and compared with its exact
+//! solution, a chain of exponentials.
+
+mod common;
+
+use fmi::{Fmu, ModelExchange, Simulator};
+
+/// The room of `fmus/thermostat.c` with its default parameters.
+struct Room {
+    r: f64,
+    c: f64,
+    p: f64,
+    low: f64,
+    high: f64,
+    ta0: f64,
+    ta1: f64,
+    t_step: f64,
+}
+
+const ROOM: Room = Room {
+    r: 0.01,
+    c: 1e6,
+    p: 2500.0,
+    low: 20.0,
+    high: 22.0,
+    ta0: 5.0,
+    ta1: 0.0,
+    t_step: 5000.0,
+};
+
+impl Room {
+    /// T at each of `times` (ascending) from 21 degC with the heater off,
+    /// and the number of thermostat switches up to the last time.
+    fn exact(&self, times: &[f64]) -> (Vec<f64>, usize) {
+        let tau = self.r * self.c;
+        let (mut t, mut temp, mut on, mut switches) = (0.0, 21.0, false, 0);
+        let mut out = Vec::with_capacity(times.len());
+        let end = *times.last().unwrap();
+        let mut k = 0;
+        while k < times.len() {
+            let ta = if t >= self.t_step { self.ta1 } else { self.ta0 };
+            let inf = ta + if on { self.r * self.p } else { 0.0 };
+            let target = if on { self.high } else { self.low };
+            let crossing = if (temp - target) * (inf - target) < 0.0 {
+                t + tau * ((temp - inf) / (target - inf)).ln()
+            } else {
+                f64::INFINITY
+            };
+            let event = if t < self.t_step {
+                self.t_step
+            } else {
+                f64::INFINITY
+            };
+            let next = crossing.min(event).min(end + 1.0);
+            let at = |s: f64| inf + (temp - inf) * (-(s - t) / tau).exp();
+            while k < times.len() && times[k] < next {
+                out.push(at(times[k]));
+                k += 1;
+            }
+            temp = at(next);
+            if crossing <= event && next <= end {
+                on = !on;
+                switches += 1;
+            }
+            t = next;
+        }
+        (out, switches)
+    }
+}
+
+fn simulate(step: f64) -> (Vec<f64>, Vec<f64>, ModelExchange) {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(&common::build("thermostat", dir.path())).unwrap();
+    let mut me = ModelExchange::new(&fmu, "room").unwrap();
+    me.enter_initialization(0.0, None, Some(1e-8)).unwrap();
+    me.exit_initialization().unwrap();
+    let (mut times, mut temps) = (vec![], vec![]);
+    let mut y = [0.0];
+    while me.time() < 86_400.0 - 1e-6 {
+        me.do_step(step).unwrap();
+        me.get_real(&[0], &mut y).unwrap();
+        times.push(me.time());
+        temps.push(y[0]);
+    }
+    (times, temps, me)
+}
+
+fn worst(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_thermostat_day_matches_the_exact_solution_through_every_event() {
+    let (times, temps, mut me) = simulate(60.0);
+    let (exact, switches) = ROOM.exact(&times);
+    assert!(switches > 20, "the test should switch often: {switches}");
+    let error = worst(&temps, &exact);
+    eprintln!("max error {error} K; {:?}", me.statistics());
+    assert!(error < 2e-3, "max error {error} K");
+    // Each switch comes with a second crossing that changes nothing: the
+    // room passes back through the threshold it switched at (just above
+    // 22 degC as it turns off, just below 20 as it turns on).
+    assert_eq!(me.events.state, 2 * switches, "{:?}", me.events);
+    assert_eq!(me.events.time, 1, "the outside step at 5000 s");
+    assert_eq!(me.events.step, 1);
+    let mut n = [0.0];
+    me.get_real(&[13], &mut n).unwrap();
+    assert_eq!(n[0], 1.0, "the FMU saw its step event once");
+}
+
+#[test]
+fn events_inside_long_communication_steps_are_found_too() {
+    let (times, temps, me) = simulate(3600.0);
+    assert_eq!(times.len(), 24);
+    let (exact, switches) = ROOM.exact(&times);
+    let error = worst(&temps, &exact);
+    assert!(error < 2e-3, "max error {error} K; {:?}", me.statistics());
+    assert_eq!(me.events.state, 2 * switches);
+}
+
+#[test]
+fn an_fmu_without_the_asked_interface_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(&common::build("thermostat", dir.path())).unwrap();
+    let e = fmi::CoSimulation::new(&fmu, "x").err().unwrap().to_string();
+    assert!(
+        e.ends_with("thermostat.fmu: the FMU has no co-simulation interface (model exchange only)"),
+        "{e}"
+    );
+    // Without a choice, the interface it has.
+    assert!(fmi::instantiate(&fmu, None, "x").is_ok());
+}
