@@ -74,6 +74,7 @@ pub struct SimulateArgs {
     pub set: Vec<(String, f64)>,
     /// Co-simulation where the FMU has it, unless asked.
     pub interface: Option<Kind>,
+    pub isolation: fmi::Isolation,
     pub out: PathBuf,
 }
 
@@ -107,8 +108,8 @@ pub fn simulate(args: SimulateArgs) -> Result<()> {
         Some(p) => Some(read_inputs(&fmu, p)?),
         None => None,
     };
-    let mut cs =
-        fmi::instantiate(&fmu, args.interface, "fsid").map_err(|e| anyhow!("{file}: {e}"))?;
+    let mut cs = fmi::start(&fmu, args.interface, "fsid", &args.isolation)
+        .map_err(|e| anyhow!("{file}: {e}"))?;
     for (name, value) in &args.set {
         let v = d
             .variable(name)
@@ -128,25 +129,43 @@ pub fn simulate(args: SimulateArgs) -> Result<()> {
     csv.push('\n');
     let mut y = vec![0.0; output_refs.len()];
     let steps = ((stop - start) / step).round() as usize;
-    for k in 0..=steps {
-        if let Some((refs, table)) = &inputs {
-            let values = table.at(cs.time());
-            cs.set_real(refs, &values)
+    let mut run = || -> Result<()> {
+        for k in 0..=steps {
+            if let Some((refs, table)) = &inputs {
+                let values = table.at(cs.time());
+                cs.set_real(refs, &values)
+                    .map_err(|e| anyhow!("{file}: {e}"))?;
+            }
+            cs.get_real(&output_refs, &mut y)
                 .map_err(|e| anyhow!("{file}: {e}"))?;
+            let _ = write!(csv, "{}", cs.time());
+            for v in &y {
+                let _ = write!(csv, ",{v}");
+            }
+            csv.push('\n');
+            if k < steps {
+                cs.do_step(step)
+                    .map_err(|e| anyhow!("{file}: at t = {}: {e}", cs.time()))?;
+            }
         }
-        cs.get_real(&output_refs, &mut y)
-            .map_err(|e| anyhow!("{file}: {e}"))?;
-        let _ = write!(csv, "{}", cs.time());
-        for v in &y {
-            let _ = write!(csv, ",{v}");
-        }
-        csv.push('\n');
-        if k < steps {
-            cs.do_step(step)
-                .map_err(|e| anyhow!("{file}: at t = {}: {e}", cs.time()))?;
-        }
+        Ok(())
+    };
+    let ran = run();
+    // What ran before a failure is kept: the rows up to it.
+    let rows = csv.lines().count() - 1;
+    if ran.is_ok() || rows > 0 {
+        write_file_atomic(&args.out, csv.as_bytes())?;
     }
-    write_file_atomic(&args.out, csv.as_bytes())
+    ran.map_err(|e| {
+        if rows > 0 {
+            anyhow!(
+                "{e}; the {rows} rows before it are in {}",
+                args.out.display()
+            )
+        } else {
+            e
+        }
+    })
 }
 
 /// An input table: `time` and one column per FMU input, held from each row to the next.

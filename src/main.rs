@@ -65,6 +65,9 @@ enum Command {
     /// Run the model as an MPC against the emulator, closed loop: KPIs, table, plots.
     #[command(name = "deploy-mpc", after_help = DEPLOY_EXAMPLES)]
     DeployMpc(DeployCli),
+    /// fsid's own worker process for an FMU (see fmi::worker); not for users.
+    #[command(name = "fmu-worker", hide = true)]
+    FmuWorker,
 }
 
 const DEPLOY_EXAMPLES: &str = "\
@@ -301,6 +304,9 @@ enum FmuCli {
         /// Set a Real parameter or start value before initialization: NAME=VALUE (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
+        /// Run the FMU inside fsid rather than in a worker process: faster per step, but a crash in the FMU ends fsid.
+        #[arg(long)]
+        in_process: bool,
         /// Which interface: co-simulation (the FMU's own solver) or model exchange (fsid's stiff TR-BDF2 with events); default co-simulation where the FMU has it.
         #[arg(long, value_enum)]
         interface: Option<Interface>,
@@ -523,6 +529,7 @@ fn run(cli: Cli) -> Result<()> {
             step,
             inputs,
             set,
+            in_process,
             interface,
             out,
         }) => {
@@ -538,6 +545,7 @@ fn run(cli: Cli) -> Result<()> {
                 inputs,
                 set,
                 interface: interface.map(Into::into),
+                isolation: plant::isolation(in_process)?,
                 out,
             })
         }
@@ -556,6 +564,7 @@ fn run(cli: Cli) -> Result<()> {
             quiet: cli.quiet,
         })
         .map(|_| ()),
+        Command::FmuWorker => fmi::worker::serve_stdio().map_err(|e| anyhow!("fmu-worker: {e}")),
         Command::Demo(d) => demo::run(demo::DemoArgs {
             quick: d.quick,
             out: d.out,

@@ -90,8 +90,24 @@ impl PlantKind {
                 initial,
             )),
             PlantKind::Fmu { path, map } => {
-                Box::new(FmuPlant::new(path, map, start).map_err(|e| anyhow!(e))?)
+                let isolation = isolation(map.in_process)?;
+                Box::new(FmuPlant::new(path, map, start, &isolation).map_err(|e| anyhow!(e))?)
             }
         })
     }
+}
+
+/// Where an FMU runs: in a worker process (fsid itself, as `fsid
+/// fmu-worker`) unless asked, so that a crash in the FMU's code is an
+/// error and not the end of fsid.
+pub fn isolation(in_process: bool) -> Result<fmi::Isolation> {
+    if in_process {
+        return Ok(fmi::Isolation::InProcess);
+    }
+    let program = std::env::current_exe()
+        .map_err(|e| anyhow!("cannot find fsid's own executable to run the FMU worker ({e})"))?;
+    Ok(fmi::Isolation::Worker {
+        program,
+        args: vec!["fmu-worker".into()],
+    })
 }

@@ -200,3 +200,65 @@ fn a_model_exchange_fmu_is_integrated_by_fsid() {
         "{e}"
     );
 }
+
+#[test]
+fn an_fmu_that_crashes_ends_its_worker_not_fsid() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("crash", d);
+    let out = fsid(
+        &[
+            "fmu",
+            "simulate",
+            "crash.fmu",
+            "--stop",
+            "200",
+            "--step",
+            "10",
+            "--out",
+            "c.csv",
+        ],
+        d,
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("crash.fmu: at t = 100: the FMU crashed during a step (its worker process died of signal 11 (SIGSEGV, a segmentation fault)); the 11 rows before it are in c.csv"),
+        "{e}"
+    );
+    // What it had: 20 degC cooling with a time constant of 1000 s, to t = 100 s.
+    let csv = std::fs::read_to_string(d.join("c.csv")).unwrap();
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(last[0], 100.0);
+    assert!((last[1] - 20.0 * (-0.1f64).exp()).abs() < 1e-4, "{last:?}");
+}
+
+#[test]
+fn in_process_and_in_a_worker_the_trajectory_is_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("thermostat", d);
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "fmu",
+            "simulate",
+            "thermostat.fmu",
+            "--stop",
+            "7200",
+            "--out",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        let o = fsid(&args, d);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read_to_string(d.join(out)).unwrap()
+    };
+    assert_eq!(run(&[], "worker.csv"), run(&["--in-process"], "inside.csv"));
+}

@@ -303,7 +303,7 @@ impl TrBdf2 {
         h: f64,
         rhs: DVector<f64>,
         mut y: DVector<f64>,
-    ) -> Result<Option<(DVector<f64>, DVector<f64>)>, IntegratorError<S::Error>> {
+    ) -> Result<Option<Solved>, IntegratorError<S::Error>> {
         let mut previous = f64::INFINITY;
         for _ in 0..6 {
             let fy = self.eval(system, t, &y)?;
@@ -383,6 +383,9 @@ impl TrBdf2 {
         Ok(Some(t))
     }
 }
+
+/// A converged stage: its state and derivative.
+type Solved = (DVector<f64>, DVector<f64>);
 
 enum Attempt {
     Accepted {

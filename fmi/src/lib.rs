@@ -1,14 +1,13 @@
 //! `fmi`: a thin FMI 2.0 importer. [`Fmu::open`] unzips an FMU into a
-//! temporary folder and reads its `modelDescription.xml`;
-//! [`CoSimulation`] loads `binaries/linux64/<modelIdentifier>.so` and drives
-//! the `fmi2` functions of the co-simulation interface, freeing the
-//! instance on every path (its `Drop`).
-//!
-//! FMUs run in process: a crash inside the FMU's own code takes the caller
-//! with it. fsid accepts that for now (one process per run, nothing shared
-//! to corrupt); what the standard lets an FMU report (`fmi2Error`,
-//! `fmi2Fatal`, a failed instantiation) comes back as an [`FmiError`] with
-//! the FMU's own log lines.
+//! temporary folder and reads its `modelDescription.xml`; [`CoSimulation`]
+//! and [`ModelExchange`] load `binaries/linux64/<modelIdentifier>.so` and
+//! drive its `fmi2` functions, freeing the instance on every path (their
+//! `Drop`); model exchange is integrated here ([`integrator`]). Both are a
+//! [`Simulator`], as is [`worker::Remote`], the same calls made in a worker
+//! process. What the standard lets an FMU report (`fmi2Error`, `fmi2Fatal`,
+//! a failed instantiation) comes back as an [`FmiError`] with the FMU's own
+//! log lines; a crash in the FMU's code (a segmentation fault) ends only
+//! the worker when one is used ([`Isolation`]).
 
 mod cosim;
 pub mod description;
@@ -16,6 +15,7 @@ mod ffi;
 mod instance;
 pub mod integrator;
 mod model_exchange;
+pub mod worker;
 
 pub use cosim::CoSimulation;
 pub use description::{ModelDescription, Variable, VariableType};
@@ -114,11 +114,47 @@ pub fn instantiate(
     })
 }
 
+/// Where an FMU's code runs.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Isolation {
+    /// In this process: no cost per call, but a crash in the FMU's code ends the caller.
+    InProcess,
+    /// In a worker process started as `program args...`, one that calls
+    /// [`worker::serve_stdio`]: a crash ends the worker, and the caller gets an error.
+    Worker { program: PathBuf, args: Vec<String> },
+}
+
+/// [`instantiate`], in this process or in a worker.
+pub fn start(
+    fmu: &Fmu,
+    kind: Option<Kind>,
+    instance_name: &str,
+    isolation: &Isolation,
+) -> Result<Box<dyn Simulator>, FmiError> {
+    match isolation {
+        Isolation::InProcess => instantiate(fmu, kind, instance_name),
+        Isolation::Worker { program, args } => Ok(Box::new(worker::Remote::start(
+            program,
+            args,
+            fmu,
+            kind,
+            instance_name,
+        )?)),
+    }
+}
+
 /// An FMU unpacked into a temporary folder (removed when dropped).
 pub struct Fmu {
     pub path: PathBuf,
     pub description: ModelDescription,
-    folder: tempfile::TempDir,
+    folder: Folder,
+}
+
+enum Folder {
+    /// Ours: removed when the Fmu is dropped.
+    Temporary(tempfile::TempDir),
+    /// Unpacked by another process, which removes it.
+    Borrowed(PathBuf),
 }
 
 impl Fmu {
@@ -137,19 +173,29 @@ impl Fmu {
             .map_err(|e| fail(format!("cannot unpack ({e})")))?;
         zip.extract(folder.path())
             .map_err(|e| fail(format!("cannot unpack ({e})")))?;
-        let xml = std::fs::read_to_string(folder.path().join("modelDescription.xml"))
-            .map_err(|_| fail("not an FMU: no modelDescription.xml at its root".into()))?;
-        let description = ModelDescription::parse(&xml).map_err(|e| fail(e.to_string()))?;
+        let description = read_description(path, folder.path())?;
         Ok(Self {
             path: path.to_path_buf(),
             description,
-            folder,
+            folder: Folder::Temporary(folder),
+        })
+    }
+
+    /// An FMU that another process (the one that started a worker) unpacked into `folder`.
+    pub fn unpacked(path: &Path, folder: &Path) -> Result<Self, FmiError> {
+        Ok(Self {
+            path: path.to_path_buf(),
+            description: read_description(path, folder)?,
+            folder: Folder::Borrowed(folder.to_path_buf()),
         })
     }
 
     /// The unpacked folder.
     pub fn folder(&self) -> &Path {
-        self.folder.path()
+        match &self.folder {
+            Folder::Temporary(t) => t.path(),
+            Folder::Borrowed(p) => p,
+        }
     }
 
     /// `binaries/linux64/<modelIdentifier>.so`, which must exist.
@@ -186,4 +232,14 @@ impl Fmu {
     pub fn resource_uri(&self) -> String {
         format!("file://{}/resources", self.folder().display())
     }
+}
+
+fn read_description(path: &Path, folder: &Path) -> Result<ModelDescription, FmiError> {
+    let fail = |message: String| FmiError::File {
+        file: path.display().to_string(),
+        message,
+    };
+    let xml = std::fs::read_to_string(folder.join("modelDescription.xml"))
+        .map_err(|_| fail("not an FMU: no modelDescription.xml at its root".into()))?;
+    ModelDescription::parse(&xml).map_err(|e| fail(e.to_string()))
 }

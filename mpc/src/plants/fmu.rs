@@ -5,6 +5,7 @@
 //! ```toml
 //! floor_area = 140.0          # m2, for the KPIs per floor area
 //! interface = "model-exchange" # optional; default co-simulation where the FMU has it
+//! in_process = true           # optional; default false: the FMU runs in a worker process
 //! [outputs]                   # fsid name = FMU variable (unit K or degC)
 //! T_living = "living.TAir"
 //! [inputs]                    # fsid name = FMU variable (W)
@@ -16,7 +17,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use fmi::{Fmu, Kind, Simulator, VariableType};
+use fmi::{Fmu, Isolation, Kind, Simulator, VariableType};
 use serde::Deserialize;
 
 use crate::plant::{Plant, PlantError};
@@ -27,6 +28,9 @@ pub struct PlantMap {
     pub floor_area: f64,
     #[serde(default)]
     pub interface: Option<MapInterface>,
+    /// Run the FMU inside fsid: faster, but a crash in it ends fsid.
+    #[serde(default)]
+    pub in_process: bool,
     pub outputs: BTreeMap<String, String>,
     pub inputs: BTreeMap<String, String>,
     #[serde(default)]
@@ -74,7 +78,12 @@ pub struct FmuPlant {
 
 impl FmuPlant {
     /// Opens the FMU, sets the map's parameters and initializes it at `start`.
-    pub fn new(path: &Path, map: &PlantMap, start: f64) -> Result<Self, String> {
+    pub fn new(
+        path: &Path,
+        map: &PlantMap,
+        start: f64,
+        isolation: &Isolation,
+    ) -> Result<Self, String> {
         let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
         let file = path.display().to_string();
         let real = |name: &str, role: &str| -> Result<(u32, Option<String>), String> {
@@ -113,7 +122,7 @@ impl FmuPlant {
             MapInterface::ModelExchange => Kind::ModelExchange,
         });
         let mut instance =
-            fmi::instantiate(&fmu, kind, "fsid").map_err(|e| format!("{file}: {e}"))?;
+            fmi::start(&fmu, kind, "fsid", isolation).map_err(|e| format!("{file}: {e}"))?;
         for (name, value) in &map.parameters {
             let (r, _) = real(name, "a parameter")?;
             instance
