@@ -104,7 +104,7 @@ struct DemoCli {
 struct DeployCli {
     /// The model file from `fsid fit` (its aggregate is the controller model).
     model: PathBuf,
-    /// The plant: `emulator` (the built-in house, or --building) or `fmu:PATH.fmu` (FMI 2.0 co-simulation, with --plant-map).
+    /// The plant: `emulator` (the built-in house, or --building), `fmu:PATH.fmu` (FMI 2.0, with --plant-map) or `dymola` (with --plant-map and its [dymola] table).
     #[arg(long, default_value = "emulator")]
     plant: String,
     /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone>, and the floor area (TOML).
@@ -248,7 +248,7 @@ struct ExciteCli {
     /// Building file (TOML; default: the built-in nine-zone house).
     #[arg(long, value_name = "FILE")]
     building: Option<PathBuf>,
-    /// The plant: `emulator`, or `fmu:PATH.fmu` with --plant-map (the heat split equally over its zones).
+    /// The plant: `emulator`, `fmu:PATH.fmu` or `dymola`, the last two with --plant-map (the heat split equally over their zones).
     #[arg(long, default_value = "emulator")]
     plant: String,
     /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone> (TOML, as for deploy-mpc).

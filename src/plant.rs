@@ -1,12 +1,14 @@
 //! Where the plant comes from, for `excite` and `deploy-mpc`: fsid's
 //! emulator in process (`--plant emulator`, the built-in house or
-//! `--building`), or an FMI 2.0 co-simulation FMU (`--plant fmu:PATH.fmu`
-//! with `--plant-map MAP.toml`).
+//! `--building`), an FMI 2.0 FMU (`--plant fmu:PATH.fmu` with
+//! `--plant-map MAP.toml`), or Dymola (`--plant dymola` with a plant map
+//! that has a `[dymola]` table).
 
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Result};
 use mpc::plant::Plant;
+use mpc::plants::dymola::DymolaPlant;
 use mpc::plants::emulator::EmulatorPlant;
 use mpc::plants::fmu::{FmuPlant, PlantMap};
 use weather::Weather;
@@ -15,6 +17,7 @@ use weather::Weather;
 pub enum PlantKind {
     Emulator(emulator::Building),
     Fmu { path: PathBuf, map: PlantMap },
+    Dymola(PlantMap),
 }
 
 impl PlantKind {
@@ -26,15 +29,30 @@ impl PlantKind {
         if plant == "emulator" {
             return Ok(PlantKind::Emulator(crate::excite::load_building(building)?));
         }
-        let Some(path) = plant.strip_prefix("fmu:") else {
-            bail!("--plant {}: expected `emulator` or `fmu:PATH.fmu`", plant);
+        let read_map = || -> Result<PlantMap> {
+            let map = plant_map
+                .as_ref()
+                .ok_or_else(|| anyhow!("--plant {}: this plant needs --plant-map MAP.toml (which variable is each T_<zone> and Q_<zone>)", plant))?;
+            PlantMap::read(map).map_err(|e| anyhow!(e))
         };
-        let map = plant_map
-            .as_ref()
-            .ok_or_else(|| anyhow!("--plant {}: an FMU plant needs --plant-map MAP.toml (which FMU variable is each T_<zone> and Q_<zone>)", plant))?;
+        if plant == "dymola" {
+            let map = read_map()?;
+            if map.dymola.is_none() {
+                bail!(
+                    "--plant dymola: the plant map has no [dymola] table (command, model, workdir)"
+                );
+            }
+            return Ok(PlantKind::Dymola(map));
+        }
+        let Some(path) = plant.strip_prefix("fmu:") else {
+            bail!(
+                "--plant {}: expected `emulator`, `fmu:PATH.fmu` or `dymola`",
+                plant
+            );
+        };
         Ok(PlantKind::Fmu {
             path: PathBuf::from(path),
-            map: PlantMap::read(map).map_err(|e| anyhow!(e))?,
+            map: read_map()?,
         })
     }
 
@@ -42,7 +60,7 @@ impl PlantKind {
     pub fn zones(&self) -> Result<Vec<String>> {
         match self {
             PlantKind::Emulator(b) => Ok(b.zones.iter().map(|z| z.name.clone()).collect()),
-            PlantKind::Fmu { map, .. } => {
+            PlantKind::Fmu { map, .. } | PlantKind::Dymola(map) => {
                 let strip = |names: Vec<&String>, prefix: &str| -> Result<Vec<String>> {
                     names
                         .iter()
@@ -65,7 +83,7 @@ impl PlantKind {
     pub fn floor_area(&self) -> f64 {
         match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).sum(),
-            PlantKind::Fmu { map, .. } => map.floor_area,
+            PlantKind::Fmu { map, .. } | PlantKind::Dymola(map) => map.floor_area,
         }
     }
 
@@ -73,7 +91,7 @@ impl PlantKind {
     pub fn floor_areas(&self) -> Result<Vec<f64>> {
         Ok(match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).collect(),
-            PlantKind::Fmu { map, .. } => {
+            PlantKind::Fmu { map, .. } | PlantKind::Dymola(map) => {
                 let n = self.zones()?.len();
                 vec![map.floor_area / n as f64; n]
             }
@@ -92,6 +110,9 @@ impl PlantKind {
             PlantKind::Fmu { path, map } => {
                 let isolation = isolation(map.in_process)?;
                 Box::new(FmuPlant::new(path, map, start, &isolation).map_err(|e| anyhow!(e))?)
+            }
+            PlantKind::Dymola(map) => {
+                Box::new(DymolaPlant::new(map, start).map_err(|e| anyhow!(e))?)
             }
         })
     }

@@ -127,3 +127,69 @@ fn excite_refuses_an_unknown_sensor_and_a_bad_building() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("b.toml"));
     assert!(!dir.path().join("data.csv").exists());
 }
+
+/// Dymola's protocol as a plant, against the stand-in for Dymola (built
+/// beside fsid by `cargo test --workspace`): the thermostat holds its band
+/// only if each dymosim run starts from the last run's final state.
+#[test]
+fn excite_drives_a_dymola_plant() {
+    let standin =
+        std::path::Path::new(env!("CARGO_BIN_EXE_fsid")).with_file_name("dymosim-standin");
+    assert!(
+        standin.is_file(),
+        "{} is missing: build it with `cargo build -p dymola` (cargo test --workspace does)",
+        standin.display()
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let map = format!(
+        "floor_area = 40.0\n[dymola]\ncommand = [\"{}\"]\nmodel = \"FsidStandIn.TwoNode\"\nworkdir = \"run\"\n[outputs]\nT_room = \"T_zone\"\n[inputs]\nQ_room = \"Q_heat\"\n",
+        standin.display()
+    );
+    std::fs::write(d.join("map.toml"), map).unwrap();
+    let args = [
+        "-q",
+        "excite",
+        "--days",
+        "1",
+        "--plant",
+        "dymola",
+        "--plant-map",
+        "map.toml",
+        "--sensor",
+        "room",
+        "-o",
+        "x.csv",
+    ];
+    let out = fsid(&args, d);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("x.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next(),
+        Some("time,Ta,Isol,T_room,Q_room,Ttrue_room")
+    );
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 24);
+    // From 20 degC at the start of the warm-up day, held in 21..23 since.
+    for r in &rows {
+        assert!((20.5..23.5).contains(&r[5]), "{r:?}");
+    }
+    assert!(rows.iter().any(|r| r[4] > 0.0) && rows.iter().any(|r| r[4] < 3000.0));
+    // One dymosim run per minute, the warm-up day before t = 0: the last from a day less a minute.
+    let dsin = std::fs::read_to_string(d.join("run/dsin.txt")).unwrap();
+    let start = dsin
+        .lines()
+        .skip_while(|l| !l.starts_with("double experiment"))
+        .nth(1)
+        .unwrap();
+    let start: f64 = start.split_whitespace().next().unwrap().parse().unwrap();
+    assert_eq!(start, 86_400.0 - 60.0);
+}

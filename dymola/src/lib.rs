@@ -261,9 +261,11 @@ pub struct Session {
 
 impl Session {
     /// Translates the model and initializes it at `start` by the `.mos` script.
-    pub fn start(config: Config, start: f64) -> Result<Self, DymolaError> {
+    pub fn start(mut config: Config, start: f64) -> Result<Self, DymolaError> {
+        std::fs::create_dir_all(&config.workdir).map_err(io(&config.workdir))?;
+        // Absolute, since the tools run inside it and are handed paths into it.
+        config.workdir = config.workdir.canonicalize().map_err(io(&config.workdir))?;
         let dir = &config.workdir;
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
         let zeros = vec![0.0; config.inputs.len()];
         write(
             &dir.join("dsu.txt"),

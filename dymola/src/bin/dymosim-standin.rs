@@ -9,7 +9,8 @@
 //! dsfinal.txt and a `dymosim` that runs this program as dymosim.
 //! As dymosim: `dymosim -s dsin.txt dsres.mat` simulates the experiment in
 //! dsin.txt with the inputs of dsu.txt (linear between rows, as Dymola
-//! reads them) and writes dsres.mat and dsfinal.txt.
+//! reads them) and writes dsres.mat and dsfinal.txt. Without a `T_out`
+//! column the outside stays at the parameter `T_out0`.
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -17,11 +18,12 @@ use std::process::ExitCode;
 use dymola::{mat4, read_inputs, Experiment};
 
 const MODEL: &str = "FsidStandIn.TwoNode";
-const PARAMETERS: [(&str, f64); 4] = [
+const PARAMETERS: [(&str, f64); 5] = [
     ("C_zone", 1e6),
     ("C_wall", 1e7),
     ("R_zw", 0.005),
     ("R_wo", 0.01),
+    ("T_out0", 278.15),
 ];
 const STATES: [&str; 2] = ["zone.T", "wall.T"];
 const INPUTS: [&str; 2] = ["Q_heat", "T_out"];
@@ -117,10 +119,10 @@ fn quoted(s: &str) -> Option<String> {
 /// The model from the experiment's start to its stop, then the files.
 fn simulate(mut experiment: Experiment, result: &str) -> Result<(), String> {
     let get = |e: &Experiment, n: &str| e.value(n).ok_or(format!("dsin.txt has no {n}"));
-    let [cz, cw, rzw, rwo] = PARAMETERS.map(|(n, _)| get(&experiment, n));
-    let (cz, cw, rzw, rwo) = (cz?, cw?, rzw?, rwo?);
+    let [cz, cw, rzw, rwo, t_out0] = PARAMETERS.map(|(n, _)| get(&experiment, n));
+    let (cz, cw, rzw, rwo, t_out0) = (cz?, cw?, rzw?, rwo?, t_out0?);
     let mut x = [get(&experiment, STATES[0])?, get(&experiment, STATES[1])?];
-    let inputs = Inputs::read()?;
+    let inputs = Inputs::read(t_out0)?;
     let (start, stop, n) = (
         experiment.start(),
         experiment.stop(),
@@ -192,25 +194,22 @@ struct Inputs {
 }
 
 impl Inputs {
-    fn read() -> Result<Self, String> {
+    fn read(t_out0: f64) -> Result<Self, String> {
         let Ok(text) = std::fs::read_to_string("dsu.txt") else {
             return Ok(Self {
                 time: vec![0.0],
-                rows: vec![[0.0, 0.0]],
+                rows: vec![[0.0, t_out0]],
             });
         };
         let (names, time, rows) = read_inputs(&text, "dsu.txt").map_err(|e| e.to_string())?;
-        let column = |n: &str| {
-            names
-                .iter()
-                .position(|m| m == n)
-                .ok_or(format!("dsu.txt has no input {n}"))
-        };
-        let (q, ta) = (column(INPUTS[0])?, column(INPUTS[1])?);
-        Ok(Self {
-            time,
-            rows: rows.iter().map(|r| [r[q], r[ta]]).collect(),
-        })
+        let column = |n: &str| names.iter().position(|m| m == n);
+        let q = column(INPUTS[0]).ok_or(format!("dsu.txt has no input {}", INPUTS[0]))?;
+        let ta = column(INPUTS[1]);
+        let rows = rows
+            .iter()
+            .map(|r| [r[q], ta.map_or(t_out0, |c| r[c])])
+            .collect();
+        Ok(Self { time, rows })
     }
 
     fn at(&self, t: f64) -> [f64; 2] {

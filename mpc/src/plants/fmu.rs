@@ -35,6 +35,9 @@ pub struct PlantMap {
     pub inputs: BTreeMap<String, String>,
     #[serde(default)]
     pub parameters: BTreeMap<String, f64>,
+    /// For a Dymola plant: how to run Dymola ([`crate::plants::dymola`]).
+    #[serde(default)]
+    pub dymola: Option<crate::plants::dymola::DymolaSection>,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
