@@ -203,11 +203,10 @@ pub fn inputs_file(names: &[String], time: &[f64], rows: &[Vec<f64>]) -> String 
     textmatrix::write(&[aclass, Matrix::text("names", all), data])
 }
 
-/// The input trajectories of a dsu.txt: (names after time, times, rows).
-pub fn read_inputs(
-    text: &str,
-    file: &str,
-) -> Result<(Vec<String>, Vec<f64>, Vec<Vec<f64>>), DymolaError> {
+/// The input trajectories of a dsu.txt: names (after `time`), times, one row of values per time.
+pub type InputTable = (Vec<String>, Vec<f64>, Vec<Vec<f64>>);
+
+pub fn read_inputs(text: &str, file: &str) -> Result<InputTable, DymolaError> {
     let m = textmatrix::parse(text, file)?;
     let missing = |n: &str| DymolaError::Result {
         file: file.into(),

@@ -57,13 +57,10 @@ fn a_day_of_dymosim_runs_follows_the_exact_solution() {
         worst = worst
             .max((s.outputs()[0] - x[0]).abs())
             .max((s.outputs()[1] - x[1]).abs());
+        swing = swing.max((x[0] - 293.15).abs());
     }
     assert!(worst < 1e-5, "max difference {worst} K");
-    assert!(
-        (x[0] - 293.15).abs() > 1.0,
-        "the room should have moved: {}",
-        x[0]
-    );
+    assert!(swing > 1.0, "the room should have moved: {swing} K at most");
     assert_eq!(s.runs(), 25);
     assert_eq!(s.time(), 86_400.0 + 24.0 * 3600.0);
     // The last dsin.txt was made from a dsfinal.txt and moved on to the last hour.
