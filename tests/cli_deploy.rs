@@ -297,6 +297,6 @@ fn an_fmu_plant_closes_the_same_loop() {
             "bad",
         ],
         dir,
-        "an FMU plant needs --plant-map",
+        "this plant needs --plant-map",
     );
 }

@@ -132,7 +132,7 @@ fn excite_drives_an_fmu_plant() {
     assert!(rows.iter().any(|r| r[6] > 0.0), "the thermostat heats");
     let out = fsid(&["excite", "--plant", "fmu:house.fmu", "-o", "y.csv"], d);
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("an FMU plant needs --plant-map"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("this plant needs --plant-map"));
 }
 
 #[path = "../fmi/tests/common/mod.rs"]
