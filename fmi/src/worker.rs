@@ -11,8 +11,10 @@
 //! all little-endian.
 
 use std::io::{BufReader, BufWriter, Read, Write};
+use std::os::fd::AsRawFd;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::time::{Duration, Instant};
 
 use crate::{FmiError, Fmu, Kind, Simulator};
 
@@ -142,12 +144,79 @@ impl<R: Read> In<R> {
     }
 }
 
+/// How long a reader polls before it sleeps: an answer usually comes within
+/// microseconds, and a process put to sleep and woken again costs tens of
+/// them (measured: 50 us per round trip through blocking pipes, 2 vCPUs).
+const SPIN: Duration = Duration::from_micros(200);
+
+/// A pipe's read end, read without sleeping for the first [`SPIN`], then in poll(2).
+struct SpinRead<T: AsRawFd> {
+    pipe: T,
+}
+
+#[repr(C)]
+struct PollFd {
+    fd: i32,
+    events: i16,
+    revents: i16,
+}
+
+unsafe extern "C" {
+    fn fcntl(fd: i32, cmd: i32, ...) -> i32;
+    fn read(fd: i32, buf: *mut u8, count: usize) -> isize;
+    fn poll(fds: *mut PollFd, nfds: u64, timeout: i32) -> i32;
+}
+
+impl<T: AsRawFd> SpinRead<T> {
+    fn new(pipe: T) -> std::io::Result<Self> {
+        const F_GETFL: i32 = 3;
+        const F_SETFL: i32 = 4;
+        const O_NONBLOCK: i32 = 0o4000;
+        let fd = pipe.as_raw_fd();
+        let flags = unsafe { fcntl(fd, F_GETFL) };
+        if flags < 0 || unsafe { fcntl(fd, F_SETFL, flags | O_NONBLOCK) } < 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+        Ok(Self { pipe })
+    }
+}
+
+impl<T: AsRawFd> Read for SpinRead<T> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let fd = self.pipe.as_raw_fd();
+        let start = Instant::now();
+        loop {
+            let n = unsafe { read(fd, buf.as_mut_ptr(), buf.len()) };
+            if n >= 0 {
+                return Ok(n as usize);
+            }
+            let e = std::io::Error::last_os_error();
+            match e.kind() {
+                std::io::ErrorKind::WouldBlock => {}
+                std::io::ErrorKind::Interrupted => continue,
+                _ => return Err(e),
+            }
+            if start.elapsed() < SPIN {
+                std::hint::spin_loop();
+                continue;
+            }
+            const POLLIN: i16 = 1;
+            let mut p = PollFd {
+                fd,
+                events: POLLIN,
+                revents: 0,
+            };
+            unsafe { poll(&mut p, 1, -1) };
+        }
+    }
+}
+
 /// The caller's side: a simulator in a worker process.
 pub struct Remote {
     child: Child,
     /// None once dropped: closing it ends the worker's loop.
     to: Option<Out<BufWriter<ChildStdin>>>,
-    from: In<BufReader<ChildStdout>>,
+    from: In<BufReader<SpinRead<ChildStdout>>>,
     time: f64,
     /// Set once the worker died: its status, for every later call.
     dead: Option<String>,
@@ -182,7 +251,13 @@ impl Remote {
         let to = Some(Out(BufWriter::new(
             child.stdin.take().expect("piped stdin"),
         )));
-        let from = In(BufReader::new(child.stdout.take().expect("piped stdout")));
+        let stdout = SpinRead::new(child.stdout.take().expect("piped stdout")).map_err(|e| {
+            FmiError::File {
+                file: file.clone(),
+                message: format!("cannot set up the FMU worker's pipe ({e})"),
+            }
+        })?;
+        let from = In(BufReader::new(stdout));
         let mut remote = Self {
             child,
             to,
@@ -289,7 +364,7 @@ impl Remote {
     fn read<T>(
         &mut self,
         op: Op,
-        f: impl FnOnce(&mut In<BufReader<ChildStdout>>) -> std::io::Result<T>,
+        f: impl FnOnce(&mut In<BufReader<SpinRead<ChildStdout>>>) -> std::io::Result<T>,
     ) -> Result<T, FmiError> {
         f(&mut self.from).map_err(|_| self.died(op))
     }
@@ -571,5 +646,5 @@ pub fn serve_stdio() -> std::io::Result<()> {
         return Err(std::io::Error::last_os_error());
     }
     let output = unsafe { std::fs::File::from_raw_fd(answers) };
-    serve(std::io::stdin().lock(), output)
+    serve(SpinRead::new(std::io::stdin())?, output)
 }
