@@ -151,11 +151,12 @@ impl SettingsEcho {
 pub fn run(args: DeployArgs) -> Result<Deployed> {
     let clock = Instant::now();
     let setup = Setup::new(&args)?;
+    // The plant is first built here (warmed up); a plant that cannot start leaves no folder behind.
+    let mut sim = setup.mpc_simulation(&args)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
     let steps = (args.days * 86_400.0 / args.step).round() as usize;
     let bar = crate::progress::bar(steps, "MPC", args.quiet);
-    let mut sim = setup.mpc_simulation(&args)?;
     let outcome = sim.run(&mut || bar.inc(1));
     bar.finish_and_clear();
     let baseline = if args.baseline {
@@ -261,8 +262,8 @@ impl Setup {
     fn check(&self, args: &DeployArgs) -> Result<()> {
         let name = args.model.display();
         let ss = &self.aggregate.state_space;
-        let plant = self.plant(args.start)?;
-        Wiring::new(&ss.inputs, &ss.outputs, plant.inputs(), plant.outputs())
+        let (outputs, inputs) = self.plant.signals()?;
+        Wiring::new(&ss.inputs, &ss.outputs, &inputs, &outputs)
             .map_err(|e| anyhow!("{name}: {e}"))?;
         if ss.d.iter().any(|v| *v != 0.0) {
             bail!("{name}: the aggregate has a direct feedthrough (D != 0); the MPC needs a strictly proper model");

@@ -80,6 +80,17 @@ impl PlantKind {
         }
     }
 
+    /// The plant's (outputs, inputs) as the built plant will name them,
+    /// known without building it (for an FMU: without starting it, for
+    /// Dymola: without translating).
+    pub fn signals(&self) -> Result<(Vec<String>, Vec<String>)> {
+        let zones = self.zones()?;
+        Ok((
+            zones.iter().map(|z| format!("T_{z}")).collect(),
+            zones.iter().map(|z| format!("Q_{z}")).collect(),
+        ))
+    }
+
     pub fn floor_area(&self) -> f64 {
         match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).sum(),
