@@ -287,7 +287,10 @@ fn an_fmu_plant_closes_the_same_loop() {
         dir,
         "house.fmu: no variable `hall.T` (T_hall in the plant map)",
     );
-    assert!(!dir.join("bad").exists(), "no output folder for a plant that did not start");
+    assert!(
+        !dir.join("bad").exists(),
+        "no output folder for a plant that did not start"
+    );
     fails_with(
         &[
             "deploy-mpc",

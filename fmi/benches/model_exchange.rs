@@ -1,0 +1,37 @@
+//! Model exchange's cost: the thermostat test FMU (`tests/fmus/thermostat.c`,
+//! a room with 58 state events, a time event and a step event a day)
+//! integrated by fsid over one day, at 60 s and at 3600 s communication
+//! steps. Median of 5 days. Run: `cargo bench -p fmi --bench model_exchange`.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::time::Instant;
+
+use fmi::{Fmu, ModelExchange, Simulator};
+
+fn main() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(&common::build("thermostat", dir.path())).unwrap();
+    for step in [60.0, 3600.0] {
+        let mut times = vec![];
+        let mut last = None;
+        for _ in 0..5 {
+            let mut me = ModelExchange::new(&fmu, "bench").unwrap();
+            me.enter_initialization(0.0, None, Some(1e-6)).unwrap();
+            me.exit_initialization().unwrap();
+            let clock = Instant::now();
+            while me.time() < 86_400.0 - 1e-6 {
+                me.do_step(step).unwrap();
+            }
+            times.push(clock.elapsed().as_secs_f64() * 1e3);
+            last = Some((me.statistics(), me.events));
+        }
+        times.sort_by(f64::total_cmp);
+        let (stats, events) = last.unwrap();
+        println!(
+            "communication step {step} s: one day in {:.2} ms; {} steps, {} rejected, {} derivative calls, {} state events",
+            times[2], stats.steps, stats.rejected, stats.derivative_calls, events.state
+        );
+    }
+}
