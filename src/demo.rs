@@ -10,7 +10,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use identify::Settings;
 
-use crate::deploy::{self, DeployArgs};
+use crate::deploy;
 use crate::excite::{self, ExciteArgs};
 use crate::fit::{self, FitArgs};
 use crate::report::{self, Html};
@@ -87,7 +87,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
             "4/4 deploy-mpc: 1 December to 31 March, hourly steps over a day ahead (the paper's), and the thermostat"
         },
     );
-    let mut d = DeployArgs::defaults(model.clone(), out.join("mpc"));
+    let mut d = crate::deploy_defaults(&model, &out.join("mpc"))?;
     d.baseline = true;
     d.quiet = args.quiet;
     if args.quick {

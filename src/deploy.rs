@@ -61,39 +61,6 @@ pub struct DeployArgs {
     pub quiet: bool,
 }
 
-impl DeployArgs {
-    /// The paper's example: 1 December to 31 March, hourly steps over 24 hours
-    /// (the CLI's defaults, `fsid deploy-mpc --help`).
-    pub fn defaults(model: PathBuf, out: PathBuf) -> Self {
-        Self {
-            model,
-            plant: "emulator".into(),
-            plant_map: None,
-            building: None,
-            weather: None,
-            start: 334.0 * 86_400.0,
-            days: 121.0,
-            step: 3600.0,
-            horizon: 24,
-            checkpoints: 1,
-            comfort: None,
-            price: None,
-            forecast: "perfect".into(),
-            baseline: false,
-            formulation: Formulation::Condensed,
-            weight: LpSettings::default().weight,
-            u_max: 2000.0,
-            p0: 4.0,
-            observer_noise: 0.1,
-            margin: 0.2,
-            noise: 0.3,
-            seed: 1,
-            out,
-            quiet: false,
-        }
-    }
-}
-
 /// Warm-up before the start, s: the paper's one day, under the thermostat.
 const WARM_UP: f64 = 86_400.0;
 /// The observer's unmeasured states at the first step, degC (the paper's).

@@ -100,7 +100,10 @@ struct DemoCli {
     out: PathBuf,
 }
 
-#[derive(Args)]
+/// `Parser` as well as `Args`: the demo parses its deploy-mpc run from
+/// these same attributes, so the defaults have one source.
+#[derive(Parser)]
+#[command(name = "deploy-mpc")]
 struct DeployCli {
     /// The model file from `fsid fit` (its aggregate is the controller model).
     model: PathBuf,
@@ -572,37 +575,54 @@ fn run(cli: Cli) -> Result<()> {
         }),
         Command::DeployMpc(d) => {
             let quiet = cli.quiet;
-            let deployed = deploy::run(deploy::DeployArgs {
-                model: d.model,
-                plant: d.plant,
-                plant_map: d.plant_map,
-                building: d.building,
-                weather: d.weather,
-                start: parse_start(&d.start)?,
-                days: d.days,
-                step: d.step,
-                horizon: d.horizon,
-                checkpoints: d.checkpoints,
-                comfort: d.comfort,
-                price: d.price,
-                forecast: d.forecast,
-                baseline: d.baseline,
-                formulation: parse_formulation(&d.formulation)?,
-                weight: d.weight,
-                u_max: d.u_max,
-                p0: d.p0,
-                observer_noise: d.observer_noise,
-                margin: d.margin,
-                noise: d.noise,
-                seed: d.seed,
-                out: d.out.clone(),
-                quiet,
-            })?;
+            let out = d.out.clone();
+            let deployed = deploy::run(deploy_args(d, quiet)?)?;
             if !quiet {
                 print!("{}", deploy::summary(&deployed));
-                println!("wrote {} ({:.1} s)", d.out.display(), deployed.seconds);
+                println!("wrote {} ({:.1} s)", out.display(), deployed.seconds);
             }
             Ok(())
         }
     }
+}
+
+/// What `deploy-mpc`'s command line asks for, checked.
+fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
+    Ok(deploy::DeployArgs {
+        model: d.model,
+        plant: d.plant,
+        plant_map: d.plant_map,
+        building: d.building,
+        weather: d.weather,
+        start: parse_start(&d.start)?,
+        days: d.days,
+        step: d.step,
+        horizon: d.horizon,
+        checkpoints: d.checkpoints,
+        comfort: d.comfort,
+        price: d.price,
+        forecast: d.forecast,
+        baseline: d.baseline,
+        formulation: parse_formulation(&d.formulation)?,
+        weight: d.weight,
+        u_max: d.u_max,
+        p0: d.p0,
+        observer_noise: d.observer_noise,
+        margin: d.margin,
+        noise: d.noise,
+        seed: d.seed,
+        out: d.out,
+        quiet,
+    })
+}
+
+/// `deploy-mpc MODEL --out OUT` with the command line's defaults otherwise, for the demo.
+fn deploy_defaults(model: &std::path::Path, out: &std::path::Path) -> Result<deploy::DeployArgs> {
+    let cli = DeployCli::try_parse_from([
+        std::ffi::OsStr::new("deploy-mpc"),
+        model.as_os_str(),
+        std::ffi::OsStr::new("--out"),
+        out.as_os_str(),
+    ])?;
+    deploy_args(cli, false)
 }

@@ -262,3 +262,74 @@ fn in_process_and_in_a_worker_the_trajectory_is_the_same() {
     };
     assert_eq!(run(&[], "worker.csv"), run(&["--in-process"], "inside.csv"));
 }
+
+/// A model-exchange FMU with an input, as a plant: `fmu simulate --inputs`
+/// against the exact solution, and `excite` closing the thermostat's loop
+/// through it (the inputs set in continuous time, the integration restarted).
+#[test]
+fn a_model_exchange_fmu_takes_inputs_and_serves_as_a_plant() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("room", d);
+    // 2 kW from t = 1 h: from 20 degC towards 5, then towards 25 (tau = 10 000 s).
+    std::fs::write(d.join("in.csv"), "time,Q\n0,0\n3600,2000\n").unwrap();
+    let out = fsid(
+        &[
+            "fmu", "simulate", "room.fmu", "--stop", "7200", "--step", "600", "--inputs", "in.csv",
+            "--set", "C=1e6", "--out", "r.csv",
+        ],
+        d,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("r.csv")).unwrap();
+    let last: f64 = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let at_1h = 278.15 + 15.0 * (-0.36f64).exp();
+    let exact = 298.15 + (at_1h - 298.15) * (-0.36f64).exp();
+    assert!((last - exact).abs() < 1e-4, "{last} vs {exact}");
+
+    let map = "floor_area = 20.0\ninterface = \"model-exchange\"\n[outputs]\nT_room = \"T\"\n[inputs]\nQ_room = \"Q\"\n[parameters]\nC = 5e5\n";
+    std::fs::write(d.join("map.toml"), map).unwrap();
+    let out = fsid(
+        &[
+            "-q",
+            "excite",
+            "--days",
+            "1",
+            "--plant",
+            "fmu:room.fmu",
+            "--plant-map",
+            "map.toml",
+            "--sensor",
+            "room",
+            "-o",
+            "x.csv",
+        ],
+        d,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(d.join("x.csv")).unwrap();
+    let truth: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').last().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(truth.len(), 24);
+    // The thermostat's band, 21..23 degC, held by 3 kW against 5 degC outside through 10 mK/W.
+    assert!(truth.iter().all(|t| (20.8..23.2).contains(t)), "{truth:?}");
+}

@@ -270,11 +270,12 @@ impl Simulator for ModelExchange {
             .restart(&mut system, t, &x)
             .map_err(|e| integration_error(e, t))?;
         loop {
-            let target = match self.next_time_event {
-                // The standard has nextEventTime in the future; a stale one is ignored.
-                Some(te) if te < t_end && te > self.time => te,
-                _ => t_end,
-            };
+            // A time event in this step, the end included (the standard has
+            // nextEventTime in the future; one that is not is ignored).
+            let due = self
+                .next_time_event
+                .filter(|te| *te <= t_end && *te > self.time);
+            let target = due.unwrap_or(t_end);
             let (mut system, integrator) = self.system();
             let integrator = integrator
                 .as_mut()
@@ -285,7 +286,7 @@ impl Simulator for ModelExchange {
             let (t, x) = (integrator.t, integrator.x.as_slice().to_vec());
             self.time = t;
             let step_event = self.completed_step(t, &x)?;
-            let time_event = stop == Stop::Reached && target < t_end;
+            let time_event = stop == Stop::Reached && due.is_some();
             let state_event = matches!(stop, Stop::StateEvent { .. });
             self.events.time += time_event as usize;
             self.events.state += state_event as usize;

@@ -69,10 +69,11 @@ impl Room {
     }
 }
 
-fn simulate(step: f64) -> (Vec<f64>, Vec<f64>, ModelExchange) {
+fn simulate(step: f64, t_step: f64) -> (Vec<f64>, Vec<f64>, ModelExchange) {
     let dir = tempfile::tempdir().unwrap();
     let fmu = Fmu::open(&common::build("thermostat", dir.path())).unwrap();
     let mut me = ModelExchange::new(&fmu, "room").unwrap();
+    me.set_real(&[12], &[t_step]).unwrap();
     me.enter_initialization(0.0, None, Some(1e-8)).unwrap();
     me.exit_initialization().unwrap();
     let (mut times, mut temps) = (vec![], vec![]);
@@ -95,7 +96,7 @@ fn worst(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn a_thermostat_day_matches_the_exact_solution_through_every_event() {
-    let (times, temps, mut me) = simulate(60.0);
+    let (times, temps, mut me) = simulate(60.0, ROOM.t_step);
     let (exact, switches) = ROOM.exact(&times);
     assert!(switches > 20, "the test should switch often: {switches}");
     let error = worst(&temps, &exact);
@@ -114,12 +115,26 @@ fn a_thermostat_day_matches_the_exact_solution_through_every_event() {
 
 #[test]
 fn events_inside_long_communication_steps_are_found_too() {
-    let (times, temps, me) = simulate(3600.0);
+    let (times, temps, me) = simulate(3600.0, ROOM.t_step);
     assert_eq!(times.len(), 24);
     let (exact, switches) = ROOM.exact(&times);
     let error = worst(&temps, &exact);
     assert!(error < 2e-3, "max error {error} K; {:?}", me.statistics());
     assert_eq!(me.events.state, 2 * switches);
+}
+
+#[test]
+fn a_time_event_on_a_communication_point_is_not_lost() {
+    // The outside steps at 3600 s, the end of the 60th minute.
+    let (times, temps, me) = simulate(60.0, 3600.0);
+    let room = Room {
+        t_step: 3600.0,
+        ..ROOM
+    };
+    let (exact, _) = room.exact(&times);
+    assert_eq!(me.events.time, 1);
+    let error = worst(&temps, &exact);
+    assert!(error < 2e-3, "max error {error} K");
 }
 
 #[test]
