@@ -117,8 +117,9 @@ impl TrBdf2 {
         Ok(me)
     }
 
-    /// Starts again from (t, x) after a discontinuity (an event, new inputs),
-    /// keeping the step size as a guess and the Jacobian until it fails.
+    /// Starts again from (t, x) after a discontinuity of the state or the
+    /// dynamics (an event): the step from the derivatives there, no larger
+    /// than the last; the Jacobian is kept until it fails.
     pub fn restart<S: Ode>(
         &mut self,
         system: &mut S,
@@ -127,18 +128,35 @@ impl TrBdf2 {
     ) -> Result<(), IntegratorError<S::Error>> {
         self.t = t;
         self.x.copy_from_slice(x);
-        self.eval(system, t, &self.x.clone()).map(|f| self.f = f)?;
-        system
-            .indicators(t, x, &mut self.z)
-            .map_err(IntegratorError::System)?;
-        let scale = self.norm(&self.f, &self.x, &self.x);
-        let guess = if scale > 0.0 { 0.01 / scale } else { 1.0 };
+        self.resume(system)?;
+        // Hairer, Norsett and Wanner's first step: 1 % of the state's time scale x / x'.
+        let (size, rate) = (
+            self.norm(&self.x, &self.x, &self.x),
+            self.norm(&self.f, &self.x, &self.x),
+        );
+        let guess = if size < 1e-5 || rate < 1e-5 {
+            1e-6 * t.abs().max(1.0)
+        } else {
+            0.01 * size / rate
+        };
         self.h = if self.h > 0.0 {
-            self.h.min(guess.max(self.h / 100.0))
+            self.h.min(guess)
         } else {
             guess
         };
         Ok(())
+    }
+
+    /// Goes on from the current state after the inputs changed: a kink in
+    /// the solution, not a jump, so the step is kept (the error control
+    /// shrinks it where the kink needs it); the derivatives and indicators
+    /// are evaluated again.
+    pub fn resume<S: Ode>(&mut self, system: &mut S) -> Result<(), IntegratorError<S::Error>> {
+        let x = self.x.clone();
+        self.f = self.eval(system, self.t, &x)?;
+        system
+            .indicators(self.t, x.as_slice(), &mut self.z)
+            .map_err(IntegratorError::System)
     }
 
     /// Integrates towards `t_end`, returning after one accepted step.
@@ -152,8 +170,12 @@ impl TrBdf2 {
             return Ok(Stop::Reached);
         }
         loop {
-            let last = self.h >= remaining * (1.0 - 1e-12);
-            let h = if last { remaining } else { self.h };
+            // The rest of the way in equal steps no longer than h: the same
+            // step (and factorization) to the end, and across communication
+            // steps of one length, rather than a clipped last step each time.
+            let pieces = (remaining / self.h - 1e-9).ceil().max(1.0);
+            let last = pieces == 1.0;
+            let h = remaining / pieces;
             if h < self.settings.min_step * self.t.abs().max(1.0) {
                 return Err(IntegratorError::StepTooSmall { t: self.t, h });
             }
@@ -406,7 +428,7 @@ fn next_step(h: f64, error: f64) -> f64 {
         (0.9 * error.powf(-1.0 / 3.0)).clamp(0.2, 5.0)
     };
     // Small changes are not worth a new factorization.
-    if (1.0..1.2).contains(&factor) {
+    if (1.0..1.5).contains(&factor) {
         h
     } else {
         h * factor

@@ -259,15 +259,14 @@ impl Simulator for ModelExchange {
 
     fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
         self.instance.alive()?;
-        let t_end = self.time + h;
-        let (x, _) = self.states_and_nominals()?;
-        let t = self.time;
+        let (t, t_end) = (self.time, self.time + h);
         let (mut system, integrator) = self.system();
         let Some(integrator) = integrator else {
             return Err(FmiError::Usage("do_step before exit_initialization".into()));
         };
+        // The inputs may have changed since the last step.
         integrator
-            .restart(&mut system, t, &x)
+            .resume(&mut system)
             .map_err(|e| integration_error(e, t))?;
         loop {
             // A time event in this step, the end included (the standard has

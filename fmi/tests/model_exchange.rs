@@ -149,3 +149,56 @@ fn an_fmu_without_the_asked_interface_says_so() {
     // Without a choice, the interface it has.
     assert!(fmi::instantiate(&fmu, None, "x").is_ok());
 }
+
+/// A 200-node wall (`fmus/chain.c`): time constants from about a second
+/// (the 1.5 mm layers) to a day, the room side stepping from 20 to 22 degC
+/// at noon; against the matrix exponential of the same linear system.
+#[test]
+fn a_stiff_200_node_wall_matches_its_matrix_exponential() {
+    use nalgebra::{DMatrix, DVector};
+    let n = 200;
+    let (c, g, h_in, h_out) = (2.0e6 * 0.3 / n as f64, 1.8 / (0.3 / n as f64), 8.0, 25.0);
+    let mut a = DMatrix::zeros(n, n);
+    for i in 0..n {
+        if i > 0 {
+            a[(i, i - 1)] = g / c;
+        }
+        if i + 1 < n {
+            a[(i, i + 1)] = g / c;
+        }
+        let left = if i == 0 { h_in } else { g };
+        let right = if i + 1 == n { h_out } else { g };
+        a[(i, i)] = -(left + right) / c;
+    }
+    let exact = |x: &DVector<f64>, t_in: f64, h: f64| {
+        let mut b = DVector::zeros(n);
+        b[0] = h_in * t_in / c; // T_out = 0
+        let e = (&a * h).exp();
+        &e * x
+            + a.clone()
+                .lu()
+                .solve(&((&e - DMatrix::identity(n, n)) * b))
+                .unwrap()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(&common::build("chain", dir.path())).unwrap();
+    assert_eq!(fmu.description.number_of_states, n);
+    let mut me = ModelExchange::new(&fmu, "wall").unwrap();
+    me.enter_initialization(0.0, None, Some(1e-6)).unwrap();
+    me.exit_initialization().unwrap();
+    let mut x = DVector::from_element(n, 15.0);
+    let (refs, mut y): (Vec<u32>, Vec<f64>) = ((0..n as u32).collect(), vec![0.0; n]);
+    let mut worst: f64 = 0.0;
+    for k in 0..96 {
+        let t_in = if k < 48 { 20.0 } else { 22.0 };
+        me.set_real(&[2 * n as u32], &[t_in]).unwrap();
+        me.do_step(900.0).unwrap();
+        x = exact(&x, t_in, 900.0);
+        me.get_real(&refs, &mut y).unwrap();
+        worst = worst.max((DVector::from_column_slice(&y) - &x).amax());
+    }
+    let s = me.statistics();
+    eprintln!("max error {worst} K, {s:?}");
+    assert!(worst < 1e-3, "max error {worst} K, {s:?}");
+    assert!(s.steps < 3000, "{s:?}");
+}
