@@ -4,7 +4,7 @@
 use std::process::Output;
 
 mod common;
-use common::fsid;
+use common::{fsid, succeed};
 
 fn ok(o: Output) -> String {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -161,22 +161,12 @@ fn excite_drives_a_dymola_plant() {
         "-o",
         "x.csv",
     ];
-    let out = fsid(&args, d);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let csv = std::fs::read_to_string(d.join("x.csv")).unwrap();
+    succeed(&args, d);
+    let (header, rows) = common::csv(&d.join("x.csv"));
     assert_eq!(
-        csv.lines().next(),
-        Some("time,Ta,Isol,T_room,Q_room,Ttrue_room")
+        header,
+        ["time", "Ta", "Isol", "T_room", "Q_room", "Ttrue_room"]
     );
-    let rows: Vec<Vec<f64>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
     assert_eq!(rows.len(), 24);
     // From 20 degC at the start of the warm-up day, held in 21..23 since.
     for r in &rows {

@@ -2,18 +2,13 @@
 
 mod common;
 
-use common::fsid;
+use common::{csv, fsid, succeed};
 
 #[test]
 fn export_info_and_simulate() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let out = fsid(&["fmu", "export-emulator", "-o", "house.fmu"], d);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeed(&["fmu", "export-emulator", "-o", "house.fmu"], d);
     let out = fsid(&["fmu", "info", "house.fmu"], d);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("co-simulation   fsid_emulator"), "{text}");
@@ -42,12 +37,7 @@ fn export_info_and_simulate() {
         "--out",
         "run.csv",
     ];
-    let out = fsid(&args, d);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeed(&args, d);
     let csv = std::fs::read_to_string(d.join("run.csv")).unwrap();
     let rows: Vec<Vec<f64>> = csv
         .lines()
@@ -83,7 +73,7 @@ fn excite_drives_an_fmu_plant() {
         .success());
     let map = "floor_area = 140.0\n[outputs]\nT_living = \"T_living\"\nT_hall = \"T_hall\"\n[inputs]\nQ_living = \"Q_living\"\nQ_hall = \"Q_hall\"\n";
     std::fs::write(d.join("map.toml"), map).unwrap();
-    let out = fsid(
+    succeed(
         &[
             "-q",
             "excite",
@@ -97,11 +87,6 @@ fn excite_drives_an_fmu_plant() {
             "x.csv",
         ],
         d,
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
     );
     let csv = std::fs::read_to_string(d.join("x.csv")).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -147,7 +132,7 @@ fn a_model_exchange_fmu_is_integrated_by_fsid() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("model exchange  thermostat"), "{text}");
     // Model exchange only: simulate takes it without being told.
-    let out = fsid(
+    succeed(
         &[
             "fmu",
             "simulate",
@@ -161,18 +146,8 @@ fn a_model_exchange_fmu_is_integrated_by_fsid() {
         ],
         d,
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let csv = std::fs::read_to_string(d.join("t.csv")).unwrap();
-    let rows: Vec<Vec<f64>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    assert_eq!(csv.lines().next(), Some("time,Q,step_events,T_out"));
+    let (header, rows) = csv(&d.join("t.csv"));
+    assert_eq!(header, ["time", "Q", "step_events", "T_out"]);
     // The room falls from 21 degC towards 5 (tau = 10 000 s) and the heater
     // comes on at 20 degC, at 10 000 ln(16/15) = 645.4 s.
     for r in &rows {
@@ -228,14 +203,8 @@ fn an_fmu_that_crashes_ends_its_worker_not_fsid() {
         "{e}"
     );
     // What it had: 20 degC cooling with a time constant of 1000 s, to t = 100 s.
-    let csv = std::fs::read_to_string(d.join("c.csv")).unwrap();
-    let last: Vec<f64> = csv
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let (_, rows) = csv(&d.join("c.csv"));
+    let last = rows.last().unwrap();
     assert_eq!(last[0], 100.0);
     assert!((last[1] - 20.0 * (-0.1f64).exp()).abs() < 1e-4, "{last:?}");
 }
@@ -273,35 +242,21 @@ fn a_model_exchange_fmu_takes_inputs_and_serves_as_a_plant() {
     fmus::build("room", d);
     // 2 kW from t = 1 h: from 20 degC towards 5, then towards 25 (tau = 10 000 s).
     std::fs::write(d.join("in.csv"), "time,Q\n0,0\n3600,2000\n").unwrap();
-    let out = fsid(
+    succeed(
         &[
             "fmu", "simulate", "room.fmu", "--stop", "7200", "--step", "600", "--inputs", "in.csv",
             "--set", "C=1e6", "--out", "r.csv",
         ],
         d,
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let csv = std::fs::read_to_string(d.join("r.csv")).unwrap();
-    let last: f64 = csv
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .nth(1)
-        .unwrap()
-        .parse()
-        .unwrap();
+    let last = csv(&d.join("r.csv")).1.last().unwrap()[1];
     let at_1h = 278.15 + 15.0 * (-0.36f64).exp();
     let exact = 298.15 + (at_1h - 298.15) * (-0.36f64).exp();
     assert!((last - exact).abs() < 1e-4, "{last} vs {exact}");
 
     let map = "floor_area = 20.0\ninterface = \"model-exchange\"\n[outputs]\nT_room = \"T\"\n[inputs]\nQ_room = \"Q\"\n[parameters]\nC = 5e5\n";
     std::fs::write(d.join("map.toml"), map).unwrap();
-    let out = fsid(
+    succeed(
         &[
             "-q",
             "excite",
@@ -318,16 +273,10 @@ fn a_model_exchange_fmu_takes_inputs_and_serves_as_a_plant() {
         ],
         d,
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let csv = std::fs::read_to_string(d.join("x.csv")).unwrap();
-    let truth: Vec<f64> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').last().unwrap().parse().unwrap())
+    let truth: Vec<f64> = csv(&d.join("x.csv"))
+        .1
+        .iter()
+        .map(|r| *r.last().unwrap())
         .collect();
     assert_eq!(truth.len(), 24);
     // The thermostat's band, 21..23 degC, held by 3 kW against 5 degC outside through 10 mK/W.
