@@ -35,7 +35,15 @@ pub fn info(path: &Path) -> Result<()> {
             } else {
                 ""
             };
-            println!("{kind:<15} {}{once}", i.model_identifier);
+            let size = if kind == "model exchange" {
+                format!(
+                    " ({} continuous states, {} event indicators)",
+                    d.number_of_states, d.number_of_event_indicators
+                )
+            } else {
+                String::new()
+            };
+            println!("{kind:<15} {}{once}{size}", i.model_identifier);
         }
     }
     let e = &d.default_experiment;

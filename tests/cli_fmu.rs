@@ -130,7 +130,10 @@ fn a_model_exchange_fmu_is_integrated_by_fsid() {
     fmus::build("thermostat", d);
     let out = fsid(&["fmu", "info", "thermostat.fmu"], d);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("model exchange  thermostat"), "{text}");
+    assert!(
+        text.contains("model exchange  thermostat (1 continuous states, 2 event indicators)"),
+        "{text}"
+    );
     // Model exchange only: simulate takes it without being told.
     succeed(
         &[
@@ -281,4 +284,33 @@ fn a_model_exchange_fmu_takes_inputs_and_serves_as_a_plant() {
     assert_eq!(truth.len(), 24);
     // The thermostat's band, 21..23 degC, held by 3 kW against 5 degC outside through 10 mK/W.
     assert!(truth.iter().all(|t| (20.8..23.2).contains(t)), "{truth:?}");
+}
+
+/// After fmi2Fatal nothing may be called, not even fmi2FreeInstance: the
+/// test FMU aborts if it is, so a clean exit shows the importer obeys.
+#[test]
+fn after_fmi2fatal_the_fmu_is_not_called_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("fatal", d);
+    for isolation in [&[][..], &["--in-process"][..]] {
+        let mut args = vec![
+            "fmu",
+            "simulate",
+            "fatal.fmu",
+            "--stop",
+            "100",
+            "--step",
+            "10",
+        ];
+        args.extend_from_slice(isolation);
+        let out = fsid(&args, d);
+        assert_eq!(out.status.code(), Some(1), "{isolation:?}");
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(
+            e.contains("at t = 50: fmi2GetDerivatives returned fmi2Fatal (the FMU's log: [fsid fmi2Fatal fatal] the model's state is corrupt at t = 5"),
+            "{e}"
+        );
+    }
 }

@@ -18,6 +18,7 @@ pub use serve::{serve, serve_stdio};
 use std::io::{BufReader, BufWriter};
 use std::path::Path;
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::time::{Duration, Instant};
 
 use crate::{FmiError, Fmu, Kind, Simulator};
 use wire::{In, Out, SpinRead};
@@ -247,8 +248,17 @@ fn describe_exit(status: std::process::ExitStatus) -> String {
 
 impl Drop for Remote {
     fn drop(&mut self) {
-        // Closing its stdin ends the worker's loop; it frees the FMU on the way out.
+        // Closing its stdin ends the worker's loop; it frees the FMU on the
+        // way out. One that hangs there (an FMU stuck in its free) is killed.
         drop(self.to.take());
+        let deadline = Instant::now() + Duration::from_secs(2);
+        while Instant::now() < deadline {
+            if !matches!(self.child.try_wait(), Ok(None)) {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let _ = self.child.kill();
         let _ = self.child.wait();
     }
 }

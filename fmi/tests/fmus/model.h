@@ -30,6 +30,12 @@ typedef struct {
 
 #define EXPORT __attribute__((visibility("default")))
 
+/* Optional hooks: ON_CALL(m) runs first in every call on an instance;
+ * MODEL_FATAL(m) true after the derivatives makes fmi2GetDerivatives say fmi2Fatal. */
+#ifndef ON_CALL
+#define ON_CALL(m)
+#endif
+
 typedef struct {
     double r[N_REALS];
     double t;
@@ -61,7 +67,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
     model_start(m->r);
     return m;
 }
-EXPORT void fmi2FreeInstance(fmi2Component c) { free(c); }
+EXPORT void fmi2FreeInstance(fmi2Component c) { ON_CALL((Model *)c); free(c); }
 EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, fmi2Real tol, fmi2Real start,
                                       fmi2Boolean stop_defined, fmi2Real stop) {
     (void)tol_defined; (void)tol; (void)stop_defined; (void)stop;
@@ -80,6 +86,7 @@ EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n,
 
 EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
     Model *m = c;
+    ON_CALL(m);
     model_derivatives(m->t, m->r);
     for (size_t i = 0; i < n; i++) {
         if (vr[i] >= N_REALS) return fail(m, "no such value reference");
@@ -89,6 +96,7 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
 }
 EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
     Model *m = c;
+    ON_CALL(m);
     for (size_t i = 0; i < n; i++) {
         if (vr[i] >= N_REALS) return fail(m, "no such value reference");
         m->r[vr[i]] = v[i];
@@ -111,6 +119,7 @@ EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[],
 EXPORT fmi2Status fmi2EnterEventMode(fmi2Component c) { (void)c; return fmi2OK; }
 EXPORT fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     Model *m = c;
+    ON_CALL(m);
     double next = model_event(m->t, m->r);
     info->newDiscreteStatesNeeded = 0;
     info->terminateSimulation = 0;
@@ -124,6 +133,7 @@ EXPORT fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) { (void)c; return
 EXPORT fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean no_set, fmi2Boolean *enter,
                                               fmi2Boolean *terminate) {
     Model *m = c;
+    ON_CALL(m);
     (void)no_set;
     *enter = model_step_event(m->t, m->r);
     *terminate = 0;
@@ -132,12 +142,14 @@ EXPORT fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean no_se
 EXPORT fmi2Status fmi2SetTime(fmi2Component c, fmi2Real t) { ((Model *)c)->t = t; return fmi2OK; }
 EXPORT fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n) {
     Model *m = c;
+    ON_CALL(m);
     if (n != N_STATES) return fail(m, "wrong number of states");
     for (size_t i = 0; i < n; i++) m->r[STATE_VR[i]] = x[i];
     return fmi2OK;
 }
 EXPORT fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t n) {
     Model *m = c;
+    ON_CALL(m);
     if (n != N_STATES) return fail(m, "wrong number of states");
     for (size_t i = 0; i < n; i++) x[i] = m->r[STATE_VR[i]];
     return fmi2OK;
@@ -149,13 +161,21 @@ EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[
 }
 EXPORT fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t n) {
     Model *m = c;
+    ON_CALL(m);
     if (n != N_STATES) return fail(m, "wrong number of derivatives");
     model_derivatives(m->t, m->r);
+#ifdef MODEL_FATAL
+    if (MODEL_FATAL(m)) {
+        m->cb->logger(m->cb->componentEnvironment, m->name, fmi2Fatal, "fatal", "the model's state is corrupt at t = %g s", m->t);
+        return fmi2Fatal;
+    }
+#endif
     for (size_t i = 0; i < n; i++) dx[i] = m->r[DERIV_VR[i]];
     return fmi2OK;
 }
 EXPORT fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t n) {
     Model *m = c;
+    ON_CALL(m);
     if (n != N_INDICATORS) return fail(m, "wrong number of event indicators");
     model_indicators(m->t, m->r, z);
     return fmi2OK;
