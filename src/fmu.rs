@@ -36,9 +36,12 @@ pub fn info(path: &Path) -> Result<()> {
                 ""
             };
             let size = if kind == "model exchange" {
+                let count =
+                    |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
                 format!(
-                    " ({} continuous states, {} event indicators)",
-                    d.number_of_states, d.number_of_event_indicators
+                    " ({}, {})",
+                    count(d.number_of_states, "continuous state"),
+                    count(d.number_of_event_indicators, "event indicator")
                 )
             } else {
                 String::new()

@@ -131,7 +131,7 @@ fn a_model_exchange_fmu_is_integrated_by_fsid() {
     let out = fsid(&["fmu", "info", "thermostat.fmu"], d);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        text.contains("model exchange  thermostat (1 continuous states, 2 event indicators)"),
+        text.contains("model exchange  thermostat (1 continuous state, 2 event indicators)"),
         "{text}"
     );
     // Model exchange only: simulate takes it without being told.
