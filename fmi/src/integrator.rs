@@ -60,7 +60,8 @@ pub struct Statistics {
 pub enum Stop {
     /// `x` is the state at the requested time.
     Reached,
-    /// An event indicator changed sign; `x` is the state just after the crossing at `t`.
+    /// An event indicator changed sign; `x` is the state just after the
+    /// crossing at `t`. [`TrBdf2::restart`] there before going on.
     StateEvent { t: f64 },
     /// A step ended; the caller may check for step events and continue.
     Step,
@@ -129,15 +130,17 @@ impl TrBdf2 {
         self.t = t;
         self.x.copy_from_slice(x);
         self.resume(system)?;
-        // Hairer, Norsett and Wanner's first step: 1 % of the state's time scale x / x'.
+        // After Hairer, Norsett and Wanner: 1 % of the state's time scale
+        // x / x' (in tolerance units); a state at rest does not limit the
+        // step, and one near zero is moved by a hundredth of its tolerance.
         let (size, rate) = (
             self.norm(&self.x, &self.x, &self.x),
             self.norm(&self.f, &self.x, &self.x),
         );
-        let guess = if size < 1e-5 || rate < 1e-5 {
-            1e-6 * t.abs().max(1.0)
+        let guess = if rate < 1e-5 {
+            f64::INFINITY
         } else {
-            0.01 * size / rate
+            0.01 * size.max(1.0) / rate
         };
         self.h = if self.h > 0.0 {
             self.h.min(guess)
