@@ -9,7 +9,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use emulator::{Building, Emulator};
-use fmi::{Fmu, Isolation, Simulator};
+use fmi::{Fmu, Isolation};
 use weather::Weather;
 
 fn main() {
