@@ -251,7 +251,7 @@ struct ExciteCli {
     /// Building file (TOML; default: the built-in nine-zone house).
     #[arg(long, value_name = "FILE")]
     building: Option<PathBuf>,
-    /// The plant: `emulator`, `fmu:PATH.fmu` or `dymola`, the last two with --plant-map (the heat split equally over their zones).
+    /// The plant: `emulator`, `fmu:PATH.fmu` or `dymola`, the last two with --plant-map (the heat split by its zone_areas, else equally).
     #[arg(long, default_value = "emulator")]
     plant: String,
     /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone> (TOML, as for deploy-mpc).

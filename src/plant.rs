@@ -98,13 +98,25 @@ impl PlantKind {
         }
     }
 
-    /// Floor areas per zone, for splitting a total heat (equal shares for an FMU).
+    /// Floor areas per zone, for splitting a total heat (for an FMU or
+    /// Dymola: the map's `zone_areas`, else equal shares).
     pub fn floor_areas(&self) -> Result<Vec<f64>> {
         Ok(match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).collect(),
             PlantKind::Fmu { map, .. } | PlantKind::Dymola(map) => {
-                let n = self.zones()?.len();
-                vec![map.floor_area / n as f64; n]
+                let zones = self.zones()?;
+                if map.zone_areas.is_empty() {
+                    vec![map.floor_area / zones.len() as f64; zones.len()]
+                } else {
+                    zones
+                        .iter()
+                        .map(|z| {
+                            map.zone_areas.get(z).copied().ok_or_else(|| {
+                                anyhow!("plant map: zone_areas has no `{z}`: expected every zone of [outputs] or none")
+                            })
+                        })
+                        .collect::<Result<_>>()?
+                }
             }
         })
     }

@@ -62,8 +62,8 @@ fn export_info_and_simulate() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("in.csv: not an FMU: not a zip archive"));
 }
 
-/// `fsid excite` on an FMU plant: the thermostat's heat split equally over
-/// the map's zones, every zone logged.
+/// `fsid excite` on an FMU plant: the thermostat's heat split over the
+/// map's zones (equally, or by the zones' areas), every zone logged.
 #[test]
 fn excite_drives_an_fmu_plant() {
     let dir = tempfile::tempdir().unwrap();
@@ -115,6 +115,56 @@ fn excite_drives_an_fmu_plant() {
         "equal shares"
     );
     assert!(rows.iter().any(|r| r[6] > 0.0), "the thermostat heats");
+
+    // With the zones' floor areas, the heat goes by area: 40 to 100 m2.
+    let map = map.replace(
+        "floor_area = 140.0\n",
+        "floor_area = 140.0\nzone_areas = { living = 40.0, hall = 100.0 }\n",
+    );
+    std::fs::write(d.join("areas.toml"), &map).unwrap();
+    let args = [
+        "-q",
+        "excite",
+        "--days",
+        "1",
+        "--plant",
+        "fmu:house.fmu",
+        "--plant-map",
+        "areas.toml",
+        "-o",
+        "a.csv",
+    ];
+    succeed(&args, d);
+    let (_, rows) = common::csv(&d.join("a.csv"));
+    assert!(rows.iter().any(|r| r[6] > 0.0), "the thermostat heats");
+    assert!(
+        // The CSV keeps heat to 0.01 W.
+        rows.iter().all(|r| (r[5] - 2.5 * r[6]).abs() < 0.03),
+        "shares by area"
+    );
+    std::fs::write(
+        d.join("bad.toml"),
+        map.replace("hall = 100.0", "hall = 10.0"),
+    )
+    .unwrap();
+    let out = fsid(
+        &[
+            "excite",
+            "--plant",
+            "fmu:house.fmu",
+            "--plant-map",
+            "bad.toml",
+        ],
+        d,
+    );
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains(
+            "bad.toml: zone_areas add up to 50 m2, floor_area is 140: expected the same total"
+        ),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
     let out = fsid(&["excite", "--plant", "fmu:house.fmu", "-o", "y.csv"], d);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("this plant needs --plant-map"));

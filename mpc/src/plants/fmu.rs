@@ -4,6 +4,7 @@
 //!
 //! ```toml
 //! floor_area = 140.0          # m2, for the KPIs per floor area
+//! zone_areas = { living = 40.0, hall = 100.0 }  # optional, m2: how excite splits its heat
 //! interface = "model-exchange" # optional; default co-simulation where the FMU has it
 //! in_process = true           # optional; default false: the FMU runs in a worker process
 //! [outputs]                   # fsid name = FMU variable (unit K or degC)
@@ -26,6 +27,9 @@ use crate::plant::{Plant, PlantError};
 #[serde(deny_unknown_fields)]
 pub struct PlantMap {
     pub floor_area: f64,
+    /// Floor area per zone, m2; without it `excite` splits its heat equally.
+    #[serde(default)]
+    pub zone_areas: BTreeMap<String, f64>,
     #[serde(default)]
     pub interface: Option<MapInterface>,
     /// Run the FMU inside fsid: faster, but a crash in it ends fsid.
@@ -57,6 +61,18 @@ impl PlantMap {
         if !(map.floor_area > 0.0) {
             return Err(format!(
                 "{file}: floor_area = {}: expected the heated floor area in m2",
+                map.floor_area
+            ));
+        }
+        if let Some((zone, a)) = map.zone_areas.iter().find(|(_, a)| !(**a > 0.0)) {
+            return Err(format!(
+                "{file}: zone_areas.{zone} = {a}: expected a floor area in m2"
+            ));
+        }
+        let sum: f64 = map.zone_areas.values().sum();
+        if !map.zone_areas.is_empty() && (sum - map.floor_area).abs() > 0.01 * map.floor_area {
+            return Err(format!(
+                "{file}: zone_areas add up to {sum} m2, floor_area is {}: expected the same total",
                 map.floor_area
             ));
         }
