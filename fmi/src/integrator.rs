@@ -118,6 +118,11 @@ impl TrBdf2 {
         Ok(me)
     }
 
+    /// New tolerances (an FMU's nominal values changed at an event).
+    pub fn set_tolerances(&mut self, settings: Settings) {
+        self.settings = settings;
+    }
+
     /// Starts again from (t, x) after a discontinuity of the state or the
     /// dynamics (an event): the step from the derivatives there, no larger
     /// than the last; the Jacobian is kept until it fails.

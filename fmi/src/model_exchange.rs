@@ -195,7 +195,12 @@ impl ModelExchange {
         let (t, rtol, indicators) = (self.time, self.rtol, self.indicators);
         let (mut system, integrator) = self.system();
         match integrator {
-            Some(i) => i.restart(&mut system, t, &x),
+            Some(i) => {
+                if info.nominals_of_continuous_states_changed != 0 {
+                    i.set_tolerances(Settings::new(rtol, &nominals));
+                }
+                i.restart(&mut system, t, &x)
+            }
             None => TrBdf2::new(
                 &mut system,
                 Settings::new(rtol, &nominals),
