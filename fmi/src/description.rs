@@ -16,6 +16,10 @@ pub struct ModelDescription {
     pub variables: Vec<Variable>,
     /// The continuous states: the `<Derivatives>` listed in `<ModelStructure>`.
     pub number_of_states: usize,
+    /// For each state's derivative (in that order), the states it depends
+    /// on, by position; `None` unless every derivative lists its
+    /// `dependencies` (without them the standard has it depend on all).
+    pub state_dependencies: Option<Vec<Vec<usize>>>,
     pub number_of_event_indicators: usize,
 }
 
@@ -54,6 +58,8 @@ pub struct Variable {
     pub start: Option<String>,
     pub unit: Option<String>,
     pub description: Option<String>,
+    /// For a derivative, the (1-based) index of the variable it is the derivative of.
+    pub derivative: Option<usize>,
 }
 
 impl ModelDescription {
@@ -107,11 +113,11 @@ impl ModelDescription {
                 .collect::<Result<_, _>>()?,
             None => Vec::new(),
         };
-        let number_of_states = child("ModelStructure")
+        let derivatives: Vec<roxmltree::Node> = child("ModelStructure")
             .and_then(|m| m.children().find(|n| n.has_tag_name("Derivatives")))
-            .map_or(0, |d| {
-                d.children().filter(|n| n.has_tag_name("Unknown")).count()
-            });
+            .map(|d| d.children().filter(|n| n.has_tag_name("Unknown")).collect())
+            .unwrap_or_default();
+        let number_of_states = derivatives.len();
         let number_of_event_indicators = match attr("numberOfEventIndicators") {
             None => 0,
             Some(v) => v
@@ -119,8 +125,10 @@ impl ModelDescription {
                 .parse()
                 .map_err(|_| bad(format!("numberOfEventIndicators=\"{v}\": expected a count")))?,
         };
+        let state_dependencies = dependencies(&derivatives, &variables);
         Ok(Self {
             number_of_states,
+            state_dependencies,
             number_of_event_indicators,
             fmi_version,
             model_name: attr("modelName").unwrap_or_default(),
@@ -136,6 +144,32 @@ impl ModelDescription {
     pub fn variable(&self, name: &str) -> Option<&Variable> {
         self.variables.iter().find(|v| v.name == name)
     }
+}
+
+/// Each derivative's dependencies among the states, by state position.
+fn dependencies(
+    derivatives: &[roxmltree::Node],
+    variables: &[Variable],
+) -> Option<Vec<Vec<usize>>> {
+    let index = |n: &roxmltree::Node| n.attribute("index")?.trim().parse::<usize>().ok();
+    // The state of each derivative, as a 1-based variable index.
+    let states: Vec<usize> = derivatives
+        .iter()
+        .map(|d| variables.get(index(d)?.checked_sub(1)?)?.derivative)
+        .collect::<Option<_>>()?;
+    derivatives
+        .iter()
+        .map(|d| {
+            let listed = d.attribute("dependencies")?;
+            Some(
+                listed
+                    .split_whitespace()
+                    .filter_map(|v| v.parse::<usize>().ok())
+                    .filter_map(|v| states.iter().position(|s| *s == v))
+                    .collect(),
+            )
+        })
+        .collect()
 }
 
 fn variable(i: usize, n: roxmltree::Node) -> Result<Variable, FmiError> {
@@ -178,6 +212,9 @@ fn variable(i: usize, n: roxmltree::Node) -> Result<Variable, FmiError> {
             .or_else(|| typed.attribute("declaredType"))
             .map(str::to_string),
         description: n.attribute("description").map(str::to_string),
+        derivative: typed
+            .attribute("derivative")
+            .and_then(|v| v.trim().parse().ok()),
     })
 }
 
@@ -230,6 +267,26 @@ mod tests {
         );
         assert_eq!(d.variable("n").unwrap().kind, VariableType::Integer);
         assert_eq!(d.variable("Q_heat").unwrap().start.as_deref(), Some("0"));
+    }
+
+    #[test]
+    fn the_derivatives_dependencies_give_the_jacobian_pattern() {
+        // Two states x1, x2 (variables 1, 3), their derivatives (2, 4), an input u (5):
+        // der(x1) depends on x1 and u, der(x2) on x1 and x2.
+        let xml = r#"<fmiModelDescription fmiVersion="2.0" guid="g"><ModelVariables>
+          <ScalarVariable name="x1" valueReference="0"><Real/></ScalarVariable>
+          <ScalarVariable name="der(x1)" valueReference="1"><Real derivative="1"/></ScalarVariable>
+          <ScalarVariable name="x2" valueReference="2"><Real/></ScalarVariable>
+          <ScalarVariable name="der(x2)" valueReference="3"><Real derivative="3"/></ScalarVariable>
+          <ScalarVariable name="u" valueReference="4" causality="input"><Real/></ScalarVariable>
+          </ModelVariables><ModelStructure><Derivatives>
+          <Unknown index="2" dependencies="1 5"/><Unknown index="4" dependencies="1 3"/>
+          </Derivatives></ModelStructure></fmiModelDescription>"#;
+        let d = ModelDescription::parse(xml).unwrap();
+        assert_eq!(d.state_dependencies, Some(vec![vec![0], vec![0, 1]]));
+        // One derivative without its list: it depends on everything, so no pattern.
+        let d = ModelDescription::parse(&xml.replace(r#" dependencies="1 3""#, "")).unwrap();
+        assert_eq!(d.state_dependencies, None);
     }
 
     #[test]

@@ -16,6 +16,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::jacobian::{Factor, Jacobian, Sparsity};
+
 /// What the integrator needs of a system `x' = f(t, x)` with event indicators.
 pub trait Ode {
     type Error;
@@ -33,6 +35,8 @@ pub struct Settings {
     pub atol: Vec<f64>,
     /// The smallest step before giving up, relative to the time (default 1e-12).
     pub min_step: f64,
+    /// Which Jacobian entries may be nonzero (default: all, a dense Jacobian).
+    pub sparsity: Option<Sparsity>,
 }
 
 impl Settings {
@@ -41,6 +45,7 @@ impl Settings {
             rtol,
             atol: nominals.iter().map(|n| rtol * n.abs().max(1e-10)).collect(),
             min_step: 1e-12,
+            sparsity: None,
         }
     }
 }
@@ -88,9 +93,9 @@ pub struct TrBdf2 {
     f: DVector<f64>,
     z: Vec<f64>,
     h: f64,
-    jacobian: Option<DMatrix<f64>>,
+    jacobian: Option<Jacobian>,
     /// The LU of I - d h J, with the h it was made for.
-    lu: Option<(f64, nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>)>,
+    lu: Option<(f64, Option<Factor>)>,
     pub statistics: Statistics,
 }
 
@@ -225,23 +230,46 @@ impl TrBdf2 {
         Ok(dx)
     }
 
-    /// Forward differences, one column per state.
+    /// Forward differences: one derivative call per column, or per group of
+    /// columns that share no row when the sparsity is known.
     fn make_jacobian<S: Ode>(&mut self, system: &mut S) -> Result<(), IntegratorError<S::Error>> {
         let n = self.x.len();
-        let mut j = DMatrix::zeros(n, n);
+        let delta = |me: &Self, c: usize| {
+            f64::EPSILON.sqrt() * me.x[c].abs().max(me.settings.atol[c] / me.settings.rtol)
+        };
         let mut xp = self.x.clone();
-        for c in 0..n {
-            let delta = f64::EPSILON.sqrt()
-                * self.x[c]
-                    .abs()
-                    .max(self.settings.atol[c] / self.settings.rtol);
-            xp[c] = self.x[c] + delta;
-            let fp = self.eval(system, self.t, &xp)?;
-            j.set_column(c, &((fp - &self.f) / delta));
-            xp[c] = self.x[c];
-        }
+        let jacobian = match self.settings.sparsity.clone() {
+            None => {
+                let mut j = DMatrix::zeros(n, n);
+                for c in 0..n {
+                    let d = delta(self, c);
+                    xp[c] = self.x[c] + d;
+                    let fp = self.eval(system, self.t, &xp)?;
+                    j.set_column(c, &((fp - &self.f) / d));
+                    xp[c] = self.x[c];
+                }
+                Jacobian::Dense(j)
+            }
+            Some(pattern) => {
+                let mut entries = Vec::new();
+                for group in &pattern.groups {
+                    for &c in group {
+                        xp[c] = self.x[c] + delta(self, c);
+                    }
+                    let fp = self.eval(system, self.t, &xp)?;
+                    for &c in group {
+                        let d = xp[c] - self.x[c];
+                        for &r in &pattern.columns[c] {
+                            entries.push((r, c, (fp[r] - self.f[r]) / d));
+                        }
+                        xp[c] = self.x[c];
+                    }
+                }
+                Jacobian::Sparse { n, entries }
+            }
+        };
         self.statistics.jacobians += 1;
-        self.jacobian = Some(j);
+        self.jacobian = Some(jacobian);
         self.lu = None;
         Ok(())
     }
@@ -254,9 +282,12 @@ impl TrBdf2 {
             .jacobian
             .as_ref()
             .expect("a Jacobian before a factorization");
-        let m = DMatrix::identity(j.nrows(), j.ncols()) - j * (D * h);
-        self.lu = Some((h, m.lu()));
+        self.lu = Some((h, j.factor(D * h)));
         self.statistics.factorizations += 1;
+    }
+
+    fn solve(&self, b: &DVector<f64>) -> Option<DVector<f64>> {
+        self.lu.as_ref()?.1.as_ref()?.solve(b)
     }
 
     /// One TR-BDF2 step of size h: the trapezoidal stage to t + gamma h,
@@ -296,7 +327,7 @@ impl TrBdf2 {
         // Filtered through (I - d h J)^-1 so that stiff components, which the
         // L-stable method damps, do not drive the step down (Shampine).
         let raw = third - &x1;
-        let estimate = self.lu.as_ref().unwrap().1.solve(&raw).unwrap_or(raw);
+        let estimate = self.solve(&raw).unwrap_or(raw);
         let error = self.norm(&estimate, &x0, &x1);
         if error <= 1.0 {
             Ok(Attempt::Accepted {
@@ -338,7 +369,7 @@ impl TrBdf2 {
         for _ in 0..6 {
             let fy = self.eval(system, t, &y)?;
             let residual = &y - &fy * (D * h) - &rhs;
-            let Some(delta) = self.lu.as_ref().unwrap().1.solve(&residual) else {
+            let Some(delta) = self.solve(&residual) else {
                 return Ok(None);
             };
             y -= &delta;

@@ -14,6 +14,7 @@ pub mod description;
 mod ffi;
 mod instance;
 pub mod integrator;
+pub mod jacobian;
 mod model_exchange;
 pub mod worker;
 

@@ -10,6 +10,7 @@
 use crate::ffi::{self, EventInfo};
 use crate::instance::{symbol, Instance, Kind};
 use crate::integrator::{IntegratorError, Ode, Settings, Statistics, Stop, TrBdf2};
+use crate::jacobian::Sparsity;
 use crate::{FmiError, Fmu, Simulator};
 
 struct Functions {
@@ -39,6 +40,8 @@ pub struct ModelExchange {
     states: usize,
     indicators: usize,
     rtol: f64,
+    /// From the ModelStructure's dependencies, when it lists them all.
+    sparsity: Option<Sparsity>,
     integrator: Option<TrBdf2>,
     next_time_event: Option<f64>,
     time: f64,
@@ -120,6 +123,11 @@ impl ModelExchange {
             states: fmu.description.number_of_states,
             indicators: fmu.description.number_of_event_indicators,
             rtol: 1e-6,
+            sparsity: fmu
+                .description
+                .state_dependencies
+                .as_ref()
+                .map(|rows| Sparsity::from_rows(rows)),
             integrator: None,
             next_time_event: None,
             time: 0.0,
@@ -193,17 +201,18 @@ impl ModelExchange {
         self.next_time_event = (info.next_event_time_defined != 0).then_some(info.next_event_time);
         let (x, nominals) = self.states_and_nominals()?;
         let (t, rtol, indicators) = (self.time, self.rtol, self.indicators);
+        let sparsity = self.sparsity.clone();
         let (mut system, integrator) = self.system();
         match integrator {
             Some(i) => {
                 if info.nominals_of_continuous_states_changed != 0 {
-                    i.set_tolerances(Settings::new(rtol, &nominals));
+                    i.set_tolerances(settings(rtol, &nominals, &sparsity));
                 }
                 i.restart(&mut system, t, &x)
             }
             None => TrBdf2::new(
                 &mut system,
-                Settings::new(rtol, &nominals),
+                settings(rtol, &nominals, &sparsity),
                 t,
                 &x,
                 indicators,
@@ -303,6 +312,13 @@ impl Simulator for ModelExchange {
                 return Ok(());
             }
         }
+    }
+}
+
+fn settings(rtol: f64, nominals: &[f64], sparsity: &Option<Sparsity>) -> Settings {
+    Settings {
+        sparsity: sparsity.clone(),
+        ..Settings::new(rtol, nominals)
     }
 }
 

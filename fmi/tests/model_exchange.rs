@@ -181,24 +181,53 @@ fn a_stiff_200_node_wall_matches_its_matrix_exponential() {
                 .unwrap()
     };
     let dir = tempfile::tempdir().unwrap();
-    let fmu = Fmu::open(&common::build("chain", dir.path())).unwrap();
-    assert_eq!(fmu.description.number_of_states, n);
-    let mut me = ModelExchange::new(&fmu, "wall").unwrap();
-    me.enter_initialization(0.0, None, Some(1e-6)).unwrap();
-    me.exit_initialization().unwrap();
-    let mut x = DVector::from_element(n, 15.0);
-    let (refs, mut y): (Vec<u32>, Vec<f64>) = ((0..n as u32).collect(), vec![0.0; n]);
-    let mut worst: f64 = 0.0;
-    for k in 0..96 {
-        let t_in = if k < 48 { 20.0 } else { 22.0 };
-        me.set_real(&[2 * n as u32], &[t_in]).unwrap();
-        me.do_step(900.0).unwrap();
-        x = exact(&x, t_in, 900.0);
-        me.get_real(&refs, &mut y).unwrap();
-        worst = worst.max((DVector::from_column_slice(&y) - &x).amax());
+    // As written, with each derivative's dependencies (a sparse Jacobian);
+    // and without them, which the standard reads as "depends on all" (dense).
+    let sparse = common::build("chain", dir.path());
+    let dense = common::build_edited("chain", dir.path(), "chain_dense", |xml| {
+        xml.split(" dependencies=\"")
+            .enumerate()
+            .map(|(i, part)| {
+                if i == 0 {
+                    part.to_string()
+                } else {
+                    part.splitn(2, '"').nth(1).unwrap().to_string()
+                }
+            })
+            .collect()
+    });
+    let mut calls = vec![];
+    for path in [sparse, dense] {
+        let fmu = Fmu::open(&path).unwrap();
+        assert_eq!(fmu.description.number_of_states, n);
+        let mut me = ModelExchange::new(&fmu, "wall").unwrap();
+        me.enter_initialization(0.0, None, Some(1e-6)).unwrap();
+        me.exit_initialization().unwrap();
+        let mut x = DVector::from_element(n, 15.0);
+        let (refs, mut y): (Vec<u32>, Vec<f64>) = ((0..n as u32).collect(), vec![0.0; n]);
+        let mut worst: f64 = 0.0;
+        for k in 0..96 {
+            let t_in = if k < 48 { 20.0 } else { 22.0 };
+            me.set_real(&[2 * n as u32], &[t_in]).unwrap();
+            me.do_step(900.0).unwrap();
+            x = exact(&x, t_in, 900.0);
+            me.get_real(&refs, &mut y).unwrap();
+            worst = worst.max((DVector::from_column_slice(&y) - &x).amax());
+        }
+        let s = me.statistics();
+        eprintln!("{}: max error {worst} K, {s:?}", path.display());
+        assert!(worst < 1e-3, "max error {worst} K, {s:?}");
+        assert!(s.steps < 3000, "{s:?}");
+        calls.push((s.derivative_calls, s.jacobians));
     }
-    let s = me.statistics();
-    eprintln!("max error {worst} K, {s:?}");
-    assert!(worst < 1e-3, "max error {worst} K, {s:?}");
-    assert!(s.steps < 3000, "{s:?}");
+    // Three derivative calls per sparse Jacobian (the wall is tridiagonal), 200 per dense one.
+    let [(sparse_calls, jacobians), (dense_calls, dense_jacobians)] = calls[..] else {
+        unreachable!()
+    };
+    assert_eq!(jacobians, dense_jacobians);
+    assert_eq!(
+        dense_calls - sparse_calls,
+        jacobians * (200 - 3),
+        "{calls:?}"
+    );
 }

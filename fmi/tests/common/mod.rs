@@ -7,6 +7,16 @@ use std::process::Command;
 
 /// `fmus/<name>.c` and `fmus/<name>.xml` packaged as `<dir>/<name>.fmu`.
 pub fn build(name: &str, dir: &Path) -> PathBuf {
+    build_edited(name, dir, name, |xml| xml)
+}
+
+/// The same with the modelDescription.xml edited, as `<dir>/<file>.fmu`.
+pub fn build_edited(
+    name: &str,
+    dir: &Path,
+    file: &str,
+    edit: impl Fn(String) -> String,
+) -> PathBuf {
     let sources = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fmus");
     let sources = if sources.is_dir() {
         sources
@@ -23,12 +33,12 @@ pub fn build(name: &str, dir: &Path) -> PathBuf {
         .status()
         .expect("a C compiler (cc)");
     assert!(status.success(), "compiling {name}.c");
-    let xml = std::fs::read(sources.join(format!("{name}.xml"))).unwrap();
-    let fmu = dir.join(format!("{name}.fmu"));
+    let xml = edit(std::fs::read_to_string(sources.join(format!("{name}.xml"))).unwrap());
+    let fmu = dir.join(format!("{file}.fmu"));
     let mut z = zip::ZipWriter::new(std::fs::File::create(&fmu).unwrap());
     let options = zip::write::SimpleFileOptions::default();
     z.start_file("modelDescription.xml", options).unwrap();
-    z.write_all(&xml).unwrap();
+    z.write_all(xml.as_bytes()).unwrap();
     z.start_file(format!("binaries/linux64/{name}.so"), options)
         .unwrap();
     z.write_all(&std::fs::read(&so).unwrap()).unwrap();
