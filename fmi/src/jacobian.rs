@@ -64,7 +64,8 @@ pub enum Jacobian {
 /// The factored iteration matrix.
 pub enum Factor {
     Dense(nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>),
-    Sparse(faer::sparse::linalg::solvers::Lu<usize, f64>),
+    /// Boxed: faer's sparse LU is a few hundred bytes, the dense one a few words.
+    Sparse(Box<faer::sparse::linalg::solvers::Lu<usize, f64>>),
 }
 
 impl Jacobian {
@@ -84,7 +85,7 @@ impl Jacobian {
                 triplets.extend((0..*n).map(|i| Triplet::new(i, i, 1.0)));
                 let m =
                     SparseColMat::<usize, f64>::try_new_from_triplets(*n, *n, &triplets).ok()?;
-                m.sp_lu().ok().map(Factor::Sparse)
+                m.sp_lu().ok().map(|lu| Factor::Sparse(Box::new(lu)))
             }
         }
     }

@@ -191,7 +191,7 @@ fn a_stiff_200_node_wall_matches_its_matrix_exponential() {
                 if i == 0 {
                     part.to_string()
                 } else {
-                    part.splitn(2, '"').nth(1).unwrap().to_string()
+                    part.split_once('"').unwrap().1.to_string()
                 }
             })
             .collect()
