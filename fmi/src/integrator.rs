@@ -16,6 +16,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use std::sync::Arc;
+
 use crate::jacobian::{Factor, Jacobian, Sparsity};
 
 /// What the integrator needs of a system `x' = f(t, x)` with event indicators.
@@ -36,7 +38,7 @@ pub struct Settings {
     /// The smallest step before giving up, relative to the time (default 1e-12).
     pub min_step: f64,
     /// Which Jacobian entries may be nonzero (default: all, a dense Jacobian).
-    pub sparsity: Option<Sparsity>,
+    pub sparsity: Option<Arc<Sparsity>>,
 }
 
 impl Settings {

@@ -7,6 +7,8 @@
 //! New inputs restart the integration: a step of an input is a kink in the
 //! solution, which a one-step method takes in its stride.
 
+use std::sync::Arc;
+
 use crate::ffi::{self, EventInfo};
 use crate::instance::{symbol, Instance, Kind};
 use crate::integrator::{IntegratorError, Ode, Settings, Statistics, Stop, TrBdf2};
@@ -41,7 +43,7 @@ pub struct ModelExchange {
     indicators: usize,
     rtol: f64,
     /// From the ModelStructure's dependencies, when it lists them all.
-    sparsity: Option<Sparsity>,
+    sparsity: Option<Arc<Sparsity>>,
     integrator: Option<TrBdf2>,
     next_time_event: Option<f64>,
     time: f64,
@@ -127,7 +129,7 @@ impl ModelExchange {
                 .description
                 .state_dependencies
                 .as_ref()
-                .map(|rows| Sparsity::from_rows(rows)),
+                .map(|rows| Arc::new(Sparsity::from_rows(rows))),
             integrator: None,
             next_time_event: None,
             time: 0.0,
@@ -315,7 +317,7 @@ impl Simulator for ModelExchange {
     }
 }
 
-fn settings(rtol: f64, nominals: &[f64], sparsity: &Option<Sparsity>) -> Settings {
+fn settings(rtol: f64, nominals: &[f64], sparsity: &Option<Arc<Sparsity>>) -> Settings {
     Settings {
         sparsity: sparsity.clone(),
         ..Settings::new(rtol, nominals)
