@@ -22,10 +22,9 @@ use mpc::predictor::{PerfectForecast, Predictor, Tabulated};
 use mpc::price::Price;
 use mpc::simulation::{Outcome, Record, Simulation, SimulationSettings, Stop};
 use nalgebra::{DMatrix, DVector};
-use polars::prelude::*;
 use serde::Serialize;
 
-use crate::modelfile::{write_atomic, write_file_atomic, Aggregate};
+use crate::modelfile::{write_atomic, Aggregate};
 use crate::plots::{self, Line, Panel};
 use crate::table::{ReadOptions, Table};
 
@@ -459,8 +458,8 @@ fn write_outputs(
     baseline: &Option<Kpis>,
 ) -> Result<()> {
     let out = &args.out;
-    write_record(&out.join("closed_loop.csv"), &outcome.record, false)?;
-    write_record(&out.join("closed_loop.parquet"), &outcome.record, true)?;
+    write_record(&out.join("closed_loop.csv"), &outcome.record)?;
+    write_record(&out.join("closed_loop.parquet"), &outcome.record)?;
     write_atomic(
         &out.join("kpis.json"),
         &KpiFile {
@@ -480,30 +479,8 @@ fn write_outputs(
     Ok(())
 }
 
-fn frame(record: &Record) -> Result<DataFrame> {
-    let columns: Vec<Column> = record
-        .columns
-        .iter()
-        .enumerate()
-        .map(|(i, name)| {
-            Column::new(
-                name.as_str().into(),
-                record.rows.iter().map(|r| r[i]).collect::<Vec<f64>>(),
-            )
-        })
-        .collect();
-    Ok(DataFrame::new(record.rows.len(), columns)?)
-}
-
-fn write_record(path: &Path, record: &Record, parquet: bool) -> Result<()> {
-    let mut df = frame(record)?;
-    let mut bytes = Vec::new();
-    if parquet {
-        ParquetWriter::new(&mut bytes).finish(&mut df)?;
-    } else {
-        CsvWriter::new(&mut bytes).finish(&mut df)?;
-    }
-    write_file_atomic(path, &bytes)
+fn write_record(path: &Path, record: &Record) -> Result<()> {
+    crate::table::write_numbers(path, &record.columns, &record.rows)
 }
 
 /// The paper's figures 5 (temperatures and heat), 6 (Kalman gains over the

@@ -3,13 +3,11 @@
 //! `fmpy simulate`), and fsid's own emulator packaged as an FMU
 //! (`export-emulator`).
 
-use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Result};
 use fmi::{Fmu, Kind, VariableType};
 
-use crate::modelfile::write_file_atomic;
 use crate::table::{ReadOptions, Table};
 
 pub fn info(path: &Path) -> Result<()> {
@@ -86,7 +84,9 @@ pub struct SimulateArgs {
     /// Co-simulation where the FMU has it, unless asked.
     pub interface: Option<Kind>,
     pub isolation: fmi::Isolation,
+    /// CSV, or Parquet where the name ends in `.parquet`.
     pub out: PathBuf,
+    pub quiet: bool,
 }
 
 /// Reals of every causality `output`, at the start and after every step; inputs held from their last row.
@@ -133,13 +133,12 @@ pub fn simulate(args: SimulateArgs) -> Result<()> {
         .map_err(|e| anyhow!("{file}: {e}"))?;
     cs.exit_initialization()
         .map_err(|e| anyhow!("{file}: {e}"))?;
-    let mut csv = String::from("time");
-    for v in &outputs {
-        csv += &format!(",{}", v.name);
-    }
-    csv.push('\n');
+    let mut names = vec!["time".to_string()];
+    names.extend(outputs.iter().map(|v| v.name.clone()));
+    let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut y = vec![0.0; output_refs.len()];
     let steps = ((stop - start) / step).round() as usize;
+    let bar = crate::progress::bar(steps, "simulating", args.quiet);
     let mut run = || -> Result<()> {
         for k in 0..=steps {
             if let Some((refs, table)) = &inputs {
@@ -149,24 +148,27 @@ pub fn simulate(args: SimulateArgs) -> Result<()> {
             }
             cs.get_real(&output_refs, &mut y)
                 .map_err(|e| anyhow!("{file}: {e}"))?;
-            let _ = write!(csv, "{}", cs.time());
-            for v in &y {
-                let _ = write!(csv, ",{v}");
-            }
-            csv.push('\n');
+            rows.push(
+                std::iter::once(cs.time())
+                    .chain(y.iter().copied())
+                    .collect(),
+            );
             if k < steps {
                 cs.do_step(step)
                     .map_err(|e| anyhow!("{file}: at t = {}: {e}", cs.time()))?;
+                bar.inc(1);
             }
         }
         Ok(())
     };
     let ran = run();
+    bar.finish_and_clear();
     // What ran before a failure is kept: the rows up to it.
-    let rows = csv.lines().count() - 1;
-    if ran.is_ok() || rows > 0 {
-        write_file_atomic(&args.out, csv.as_bytes())?;
+    let rows_kept = rows.len();
+    if ran.is_ok() || rows_kept > 0 {
+        crate::table::write_numbers(&args.out, &names, &rows)?;
     }
+    let rows = rows_kept;
     ran.map_err(|e| {
         if rows > 0 {
             anyhow!(

@@ -313,6 +313,7 @@ enum FmuCli {
         /// Which interface: co-simulation (the FMU's own solver) or model exchange (fsid's stiff TR-BDF2 with events); default co-simulation where the FMU has it.
         #[arg(long, value_enum)]
         interface: Option<Interface>,
+        /// Where to write: CSV, or Parquet for a name ending in .parquet.
         #[arg(long, default_value = "fmu.csv")]
         out: PathBuf,
     },
@@ -550,6 +551,7 @@ fn run(cli: Cli) -> Result<()> {
                 interface: interface.map(Into::into),
                 isolation: plant::isolation(in_process)?,
                 out,
+                quiet: cli.quiet,
             })
         }
         Command::Fmu(FmuCli::ExportEmulator {

@@ -204,6 +204,32 @@ impl Table {
     }
 }
 
+/// Columns of numbers, written whole or not at all: Parquet where the name
+/// ends in `.parquet`, else CSV (polars writes each float's shortest exact form).
+pub fn write_numbers(path: &Path, names: &[String], rows: &[Vec<f64>]) -> Result<()> {
+    let columns: Vec<Column> = names
+        .iter()
+        .enumerate()
+        .map(|(j, name)| {
+            Column::new(
+                name.as_str().into(),
+                rows.iter().map(|r| r[j]).collect::<Vec<f64>>(),
+            )
+        })
+        .collect();
+    let mut df = DataFrame::new(rows.len(), columns)?;
+    let mut bytes = Vec::new();
+    let parquet = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+    if parquet {
+        ParquetWriter::new(&mut bytes).finish(&mut df)?;
+    } else {
+        CsvWriter::new(&mut bytes).finish(&mut df)?;
+    }
+    crate::modelfile::write_file_atomic(path, &bytes)
+}
+
 fn read_csv_as_text(path: &Path, delimiter: Option<u8>) -> Result<DataFrame> {
     let name = path.display();
     // Everything as text: then a bad cell is reported with its row, not as a dtype clash.

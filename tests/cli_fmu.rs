@@ -38,16 +38,10 @@ fn export_info_and_simulate() {
         "run.csv",
     ];
     succeed(&args, d);
-    let csv = std::fs::read_to_string(d.join("run.csv")).unwrap();
-    let rows: Vec<Vec<f64>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
+    let (header, rows) = csv(&d.join("run.csv"));
     assert_eq!(rows.len(), 13, "start and 12 steps");
     assert_eq!(rows[0][1], 291.15, "T_start was set");
-    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
     let (living, hall) = (col("T_living"), col("T_hall"));
     let rise = |c: usize| rows[12][c] - rows[6][c];
     assert!(
@@ -55,6 +49,31 @@ fn export_info_and_simulate() {
         "living {} hall {}",
         rise(living),
         rise(hall)
+    );
+    // The same run as Parquet, every value as in the CSV.
+    let mut parquet = args.to_vec();
+    *parquet.last_mut().unwrap() = "run.parquet";
+    succeed(&parquet, d);
+    use polars::prelude::{ParquetReader, SerReader};
+    let df = ParquetReader::new(std::fs::File::open(d.join("run.parquet")).unwrap())
+        .finish()
+        .unwrap();
+    let names: Vec<String> = df
+        .get_column_names()
+        .iter()
+        .map(|n| n.to_string())
+        .collect();
+    assert_eq!(names, header);
+    let living_column: Vec<f64> = df
+        .column("T_living")
+        .unwrap()
+        .f64()
+        .unwrap()
+        .into_no_null_iter()
+        .collect();
+    assert_eq!(
+        living_column,
+        rows.iter().map(|r| r[living]).collect::<Vec<_>>()
     );
 
     let out = fsid(&["fmu", "info", "in.csv"], d);
