@@ -163,21 +163,18 @@ pub fn simulate(args: SimulateArgs) -> Result<()> {
     };
     let ran = run();
     bar.finish_and_clear();
-    // What ran before a failure is kept: the rows up to it.
-    let rows_kept = rows.len();
-    if ran.is_ok() || rows_kept > 0 {
-        crate::table::write_numbers(&args.out, &names, &rows)?;
+    // What ran before a failure is kept: the rows up to it (a run that
+    // succeeds has at least the start's).
+    if rows.is_empty() {
+        return ran;
     }
-    let rows = rows_kept;
+    crate::table::write_numbers(&args.out, &names, &rows)?;
     ran.map_err(|e| {
-        if rows > 0 {
-            anyhow!(
-                "{e}; the {rows} rows before it are in {}",
-                args.out.display()
-            )
-        } else {
-            e
-        }
+        anyhow!(
+            "{e}; the {} rows before it are in {}",
+            rows.len(),
+            args.out.display()
+        )
     })
 }
 

@@ -107,8 +107,7 @@ fn excite_drives_an_fmu_plant() {
         ],
         d,
     );
-    let csv = std::fs::read_to_string(d.join("x.csv")).unwrap();
-    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let (header, rows) = csv(&d.join("x.csv"));
     assert_eq!(
         header,
         [
@@ -123,11 +122,6 @@ fn excite_drives_an_fmu_plant() {
             "Ttrue_living"
         ]
     );
-    let rows: Vec<Vec<f64>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
-        .collect();
     assert_eq!(rows.len(), 48);
     assert!(
         rows.iter().all(|r| (r[5] - r[6]).abs() < 1e-9),
@@ -154,7 +148,7 @@ fn excite_drives_an_fmu_plant() {
         "a.csv",
     ];
     succeed(&args, d);
-    let (_, rows) = common::csv(&d.join("a.csv"));
+    let (_, rows) = csv(&d.join("a.csv"));
     assert!(rows.iter().any(|r| r[6] > 0.0), "the thermostat heats");
     assert!(
         // The CSV keeps heat to 0.01 W.

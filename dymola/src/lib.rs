@@ -75,13 +75,12 @@ impl Experiment {
     /// A new experiment file in Dymola's layout for these variables:
     /// (name, value, category: 1 parameter, 2 state, 4 output, 5 input).
     pub fn new(variables: &[(&str, f64, u8)], start: f64, stop: f64, intervals: usize) -> Self {
-        let experiment = Matrix::numbers(
+        let mut experiment = Matrix::numbers(
             "experiment",
             7,
             1,
             vec![start, stop, 0.0, intervals as f64, 1e-6, 0.0, 8.0],
         );
-        let mut experiment = experiment;
         experiment.comments = [
             "StartTime    Time at which integration starts",
             "StopTime     Time at which integration stops",

@@ -160,41 +160,37 @@ impl Trajectories {
     }
 }
 
-fn matrix(
-    out: &mut Vec<u8>,
-    name: &str,
-    mopt: i32,
-    rows: usize,
-    cols: usize,
-    data: impl Iterator<Item = [u8; 8]>,
-    size: usize,
-) {
+/// One matrix: the header, the name, then `data`, already little-endian and column-major.
+fn matrix(out: &mut Vec<u8>, name: &str, mopt: i32, rows: usize, cols: usize, data: &[u8]) {
     for v in [mopt, rows as i32, cols as i32, 0, name.len() as i32 + 1] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.extend_from_slice(name.as_bytes());
     out.push(0);
-    for d in data {
-        out.extend_from_slice(&d[..size]);
-    }
+    out.extend_from_slice(data);
 }
 
-fn text_matrix(out: &mut Vec<u8>, name: &str, columns: &[String]) {
+/// Text matrices are type 51 (bytes, text).
+const TEXT: i32 = 51;
+const INTEGERS: i32 = 20;
+const DOUBLES: i32 = 0;
+
+/// One string per column (Dymola's `name`, `description`), padded with spaces.
+fn text_columns(out: &mut Vec<u8>, name: &str, columns: &[String]) {
     let rows = columns.iter().map(|c| c.len()).max().unwrap_or(0).max(1);
-    let bytes = columns.iter().flat_map(|c| {
-        let mut b = c.as_bytes().to_vec();
-        b.resize(rows, b' ');
-        b.into_iter().map(|x| [x, 0, 0, 0, 0, 0, 0, 0])
-    });
-    matrix(
-        out,
-        name,
-        51,
-        rows,
-        columns.len(),
-        bytes.collect::<Vec<_>>().into_iter(),
-        1,
-    );
+    let bytes: Vec<u8> = columns
+        .iter()
+        .flat_map(|c| {
+            let mut b = c.as_bytes().to_vec();
+            b.resize(rows, b' ');
+            b
+        })
+        .collect();
+    matrix(out, name, TEXT, rows, columns.len(), &bytes);
+}
+
+fn doubles(values: impl Iterator<Item = f64>) -> Vec<u8> {
+    values.flat_map(f64::to_le_bytes).collect()
 }
 
 /// A result file in Dymola's layout: `parameters` in data_1, `trajectories` (time first) in data_2.
@@ -204,32 +200,19 @@ pub fn write_result(
     trajectories: &[(String, Vec<f64>)],
 ) -> Vec<u8> {
     let mut out = Vec::new();
-    let aclass: Vec<String> = ["Atrajectory", "1.1", "", "binTrans"]
-        .map(String::from)
-        .to_vec();
-    // Aclass is stored as rows of text: transpose into columns of one char.
+    // Aclass is one string per row: stored column-major, a character of each row at a time.
+    let aclass = ["Atrajectory", "1.1", "", "binTrans"];
     let width = aclass.iter().map(|l| l.len()).max().unwrap();
-    let chars: Vec<[u8; 8]> = (0..width)
-        .flat_map(|c| {
-            aclass
-                .iter()
-                .map(move |l| [*l.as_bytes().get(c).unwrap_or(&b' '), 0, 0, 0, 0, 0, 0, 0])
-        })
+    let chars: Vec<u8> = (0..width)
+        .flat_map(|c| aclass.map(|l| *l.as_bytes().get(c).unwrap_or(&b' ')))
         .collect();
-    matrix(
-        &mut out,
-        "Aclass",
-        51,
-        aclass.len(),
-        width,
-        chars.into_iter(),
-        1,
-    );
+    matrix(&mut out, "Aclass", TEXT, aclass.len(), width, &chars);
     let mut names = vec!["Time".to_string()];
     names.extend(parameters.iter().map(|p| p.0.clone()));
     names.extend(trajectories.iter().map(|t| t.0.clone()));
-    text_matrix(&mut out, "name", &names);
-    text_matrix(&mut out, "description", &vec![String::new(); names.len()]);
+    text_columns(&mut out, "name", &names);
+    text_columns(&mut out, "description", &vec![String::new(); names.len()]);
+    // Per variable: data matrix, 1-based row, interpolation, extrapolation.
     let mut info: Vec<i32> = vec![0, 1, 0, -1];
     for k in 0..parameters.len() {
         info.extend([1, k as i32 + 2, 0, 0]);
@@ -237,55 +220,26 @@ pub fn write_result(
     for k in 0..trajectories.len() {
         info.extend([2, k as i32 + 2, 0, -1]);
     }
-    let ints = info.iter().map(|v| {
-        let mut b = [0u8; 8];
-        b[..4].copy_from_slice(&v.to_le_bytes());
-        b
-    });
-    matrix(
-        &mut out,
-        "dataInfo",
-        20,
-        4,
-        names.len(),
-        ints.collect::<Vec<_>>().into_iter(),
-        4,
-    );
+    let ints: Vec<u8> = info.iter().flat_map(|v| v.to_le_bytes()).collect();
+    matrix(&mut out, "dataInfo", INTEGERS, 4, names.len(), &ints);
     let (t0, t1) = (time[0], *time.last().unwrap());
-    let d1: Vec<[u8; 8]> = [t0, t1]
-        .iter()
-        .flat_map(|t| {
-            std::iter::once(*t)
-                .chain(parameters.iter().map(|p| p.1))
-                .map(f64::to_le_bytes)
-                .collect::<Vec<_>>()
-        })
-        .collect();
-    matrix(
-        &mut out,
-        "data_1",
-        0,
-        parameters.len() + 1,
-        2,
-        d1.into_iter(),
-        8,
+    let d1 = doubles(
+        [t0, t1]
+            .into_iter()
+            .flat_map(|t| std::iter::once(t).chain(parameters.iter().map(|p| p.1))),
     );
-    let d2: Vec<[u8; 8]> = (0..time.len())
-        .flat_map(|k| {
-            std::iter::once(time[k])
-                .chain(trajectories.iter().map(move |t| t.1[k]))
-                .map(f64::to_le_bytes)
-                .collect::<Vec<_>>()
-        })
-        .collect();
+    matrix(&mut out, "data_1", DOUBLES, parameters.len() + 1, 2, &d1);
+    let d2 =
+        doubles((0..time.len()).flat_map(|k| {
+            std::iter::once(time[k]).chain(trajectories.iter().map(move |t| t.1[k]))
+        }));
     matrix(
         &mut out,
         "data_2",
-        0,
+        DOUBLES,
         trajectories.len() + 1,
         time.len(),
-        d2.into_iter(),
-        8,
+        &d2,
     );
     out
 }

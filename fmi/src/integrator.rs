@@ -197,10 +197,12 @@ impl TrBdf2 {
             match self.attempt(system, h)? {
                 Attempt::Accepted { x, f, error } => {
                     let t0 = self.t;
-                    let (x0, f0) = (self.x.clone(), self.f.clone());
+                    // The step's start, kept for the crossing search.
+                    let (x0, f0) = (
+                        std::mem::replace(&mut self.x, x),
+                        std::mem::replace(&mut self.f, f),
+                    );
                     self.t = if last { t_end } else { t0 + h };
-                    self.x = x;
-                    self.f = f;
                     self.statistics.steps += 1;
                     // A last step clipped to t_end says little about the next one.
                     let next = next_step(h, error);
