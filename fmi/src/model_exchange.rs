@@ -155,16 +155,26 @@ impl ModelExchange {
         )
     }
 
-    fn states_and_nominals(&mut self) -> Result<(Vec<f64>, Vec<f64>), FmiError> {
-        let (mut x, mut nominal) = (vec![0.0; self.states], vec![1.0; self.states]);
-        let (get_x, get_n) = (
-            self.functions.get_continuous_states,
-            self.functions.get_nominals,
-        );
-        let (mut s, _) = self.system();
-        s.get("fmi2GetContinuousStates", get_x, &mut x)?;
-        s.get("fmi2GetNominalsOfContinuousStates", get_n, &mut nominal)?;
-        Ok((x, nominal))
+    fn states(&mut self) -> Result<Vec<f64>, FmiError> {
+        let mut x = vec![0.0; self.states];
+        let get = self.functions.get_continuous_states;
+        self.system()
+            .0
+            .get("fmi2GetContinuousStates", get, &mut x)?;
+        Ok(x)
+    }
+
+    /// The tolerances from the states' nominal values.
+    fn settings(&mut self) -> Result<Settings, FmiError> {
+        let mut nominals = vec![1.0; self.states];
+        let get = self.functions.get_nominals;
+        self.system()
+            .0
+            .get("fmi2GetNominalsOfContinuousStates", get, &mut nominals)?;
+        Ok(Settings {
+            sparsity: self.sparsity.clone(),
+            ..Settings::new(self.rtol, &nominals)
+        })
     }
 
     /// Event mode until the FMU has no new discrete states, then back to
@@ -201,27 +211,29 @@ impl ModelExchange {
         let s = unsafe { (self.functions.enter_continuous_time_mode)(c) };
         self.instance.check("fmi2EnterContinuousTimeMode", s)?;
         self.next_time_event = (info.next_event_time_defined != 0).then_some(info.next_event_time);
-        let (x, nominals) = self.states_and_nominals()?;
-        let (t, rtol, indicators) = (self.time, self.rtol, self.indicators);
-        let sparsity = self.sparsity.clone();
-        let (mut system, integrator) = self.system();
-        match integrator {
-            Some(i) => {
-                if info.nominals_of_continuous_states_changed != 0 {
-                    i.set_tolerances(settings(rtol, &nominals, &sparsity));
-                }
-                i.restart(&mut system, t, &x)
-            }
-            None => TrBdf2::new(
-                &mut system,
-                settings(rtol, &nominals, &sparsity),
-                t,
-                &x,
-                indicators,
-            )
-            .map(|i| *integrator = Some(i)),
+        let x = self.states()?;
+        let (t, indicators) = (self.time, self.indicators);
+        if self.integrator.is_none() {
+            let settings = self.settings()?;
+            let (mut system, integrator) = self.system();
+            let started = TrBdf2::new(&mut system, settings, t, &x, indicators)
+                .map_err(|e| integration_error(e, t))?;
+            *integrator = Some(started);
+            return Ok(());
         }
-        .map_err(|e| integration_error(e, t))
+        // The nominal values (the absolute tolerances) change only when the FMU says so.
+        let settings = if info.nominals_of_continuous_states_changed != 0 {
+            Some(self.settings()?)
+        } else {
+            None
+        };
+        let (mut system, integrator) = self.system();
+        let i = integrator.as_mut().expect("an integrator: checked above");
+        if let Some(s) = settings {
+            i.set_tolerances(s);
+        }
+        i.restart(&mut system, t, &x)
+            .map_err(|e| integration_error(e, t))
     }
 
     /// After an accepted step: the FMU's state at its end, and whether it wants a step event.
@@ -314,13 +326,6 @@ impl Simulator for ModelExchange {
                 return Ok(());
             }
         }
-    }
-}
-
-fn settings(rtol: f64, nominals: &[f64], sparsity: &Option<Arc<Sparsity>>) -> Settings {
-    Settings {
-        sparsity: sparsity.clone(),
-        ..Settings::new(rtol, nominals)
     }
 }
 
