@@ -1,8 +1,8 @@
-"""The IEA Annex 58 twin house N2 data (../shared/data/measured/twinhouse_n2_exp1,
+"""The IEA Annex 58 twin house N2 data (tests/data/measured/twinhouse_n2_exp1,
 IDEAS BSD-3) as an fsid CSV: the heated rooms' air temperatures and electric
 heating powers, ambient temperature and global horizontal irradiance.
 
-Usage: python3 scripts/twinhouse_csv.py ../shared/data/measured/twinhouse_n2_exp1/validationdataN2Exp1.txt twinhouse.csv
+Usage: python3 scripts/twinhouse_csv.py tests/data/measured/twinhouse_n2_exp1/validationdataN2Exp1.txt twinhouse.csv
 The columns are 1-based as in ValidationDataN2Exp1.columns.tsv; time stays in
 seconds since 1 January 2013 (600 s steps, 21 August to 1 October 2013).
 """

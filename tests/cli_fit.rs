@@ -20,9 +20,9 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).to_string()
 }
 
-fn shared(path: &str) -> PathBuf {
+fn third_party(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/data")
+        .join("tests/data")
         .join(path)
 }
 
@@ -152,7 +152,7 @@ fn fits_a_synthetic_zone_and_writes_the_documented_model_file() {
 #[test]
 fn loads_the_dutch_house_with_flags_only() {
     let dir = tempfile::tempdir().unwrap();
-    let data = shared("measured/dutch_house_blg1/blg_1.csv");
+    let data = third_party("measured/dutch_house_blg1/blg_1.csv");
     let out = fsid(
         &[
             "fit",

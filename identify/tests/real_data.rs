@@ -1,4 +1,4 @@
-//! Real buildings from `../shared/data/measured`: the Dutch house of Leprince
+//! Real buildings from `tests/data/measured`: the Dutch house of Leprince
 //! et al. (2022) and the IEA Annex 58 twin house N2.
 
 mod common;
@@ -10,7 +10,7 @@ use identify::{fit, Settings, ZoneData, ZoneModel};
 
 /// `blg_1.csv`: `;`-separated `index;t;Ps;Ta;yTi;Thm`, 15-minute samples, solar in kW/m2.
 fn dutch_house() -> ZoneData {
-    let path = common::shared("measured/dutch_house_blg1/blg_1.csv");
+    let path = common::third_party("measured/dutch_house_blg1/blg_1.csv");
     let text = std::fs::read_to_string(&path).unwrap();
     let rows: Vec<Vec<&str>> = text
         .lines()
@@ -70,7 +70,7 @@ fn dutch_house_likelihood_rises_and_residuals_whiten_from_ti_to_titeth() {
 
 /// Twin house N2, living room, the pseudo-random (ROLBS) heating of days 15 to 28.
 fn twin_house_living_room() -> ZoneData {
-    let rows = common::modelica_table(&common::shared(
+    let rows = common::modelica_table(&common::third_party(
         "measured/twinhouse_n2_exp1/validationdataN2Exp1.txt",
     ));
     let t0 = rows[0][0];

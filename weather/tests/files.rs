@@ -1,12 +1,12 @@
-//! The weather files in `../shared/data/weather`, read by every reader.
+//! The third-party weather files in `tests/data/weather`, read by every reader.
 
 use std::path::PathBuf;
 
 use weather::Weather;
 
-fn shared(name: &str) -> PathBuf {
+fn data(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/data/weather")
+        .join("../tests/data/weather")
         .join(name)
 }
 
@@ -14,8 +14,8 @@ fn shared(name: &str) -> PathBuf {
 /// hour ending at `t` (the `.mos` repeats the first hour at t = 0).
 #[test]
 fn uccle_mos_and_epw_read_to_the_same_values() {
-    let mos = Weather::read(&shared("BEL_VLG_Uccle.064470_TMYx.2007-2021.mos")).unwrap();
-    let epw = Weather::read(&shared("BEL_VLG_Uccle.064470_TMYx.2007-2021.epw")).unwrap();
+    let mos = Weather::read(&data("BEL_VLG_Uccle.064470_TMYx.2007-2021.mos")).unwrap();
+    let epw = Weather::read(&data("BEL_VLG_Uccle.064470_TMYx.2007-2021.epw")).unwrap();
     assert_eq!(mos.time.len(), 8760);
     assert_eq!(epw.time.len(), 8760);
     assert!((mos.location.latitude - 50.7969).abs() < 1e-9);
@@ -40,8 +40,8 @@ fn uccle_mos_and_epw_read_to_the_same_values() {
 
 #[test]
 fn chicago_wind_direction_comes_out_in_0_to_360() {
-    let w = Weather::read(&shared("USA_IL_Chicago-OHare.Intl.AP.725300_TMY3.mos")).unwrap();
-    let raw_max = std::fs::read_to_string(shared("USA_IL_Chicago-OHare.Intl.AP.725300_TMY3.mos"))
+    let w = Weather::read(&data("USA_IL_Chicago-OHare.Intl.AP.725300_TMY3.mos")).unwrap();
+    let raw_max = std::fs::read_to_string(data("USA_IL_Chicago-OHare.Intl.AP.725300_TMY3.mos"))
         .unwrap()
         .lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with("double"))
@@ -61,7 +61,7 @@ fn chicago_wind_direction_comes_out_in_0_to_360() {
 /// IDEAS' Uccle.TMY: 9999 marks values that are missing; the year wraps.
 #[test]
 fn uccle_tmy_reads_with_its_missing_values_filled() {
-    let w = Weather::read(&shared("Uccle.TMY")).unwrap();
+    let w = Weather::read(&data("Uccle.TMY")).unwrap();
     assert_eq!(w.time.len(), 8760);
     assert_eq!(w.location.name, "Uccle weather station");
     let january: Vec<f64> = (0..31 * 24)
@@ -84,7 +84,7 @@ fn uccle_tmy_reads_with_its_missing_values_filled() {
 /// NREL TMY3 CSV (pvlib's Greensboro file): hour-ending times, no infrared.
 #[test]
 fn tmy3_csv_reads_with_sky_temperature_from_the_cover() {
-    let w = Weather::read(&shared("723170TYA.CSV")).unwrap();
+    let w = Weather::read(&data("723170TYA.CSV")).unwrap();
     assert_eq!(w.time.len(), 8760);
     assert_eq!(w.time[0], 3600.0);
     assert!((w.location.latitude - 36.1).abs() < 1e-9 && w.location.time_zone == -5.0);
@@ -132,13 +132,13 @@ fn plain_csv_with_a_gap_and_bad_files() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The climate fsid ships is the shared Uccle.TMY, unchanged.
+/// The climate fsid ships is IDEAS' Uccle.TMY: a full hourly year at Uccle.
 #[test]
 fn the_shipped_default_climate_is_uccle() {
     let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../datasets/weather/Uccle.TMY");
-    assert_eq!(
-        std::fs::read(&shipped).unwrap(),
-        std::fs::read(shared("Uccle.TMY")).unwrap()
-    );
-    assert_eq!(Weather::read(&shipped).unwrap().time.len(), 8760);
+    let w = Weather::read(&shipped).unwrap();
+    assert_eq!(w.time.len(), 8760);
+    assert!((w.location.latitude - 50.8).abs() < 0.01, "{}", w.location.latitude);
+    assert!((w.location.longitude - 4.34).abs() < 0.01, "{}", w.location.longitude);
+    assert_eq!(w.location.time_zone, 1.0);
 }

@@ -71,10 +71,10 @@ pub fn input_matrix(model: &ZoneModel, data: &ZoneData) -> DMatrix<f64> {
     data.input_matrix(model.network.inputs()).unwrap()
 }
 
-/// `../shared/data/...` beside the checkout, where the third-party data lives.
-pub fn shared(path: &str) -> std::path::PathBuf {
+/// `tests/data/...` in the repository, where the third-party data lives.
+pub fn third_party(path: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/data")
+        .join("../tests/data")
         .join(path)
 }
 
