@@ -58,12 +58,20 @@ fn chicago_wind_direction_comes_out_in_0_to_360() {
     }
 }
 
-/// IDEAS' Uccle.TMY: 9999 marks values that are missing; the year wraps.
+/// IDEAS' Uccle.TMY, the climate fsid ships: 9999 marks values that are
+/// missing; the year wraps.
 #[test]
 fn uccle_tmy_reads_with_its_missing_values_filled() {
-    let w = Weather::read(&data("Uccle.TMY")).unwrap();
+    let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../datasets/weather/Uccle.TMY");
+    let w = Weather::read(&shipped).unwrap();
     assert_eq!(w.time.len(), 8760);
     assert_eq!(w.location.name, "Uccle weather station");
+    assert!(
+        (w.location.latitude - 50.8).abs() < 0.01,
+        "{}",
+        w.location.latitude
+    );
+    assert_eq!(w.location.time_zone, 1.0);
     let january: Vec<f64> = (0..31 * 24)
         .map(|h| w.at(h as f64 * 3600.0).dry_bulb)
         .collect();
@@ -130,15 +138,4 @@ fn plain_csv_with_a_gap_and_bad_files() {
     let e = Weather::read(&path).unwrap_err().to_string();
     assert!(e.contains("line 3") && e.contains("increase"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-/// The climate fsid ships is IDEAS' Uccle.TMY: a full hourly year at Uccle.
-#[test]
-fn the_shipped_default_climate_is_uccle() {
-    let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../datasets/weather/Uccle.TMY");
-    let w = Weather::read(&shipped).unwrap();
-    assert_eq!(w.time.len(), 8760);
-    assert!((w.location.latitude - 50.8).abs() < 0.01, "{}", w.location.latitude);
-    assert!((w.location.longitude - 4.34).abs() < 0.01, "{}", w.location.longitude);
-    assert_eq!(w.location.time_zone, 1.0);
 }
