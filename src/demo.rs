@@ -96,7 +96,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         d.step = 1800.0;
         d.horizon = 48;
     }
-    let deployed = deploy::run(d)?;
+    let deployed = crate::deploy_staged(d)?;
     let m = validate::read_model(&model)?;
     let mut html = Html::new("fsid demo: the nine-zone house from identification data to MPC");
     report::fit_section(&mut html, &m);

@@ -158,6 +158,44 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
     })
 }
 
+/// The most memory a deploy-mpc run may plan to take, bytes (README: errors).
+pub const MEMORY_LIMIT: f64 = 4.0 * (1u64 << 30) as f64;
+
+/// Refuse a run whose LP or record would not fit in [`MEMORY_LIMIT`], naming
+/// the option that makes it large, before anything is allocated. The LP is
+/// costed as the solver holds it (about six copies of its nonzeros: matrix,
+/// KKT system and factor), the record as one row of numbers per step.
+fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
+    let rows = (args.horizon * args.checkpoints) as f64;
+    let nonzeros = match args.formulation {
+        // Every input's effect on every checkpoint of the horizon before it.
+        Formulation::Condensed => rows * args.horizon as f64 * m as f64,
+        Formulation::Sparse => rows * (n * n + n * m + p * n + m) as f64,
+    };
+    let lp = 6.0 * 16.0 * nonzeros;
+    let steps = args.days * 86_400.0 / args.step;
+    let record = 8.0 * steps * (3 * n + 2 * m + 8) as f64;
+    let gib = |b: f64| b / (1u64 << 30) as f64;
+    if lp > MEMORY_LIMIT {
+        bail!(
+            "--horizon {}: the LP would need about {:.1} GiB, more than the {:.0} GiB limit; shorten the horizon (or --checkpoints)",
+            args.horizon,
+            gib(lp),
+            gib(MEMORY_LIMIT)
+        );
+    }
+    if record > MEMORY_LIMIT {
+        bail!(
+            "--days {} at --step {} s: the record would need about {:.1} GiB, more than the {:.0} GiB limit; run fewer days or a longer step",
+            args.days,
+            args.step,
+            gib(record),
+            gib(MEMORY_LIMIT)
+        );
+    }
+    Ok(())
+}
+
 fn check_stop(o: &Outcome, who: &str) -> Result<()> {
     match &o.stop {
         Stop::Finished => Ok(()),
@@ -245,7 +283,8 @@ impl Setup {
             };
             anyhow!("{source}: {e}")
         })?;
-        Ok(())
+        crate::excite::check_covers(&self.weather, &args.weather, args.start - WARM_UP, end)?;
+        check_memory(args, ss.n_states(), ss.n_inputs(), ss.n_outputs())
     }
 
     fn plant(&self, start: f64) -> Result<Box<dyn Plant>> {
@@ -421,8 +460,8 @@ fn forecast(spec: &str) -> Result<Option<Tabulated>> {
         let t = Table::read(Path::new(path), &ReadOptions::default())?;
         return Ok(Some(Tabulated {
             time: t.time.clone(),
-            ta: t.column("Ta")?,
-            isol: t.column("Isol")?,
+            ta: t.complete_column("Ta")?,
+            isol: t.complete_column("Isol")?,
         }));
     }
     if spec.starts_with("open-meteo:") {
@@ -437,14 +476,7 @@ fn forecast(spec: &str) -> Result<Option<Tabulated>> {
 /// A price file: columns `time` (s) and `price` (per kWh).
 fn read_price(path: &Path) -> Result<Price> {
     let t = Table::read(path, &ReadOptions::default())?;
-    let value = t.column("price")?;
-    if let Some(i) = value.iter().position(|v| !v.is_finite()) {
-        bail!(
-            "{}: row {}: the price is missing or not a number",
-            path.display(),
-            i + 2
-        );
-    }
+    let value = t.complete_column("price")?;
     Ok(Price::Series {
         time: t.time.clone(),
         value,

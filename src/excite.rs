@@ -71,6 +71,23 @@ pub fn load_weather(path: &Option<PathBuf>) -> Result<Weather> {
     Ok(w)
 }
 
+/// Refuse a weather file that stops before the run does: holding its last
+/// value for the missing days would be made-up weather.
+pub fn check_covers(weather: &Weather, path: &Option<PathBuf>, from: f64, to: f64) -> Result<()> {
+    if let Some(t) = weather.first_uncovered(from, to) {
+        let name = path
+            .as_ref()
+            .map_or("the weather".into(), |p| p.display().to_string());
+        bail!(
+            "{name}: does not cover the run: no weather at t = {t} s (day {:.2}); the file runs from {} s to {} s, the run (warm-up included) from {from} s to {to} s",
+            t / 86_400.0 + 1.0,
+            weather.time[0],
+            weather.time[weather.time.len() - 1]
+        );
+    }
+    Ok(())
+}
+
 pub fn run(args: ExciteArgs) -> Result<()> {
     if !(args.step > 0.0 && args.days > 0.0 && args.noise >= 0.0 && args.power >= 0.0) {
         bail!("--step and --days must be positive, --noise and --power not negative");
@@ -90,6 +107,12 @@ pub fn run(args: ExciteArgs) -> Result<()> {
         })?;
     let areas = kind.floor_areas()?;
     let start = (args.start_day - 1.0) * 86_400.0;
+    check_covers(
+        &weather,
+        &args.weather,
+        start - WARM_UP,
+        start + args.days * 86_400.0,
+    )?;
     let mut plant = kind.make(&weather, start - WARM_UP, 20.0)?;
     let mut controller = Hysteresis::new(&areas)
         .band(args.band.0, args.band.1)
@@ -100,6 +123,7 @@ pub fn run(args: ExciteArgs) -> Result<()> {
     let steps = (args.days * 86_400.0 / args.step).round() as usize;
     let bar = crate::progress::bar(warm_steps + steps, "simulating", args.quiet);
     let mut csv = header(&names);
+    let mut rows: Vec<Vec<f64>> = Vec::new();
     let substeps = (args.step / emulator::simulation::MAX_STEP).ceil() as usize;
     let dt = args.step / substeps as f64;
     for k in 0..warm_steps + steps {
@@ -118,11 +142,30 @@ pub fn run(args: ExciteArgs) -> Result<()> {
             row(
                 &mut csv, t0, w.dry_bulb, w.ghi, &measured, &mean_heat, &truth,
             );
+            let values = [t0, w.dry_bulb, w.ghi].into_iter();
+            rows.push(
+                values
+                    .chain(measured)
+                    .chain(mean_heat)
+                    .chain(truth)
+                    .collect(),
+            );
         }
         bar.inc(1);
     }
     bar.finish_and_clear();
-    write_file_atomic(&args.output, csv.as_bytes())?;
+    if crate::table::is_parquet(&args.output) {
+        let columns: Vec<String> = csv
+            .lines()
+            .next()
+            .unwrap_or_default()
+            .split(',')
+            .map(String::from)
+            .collect();
+        crate::table::write_numbers(&args.output, &columns, &rows)?;
+    } else {
+        write_file_atomic(&args.output, csv.as_bytes())?;
+    }
     if !args.quiet {
         println!(
             "wrote {}: {steps} samples every {} s from day {}, {} zones, noise sigma {} degC (seed {})",

@@ -367,8 +367,9 @@ fn attempt(
         .record
         .input_matrix(model.network.inputs())
         .expect("inputs checked before fitting");
-    let scores =
-        validation::scores(&ss, &noise, job.data.ts, &u, &job.record.y, train, validate).scores;
+    let scores = validation::scores(&ss, &noise, job.data.ts, &u, &job.record.y, train, validate)
+        .expect("the estimate's likelihood was finite, so its filter runs")
+        .scores;
     let one_step_rmse = model
         .filter_run(&est.theta, &job.data)
         .map(|run| validation::rms(run.innovations.as_slice()))

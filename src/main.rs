@@ -2,14 +2,18 @@
 //! over the `identify` and `mpc` crates: argument parsing, files, reports.
 //!
 //! Exit codes: 0 success; 1 the work failed (bad input file, unusable data:
-//! the message names file, column and row); 2 the command line was wrong.
+//! the message names file, column and row); 2 the command line was wrong
+//! (every value is checked by its clap value parser in `args`); 70 an
+//! internal error (a panic, caught by the hook installed in `main`).
 
+mod args;
 mod demo;
 mod deploy;
 mod excite;
 mod fit;
 mod fmu;
 mod modelfile;
+mod outputs;
 mod plant;
 mod plots;
 mod progress;
@@ -108,7 +112,7 @@ struct DeployCli {
     /// The model file from `fsid fit` (its aggregate is the controller model).
     model: PathBuf,
     /// The plant: `emulator` (the built-in house, or --building), `fmu:PATH.fmu` (FMI 2.0, with --plant-map) or `dymola` (with --plant-map and its [dymola] table).
-    #[arg(long, default_value = "emulator")]
+    #[arg(long, default_value = "emulator", value_parser = args::plant)]
     plant: String,
     /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone>, and the floor area (TOML).
     #[arg(long, value_name = "MAP.toml")]
@@ -120,19 +124,19 @@ struct DeployCli {
     #[arg(long, value_name = "FILE")]
     weather: Option<PathBuf>,
     /// First day: MM-DD of the weather year, or the day of the year (1 = 1 January).
-    #[arg(long, default_value = "12-01")]
-    start: String,
+    #[arg(long, default_value = "12-01", value_parser = args::start_day)]
+    start: f64,
     /// Days to run (default: to 31 March).
-    #[arg(long, default_value_t = 121.0)]
+    #[arg(long, default_value_t = 121.0, value_parser = args::positive)]
     days: f64,
     /// Control step, s.
-    #[arg(long, default_value_t = 3600.0)]
+    #[arg(long, default_value_t = 3600.0, value_parser = args::positive)]
     step: f64,
     /// Steps in the horizon.
-    #[arg(long, default_value_t = 24)]
+    #[arg(long, default_value_t = 24, value_parser = args::count())]
     horizon: usize,
     /// Comfort checkpoints per step: the bounds hold every step/N inside it, not only at its end (1: the paper's).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = args::count())]
     checkpoints: usize,
     /// Comfort schedule (TOML; default: 21-24 degC weekdays 7-22 h, 20-25 weekends 9-23 h, 17-26 at night).
     #[arg(long, value_name = "FILE")]
@@ -141,31 +145,31 @@ struct DeployCli {
     #[arg(long, value_name = "FILE")]
     price: Option<PathBuf>,
     /// Weather forecast: `perfect` (the plant's weather file) or `csv:FILE` (time, Ta, Isol).
-    #[arg(long, default_value = "perfect")]
+    #[arg(long, default_value = "perfect", value_parser = args::forecast)]
     forecast: String,
     /// Also run the thermostat baseline (every zone at the comfort lower bound) and compare.
     #[arg(long)]
     baseline: bool,
     /// How the LP is written: condensed (states eliminated) or sparse.
-    #[arg(long, default_value = "condensed")]
-    formulation: String,
+    #[arg(long, default_value = "condensed", value_parser = args::formulation)]
+    formulation: mpc::optimizer::Formulation,
     /// Weight of a kelvin hour of discomfort, in price units.
-    #[arg(long, default_value_t = mpc::optimizer::LpSettings::default().weight)]
+    #[arg(long, default_value_t = mpc::optimizer::LpSettings::default().weight, value_parser = args::positive)]
     weight: f64,
     /// Heat per zone at most, W.
-    #[arg(long, default_value_t = 2000.0)]
+    #[arg(long, default_value_t = 2000.0, value_parser = args::non_negative)]
     u_max: f64,
     /// Initial variance of every observer state, K^2.
-    #[arg(long, default_value_t = 4.0)]
+    #[arg(long, default_value_t = 4.0, value_parser = args::positive)]
     p0: f64,
     /// Process noise added to every observer state, K per step (standard deviation).
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, value_parser = args::non_negative)]
     observer_noise: f64,
     /// How far inside the comfort bounds the MPC aims, K.
-    #[arg(long, default_value_t = 0.2)]
+    #[arg(long, default_value_t = 0.2, value_parser = args::non_negative)]
     margin: f64,
     /// Measurement noise on every zone temperature, degC.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
     noise: f64,
     /// Seed of the measurement noise.
     #[arg(long, default_value_t = 1)]
@@ -173,37 +177,6 @@ struct DeployCli {
     /// Output folder.
     #[arg(long, default_value = "mpc")]
     out: PathBuf,
-}
-
-/// `MM-DD` or a day of the year, as seconds after 1 January 00:00.
-fn parse_start(s: &str) -> Result<f64> {
-    const DAYS: [u32; 12] = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
-    let bad =
-        || anyhow!("--start `{s}`: expected MM-DD (such as 12-01) or a day of the year (1 to 365)");
-    let day = match s.split_once('-') {
-        Some((m, d)) => {
-            let (m, d): (usize, u32) =
-                (m.parse().map_err(|_| bad())?, d.parse().map_err(|_| bad())?);
-            if !(1..=12).contains(&m) || d == 0 || d > DAYS[m - 1] {
-                return Err(bad());
-            }
-            DAYS[..m - 1].iter().sum::<u32>() as f64 + d as f64
-        }
-        None => s
-            .parse::<f64>()
-            .ok()
-            .filter(|d| (1.0..366.0).contains(d))
-            .ok_or_else(bad)?,
-    };
-    Ok((day - 1.0) * 86_400.0)
-}
-
-fn parse_formulation(s: &str) -> Result<mpc::optimizer::Formulation> {
-    match s {
-        "condensed" => Ok(mpc::optimizer::Formulation::Condensed),
-        "sparse" => Ok(mpc::optimizer::Formulation::Sparse),
-        _ => Err(anyhow!("--formulation `{s}`: expected condensed or sparse")),
-    }
 }
 
 const FIT_EXAMPLES: &str = "\
@@ -234,25 +207,25 @@ Examples:
 #[derive(Args)]
 struct ExciteCli {
     /// Day of the year of the first sample (1 = 1 January).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = args::day_of_year)]
     start: f64,
     /// Days of data.
-    #[arg(long, default_value_t = 31.0)]
+    #[arg(long, default_value_t = 31.0, value_parser = args::positive)]
     days: f64,
     /// Seconds between samples.
-    #[arg(long, default_value_t = 3600.0)]
+    #[arg(long, default_value_t = 3600.0, value_parser = args::positive)]
     step: f64,
     /// Seed of the measurement noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Standard deviation of the measurement noise, degC.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
     noise: f64,
     /// Building file (TOML; default: the built-in nine-zone house).
     #[arg(long, value_name = "FILE")]
     building: Option<PathBuf>,
     /// The plant: `emulator`, `fmu:PATH.fmu` or `dymola`, the last two with --plant-map (the heat split by its zone_areas, else equally).
-    #[arg(long, default_value = "emulator")]
+    #[arg(long, default_value = "emulator", value_parser = args::plant)]
     plant: String,
     /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone> (TOML, as for deploy-mpc).
     #[arg(long, value_name = "MAP.toml")]
@@ -264,10 +237,10 @@ struct ExciteCli {
     #[arg(long, default_value = "living")]
     sensor: String,
     /// The thermostat's band LOW..HIGH, degC: on below LOW, off above HIGH.
-    #[arg(long, default_value = "21..23", value_name = "LOW..HIGH")]
-    band: String,
+    #[arg(long, default_value = "21..23", value_name = "LOW..HIGH", value_parser = args::band)]
+    band: (f64, f64),
     /// The thermostat's total heating power when on, W (split by floor area).
-    #[arg(long, default_value_t = 3000.0)]
+    #[arg(long, default_value_t = 3000.0, value_parser = args::non_negative)]
     power: f64,
     #[arg(short, long, default_value = "data.csv")]
     output: PathBuf,
@@ -295,18 +268,18 @@ enum FmuCli {
     /// Simulate from --start to --stop every --step, writing every Real output at every step (CSV).
     Simulate {
         fmu: PathBuf,
-        #[arg(long)]
+        #[arg(long, value_parser = args::finite)]
         start: Option<f64>,
-        #[arg(long)]
+        #[arg(long, value_parser = args::finite)]
         stop: Option<f64>,
-        #[arg(long)]
+        #[arg(long, value_parser = args::positive)]
         step: Option<f64>,
         /// Inputs: CSV with `time` and a column per FMU input, each value held until the next row.
         #[arg(long, value_name = "CSV")]
         inputs: Option<PathBuf>,
         /// Set a Real parameter or start value before initialization: NAME=VALUE (repeatable).
-        #[arg(long = "set", value_name = "NAME=VALUE")]
-        set: Vec<String>,
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = args::name_number)]
+        set: Vec<(String, f64)>,
         /// Run the FMU inside fsid rather than in a worker process: faster per step, but a crash in the FMU ends fsid.
         #[arg(long)]
         in_process: bool,
@@ -356,10 +329,10 @@ struct ValidateCli {
     #[command(flatten)]
     read: ReadCli,
     /// Start of the validation window (default: the model's own).
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", value_parser = args::time)]
     from: Option<String>,
     /// End of the validation window.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", value_parser = args::time)]
     to: Option<String>,
     /// Write validate.json and SVG plots into this folder.
     #[arg(long, value_name = "DIR")]
@@ -376,7 +349,7 @@ struct FitCli {
     #[arg(long = "zone", value_name = "NAME")]
     zones: Vec<String>,
     /// Structures to try, comma separated (default: all of Ti, TiTe, TiTh, TiTm, TiTeTh, TiTmTe).
-    #[arg(long = "structure", value_delimiter = ',', value_name = "A,B,..")]
+    #[arg(long = "structure", value_delimiter = ',', value_name = "A,B,..", value_parser = args::structure)]
     structures: Vec<String>,
     /// Add a second solar aperture `Ae` onto the envelope node, where the structure has one.
     #[arg(long)]
@@ -385,16 +358,16 @@ struct FitCli {
     #[arg(long)]
     coupled: bool,
     /// Initial guesses per structure (Latin hypercube).
-    #[arg(long, default_value_t = Settings::default().starts)]
+    #[arg(long, default_value_t = Settings::default().starts, value_parser = args::count())]
     starts: usize,
     /// Seed of the initial guesses.
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Training window FROM..TO (seconds of the time column, or timestamps; either end may be open). Default: the first half.
-    #[arg(long, value_name = "FROM..TO")]
+    #[arg(long, value_name = "FROM..TO", value_parser = args::window)]
     train: Option<String>,
     /// Validation window FROM..TO, which must not overlap training. Default: the second half (or the rest beside --train).
-    #[arg(long, value_name = "FROM..TO")]
+    #[arg(long, value_name = "FROM..TO", value_parser = args::window)]
     validate: Option<String>,
     /// Where to write the model.
     #[arg(short, long, default_value = "model.json")]
@@ -404,75 +377,34 @@ struct FitCli {
 /// How to read a data file.
 #[derive(Args)]
 struct ReadCli {
-    /// Column separator of a CSV file (default `,`).
-    #[arg(long, value_name = "CHAR")]
-    delimiter: Option<char>,
+    /// Column separator of a CSV file, one ASCII character or `tab` (default: sniffed from the header among `,` `;` and tab).
+    #[arg(long, value_name = "CHAR", value_parser = args::delimiter)]
+    delimiter: Option<u8>,
     /// The time column, if it is not called `time`.
     #[arg(long, value_name = "COLUMN")]
     time: Option<String>,
     /// Rename a column: OLD=NEW (repeatable).
-    #[arg(long = "rename", value_name = "OLD=NEW")]
-    renames: Vec<String>,
+    #[arg(long = "rename", value_name = "OLD=NEW", value_parser = args::rename)]
+    renames: Vec<(String, String)>,
     /// Multiply a column (its new name) by a factor: NAME=FACTOR, e.g. Isol=1000 for kW/m2 (repeatable).
-    #[arg(long = "scale", value_name = "NAME=FACTOR")]
-    scales: Vec<String>,
+    #[arg(long = "scale", value_name = "NAME=FACTOR", value_parser = args::name_number)]
+    scales: Vec<(String, f64)>,
 }
 
 impl ReadCli {
-    fn options(&self) -> Result<ReadOptions> {
-        let delimiter = match self.delimiter {
-            None => None,
-            Some(c) if c.is_ascii() => Some(c as u8),
-            Some(c) => return Err(anyhow!("--delimiter `{c}`: expected one ASCII character")),
-        };
-        Ok(ReadOptions {
-            delimiter,
+    fn options(&self) -> ReadOptions {
+        ReadOptions {
+            delimiter: self.delimiter,
             time: self.time.clone(),
-            renames: self
-                .renames
-                .iter()
-                .map(|r| name_value(r, "rename"))
-                .collect::<Result<_>>()?,
-            scales: self
-                .scales
-                .iter()
-                .map(|s| name_number(s, "scale"))
-                .collect::<Result<_>>()?,
-        })
+            renames: self.renames.clone(),
+            scales: self.scales.clone(),
+        }
     }
-}
-
-/// `NAME=VALUE` of a repeatable `--flag`.
-fn name_value(s: &str, flag: &str) -> Result<(String, String)> {
-    s.split_once('=')
-        .map(|(a, b)| (a.trim().to_string(), b.trim().to_string()))
-        .ok_or_else(|| anyhow!("--{flag} `{s}`: expected NAME=VALUE"))
-}
-
-/// `NAME=NUMBER` of a repeatable `--flag`.
-fn name_number(s: &str, flag: &str) -> Result<(String, f64)> {
-    let (name, v) = name_value(s, flag)?;
-    let number = v
-        .parse::<f64>()
-        .map_err(|_| anyhow!("--{flag} `{s}`: `{v}` is not a number"))?;
-    Ok((name, number))
-}
-
-/// `LOW..HIGH` in degC.
-fn parse_band(s: &str) -> Result<(f64, f64)> {
-    let bad = || anyhow!("--band `{s}`: expected LOW..HIGH in degC, such as 21..23");
-    let (lo, hi) = s.split_once("..").ok_or_else(bad)?;
-    let (lo, hi) = (
-        lo.trim().parse::<f64>().map_err(|_| bad())?,
-        hi.trim().parse::<f64>().map_err(|_| bad())?,
-    );
-    if lo >= hi {
-        return Err(bad());
-    }
-    Ok((lo, hi))
 }
 
 fn main() -> ExitCode {
+    args::install_panic_hook();
+    outputs::install_signal_handler();
     let cli = Cli::parse();
     let level = if cli.verbose {
         tracing::Level::DEBUG
@@ -486,6 +418,10 @@ fn main() -> ExitCode {
         .init();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<args::Usage>() => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
@@ -494,9 +430,11 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<()> {
+    check_values(&cli.command)?;
+    check_outputs(&cli.command)?;
     match cli.command {
         Command::Fit(f) => fit::run(fit::FitArgs {
-            read: f.read.options()?,
+            read: f.read.options(),
             data: f.data,
             zones: f.zones,
             structures: f.structures,
@@ -519,7 +457,7 @@ fn run(cli: Cli) -> Result<()> {
             plant_map: x.plant_map,
             weather: x.weather,
             sensor: x.sensor,
-            band: parse_band(&x.band)?,
+            band: x.band,
             power: x.power,
             output: x.output,
             quiet: cli.quiet,
@@ -536,31 +474,25 @@ fn run(cli: Cli) -> Result<()> {
             in_process,
             interface,
             out,
-        }) => {
-            let set = set
-                .iter()
-                .map(|s| name_number(s, "set"))
-                .collect::<Result<_>>()?;
-            fmu::simulate(fmu::SimulateArgs {
-                fmu: f,
-                start,
-                stop,
-                step,
-                inputs,
-                set,
-                interface: interface.map(Into::into),
-                isolation: plant::isolation(in_process)?,
-                out,
-                quiet: cli.quiet,
-            })
-        }
+        }) => fmu::simulate(fmu::SimulateArgs {
+            fmu: f,
+            start,
+            stop,
+            step,
+            inputs,
+            set,
+            interface: interface.map(Into::into),
+            isolation: plant::isolation(in_process)?,
+            out,
+            quiet: cli.quiet,
+        }),
         Command::Fmu(FmuCli::ExportEmulator {
             building,
             weather,
             output,
         }) => fmu::export_emulator(&building, &weather, &output),
         Command::Validate(v) => validate::run(validate::ValidateArgs {
-            read: v.read.options()?,
+            read: v.read.options(),
             model: v.model,
             data: v.data,
             from: v.from,
@@ -578,7 +510,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::DeployMpc(d) => {
             let quiet = cli.quiet;
             let out = d.out.clone();
-            let deployed = deploy::run(deploy_args(d, quiet)?)?;
+            let deployed = deploy_staged(deploy_args(d, quiet)?)?;
             if !quiet {
                 print!("{}", deploy::summary(&deployed));
                 println!("wrote {} ({:.1} s)", out.display(), deployed.seconds);
@@ -586,6 +518,79 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// Values that each parsed but do not fit together: exit 2.
+fn check_values(command: &Command) -> Result<()> {
+    match command {
+        Command::Excite(x) => args::check_steps(x.days, x.step)?,
+        Command::DeployMpc(d) => args::check_steps(d.days, d.step)?,
+        _ => {}
+    }
+    Ok(())
+}
+
+/// Refuse, before any work, an output that would destroy an input or is not
+/// a place for the file or folder the command writes.
+fn check_outputs(command: &Command) -> Result<()> {
+    use outputs::{check_file_output, check_not_input};
+    fn given(p: &Option<PathBuf>) -> Vec<PathBuf> {
+        p.clone().into_iter().collect()
+    }
+    fn refs(v: &[PathBuf]) -> Vec<&std::path::Path> {
+        v.iter().map(PathBuf::as_path).collect()
+    }
+    match command {
+        Command::Fit(f) => check_file_output(&f.output, &[&f.data]),
+        Command::Excite(x) => {
+            let inputs = [given(&x.building), given(&x.weather), given(&x.plant_map)].concat();
+            check_file_output(&x.output, &refs(&inputs))
+        }
+        Command::Fmu(FmuCli::Simulate {
+            fmu, inputs, out, ..
+        }) => {
+            let inputs = [vec![fmu.clone()], given(inputs)].concat();
+            check_file_output(out, &refs(&inputs))
+        }
+        Command::Fmu(FmuCli::ExportEmulator {
+            building,
+            weather,
+            output,
+        }) => {
+            let inputs = [given(building), given(weather)].concat();
+            check_file_output(output, &refs(&inputs))
+        }
+        Command::Validate(v) => match &v.out {
+            Some(out) => check_not_input(out, &[&v.model, &v.data]),
+            None => Ok(()),
+        },
+        Command::DeployMpc(d) => {
+            let inputs = [
+                vec![d.model.clone()],
+                given(&d.building),
+                given(&d.weather),
+                given(&d.comfort),
+                given(&d.price),
+                given(&d.plant_map),
+            ]
+            .concat();
+            check_not_input(&d.out, &refs(&inputs))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// deploy-mpc into a temporary sibling of `--out`, renamed into place at the
+/// end; a run that stopped early and wrote what it had is put in place too
+/// (its error says so), one that wrote nothing leaves `--out` as it was.
+fn deploy_staged(mut args: deploy::DeployArgs) -> Result<deploy::Deployed> {
+    let staged = outputs::OutDir::begin(&args.out)?;
+    args.out = staged.path().to_path_buf();
+    let result = deploy::run(args);
+    if result.is_ok() || staged.path().join("kpis.json").is_file() {
+        staged.finish()?;
+    }
+    result
 }
 
 /// What `deploy-mpc`'s command line asks for, checked.
@@ -596,7 +601,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         plant_map: d.plant_map,
         building: d.building,
         weather: d.weather,
-        start: parse_start(&d.start)?,
+        start: d.start,
         days: d.days,
         step: d.step,
         horizon: d.horizon,
@@ -605,7 +610,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         price: d.price,
         forecast: d.forecast,
         baseline: d.baseline,
-        formulation: parse_formulation(&d.formulation)?,
+        formulation: d.formulation,
         weight: d.weight,
         u_max: d.u_max,
         p0: d.p0,

@@ -3,10 +3,9 @@
 //! file renamed over the target), so a failed run never leaves half a file.
 
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use identify::estimate::{Flag, Parameter, Start};
 use identify::validation::{self, Controllability, Scores};
 use identify::StateSpace;
@@ -202,28 +201,7 @@ pub fn write_atomic<T: Serialize>(path: &Path, value: &T) -> Result<()> {
     write_file_atomic(path, &text)
 }
 
-/// Write `bytes` to `path` through a temporary file in the same folder, so
-/// that a failure never leaves a partial file.
+/// Write `bytes` to `path` whole or not at all (see [`crate::outputs`]).
 pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let write = || -> Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        Ok(())
-    };
-    write()
-        .inspect_err(|_| {
-            let _ = std::fs::remove_file(&tmp);
-        })
-        .with_context(|| format!("{}: cannot write", path.display()))
+    crate::outputs::write_file_atomic(path, bytes)
 }

@@ -2,6 +2,9 @@
 //! simulated, residual autocorrelation with its 95 % band, the cumulated
 //! periodogram with its Kolmogorov-Smirnov band, and RMSE bars like the
 //! paper's figure 4. Each file is rendered in memory and written atomically.
+//! A plot with nothing finite to draw (all NaN, no gain to show, values past
+//! what an axis can span) is skipped with a warning: plotters would loop on
+//! such an axis.
 
 use std::path::Path;
 
@@ -31,24 +34,61 @@ fn svg_sized(
     {
         let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
-        draw(&root)?;
+        match draw(&root) {
+            Err(e) if e.is::<NothingToDraw>() => {
+                eprintln!("warning: {}: skipped: {e}", path.display());
+                return Ok(());
+            }
+            other => other?,
+        }
         root.present().map_err(plot_error)?;
     }
     write_file_atomic(path, text.as_bytes())
+}
+
+/// Why a plot was skipped.
+#[derive(Debug)]
+struct NothingToDraw;
+
+impl std::fmt::Display for NothingToDraw {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("nothing finite to draw")
+    }
+}
+
+impl std::error::Error for NothingToDraw {}
+
+/// An axis `lo..hi` that plotters can lay out: finite, with a finite width.
+fn axis(lo: f64, hi: f64) -> Result<std::ops::Range<f64>> {
+    if lo.is_finite() && hi.is_finite() && (hi - lo).is_finite() && hi > lo {
+        Ok(lo..hi)
+    } else {
+        Err(NothingToDraw.into())
+    }
+}
+
+/// The time axis of hours: from the first to the last, at least a little wide.
+fn time_axis(hours: &[f64]) -> Result<std::ops::Range<f64>> {
+    let (Some(first), Some(last)) = (hours.first(), hours.last()) else {
+        return Err(NothingToDraw.into());
+    };
+    axis(*first, last.max(first + 1e-3))
 }
 
 fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("cannot draw the plot: {e:?}")
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+/// The padded span of the finite values; none when there are none.
+fn range(values: impl Iterator<Item = f64>) -> Result<(f64, f64)> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(v), b.max(v))
         });
     let pad = ((hi - lo) * 0.05).max(0.1);
-    (lo - pad, hi + pad)
+    let r = axis(lo - pad, hi + pad)?;
+    Ok((r.start, r.end))
 }
 
 /// Measured and simulated temperature over the validation window.
@@ -60,7 +100,7 @@ pub fn simulation(
     simulated: &[f64],
 ) -> Result<()> {
     svg(path, |root| {
-        let (lo, hi) = range(measured.iter().chain(simulated).copied());
+        let (lo, hi) = range(measured.iter().chain(simulated).copied())?;
         let mut chart = ChartBuilder::on(root)
             .caption(
                 format!("{zone}: measured and simulated (validation)"),
@@ -69,7 +109,7 @@ pub fn simulation(
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(56)
-            .build_cartesian_2d(0.0..hours.last().copied().unwrap_or(1.0), lo..hi)
+            .build_cartesian_2d(time_axis(hours)?, lo..hi)
             .map_err(plot_error)?;
         chart
             .configure_mesh()
@@ -109,6 +149,9 @@ pub fn autocorrelation(path: &Path, zone: &str, acf: &[f64], band: f64) -> Resul
     svg(path, |root| {
         let lags = acf.len() as f64;
         let lo = acf.iter().copied().fold(-band, f64::min) - 0.05;
+        if acf.iter().all(|r| !r.is_finite()) {
+            return Err(NothingToDraw.into());
+        }
         let mut chart = ChartBuilder::on(root)
             .caption(
                 format!("{zone}: autocorrelation of the one-step residuals"),
@@ -117,7 +160,7 @@ pub fn autocorrelation(path: &Path, zone: &str, acf: &[f64], band: f64) -> Resul
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(56)
-            .build_cartesian_2d(-0.5..lags, lo..1.05)
+            .build_cartesian_2d(-0.5..lags, axis(lo, 1.05)?)
             .map_err(plot_error)?;
         chart
             .configure_mesh()
@@ -142,6 +185,9 @@ pub fn autocorrelation(path: &Path, zone: &str, acf: &[f64], band: f64) -> Resul
 /// The cumulated periodogram against white noise's diagonal and its band.
 pub fn periodogram(path: &Path, zone: &str, cp: &CumulatedPeriodogram) -> Result<()> {
     svg(path, |root| {
+        if cp.frequency.is_empty() || !cp.band.is_finite() {
+            return Err(NothingToDraw.into());
+        }
         let mut chart = ChartBuilder::on(root)
             .caption(
                 format!("{zone}: cumulated periodogram (nCPBES {:.4})", cp.ncpbes),
@@ -210,7 +256,7 @@ pub fn rmse_bars(path: &Path, zones: &[(String, Scores)]) -> Result<()> {
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(56)
-            .build_cartesian_2d(0.0..zones.len() as f64, 0.0..top)
+            .build_cartesian_2d(0.0..zones.len() as f64, axis(0.0, top)?)
             .map_err(plot_error)?;
         let names: Vec<String> = zones.iter().map(|(z, _)| z.clone()).collect();
         chart
@@ -290,7 +336,7 @@ pub fn time_panels(path: &Path, hours: &[f64], panels: &[Panel]) -> Result<()> {
     let height = 320 * panels.len().max(1) as u32;
     svg_sized(path, (1000, height), |root| {
         let areas = root.split_evenly((panels.len().max(1), 1));
-        let end = hours.last().copied().unwrap_or(1.0).max(hours[0] + 1e-9);
+        let x = time_axis(hours)?;
         for (area, panel) in areas.iter().zip(panels) {
             let band = panel
                 .band
@@ -303,13 +349,13 @@ pub fn time_panels(path: &Path, hours: &[f64], panels: &[Panel]) -> Result<()> {
                     .flat_map(|l| l.values.iter())
                     .chain(band)
                     .copied(),
-            );
+            )?;
             let mut chart = ChartBuilder::on(area)
                 .caption(&panel.title, ("sans-serif", 18))
                 .margin(10)
                 .x_label_area_size(32)
                 .y_label_area_size(60)
-                .build_cartesian_2d(hours[0]..end, lo..hi)
+                .build_cartesian_2d(x.clone(), lo..hi)
                 .map_err(plot_error)?;
             chart
                 .configure_mesh()

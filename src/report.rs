@@ -56,8 +56,12 @@ impl Html {
         self.body += "</table>\n";
     }
 
-    /// Inlines an SVG the run wrote.
+    /// Inlines an SVG the run wrote; a plot that was skipped (nothing to draw) is said so.
     pub fn figure(&mut self, svg: &Path, caption: &str) -> Result<()> {
+        if !svg.exists() {
+            self.paragraph(&format!("{caption}: not drawn (nothing finite to draw)."));
+            return Ok(());
+        }
         let text = std::fs::read_to_string(svg)
             .with_context(|| format!("{}: cannot read the plot", svg.display()))?;
         let _ = writeln!(
@@ -168,15 +172,18 @@ pub fn validate_section(
     html.figure(&dir.join("rmse.svg"), "Figure 4: RMSE per zone")?;
     for zone in reports.keys() {
         html.figure(
-            &dir.join(format!("{zone}_simulation.svg")),
+            &dir.join(format!(
+                "{}_simulation.svg",
+                crate::outputs::file_stem(zone)
+            )),
             &format!("{zone}: measured and simulated over the validation window"),
         )?;
         html.figure(
-            &dir.join(format!("{zone}_acf.svg")),
+            &dir.join(format!("{}_acf.svg", crate::outputs::file_stem(zone))),
             &format!("{zone}: autocorrelation of the one-step residuals"),
         )?;
         html.figure(
-            &dir.join(format!("{zone}_cpgram.svg")),
+            &dir.join(format!("{}_cpgram.svg", crate::outputs::file_stem(zone))),
             &format!("{zone}: cumulated periodogram"),
         )?;
     }

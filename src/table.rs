@@ -2,6 +2,11 @@
 //! a time column in seconds or ISO 8601 timestamps, columns renamed and scaled
 //! on the way in. Every defect is reported with the file, the column and the
 //! row (1-based data rows, header excluded), so the user can find it.
+//! A CSV's shape is checked before polars sees it (a ragged row, an
+//! unterminated quote, a repeated header name: one line each), and its
+//! delimiter sniffed from the header when not given. A number larger than
+//! [`LARGEST`] is refused as no measurement: it would turn every sum into
+//! infinity downstream.
 //!
 //! polars lives here and nowhere else: the library crates take plain vectors.
 
@@ -11,6 +16,12 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use chrono::{DateTime, NaiveDateTime};
 use polars::prelude::*;
+
+/// The largest magnitude a measured value may have (1e9 W is a power plant,
+/// 1e9 degC nothing at all); a larger one is a damaged cell.
+pub const LARGEST: f64 = 1e9;
+/// The largest time in seconds (about year 5000 since the epoch).
+const LATEST: f64 = 1e11;
 
 /// How to read a file: `--delimiter`, `--time`, `--rename`, `--scale`.
 #[derive(Debug, Clone, Default)]
@@ -39,13 +50,13 @@ pub struct Table {
 impl Table {
     pub fn read(path: &Path, options: &ReadOptions) -> Result<Table> {
         let name = path.display();
+        if path.is_dir() {
+            bail!("{name}: is a folder, not a data file");
+        }
         if !path.is_file() {
             bail!("{name}: no such file");
         }
-        let is_parquet = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
-        let df = if is_parquet {
+        let df = if is_parquet(path) {
             let file = std::fs::File::open(path).with_context(|| format!("{name}: cannot open"))?;
             ParquetReader::new(file)
                 .finish()
@@ -53,7 +64,13 @@ impl Table {
         } else {
             read_csv_as_text(path, options.delimiter)?
         };
+        if df.height() == 0 {
+            bail!("{name}: no data rows (only a header)");
+        }
         let time_name = options.time.clone().unwrap_or_else(|| "time".into());
+        if options.time.is_some() && !df.columns().iter().any(|c| c.name() == &time_name) {
+            bail!("{name}: --time {time_name}: no such column");
+        }
         let mut time = None;
         let mut columns = Vec::new();
         for col in df.columns() {
@@ -63,7 +80,7 @@ impl Table {
                 .iter()
                 .find(|(old, _)| *old == original)
                 .map_or(original.clone(), |(_, new)| new.clone());
-            if original == time_name || renamed == "time" {
+            if original == time_name || (options.time.is_none() && renamed == "time") {
                 time = Some(time_column(path, &original, col)?);
             } else {
                 columns.push((renamed, col.clone()));
@@ -72,7 +89,7 @@ impl Table {
         let (time, timestamps) = time.ok_or_else(|| {
             anyhow!("{name}: no time column `{time_name}`: name it `time` or pass --time COLUMN")
         })?;
-        check_time(path, &time)?;
+        check_time(path, &time_name, &time)?;
         let table = Table {
             path: path.to_path_buf(),
             time,
@@ -109,10 +126,31 @@ impl Table {
             .find(|(n, _)| n == name)
             .ok_or_else(|| anyhow!("{file}: missing column `{name}`"))?;
         let mut values = numbers(&self.path, name, col)?;
+        if let Some(row) = values.iter().position(|v| v.abs() > LARGEST) {
+            bail!(
+                "{file}: column `{name}`, row {}: {:e} is no measurement (larger than {LARGEST:e})",
+                row + 1,
+                values[row]
+            );
+        }
         for (column, factor) in &self.scales {
             if column == name {
                 values.iter_mut().for_each(|v| *v *= factor);
             }
+        }
+        Ok(values)
+    }
+
+    /// Column `name` with no missing value (a forecast, a price): a gap is
+    /// refused with its row rather than carried into every step.
+    pub fn complete_column(&self, name: &str) -> Result<Vec<f64>> {
+        let values = self.column(name)?;
+        if let Some(row) = values.iter().position(|v| !v.is_finite()) {
+            bail!(
+                "{}: column `{name}`, row {}: missing value; this column must be complete",
+                self.path.display(),
+                row + 1
+            );
         }
         Ok(values)
     }
@@ -219,10 +257,7 @@ pub fn write_numbers(path: &Path, names: &[String], rows: &[Vec<f64>]) -> Result
         .collect();
     let mut df = DataFrame::new(rows.len(), columns)?;
     let mut bytes = Vec::new();
-    let parquet = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
-    if parquet {
+    if is_parquet(path) {
         ParquetWriter::new(&mut bytes).finish(&mut df)?;
     } else {
         CsvWriter::new(&mut bytes).finish(&mut df)?;
@@ -230,16 +265,197 @@ pub fn write_numbers(path: &Path, names: &[String], rows: &[Vec<f64>]) -> Result
     crate::modelfile::write_file_atomic(path, &bytes)
 }
 
+/// Whether a path names a Parquet file (`.parquet`, any case).
+pub fn is_parquet(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
+}
+
 fn read_csv_as_text(path: &Path, delimiter: Option<u8>) -> Result<DataFrame> {
     let name = path.display();
+    let bytes = std::fs::read(path).with_context(|| format!("{name}: cannot read"))?;
+    let separator = delimiter.unwrap_or_else(|| sniff_delimiter(&bytes));
+    let shape = CsvShape::scan(&bytes, separator);
+    check_shape(path, &shape)?;
+    let bytes = without_blank_lines(&bytes);
     // Everything as text: then a bad cell is reported with its row, not as a dtype clash.
     CsvReadOptions::default()
         .with_has_header(true)
         .with_infer_schema_length(Some(0))
-        .map_parse_options(|p| p.with_separator(delimiter.unwrap_or(b',')))
-        .try_into_reader_with_file_path(Some(path.to_path_buf()))
-        .and_then(|r| r.finish())
-        .map_err(|e| anyhow!("{name}: not a readable CSV file: {e}"))
+        .map_parse_options(|p| p.with_separator(separator))
+        .into_reader_with_file_handle(std::io::Cursor::new(bytes))
+        .finish()
+        .map_err(|e| {
+            anyhow!(
+                "{name}: not a readable CSV file: {}",
+                first_line(&e.to_string())
+            )
+        })
+}
+
+fn first_line(s: &str) -> &str {
+    s.lines().next().unwrap_or_default()
+}
+
+/// The delimiter of a CSV whose user did not say: the most frequent of `,`
+/// `;` and tab in the header line (outside quotes); `,` when none is there.
+fn sniff_delimiter(bytes: &[u8]) -> u8 {
+    let mut counts = [(b',', 0usize), (b';', 0), (b'\t', 0)];
+    let mut quoted = false;
+    for &b in bytes.iter().take_while(|&&b| b != b'\n') {
+        if b == b'"' {
+            quoted = !quoted;
+        } else if !quoted {
+            if let Some(c) = counts.iter_mut().find(|(d, _)| *d == b) {
+                c.1 += 1;
+            }
+        }
+    }
+    counts
+        .iter()
+        .filter(|(_, n)| *n > 0)
+        .max_by_key(|(_, n)| *n)
+        .map_or(b',', |(d, _)| *d)
+}
+
+/// The bytes with the empty lines between records left out (polars would
+/// read each as a row of missing values, time included).
+fn without_blank_lines(bytes: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(bytes.len());
+    let (mut quoted, mut line_start) = (false, true);
+    for (i, &b) in bytes.iter().enumerate() {
+        let blank = b == b'\n' || (b == b'\r' && bytes.get(i + 1) == Some(&b'\n'));
+        if line_start && !quoted && blank {
+            continue;
+        }
+        quoted ^= b == b'"';
+        line_start = b == b'\n';
+        out.push(b);
+    }
+    out
+}
+
+/// What a scan of a CSV's records found: the header's names and the first defect.
+#[derive(Debug, Default, PartialEq)]
+struct CsvShape {
+    header: Vec<String>,
+    /// `(data row, fields)` of the first record whose field count differs from the header's.
+    ragged: Option<(usize, usize)>,
+    /// The data row (0: the header) where a quote opens that never closes.
+    open_quote: Option<usize>,
+}
+
+impl CsvShape {
+    /// One pass over the bytes, quote-aware (`""` inside quotes is a quote); empty lines skipped.
+    fn scan(bytes: &[u8], separator: u8) -> CsvShape {
+        let mut scan = Scan {
+            shape: CsvShape::default(),
+            row: 0,
+            fields: 1,
+            empty: true,
+            field: Vec::new(),
+        };
+        let (mut quoted, mut quote_row) = (false, 0);
+        for &b in bytes {
+            if quoted {
+                quoted = b != b'"';
+                if quoted {
+                    scan.push(b);
+                }
+                continue;
+            }
+            match b {
+                b'"' => (quoted, quote_row, scan.empty) = (true, scan.row, false),
+                b'\n' => scan.end_record(),
+                b'\r' => {}
+                _ if b == separator => {
+                    scan.end_field();
+                    (scan.fields, scan.empty) = (scan.fields + 1, false);
+                }
+                _ => {
+                    scan.push(b);
+                    scan.empty = false;
+                }
+            }
+        }
+        if quoted {
+            scan.shape.open_quote = Some(quote_row);
+        } else {
+            scan.end_record();
+        }
+        scan.shape
+    }
+}
+
+/// The state of [`CsvShape::scan`]: the record being read.
+struct Scan {
+    shape: CsvShape,
+    /// 0 for the header, then the data rows from 1.
+    row: usize,
+    fields: usize,
+    empty: bool,
+    /// The header field being read (data fields are only counted).
+    field: Vec<u8>,
+}
+
+impl Scan {
+    fn push(&mut self, b: u8) {
+        if self.row == 0 {
+            self.field.push(b);
+        }
+    }
+
+    fn end_field(&mut self) {
+        if self.row == 0 {
+            let name = String::from_utf8_lossy(&self.field).trim().to_string();
+            self.shape.header.push(name);
+        }
+        self.field.clear();
+    }
+
+    fn end_record(&mut self) {
+        if !self.empty {
+            if self.row == 0 {
+                self.end_field();
+            } else if self.fields != self.shape.header.len() && self.shape.ragged.is_none() {
+                self.shape.ragged = Some((self.row, self.fields));
+            }
+            self.row += 1;
+        }
+        self.field.clear();
+        (self.fields, self.empty) = (1, true);
+    }
+}
+
+/// A CSV defect as one line with its row or column.
+fn check_shape(path: &Path, shape: &CsvShape) -> Result<()> {
+    let name = path.display();
+    let row = |r: usize| {
+        if r == 0 {
+            "the header".to_string()
+        } else {
+            format!("row {r}")
+        }
+    };
+    if let Some(r) = shape.open_quote {
+        bail!("{name}: {}: a quote opens that is never closed", row(r));
+    }
+    for (j, h) in shape.header.iter().enumerate() {
+        if let Some(k) = shape.header[..j].iter().position(|g| g == h) {
+            bail!(
+                "{name}: the header names column `{h}` twice (columns {} and {}); each column needs its own name",
+                k + 1,
+                j + 1
+            );
+        }
+    }
+    if let Some((r, fields)) = shape.ragged {
+        bail!(
+            "{name}: row {r}: {fields} fields, but the header has {}; every row needs one value per column (or pass --delimiter)",
+            shape.header.len()
+        );
+    }
+    Ok(())
 }
 
 fn numbers(path: &Path, name: &str, col: &Column) -> Result<Vec<f64>> {
@@ -379,7 +595,15 @@ fn parse_timestamp(s: &str) -> Option<f64> {
     })
 }
 
-fn check_time(path: &Path, time: &[f64]) -> Result<()> {
+fn check_time(path: &Path, name: &str, time: &[f64]) -> Result<()> {
+    if let Some(row) = time.iter().position(|t| t.abs() > LATEST) {
+        bail!(
+            "{}: column `{name}`, row {}: time {:e} s is past any record (at most {LATEST:e} s)",
+            path.display(),
+            row + 1,
+            time[row]
+        );
+    }
     for (k, w) in time.windows(2).enumerate() {
         if w[1] <= w[0] {
             let what = if w[1] == w[0] {
@@ -388,7 +612,7 @@ fn check_time(path: &Path, time: &[f64]) -> Result<()> {
                 "goes backwards"
             };
             bail!(
-                "{}: column `time`, row {}: time {what} ({} after {}); rows must be in increasing time",
+                "{}: column `{name}`, row {}: time {what} ({} after {}); rows must be in increasing time",
                 path.display(),
                 k + 2,
                 w[1],
@@ -453,5 +677,147 @@ mod tests {
         assert!(parse_number(Some("NaN")).unwrap().is_nan());
         assert_eq!(parse_number(Some(" 2.5 ")), Some(2.5));
         assert_eq!(parse_number(Some("warm")), None);
+    }
+
+    fn read_text(text: &str, options: &ReadOptions) -> Result<Table> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.csv");
+        std::fs::write(&path, text).unwrap();
+        Table::read(&path, options)
+    }
+
+    fn error(text: &str) -> String {
+        match read_text(text, &ReadOptions::default()) {
+            Ok(_) => panic!("read: {text}"),
+            Err(e) => format!("{e:#}"),
+        }
+    }
+
+    /// Polars panicked on a file with only its header.
+    #[test]
+    fn a_header_alone_is_an_error() {
+        assert!(error("time,Ta\n").contains("no data rows"));
+        assert!(error("time,Ta").contains("no data rows"));
+    }
+
+    #[test]
+    fn semicolons_and_tabs_are_sniffed() {
+        for sep in [";", "\t", ","] {
+            let text = format!("time{sep}Ta\n0{sep}1\n60{sep}2\n");
+            let t = read_text(&text, &ReadOptions::default()).unwrap();
+            assert_eq!(t.column("Ta").unwrap(), [1.0, 2.0], "{sep:?}");
+        }
+        // A comma inside quotes is not a delimiter.
+        assert_eq!(sniff_delimiter(b"\"a,b\";c;d\n"), b';');
+        assert_eq!(sniff_delimiter(b"time\n"), b',');
+    }
+
+    /// Each defect is one line with its row or column, never polars' dump.
+    #[test]
+    fn ragged_rows_open_quotes_and_repeated_names_are_one_line() {
+        let e = error("time,Ta,Isol\n0,1,2\n60,1\n");
+        assert!(e.contains("row 2: 2 fields, but the header has 3"), "{e}");
+        let e = error("time,Ta\n0,1\n60,\"2\n120,3\n");
+        assert!(
+            e.contains("row 2: a quote opens that is never closed"),
+            "{e}"
+        );
+        assert_eq!(e.lines().count(), 1);
+        let e = error("time,T_a,T_a\n0,1,2\n");
+        assert!(e.contains("column `T_a` twice (columns 2 and 3)"), "{e}");
+        // Quoted fields with delimiters and doubled quotes are whole fields.
+        let t = read_text(
+            "time,name,Ta\n0,\"a,\"\"b\"\"\",1\n",
+            &ReadOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(t.column("Ta").unwrap(), [1.0]);
+        // Blank lines between rows are no rows.
+        let t = read_text("time,Ta\n0,1\n\n60,2\n", &ReadOptions::default()).unwrap();
+        assert_eq!(t.len(), 2);
+    }
+
+    #[test]
+    fn absurd_numbers_and_times_are_refused_with_their_row() {
+        let t = read_text("time,Ta\n0,1\n60,1e300\n", &ReadOptions::default()).unwrap();
+        let e = format!("{:#}", t.column("Ta").unwrap_err());
+        assert!(
+            e.contains("column `Ta`, row 2: 1e300 is no measurement"),
+            "{e}"
+        );
+        let e = error("time,Ta\n0,1\n1e300,1\n");
+        assert!(e.contains("row 2: time 1e300 s is past any record"), "{e}");
+        assert!(!e.contains("000000000"), "{e}");
+    }
+
+    /// `--time` names the column it takes, and one that is not there is an error.
+    #[test]
+    fn the_time_column_is_the_one_named() {
+        let time = |name: &str| ReadOptions {
+            time: Some(name.into()),
+            ..Default::default()
+        };
+        let e = format!(
+            "{:#}",
+            read_text("time,Ta\n0,5\n60,4\n", &time("Ta"))
+                .err()
+                .unwrap()
+        );
+        assert!(e.contains("column `Ta`, row 2: time goes backwards"), "{e}");
+        let e = format!(
+            "{:#}",
+            read_text("time,Ta\n0,5\n", &time("nope")).err().unwrap()
+        );
+        assert!(e.contains("--time nope: no such column"), "{e}");
+    }
+
+    #[test]
+    fn a_complete_column_has_no_gap() {
+        let t = read_text("time,Ta\n0,1\n60,\n", &ReadOptions::default()).unwrap();
+        let e = format!("{:#}", t.complete_column("Ta").unwrap_err());
+        assert!(e.contains("column `Ta`, row 2: missing value"), "{e}");
+    }
+
+    /// A read of `bytes` as CSV: an error, or a table whose times are finite
+    /// and whose every column is an error or finite-or-missing numbers.
+    fn read_is_sound(bytes: Vec<u8>, delimiter: Option<u8>) -> bool {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.csv");
+        std::fs::write(&path, bytes).unwrap();
+        let options = ReadOptions {
+            delimiter,
+            ..Default::default()
+        };
+        let Ok(t) = Table::read(&path, &options) else {
+            return true;
+        };
+        let names: Vec<String> = t.names().map(String::from).collect();
+        t.time.iter().all(|x| x.is_finite())
+            && names.iter().all(|n| match t.column(n) {
+                Err(_) => true,
+                Ok(v) => v.iter().all(|x| x.is_nan() || x.abs() <= LARGEST),
+            })
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+        /// Arbitrary bytes never panic or hang the reader.
+        #[test]
+        fn arbitrary_bytes_read_soundly(bytes in proptest::collection::vec(proptest::prelude::any::<u8>(), 0..400)) {
+            proptest::prop_assert!(crate::validate::tests::within(10, move || read_is_sound(bytes, None)));
+        }
+
+        /// Text made of a CSV's own characters (the inputs that get furthest).
+        #[test]
+        fn csv_like_text_reads_soundly(
+            cells in proptest::collection::vec(
+                proptest::sample::select(vec!["time", "Ta", "0", "60", "1e300", "-3.5", "NaN", "", "\"", "x", ",", ";", "\t", "\n", "\r\n", "2021-11-22 09:00"]),
+                0..60,
+            ),
+        ) {
+            let text = format!("time,Ta\n{}", cells.concat());
+            proptest::prop_assert!(crate::validate::tests::within(10, move || read_is_sound(text.into_bytes(), None)));
+        }
     }
 }

@@ -94,9 +94,11 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
         let attempt = z.chosen_attempt();
         let ss = &attempt.state_space;
         let u = inputs(&table, &args.model, zone, &ss.inputs)?;
-        let y = table.column(&z.measured).map_err(|_| {
-            anyhow!("{file}: no column `{}`, which zone `{zone}` of {} measures: a model from another data set", z.measured, args.model.display())
-        })?;
+        if !table.has(&z.measured) {
+            bail!("{file}: no column `{}`, which zone `{zone}` of {} measures: a model from another data set", z.measured, args.model.display());
+        }
+        let y = table.column(&z.measured)?;
+        check_measured(&table, &z.measured, &y[validate.clone()])?;
         let v = validation::scores(
             ss,
             &attempt.noise.identified(),
@@ -105,36 +107,38 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
             &y,
             train.clone(),
             validate.clone(),
-        );
+        )
+        .map_err(|e| anyhow!("{}: zone `{zone}`: {e}", args.model.display()))?;
         reports.insert(zone.clone(), report(&attempt.structure, &v));
         series.push((zone.clone(), y[validate.clone()].to_vec(), v));
     }
     if !args.quiet {
         print_table(&reports);
     }
-    if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+    if let Some(out) = &args.out {
+        let staged = crate::outputs::OutDir::begin(out)?;
+        let dir = staged.path();
         let times: Vec<f64> = table.time[validate.clone()]
             .iter()
             .map(|t| (t - table.time[validate.start]) / 3600.0)
             .collect();
         for (zone, measured, v) in &series {
+            let stem = crate::outputs::file_stem(zone);
             plots::simulation(
-                &dir.join(format!("{zone}_simulation.svg")),
+                &dir.join(format!("{stem}_simulation.svg")),
                 zone,
                 &times,
                 measured,
                 &v.simulated,
             )?;
             plots::autocorrelation(
-                &dir.join(format!("{zone}_acf.svg")),
+                &dir.join(format!("{stem}_acf.svg")),
                 zone,
                 &reports[zone].acf,
                 reports[zone].acf_band,
             )?;
             plots::periodogram(
-                &dir.join(format!("{zone}_cpgram.svg")),
+                &dir.join(format!("{stem}_cpgram.svg")),
                 zone,
                 &diagnostics::cumulated_periodogram(&v.one_step_residuals),
             )?;
@@ -164,10 +168,11 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
         ));
         crate::report::validate_section(&mut html, dir, &reports)?;
         html.write(&dir.join("report.html"))?;
+        staged.finish()?;
         if !args.quiet {
             println!(
                 "wrote {} and report.html",
-                dir.join("validate.json").display()
+                out.join("validate.json").display()
             );
         }
     }
@@ -191,6 +196,15 @@ pub fn read_model(path: &Path) -> Result<ModelFile> {
     }
     if model.zones.is_empty() {
         bail!("{name}: the model has no zones");
+    }
+    if !(model.sampling_time.is_finite() && model.sampling_time > 0.0) {
+        bail!(
+            "{name}: sampling_time must be a positive number of seconds, not {}",
+            model.sampling_time
+        );
+    }
+    if let Some(agg) = &model.aggregate {
+        check_aggregate(agg).map_err(|e| anyhow!("{name}: aggregate: {e}"))?;
     }
     Ok(model)
 }
@@ -224,6 +238,99 @@ fn check_attempt(a: &crate::modelfile::Attempt) -> Result<()> {
             noise.measurement_variance
         );
     }
+    check_state_space(ss)?;
+    covariance("noise.process_covariance", &noise.process_covariance, n)?;
+    covariance("noise.p0", &noise.p0, n)?;
+    finite_vector("noise.x0", &noise.x0)
+}
+
+/// The controller model: consistent shapes, finite entries, covariances
+/// positive semidefinite, as the observer and the LP need them.
+fn check_aggregate(agg: &crate::modelfile::Aggregate) -> Result<()> {
+    let ss = &agg.state_space;
+    identify::StateSpace::new(
+        ss.a.clone(),
+        ss.b.clone(),
+        ss.c.clone(),
+        ss.d.clone(),
+        ss.states.clone(),
+        ss.inputs.clone(),
+        ss.outputs.clone(),
+    )?;
+    check_state_space(ss)?;
+    let (n, m, p) = (ss.n_states(), ss.n_inputs(), ss.n_outputs());
+    if agg.n_states != n || agg.x0.len() != n {
+        bail!("n_states and x0 do not match its {n} states");
+    }
+    let d = &agg.discrete;
+    if d.a.shape() != (n, n) || d.b.shape() != (n, m) {
+        bail!("discrete.a and discrete.b must be {n}x{n} and {n}x{m}");
+    }
+    if !(d.ts.is_finite() && d.ts > 0.0) {
+        bail!("discrete.ts must be positive, not {}", d.ts);
+    }
+    finite_matrix("discrete.a", &d.a)?;
+    finite_matrix("discrete.b", &d.b)?;
+    covariance("discrete.process_covariance", &d.process_covariance, n)?;
+    covariance("process_covariance", &agg.process_covariance, n)?;
+    covariance("measurement_covariance", &agg.measurement_covariance, p)?;
+    if agg
+        .measurement_covariance
+        .diagonal()
+        .iter()
+        .any(|v| *v <= 0.0)
+    {
+        bail!("measurement_covariance: every output needs a positive variance");
+    }
+    covariance("p0", &agg.p0, n)?;
+    finite_vector("x0", &agg.x0)
+}
+
+/// Finite entries, and no growing mode: an RC network always leaks its heat.
+fn check_state_space(ss: &identify::StateSpace) -> Result<()> {
+    if ss.n_states() == 0 {
+        bail!("state_space has no states");
+    }
+    for (what, m) in [("A", &ss.a), ("B", &ss.b), ("C", &ss.c), ("D", &ss.d)] {
+        finite_matrix(&format!("state_space {what}"), m)?;
+    }
+    if let Some(l) = ss.a.complex_eigenvalues().iter().find(|l| l.re > 0.0) {
+        bail!(
+            "state_space A has an eigenvalue {:.3e} with a positive real part: the model is unstable, no RC network is",
+            l.re
+        );
+    }
+    Ok(())
+}
+
+/// Finite entries no larger than [`crate::table::LARGEST`] squared: a model's
+/// rates, gains and covariances are far smaller, and past it products overflow.
+fn finite_matrix(what: &str, m: &nalgebra::DMatrix<f64>) -> Result<()> {
+    finite_vector(what, m.as_slice())
+}
+
+fn finite_vector(what: &str, v: &[f64]) -> Result<()> {
+    let limit = crate::table::LARGEST * crate::table::LARGEST;
+    match v.iter().find(|x| !(x.is_finite() && x.abs() <= limit)) {
+        Some(x) => bail!("{what}: entry {x:e} is not a usable number"),
+        None => Ok(()),
+    }
+}
+
+/// A covariance: `n x n`, finite, symmetric and positive semidefinite.
+fn covariance(what: &str, m: &nalgebra::DMatrix<f64>, n: usize) -> Result<()> {
+    if m.shape() != (n, n) {
+        bail!("{what} must be {n}x{n}, not {}x{}", m.nrows(), m.ncols());
+    }
+    finite_matrix(what, m)?;
+    let scale = m.amax().max(f64::MIN_POSITIVE);
+    if (m - m.transpose()).amax() > 1e-9 * scale {
+        bail!("{what} is not symmetric");
+    }
+    let lowest = m.clone().symmetric_eigenvalues().min();
+    if lowest < -1e-9 * scale {
+        bail!("{what} is not positive semidefinite (an eigenvalue {lowest:e}): variances cannot be negative");
+    }
     Ok(())
 }
 
@@ -249,6 +356,23 @@ fn validation_rows(
     };
     table.check_apart(&rows, train, "the model's training window")?;
     Ok(rows)
+}
+
+/// The fewest measured samples a validation window may hold: the residual
+/// autocorrelation is drawn over [`ACF_LAGS`] lags and needs more samples than lags.
+const MIN_VALIDATION_SAMPLES: usize = ACF_LAGS + 1;
+
+/// Enough measurements in the validation window for the scores to mean something.
+fn check_measured(table: &Table, column: &str, window: &[f64]) -> Result<()> {
+    let measured = window.iter().filter(|v| v.is_finite()).count();
+    if measured < MIN_VALIDATION_SAMPLES {
+        bail!(
+            "{}: column `{column}`: {measured} measured samples in the validation window ({} rows), at least {MIN_VALIDATION_SAMPLES} needed; give a longer window with --from/--to",
+            table.path.display(),
+            window.len()
+        );
+    }
+    Ok(())
 }
 
 /// The inputs a zone model takes, as columns of the data file.
@@ -307,4 +431,127 @@ fn print_table(reports: &BTreeMap<String, ZoneReport>) {
         );
     }
     println!("RMSE in K. 1-step and updated on the validation window; LB p: Ljung-Box test of the one-step residuals over {LJUNG_BOX_LAGS} lags (small: not white)");
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const MODEL: &str = include_str!("../tests/data/bad/model.json");
+
+    /// `f` run on a thread that must finish within `seconds`: a hang fails the test.
+    pub fn within<T: Send + 'static>(seconds: u64, f: impl FnOnce() -> T + Send + 'static) -> T {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let _ = tx.send(f());
+        });
+        rx.recv_timeout(std::time::Duration::from_secs(seconds))
+            .expect("finished in time (no hang) and without a panic")
+    }
+
+    fn read_text(text: String) -> Result<ModelFile> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("model.json");
+        std::fs::write(&path, text).unwrap();
+        read_model(&path)
+    }
+
+    /// Every number of the model file, by JSON pointer.
+    fn numbers(v: &serde_json::Value, at: String, out: &mut Vec<String>) {
+        match v {
+            serde_json::Value::Number(_) => out.push(at),
+            serde_json::Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    numbers(x, format!("{at}/{i}"), out);
+                }
+            }
+            serde_json::Value::Object(m) => {
+                for (k, x) in m {
+                    numbers(
+                        x,
+                        format!("{at}/{}", k.replace('~', "~0").replace('/', "~1")),
+                        out,
+                    );
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// The chosen models of a loaded file scored on a synthetic record: every
+    /// score finite, or an error.
+    fn scores_are_finite_or_refused(model: &ModelFile) -> bool {
+        let n = 200;
+        model.zones.values().all(|z| {
+            let a = z.chosen_attempt();
+            let ss = &a.state_space;
+            let u = DMatrix::from_fn(ss.n_inputs(), n, |i, k| ((i + k) % 7) as f64);
+            let y: Vec<f64> = (0..n).map(|k| 20.0 + (k as f64 / 9.0).sin()).collect();
+            match validation::scores(
+                ss,
+                &a.noise.identified(),
+                model.sampling_time,
+                &u,
+                &y,
+                0..100,
+                100..n,
+            ) {
+                Err(_) => true,
+                Ok(v) => {
+                    let s = v.scores;
+                    [
+                        s.rmse_sim_train,
+                        s.rmse_sim_validation,
+                        s.rmse_one_step,
+                        s.rmse_kalman_updated,
+                    ]
+                    .iter()
+                    .all(|x| x.is_finite())
+                }
+            }
+        })
+    }
+
+    #[test]
+    fn the_fixture_loads_and_scores() {
+        let model = read_text(MODEL.to_string()).unwrap();
+        assert!(scores_are_finite_or_refused(&model));
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Arbitrary bytes: an error, never a panic or a hang.
+        #[test]
+        fn arbitrary_bytes_are_an_error(bytes in proptest::collection::vec(any::<u8>(), 0..600)) {
+            let text = String::from_utf8_lossy(&bytes).into_owned();
+            prop_assert!(within(10, move || read_text(text).is_err()));
+        }
+
+        /// One number of a real model set to anything: refused on load, or a
+        /// model whose scores are finite (or whose filter says why not).
+        #[test]
+        fn any_number_anywhere_is_refused_or_harmless(
+            pick in any::<prop::sample::Index>(),
+            value in prop_oneof![
+                Just(0.0), Just(-1.0), Just(1e308), Just(-1e308), Just(1e-300),
+                any::<f64>().prop_filter("JSON holds finite numbers", |v| v.is_finite()),
+            ],
+        ) {
+            let mut json: serde_json::Value = serde_json::from_str(MODEL).unwrap();
+            let mut all = Vec::new();
+            numbers(&json, String::new(), &mut all);
+            let at = &all[pick.index(all.len())];
+            if let Some(target) = json.pointer_mut(at) {
+                *target = serde_json::json!(value);
+            }
+            let text = json.to_string();
+            let ok = within(20, move || match read_text(text) {
+                Err(_) => true,
+                Ok(model) => scores_are_finite_or_refused(&model),
+            });
+            prop_assert!(ok, "{} = {}", at, value);
+        }
+    }
 }

@@ -51,9 +51,13 @@ pub struct Defaults {
     pub albedo: f64,
     /// Outside convection coefficient, W/(m2 K). Default 18.
     pub outside_convection: f64,
-    /// Largest finite-volume cell in a layer, m. Default 0.03.
+    /// Largest finite-volume cell in a layer, m, at least [`MIN_CELL`]. Default 0.03.
     pub cell: f64,
 }
+
+/// The smallest `cell` accepted, m: below a millimetre the walls alone would
+/// take millions of states (and gigabytes) for no accuracy a room can show.
+pub const MIN_CELL: f64 = 1e-3;
 
 impl Default for Defaults {
     fn default() -> Self {
@@ -218,6 +222,7 @@ impl Building {
                 Err((key, format!("must be positive, not {v}")))
             }
         };
+        self.check_defaults()?;
         for (name, m) in &self.materials {
             positive(format!("materials.{name}.conductivity"), m.conductivity)?;
             positive(format!("materials.{name}.density"), m.density)?;
@@ -242,11 +247,15 @@ impl Building {
             }
         }
         for (name, s) in &self.schedules {
+            let key = format!("schedules.{name}.watts_per_m2");
             if s.watts_per_m2.len() != 24 {
                 return Err((
-                    format!("schedules.{name}.watts_per_m2"),
+                    key,
                     format!("needs 24 hourly values, has {}", s.watts_per_m2.len()),
                 ));
+            }
+            for (h, w) in s.watts_per_m2.iter().enumerate() {
+                not_negative(format!("{key}[{h}]"), *w)?;
             }
         }
         if self.zones.is_empty() {
@@ -259,6 +268,8 @@ impl Building {
             let key = format!("zones[{i}] ({})", z.name);
             positive(format!("{key}.floor_area"), z.floor_area)?;
             positive(format!("{key}.volume"), z.volume)?;
+            not_negative(format!("{key}.infiltration"), z.infiltration)?;
+            not_negative(format!("{key}.ventilation"), z.ventilation)?;
             if let Some(g) = &z.gains {
                 if !self.schedules.contains_key(g) {
                     return Err((format!("{key}.gains"), format!("unknown schedule `{g}`")));
@@ -287,6 +298,8 @@ impl Building {
             zone(format!("{key}.zone"), &s.zone)?;
             construction(format!("{key}.construction"), &s.construction)?;
             positive(format!("{key}.area"), s.area)?;
+            within(format!("{key}.azimuth"), s.azimuth, -360.0, 360.0)?;
+            within(format!("{key}.tilt"), s.tilt, 0.0, 180.0)?;
             let glazed: f64 = s.windows.iter().map(|w| w.area).sum();
             for (j, w) in s.windows.iter().enumerate() {
                 let wk = format!("{key}.windows[{j}]");
@@ -323,6 +336,42 @@ impl Building {
         Ok(())
     }
 
+    /// The `[defaults]` table: sizes positive, shares and surface properties in [0, 1].
+    fn check_defaults(&self) -> Result<(), (String, String)> {
+        let d = &self.defaults;
+        let key = |k: &str| format!("defaults.{k}");
+        within(key("ground_temperature"), d.ground_temperature, -60.0, 60.0)?;
+        if !(d.soil_depth.is_finite() && d.soil_depth > 0.0) {
+            return Err((
+                key("soil_depth"),
+                format!("must be positive, not {}", d.soil_depth),
+            ));
+        }
+        not_negative(key("furniture"), d.furniture)?;
+        for (k, v) in [
+            ("heater_convective", d.heater_convective),
+            ("gains_convective", d.gains_convective),
+            ("absorptance", d.absorptance),
+            ("emissivity", d.emissivity),
+            ("albedo", d.albedo),
+        ] {
+            within(key(k), v, 0.0, 1.0)?;
+        }
+        if !(d.outside_convection.is_finite() && d.outside_convection > 0.0) {
+            return Err((
+                key("outside_convection"),
+                format!("must be positive, not {}", d.outside_convection),
+            ));
+        }
+        if !(d.cell.is_finite() && d.cell >= MIN_CELL) {
+            return Err((
+                key("cell"),
+                format!("must be at least {MIN_CELL} m, not {}", d.cell),
+            ));
+        }
+        Ok(())
+    }
+
     pub fn zone_index(&self, name: &str) -> usize {
         self.zones
             .iter()
@@ -332,6 +381,24 @@ impl Building {
 
     pub fn floor_area(&self) -> f64 {
         self.zones.iter().map(|z| z.floor_area).sum()
+    }
+}
+
+/// A finite value, zero or above.
+fn not_negative(key: String, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err((key, format!("must be zero or positive, not {v}")))
+    }
+}
+
+/// A finite value in `[lo, hi]`.
+fn within(key: String, v: f64, lo: f64, hi: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err((key, format!("must lie in [{lo}, {hi}], not {v}")))
     }
 }
 

@@ -50,6 +50,7 @@ fn main() {
                     0..TWO_WEEKS,
                     TWO_WEEKS..2 * TWO_WEEKS,
                 )
+                .expect("the fitted model filters")
                 .scores
                 .rmse_sim_validation
             })

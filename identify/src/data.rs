@@ -18,6 +18,8 @@ pub enum DataError {
         needed: usize,
         params: usize,
     },
+    #[error("the Kalman filter failed: {0}")]
+    Filter(#[from] crate::kalman::KalmanError),
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -123,15 +123,24 @@ pub struct CumulatedPeriodogram {
 
 /// The cumulated periodogram as R's `cpgram` draws it (mean removed, 10 %
 /// split-cosine taper), with the nCPBES number of Leprince et al. (2022).
-/// Missing samples are left out.
+/// Missing samples are left out. Fewer than four samples hold no band to
+/// test against: everything is NaN then.
 pub fn cumulated_periodogram(x: &[f64]) -> CumulatedPeriodogram {
     let mut v: Vec<f64> = x.iter().copied().filter(|v| v.is_finite()).collect();
     let n = v.len();
-    let mean = v.iter().sum::<f64>() / n.max(1) as f64;
+    if n < 4 {
+        return CumulatedPeriodogram {
+            frequency: Vec::new(),
+            cumulated: Vec::new(),
+            band: f64::NAN,
+            ncpbes: f64::NAN,
+        };
+    }
+    let mean = v.iter().sum::<f64>() / n as f64;
     v.iter_mut().for_each(|x| *x -= mean);
     taper(&mut v, 0.1);
     let mut frequency: Vec<f64> = (0..=n / 2).map(|k| k as f64 / n as f64).collect();
-    let mut power: Vec<f64> = frequency.iter().map(|&f| periodogram_at(&v, f)).collect();
+    let mut power = periodogram(&v, frequency.len());
     power[0] = 0.0;
     if frequency.len() % 2 == 0 {
         frequency.pop();
@@ -161,16 +170,18 @@ pub fn cumulated_periodogram(x: &[f64]) -> CumulatedPeriodogram {
     }
 }
 
-/// `|sum_t x_t e^(-2 pi i f t)|^2 / n`.
-fn periodogram_at(x: &[f64], f: f64) -> f64 {
-    let w = std::f64::consts::TAU * f;
-    let (mut re, mut im) = (0.0, 0.0);
-    for (t, v) in x.iter().enumerate() {
-        let (s, c) = (w * t as f64).sin_cos();
-        re += v * c;
-        im -= v * s;
-    }
-    (re * re + im * im) / x.len() as f64
+/// `|sum_t x_t e^(-2 pi i k t / n)|^2 / n` at the first `bins` Fourier frequencies `k / n`.
+fn periodogram(x: &[f64], bins: usize) -> Vec<f64> {
+    use rustfft::num_complex::Complex;
+    let n = x.len();
+    let mut buffer: Vec<Complex<f64>> = x.iter().map(|&v| Complex::new(v, 0.0)).collect();
+    rustfft::FftPlanner::new()
+        .plan_fft_forward(n)
+        .process(&mut buffer);
+    buffer[..bins]
+        .iter()
+        .map(|c| c.norm_sqr() / n as f64)
+        .collect()
 }
 
 /// A split cosine bell over the share `p` at each end.
@@ -235,6 +246,47 @@ mod tests {
                 c["x"],
                 c["dof"]
             );
+        }
+    }
+
+    /// `|sum_t x_t e^(-2 pi i f t)|^2 / n`, term by term: the definition the FFT must match.
+    fn plain_dft(x: &[f64], f: f64) -> f64 {
+        let w = std::f64::consts::TAU * f;
+        let (mut re, mut im) = (0.0, 0.0);
+        for (t, v) in x.iter().enumerate() {
+            let (s, c) = (w * t as f64).sin_cos();
+            re += v * c;
+            im -= v * s;
+        }
+        (re * re + im * im) / x.len() as f64
+    }
+
+    /// The FFT periodogram equals the plain DFT at every Fourier frequency, for
+    /// an even, an odd and a prime length.
+    #[test]
+    fn fft_periodogram_matches_the_plain_dft() {
+        for n in [64usize, 75, 97] {
+            let x: Vec<f64> = (0..n)
+                .map(|t| (0.3 * t as f64).sin() + 0.5 * (1.7 * t as f64).cos() + 0.01 * t as f64)
+                .collect();
+            let bins = n / 2 + 1;
+            let fft = periodogram(&x, bins);
+            for (k, p) in fft.iter().enumerate() {
+                let want = plain_dft(&x, k as f64 / n as f64);
+                assert!(
+                    (p - want).abs() <= 1e-9 * want.max(1.0),
+                    "n {n} k {k}: {p} vs {want}"
+                );
+            }
+        }
+    }
+
+    /// Too short a record holds no periodogram: NaN, not a panic.
+    #[test]
+    fn a_short_record_has_no_periodogram() {
+        for x in [vec![], vec![1.0], vec![1.0, f64::NAN, 2.0, 3.0]] {
+            let cp = cumulated_periodogram(&x);
+            assert!(cp.ncpbes.is_nan() && cp.frequency.is_empty());
         }
     }
 }

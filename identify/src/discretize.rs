@@ -46,11 +46,16 @@ pub fn process_noise(a: &DMatrix<f64>, qc: &DMatrix<f64>, ts: f64) -> DMatrix<f6
     symmetric(&qd)
 }
 
+/// At most this many halvings: 2^1100 exceeds every finite `|A| ts`, so only a
+/// non-finite matrix reaches it, and the loop stays bounded (its result is then
+/// non-finite too, which the callers check).
+const MAX_HALVINGS: u32 = 1100;
+
 /// How often `ts` must be halved for Van Loan's matrix to stay tame, and the short step.
 fn short_step(a: &DMatrix<f64>, ts: f64) -> (u32, f64) {
     let size = a.norm() * ts;
     let halvings = if size > 0.5 {
-        (size / 0.5).log2().ceil() as u32
+        ((size / 0.5).log2().ceil() as u32).min(MAX_HALVINGS)
     } else {
         0
     };
@@ -203,5 +208,16 @@ mod tests {
         assert_relative_eq!(d.ad, fd(&plus.ad, &minus.ad), max_relative = 1e-6);
         assert_relative_eq!(d.bd, fd(&plus.bd, &minus.bd), max_relative = 1e-6);
         assert_relative_eq!(d.qd, fd(&plus.qd, &minus.qd), max_relative = 1e-6);
+    }
+
+    /// An absurd entry (a damaged model file) costs a bounded number of
+    /// halvings instead of the four billion of a saturated count.
+    #[test]
+    fn a_huge_matrix_has_a_bounded_cost() {
+        let a = DMatrix::from_element(1, 1, -1e308);
+        let qc = DMatrix::from_element(1, 1, 1e-6);
+        let (halvings, _) = short_step(&a, 3600.0);
+        assert_eq!(halvings, MAX_HALVINGS);
+        let _ = process_noise(&a, &qc, 3600.0);
     }
 }

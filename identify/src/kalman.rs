@@ -5,7 +5,9 @@
 //! (`K = P C' (C P C' + R)^-1`, innovation `y - C x - D u`), then
 //! [`KalmanFilter::predict`] with the input held over the interval
 //! (`x = A x + B u`, `P = A P A' + Q`). A measurement that is NaN is left out
-//! of the update; when all are, the update is skipped.
+//! of the update; when all are, the update is skipped. A covariance that is
+//! not positive definite (a damaged model, a diverging filter) is an error,
+//! returned to the caller, never a panic.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -20,6 +22,17 @@ pub struct Innovation {
     pub gain: DMatrix<f64>,
     /// The term `ln det S + e' S^-1 e + n ln 2 pi` of `-2 ln L`; 0 when nothing was measured.
     pub neg2_log_likelihood: f64,
+}
+
+/// Why an update could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum KalmanError {
+    /// `C P C' + R` is not positive definite, or holds non-finite numbers.
+    #[error("the innovation covariance is not positive definite (check the model's noise covariances: they must be positive)")]
+    NotPositiveDefinite,
+    /// The estimate left the finite numbers.
+    #[error("the state estimate is no longer finite (the model diverges)")]
+    NonFinite,
 }
 
 /// A Kalman filter with its state estimate, covariance and, when asked, the
@@ -68,7 +81,11 @@ impl KalmanFilter {
     }
 
     /// Correct the estimate with measurements `y` (NaN: missing) taken with input `u`.
-    pub fn update(&mut self, y: &DVector<f64>, u: &DVector<f64>) -> Innovation {
+    pub fn update(
+        &mut self,
+        y: &DVector<f64>,
+        u: &DVector<f64>,
+    ) -> Result<Innovation, KalmanError> {
         let ny = y.len();
         let rows: Vec<usize> = (0..ny).filter(|&i| y[i].is_finite()).collect();
         let n = self.x.len();
@@ -84,14 +101,21 @@ impl KalmanFilter {
             let e = ym - &c * &self.x - d * u;
             let pct = &self.p * c.transpose();
             let s = &c * &pct + r;
-            let chol = nalgebra::Cholesky::new(s.clone())
-                .expect("innovation covariance must be positive definite");
+            if s.iter().any(|v| !v.is_finite()) {
+                return Err(KalmanError::NotPositiveDefinite);
+            }
+            let chol =
+                nalgebra::Cholesky::new(s.clone()).ok_or(KalmanError::NotPositiveDefinite)?;
             let gain = chol.solve(&pct.transpose()).transpose();
             let ln_det: f64 = chol.l().diagonal().iter().map(|l| 2.0 * l.ln()).sum();
             neg2 = ln_det
                 + e.dot(&chol.solve(&e))
                 + rows.len() as f64 * (2.0 * std::f64::consts::PI).ln();
-            self.x += &gain * &e;
+            let x = &self.x + &gain * &e;
+            if x.iter().any(|v| !v.is_finite()) || !neg2.is_finite() {
+                return Err(KalmanError::NonFinite);
+            }
+            self.x = x;
             self.p -= &gain * s.clone() * gain.transpose();
             symmetrize(&mut self.p);
             for (a, &i) in rows.iter().enumerate() {
@@ -105,12 +129,12 @@ impl KalmanFilter {
         if let Some(h) = &mut self.history {
             h.push((full_k.clone(), self.p.clone()));
         }
-        Innovation {
+        Ok(Innovation {
             e: full_e,
             s: full_s,
             gain: full_k,
             neg2_log_likelihood: neg2,
-        }
+        })
     }
 
     /// The output the model expects now, `C x + D u`.
@@ -140,7 +164,11 @@ pub struct FilterRun {
 }
 
 /// Run `filter` over inputs `u` and measurements `y` (one column per sample).
-pub fn run(mut filter: KalmanFilter, u: &DMatrix<f64>, y: &DMatrix<f64>) -> FilterRun {
+pub fn run(
+    mut filter: KalmanFilter,
+    u: &DMatrix<f64>,
+    y: &DMatrix<f64>,
+) -> Result<FilterRun, KalmanError> {
     let (ny, t) = (y.nrows(), y.ncols());
     let mut out = FilterRun {
         predicted: DMatrix::zeros(ny, t),
@@ -152,14 +180,14 @@ pub fn run(mut filter: KalmanFilter, u: &DMatrix<f64>, y: &DMatrix<f64>) -> Filt
     for k in 0..t {
         let uk = u.column(k).into_owned();
         out.predicted.set_column(k, &filter.output(&uk));
-        let inn = filter.update(&y.column(k).into_owned(), &uk);
+        let inn = filter.update(&y.column(k).into_owned(), &uk)?;
         out.updated.set_column(k, &filter.output(&uk));
         out.innovations.set_column(k, &inn.e);
         out.variances.set_column(k, &inn.s.diagonal());
         out.neg_log_likelihood += 0.5 * inn.neg2_log_likelihood;
         filter.predict(&uk);
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -191,7 +219,7 @@ mod tests {
             .keep_history();
         let u = DVector::zeros(1);
         for _ in 0..200 {
-            kf.update(&DVector::from_element(1, 0.3), &u);
+            kf.update(&DVector::from_element(1, 0.3), &u).unwrap();
             kf.predict(&u);
         }
         let p = (q + (q * q + 4.0 * q * r).sqrt()) / 2.0;
@@ -210,7 +238,9 @@ mod tests {
             DVector::from_element(1, 1.0),
             m(1.0),
         );
-        let inn = kf.update(&DVector::from_element(1, f64::NAN), &DVector::zeros(1));
+        let inn = kf
+            .update(&DVector::from_element(1, f64::NAN), &DVector::zeros(1))
+            .unwrap();
         assert_eq!(kf.x[0], 1.0);
         assert_eq!(kf.p[(0, 0)], 1.0);
         assert_eq!(inn.neg2_log_likelihood, 0.0);
@@ -228,10 +258,32 @@ mod tests {
             DVector::from_element(1, 2.0),
             m(1.5),
         );
-        let inn = kf.update(&DVector::from_element(1, 3.0), &DVector::zeros(1));
+        let inn = kf
+            .update(&DVector::from_element(1, 3.0), &DVector::zeros(1))
+            .unwrap();
         let s: f64 = 2.0;
         let expected = s.ln() + 1.0 / s + (2.0 * std::f64::consts::PI).ln();
         assert_relative_eq!(inn.neg2_log_likelihood, expected, max_relative = 1e-14);
         assert_relative_eq!(kf.x[0], 2.0 + 1.5 / 2.0, max_relative = 1e-14);
+    }
+
+    /// A negative measurement variance with a small state covariance makes
+    /// `S = P + R` negative: an error, and the estimate is left as it was.
+    #[test]
+    fn a_covariance_that_is_not_positive_is_an_error() {
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        let mut kf = KalmanFilter::new(
+            scalar_model(1.0),
+            m(0.0),
+            m(-1.0),
+            DVector::from_element(1, 2.0),
+            m(0.5),
+        );
+        let y = DVector::from_element(1, 3.0);
+        let got = kf.update(&y, &DVector::zeros(1));
+        assert_eq!(got, Err(KalmanError::NotPositiveDefinite));
+        assert_eq!(kf.x[0], 2.0);
+        kf.r = m(f64::NAN);
+        assert!(kf.update(&y, &DVector::zeros(1)).is_err());
     }
 }

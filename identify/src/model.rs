@@ -231,7 +231,7 @@ impl ZoneModel {
             noise.p0,
         );
         let y = DMatrix::from_row_slice(1, data.len(), &data.y);
-        Ok(kalman::run(filter, &u, &y))
+        Ok(kalman::run(filter, &u, &y)?)
     }
 
     /// Parameter values from free coordinates (fixed ones at their value).

@@ -7,7 +7,7 @@ use std::ops::Range;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::kalman::KalmanFilter;
+use crate::kalman::{KalmanError, KalmanFilter};
 use crate::model::Noise;
 use crate::statespace::{DiscreteStateSpace, StateSpace};
 
@@ -49,7 +49,7 @@ pub fn scores(
     y: &[f64],
     train: Range<usize>,
     validation: Range<usize>,
-) -> Validation {
+) -> Result<Validation, KalmanError> {
     let model = ss.c2d_with_noise(&noise.qc, ts);
     let sim_train = simulate(&model.0, &noise.x0, u, train.clone());
     let mut filter = cold_filter(&model, noise, y);
@@ -59,7 +59,7 @@ pub fn scores(
         let uk = u.column(k).into_owned();
         let yk = DVector::from_element(1, y[k]);
         let predicted = filter.output(&uk)[0];
-        filter.update(&yk, &uk);
+        filter.update(&yk, &uk)?;
         if k == validation.start {
             x_validation = Some(filter.x.clone());
         }
@@ -71,7 +71,7 @@ pub fn scores(
     }
     let x0 = x_validation.expect("validation window inside the record");
     let sim_validation = simulate(&model.0, x0.as_slice(), u, validation.clone());
-    Validation {
+    Ok(Validation {
         scores: Scores {
             rmse_sim_train: rmse_against(&sim_train, &y[train]),
             rmse_sim_validation: rmse_against(&sim_validation, &y[validation]),
@@ -80,7 +80,7 @@ pub fn scores(
         },
         one_step_residuals: one_step,
         simulated: sim_validation,
-    }
+    })
 }
 
 fn cold_filter(

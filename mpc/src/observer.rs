@@ -56,13 +56,21 @@ impl Observer for KalmanObserver {
         }
         // The model is strictly proper (checked when the controller is built): D u = 0.
         let predicted = self.filter.output(&zero);
-        let innovation = self.filter.update(y, &zero);
+        // A step whose covariance lost definiteness is left out, as a missing
+        // measurement is: the estimate runs on the model alone.
+        let gain = match self.filter.update(y, &zero) {
+            Ok(innovation) => innovation.gain,
+            Err(e) => {
+                tracing::warn!("observer: measurement left out: {e}");
+                DMatrix::zeros(self.filter.x.len(), y.len())
+            }
+        };
         Estimate {
             x: self.filter.x.clone(),
             covariance: self.filter.p.clone(),
             predicted,
             updated: self.filter.output(&zero),
-            gain: innovation.gain,
+            gain,
         }
     }
 }

@@ -3,9 +3,15 @@
 //! layout), then a header with `time` (s since 1 January, local standard
 //! time), `Ta` (degC), `GHI`, `DNI`, `DHI` (W/m2), `T_sky` (degC), and
 //! optionally `wind_speed` (m/s) and `wind_direction` (deg; both 0 if absent).
-//! Empty cells are missing values, filled by the crate's rule.
+//! Empty cells, `NaN` and the 9999-style codes of EPW and TMY (any value of
+//! magnitude [`MISSING_CODE`] or more) are missing values, filled by the
+//! crate's rule; so a file written by a tool that kept the codes is read as
+//! the others are.
 
 use crate::{fill_missing, period_of, Location, Sample, Weather, WeatherError};
+
+/// Values this large are missing codes (9999, 99999, -9999), never weather.
+pub(crate) const MISSING_CODE: f64 = 9999.0;
 
 pub(crate) fn parse(file: &str, text: &str) -> Result<Weather, WeatherError> {
     let err = |line: usize, what: String| WeatherError::Format {
@@ -62,7 +68,10 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<Weather, WeatherError> {
                     "" => Ok(None),
                     s => s
                         .parse::<f64>()
-                        .map(Some)
+                        .map(|v| {
+                            (name == "time" || (v.is_finite() && v.abs() < MISSING_CODE))
+                                .then_some(v)
+                        })
                         .map_err(|_| err(i + 1, format!("column `{name}`: `{s}` is not a number"))),
                 },
             }
@@ -84,6 +93,7 @@ pub(crate) fn parse(file: &str, text: &str) -> Result<Weather, WeatherError> {
             .last()
             .copied()
             .flatten()
+            .filter(|t| t.is_finite())
             .ok_or_else(|| err(i + 1, "missing time".into()))?;
         let n = raw[0].len();
         if n > 1 && raw[0][n - 2].is_some_and(|prev| t <= prev) {

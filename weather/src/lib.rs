@@ -138,6 +138,25 @@ impl Weather {
     }
 }
 
+impl Weather {
+    /// The first time of `from..=to` the file does not hold, if any: a file
+    /// of a whole year wraps around and holds every time; a shorter one only
+    /// its own span (beyond it [`Weather::at`] would hold the last value).
+    pub fn first_uncovered(&self, from: f64, to: f64) -> Option<f64> {
+        if self.period.is_some() {
+            return None;
+        }
+        let (first, last) = (*self.time.first()?, *self.time.last()?);
+        if from < first {
+            Some(from)
+        } else if to > last {
+            Some(last.max(from))
+        } else {
+            None
+        }
+    }
+}
+
 fn lerp(a: &Sample, b: &Sample, w: f64) -> Sample {
     let f = |x: f64, y: f64| x + w * (y - x);
     // Directions interpolate the short way round.
@@ -282,5 +301,35 @@ mod tests {
         // An overcast sky (10 tenths) is warmer than a clear one.
         assert!(sky_from_cover(5.0, 2.0, 10.0) > sky_from_cover(5.0, 2.0, 0.0));
         assert!(sky_from_cover(5.0, 2.0, 0.0) < 5.0);
+    }
+
+    /// Plain CSV: a 9999 code, a NaN and an empty cell are all missing, filled
+    /// between their neighbours (here halfway), never read as 9999 degC.
+    #[test]
+    fn plain_csv_missing_codes_are_missing() {
+        let text = "time,Ta,GHI,DNI,DHI,T_sky\n\
+                    0,2,0,0,0,-10\n\
+                    3600,9999,99999,0,0,NaN\n\
+                    7200,4,100,0,,-6\n";
+        let w = Weather::parse("w.csv", "csv", text).unwrap();
+        assert_eq!(w.samples[1].dry_bulb, 3.0);
+        assert_eq!(w.samples[1].ghi, 50.0);
+        assert_eq!(w.samples[1].sky_temperature, -8.0);
+        assert_eq!(w.samples[2].dhi, 0.0);
+    }
+
+    /// A file of two hours covers those two hours only; a year wraps.
+    #[test]
+    fn a_short_file_says_where_it_stops() {
+        let text = "time,Ta,GHI,DNI,DHI,T_sky\n0,2,0,0,0,-10\n7200,4,100,0,0,-6\n";
+        let w = Weather::parse("w.csv", "csv", text).unwrap();
+        assert_eq!(w.first_uncovered(0.0, 7200.0), None);
+        assert_eq!(w.first_uncovered(0.0, 9000.0), Some(7200.0));
+        assert_eq!(w.first_uncovered(-3600.0, 3600.0), Some(-3600.0));
+        let year = Weather {
+            period: Some(YEAR),
+            ..w
+        };
+        assert_eq!(year.first_uncovered(-1e6, 1e9), None);
     }
 }

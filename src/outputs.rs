@@ -1,0 +1,325 @@
+//! Where results go: whole or not at all. A file goes to a temporary in the
+//! same folder and is renamed over its target (written through a symlink to
+//! what it points at); an `--out DIR` run goes to a temporary sibling folder
+//! renamed into place at the end. Outputs that would overwrite an input, a
+//! device or a folder are refused before any work starts. Temporaries are
+//! registered so that SIGINT, SIGTERM or an internal error removes them.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use anyhow::{anyhow, bail, Context, Result};
+
+/// Temporary files and folders that exist now, removed on a signal.
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// The file that marks a folder as an fsid result (so that a later run may replace it).
+const MARKER: &str = ".fsid-result";
+/// Files of results written before the marker existed.
+const RESULT_FILES: [&str; 2] = ["validate.json", "kpis.json"];
+
+fn register(path: &Path) {
+    if let Ok(mut t) = TEMPORARIES.lock() {
+        t.push(path.to_path_buf());
+    }
+}
+
+fn unregister(path: &Path) {
+    if let Ok(mut t) = TEMPORARIES.lock() {
+        t.retain(|p| p != path);
+    }
+}
+
+/// Remove every temporary that exists now (on a signal or an internal error).
+pub fn remove_temporaries() {
+    let Ok(t) = TEMPORARIES.try_lock() else {
+        return;
+    };
+    for p in t.iter() {
+        if p.is_dir() {
+            let _ = std::fs::remove_dir_all(p);
+        } else {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+/// On SIGINT or SIGTERM: the temporaries removed, exit 130 or 143 (128 + the signal).
+pub fn install_signal_handler() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            remove_temporaries();
+            eprintln!("interrupted: nothing half-written is left");
+            std::process::exit(128 + signal);
+        }
+    });
+}
+
+/// Refuse an output that is one of the inputs, a device or a folder (for a
+/// file output), before any work starts.
+pub fn check_file_output(output: &Path, inputs: &[&Path]) -> Result<()> {
+    let name = output.display();
+    if let Ok(meta) = std::fs::metadata(output) {
+        if meta.is_dir() {
+            bail!("{name}: is a folder; give the name of a file to write");
+        }
+        if !meta.is_file() {
+            bail!("{name}: is not a regular file (a device?); fsid writes only regular files");
+        }
+    }
+    check_not_input(output, inputs)
+}
+
+/// Refuse an output (file or folder) that is, or holds, one of the inputs.
+pub fn check_not_input(output: &Path, inputs: &[&Path]) -> Result<()> {
+    let Ok(out) = std::fs::canonicalize(output) else {
+        return Ok(());
+    };
+    for input in inputs {
+        if let Ok(i) = std::fs::canonicalize(input) {
+            if i == out || (out.is_dir() && i.starts_with(&out)) {
+                bail!(
+                    "{}: is the input {}; writing there would destroy it: give another output",
+                    output.display(),
+                    input.display()
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Where a write to `path` really lands: a symlink's target, so that the link stays.
+fn write_target(path: &Path) -> PathBuf {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path)
+            .or_else(|_| std::fs::read_link(path))
+            .unwrap_or_else(|_| path.to_path_buf()),
+        _ => path.to_path_buf(),
+    }
+}
+
+/// Write `bytes` to `path` through a temporary file in the same folder, so
+/// that a failure never leaves a partial file.
+pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let shown = path.display();
+    let target = write_target(path);
+    if let Ok(meta) = std::fs::metadata(&target) {
+        if meta.is_dir() {
+            bail!("{shown}: is a folder; give the name of a file to write");
+        }
+        if !meta.is_file() {
+            bail!("{shown}: is not a regular file (a device?); fsid writes only regular files");
+        }
+    }
+    let dir = target
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    register(&tmp);
+    let write = || -> Result<()> {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, &target)?;
+        Ok(())
+    };
+    let result = write();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    unregister(&tmp);
+    result.with_context(|| format!("{shown}: cannot write"))
+}
+
+/// A name made from data (a zone) made safe as part of a file name: letters,
+/// digits, `-` and `_` kept, anything else (`/`, `..`, spaces) as `_`.
+pub fn file_stem(name: &str) -> String {
+    let safe: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if safe.is_empty() {
+        "_".into()
+    } else {
+        safe
+    }
+}
+
+/// An `--out DIR` being written: a temporary sibling folder until
+/// [`OutDir::finish`] renames it into place.
+pub struct OutDir {
+    target: PathBuf,
+    staging: PathBuf,
+}
+
+impl OutDir {
+    /// Refuse a DIR that is a file, or a folder holding something that is not
+    /// an fsid result; make the temporary sibling.
+    pub fn begin(target: &Path) -> Result<OutDir> {
+        let name = target.display();
+        if target.exists() {
+            if !target.is_dir() {
+                bail!("{name}: is a file, not a folder; give a folder to write into");
+            }
+            if !replaceable(target)? {
+                bail!("{name}: holds files that are not an fsid result; give another --out or empty it");
+            }
+        }
+        let parent = target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("{}: cannot create the folder", parent.display()))?;
+        let base = target
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .ok_or_else(|| anyhow!("{name}: not a folder name"))?;
+        let staging = parent.join(format!(".{base}.{}.tmp", std::process::id()));
+        let _ = std::fs::remove_dir_all(&staging);
+        register(&staging);
+        std::fs::create_dir(&staging)
+            .with_context(|| format!("{}: cannot create the folder", staging.display()))?;
+        std::fs::write(staging.join(MARKER), "written by fsid\n")
+            .with_context(|| format!("{}: cannot write", staging.display()))?;
+        Ok(OutDir {
+            target: target.to_path_buf(),
+            staging,
+        })
+    }
+
+    /// The folder to write into now.
+    pub fn path(&self) -> &Path {
+        &self.staging
+    }
+
+    /// Put the finished folder in place of DIR (the old one removed only now).
+    pub fn finish(self) -> Result<()> {
+        let name = self.target.display();
+        let old = self.staging.with_extension("old");
+        if self.target.exists() {
+            std::fs::rename(&self.target, &old)
+                .with_context(|| format!("{name}: cannot replace the folder"))?;
+        }
+        std::fs::rename(&self.staging, &self.target)
+            .with_context(|| format!("{name}: cannot put the results in place"))?;
+        unregister(&self.staging);
+        let _ = std::fs::remove_dir_all(&old);
+        Ok(())
+    }
+}
+
+impl Drop for OutDir {
+    /// A run that failed leaves DIR as it was and no temporary.
+    fn drop(&mut self) {
+        if self.staging.exists() {
+            let _ = std::fs::remove_dir_all(&self.staging);
+        }
+        unregister(&self.staging);
+    }
+}
+
+/// Whether an existing folder may be replaced: empty, or an fsid result.
+fn replaceable(dir: &Path) -> Result<bool> {
+    let mut entries =
+        std::fs::read_dir(dir).with_context(|| format!("{}: cannot read", dir.display()))?;
+    if entries.next().is_none() {
+        return Ok(true);
+    }
+    Ok(dir.join(MARKER).is_file() || RESULT_FILES.iter().any(|f| dir.join(f).is_file()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zone_names_cannot_leave_the_folder() {
+        assert_eq!(file_stem("living"), "living");
+        assert_eq!(file_stem("/abs/path"), "_abs_path");
+        assert_eq!(file_stem("../../x"), "______x");
+        assert_eq!(file_stem(""), "_");
+    }
+
+    #[test]
+    fn a_symlink_is_written_through_to_its_target() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("real.json");
+        let link = dir.path().join("link.json");
+        std::fs::write(&target, "old").unwrap();
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_file_atomic(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
+    }
+
+    #[test]
+    fn folders_devices_and_inputs_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("data.csv");
+        std::fs::write(&input, "time\n").unwrap();
+        let e = check_file_output(&input, &[&input]).unwrap_err();
+        assert!(e.to_string().contains("is the input"), "{e}");
+        let e = check_file_output(dir.path(), &[]).unwrap_err();
+        assert!(e.to_string().contains("is a folder"), "{e}");
+        let e = check_file_output(Path::new("/dev/null"), &[]).unwrap_err();
+        assert!(e.to_string().contains("not a regular file"), "{e}");
+        assert!(write_file_atomic(Path::new("/dev/null"), b"x").is_err());
+    }
+
+    /// A folder is replaced only when it is done, and only if it is an fsid result.
+    #[test]
+    fn an_out_folder_is_replaced_whole() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("rep");
+        std::fs::create_dir(&out).unwrap();
+        std::fs::write(out.join("validate.json"), "old").unwrap();
+        std::fs::write(out.join("old.svg"), "old").unwrap();
+        let staged = OutDir::begin(&out).unwrap();
+        std::fs::write(staged.path().join("validate.json"), "new").unwrap();
+        assert_eq!(
+            std::fs::read_to_string(out.join("validate.json")).unwrap(),
+            "old"
+        );
+        staged.finish().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(out.join("validate.json")).unwrap(),
+            "new"
+        );
+        assert!(!out.join("old.svg").exists());
+        // A failed run (dropped) leaves the folder as it was and no temporary.
+        let failed = OutDir::begin(&out).unwrap();
+        std::fs::write(failed.path().join("validate.json"), "half").unwrap();
+        drop(failed);
+        assert_eq!(
+            std::fs::read_to_string(out.join("validate.json")).unwrap(),
+            "new"
+        );
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        // Someone's own folder is never replaced.
+        let mine = dir.path().join("mine");
+        std::fs::create_dir(&mine).unwrap();
+        std::fs::write(mine.join("thesis.tex"), "!").unwrap();
+        assert!(OutDir::begin(&mine).is_err());
+    }
+}

@@ -1,0 +1,321 @@
+//! Bad input as users give it: the corpus of `tests/data/bad/cases.txt`, each
+//! case with the exit code and the line it must produce and nothing written;
+//! and what fsid promises about its outputs (whole or not at all, inside the
+//! folder asked for, Parquet when the name says so, nothing left on SIGTERM).
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+mod common;
+use common::{fsid, succeed};
+
+fn corpus() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/bad")
+}
+
+/// A folder holding the corpus, ready to run cases in.
+fn workdir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir(corpus()).unwrap() {
+        let path = entry.unwrap().path();
+        std::fs::copy(&path, dir.path().join(path.file_name().unwrap())).unwrap();
+    }
+    dir
+}
+
+/// Every name in `dir`, hidden temporaries included.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+struct Case {
+    exit: i32,
+    expect: String,
+    args: Vec<String>,
+}
+
+fn cases() -> Vec<Case> {
+    let text = std::fs::read_to_string(corpus().join("cases.txt")).unwrap();
+    text.lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(|l| {
+            let parts: Vec<&str> = l.splitn(3, " | ").collect();
+            assert_eq!(parts.len(), 3, "cases.txt: `{l}`");
+            Case {
+                exit: parts[0].parse().unwrap(),
+                expect: parts[1].to_string(),
+                args: parts[2]
+                    .split_whitespace()
+                    .map(|a| if a == "''" { String::new() } else { a.into() })
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+/// What is wrong with one run of a case, if anything.
+fn check(case: &Case, out: &Output, before: &[String], after: &[String]) -> Option<String> {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| !l.starts_with("warning:"))
+        .collect();
+    let first = lines.first().copied().unwrap_or_default();
+    let problem = if out.status.code() != Some(case.exit) {
+        format!("exit {:?}, expected {}", out.status.code(), case.exit)
+    } else if !first.contains(&case.expect) {
+        "does not say it".to_string()
+    } else if case.exit == 1 && lines.len() != 1 {
+        format!("{} lines", lines.len())
+    } else if before != after {
+        format!("wrote something: {after:?}")
+    } else {
+        return None;
+    };
+    Some(format!(
+        "fsid {}: {problem}\n  expected: {}\n  stderr: {stderr}",
+        case.args.join(" "),
+        case.expect
+    ))
+}
+
+/// Each bad input gives its one line and its exit code, and writes nothing.
+#[test]
+fn every_bad_input_of_the_corpus_gives_its_line_and_exit_code() {
+    let dir = workdir();
+    let cases = cases();
+    assert!(cases.len() >= 70, "{} cases", cases.len());
+    let mut failures = Vec::new();
+    for case in &cases {
+        let before = listing(dir.path());
+        let args: Vec<&str> = case.args.iter().map(String::as_str).collect();
+        let out = fsid(&args, dir.path());
+        let after = listing(dir.path());
+        failures.extend(check(case, &out, &before, &after));
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases failed:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
+}
+
+/// A zone named like a path writes its plots inside `--out`, not where the name points.
+#[test]
+fn zone_names_cannot_write_outside_the_out_folder() {
+    let dir = workdir();
+    let d = dir.path();
+    let text = std::fs::read_to_string(d.join("model.json")).unwrap();
+    let mut model: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let zones = model["zones"].as_object_mut().unwrap();
+    let living = zones.remove("living").unwrap();
+    zones.clear();
+    zones.insert("../../x".into(), living);
+    model["aggregate"] = serde_json::Value::Null;
+    std::fs::write(d.join("evil.json"), model.to_string()).unwrap();
+    std::fs::create_dir(d.join("deep")).unwrap();
+    let before = listing(d);
+    succeed(
+        &[
+            "validate",
+            "../evil.json",
+            "../data.csv",
+            "--out",
+            "rep",
+            "-q",
+        ],
+        &d.join("deep"),
+    );
+    assert_eq!(listing(d), before, "wrote beside the run");
+    let rep = listing(&d.join("deep/rep"));
+    assert!(
+        rep.contains(&"______x_simulation.svg".to_string()),
+        "{rep:?}"
+    );
+    assert_eq!(listing(&d.join("deep")), ["rep"]);
+}
+
+/// `--out DIR` is replaced whole at the end; a run that fails leaves it as
+/// it was; someone's own folder is never replaced.
+#[test]
+fn an_out_folder_is_written_whole_or_not_at_all() {
+    let dir = workdir();
+    let d = dir.path();
+    succeed(
+        &["validate", "model.json", "data.csv", "--out", "rep", "-q"],
+        d,
+    );
+    std::fs::write(d.join("rep/stale.svg"), "from an older run").unwrap();
+    let report = std::fs::read(d.join("rep/validate.json")).unwrap();
+    let out = fsid(
+        &[
+            "validate",
+            "model_unstable.json",
+            "data.csv",
+            "--out",
+            "rep",
+        ],
+        d,
+    );
+    assert_eq!(out.status.code(), Some(1));
+    assert!(d.join("rep/stale.svg").exists(), "a failed run touched rep");
+    assert_eq!(std::fs::read(d.join("rep/validate.json")).unwrap(), report);
+    succeed(
+        &["validate", "model.json", "data.csv", "--out", "rep", "-q"],
+        d,
+    );
+    assert!(
+        !d.join("rep/stale.svg").exists(),
+        "rep was not replaced whole"
+    );
+    std::fs::create_dir(d.join("thesis")).unwrap();
+    std::fs::write(d.join("thesis/chapter1.tex"), "years of work").unwrap();
+    let out = fsid(
+        &["validate", "model.json", "data.csv", "--out", "thesis"],
+        d,
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("thesis: holds files that are not an fsid result"),
+        "{err}"
+    );
+    assert!(d.join("thesis/chapter1.tex").exists());
+    assert!(
+        !listing(d).iter().any(|n| n.ends_with(".tmp")),
+        "{:?}",
+        listing(d)
+    );
+}
+
+/// Writing through a symlink keeps the link and replaces what it points at.
+#[test]
+fn a_symlinked_output_is_written_through() {
+    let dir = workdir();
+    let d = dir.path();
+    std::fs::write(d.join("real.json"), "old").unwrap();
+    std::os::unix::fs::symlink("real.json", d.join("link.json")).unwrap();
+    succeed(
+        &[
+            "fit",
+            "data.csv",
+            "--zone",
+            "living",
+            "--structure",
+            "Ti",
+            "--starts",
+            "1",
+            "-o",
+            "link.json",
+            "-q",
+        ],
+        d,
+    );
+    let meta = std::fs::symlink_metadata(d.join("link.json")).unwrap();
+    assert!(meta.file_type().is_symlink());
+    let text = std::fs::read_to_string(d.join("real.json")).unwrap();
+    assert!(text.contains("\"zones\""), "{text}");
+}
+
+/// `-o NAME.parquet` is Parquet (its magic bytes at both ends), and reads back.
+#[test]
+fn excite_writes_parquet_when_asked() {
+    let dir = workdir();
+    let d = dir.path();
+    succeed(&["excite", "--days", "4", "-o", "e.parquet", "-q"], d);
+    let bytes = std::fs::read(d.join("e.parquet")).unwrap();
+    assert_eq!(&bytes[..4], b"PAR1");
+    assert_eq!(&bytes[bytes.len() - 4..], b"PAR1");
+    let args = [
+        "fit",
+        "e.parquet",
+        "--zone",
+        "living",
+        "--structure",
+        "Ti",
+        "--starts",
+        "1",
+    ];
+    succeed(&[&args[..], &["-o", "m.json", "-q"]].concat(), d);
+}
+
+/// A 9999 code in plain-CSV weather is a gap, filled between its neighbours:
+/// the house stays at house temperatures (it reached 608 degC before).
+#[test]
+fn a_missing_code_in_plain_csv_weather_is_no_weather() {
+    let dir = workdir();
+    let d = dir.path();
+    succeed(
+        &[
+            "excite",
+            "--weather",
+            "weather_9999.csv",
+            "--start",
+            "3",
+            "--days",
+            "1",
+            "-o",
+            "e.csv",
+            "-q",
+        ],
+        d,
+    );
+    let (header, rows) = common::csv(&d.join("e.csv"));
+    let ta = header.iter().position(|h| h == "Ta").unwrap();
+    let living = header.iter().position(|h| h == "Ttrue_living").unwrap();
+    for r in &rows {
+        assert!(r[ta] < 15.0, "Ta {}", r[ta]);
+        assert!((5.0..35.0).contains(&r[living]), "T_living {}", r[living]);
+    }
+}
+
+/// SIGTERM in the middle of a run: exit 143, no temporary and no half folder left.
+#[test]
+fn a_terminated_run_leaves_nothing_behind() {
+    let dir = workdir();
+    let d = dir.path();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_fsid"))
+        .args([
+            "deploy-mpc",
+            "model.json",
+            "--days",
+            "60",
+            "--out",
+            "o",
+            "-q",
+        ])
+        .current_dir(d)
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !listing(d).iter().any(|n| n.starts_with(".o.")) {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "no staging folder appeared"
+        );
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "deploy-mpc ended early"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let kill = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(143));
+    let names = listing(d);
+    assert!(
+        !names.iter().any(|n| n.starts_with(".o.") || n == "o"),
+        "{names:?}"
+    );
+}
