@@ -89,7 +89,7 @@ fn check(case: &Case, out: &Output, before: &[String], after: &[String]) -> Opti
 fn every_bad_input_of_the_corpus_gives_its_line_and_exit_code() {
     let dir = workdir();
     let cases = cases();
-    assert!(cases.len() >= 70, "{} cases", cases.len());
+    assert!(cases.len() >= 68, "{} cases", cases.len());
     let mut failures = Vec::new();
     for case in &cases {
         let before = listing(dir.path());

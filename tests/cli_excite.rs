@@ -115,9 +115,14 @@ fn excite_refuses_an_unknown_sensor_and_a_bad_building() {
         err.contains("--sensor attic") && err.contains("living"),
         "{err}"
     );
+    // A command-line mistake (issue 14): exit 2, saying what is valid.
     let o = fsid(&["excite", "--band", "23..21", "--days", "1"], dir.path());
-    assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--band `23..21`"));
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--band") && err.contains("LOW below HIGH"),
+        "{err}"
+    );
     std::fs::write(dir.path().join("b.toml"), "name = \"x\"\n").unwrap();
     let o = fsid(
         &["excite", "--building", "b.toml", "--days", "1"],

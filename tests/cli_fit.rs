@@ -243,11 +243,11 @@ fn bad_files_get_one_clear_line_and_no_model() {
 
     synthetic_csv(d, 300);
     fails_with(d, &["fit", "nothere.csv"], &["nothere.csv", "no such file"]);
-    fails_with(
-        d,
-        &["fit", "data.csv", "--structure", "TiXx"],
-        &["TiXx", "unknown structure", "TiTeTh"],
-    );
+    // A command-line mistake (issue 14): exit 2, listing what is valid.
+    let out = fsid(&["fit", "data.csv", "--structure", "TiXx"], d);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("TiXx") && err.contains("unknown structure") && err.contains("TiTeTh"));
     fails_with(
         d,
         &["fit", "data.csv", "--zone", "attic"],
