@@ -55,17 +55,17 @@ pub fn scores(
     let mut filter = cold_filter(&model, noise, y);
     let (mut one_step, mut updated) = (Vec::new(), Vec::new());
     let mut x_validation = None;
-    for k in 0..validation.end {
+    for (k, &measured) in y[..validation.end].iter().enumerate() {
         let uk = u.column(k).into_owned();
-        let yk = DVector::from_element(1, y[k]);
+        let yk = DVector::from_element(1, measured);
         let predicted = filter.output(&uk)[0];
         filter.update(&yk, &uk)?;
         if k == validation.start {
             x_validation = Some(filter.x.clone());
         }
         if k >= validation.start {
-            one_step.push(y[k] - predicted);
-            updated.push(y[k] - filter.output(&uk)[0]);
+            one_step.push(measured - predicted);
+            updated.push(measured - filter.output(&uk)[0]);
         }
         filter.predict(&uk);
     }

@@ -25,8 +25,8 @@ pub(crate) struct Columns {
 }
 
 impl Columns {
-    /// Fill the missing values (EPW codes: temperatures >= 99.9, irradiances
-    /// >= 9999, wind >= 999, cover >= 99) and make the samples. The sky
+    /// Fill the missing values (EPW codes: temperatures from 99.9, irradiances
+    /// from 9999, wind from 999, cover from 99) and make the samples. The sky
     /// temperature comes from the infrared where measured, else from the cover.
     pub(crate) fn into_weather(
         self,

@@ -18,8 +18,8 @@ pub struct SunPosition {
 pub fn position(unix: f64, latitude: f64, longitude: f64) -> SunPosition {
     let jd = unix / 86_400.0 + 2_440_587.5;
     let jc = (jd - 2_451_545.0) / 36_525.0;
-    let l0 = (280.46646 + jc * (36_000.76983 + jc * 0.000_303_2)).rem_euclid(360.0);
-    let m = 357.52911 + jc * (35_999.05029 - 0.000_153_7 * jc);
+    let l0 = (280.46646 + jc * (36_000.769_83 + jc * 0.000_303_2)).rem_euclid(360.0);
+    let m = 357.52911 + jc * (35_999.050_29 - 0.000_153_7 * jc);
     let e = 0.016_708_634 - jc * (0.000_042_037 + 0.000_000_126_7 * jc);
     let (mr, l0r) = (m.to_radians(), l0.to_radians());
     let centre = mr.sin() * (1.914602 - jc * (0.004817 + 0.000014 * jc))
