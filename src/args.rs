@@ -164,9 +164,7 @@ pub fn delimiter(s: &str) -> Result<u8, String> {
     let mut chars = s.chars();
     match (chars.next(), chars.next()) {
         (Some(c), None) if c.is_ascii() && c != '"' && c != '\n' && c != '\r' => Ok(c as u8),
-        _ => Err(format!(
-            "expected one ASCII character (such as , or ;) or `tab`"
-        )),
+        _ => Err("expected one ASCII character (such as , or ;) or `tab`".to_string()),
     }
 }
 
@@ -188,9 +186,7 @@ pub fn time(s: &str) -> Result<String, String> {
     if crate::table::parse_time(t, false).is_some() || crate::table::parse_time(t, true).is_some() {
         Ok(t.to_string())
     } else {
-        Err(format!(
-            "expected seconds (such as 1209600) or a timestamp (such as 2021-11-22 or 2021-11-22T09:00)"
-        ))
+        Err("expected seconds (such as 1209600) or a timestamp (such as 2021-11-22 or 2021-11-22T09:00)".to_string())
     }
 }
 
@@ -216,7 +212,7 @@ pub fn plant(s: &str) -> Result<String, String> {
     match s {
         "emulator" | "dymola" => Ok(s.to_string()),
         _ if s.strip_prefix("fmu:").is_some_and(|p| !p.is_empty()) => Ok(s.to_string()),
-        _ => Err(format!("expected `emulator`, `fmu:PATH.fmu` or `dymola`")),
+        _ => Err("expected `emulator`, `fmu:PATH.fmu` or `dymola`".to_string()),
     }
 }
 
