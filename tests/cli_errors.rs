@@ -319,3 +319,16 @@ fn a_terminated_run_leaves_nothing_behind() {
         "{names:?}"
     );
 }
+
+/// A missing weather or building file: the OS error said once, not twice.
+#[test]
+fn a_missing_file_is_said_once() {
+    let dir = workdir();
+    for flag in ["--weather", "--building"] {
+        let out = fsid(&["excite", flag, "nope.txt", "-o", "e.csv"], dir.path());
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("nope.txt: cannot read"), "{err}");
+        assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+    }
+}

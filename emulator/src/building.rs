@@ -175,11 +175,9 @@ pub struct Internal {
 /// A building file that cannot be used, with the key that says why.
 #[derive(Debug, thiserror::Error)]
 pub enum BuildingError {
-    #[error("{file}: cannot read: {source}")]
-    Io {
-        file: String,
-        source: std::io::Error,
-    },
+    /// The OS error is in the message, not a `source` (which anyhow would print twice).
+    #[error("{file}: cannot read: {error}")]
+    Io { file: String, error: std::io::Error },
     #[error("{file}: {message}")]
     Parse { file: String, message: String },
     #[error("{file}: {key}: {what}")]
@@ -193,9 +191,9 @@ pub enum BuildingError {
 impl Building {
     pub fn read(path: &Path) -> Result<Building, BuildingError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| BuildingError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| BuildingError::Io {
             file: file.clone(),
-            source,
+            error,
         })?;
         Building::parse(&file, &text)
     }

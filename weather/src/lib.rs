@@ -64,11 +64,9 @@ pub struct Weather {
 /// Why a weather file could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum WeatherError {
-    #[error("{file}: cannot read: {source}")]
-    Io {
-        file: String,
-        source: std::io::Error,
-    },
+    /// The OS error is in the message, not a `source` (which anyhow would print twice).
+    #[error("{file}: cannot read: {error}")]
+    Io { file: String, error: std::io::Error },
     #[error("{file}: line {line}: {what}")]
     Format {
         file: String,
@@ -88,9 +86,9 @@ impl Weather {
     /// header, else plain CSV: see [`csv`]).
     pub fn read(path: &Path) -> Result<Weather, WeatherError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| WeatherError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| WeatherError::Io {
             file: file.clone(),
-            source,
+            error,
         })?;
         let ext = path
             .extension()
