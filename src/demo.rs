@@ -58,6 +58,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
     fit::run(FitArgs {
         data: data.clone(),
         read: ReadOptions::default(),
+        time_unit: 1.0,
         zones: vec![],
         structures: vec![],
         envelope_aperture: false,
@@ -65,6 +66,11 @@ pub fn run(args: DemoArgs) -> Result<()> {
         settings: Settings::default(),
         train: None,
         validate: None,
+        select: None,
+        alpha: 0.05,
+        gain_columns: vec![],
+        x0_sigma: identify::model::P0.sqrt(),
+        holds: vec![],
         output: model.clone(),
         quiet: args.quiet,
     })?;
@@ -74,8 +80,10 @@ pub fn run(args: DemoArgs) -> Result<()> {
         model: model.clone(),
         data,
         read: ReadOptions::default(),
+        time_unit: 1.0,
         from: None,
         to: None,
+        in_sample: false,
         out: Some(out.join("validate")),
         quiet: args.quiet,
     })?;

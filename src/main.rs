@@ -21,7 +21,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{anyhow, Result};
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, Parser, Subcommand};
 use identify::Settings;
 
 use crate::table::ReadOptions;
@@ -208,16 +208,19 @@ fn parse_formulation(s: &str) -> Result<mpc::optimizer::Formulation> {
 
 const FIT_EXAMPLES: &str = "\
 Columns: `time` (seconds, or ISO 8601 timestamps), `Ta` (degC), `Isol` (global
-horizontal irradiance, W/m2), and per zone `T_<zone>` (degC) with `Q_<zone>` (W)
-or `Thm_<zone>` (heating medium temperature, degC). Renames apply first, then scales.
+horizontal irradiance, W/m2), and per zone `T_<zone>` (degC) with `Q_<zone>` (W),
+`Thm_<zone>` (heating medium temperature, degC) or `U_<zone>` (a heating signal of
+unknown scale, entering through an estimated gain). Renames apply first, then scales.
 
 Examples:
   fsid fit data.csv
   fsid fit data.csv --zone living --structure Ti,TiTe,TiTeTh --starts 12 -o living.json
   fsid fit data.csv --train 2021-01-01..2021-01-15 --validate 2021-01-15..2021-02-01
-  # the Dutch house of Leprince et al. (';'-separated, solar in kW/m2):
+  fsid fit data.csv --validate none --select lr     # the whole record, likelihood-ratio tests
+  # the Dutch house of Leprince et al. (';'-separated, solar in kW/m2; Thm is the
+  # supply temperature while the boiler runs, 0 when off: a signal of unknown gain):
   fsid fit blg_1.csv --delimiter ';' --time t --rename yTi=T_house \\
-      --rename Thm=Thm_house --rename Ps=Isol --scale Isol=1000";
+      --rename Thm=U_house --rename Ps=Isol --scale Isol=1000 --validate none";
 
 const EXCITE_EXAMPLES: &str = "\
 The default house (datasets/house.toml, nine zones) on the default climate
@@ -361,6 +364,9 @@ struct ValidateCli {
     /// End of the validation window.
     #[arg(long, value_name = "T")]
     to: Option<String>,
+    /// Score the model on its own training window (labelled in-sample): for a model fitted with --validate none.
+    #[arg(long)]
+    in_sample: bool,
     /// Write validate.json and SVG plots into this folder.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -393,9 +399,24 @@ struct FitCli {
     /// Training window FROM..TO (seconds of the time column, or timestamps; either end may be open). Default: the first half.
     #[arg(long, value_name = "FROM..TO")]
     train: Option<String>,
-    /// Validation window FROM..TO, which must not overlap training. Default: the second half (or the rest beside --train).
-    #[arg(long, value_name = "FROM..TO")]
+    /// Validation window FROM..TO, which must not overlap training, or `none`: fit on the whole record (or --train alone). Default: the second half (or the rest beside --train).
+    #[arg(long, value_name = "FROM..TO|none")]
     validate: Option<String>,
+    /// How each zone's structure is chosen: cv (the simplest within 2 % of the best validation simulation; the default with a validation window), lr (forward selection by likelihood-ratio tests from Ti; the default with --validate none) or bic.
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(fit::Select::NAMES))]
+    select: Option<String>,
+    /// Level of the likelihood-ratio tests of --select lr.
+    #[arg(long, default_value_t = 0.05, value_parser = parse_alpha)]
+    alpha: f64,
+    /// A heating column (`Q_<zone>` or `Thm_<zone>`) of unknown scale: it enters through an estimated gain `Gh`, as a `U_<zone>` column does (repeatable).
+    #[arg(long = "gain", value_name = "COLUMN")]
+    gain: Vec<String>,
+    /// Standard deviation (K) of the measured state's initial value in the likelihood (pySIP's convention: 0.1).
+    #[arg(long, default_value_t = identify::model::P0.sqrt(), value_parser = parse_positive)]
+    x0_sigma: f64,
+    /// How inputs are held between samples: zoh (constant, the default) or foh (linear), for every input, or INPUT=zoh|foh for one, by input or column name, e.g. --hold Ta=foh (repeatable; the later wins).
+    #[arg(long = "hold", value_name = "[INPUT=]zoh|foh", value_parser = parse_hold)]
+    holds: Vec<(Option<String>, identify::discretize::Hold)>,
     /// Where to write the model.
     #[arg(short, long, default_value = "model.json")]
     output: PathBuf,
@@ -416,9 +437,21 @@ struct ReadCli {
     /// Multiply a column (its new name) by a factor: NAME=FACTOR, e.g. Isol=1000 for kW/m2 (repeatable).
     #[arg(long = "scale", value_name = "NAME=FACTOR")]
     scales: Vec<String>,
+    /// The unit of a numeric time column: s, min or h (windows such as --train are then still given in seconds).
+    #[arg(long, default_value = "s", value_parser = clap::builder::PossibleValuesParser::new(["s", "min", "h"]))]
+    time_unit: String,
 }
 
 impl ReadCli {
+    /// Seconds per unit of the time column.
+    fn seconds_per_time_unit(&self) -> f64 {
+        match self.time_unit.as_str() {
+            "min" => 60.0,
+            "h" => 3600.0,
+            _ => 1.0,
+        }
+    }
+
     fn options(&self) -> Result<ReadOptions> {
         let delimiter = match self.delimiter {
             None => None,
@@ -458,6 +491,39 @@ fn name_number(s: &str, flag: &str) -> Result<(String, f64)> {
     Ok((name, number))
 }
 
+/// `--alpha`: a level strictly between 0 and 1.
+fn parse_alpha(s: &str) -> Result<f64, String> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|a| *a > 0.0 && *a < 1.0)
+        .ok_or_else(|| format!("`{s}`: expected a level between 0 and 1, such as 0.05"))
+}
+
+/// `--hold`: `zoh`, `foh`, or `INPUT=zoh|foh`.
+fn parse_hold(s: &str) -> Result<(Option<String>, identify::discretize::Hold), String> {
+    use identify::discretize::Hold;
+    let (name, value) = match s.split_once('=') {
+        Some((n, v)) if !n.trim().is_empty() => (Some(n.trim().to_string()), v.trim()),
+        Some(_) => return Err(format!("`{s}`: expected INPUT=zoh|foh")),
+        None => (None, s.trim()),
+    };
+    let hold = Hold::parse(value).ok_or_else(|| {
+        format!(
+            "`{value}`: not a hold (valid: {}), as `--hold foh` or `--hold Ta=foh`",
+            Hold::NAMES.join(", ")
+        )
+    })?;
+    Ok((name, hold))
+}
+
+/// A positive finite number.
+fn parse_positive(s: &str) -> Result<f64, String> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .ok_or_else(|| format!("`{s}`: expected a positive number"))
+}
+
 /// `LOW..HIGH` in degC.
 fn parse_band(s: &str) -> Result<(f64, f64)> {
     let bad = || anyhow!("--band `{s}`: expected LOW..HIGH in degC, such as 21..23");
@@ -495,19 +561,17 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Fit(f) => fit::run(fit::FitArgs {
-            read: f.read.options()?,
-            data: f.data,
-            zones: f.zones,
-            structures: f.structures,
-            envelope_aperture: f.envelope_aperture,
-            coupled: f.coupled,
-            settings: Settings::default().starts(f.starts).seed(f.seed),
-            train: f.train,
-            validate: f.validate,
-            output: f.output,
-            quiet: cli.quiet,
-        }),
+        Command::Fit(f) => {
+            if f.validate.as_deref() == Some("none") && f.select.as_deref() == Some("cv") {
+                Cli::command()
+                    .error(
+                        clap::error::ErrorKind::ArgumentConflict,
+                        "--select cv needs a validation window: with --validate none choose --select lr or bic",
+                    )
+                    .exit();
+            }
+            fit(f, cli.quiet)
+        }
         Command::Excite(x) => excite::run(excite::ExciteArgs {
             start_day: x.start,
             days: x.days,
@@ -561,10 +625,12 @@ fn run(cli: Cli) -> Result<()> {
         }) => fmu::export_emulator(&building, &weather, &output),
         Command::Validate(v) => validate::run(validate::ValidateArgs {
             read: v.read.options()?,
+            time_unit: v.read.seconds_per_time_unit(),
             model: v.model,
             data: v.data,
             from: v.from,
             to: v.to,
+            in_sample: v.in_sample,
             out: v.out,
             quiet: cli.quiet,
         })
@@ -586,6 +652,29 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `fsid fit`'s command line as the fit takes it.
+fn fit(f: FitCli, quiet: bool) -> Result<()> {
+    fit::run(fit::FitArgs {
+        read: f.read.options()?,
+        time_unit: f.read.seconds_per_time_unit(),
+        data: f.data,
+        zones: f.zones,
+        structures: f.structures,
+        envelope_aperture: f.envelope_aperture,
+        coupled: f.coupled,
+        settings: Settings::default().starts(f.starts).seed(f.seed),
+        train: f.train,
+        validate: f.validate,
+        select: f.select.as_deref().and_then(fit::Select::parse),
+        alpha: f.alpha,
+        gain_columns: f.gain,
+        x0_sigma: f.x0_sigma,
+        holds: f.holds,
+        output: f.output,
+        quiet,
+    })
 }
 
 /// What `deploy-mpc`'s command line asks for, checked.

@@ -7,6 +7,7 @@ use std::io::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use identify::discretize::Hold;
 use identify::estimate::{Flag, Parameter, Start};
 use identify::validation::{self, Controllability, Scores};
 use identify::StateSpace;
@@ -20,10 +21,43 @@ pub struct ModelFile {
     /// Seconds between samples.
     pub sampling_time: f64,
     pub train: Window,
-    pub validate: Window,
+    /// `null` for a fit on the whole record (`--validate none`).
+    pub validate: Option<Window>,
+    /// What the reported `log_likelihood`s mean: the initial state's prior.
+    #[serde(default)]
+    pub log_likelihood: LikelihoodConvention,
     pub zones: BTreeMap<String, Zone>,
     /// The chosen zone models as one controller model.
     pub aggregate: Option<Aggregate>,
+}
+
+/// The initial state of the filter behind every `ln L`: `x0` estimated (its
+/// mean is a parameter), `P0` diagonal, the measured state's variance
+/// `x0_sigma^2` (`--x0-sigma`), every other state's 1 K^2.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LikelihoodConvention {
+    /// Standard deviation of the measured state's initial value, K.
+    pub x0_sigma: f64,
+    /// Standard deviation of the other states' initial values, K.
+    pub x0_sigma_unmeasured: f64,
+    /// Whether `ln L` includes the `-0.5 ln(2 pi)` per sample (CTSM-R and pySIP do).
+    pub includes_2pi: bool,
+}
+
+impl LikelihoodConvention {
+    pub fn of(x0_sigma: f64) -> Self {
+        Self {
+            x0_sigma,
+            x0_sigma_unmeasured: identify::model::P0.sqrt(),
+            includes_2pi: true,
+        }
+    }
+}
+
+impl Default for LikelihoodConvention {
+    fn default() -> Self {
+        Self::of(identify::model::P0.sqrt())
+    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -52,7 +86,19 @@ pub struct Zone {
     pub columns: BTreeMap<String, String>,
     /// The measured column.
     pub measured: String,
+    /// No attempt's `ln L` is more than 1e-3 below that of a structure it
+    /// nests (else that attempt has a `below_nested` flag).
+    #[serde(default = "yes")]
+    pub nesting_ok: bool,
+    /// The chosen structure simulates the validation data (the training data
+    /// without a validation window) worse than their mean predicts them.
+    #[serde(default)]
+    pub worse_than_mean: bool,
     pub attempts: Vec<Attempt>,
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -76,6 +122,10 @@ pub struct Attempt {
     pub starts: Vec<Start>,
     /// Continuous-time model, states `Ti_<zone>`..., inputs as the data columns, output `T_<zone>`.
     pub state_space: StateSpace,
+    /// How each input (data column) is held between samples: `zoh` or `foh`;
+    /// an input not listed (or a file without the field) is `zoh`.
+    #[serde(default)]
+    pub hold: BTreeMap<String, Hold>,
     pub noise: Noise,
 }
 
@@ -171,6 +221,17 @@ impl Aggregate {
             x0: agg.x0,
             p0: agg.p0,
         }
+    }
+}
+
+impl Attempt {
+    /// The hold of every input of `state_space`, in its order.
+    pub fn holds(&self) -> Vec<Hold> {
+        self.state_space
+            .inputs
+            .iter()
+            .map(|i| self.hold.get(i).copied().unwrap_or_default())
+            .collect()
     }
 }
 

@@ -22,11 +22,18 @@ pub struct ValidateArgs {
     pub model: PathBuf,
     pub data: PathBuf,
     pub read: ReadOptions,
+    /// Seconds per unit of a numeric time column (`--time-unit`).
+    pub time_unit: f64,
     pub from: Option<String>,
     pub to: Option<String>,
+    /// Score the model on its own training window, labelled in-sample.
+    pub in_sample: bool,
     pub out: Option<PathBuf>,
     pub quiet: bool,
 }
+
+/// An updated-output RMSE below this (K) means a measurement noise estimated at zero, not a good filter.
+const DEGENERATE: f64 = 5e-5;
 
 /// Lags of the residual autocorrelation shown, and of the Ljung-Box test.
 const ACF_LAGS: usize = 48;
@@ -61,13 +68,16 @@ struct Report {
     data: String,
     train: Window,
     validate: Window,
+    /// The window scored is the training window itself.
+    in_sample: bool,
     zones: BTreeMap<String, ZoneReport>,
 }
 
 /// Returns the per-zone report; with `--out`, also writes validate.json, the plots and report.html.
 pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
     let model = read_model(&args.model)?;
-    let table = Table::read(&args.data, &args.read)?;
+    let mut table = Table::read(&args.data, &args.read)?;
+    crate::fit::in_seconds(&mut table, args.time_unit)?;
     let file = table.path.display();
     let ts = table.sampling_time()?;
     if (ts - model.sampling_time).abs() > 1e-6 * ts {
@@ -100,6 +110,7 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
         let v = validation::scores(
             ss,
             &attempt.noise.identified(),
+            &attempt.holds(),
             ts,
             &u,
             &y,
@@ -110,6 +121,9 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
         series.push((zone.clone(), y[validate.clone()].to_vec(), v));
     }
     if !args.quiet {
+        if args.in_sample {
+            println!("in-sample: every score below is taken on the model's own training window");
+        }
         print_table(&reports);
     }
     if let Some(dir) = &args.out {
@@ -152,6 +166,7 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
                 from: table.time[validate.start],
                 to: table.time[validate.end - 1] + ts,
             },
+            in_sample: args.in_sample,
             zones: reports.clone(),
         };
         modelfile::write_atomic(&dir.join("validate.json"), &report)?;
@@ -227,7 +242,8 @@ fn check_attempt(a: &crate::modelfile::Attempt) -> Result<()> {
     Ok(())
 }
 
-/// `--from`/`--to`, or the model's own validation window; never overlapping training.
+/// `--from`/`--to`, or the model's own validation window; never overlapping
+/// training. With `--in-sample`, the training window itself.
 fn validation_rows(
     table: &Table,
     model: &ModelFile,
@@ -235,7 +251,14 @@ fn validation_rows(
     train: &Range<usize>,
 ) -> Result<Range<usize>> {
     let file = table.path.display();
-    let rows = if args.from.is_some() || args.to.is_some() {
+    let given = args.from.is_some() || args.to.is_some();
+    if args.in_sample {
+        if given {
+            bail!("--in-sample scores the training window: it takes no --from/--to");
+        }
+        return Ok(train.clone());
+    }
+    let rows = if given {
         let spec = format!(
             "{}..{}",
             args.from.clone().unwrap_or_default(),
@@ -243,8 +266,14 @@ fn validation_rows(
         );
         table.window(&spec, "--from/--to")?
     } else {
-        table.rows_between(model.validate.from, model.validate.to).ok_or_else(|| {
-            anyhow!("{file}: holds none of the validation window of {} ({} to {}); give one with --from/--to", args.model.display(), table.show_time(model.validate.from), table.show_time(model.validate.to))
+        let Some(v) = model.validate else {
+            bail!(
+                "{}: fitted on the whole record (--validate none): give a window with --from/--to, or score the training data with --in-sample",
+                args.model.display()
+            );
+        };
+        table.rows_between(v.from, v.to).ok_or_else(|| {
+            anyhow!("{file}: holds none of the validation window of {} ({} to {}); give one with --from/--to", args.model.display(), table.show_time(v.from), table.show_time(v.to))
         })?
     };
     table.check_apart(&rows, train, "the model's training window")?;
@@ -293,18 +322,28 @@ fn print_table(reports: &BTreeMap<String, ZoneReport>) {
         "{:<12} {:<9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8}",
         "zone", "structure", "sim train", "sim val", "1-step", "updated", "LB p", "nCPBES"
     );
+    let mut degenerate = false;
     for (zone, r) in reports {
+        let updated = if r.rmse_kalman_updated < DEGENERATE {
+            degenerate = true;
+            "none (!)".to_string()
+        } else {
+            format!("{:.4}", r.rmse_kalman_updated)
+        };
         println!(
-            "{:<12} {:<9} {:>10.4} {:>10.4} {:>10.4} {:>10.4} {:>10.3} {:>8.4}",
+            "{:<12} {:<9} {:>10.4} {:>10.4} {:>10.4} {:>10} {:>10.3} {:>8.4}",
             zone,
             r.structure,
             r.rmse_sim_train,
             r.rmse_sim_validation,
             r.rmse_one_step,
-            r.rmse_kalman_updated,
+            updated,
             r.ljung_box.p_value,
             r.ncpbes
         );
+    }
+    if degenerate {
+        println!("(!) the measurement noise was estimated at (nearly) zero: the filter copies every measurement, so its updated output has no error to show; refit, or read the one-step RMSE");
     }
     println!("RMSE in K. 1-step and updated on the validation window; LB p: Ljung-Box test of the one-step residuals over {LJUNG_BOX_LAGS} lags (small: not white)");
 }

@@ -605,3 +605,223 @@ fn the_coupled_variant_closes_neighbour_temperatures_in_the_aggregate() {
         "{inputs:?}"
     );
 }
+
+/// `fit`, the Dutch house and its reading options (';'-separated, solar in kW/m2), `Thm` renamed `thm`.
+fn dutch_house_args(data: &Path, thm: &str) -> Vec<String> {
+    [
+        "fit",
+        data.to_str().unwrap(),
+        "--delimiter",
+        ";",
+        "--time",
+        "t",
+        "--rename",
+        "yTi=T_house",
+        "--rename",
+        &format!("Thm={thm}"),
+        "--rename",
+        "Ps=Isol",
+        "--scale",
+        "Isol=1000",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+fn run(args: &[String], dir: &Path) -> Output {
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    fsid(&args, dir)
+}
+
+#[test]
+fn whole_record_fit_selects_by_likelihood_ratio_and_validates_in_sample() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = third_party("measured/dutch_house_blg1/blg_1.csv");
+    let mut args = dutch_house_args(&data, "U_house");
+    args.extend(["--validate", "none", "--structure", "Ti,TiTe,TiTeTh"].map(String::from));
+    let out = run(&args, dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let table = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        table.contains("sim in") && table.contains("likelihood-ratio"),
+        "{table}"
+    );
+    let model = read_json(&dir.path().join("model.json"));
+    assert!(model["validate"].is_null());
+    assert_eq!(model["train"]["from"], 1_637_571_600.0);
+    assert_eq!(model["log_likelihood"]["x0_sigma"], 1.0);
+    let zone = &model["zones"]["house"];
+    assert_eq!(zone["criterion"], "lr (alpha 0.05)");
+    assert_eq!(zone["columns"]["U"], "U_house");
+    assert_eq!(zone["nesting_ok"], true);
+    // Ti -> TiTe -> TiTeTh: each step gains hundreds in lnL on 4,181 samples.
+    assert_eq!(zone["chosen"], "TiTeTh");
+    let attempts = zone["attempts"].as_array().unwrap();
+    let gain = &attempts[2]["parameters"]["Gh"];
+    let (g, se) = (
+        gain["value"].as_f64().unwrap(),
+        gain["std_err"].as_f64().unwrap(),
+    );
+    assert!(se > 0.0 && se < 0.2 * g, "Gh {g} +- {se}");
+    assert_eq!(attempts[2]["parameters"]["Ci"]["fixed"], true);
+
+    // BIC picks from the same fits.
+    let mut bic = args.clone();
+    bic.extend(["--select", "bic", "-o", "bic.json", "-q"].map(String::from));
+    let out = run(&bic, dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        read_json(&dir.path().join("bic.json"))["zones"]["house"]["criterion"],
+        "bic"
+    );
+
+    // Validation: no window of its own, so --in-sample or --from/--to.
+    let mut validate: Vec<String> = vec!["validate".into(), "model.json".into()];
+    validate.extend(dutch_house_args(&data, "U_house").into_iter().skip(1));
+    let out = run(&validate, dir.path());
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("--in-sample"), "{}", stderr(&out));
+    validate.push("--in-sample".into());
+    let out = run(&validate, dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("in-sample"));
+}
+
+#[test]
+fn select_hold_and_alpha_mistakes_are_command_line_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    synthetic_csv(dir.path(), 400);
+    let exit2 = |args: &[&str], needles: &[&str]| {
+        let out = fsid(args, dir.path());
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        for n in needles {
+            assert!(
+                stderr(&out).contains(n),
+                "{args:?}: {n} in {}",
+                stderr(&out)
+            );
+        }
+        assert!(!dir.path().join("model.json").exists());
+    };
+    exit2(
+        &["fit", "data.csv", "--validate", "none", "--select", "cv"],
+        &["--select cv", "lr or bic"],
+    );
+    exit2(
+        &["fit", "data.csv", "--select", "aic"],
+        &["aic", "cv", "lr", "bic"],
+    );
+    exit2(
+        &["fit", "data.csv", "--hold", "cubic"],
+        &["cubic", "zoh", "foh"],
+    );
+    exit2(
+        &["fit", "data.csv", "--hold", "Ta=linear"],
+        &["linear", "zoh, foh"],
+    );
+    exit2(
+        &["fit", "data.csv", "--alpha", "1.5"],
+        &["1.5", "between 0 and 1"],
+    );
+    exit2(
+        &["fit", "data.csv", "--time-unit", "days"],
+        &["days", "min"],
+    );
+    // An input that no zone takes is the data's mistake: one line, exit 1.
+    let out = fsid(&["fit", "data.csv", "--hold", "Tx=foh"], dir.path());
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("--hold Tx") && stderr(&out).contains("Ta"),
+        "{}",
+        stderr(&out)
+    );
+    let out = fsid(&["fit", "data.csv", "--gain", "Q_kitchen"], dir.path());
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("--gain Q_kitchen"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn first_order_hold_is_recorded_and_validate_honours_it() {
+    let dir = tempfile::tempdir().unwrap();
+    synthetic_csv(dir.path(), 1344);
+    let out = fsid(
+        &[
+            "fit",
+            "data.csv",
+            "--structure",
+            "TiTe",
+            "--starts",
+            "4",
+            "--hold",
+            "foh",
+            "--hold",
+            "Q=zoh",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let model = read_json(&dir.path().join("model.json"));
+    let attempt = &model["zones"]["living"]["attempts"][0];
+    assert_eq!(
+        attempt["hold"],
+        serde_json::json!({"Ta": "foh", "Isol": "foh", "Q_living": "zoh"})
+    );
+    // validate rebuilds the scores from model.json alone: the same figures only if it holds as fit did.
+    let out = fsid(
+        &["validate", "model.json", "data.csv", "--out", "v", "-q"],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let report = read_json(&dir.path().join("v/validate.json"));
+    for key in ["rmse_sim_train", "rmse_sim_validation", "rmse_one_step"] {
+        let (fit, val) = (
+            attempt["scores"][key].as_f64().unwrap(),
+            report["zones"]["living"][key].as_f64().unwrap(),
+        );
+        assert!((fit - val).abs() < 1e-9, "{key}: fit {fit}, validate {val}");
+    }
+}
+
+#[test]
+fn a_time_column_in_hours_is_named_as_the_likely_cause() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = synthetic_csv(dir.path(), 400);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    let mut hours = lines.next().unwrap().to_string() + "\n";
+    for l in lines {
+        let (t, rest) = l.split_once(',').unwrap();
+        hours += &format!("{},{rest}\n", t.parse::<f64>().unwrap() / 3600.0);
+    }
+    std::fs::write(&path, hours).unwrap();
+    let out = fsid(&["fit", "data.csv", "--structure", "Ti", "-q"], dir.path());
+    assert!(
+        stderr(&out).contains("0.25 s") && stderr(&out).contains("--time-unit h"),
+        "{}",
+        stderr(&out)
+    );
+    let out = fsid(
+        &[
+            "fit",
+            "data.csv",
+            "--structure",
+            "Ti",
+            "--time-unit",
+            "h",
+            "-q",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(!stderr(&out).contains("--time-unit"), "{}", stderr(&out));
+    assert_eq!(
+        read_json(&dir.path().join("model.json"))["sampling_time"],
+        900.0
+    );
+}

@@ -10,7 +10,10 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use identify::{fit, Settings};
+use identify::estimate::fit_with;
+use identify::scales::Scales;
+use identify::structures::{self, Options};
+use identify::{fit, nesting, Settings, ZoneModel};
 
 const SAMPLES: usize = 1700;
 
@@ -47,6 +50,41 @@ fn main() {
             t,
         );
     }
+    warm_started_titeth();
+}
+
+/// TiTeTh as `fsid fit` fits it: its Latin-hypercube starts plus one embedded
+/// from each of Ti, TiTe and TiTh (fitted beforehand, not timed); and the
+/// whole nesting-ordered fit of the six structures.
+fn warm_started_titeth() {
+    let (_, _, data) = common::synthetic("TiTeTh", SAMPLES, 11);
+    let scales = Scales::from_data(&data);
+    let model = |name: &str| {
+        ZoneModel::new(
+            structures::by_name(name).unwrap(),
+            Options::default(),
+            &scales,
+        )
+    };
+    let settings = Settings::default();
+    let big = model("TiTeTh");
+    let warm: Vec<Vec<f64>> = ["Ti", "TiTe", "TiTh"]
+        .iter()
+        .map(|n| {
+            let small = model(n);
+            let est = fit(&small, &data, &settings).expect("valid data");
+            nesting::embed(&small, &est.theta, &big, &data)
+        })
+        .collect();
+    let t = median(7, || {
+        std::hint::black_box(fit_with(&big, &data, &settings, &warm).expect("valid data"));
+    });
+    row("TiTeTh: fit, 8 starts + 3 warm starts", t);
+    let all: Vec<ZoneModel> = structures::names().iter().map(|n| model(n)).collect();
+    let t = median(5, || {
+        std::hint::black_box(nesting::fit_nested(&all, &data, &settings));
+    });
+    row("all six structures in nesting order", t);
 }
 
 fn row(what: &str, d: Duration) {

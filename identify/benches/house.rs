@@ -1,7 +1,7 @@
 //! The whole identification of a nine-zone house, the paper's case: every
 //! structure with 5 starts for each of nine zones, two weeks of training data
-//! at 15-minute steps, each attempt scored on two further weeks, zones and
-//! structures in parallel. Synthetic zones stand in for the emulator's data
+//! at 15-minute steps, each attempt scored on two further weeks, zones in
+//! parallel, the structures of a zone in nesting order with warm starts (as `fsid fit`). Synthetic zones stand in for the emulator's data
 //! until `fsid excite` exists. Run: `cargo bench -p identify --bench house`.
 
 #[path = "../tests/common/mod.rs"]
@@ -11,8 +11,8 @@ use std::time::Instant;
 
 use identify::scales::Scales;
 use identify::structures::{self, Options};
-use identify::validation;
-use identify::{fit, Settings, ZoneModel};
+use identify::{nesting, validation};
+use identify::{Settings, ZoneModel};
 use rayon::prelude::*;
 
 const TRUTHS: [&str; 9] = [
@@ -30,28 +30,36 @@ fn main() {
     let mut times = Vec::new();
     for _ in 0..3 {
         let clock = Instant::now();
-        let tasks: Vec<(usize, &dyn structures::Structure)> = (0..zones.len())
-            .flat_map(|z| structures::all().into_iter().map(move |s| (z, s)))
-            .collect();
-        let scores: Vec<f64> = tasks
+        let scores: Vec<f64> = zones
             .par_iter()
-            .map(|&(z, s)| {
-                let record = &zones[z];
+            .flat_map(|record| {
                 let train = record.slice(0..TWO_WEEKS);
-                let model = ZoneModel::new(s, Options::default(), &Scales::from_data(&train));
-                let est = fit(&model, &train, &settings).expect("valid data");
-                let u = record.input_matrix(model.network.inputs()).unwrap();
-                validation::scores(
-                    &model.state_space(&est.theta),
-                    &model.noise(&est.theta),
-                    record.ts,
-                    &u,
-                    &record.y,
-                    0..TWO_WEEKS,
-                    TWO_WEEKS..2 * TWO_WEEKS,
-                )
-                .scores
-                .rmse_sim_validation
+                let scales = Scales::from_data(&train);
+                let models: Vec<ZoneModel> = structures::all()
+                    .into_iter()
+                    .map(|s| ZoneModel::new(s, Options::default(), &scales))
+                    .collect();
+                let estimates = nesting::fit_nested(&models, &train, &settings);
+                models
+                    .iter()
+                    .zip(estimates)
+                    .map(|(model, est)| {
+                        let est = est.expect("valid data");
+                        let u = record.input_matrix(model.network.inputs()).unwrap();
+                        validation::scores(
+                            &model.state_space(&est.theta),
+                            &model.noise(&est.theta),
+                            model.holds(),
+                            record.ts,
+                            &u,
+                            &record.y,
+                            0..TWO_WEEKS,
+                            TWO_WEEKS..2 * TWO_WEEKS,
+                        )
+                        .scores
+                        .rmse_sim_validation
+                    })
+                    .collect::<Vec<f64>>()
             })
             .collect();
         assert!(scores.iter().all(|s| s.is_finite()));

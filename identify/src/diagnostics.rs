@@ -133,7 +133,7 @@ pub fn cumulated_periodogram(x: &[f64]) -> CumulatedPeriodogram {
     let mut frequency: Vec<f64> = (0..=n / 2).map(|k| k as f64 / n as f64).collect();
     let mut power: Vec<f64> = frequency.iter().map(|&f| periodogram_at(&v, f)).collect();
     power[0] = 0.0;
-    if frequency.len() % 2 == 0 {
+    if frequency.len().is_multiple_of(2) {
         frequency.pop();
         power.pop();
     }

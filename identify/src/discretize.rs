@@ -13,6 +13,32 @@
 //! gradient is exact rather than a finite difference.
 
 use nalgebra::DMatrix;
+use serde::{Deserialize, Serialize};
+
+/// How an input behaves between its samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Hold {
+    /// Constant over the interval that starts at the sample: right for an
+    /// interval mean (the heat `fsid excite` logs) or a set-point held by a controller.
+    #[default]
+    Zoh,
+    /// Linear between two samples: right for a quantity sampled at instants
+    /// (temperatures, irradiance).
+    Foh,
+}
+
+impl Hold {
+    pub const NAMES: [&'static str; 2] = ["zoh", "foh"];
+
+    pub fn parse(s: &str) -> Option<Hold> {
+        match s {
+            "zoh" => Some(Hold::Zoh),
+            "foh" => Some(Hold::Foh),
+            _ => None,
+        }
+    }
+}
 
 /// The discrete matrices of one model for one sampling time.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +56,55 @@ pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, ts: f64) -> (DMatrix<f64>, DMatri
         e.view((0, 0), (n, n)).into_owned(),
         e.view((0, n), (n, m)).into_owned(),
     )
+}
+
+/// `(Ad, Bd0, Bd1)` for a first-order hold over `ts` seconds (every input
+/// linear between its samples): `x[k+1] = Ad x[k] + Bd0 u[k] + Bd1 u[k+1]`.
+/// In the time `tau = t / ts`, the state `[x, u(tau), u[k+1] - u[k]]` obeys
+/// `[[A ts, B ts, 0], [0, 0, I], [0, 0, 0]]`; the blocks `(E12, E13)` of its
+/// exponential give `Bd0 = E12 - E13` and `Bd1 = E13`.
+pub fn foh(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    ts: f64,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let (n, m) = (a.nrows(), b.ncols());
+    let e = augmented_foh(a, b, ts, true).exp();
+    let e12 = e.view((0, n), (n, m)).into_owned();
+    let e13 = e.view((0, n + m), (n, m)).into_owned();
+    (e.view((0, 0), (n, n)).into_owned(), &e12 - &e13, e13)
+}
+
+/// The change of `(Bd0, Bd1)` of [`foh`] for a change `(da, db)` of `A` and `B`:
+/// the Frechet derivative of the same exponential.
+pub fn foh_derivative(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    ts: f64,
+    da: &DMatrix<f64>,
+    db: &DMatrix<f64>,
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (n, m) = (a.nrows(), b.ncols());
+    let l = frechet(
+        &augmented_foh(a, b, ts, true),
+        &augmented_foh(da, db, ts, false),
+    );
+    let l12 = l.view((0, n), (n, m)).into_owned();
+    let l13 = l.view((0, n + m), (n, m)).into_owned();
+    (&l12 - &l13, l13)
+}
+
+/// `[[A ts, B ts, 0], [0, 0, I], [0, 0, 0]]`, the identity block only if `ramp`
+/// (a direction of change leaves it out).
+fn augmented_foh(a: &DMatrix<f64>, b: &DMatrix<f64>, ts: f64, ramp: bool) -> DMatrix<f64> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut z = DMatrix::zeros(n + 2 * m, n + 2 * m);
+    z.view_mut((0, 0), (n, n)).copy_from(&(a * ts));
+    z.view_mut((0, n), (n, m)).copy_from(&(b * ts));
+    if ramp {
+        z.view_mut((n, n + m), (m, m)).fill_with_identity();
+    }
+    z
 }
 
 /// The discrete covariance `Qd = int_0^ts e^(A s) Qc e^(A' s) ds` (Van Loan).
@@ -65,6 +140,63 @@ pub fn discretize(a: &DMatrix<f64>, b: &DMatrix<f64>, qc: &DMatrix<f64>, ts: f64
         bd,
         qd: process_noise(a, qc, ts),
     }
+}
+
+/// [`discretize`] with every input held as `holds` says (all zero-order if
+/// `holds` is empty). `Bd` then has one column per input for `u[k]`, then one
+/// per first-order-held input for `u[k+1]`, the layout of [`held_inputs`].
+pub fn discretize_held(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    qc: &DMatrix<f64>,
+    ts: f64,
+    holds: &[Hold],
+) -> Discrete {
+    let mut d = discretize(a, b, qc, ts);
+    if holds.contains(&Hold::Foh) {
+        let (_, bd0, bd1) = foh(a, b, ts);
+        d.bd = held_columns(&d.bd, &bd0, &bd1, holds);
+    }
+    d
+}
+
+/// The input matrix of [`discretize_held`]: `u` (inputs x samples), then every
+/// first-order-held input's row once more, one sample ahead (the last sample
+/// repeated: nothing after the record is predicted from it).
+pub fn held_inputs(u: &DMatrix<f64>, holds: &[Hold]) -> DMatrix<f64> {
+    let ahead: Vec<usize> = (0..holds.len())
+        .filter(|&i| holds[i] == Hold::Foh)
+        .collect();
+    if ahead.is_empty() {
+        return u.clone();
+    }
+    let (m, n) = u.shape();
+    DMatrix::from_fn(m + ahead.len(), n, |i, k| {
+        if i < m {
+            u[(i, k)]
+        } else {
+            u[(ahead[i - m], (k + 1).min(n - 1))]
+        }
+    })
+}
+
+/// `[Bd(u[k]) | Bd(u[k+1])]`: a zero-order-held input's column from `zoh`, a
+/// first-order-held one's from `foh0`, then `foh1`'s columns of those.
+pub fn held_columns(
+    zoh: &DMatrix<f64>,
+    foh0: &DMatrix<f64>,
+    foh1: &DMatrix<f64>,
+    holds: &[Hold],
+) -> DMatrix<f64> {
+    let ahead: Vec<usize> = (0..holds.len())
+        .filter(|&i| holds[i] == Hold::Foh)
+        .collect();
+    let (n, m) = zoh.shape();
+    DMatrix::from_fn(n, m + ahead.len(), |i, j| match j {
+        j if j >= m => foh1[(i, ahead[j - m])],
+        j if holds.get(j) == Some(&Hold::Foh) => foh0[(i, j)],
+        j => zoh[(i, j)],
+    })
 }
 
 /// `Gamma = int_0^ts e^(A s) ds`, so that `Bd = Gamma B`: the derivative of `Bd`
@@ -165,6 +297,7 @@ fn symmetric(m: &DMatrix<f64>) -> DMatrix<f64> {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+    use nalgebra::DVector;
 
     /// One state `dx = -x/tau + u/C`: `Ad = e^(-ts/tau)`, `Bd = tau/C (1 - Ad)`,
     /// `Qd = q tau/2 (1 - Ad^2)`.
@@ -183,6 +316,70 @@ mod tests {
             q * tau / 2.0 * (1.0 - ad * ad),
             max_relative = 1e-12
         );
+    }
+
+    /// One state `dx = a x + b u` with `u` linear from `u0` to `u1`:
+    /// `x(ts) = e^(a ts) x0 + b int_0^ts e^(a (ts - s)) (u0 + (u1 - u0) s / ts) ds`,
+    /// written out.
+    #[test]
+    fn first_order_hold_matches_the_analytic_ramp_response() {
+        let (a, b, ts) = (-1.0 / 7200.0, 2e-6, 900.0);
+        let (ad, bd0, bd1) = foh(
+            &DMatrix::from_element(1, 1, a),
+            &DMatrix::from_element(1, 1, b),
+            ts,
+        );
+        let e = (a * ts).exp();
+        // int_0^ts e^(a (ts - s)) ds and int_0^ts e^(a (ts - s)) s ds.
+        let i0 = (e - 1.0) / a;
+        let i1 = (e - 1.0 - a * ts) / (a * a);
+        assert_relative_eq!(ad[0], e, max_relative = 1e-14);
+        assert_relative_eq!(bd1[0], b * i1 / ts, max_relative = 1e-10);
+        assert_relative_eq!(bd0[0], b * (i0 - i1 / ts), max_relative = 1e-10);
+    }
+
+    /// A stiff two-state model under a ramp, against a fine-step simulation
+    /// (classical Runge-Kutta, 20,000 steps, the input interpolated exactly).
+    #[test]
+    fn first_order_hold_matches_a_fine_step_simulation() {
+        let a = DMatrix::from_row_slice(2, 2, &[-2e-3, 1e-3, 5e-4, -6e-4]);
+        let b = DMatrix::from_row_slice(2, 2, &[1e-4, 2e-3, 0.0, 1e-4]);
+        let ts = 1800.0;
+        let (x0, u0, u1) = ([20.0, 15.0], [500.0, 5.0], [1500.0, -3.0]);
+        let (ad, bd0, bd1) = foh(&a, &b, ts);
+        let discrete = &ad * DVector::from_column_slice(&x0)
+            + &bd0 * DVector::from_column_slice(&u0)
+            + &bd1 * DVector::from_column_slice(&u1);
+        let input =
+            |t: f64| DVector::from_iterator(2, (0..2).map(|i| u0[i] + (u1[i] - u0[i]) * t / ts));
+        let f = |t: f64, x: &DVector<f64>| &a * x + &b * input(t);
+        let steps = 20_000;
+        let h = ts / steps as f64;
+        let mut x = DVector::from_column_slice(&x0);
+        for k in 0..steps {
+            let t = k as f64 * h;
+            let k1 = f(t, &x);
+            let k2 = f(t + h / 2.0, &(&x + &k1 * (h / 2.0)));
+            let k3 = f(t + h / 2.0, &(&x + &k2 * (h / 2.0)));
+            let k4 = f(t + h, &(&x + &k3 * h));
+            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        }
+        assert_relative_eq!(discrete, x, max_relative = 1e-10);
+    }
+
+    #[test]
+    fn first_order_hold_derivative_matches_a_central_difference() {
+        let a = DMatrix::from_row_slice(2, 2, &[-2e-4, 1e-4, 5e-5, -1.5e-4]);
+        let b = DMatrix::from_row_slice(2, 2, &[1e-4, 1e-7, 5e-5, 0.0]);
+        let da = DMatrix::from_row_slice(2, 2, &[-1e-5, 1e-5, 0.0, 3e-6]);
+        let db = DMatrix::from_row_slice(2, 2, &[2e-6, 0.0, 0.0, 1e-9]);
+        let ts = 1800.0;
+        let (d0, d1) = foh_derivative(&a, &b, ts, &da, &db);
+        let h = 1e-3;
+        let plus = foh(&(&a + &da * h), &(&b + &db * h), ts);
+        let minus = foh(&(&a - &da * h), &(&b - &db * h), ts);
+        assert_relative_eq!(d0, (&plus.1 - &minus.1) / (2.0 * h), max_relative = 1e-6);
+        assert_relative_eq!(d1, (&plus.2 - &minus.2) / (2.0 * h), max_relative = 1e-6);
     }
 
     /// The Frechet derivative against a central difference of the discretization.

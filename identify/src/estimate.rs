@@ -50,6 +50,11 @@ pub struct Settings {
     pub screen_iters: u64,
     /// Starts that go on after the screen. Default 2.
     pub finalists: usize,
+    /// The best start then goes on for up to this many iterations (0: not at
+    /// all)... Default 200.
+    pub polish_iters: u64,
+    /// ...until `-ln L` improves by less than this over 10 iterations. Default 1e-5.
+    pub polish_tolerance: f64,
 }
 
 impl Default for Settings {
@@ -62,6 +67,8 @@ impl Default for Settings {
             ridge: 0.99,
             screen_iters: 20,
             finalists: 2,
+            polish_iters: 200,
+            polish_tolerance: 1e-5,
         }
     }
 }
@@ -99,7 +106,7 @@ pub struct Likelihood<'a> {
 
 impl<'a> Likelihood<'a> {
     pub fn new(model: &'a ZoneModel, data: &'a ZoneData) -> Result<Self, DataError> {
-        let u = data.input_matrix(model.network.inputs())?;
+        let u = model.input_matrix(data)?;
         let free: Vec<usize> = (0..model.specs.len())
             .filter(|&i| model.is_free(i))
             .collect();
@@ -337,6 +344,12 @@ pub enum Flag {
     LargeStdErr {
         parameter: String,
     },
+    /// A structure that this one nests reached a higher `ln L` (by `deficit`)
+    /// than every start here, the extra searches included: this is a local optimum.
+    BelowNested {
+        nested: String,
+        deficit: f64,
+    },
 }
 
 impl Flag {
@@ -369,6 +382,17 @@ pub struct Estimate {
 
 /// Fit `model` to `data`: every start, then the statistics at the best one.
 pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Estimate, DataError> {
+    fit_with(model, data, settings, &[])
+}
+
+/// [`fit`] with extra starts `warm` (full parameter vectors) beside the
+/// Latin-hypercube ones; every warm start runs to the end, whatever its screen.
+pub fn fit_with(
+    model: &ZoneModel,
+    data: &ZoneData,
+    settings: &Settings,
+    warm: &[Vec<f64>],
+) -> Result<Estimate, DataError> {
     let clock = Instant::now();
     let problem = Likelihood::new(model, data)?;
     let n_free = problem.n_free();
@@ -380,20 +404,26 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
             params: n_free,
         });
     }
-    let starts = latin_hypercube(model, &problem, settings);
+    let mut starts = latin_hypercube(model, &problem, settings);
+    let n_cold = starts.len();
+    starts.extend(warm.iter().map(|theta| problem.eta(theta)));
     let screen = settings.screen_iters.min(settings.max_iters);
     let mut runs: Vec<(DVector<f64>, Start)> = starts
         .into_par_iter()
         .map(|eta0| minimise(model, data, eta0, screen, settings))
         .collect();
-    finals(model, data, &mut runs, settings);
-    let best = runs
-        .iter()
-        .min_by(|a, b| {
-            a.1.negative_log_likelihood
-                .total_cmp(&b.1.negative_log_likelihood)
+    let always: Vec<usize> = (n_cold..runs.len()).collect();
+    finals(model, data, &mut runs, settings, &always);
+    let best = (0..runs.len())
+        .min_by(|&a, &b| {
+            runs[a]
+                .1
+                .negative_log_likelihood
+                .total_cmp(&runs[b].1.negative_log_likelihood)
         })
         .expect("at least one start");
+    polish(model, data, &mut runs[best], settings);
+    let best = &runs[best];
     let eta = best.0.clone();
     let mut estimate = statistics(model, &problem, &eta, settings);
     if !runs.iter().any(|r| r.1.converged) {
@@ -409,13 +439,14 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
     Ok(estimate)
 }
 
-/// The screen's best starts that have not converged go on to `max_iters`; the
-/// others keep their screened result.
+/// The screen's best starts, and those in `always`, go on to `max_iters` if
+/// they have not converged; the others keep their screened result.
 fn finals(
     model: &ZoneModel,
     data: &ZoneData,
     runs: &mut [(DVector<f64>, Start)],
     settings: &Settings,
+    always: &[usize],
 ) {
     let mut order: Vec<usize> = (0..runs.len()).collect();
     order.sort_by(|&a, &b| {
@@ -424,7 +455,17 @@ fn finals(
             .negative_log_likelihood
             .total_cmp(&runs[b].1.negative_log_likelihood)
     });
-    let (go_on, screened_out) = order.split_at(settings.finalists.min(order.len()));
+    let (best, rest) = order.split_at(settings.finalists.min(order.len()));
+    let go_on: Vec<usize> = best
+        .iter()
+        .chain(rest.iter().filter(|i| always.contains(i)))
+        .copied()
+        .collect();
+    let screened_out: Vec<usize> = rest
+        .iter()
+        .filter(|i| !always.contains(i))
+        .copied()
+        .collect();
     let rest = settings.max_iters.saturating_sub(settings.screen_iters);
     let continued: Vec<(usize, (DVector<f64>, Start))> = go_on
         .par_iter()
@@ -440,13 +481,40 @@ fn finals(
             runs[i] = run;
         }
     }
-    for &i in screened_out {
+    for &i in &screened_out {
         if !runs[i].1.converged {
             runs[i].1.reason = format!(
                 "screened out after {} iterations, behind the best {} starts",
                 runs[i].1.iterations, settings.finalists
             );
         }
+    }
+}
+
+/// The best start goes on until `-ln L` improves by less than
+/// [`Settings::polish_tolerance`] over [`COST_WINDOW`] iterations: the ridges
+/// of the bigger structures are crawled to the end once, not at every start.
+fn polish(
+    model: &ZoneModel,
+    data: &ZoneData,
+    run: &mut (DVector<f64>, Start),
+    settings: &Settings,
+) {
+    if !run.1.negative_log_likelihood.is_finite() || settings.polish_iters == 0 {
+        return;
+    }
+    let (eta, start) = minimise_to(
+        model,
+        data,
+        run.0.clone(),
+        settings.polish_iters,
+        settings,
+        settings.polish_tolerance,
+    );
+    if start.negative_log_likelihood < run.1.negative_log_likelihood {
+        run.1.negative_log_likelihood = start.negative_log_likelihood;
+        run.1.iterations += start.iterations;
+        run.0 = eta;
     }
 }
 
@@ -482,6 +550,18 @@ fn minimise(
     max_iters: u64,
     settings: &Settings,
 ) -> (DVector<f64>, Start) {
+    minimise_to(model, data, eta0, max_iters, settings, COST_TOLERANCE)
+}
+
+/// [`minimise`] until `-ln L` improves by less than `tolerance` over [`COST_WINDOW`] iterations.
+fn minimise_to(
+    model: &ZoneModel,
+    data: &ZoneData,
+    eta0: DVector<f64>,
+    max_iters: u64,
+    settings: &Settings,
+    tolerance: f64,
+) -> (DVector<f64>, Start) {
     let problem = Likelihood::new(model, data).expect("checked by fit");
     let failed = |eta: DVector<f64>, reason: String| {
         (
@@ -504,7 +584,7 @@ fn minimise(
             .with_max_radius(10.0)
             .expect("valid radius"),
         tolerance_grad: settings.tolerance_grad,
-        tolerance_cost: COST_TOLERANCE / data.n_measured().max(1) as f64,
+        tolerance_cost: tolerance / data.n_measured().max(1) as f64,
         history: Vec::new(),
     };
     let result = Executor::new(problem, solver)

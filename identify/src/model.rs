@@ -9,7 +9,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::data::{DataError, ZoneData};
-use crate::discretize;
+use crate::discretize::{self, Hold};
 use crate::kalman::{self, FilterRun, KalmanFilter};
 use crate::likelihood::{self, Record, Sensitivity};
 use crate::params::ParamSpec;
@@ -19,8 +19,9 @@ use crate::statespace::StateSpace;
 use crate::structures::{Heating, Options, Structure};
 
 /// The initial state covariance, K^2: the initial states are estimated, so this
-/// only has to let the first measurements pull them.
-const P0: f64 = 1.0;
+/// only has to let the first measurements pull them. It is part of the lnL
+/// convention: the measured state's can be set ([`ZoneModel::x0_sigma`]).
+pub const P0: f64 = 1.0;
 
 #[derive(Debug, Clone)]
 pub struct ZoneModel {
@@ -28,6 +29,10 @@ pub struct ZoneModel {
     pub network: RcNetwork,
     pub specs: Vec<ParamSpec>,
     n_network: usize,
+    /// Initial variance of the measured state, K^2. Default [`P0`].
+    p0_measured: f64,
+    /// How each network input is held between samples, in the order of its inputs.
+    holds: Vec<Hold>,
 }
 
 /// The noise part of a parameter vector.
@@ -66,9 +71,9 @@ impl ZoneModel {
             .iter()
             .map(|name| scales.network_spec(name))
             .collect();
-        // Without a heat-flow input, scaling every C and Aw by k and every R by
-        // 1/k leaves the model unchanged: hold Ci to fix that scale.
-        if options.heating == Heating::Medium {
+        // Without a heat-flow input of known scale, scaling every C, Aw and Gh by
+        // k and every R by 1/k leaves the model unchanged: hold Ci to fix that scale.
+        if options.heating != Heating::Power {
             if let Some(ci) = specs.iter_mut().find(|s| s.name == "Ci") {
                 ci.fixed = Some(scales.capacity);
             }
@@ -83,10 +88,35 @@ impl ZoneModel {
         }
         Self {
             structure: structure.name().to_string(),
+            holds: vec![Hold::Zoh; network.inputs().len()],
             network,
             specs,
             n_network,
+            p0_measured: P0,
         }
+    }
+
+    /// Hold every input as `hold` says (by its name in the network: `Ta`, `Isol`, `Q`, ...).
+    pub fn held(mut self, hold: impl Fn(&str) -> Hold) -> Self {
+        self.holds = self.network.inputs().iter().map(|i| hold(i)).collect();
+        self
+    }
+
+    pub fn holds(&self) -> &[Hold] {
+        &self.holds
+    }
+
+    /// The inputs the likelihood takes: the network's, then every first-order-held one a sample ahead.
+    pub fn input_matrix(&self, data: &ZoneData) -> Result<DMatrix<f64>, DataError> {
+        let u = data.input_matrix(self.network.inputs())?;
+        Ok(discretize::held_inputs(&u, &self.holds))
+    }
+
+    /// The standard deviation (K) of the measured state's initial value in the
+    /// likelihood; the other states keep [`P0`]. pySIP's convention is 0.1.
+    pub fn x0_sigma(mut self, sigma: f64) -> Self {
+        self.p0_measured = sigma * sigma;
+        self
     }
 
     pub fn n_states(&self) -> usize {
@@ -112,15 +142,24 @@ impl ZoneModel {
             )),
             r: sy * sy,
             x0: theta[self.n_network + n + 1..].to_vec(),
-            p0: DMatrix::identity(n, n) * P0,
+            p0: self.p0(),
         }
+    }
+
+    fn p0(&self) -> DMatrix<f64> {
+        let measured = self.network.measured();
+        DMatrix::from_fn(self.n_states(), self.n_states(), |i, j| match i == j {
+            false => 0.0,
+            true if measured.contains(&i) => self.p0_measured,
+            true => P0,
+        })
     }
 
     /// `-ln L` of the data under parameters `theta`.
     pub fn negative_log_likelihood(&self, theta: &[f64], data: &ZoneData, u: &DMatrix<f64>) -> f64 {
         let ss = self.state_space(theta);
         let noise = self.noise(theta);
-        let discrete = discretize::discretize(&ss.a, &ss.b, &noise.qc, data.ts);
+        let discrete = discretize::discretize_held(&ss.a, &ss.b, &noise.qc, data.ts, &self.holds);
         let model = likelihood::Model {
             discrete: &discrete,
             c: ss.c.as_slice(),
@@ -152,7 +191,7 @@ impl ZoneModel {
     ) -> likelihood::Evaluation {
         let ss = self.state_space(theta);
         let noise = self.noise(theta);
-        let discrete = discretize::discretize(&ss.a, &ss.b, &noise.qc, data.ts);
+        let discrete = discretize::discretize_held(&ss.a, &ss.b, &noise.qc, data.ts, &self.holds);
         let sens = self.sensitivities(theta, &ss, &noise, data.ts);
         let model = likelihood::Model {
             discrete: &discrete,
@@ -174,20 +213,41 @@ impl ZoneModel {
     ) -> Vec<Sensitivity> {
         let n = self.n_states();
         let mut out = Vec::with_capacity(theta.len());
+        let first_order = self.holds.contains(&Hold::Foh);
         let gamma = discretize::input_integral(&ss.a, ts);
+        // Bd0 = G0 B and Bd1 = G1 B under a first-order hold, as Bd = Gamma B under a zero-order one.
+        let ramp = first_order.then(|| {
+            let (_, g0, g1) = discretize::foh(&ss.a, &DMatrix::identity(n, n), ts);
+            (g0, g1)
+        });
         let zero_q = DMatrix::zeros(n, n);
         for (da, db) in self.network.jacobian(&theta[..self.n_network]) {
             let s = if da.iter().any(|&v| v != 0.0) {
                 let d = discretize::derivative(&ss.a, &ss.b, &noise.qc, ts, &da, &db, &zero_q);
+                let bd = if first_order {
+                    let (d0, d1) = discretize::foh_derivative(&ss.a, &ss.b, ts, &da, &db);
+                    discretize::held_columns(&d.bd, &d0, &d1, &self.holds)
+                } else {
+                    d.bd
+                };
                 Sensitivity {
                     ad: Some(d.ad),
-                    bd: Some(d.bd),
+                    bd: Some(bd),
                     qd: Some(d.qd),
                     ..Default::default()
                 }
             } else {
+                let bd = match &ramp {
+                    Some((g0, g1)) => discretize::held_columns(
+                        &(&gamma * &db),
+                        &(g0 * &db),
+                        &(g1 * &db),
+                        &self.holds,
+                    ),
+                    None => &gamma * db,
+                };
                 Sensitivity {
-                    bd: Some(&gamma * db),
+                    bd: Some(bd),
                     ..Default::default()
                 }
             };
@@ -220,9 +280,11 @@ impl ZoneModel {
     /// The general Kalman filter run over `data` under `theta`: one-step
     /// predictions, updated outputs and innovations, for reports.
     pub fn filter_run(&self, theta: &[f64], data: &ZoneData) -> Result<FilterRun, DataError> {
-        let u = data.input_matrix(self.network.inputs())?;
+        let u = self.input_matrix(data)?;
         let noise = self.noise(theta);
-        let (model, qd) = self.state_space(theta).c2d_with_noise(&noise.qc, data.ts);
+        let (model, qd) = self
+            .state_space(theta)
+            .c2d_held(&noise.qc, data.ts, &self.holds);
         let filter = KalmanFilter::new(
             model,
             qd,

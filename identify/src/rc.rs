@@ -121,6 +121,10 @@ impl RcNetwork {
     pub fn inputs(&self) -> &[String] {
         &self.inputs
     }
+    /// The indices of the measured states, in output order.
+    pub fn measured(&self) -> &[usize] {
+        &self.measured
+    }
 
     /// The continuous state space for parameter values in the order of [`Self::parameters`].
     pub fn state_space(&self, values: &[f64]) -> StateSpace {

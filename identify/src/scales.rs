@@ -13,6 +13,7 @@ use crate::params::{ParamSpec, Transform};
 const DEFAULT_H: f64 = 150.0; // W/K, a typical dwelling
 const DEFAULT_C: f64 = 1e7; // J/K
 const DEFAULT_AW: f64 = 5.0; // m2
+const DEFAULT_GAIN: f64 = 100.0; // W per unit of a heating signal
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scales {
@@ -25,6 +26,8 @@ pub struct Scales {
     pub aperture: f64,
     /// The first measured temperature, degC.
     pub y0: f64,
+    /// Gain of a heating signal of unknown scale `U`, W per unit of the signal.
+    pub gain: f64,
 }
 
 impl Scales {
@@ -41,9 +44,9 @@ impl Scales {
         } else {
             DEFAULT_C
         };
-        let resistance = match data.input("Q") {
-            Some(_) => 1.0 / h,
-            None => medium_resistance(data, capacity).unwrap_or(1.0 / DEFAULT_H),
+        let (resistance, gain) = match data.input("Q") {
+            Some(_) => (1.0 / h, 1.0),
+            None => medium_resistance(data, capacity).unwrap_or((1.0 / DEFAULT_H, DEFAULT_GAIN)),
         };
         Scales {
             ts: data.ts,
@@ -51,12 +54,19 @@ impl Scales {
             capacity,
             aperture: aw.max(0.1),
             y0,
+            gain,
         }
     }
 
-    /// Bounds and start range of a network parameter, by its kind (`R`, `C` or `A`).
+    /// Bounds and start range of a network parameter, by its kind (`R`, `C`, `G` or `A`).
     pub fn network_spec(&self, name: &str) -> ParamSpec {
         let (lower, upper, transform, start_range) = match &name[..1] {
+            "G" => (
+                self.gain * 1e-3,
+                self.gain * 1e3,
+                Transform::Log,
+                (self.gain / 10.0, self.gain * 10.0),
+            ),
             "R" => (
                 self.resistance * 1e-4,
                 self.resistance * 1e3,
@@ -183,8 +193,10 @@ fn air_capacity(data: &ZoneData) -> Option<f64> {
     (c.is_finite() && c > 0.0).then_some(c)
 }
 
-/// With a heating medium instead of a heat flow: `R = ts / (a C)` for the ambient coupling `a`.
-fn medium_resistance(data: &ZoneData, capacity: f64) -> Option<f64> {
+/// With a heating medium or a heating signal instead of a heat flow, from
+/// `dTi = a (Ta - Ti) + b (Thm - Ti)` or `a (Ta - Ti) + b U` over one step:
+/// `R = ts / (a C)` for the ambient coupling, and the signal's gain `b C / ts`.
+fn medium_resistance(data: &ZoneData, capacity: f64) -> Option<(f64, f64)> {
     let ta = data.input("Ta")?;
     let (mut rows, mut rhs) = (Vec::new(), Vec::new());
     for k in 0..data.len().saturating_sub(1) {
@@ -192,12 +204,23 @@ fn medium_resistance(data: &ZoneData, capacity: f64) -> Option<f64> {
         if !(y.is_finite() && yn.is_finite()) {
             continue;
         }
-        rows.push(vec![ta[k] - y, data.input("Thm").map_or(0.0, |t| t[k] - y)]);
+        let heating = match (data.input("Thm"), data.input("U")) {
+            (Some(t), _) => t[k] - y,
+            (None, Some(u)) => u[k],
+            (None, None) => 0.0,
+        };
+        rows.push(vec![ta[k] - y, heating]);
         rhs.push(yn - y);
     }
     let x = least_squares(&rows, &rhs)?;
     let r = data.ts / (x[0] * capacity);
-    (r.is_finite() && r > 0.0).then_some(r)
+    let gain = x[1] * capacity / data.ts;
+    let gain = if gain.is_finite() && gain > 0.0 {
+        gain
+    } else {
+        DEFAULT_GAIN
+    };
+    (r.is_finite() && r > 0.0).then_some((r, gain))
 }
 
 /// The coefficient of input `name` in the one-step regression of the temperature change.

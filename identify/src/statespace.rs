@@ -144,6 +144,26 @@ impl StateSpace {
         (self.discrete(d.ad, d.bd, ts), d.qd)
     }
 
+    /// [`Self::c2d_with_noise`] with the inputs held as `holds` says: the
+    /// discrete model then takes [`discretize::held_inputs`], every
+    /// first-order-held input once more one sample ahead (named `<input>[k+1]`).
+    pub fn c2d_held(
+        &self,
+        qc: &DMatrix<f64>,
+        ts: f64,
+        holds: &[discretize::Hold],
+    ) -> (DiscreteStateSpace, DMatrix<f64>) {
+        let d = discretize::discretize_held(&self.a, &self.b, qc, ts, holds);
+        let mut model = self.discrete(d.ad, d.bd, ts);
+        for (input, hold) in self.inputs.iter().zip(holds) {
+            if *hold == discretize::Hold::Foh {
+                model.inputs.push(format!("{input}[k+1]"));
+            }
+        }
+        model.d = DMatrix::zeros(self.c.nrows(), model.b.ncols());
+        (model, d.qd)
+    }
+
     fn discrete(&self, ad: DMatrix<f64>, bd: DMatrix<f64>, ts: f64) -> DiscreteStateSpace {
         DiscreteStateSpace {
             a: ad,

@@ -7,6 +7,7 @@ use std::ops::Range;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use crate::discretize::{held_inputs, Hold};
 use crate::kalman::KalmanFilter;
 use crate::model::Noise;
 use crate::statespace::{DiscreteStateSpace, StateSpace};
@@ -41,31 +42,33 @@ const COLD_START_P0: f64 = 10.0;
 /// one column per sample). The filter for the validation scores runs from the
 /// first sample of the record with every state at the first measurement, so
 /// the validation window may lie before or after the training one.
+#[allow(clippy::too_many_arguments)] // the model, its data and its two windows: one call, no state
 pub fn scores(
     ss: &StateSpace,
     noise: &Noise,
+    holds: &[Hold],
     ts: f64,
     u: &DMatrix<f64>,
     y: &[f64],
     train: Range<usize>,
     validation: Range<usize>,
 ) -> Validation {
-    let model = ss.c2d_with_noise(&noise.qc, ts);
+    let model = ss.c2d_held(&noise.qc, ts, holds);
+    let u = &held_inputs(u, holds);
     let sim_train = simulate(&model.0, &noise.x0, u, train.clone());
     let mut filter = cold_filter(&model, noise, y);
     let (mut one_step, mut updated) = (Vec::new(), Vec::new());
     let mut x_validation = None;
-    for k in 0..validation.end {
+    for (k, &yk) in y.iter().enumerate().take(validation.end) {
         let uk = u.column(k).into_owned();
-        let yk = DVector::from_element(1, y[k]);
         let predicted = filter.output(&uk)[0];
-        filter.update(&yk, &uk);
+        filter.update(&DVector::from_element(1, yk), &uk);
         if k == validation.start {
             x_validation = Some(filter.x.clone());
         }
         if k >= validation.start {
-            one_step.push(y[k] - predicted);
-            updated.push(y[k] - filter.output(&uk)[0]);
+            one_step.push(yk - predicted);
+            updated.push(yk - filter.output(&uk)[0]);
         }
         filter.predict(&uk);
     }

@@ -4,7 +4,9 @@
 mod common;
 
 use approx::assert_relative_eq;
+use identify::discretize::Hold;
 use identify::structures;
+use identify::{ZoneData, ZoneModel};
 
 #[test]
 fn fast_likelihood_equals_the_general_kalman_filter_with_gaps() {
@@ -23,33 +25,60 @@ fn fast_likelihood_equals_the_general_kalman_filter_with_gaps() {
 #[test]
 fn gradient_matches_central_differences() {
     for s in structures::all() {
-        let (model, theta, mut data) = common::synthetic(s.name(), 500, 4);
-        data.y[40] = f64::NAN;
-        let u = common::input_matrix(&model, &data);
-        // Away from the truth, so the gradient is far from zero.
-        let theta: Vec<f64> = theta
-            .iter()
-            .enumerate()
-            .map(|(i, v)| v * (1.0 + 0.1 * ((i % 3) as f64 - 1.0)))
-            .collect();
-        let (_, grad) = model.with_gradient(&theta, &data, &u);
-        for (i, g) in grad.iter().enumerate() {
-            let h = (theta[i].abs() * 1e-5).max(1e-7);
-            let (mut up, mut down) = (theta.clone(), theta.clone());
-            up[i] += h;
-            down[i] -= h;
-            let fd = (model.negative_log_likelihood(&up, &data, &u)
-                - model.negative_log_likelihood(&down, &data, &u))
-                / (2.0 * h);
-            // Compared as derivatives with respect to ln(theta), the optimizer's own scale.
-            let (exact, diff) = (g * theta[i], fd * theta[i]);
-            assert!(
-                (exact - diff).abs() <= 1e-5 * exact.abs().max(1e-2),
-                "{} d/d{}: exact {g}, difference {fd}",
-                s.name(),
-                model.names()[i]
-            );
-        }
+        let (model, theta, data) = common::synthetic(s.name(), 500, 4);
+        check_gradient(&model, &theta, data);
+    }
+}
+
+/// The same under a first-order hold of `Ta` and `Isol` (the heat held zero-order),
+/// and the fast likelihood against the general filter with those inputs.
+#[test]
+fn first_order_hold_gradient_matches_central_differences() {
+    for name in ["Ti", "TiTe", "TiTeTh", "TiTmTe"] {
+        let (model, theta, data) = common::synthetic(name, 500, 4);
+        let model = model.held(|input| if input == "Q" { Hold::Zoh } else { Hold::Foh });
+        let u = model.input_matrix(&data).unwrap();
+        assert_eq!(u.nrows(), 5, "three inputs and two of them a sample ahead");
+        let fast = model.negative_log_likelihood(&theta, &data, &u);
+        let general = model.filter_run(&theta, &data).unwrap().neg_log_likelihood;
+        assert_relative_eq!(fast, general, max_relative = 1e-10);
+        let zoh = common::synthetic(name, 500, 4).0;
+        let zoh_nll =
+            zoh.negative_log_likelihood(&theta, &data, &common::input_matrix(&zoh, &data));
+        assert!(
+            (fast - zoh_nll).abs() > 1e-6,
+            "{name}: the hold changes the likelihood"
+        );
+        check_gradient(&model, &theta, data);
+    }
+}
+
+fn check_gradient(model: &ZoneModel, theta: &[f64], mut data: ZoneData) {
+    data.y[40] = f64::NAN;
+    let u = model.input_matrix(&data).unwrap();
+    // Away from the truth, so the gradient is far from zero.
+    let theta: Vec<f64> = theta
+        .iter()
+        .enumerate()
+        .map(|(i, v)| v * (1.0 + 0.1 * ((i % 3) as f64 - 1.0)))
+        .collect();
+    let (_, grad) = model.with_gradient(&theta, &data, &u);
+    for (i, g) in grad.iter().enumerate() {
+        let h = (theta[i].abs() * 1e-5).max(1e-7);
+        let (mut up, mut down) = (theta.clone(), theta.clone());
+        up[i] += h;
+        down[i] -= h;
+        let fd = (model.negative_log_likelihood(&up, &data, &u)
+            - model.negative_log_likelihood(&down, &data, &u))
+            / (2.0 * h);
+        // Compared as derivatives with respect to ln(theta), the optimizer's own scale.
+        let (exact, diff) = (g * theta[i], fd * theta[i]);
+        assert!(
+            (exact - diff).abs() <= 1e-5 * exact.abs().max(1e-2),
+            "{} d/d{}: exact {g}, difference {fd}",
+            model.structure,
+            model.names()[i]
+        );
     }
 }
 

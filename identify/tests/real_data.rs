@@ -3,10 +3,11 @@
 
 mod common;
 
-use identify::diagnostics::ljung_box;
+use identify::diagnostics::{cumulated_periodogram, ljung_box};
+use identify::estimate::Flag;
 use identify::scales::Scales;
 use identify::structures::{self, Heating, Options};
-use identify::{fit, Settings, ZoneData, ZoneModel};
+use identify::{fit, nesting, Estimate, Settings, ZoneData, ZoneModel};
 
 /// `blg_1.csv`: `;`-separated `index;t;Ps;Ta;yTi;Thm`, 15-minute samples, solar in kW/m2.
 fn dutch_house() -> ZoneData {
@@ -103,4 +104,170 @@ fn twin_house_every_structure_fits_without_failing() {
         assert!(failed.is_empty(), "{}: {failed:?}", s.name());
         assert!(est.log_likelihood.is_finite());
     }
+}
+
+/// The six built-in structures of one zone, fitted in nesting order.
+fn nested_fits(data: &ZoneData, options: Options, starts: usize) -> Vec<(ZoneModel, Estimate)> {
+    let scales = Scales::from_data(data);
+    let models: Vec<ZoneModel> = structures::all()
+        .into_iter()
+        .map(|s| ZoneModel::new(s, options, &scales))
+        .collect();
+    let estimates = nesting::fit_nested(&models, data, &Settings::default().starts(starts));
+    models
+        .into_iter()
+        .zip(estimates.into_iter().map(Result::unwrap))
+        .collect()
+}
+
+/// Every nesting pair holds with the default starts and nothing is flagged;
+/// four times the starts find no optimum more than 0.01 above the default's,
+/// or the default's sits on a collapsed node (a parameter at a bound: a
+/// degenerate ridge, flagged). Returns how many of the structures the default
+/// brought to the best-known optimum.
+fn check_nesting_guarantee(place: &str, data: &ZoneData, options: Options) -> usize {
+    let default = nested_fits(data, options, Settings::default().starts);
+    for (big, b) in &default {
+        for (small, s) in &default {
+            if nesting::nests(big, small) {
+                assert!(
+                    b.log_likelihood >= s.log_likelihood - nesting::TOLERANCE,
+                    "{place}: {} lnL {} below nested {} at {}",
+                    b.structure,
+                    b.log_likelihood,
+                    s.structure,
+                    s.log_likelihood
+                );
+            }
+        }
+        let flagged: Vec<_> = b
+            .flags
+            .iter()
+            .filter(|f| matches!(f, Flag::BelowNested { .. }))
+            .collect();
+        assert!(flagged.is_empty(), "{place}: {}: {flagged:?}", b.structure);
+    }
+    let more = nested_fits(data, options, 32);
+    let mut reached = 0;
+    for ((_, d), (_, m)) in default.iter().zip(&more) {
+        println!(
+            "{place} {:<7} lnL default {:.4}, 32 starts {:.4}",
+            d.structure, d.log_likelihood, m.log_likelihood
+        );
+        if m.log_likelihood <= d.log_likelihood + 0.01 {
+            reached += 1;
+            continue;
+        }
+        let degenerate = d
+            .flags
+            .iter()
+            .any(|f| matches!(f, Flag::AtBound { parameter } if parameter.starts_with(['C', 'R'])));
+        assert!(
+            degenerate,
+            "{place}: {}: 32 starts reach lnL {}, the default {} unflagged",
+            d.structure, m.log_likelihood, d.log_likelihood
+        );
+    }
+    reached
+}
+
+/// `blg_1` with `Thm` as a heating signal of unknown gain (Leprince et al.'s mapping).
+fn dutch_house_gain() -> ZoneData {
+    let mut data = dutch_house();
+    for (name, _) in data.inputs.iter_mut() {
+        if name == "Thm" {
+            *name = "U".into();
+        }
+    }
+    data
+}
+
+const GAIN: Options = Options {
+    heating: Heating::Gain,
+    envelope_aperture: false,
+};
+
+#[test]
+fn dutch_house_nesting_holds_and_more_starts_find_nothing_better() {
+    let reached = check_nesting_guarantee("blg_1", &dutch_house_gain(), GAIN);
+    assert_eq!(reached, 6);
+}
+
+/// BENCHMARKS.md records the count this prints.
+#[test]
+fn twin_house_nesting_holds_in_every_zone() {
+    let reached: usize = TWIN_ZONES
+        .iter()
+        .map(|&zone| check_nesting_guarantee(zone.0, &twin_house_zone(zone), Options::default()))
+        .sum();
+    println!("the default starts reached the best-known optimum in {reached} of 36 fits");
+    assert!(reached >= 34, "{reached} of 36");
+}
+
+/// The N2 rooms: (name, air temperature column, heating power column), 1-based
+/// as in ValidationDataN2Exp1.columns.tsv (and scripts/twinhouse_csv.py).
+const TWIN_ZONES: [(&str, usize, usize); 6] = [
+    ("living", 6, 20),
+    ("bath", 9, 21),
+    ("child", 10, 22),
+    ("kitchen", 11, 23),
+    ("doorway", 12, 25),
+    ("bedroom", 13, 26),
+];
+
+/// One N2 room over the pseudo-random (ROLBS) heating of days 15 to 28.
+fn twin_house_zone(zone: (&str, usize, usize)) -> ZoneData {
+    let rows = common::modelica_table(&common::third_party(
+        "measured/twinhouse_n2_exp1/validationdataN2Exp1.txt",
+    ));
+    let t0 = rows[0][0];
+    let window: Vec<&Vec<f64>> = rows
+        .iter()
+        .filter(|r| r[0] >= t0 + 14.0 * 86_400.0 && r[0] < t0 + 28.0 * 86_400.0)
+        .collect();
+    let col = |c: usize| -> Vec<f64> { window.iter().map(|r| r[c - 1]).collect() };
+    ZoneData {
+        ts: 600.0,
+        y: col(zone.1),
+        inputs: vec![
+            ("Ta".into(), col(36)),
+            ("Isol".into(), col(37)),
+            ("Q".into(), col(zone.2)),
+        ],
+    }
+}
+
+/// Leprince et al. (2022) report for this house's whole-record TiTeTh fit in
+/// CTSM-R a residual standard deviation of 0.3366 K and an nCPBES of 0.0099;
+/// fsid's, with `Thm` as a signal of unknown gain, must be as good or better.
+#[test]
+fn dutch_house_whole_record_titeth_reaches_the_published_ctsmr_figures() {
+    let data = dutch_house_gain();
+    let model = ZoneModel::new(
+        structures::by_name("TiTeTh").unwrap(),
+        GAIN,
+        &Scales::from_data(&data),
+    );
+    let est = fit(&model, &data, &Settings::default()).unwrap();
+    let run = model.filter_run(&est.theta, &data).unwrap();
+    let e: Vec<f64> = run
+        .innovations
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
+    let mean = e.iter().sum::<f64>() / e.len() as f64;
+    let sd = (e.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (e.len() - 1) as f64).sqrt();
+    let ncpbes = cumulated_periodogram(&e).ncpbes;
+    assert!(sd <= 0.3366, "residual sd {sd}");
+    assert!(ncpbes <= 0.0099, "nCPBES {ncpbes}");
+    let gain = est.names.iter().position(|n| n == "Gh").unwrap();
+    let se = est.parameters[gain]
+        .std_err
+        .expect("a standard error for the gain");
+    assert!(
+        se > 0.0 && se < est.theta[gain],
+        "Gh {} +- {se}",
+        est.theta[gain]
+    );
 }

@@ -7,8 +7,9 @@
 //! resistances `Ria`, `Rie`, `Rea`, `Rih`, `Rim` (K/W), solar apertures `Aw`
 //! (onto the indoor air) and optionally `Ae` (onto the envelope), in m2.
 //! Inputs: `Ta` ambient temperature (degC), `Isol` global horizontal
-//! irradiance (W/m2) and the zone's heating: a heat flow `Q` (W), or a heating
-//! medium temperature `Thm` (degC) behind a resistance `Rhm`.
+//! irradiance (W/m2) and the zone's heating: a heat flow `Q` (W), a heating
+//! medium temperature `Thm` (degC) behind a resistance `Rhm`, or a heating
+//! signal `U` of unknown scale behind an estimated gain `Gh`.
 
 mod ti;
 mod tite;
@@ -27,6 +28,11 @@ pub enum Heating {
     Power,
     /// A heating medium temperature `Thm` in degC, coupled to the heater node through `Rhm`.
     Medium,
+    /// A heating signal of unknown scale `U` (a supply temperature while the
+    /// boiler runs and 0 when it is off, a run time per interval) entering the
+    /// heater node as a heat flow `Gh U` with an estimated gain `Gh` (W per
+    /// unit of the signal), as `Rh*Thm/Ci` in Leprince et al.'s CTSM-R models.
+    Gain,
 }
 
 /// The choices that change a structure's network beyond its name.
@@ -73,6 +79,7 @@ fn heated(net: RcNetwork, node: &str, options: Options) -> RcNetwork {
     match options.heating {
         Heating::Power => net.heat(node, "Q", Gain::Fixed(1.0)),
         Heating::Medium => net.boundary(node, "Thm", "Rhm"),
+        Heating::Gain => net.heat(node, "U", Gain::Param("Gh".into())),
     }
 }
 

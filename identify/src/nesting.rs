@@ -1,0 +1,287 @@
+//! Nested structures and the guarantee that comes with them. A structure
+//! nests another when it holds every state of it (TiTeTh holds TiTe and TiTh,
+//! every structure holds Ti): the smaller one is a limit of the bigger (a
+//! vanishing envelope capacity, a heater node merged into the air, a thermal
+//! mass behind an infinite resistance), so the bigger one's maximum
+//! likelihood can be no lower. [`fit_nested`] fits the structures in nesting
+//! order, starts each one also at the embedded optimum of every structure it
+//! nests ([`embed`]), and searches on (within [`EXTRA_ROUNDS`]) or flags
+//! [`Flag::BelowNested`] where the guarantee still fails.
+
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+
+use crate::data::{DataError, ZoneData};
+use crate::estimate::{fit_with, Estimate, Flag, Settings};
+use crate::model::ZoneModel;
+
+/// `ln L` a bigger structure may fall short of a nested one's before it counts as a miss.
+pub const TOLERANCE: f64 = 1e-3;
+
+/// Extra rounds of fresh Latin-hypercube starts (as many as [`Settings::starts`]
+/// each, another seed) for a structure below one it nests: the search budget.
+pub const EXTRA_ROUNDS: u64 = 2;
+
+/// Time constant of an embedded quasi-static node (a collapsed envelope or
+/// heater), as a share of the sampling time: fast enough that the samples
+/// cannot tell it from the smaller structure.
+const FAST: f64 = 0.01;
+
+/// Whether `big` nests `small`: it holds every state of `small`, and more.
+pub fn nests(big: &ZoneModel, small: &ZoneModel) -> bool {
+    let (b, s) = (big.network.states(), small.network.states());
+    b.len() > s.len() && s.iter().all(|x| b.contains(x))
+}
+
+/// A parameter vector of `big` under which it behaves as `small` does under
+/// `theta`, or as close as the limits allow: the shared parameters copied, an
+/// extra envelope `Te` with `Rie = Rea = Ria / 2` and a capacity so small that
+/// it follows at once, an extra heater `Th` the same between the heating and
+/// the air, an extra mass `Tm` behind its resistance's upper bound. The extra
+/// states start at their quasi-steady value and with the least process noise
+/// of their start range.
+pub fn embed(small: &ZoneModel, theta: &[f64], big: &ZoneModel, data: &ZoneData) -> Vec<f64> {
+    let small_names = small.names();
+    let get = |name: &str| small_names.iter().position(|n| n == name).map(|i| theta[i]);
+    let names = big.names();
+    let mut values: Vec<f64> = big
+        .specs
+        .iter()
+        .map(|s| s.fixed.unwrap_or_else(|| s.from_free(s.start_at(0.5))))
+        .collect();
+    for (v, name) in values.iter_mut().zip(&names) {
+        if let Some(x) = get(name) {
+            *v = x;
+        }
+    }
+    let ts = data.ts;
+    let extra: Vec<&String> = big
+        .network
+        .states()
+        .iter()
+        .filter(|s| !small.network.states().contains(s))
+        .collect();
+    for state in &extra {
+        match state.as_str() {
+            "Te" => {
+                if let Some(ria) = get("Ria") {
+                    set(&mut values, big, "Rie", ria / 2.0);
+                    set(&mut values, big, "Rea", ria / 2.0);
+                    // Rie parallel to Rea is Ria / 4.
+                    set(&mut values, big, "Ce", FAST * ts / (ria / 4.0));
+                }
+            }
+            "Th" => match get("Rhm") {
+                Some(rhm) => {
+                    set(&mut values, big, "Rhm", rhm / 2.0);
+                    set(&mut values, big, "Rih", rhm / 2.0);
+                    set(&mut values, big, "Ch", FAST * ts / (rhm / 4.0));
+                }
+                None => {
+                    let ch = big
+                        .specs
+                        .iter()
+                        .find(|s| s.name == "Ch")
+                        .map_or(1e4, |s| 2.0 * s.lower);
+                    set(&mut values, big, "Ch", ch);
+                    set(&mut values, big, "Rih", FAST * ts / ch);
+                }
+            },
+            "Tm" => {
+                if let Some(spec) = big.specs.iter().find(|s| s.name == "Rim") {
+                    set(&mut values, big, "Rim", spec.upper);
+                }
+                if let Some(ci) = get("Ci") {
+                    set(&mut values, big, "Cm", ci);
+                }
+            }
+            _ => {}
+        }
+        if let Some(spec) = big
+            .specs
+            .iter()
+            .find(|s| s.name == format!("sigma_{state}"))
+        {
+            set(
+                &mut values,
+                big,
+                &format!("sigma_{state}"),
+                spec.start_range.0,
+            );
+        }
+    }
+    let quasi = quasi_steady(big, &values, data, &extra);
+    for (state, x) in extra.iter().zip(quasi) {
+        set(&mut values, big, &format!("x0_{state}"), x);
+    }
+    values
+}
+
+/// The better of two estimates of one structure, with the starts of both.
+fn keep_better(best: &mut Estimate, again: Estimate) {
+    let mut starts = std::mem::take(&mut best.starts);
+    starts.extend(again.starts.iter().cloned());
+    if again.log_likelihood > best.log_likelihood {
+        *best = again;
+    }
+    best.starts = starts;
+}
+
+/// Two masses behind the air, an interior `Tm` and an envelope `Te` (TiTmTe),
+/// trade places when the envelope barely reaches the ambient: both labellings
+/// are optima, one often unreached by the random starts. The other one of
+/// `theta`: `Cm` and `Ce`, `Rim` and `Rie`, their noises and initial states swapped.
+fn mirror(model: &ZoneModel, theta: &[f64]) -> Option<Vec<f64>> {
+    let names = model.names();
+    let at = |n: &str| names.iter().position(|x| x == n);
+    let pairs = [
+        ("Cm", "Ce"),
+        ("Rim", "Rie"),
+        ("sigma_Tm", "sigma_Te"),
+        ("x0_Tm", "x0_Te"),
+    ];
+    let mut out = theta.to_vec();
+    for (a, b) in pairs {
+        let (i, j) = (at(a)?, at(b)?);
+        out.swap(i, j);
+    }
+    Some(out)
+}
+
+/// `big`'s parameter `name` at `value`, unless it is held fixed.
+fn set(values: &mut [f64], big: &ZoneModel, name: &str, value: f64) {
+    if let Some(i) = big.specs.iter().position(|s| s.name == name) {
+        if big.specs[i].fixed.is_none() {
+            values[i] = value;
+        }
+    }
+}
+
+/// The states `extra` at rest given the others' initial values and the first inputs:
+/// `x_E = -A_EE^-1 (A_ES x_S + B_E u_0)`.
+fn quasi_steady(model: &ZoneModel, theta: &[f64], data: &ZoneData, extra: &[&String]) -> Vec<f64> {
+    let ss = model.state_space(theta);
+    let states = model.network.states();
+    let x0 = model.noise(theta).x0;
+    let u0: Vec<f64> = model
+        .network
+        .inputs()
+        .iter()
+        .map(|n| {
+            data.input(n)
+                .and_then(|v| v.first().copied())
+                .unwrap_or(0.0)
+        })
+        .collect();
+    let e: Vec<usize> = extra
+        .iter()
+        .filter_map(|x| states.iter().position(|s| s == *x))
+        .collect();
+    let others: Vec<usize> = (0..states.len()).filter(|i| !e.contains(i)).collect();
+    let a_ee = DMatrix::from_fn(e.len(), e.len(), |i, j| ss.a[(e[i], e[j])]);
+    let rhs = DVector::from_fn(e.len(), |i, _| {
+        let coupling: f64 = others.iter().map(|&j| ss.a[(e[i], j)] * x0[j]).sum();
+        let inputs: f64 = (0..u0.len()).map(|k| ss.b[(e[i], k)] * u0[k]).sum();
+        -(coupling + inputs)
+    });
+    match a_ee.lu().solve(&rhs) {
+        Some(x) if x.iter().all(|v| v.is_finite()) => x.iter().copied().collect(),
+        _ => e.iter().map(|&i| x0[i]).collect(),
+    }
+}
+
+/// Fit every model of one zone in nesting order (fewest states first, those
+/// of one size in parallel), each warm-started from the optimum of every
+/// fitted structure it nests, and enforce `ln L(big) >= ln L(nested) -`
+/// [`TOLERANCE`]: a structure that falls short gets up to [`EXTRA_ROUNDS`]
+/// rounds of fresh starts, then [`Flag::BelowNested`]. The results come in
+/// the order of `models`.
+pub fn fit_nested(
+    models: &[ZoneModel],
+    data: &ZoneData,
+    settings: &Settings,
+) -> Vec<Result<Estimate, DataError>> {
+    let mut results: Vec<Option<Result<Estimate, DataError>>> = vec![None; models.len()];
+    let mut sizes: Vec<usize> = models.iter().map(ZoneModel::n_states).collect();
+    sizes.sort_unstable();
+    sizes.dedup();
+    for size in sizes {
+        let level: Vec<usize> = (0..models.len())
+            .filter(|&i| models[i].n_states() == size)
+            .collect();
+        let fitted: Vec<(usize, Result<Estimate, DataError>)> = level
+            .par_iter()
+            .map(|&i| (i, fit_one(models, &results, i, data, settings)))
+            .collect();
+        for (i, r) in fitted {
+            results[i] = Some(r);
+        }
+    }
+    results
+        .into_iter()
+        .map(|r| r.expect("every level fitted"))
+        .collect()
+}
+
+/// The nested structures already fitted: `(index, estimate)`.
+fn nested<'a>(
+    models: &[ZoneModel],
+    results: &'a [Option<Result<Estimate, DataError>>],
+    i: usize,
+) -> Vec<(usize, &'a Estimate)> {
+    (0..models.len())
+        .filter(|&j| nests(&models[i], &models[j]))
+        .filter_map(|j| match &results[j] {
+            Some(Ok(e)) => Some((j, e)),
+            _ => None,
+        })
+        .collect()
+}
+
+fn fit_one(
+    models: &[ZoneModel],
+    results: &[Option<Result<Estimate, DataError>>],
+    i: usize,
+    data: &ZoneData,
+    settings: &Settings,
+) -> Result<Estimate, DataError> {
+    let model = &models[i];
+    let below = nested(models, results, i);
+    let warm: Vec<Vec<f64>> = below
+        .iter()
+        .map(|(j, e)| embed(&models[*j], &e.theta, model, data))
+        .collect();
+    let clock = std::time::Instant::now();
+    let mut best = fit_with(model, data, settings, &warm)?;
+    if let Some(mirrored) = mirror(model, &best.theta) {
+        let again = fit_with(model, data, &settings.clone().starts(1), &[mirrored])?;
+        keep_better(&mut best, again);
+    }
+    let worst_deficit = |e: &Estimate| {
+        below
+            .iter()
+            .map(|(_, n)| n.log_likelihood - e.log_likelihood)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    for round in 1..=EXTRA_ROUNDS {
+        if worst_deficit(&best) <= TOLERANCE {
+            break;
+        }
+        let more = settings
+            .clone()
+            .seed(settings.seed.wrapping_add(round * 7919));
+        let again = fit_with(model, data, &more, &[best.theta.clone()])?;
+        keep_better(&mut best, again);
+    }
+    for (j, e) in &below {
+        let deficit = e.log_likelihood - best.log_likelihood;
+        if deficit > TOLERANCE {
+            best.flags.push(Flag::BelowNested {
+                nested: models[*j].structure.clone(),
+                deficit,
+            });
+        }
+    }
+    best.seconds = clock.elapsed().as_secs_f64();
+    Ok(best)
+}
