@@ -5,8 +5,10 @@
 //! mass behind an infinite resistance), so the bigger one's maximum
 //! likelihood can be no lower. [`fit_nested`] fits the structures in nesting
 //! order, starts each one also at the embedded optimum of every structure it
-//! nests ([`embed`]), and searches on (within [`EXTRA_ROUNDS`]) or flags
-//! [`Flag::BelowNested`] where the guarantee still fails.
+//! nests ([`embed`]) and, once fitted, at the optima its own optimum points
+//! to (the noise split the other way, TiTmTe's masses exchanged), and
+//! searches on (within [`EXTRA_ROUNDS`]) or flags [`Flag::BelowNested`] where
+//! the guarantee still fails.
 
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
@@ -125,6 +127,31 @@ fn keep_better(best: &mut Estimate, again: Estimate) {
         *best = again;
     }
     best.starts = starts;
+}
+
+/// The optima that an optimum `theta` points to and random starts often miss:
+/// the noise split the other way round ([`noise_swapped`]) and, for TiTmTe,
+/// the masses' roles exchanged ([`mirror`]).
+fn alternatives(model: &ZoneModel, theta: &[f64], ts: f64) -> Vec<Vec<f64>> {
+    let mut out = vec![noise_swapped(model, theta, ts)];
+    out.extend(mirror(model, theta));
+    out
+}
+
+/// The air's spread per sample moved into the measurement noise and the
+/// measurement noise into the air's process noise: the likelihood often has
+/// one optimum with each near zero.
+fn noise_swapped(model: &ZoneModel, theta: &[f64], ts: f64) -> Vec<f64> {
+    let names = model.names();
+    let mut out = theta.to_vec();
+    if let (Some(i), Some(y)) = (
+        names.iter().position(|n| n == "sigma_Ti"),
+        names.iter().position(|n| n == "sigma_y"),
+    ) {
+        out[i] = theta[y] / ts.sqrt();
+        out[y] = theta[i] * ts.sqrt();
+    }
+    out
 }
 
 /// Two masses behind the air, an interior `Tm` and an envelope `Te` (TiTmTe),
@@ -253,10 +280,9 @@ fn fit_one(
         .collect();
     let clock = std::time::Instant::now();
     let mut best = fit_with(model, data, settings, &warm)?;
-    if let Some(mirrored) = mirror(model, &best.theta) {
-        let again = fit_with(model, data, &settings.clone().starts(1), &[mirrored])?;
-        keep_better(&mut best, again);
-    }
+    let other = alternatives(model, &best.theta, data.ts);
+    let again = fit_with(model, data, &settings.clone().starts(1), &other)?;
+    keep_better(&mut best, again);
     let worst_deficit = |e: &Estimate| {
         below
             .iter()
