@@ -50,11 +50,6 @@ pub struct Settings {
     pub screen_iters: u64,
     /// Starts that go on after the screen. Default 2.
     pub finalists: usize,
-    /// The best start then goes on for up to this many iterations (0: not at
-    /// all)... Default 200.
-    pub polish_iters: u64,
-    /// ...until `-ln L` improves by less than this over 10 iterations. Default 1e-5.
-    pub polish_tolerance: f64,
 }
 
 impl Default for Settings {
@@ -67,8 +62,6 @@ impl Default for Settings {
             ridge: 0.99,
             screen_iters: 20,
             finalists: 2,
-            polish_iters: 200,
-            polish_tolerance: 1e-5,
         }
     }
 }
@@ -386,7 +379,8 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
 }
 
 /// [`fit`] with extra starts `warm` (full parameter vectors) beside the
-/// Latin-hypercube ones; every warm start runs to the end, whatever its screen.
+/// Latin-hypercube ones (of which there may then be none); every warm start
+/// runs to the end, whatever its screen.
 pub fn fit_with(
     model: &ZoneModel,
     data: &ZoneData,
@@ -404,7 +398,12 @@ pub fn fit_with(
             params: n_free,
         });
     }
-    let mut starts = latin_hypercube(model, &problem, settings);
+    let cold = if warm.is_empty() {
+        settings.starts.max(1)
+    } else {
+        settings.starts
+    };
+    let mut starts = latin_hypercube(model, &problem, settings.seed, cold);
     let n_cold = starts.len();
     starts.extend(warm.iter().map(|theta| problem.eta(theta)));
     let screen = settings.screen_iters.min(settings.max_iters);
@@ -414,16 +413,13 @@ pub fn fit_with(
         .collect();
     let always: Vec<usize> = (n_cold..runs.len()).collect();
     finals(model, data, &mut runs, settings, &always);
-    let best = (0..runs.len())
-        .min_by(|&a, &b| {
-            runs[a]
-                .1
-                .negative_log_likelihood
-                .total_cmp(&runs[b].1.negative_log_likelihood)
+    let best = runs
+        .iter()
+        .min_by(|a, b| {
+            a.1.negative_log_likelihood
+                .total_cmp(&b.1.negative_log_likelihood)
         })
         .expect("at least one start");
-    polish(model, data, &mut runs[best], settings);
-    let best = &runs[best];
     let eta = best.0.clone();
     let mut estimate = statistics(model, &problem, &eta, settings);
     if !runs.iter().any(|r| r.1.converged) {
@@ -491,41 +487,14 @@ fn finals(
     }
 }
 
-/// The best start goes on until `-ln L` improves by less than
-/// [`Settings::polish_tolerance`] over [`COST_WINDOW`] iterations: the ridges
-/// of the bigger structures are crawled to the end once, not at every start.
-fn polish(
-    model: &ZoneModel,
-    data: &ZoneData,
-    run: &mut (DVector<f64>, Start),
-    settings: &Settings,
-) {
-    if !run.1.negative_log_likelihood.is_finite() || settings.polish_iters == 0 {
-        return;
-    }
-    let (eta, start) = minimise_to(
-        model,
-        data,
-        run.0.clone(),
-        settings.polish_iters,
-        settings,
-        settings.polish_tolerance,
-    );
-    if start.negative_log_likelihood < run.1.negative_log_likelihood {
-        run.1.negative_log_likelihood = start.negative_log_likelihood;
-        run.1.iterations += start.iterations;
-        run.0 = eta;
-    }
-}
-
-/// `starts` points, one per stratum of every free parameter's start range.
+/// `n` points, one per stratum of every free parameter's start range.
 fn latin_hypercube(
     model: &ZoneModel,
     problem: &Likelihood,
-    settings: &Settings,
+    seed: u64,
+    n: usize,
 ) -> Vec<DVector<f64>> {
-    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let n = settings.starts.max(1);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let free: Vec<usize> = problem.free.clone();
     let mut columns: Vec<Vec<f64>> = Vec::with_capacity(free.len());
     for &i in &free {
@@ -550,18 +519,6 @@ fn minimise(
     max_iters: u64,
     settings: &Settings,
 ) -> (DVector<f64>, Start) {
-    minimise_to(model, data, eta0, max_iters, settings, COST_TOLERANCE)
-}
-
-/// [`minimise`] until `-ln L` improves by less than `tolerance` over [`COST_WINDOW`] iterations.
-fn minimise_to(
-    model: &ZoneModel,
-    data: &ZoneData,
-    eta0: DVector<f64>,
-    max_iters: u64,
-    settings: &Settings,
-    tolerance: f64,
-) -> (DVector<f64>, Start) {
     let problem = Likelihood::new(model, data).expect("checked by fit");
     let failed = |eta: DVector<f64>, reason: String| {
         (
@@ -584,7 +541,7 @@ fn minimise_to(
             .with_max_radius(10.0)
             .expect("valid radius"),
         tolerance_grad: settings.tolerance_grad,
-        tolerance_cost: tolerance / data.n_measured().max(1) as f64,
+        tolerance_cost: COST_TOLERANCE / data.n_measured().max(1) as f64,
         history: Vec::new(),
     };
     let result = Executor::new(problem, solver)

@@ -281,7 +281,11 @@ fn fit_one(
     let clock = std::time::Instant::now();
     let mut best = fit_with(model, data, settings, &warm)?;
     let other = alternatives(model, &best.theta, data.ts);
-    let again = fit_with(model, data, &settings.clone().starts(1), &other)?;
+    let only_these = Settings {
+        starts: 0,
+        ..settings.clone()
+    };
+    let again = fit_with(model, data, &only_these, &other)?;
     keep_better(&mut best, again);
     let worst_deficit = |e: &Estimate| {
         below

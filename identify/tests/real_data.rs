@@ -259,12 +259,14 @@ fn dutch_house_whole_record_titeth_reaches_the_published_ctsmr_figures() {
     let mean = e.iter().sum::<f64>() / e.len() as f64;
     let sd = (e.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (e.len() - 1) as f64).sqrt();
     let ncpbes = cumulated_periodogram(&e).ncpbes;
+    println!("blg_1 whole-record TiTeTh: residual sd {sd:.4} K, nCPBES {ncpbes:.4}");
     assert!(sd <= 0.3366, "residual sd {sd}");
     assert!(ncpbes <= 0.0099, "nCPBES {ncpbes}");
     let gain = est.names.iter().position(|n| n == "Gh").unwrap();
     let se = est.parameters[gain]
         .std_err
         .expect("a standard error for the gain");
+    println!("Gh {:.4e} +- {se:.2e} W per degC of Thm", est.theta[gain]);
     assert!(
         se > 0.0 && se < est.theta[gain],
         "Gh {} +- {se}",
