@@ -99,7 +99,7 @@ pub struct Likelihood<'a> {
 
 impl<'a> Likelihood<'a> {
     pub fn new(model: &'a ZoneModel, data: &'a ZoneData) -> Result<Self, DataError> {
-        let u = data.input_matrix(model.network.inputs())?;
+        let u = model.input_matrix(data)?;
         let free: Vec<usize> = (0..model.specs.len())
             .filter(|&i| model.is_free(i))
             .collect();
@@ -337,6 +337,12 @@ pub enum Flag {
     LargeStdErr {
         parameter: String,
     },
+    /// A structure that this one nests reached a higher `ln L` (by `deficit`)
+    /// than every start here, the extra searches included: this is a local optimum.
+    BelowNested {
+        nested: String,
+        deficit: f64,
+    },
 }
 
 impl Flag {
@@ -369,6 +375,18 @@ pub struct Estimate {
 
 /// Fit `model` to `data`: every start, then the statistics at the best one.
 pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Estimate, DataError> {
+    fit_with(model, data, settings, &[])
+}
+
+/// [`fit`] with extra starts `warm` (full parameter vectors) beside the
+/// Latin-hypercube ones (of which there may then be none); every warm start
+/// runs to the end, whatever its screen.
+pub fn fit_with(
+    model: &ZoneModel,
+    data: &ZoneData,
+    settings: &Settings,
+    warm: &[Vec<f64>],
+) -> Result<Estimate, DataError> {
     let clock = Instant::now();
     let problem = Likelihood::new(model, data)?;
     let n_free = problem.n_free();
@@ -380,13 +398,21 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
             params: n_free,
         });
     }
-    let starts = latin_hypercube(model, &problem, settings);
+    let cold = if warm.is_empty() {
+        settings.starts.max(1)
+    } else {
+        settings.starts
+    };
+    let mut starts = latin_hypercube(model, &problem, settings.seed, cold);
+    let n_cold = starts.len();
+    starts.extend(warm.iter().map(|theta| problem.eta(theta)));
     let screen = settings.screen_iters.min(settings.max_iters);
     let mut runs: Vec<(DVector<f64>, Start)> = starts
         .into_par_iter()
         .map(|eta0| minimise(model, data, eta0, screen, settings))
         .collect();
-    finals(model, data, &mut runs, settings);
+    let always: Vec<usize> = (n_cold..runs.len()).collect();
+    finals(model, data, &mut runs, settings, &always);
     let best = runs
         .iter()
         .min_by(|a, b| {
@@ -409,13 +435,14 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
     Ok(estimate)
 }
 
-/// The screen's best starts that have not converged go on to `max_iters`; the
-/// others keep their screened result.
+/// The screen's best starts, and those in `always`, go on to `max_iters` if
+/// they have not converged; the others keep their screened result.
 fn finals(
     model: &ZoneModel,
     data: &ZoneData,
     runs: &mut [(DVector<f64>, Start)],
     settings: &Settings,
+    always: &[usize],
 ) {
     let mut order: Vec<usize> = (0..runs.len()).collect();
     order.sort_by(|&a, &b| {
@@ -424,7 +451,17 @@ fn finals(
             .negative_log_likelihood
             .total_cmp(&runs[b].1.negative_log_likelihood)
     });
-    let (go_on, screened_out) = order.split_at(settings.finalists.min(order.len()));
+    let (best, rest) = order.split_at(settings.finalists.min(order.len()));
+    let go_on: Vec<usize> = best
+        .iter()
+        .chain(rest.iter().filter(|i| always.contains(i)))
+        .copied()
+        .collect();
+    let screened_out: Vec<usize> = rest
+        .iter()
+        .filter(|i| !always.contains(i))
+        .copied()
+        .collect();
     let rest = settings.max_iters.saturating_sub(settings.screen_iters);
     let continued: Vec<(usize, (DVector<f64>, Start))> = go_on
         .par_iter()
@@ -440,7 +477,7 @@ fn finals(
             runs[i] = run;
         }
     }
-    for &i in screened_out {
+    for &i in &screened_out {
         if !runs[i].1.converged {
             runs[i].1.reason = format!(
                 "screened out after {} iterations, behind the best {} starts",
@@ -450,14 +487,14 @@ fn finals(
     }
 }
 
-/// `starts` points, one per stratum of every free parameter's start range.
+/// `n` points, one per stratum of every free parameter's start range.
 fn latin_hypercube(
     model: &ZoneModel,
     problem: &Likelihood,
-    settings: &Settings,
+    seed: u64,
+    n: usize,
 ) -> Vec<DVector<f64>> {
-    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
-    let n = settings.starts.max(1);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let free: Vec<usize> = problem.free.clone();
     let mut columns: Vec<Vec<f64>> = Vec::with_capacity(free.len());
     for &i in &free {

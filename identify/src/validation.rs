@@ -7,6 +7,7 @@ use std::ops::Range;
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use crate::discretize::{held_inputs, Hold};
 use crate::kalman::{KalmanError, KalmanFilter};
 use crate::model::Noise;
 use crate::statespace::{DiscreteStateSpace, StateSpace};
@@ -41,16 +42,19 @@ const COLD_START_P0: f64 = 10.0;
 /// one column per sample). The filter for the validation scores runs from the
 /// first sample of the record with every state at the first measurement, so
 /// the validation window may lie before or after the training one.
+#[allow(clippy::too_many_arguments)] // the model, its data and its two windows: one call, no state
 pub fn scores(
     ss: &StateSpace,
     noise: &Noise,
+    holds: &[Hold],
     ts: f64,
     u: &DMatrix<f64>,
     y: &[f64],
     train: Range<usize>,
     validation: Range<usize>,
 ) -> Result<Validation, KalmanError> {
-    let model = ss.c2d_with_noise(&noise.qc, ts);
+    let model = ss.c2d_held(&noise.qc, ts, holds);
+    let u = &held_inputs(u, holds);
     let sim_train = simulate(&model.0, &noise.x0, u, train.clone());
     let mut filter = cold_filter(&model, noise, y);
     let (mut one_step, mut updated) = (Vec::new(), Vec::new());
