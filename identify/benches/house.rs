@@ -11,8 +11,8 @@ use std::time::Instant;
 
 use identify::scales::Scales;
 use identify::structures::{self, Options};
+use identify::{fit, Settings, ZoneData, ZoneModel};
 use identify::{nesting, validation};
-use identify::{Settings, ZoneModel};
 use rayon::prelude::*;
 
 const TRUTHS: [&str; 9] = [
@@ -27,6 +27,13 @@ fn main() {
         .map(|(i, s)| common::synthetic(s, 2 * TWO_WEEKS, 100 + i as u64).2)
         .collect();
     let settings = Settings::default().starts(5);
+    // Independent fits (no warm starts, no nesting guarantee) first, for comparison on the same machine state.
+    for nested in [false, true] {
+        house(&zones, &settings, nested);
+    }
+}
+
+fn house(zones: &[ZoneData], settings: &Settings, nested: bool) {
     let mut times = Vec::new();
     for _ in 0..3 {
         let clock = Instant::now();
@@ -39,7 +46,14 @@ fn main() {
                     .into_iter()
                     .map(|s| ZoneModel::new(s, Options::default(), &scales))
                     .collect();
-                let estimates = nesting::fit_nested(&models, &train, &settings);
+                let estimates: Vec<_> = if nested {
+                    nesting::fit_nested(&models, &train, settings)
+                } else {
+                    models
+                        .par_iter()
+                        .map(|m| fit(m, &train, settings))
+                        .collect()
+                };
                 models
                     .iter()
                     .zip(estimates)
@@ -67,9 +81,10 @@ fn main() {
     }
     times.sort_by(f64::total_cmp);
     println!(
-        "nine zones x {} structures x {} starts, {TWO_WEEKS} training samples: median {:.2} s (of {:?})",
+        "nine zones x {} structures x {} starts, {TWO_WEEKS} training samples, {}: median {:.2} s (of {:?})",
         structures::all().len(),
         settings.starts,
+        if nested { "in nesting order with warm starts" } else { "independent fits" },
         times[1],
         times
     );
