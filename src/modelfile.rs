@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use identify::discretize::Hold;
 use identify::estimate::{Flag, Parameter, Start};
 use identify::validation::{self, Controllability, Scores};
