@@ -15,6 +15,7 @@ use mpc::comfort::ComfortSchedule;
 use mpc::controllers::mpc::{Blocks, Mpc, Names, Wiring};
 use mpc::controllers::thermostat::Thermostat;
 use mpc::kpi::{KpiCalculator, Kpis};
+use mpc::margin::{ChanceConstraint, Margin};
 use mpc::observer::KalmanObserver;
 use mpc::optimizer::{Checkpoint, Formulation, LinearMpc, LpModel, LpSettings};
 use mpc::plant::Plant;
@@ -42,7 +43,7 @@ pub struct DeployArgs {
     /// Comfort checkpoints per step (1: at the samples only).
     pub checkpoints: usize,
     pub comfort: Option<PathBuf>,
-    pub price: Option<PathBuf>,
+    pub price: PriceSpec,
     pub forecast: String,
     pub baseline: bool,
     pub formulation: Formulation,
@@ -52,8 +53,13 @@ pub struct DeployArgs {
     pub p0: f64,
     /// Process noise added to every observer state, K per step (standard deviation).
     pub observer_noise: f64,
-    /// How far inside the comfort bounds the MPC aims, K.
-    pub margin: f64,
+    /// How far inside the comfort bounds the MPC aims, K (None: chance constraints).
+    pub margin: Option<f64>,
+    /// The probability each comfort bound is to hold under the observer's
+    /// uncertainty (chance constraints), in (0.5, 1).
+    pub comfort_probability: f64,
+    /// Time between the readings the observer assimilates, s (a divisor of the step).
+    pub observe_every: f64,
     pub noise: f64,
     pub seed: u64,
     pub out: PathBuf,
@@ -82,7 +88,12 @@ pub struct SettingsEcho {
     pub horizon: usize,
     pub checkpoints: usize,
     pub u_max: f64,
-    pub margin: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub comfort_probability: Option<f64>,
+    pub observe_every: f64,
+    pub price: String,
     pub observer_noise: f64,
     pub weight: f64,
     pub noise: f64,
@@ -192,6 +203,7 @@ impl Setup {
         {
             bail!("--step, --days, --horizon, --weight and --p0 must be positive, --u-max not negative");
         }
+        check_readings(args.observe_every, args.step)?;
         let model = crate::validate::read_model(&args.model)?;
         let name = args.model.display();
         let aggregate = model.aggregate.ok_or_else(|| {
@@ -203,10 +215,7 @@ impl Setup {
             Some(p) => ComfortSchedule::read(p)?,
             None => ComfortSchedule::default(),
         };
-        let price = match &args.price {
-            Some(p) => read_price(p)?,
-            None => Price::default(),
-        };
+        let price = args.price.price()?;
         let zones = plant.zones()?;
         let floor_area = plant.floor_area();
         let forecast = forecast(&args.forecast)?;
@@ -224,7 +233,7 @@ impl Setup {
         Ok(setup)
     }
 
-    /// Model against plant, and forecast coverage: one line each, before the loop.
+    /// Model against plant, and forecast and price coverage: one line each, before the loop.
     fn check(&self, args: &DeployArgs) -> Result<()> {
         let name = args.model.display();
         let ss = &self.aggregate.state_space;
@@ -235,6 +244,9 @@ impl Setup {
             bail!("{name}: the aggregate has a direct feedthrough (D != 0); the MPC needs a strictly proper model");
         }
         let end = args.start + args.days * 86_400.0 + args.horizon as f64 * args.step;
+        if let PriceSpec::File(path) = &args.price {
+            price_covers(path, &self.price, args.start, end - args.step)?;
+        }
         self.predictor().covers(args.start, end).map_err(|e| {
             let source = match &args.forecast[..] {
                 "perfect" => args
@@ -302,6 +314,11 @@ impl Setup {
             step,
             substep: 60.0_f64.min(step),
             noise: args.noise,
+            reading: if step == args.step {
+                args.observe_every
+            } else {
+                step
+            },
             seed: args.seed,
         }
     }
@@ -343,9 +360,15 @@ impl Setup {
         let mut model = LpModel::sampled(discrete.a.clone(), bu, bd, discrete.c.clone());
         model.checkpoints = (1..=args.checkpoints)
             .map(|j| {
-                let part = ss.c2d(args.step * j as f64 / args.checkpoints as f64);
+                let fraction = j as f64 / args.checkpoints as f64;
+                let part = ss.c2d(args.step * fraction);
                 let (bu, bd) = wiring.split(&part.b);
-                Checkpoint { a: part.a, bu, bd }
+                Checkpoint {
+                    fraction,
+                    a: part.a,
+                    bu,
+                    bd,
+                }
             })
             .collect();
         let lp = LinearMpc::new(
@@ -362,9 +385,24 @@ impl Setup {
         // Identification may drive a state's process noise to zero, and a
         // filter that trusts its model fully stops listening to the sensor.
         let qd = qd + DMatrix::identity(n, n) * args.observer_noise.powi(2);
+        let margin = match args.margin {
+            Some(m) => Margin::Fixed(m),
+            None => Margin::Chance(ChanceConstraint {
+                probability: args.comfort_probability,
+                a: discrete.a.clone(),
+                c: discrete.c.clone(),
+                q: qd.clone(),
+            }),
+        };
+        // The observer runs at the readings' interval, with the same process
+        // noise per control step.
+        let (fine, q_fine) = ss.c2d_with_noise(&agg.process_covariance, args.observe_every);
+        let q_fine = q_fine
+            + DMatrix::identity(n, n)
+                * (args.observer_noise.powi(2) * args.observe_every / args.step);
         let filter = KalmanFilter::new(
-            discrete,
-            qd,
+            fine,
+            q_fine,
             agg.measurement_covariance.clone(),
             DVector::from_element(n, INITIAL_STATE),
             DMatrix::identity(n, n) * args.p0,
@@ -388,7 +426,7 @@ impl Setup {
             args.horizon,
             args.u_max,
         );
-        mpc.margin = args.margin;
+        mpc.margin = margin;
         Ok(mpc)
     }
 
@@ -402,6 +440,9 @@ impl Setup {
             checkpoints: args.checkpoints,
             u_max: args.u_max,
             margin: args.margin,
+            comfort_probability: args.margin.is_none().then_some(args.comfort_probability),
+            observe_every: args.observe_every,
+            price: args.price.to_string(),
             observer_noise: args.observer_noise,
             weight: args.weight,
             noise: args.noise,
@@ -432,6 +473,69 @@ fn forecast(spec: &str) -> Result<Option<Tabulated>> {
         );
     }
     bail!("--forecast {spec}: expected `perfect`, `csv:FILE` or `open-meteo:LAT,LON`")
+}
+
+/// The readings' interval must cut the step into whole substeps of the plant.
+fn check_readings(every: f64, step: f64) -> Result<()> {
+    let substep = 60.0_f64.min(step);
+    let whole = |x: f64| x >= 1.0 - 1e-9 && (x - x.round()).abs() < 1e-9;
+    if !(every > 0.0 && whole(step / every) && whole(every / substep)) {
+        bail!(
+            "--observe-every {every}: expected a divisor of the step ({step} s) that is a multiple of the plant's {substep} s substep"
+        );
+    }
+    Ok(())
+}
+
+/// What `--price` names: one of BOPTEST's scenarios or a file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PriceSpec {
+    /// The paper's 1 per kWh.
+    Unit,
+    Scenario(mpc::price::Scenario),
+    File(PathBuf),
+}
+
+impl std::fmt::Display for PriceSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            PriceSpec::Unit => write!(f, "1"),
+            PriceSpec::Scenario(s) => write!(f, "{}", s.name()),
+            PriceSpec::File(p) => write!(f, "{}", p.display()),
+        }
+    }
+}
+
+impl PriceSpec {
+    fn price(&self) -> Result<Price> {
+        match self {
+            PriceSpec::Unit => Ok(Price::default()),
+            PriceSpec::Scenario(s) => Ok(s.price()),
+            PriceSpec::File(p) => read_price(p),
+        }
+    }
+}
+
+/// A price file must hold every time the loop and its last horizon price.
+fn price_covers(path: &Path, price: &Price, from: f64, to: f64) -> Result<()> {
+    let Price::Series { time, .. } = price else {
+        return Ok(());
+    };
+    let (first, last) = (time[0], time[time.len() - 1]);
+    if first > from {
+        bail!(
+            "{}: the prices start at t = {first} s, after the run's first step at t = {from} s: the first time not covered is {from} s",
+            path.display()
+        );
+    }
+    // A file holds from its first row's time to its last row's.
+    if last < to {
+        bail!(
+            "{}: the prices end at t = {last} s, but the run and its horizon need them to t = {to} s: nothing after t = {last} s",
+            path.display()
+        );
+    }
+    Ok(())
 }
 
 /// A price file: columns `time` (s) and `price` (per kWh).

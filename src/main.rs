@@ -137,9 +137,9 @@ struct DeployCli {
     /// Comfort schedule (TOML; default: 21-24 degC weekdays 7-22 h, 20-25 weekends 9-23 h, 17-26 at night).
     #[arg(long, value_name = "FILE")]
     comfort: Option<PathBuf>,
-    /// Price of heat (CSV: time, price per kWh; default: 1).
-    #[arg(long, value_name = "FILE")]
-    price: Option<PathBuf>,
+    /// Price of heat: BOPTEST's `constant` or `dynamic` (day/night) scenario, EUR/kWh, or a CSV file (time, price per kWh); default 1 per kWh.
+    #[arg(long, value_name = "SCENARIO|FILE", value_parser = parse_price)]
+    price: Option<deploy::PriceSpec>,
     /// Weather forecast: `perfect` (the plant's weather file) or `csv:FILE` (time, Ta, Isol).
     #[arg(long, default_value = "perfect")]
     forecast: String,
@@ -161,9 +161,15 @@ struct DeployCli {
     /// Process noise added to every observer state, K per step (standard deviation).
     #[arg(long, default_value_t = 0.1)]
     observer_noise: f64,
-    /// How far inside the comfort bounds the MPC aims, K.
-    #[arg(long, default_value_t = 0.2)]
-    margin: f64,
+    /// The probability each comfort bound holds under the observer's uncertainty (chance constraints), in (0.5, 1).
+    #[arg(long, default_value_t = 0.9, value_parser = parse_probability)]
+    comfort_probability: f64,
+    /// A fixed distance inside the comfort bounds instead of chance constraints, K.
+    #[arg(long, conflicts_with = "comfort_probability")]
+    margin: Option<f64>,
+    /// The observer assimilates a reading every S seconds (the sensors' minute; the step: once per step, the paper's).
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    observe_every: f64,
     /// Measurement noise on every zone temperature, degC.
     #[arg(long, default_value_t = 0.3)]
     noise: f64,
@@ -173,6 +179,34 @@ struct DeployCli {
     /// Output folder.
     #[arg(long, default_value = "mpc")]
     out: PathBuf,
+}
+
+/// `--price`: a scenario's name, or else a file; a bare word that names
+/// neither is a mistake.
+fn parse_price(s: &str) -> std::result::Result<deploy::PriceSpec, String> {
+    use mpc::price::Scenario;
+    if let Some(scenario) = Scenario::from_name(s) {
+        return Ok(deploy::PriceSpec::Scenario(scenario));
+    }
+    let path = PathBuf::from(s);
+    if path.exists() || s.contains(['.', '/']) {
+        return Ok(deploy::PriceSpec::File(path));
+    }
+    let names: Vec<&str> = Scenario::ALL.iter().map(|s| s.name()).collect();
+    Err(format!(
+        "no price scenario `{s}`: expected {} or a CSV file (time, price)",
+        names.join(", ")
+    ))
+}
+
+/// `--comfort-probability`: strictly between one half (no margin) and one (an infinite one).
+fn parse_probability(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(p) if p > 0.5 && p < 1.0 => Ok(p),
+        _ => Err(format!(
+            "`{s}`: expected a probability in (0.5, 1), such as 0.9"
+        )),
+    }
 }
 
 /// `MM-DD` or a day of the year, as seconds after 1 January 00:00.
@@ -602,7 +636,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         horizon: d.horizon,
         checkpoints: d.checkpoints,
         comfort: d.comfort,
-        price: d.price,
+        price: d.price.unwrap_or(deploy::PriceSpec::Unit),
         forecast: d.forecast,
         baseline: d.baseline,
         formulation: parse_formulation(&d.formulation)?,
@@ -611,6 +645,8 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         p0: d.p0,
         observer_noise: d.observer_noise,
         margin: d.margin,
+        comfort_probability: d.comfort_probability,
+        observe_every: d.observe_every,
         noise: d.noise,
         seed: d.seed,
         out: d.out,

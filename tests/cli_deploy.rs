@@ -34,8 +34,8 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// Two weeks of January (8 to 22), every 30 minutes over a day ahead: the
-/// MPC keeps comfort at least as well as the thermostat with less heat.
+/// Two weeks of January (8 to 22) at the paper's hourly default over a day
+/// ahead: the MPC has less discomfort than the thermostat, with less heat.
 #[test]
 fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
     let dir = model();
@@ -47,10 +47,6 @@ fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
         "01-08",
         "--days",
         "14",
-        "--step",
-        "1800",
-        "--horizon",
-        "48",
         "--baseline",
         "--out",
         "jan",
@@ -65,7 +61,7 @@ fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
     let (mpc, base) = (&k["mpc"], &k["baseline"]);
     let f = |v: &serde_json::Value, key: &str| v[key].as_f64().unwrap();
     assert!(f(mpc, "energy_kwh") < f(base, "energy_kwh"), "{mpc} {base}");
-    assert!(f(mpc, "tdis_tot") <= f(base, "tdis_tot"), "{mpc} {base}");
+    assert!(f(mpc, "tdis_tot") < f(base, "tdis_tot"), "{mpc} {base}");
     assert_eq!(f(mpc, "days"), 14.0);
     assert_eq!(mpc["fallbacks"], 0);
     // BOPTEST's tdis_tot is per zone.
@@ -82,7 +78,7 @@ fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
                 .collect()
         })
         .collect();
-    assert_eq!(rows.len(), 14 * 48);
+    assert_eq!(rows.len(), 14 * 24);
     let gains: Vec<usize> = (0..header.len())
         .filter(|&i| header[i].starts_with("K_"))
         .collect();
@@ -93,7 +89,7 @@ fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
             continue;
         }
         checked += 1;
-        for k in 96..rows.len() {
+        for k in 48..rows.len() {
             let change = (rows[k][i] - rows[k - 1][i]).abs();
             assert!(
                 change < 0.01 * rows[k - 1][i].abs().max(1e-3 * scale),
@@ -109,6 +105,15 @@ fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
     assert!(rows
         .iter()
         .all(|r| (r[p] - r[sigma] * r[sigma]).abs() <= 1e-9 * r[p].abs().max(1e-12)));
+    // The chance constraints' margin over the first step, z_0.9 sigma of the
+    // air an hour ahead: never below z_0.9 times the 0.1 K of process noise
+    // an hour adds, widest at the start (P0 = 4 K^2), and each zone its own.
+    let (living, bathroom) = (col("T_living_margin"), col("T_bathroom_margin"));
+    assert!(rows
+        .iter()
+        .all(|r| r[living] >= 1.2815 * 0.1 && r[bathroom] >= 1.2815 * 0.1));
+    assert!(rows[0][living] > 2.0 * rows[24][living]);
+    assert!((rows[24][living] - rows[24][bathroom]).abs() > 0.02);
     for fig in [
         "fig5_closed_loop.svg",
         "fig6_kalman_gain.svg",
@@ -120,11 +125,18 @@ fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
 }
 
 fn fails_with(args: &[&str], dir: &Path, expected: &str) {
+    fails_with_code(args, dir, expected, 1)
+}
+
+/// One line of error (clap adds its pointer to --help after a command-line mistake).
+fn fails_with_code(args: &[&str], dir: &Path, expected: &str, code: i32) {
     let out = fsid(args, dir);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(code));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.lines().count(), 1, "{err}");
-    assert!(err.contains(expected), "{err}");
+    if code == 1 {
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    assert!(err.lines().next().unwrap().contains(expected), "{err}");
 }
 
 #[test]
@@ -191,7 +203,136 @@ fn bad_input_gets_one_line_before_the_loop() {
         dir,
         "short.csv: the forecast covers",
     );
+    // Command-line mistakes: exit 2, with the valid values.
+    fails_with_code(
+        &["deploy-mpc", "model.json", "--comfort-probability", "1.2"],
+        dir,
+        "expected a probability in (0.5, 1)",
+        2,
+    );
+    fails_with_code(
+        &["deploy-mpc", "model.json", "--price", "hourly"],
+        dir,
+        "no price scenario `hourly`: expected constant, dynamic or a CSV file",
+        2,
+    );
+    // A price file that ends before the run and its horizon do.
+    let mut prices = String::from("time,price\n");
+    for h in 0..(7 * 24 + 14 * 24) {
+        prices += &format!("{},0.25\n", h * 3600);
+    }
+    std::fs::write(dir.join("short_prices.csv"), prices).unwrap();
+    fails_with(
+        &[
+            "deploy-mpc",
+            "model.json",
+            "--price",
+            "short_prices.csv",
+            "--start",
+            "01-08",
+            "--days",
+            "14",
+            "--out",
+            "bad",
+        ],
+        dir,
+        "short_prices.csv: the prices end at t = 1810800 s, but the run and its horizon need them to t = 1897200 s: nothing after t = 1810800 s",
+    );
     assert!(!dir.join("bad/kpis.json").exists(), "nothing written");
+}
+
+/// Bounds no heater reaches (80 degC all day) make every step's plan use the
+/// slack: the loop runs on to the end and says so once.
+#[test]
+fn out_of_reach_comfort_runs_on_the_slack_and_says_so_once() {
+    let dir = model();
+    std::fs::write(
+        dir.join("hot.toml"),
+        "[weekday]\nfrom = 0.0\nto = 24.0\nlow = 80.0\nhigh = 90.0\n\
+         [weekend]\nfrom = 0.0\nto = 24.0\nlow = 80.0\nhigh = 90.0\n\
+         [night]\nlow = 80.0\nhigh = 90.0\n",
+    )
+    .unwrap();
+    let out = fsid(
+        &[
+            "-q",
+            "deploy-mpc",
+            "model.json",
+            "--comfort",
+            "hot.toml",
+            "--start",
+            "01-08",
+            "--days",
+            "1",
+            "--out",
+            "hot",
+        ],
+        dir,
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(
+        err.matches("the plan cannot keep the comfort bounds")
+            .count(),
+        1,
+        "{err}"
+    );
+    let k = json(&dir.join("hot/kpis.json"));
+    assert_eq!(k["mpc"]["fallbacks"], 0);
+    assert_eq!(k["mpc"]["days"], 1.0);
+    // Every step's plan leans on the slack.
+    let text = std::fs::read_to_string(dir.join("hot/closed_loop.csv")).unwrap();
+    let mut lines = text.lines();
+    let slack = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == "slack")
+        .unwrap();
+    let steps: Vec<f64> = lines
+        .map(|l| l.split(',').nth(slack).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(steps.len(), 24);
+    assert!(steps.iter().all(|s| *s > 1.0), "{steps:?}");
+}
+
+/// BOPTEST's day/night tariff over the same two weeks: the MPC buys its heat
+/// cheaper per kWh than the thermostat does, and keeps comfort better.
+#[test]
+fn the_mpc_shifts_heat_into_cheap_hours_under_the_dynamic_tariff() {
+    let dir = model();
+    let out = fsid(
+        &[
+            "-q",
+            "deploy-mpc",
+            "model.json",
+            "--start",
+            "01-08",
+            "--days",
+            "14",
+            "--price",
+            "dynamic",
+            "--baseline",
+            "--out",
+            "tariff",
+        ],
+        dir,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let k = json(&dir.join("tariff/kpis.json"));
+    let (mpc, base) = (&k["mpc"], &k["baseline"]);
+    let f = |v: &serde_json::Value, key: &str| v[key].as_f64().unwrap();
+    let per_kwh = |v: &serde_json::Value| f(v, "cost") / f(v, "energy_kwh");
+    assert!(per_kwh(mpc) < per_kwh(base), "{mpc} {base}");
+    assert!(f(mpc, "tdis_tot") < f(base, "tdis_tot"), "{mpc} {base}");
+    // cost_tot is BOPTEST's: the cost per m2 of floor, between the two tiers' prices times ener_tot.
+    let ratio = f(mpc, "cost_tot") / f(mpc, "ener_tot");
+    assert!((0.2383..=0.2666).contains(&ratio), "{ratio}");
+    assert_eq!(k["settings"]["price"], "dynamic");
 }
 
 /// The emulator exported as an FMU and driven through the importer as the

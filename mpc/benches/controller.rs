@@ -1,8 +1,10 @@
 //! The MPC's work per step (observe, forecast, optimize) for the paper's
 //! size: 9 zones, 23 states, a 24-step horizon of one hour, on the Uccle
 //! TMY. The model is a plausible RC chain per zone (five of three states,
-//! four of two); the loop is closed on the model itself with 0.3 degC noise.
-//! Run: `cargo bench -p mpc --bench controller`.
+//! four of two); the loop is closed on the model itself with 0.3 degC noise,
+//! as `deploy-mpc` runs it by default: the observer assimilates a reading
+//! every minute, the plan keeps chance constraints at 0.9. Run:
+//! `cargo bench -p mpc --bench controller`.
 
 use std::path::Path;
 use std::time::Instant;
@@ -12,6 +14,7 @@ use identify::statespace::StateSpace;
 use mpc::comfort::ComfortSchedule;
 use mpc::controller::Controller;
 use mpc::controllers::mpc::{Blocks, Mpc, Names, Wiring};
+use mpc::margin::{ChanceConstraint, Margin};
 use mpc::observer::KalmanObserver;
 use mpc::optimizer::{Formulation, LinearMpc, LpModel, LpSettings};
 use mpc::predictor::PerfectForecast;
@@ -80,14 +83,21 @@ fn controller(ss: &StateSpace, weather: &Weather, formulation: Formulation) -> M
     )
     .unwrap();
     let r = DMatrix::identity(9, 9) * 0.09;
+    let margin = Margin::Chance(ChanceConstraint {
+        probability: 0.9,
+        a: d.a.clone(),
+        c: d.c.clone(),
+        q: qd.clone(),
+    });
+    let (minute, q_minute) = ss.c2d_with_noise(&qc, 60.0);
     let filter = KalmanFilter::new(
-        d,
-        qd,
+        minute,
+        q_minute,
         r,
         DVector::from_element(n, 20.0),
         DMatrix::identity(n, n) * 4.0,
     );
-    Mpc::new(
+    let mut mpc = Mpc::new(
         Blocks {
             predictor: Box::new(PerfectForecast {
                 weather: weather.clone(),
@@ -106,14 +116,16 @@ fn controller(ss: &StateSpace, weather: &Weather, formulation: Formulation) -> M
         3600.0,
         24,
         2000.0,
-    )
+    );
+    mpc.margin = margin;
+    mpc
 }
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let weather = Weather::read(&root.join("datasets/weather/Uccle.TMY")).unwrap();
     let ss = house();
-    let truth = ss.c2d(3600.0);
+    let truth = ss.c2d(60.0);
     for formulation in [Formulation::Condensed, Formulation::Sparse] {
         let mut mpc = controller(&ss, &weather, formulation);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
@@ -123,17 +135,29 @@ fn main() {
         let steps = 24 * 21;
         for k in 0..steps {
             let t = 10.0 * 86_400.0 + k as f64 * 3600.0;
-            let y: Vec<f64> = (&truth.c * &x)
-                .iter()
-                .map(|v| v + noise.sample(&mut rng))
-                .collect();
+            let mut read = |x: &DVector<f64>| -> Vec<f64> {
+                (&truth.c * x)
+                    .iter()
+                    .map(|v| v + noise.sample(&mut rng))
+                    .collect()
+            };
+            let y = read(&x);
             let clock = Instant::now();
             let u = mpc.control(t, &y).unwrap();
-            times.push(clock.elapsed().as_secs_f64() * 1e3);
+            let mut seconds = clock.elapsed().as_secs_f64();
             let w = weather.at(t);
-            let mut full = DVector::from_vec(u);
-            full = full.push(w.dry_bulb).push(w.ghi);
-            x = &truth.a * &x + &truth.b * full;
+            let full = DVector::from_vec(u).push(w.dry_bulb).push(w.ghi);
+            // The minute readings of the hour, the last being the next step's.
+            for minute in 1..=60 {
+                x = &truth.a * &x + &truth.b * &full;
+                if minute < 60 {
+                    let y = read(&x);
+                    let clock = Instant::now();
+                    mpc.measure(t + 60.0 * minute as f64, &y);
+                    seconds += clock.elapsed().as_secs_f64();
+                }
+            }
+            times.push(seconds * 1e3);
         }
         times.sort_by(f64::total_cmp);
         println!(

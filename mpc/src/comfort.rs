@@ -140,17 +140,46 @@ impl ComfortSchedule {
     pub fn at(&self, t: f64) -> (f64, f64) {
         let day = (t / 86_400.0).floor();
         let hour = (t - day * 86_400.0) / 3600.0;
-        let weekday = (day as i64 + self.first_weekday as i64).rem_euclid(7);
-        let period = if weekday >= 5 {
-            &self.weekend
-        } else {
-            &self.weekday
-        };
+        let period = self.period(day);
         if period.from <= hour && hour < period.to {
             (period.low, period.high)
         } else {
             (self.night.low, self.night.high)
         }
+    }
+
+    /// The occupied period of day `day` (0 = 1 January of the weather year).
+    fn period(&self, day: f64) -> &Period {
+        let weekday = (day as i64 + self.first_weekday as i64).rem_euclid(7);
+        if weekday >= 5 {
+            &self.weekend
+        } else {
+            &self.weekday
+        }
+    }
+
+    /// The most restrictive bounds over `(t0, t1]`: the highest lower bound
+    /// and the lowest upper bound in force at any time of it. A state at
+    /// `t1` that keeps these kept the bound that came into force during the
+    /// interval, such as 21 degC from 7:00 for the hour 6:00-7:00.
+    pub fn strictest(&self, t0: f64, t1: f64) -> (f64, f64) {
+        let (mut low, mut high) = self.at(t0);
+        let (first, last) = ((t0 / 86_400.0).floor(), (t1 / 86_400.0).floor());
+        let mut day = first;
+        while day <= last {
+            let p = self.period(day);
+            for hour in [0.0, p.from, p.to] {
+                let b = day * 86_400.0 + hour * 3600.0;
+                if t0 < b && b <= t1 {
+                    let (l, h) = self.at(b);
+                    low = low.max(l);
+                    high = high.min(h);
+                }
+            }
+            day += 1.0;
+        }
+        // The value at t1 itself when it is no breakpoint is that of (t0, t1) already.
+        (low, high)
     }
 }
 
@@ -176,6 +205,44 @@ mod tests {
             "Sunday 10:00"
         );
         assert_eq!(s.at(7.0 * 86_400.0 + 8.0 * h), (21.0, 24.0), "Monday again");
+    }
+
+    /// By hand from the default schedule: the step before 7:00 must reach
+    /// the day's 21 degC; the last occupied hour keeps it to its end, not
+    /// the 17 degC night bound that starts at 22:00.
+    #[test]
+    fn the_strictest_bound_over_an_interval() {
+        let s = ComfortSchedule::default();
+        let h = 3600.0;
+        assert_eq!(s.strictest(6.0 * h, 7.0 * h), (21.0, 24.0), "Monday 6-7");
+        assert_eq!(
+            s.strictest(21.0 * h, 22.0 * h),
+            (21.0, 24.0),
+            "Monday 21-22"
+        );
+        assert_eq!(
+            s.strictest(22.0 * h, 23.0 * h),
+            (17.0, 26.0),
+            "Monday 22-23"
+        );
+        assert_eq!(s.strictest(2.0 * h, 3.0 * h), (17.0, 26.0), "Monday 2-3");
+        assert_eq!(
+            s.strictest(6.0 * h, 6.5 * h),
+            (17.0, 26.0),
+            "Monday 6:00-6:30"
+        );
+        // Friday 23:00 to Saturday 10:00 crosses midnight and the weekend's 9:00.
+        let friday = 4.0 * 86_400.0;
+        assert_eq!(
+            s.strictest(friday + 23.0 * h, friday + 34.0 * h),
+            (20.0, 25.0)
+        );
+        // Sunday 22:30-23:30: the weekend's 20-25 until 23:00, then the night.
+        let sunday = 6.0 * 86_400.0;
+        assert_eq!(
+            s.strictest(sunday + 22.5 * h, sunday + 23.5 * h),
+            (20.0, 25.0)
+        );
     }
 
     #[test]

@@ -19,4 +19,7 @@ pub trait Controller {
     fn fallbacks(&self) -> usize {
         0
     }
+    /// A reading between decisions (the plant's outputs at `t`), for a
+    /// controller that listens more often than it acts.
+    fn measure(&mut self, _t: f64, _measured: &[f64]) {}
 }

@@ -7,7 +7,8 @@
 //!   number of zones);
 //! - `ener_tot`: heat delivered, kWh per m2 of floor;
 //! - `cost_tot`: its cost at the price, per m2;
-//! - `time_rat`: the controller's mean wall time per step over the step.
+//! - `time_rat`: the controller's mean wall time per step (readings between
+//!   steps included) over the step.
 //!
 //! Beside them the totals a reader wants: discomfort in K h and energy in kWh,
 //! summed over the zones and per zone.
@@ -103,6 +104,11 @@ impl KpiCalculator {
     pub fn add_step(&mut self, controller_seconds: f64) {
         self.controller_seconds += controller_seconds;
         self.steps += 1;
+    }
+
+    /// The controller's wall time on a reading between steps, s: part of its work.
+    pub fn add_reading(&mut self, controller_seconds: f64) {
+        self.controller_seconds += controller_seconds;
     }
 
     pub fn finish(&self, fallbacks: usize) -> Kpis {

@@ -11,6 +11,7 @@ pub mod controller;
 pub mod controllers;
 pub mod hysteresis;
 pub mod kpi;
+pub mod margin;
 pub mod observer;
 pub mod optimizer;
 pub mod plant;

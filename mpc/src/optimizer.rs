@@ -7,11 +7,9 @@
 //!      low_k - delta_k <= y_k <= high_k + delta_k,   0 <= u_k <= u_max,   delta_k >= 0
 //! ```
 //!
-//! with one slack per output and step. The comfort bounds hold at
-//! checkpoints inside each step too (every quarter hour by default), not
-//! only at its end: heat is held over the step, and a room's air relaxes
-//! within minutes after a preheating hour, so a plan that is comfortable at
-//! the samples dips below the bound in between.
+//! with one slack per output and step. The comfort bounds may also hold at
+//! checkpoints inside each step (`--checkpoints`), each with the bound in
+//! force over its own part of the step.
 //!
 //! Two formulations of the same program:
 //! `Sparse` keeps the states as variables tied by equality rows; `Condensed`
@@ -36,7 +34,8 @@ pub struct Horizon<'a> {
     pub x0: &'a DVector<f64>,
     /// Disturbances `d_0 .. d_{N-1}` (one column per step), in the model's order.
     pub disturbances: &'a DMatrix<f64>,
-    /// Comfort bounds for `y_1 .. y_N`, degC, one column per step.
+    /// Comfort bounds for `y_1 .. y_N`, degC: one column per checkpoint of
+    /// each step (column `k m + j` for checkpoint j of step k; m = 1: one per step).
     pub low: &'a DMatrix<f64>,
     pub high: &'a DMatrix<f64>,
     /// Price of heat over each step, per kWh.
@@ -68,6 +67,11 @@ pub enum OptimizerError {
 /// An optimizer plans the inputs over a horizon.
 pub trait Optimizer {
     fn plan(&mut self, horizon: &Horizon) -> Result<Plan, OptimizerError>;
+    /// Where in a step its comfort checkpoints lie, as fractions of the step
+    /// in (0, 1], ascending, the last 1 (the step's end).
+    fn checkpoints(&self) -> Vec<f64> {
+        vec![1.0]
+    }
 }
 
 /// How the linear program is written (see the module comment).
@@ -127,6 +131,8 @@ pub struct LpModel {
 /// The state-transition over part of a step, `x(t_k + tau) = a x_k + bu u_k + bd d_k`.
 #[derive(Debug, Clone)]
 pub struct Checkpoint {
+    /// tau as a fraction of the step, (0, 1].
+    pub fraction: f64,
     pub a: DMatrix<f64>,
     pub bu: DMatrix<f64>,
     pub bd: DMatrix<f64>,
@@ -136,6 +142,7 @@ impl LpModel {
     /// Comfort checked only at the end of each step.
     pub fn sampled(a: DMatrix<f64>, bu: DMatrix<f64>, bd: DMatrix<f64>, c: DMatrix<f64>) -> Self {
         let end = Checkpoint {
+            fraction: 1.0,
             a: a.clone(),
             bu: bu.clone(),
             bd: bd.clone(),
@@ -328,11 +335,11 @@ impl LinearMpc {
         // eliminated, the free response; with states, the forecast's direct
         // effect and, in the first step, the known initial state.
         let mut offset = DMatrix::zeros(d.ny, d.n * d.m);
-        for k in 0..d.n {
+        for (k, x) in free.iter().enumerate() {
             for j in 0..d.m {
                 let mut y = &self.c_bd[j] * h.disturbances.column(k);
                 if !d.states || k == 0 {
-                    y += &self.c_a[j] * &free[k];
+                    y += &self.c_a[j] * x;
                 }
                 offset.set_column(k * d.m + j, &y);
             }
@@ -343,9 +350,9 @@ impl LinearMpc {
                     for o in 0..d.ny {
                         let f = offset[(o, k * d.m + j)];
                         b.push(if sign < 0.0 {
-                            f - h.low[(o, k)]
+                            f - h.low[(o, k * d.m + j)]
                         } else {
-                            h.high[(o, k)] - f
+                            h.high[(o, k * d.m + j)] - f
                         });
                     }
                 }
@@ -379,8 +386,8 @@ impl LinearMpc {
         let d = self.dims();
         let ok = h.x0.len() == d.nx
             && h.disturbances.shape() == (self.model.bd.ncols(), d.n)
-            && h.low.shape() == (d.ny, d.n)
-            && h.high.shape() == (d.ny, d.n)
+            && h.low.shape() == (d.ny, d.n * d.m)
+            && h.high.shape() == (d.ny, d.n * d.m)
             && h.price.len() == d.n;
         let finite =
             h.x0.iter()
@@ -399,6 +406,10 @@ impl LinearMpc {
 }
 
 impl Optimizer for LinearMpc {
+    fn checkpoints(&self) -> Vec<f64> {
+        self.model.checkpoints.iter().map(|c| c.fraction).collect()
+    }
+
     fn plan(&mut self, h: &Horizon) -> Result<Plan, OptimizerError> {
         self.check(h)?;
         let free = self.free_states(h);
@@ -618,8 +629,10 @@ mod tests {
             };
             let x0 = DVector::from_element(1, 10.0);
             let d = DMatrix::zeros(1, 2);
-            let low = DMatrix::from_element(1, 2, 20.0);
-            let high = DMatrix::from_element(1, 2, 90.0);
+            let (low, high) = (
+                DMatrix::from_element(1, 2, 20.0),
+                DMatrix::from_element(1, 2, 90.0),
+            );
             let price = [1.0, 1.0];
             let h = Horizon {
                 x0: &x0,
@@ -636,11 +649,21 @@ mod tests {
             model.checkpoints.insert(
                 0,
                 Checkpoint {
+                    fraction: 0.5,
                     a: m(0.5),
                     bu: m(0.001),
                     bd: m(0.0),
                 },
             );
+            let (low, high) = (
+                DMatrix::from_element(1, 4, 20.0),
+                DMatrix::from_element(1, 4, 90.0),
+            );
+            let h = Horizon {
+                low: &low,
+                high: &high,
+                ..h
+            };
             let both = LinearMpc::new(model, settings).unwrap().plan(&h).unwrap();
             assert_relative_eq!(both.u[(0, 0)], 15_000.0, max_relative = 1e-6);
             // Step 1 from T1 = 2.5 + 22.5 = 25, above the bound: now the end

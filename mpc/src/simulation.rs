@@ -2,8 +2,10 @@
 //! [`Controller`]: at the start of each step the plant's outputs are
 //! measured (with seeded white noise), the controller chooses the inputs,
 //! and the plant runs with them for the step, in substeps at which the KPIs
-//! are integrated. Every signal that crosses a block boundary is recorded,
-//! one row per step.
+//! are integrated. Every `reading` seconds inside a step the controller gets
+//! a further measurement, as a building's sensors log every minute whatever
+//! the controller's step. Every signal that crosses a block boundary is
+//! recorded, one row per step.
 
 use std::time::Instant;
 
@@ -27,6 +29,9 @@ pub struct SimulationSettings {
     pub substep: f64,
     /// Measurement noise on every output, degC. Default 0.3 (the paper's).
     pub noise: f64,
+    /// Time between the readings the controller gets, s: a multiple of the
+    /// substep. Default 3600 (one reading per step, the paper's).
+    pub reading: f64,
     pub seed: u64,
 }
 
@@ -37,6 +42,7 @@ impl Default for SimulationSettings {
             step: 3600.0,
             substep: 60.0,
             noise: 0.3,
+            reading: 3600.0,
             seed: 1,
         }
     }
@@ -162,18 +168,33 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         row.push(seconds);
         self.controller.signals(&mut row);
         record.rows.push(row);
-        self.advance(t, truth, &u)
+        self.advance(t, truth, &u, rng, noise)
     }
 
-    /// The plant over one step, in substeps.
-    fn advance(&mut self, t: f64, mut y0: Vec<f64>, u: &[f64]) -> Result<(), String> {
+    /// The plant over one step, in substeps, with the readings in between.
+    fn advance(
+        &mut self,
+        t: f64,
+        mut y0: Vec<f64>,
+        u: &[f64],
+        rng: &mut ChaCha8Rng,
+        noise: &Normal<f64>,
+    ) -> Result<(), String> {
         let n = (self.settings.step / self.settings.substep).ceil().max(1.0) as usize;
         let dt = self.settings.step / n as f64;
+        let every = (self.settings.reading / dt).round().max(1.0) as usize;
         for i in 0..n {
             self.plant.advance(dt, u).map_err(|e| e.to_string())?;
             let y1 = self.plant.read().map_err(|e| e.to_string())?;
             let t0 = t + i as f64 * dt;
             self.kpis.add(t0, &y0, t0 + dt, &y1, u);
+            // The reading at the step's end is the next step's, in control().
+            if (i + 1) % every == 0 && i + 1 < n {
+                let measured: Vec<f64> = y1.iter().map(|y| y + noise.sample(rng)).collect();
+                let clock = Instant::now();
+                self.controller.measure(t0 + dt, &measured);
+                self.kpis.add_reading(clock.elapsed().as_secs_f64());
+            }
             y0 = y1;
         }
         Ok(())

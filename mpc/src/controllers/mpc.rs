@@ -5,12 +5,20 @@
 //! the previous plan, shifted by the steps since it was made, or, when
 //! there is none left, the thermostat on the comfort schedule; each such
 //! step is logged and counted.
+//!
+//! Each step of the plan keeps the most restrictive bound in force over that
+//! step (the hour 21:00-22:00 keeps the day's 21 degC to its end, though the
+//! night's 17 starts at 22:00), and each comfort checkpoint inside a step the
+//! most restrictive over its own part of the step. Between decisions the
+//! controller may take further readings ([`Controller::measure`]): the
+//! observer assimilates each.
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::comfort::ComfortSchedule;
 use crate::controller::{Controller, ControllerError};
 use crate::controllers::thermostat::Thermostat;
+use crate::margin::Margin;
 use crate::observer::{Estimate, Observer};
 use crate::optimizer::{Horizon, Optimizer, Plan};
 use crate::predictor::{Predictor, DISTURBANCES};
@@ -105,9 +113,9 @@ pub struct Mpc {
     /// The control step, s.
     pub step: f64,
     pub horizon: usize,
-    /// How far inside the comfort bounds the plan aims, K: the model is not
+    /// How far inside the comfort bounds the plan aims: the model is not
     /// the house, and a plan on the bound is below it half the time.
-    pub margin: f64,
+    pub margin: Margin,
     wiring: Wiring,
     names: Names,
     n_model_inputs: usize,
@@ -118,6 +126,8 @@ pub struct Mpc {
     plan: Option<(Plan, usize)>,
     last: Option<StepRecord>,
     fallbacks: usize,
+    /// Whether the plan has had to use the comfort slack yet (said once).
+    slack_said: bool,
 }
 
 /// What one step leaves to record.
@@ -125,6 +135,8 @@ struct StepRecord {
     estimate: Estimate,
     forecast: DVector<f64>,
     bounds: (f64, f64),
+    /// The margin of each output over the first step, K.
+    margin: Vec<f64>,
     price: f64,
     objective: f64,
     iterations: f64,
@@ -162,7 +174,7 @@ impl Mpc {
             price,
             step,
             horizon,
-            margin: 0.0,
+            margin: Margin::default(),
             wiring,
             names,
             n_model_inputs,
@@ -171,27 +183,57 @@ impl Mpc {
             plan: None,
             last: None,
             fallbacks: 0,
+            slack_said: false,
         }
     }
 
-    /// Comfort bounds for y_1..y_N and the price over steps 0..N-1.
-    fn schedule(&self, t: f64) -> (DMatrix<f64>, DMatrix<f64>, Vec<f64>) {
+    /// Comfort bounds at the checkpoints of steps 0..N-1, with the margins
+    /// taken in, and the price over each step.
+    fn schedule(&self, t: f64, covariance: &DMatrix<f64>) -> Schedule {
         let ny = self.wiring.outputs.len();
+        let fractions = self.optimizer.checkpoints();
+        let m = fractions.len();
+        let margin = self.margin.over(covariance, ny, self.horizon);
         let (mut low, mut high) = (
-            DMatrix::zeros(ny, self.horizon),
-            DMatrix::zeros(ny, self.horizon),
+            DMatrix::zeros(ny, self.horizon * m),
+            DMatrix::zeros(ny, self.horizon * m),
         );
         for k in 0..self.horizon {
-            let (l, h) = self.comfort.at(t + (k + 1) as f64 * self.step);
-            // The margin never crosses the bounds over: at most half the band.
-            let m = self.margin.min(0.5 * (h - l));
-            low.column_mut(k).fill(l + m);
-            high.column_mut(k).fill(h - m);
+            let start = t + k as f64 * self.step;
+            let mut from = start;
+            for (j, f) in fractions.iter().enumerate() {
+                let to = start + f * self.step;
+                let (l, h) = self.comfort.strictest(from, to);
+                from = to;
+                for o in 0..ny {
+                    // The margin never crosses the bounds over: at most half the band.
+                    let mg = margin[(o, k)].min(0.5 * (h - l));
+                    low[(o, k * m + j)] = l + mg;
+                    high[(o, k * m + j)] = h - mg;
+                }
+            }
         }
         let price = (0..self.horizon)
             .map(|k| self.price.at(t + k as f64 * self.step))
             .collect();
-        (low, high, price)
+        Schedule {
+            low,
+            high,
+            price,
+            margin: margin.column(0).iter().copied().collect(),
+        }
+    }
+
+    /// Says once that the plan needed the comfort slack: bounds out of the
+    /// heaters' reach are no error, the LP then minimises the discomfort.
+    fn note_slack(&mut self, t: f64, slack: f64) {
+        if slack > 1e-6 && !self.slack_said {
+            self.slack_said = true;
+            tracing::warn!(
+                "at t = {t} s the plan cannot keep the comfort bounds (margin included) and runs on \
+                 its slack, the discomfort weighed by --weight; said once: closed_loop.csv's `slack` has every step"
+            );
+        }
     }
 
     /// The heat per plant input when the LP has no answer.
@@ -212,18 +254,30 @@ impl Mpc {
     }
 }
 
-impl Controller for Mpc {
-    fn control(&mut self, t: f64, measured: &[f64]) -> Result<Vec<f64>, ControllerError> {
-        let y = DVector::from_iterator(
+impl Mpc {
+    /// The model's outputs among the plant's.
+    fn outputs(&self, measured: &[f64]) -> DVector<f64> {
+        DVector::from_iterator(
             self.wiring.outputs.len(),
             self.wiring.outputs.iter().map(|&i| measured[i]),
-        );
+        )
+    }
+}
+
+impl Controller for Mpc {
+    fn control(&mut self, t: f64, measured: &[f64]) -> Result<Vec<f64>, ControllerError> {
+        let y = self.outputs(measured);
         let estimate = self.observer.observe(&y, self.previous.as_ref());
         let d = self
             .predictor
             .forecast(t, self.step, self.horizon)
             .map_err(|e| ControllerError(e.to_string()))?;
-        let (low, high, price) = self.schedule(t);
+        let Schedule {
+            low,
+            high,
+            price,
+            margin,
+        } = self.schedule(t, &estimate.covariance);
         let horizon = Horizon {
             x0: &estimate.x,
             disturbances: &d,
@@ -248,6 +302,7 @@ impl Controller for Mpc {
                 (heat, f64::NAN, f64::NAN, f64::NAN, true)
             }
         };
+        self.note_slack(t, slack);
         if let Some((_, age)) = &mut self.plan {
             *age += 1;
         }
@@ -263,6 +318,7 @@ impl Controller for Mpc {
             estimate,
             forecast: d.column(0).into_owned(),
             bounds: self.comfort.at(t),
+            margin,
             price: price[0],
             objective,
             iterations,
@@ -289,6 +345,7 @@ impl Controller for Mpc {
         for o in &self.names.outputs {
             names.push(format!("{o}_predicted"));
             names.push(format!("{o}_updated"));
+            names.push(format!("{o}_margin"));
         }
         for s in &self.names.states {
             names.push(format!("x_{s}"));
@@ -323,6 +380,7 @@ impl Controller for Mpc {
         for o in 0..self.names.outputs.len() {
             out.push(r.estimate.predicted[o]);
             out.push(r.estimate.updated[o]);
+            out.push(r.margin[o]);
         }
         for s in 0..self.names.states.len() {
             out.push(r.estimate.x[s]);
@@ -344,6 +402,19 @@ impl Controller for Mpc {
     fn fallbacks(&self) -> usize {
         self.fallbacks
     }
+
+    fn measure(&mut self, _t: f64, measured: &[f64]) {
+        let y = self.outputs(measured);
+        self.observer.observe(&y, self.previous.as_ref());
+    }
+}
+
+/// The bounds and prices of one step's LP.
+struct Schedule {
+    low: DMatrix<f64>,
+    high: DMatrix<f64>,
+    price: Vec<f64>,
+    margin: Vec<f64>,
 }
 
 #[cfg(test)]
@@ -410,6 +481,116 @@ mod tests {
                 iterations: 1,
             })
         }
+    }
+
+    /// One room, T+ = 0.9 T + 0.1 Ta + 0.002 K/W u per hour, at 21 degC with
+    /// Ta = 0, planned at Monday 21:00 under the default schedule.
+    fn room(checkpoints: Vec<crate::optimizer::Checkpoint>) -> Mpc {
+        use crate::observer::KalmanObserver;
+        use crate::optimizer::{LinearMpc, LpModel, LpSettings};
+        use crate::predictor::Tabulated;
+        use identify::kalman::KalmanFilter;
+        use identify::statespace::DiscreteStateSpace;
+        let m = |r: usize, c: usize, v: f64| DMatrix::from_element(r, c, v);
+        let b = DMatrix::from_row_slice(1, 3, &[0.002, 0.1, 0.0]);
+        let model = DiscreteStateSpace {
+            a: m(1, 1, 0.9),
+            b: b.clone(),
+            c: m(1, 1, 1.0),
+            d: m(1, 3, 0.0),
+            ts: 3600.0,
+            states: names(&["Ti_a"]),
+            inputs: names(&["Q_a", "Ta", "Isol"]),
+            outputs: names(&["T_a"]),
+        };
+        let filter = KalmanFilter::new(
+            model,
+            m(1, 1, 1e-4),
+            m(1, 1, 0.09),
+            DVector::from_element(1, 21.0),
+            m(1, 1, 1e-6),
+        );
+        let wiring = Wiring::new(
+            &names(&["Q_a", "Ta", "Isol"]),
+            &names(&["T_a"]),
+            &names(&["Q_a"]),
+            &names(&["T_a"]),
+        )
+        .unwrap();
+        let (bu, bd) = wiring.split(&b);
+        let mut lp_model = LpModel::sampled(m(1, 1, 0.9), bu, bd, m(1, 1, 1.0));
+        if !checkpoints.is_empty() {
+            lp_model.checkpoints = checkpoints;
+        }
+        let lp = LinearMpc::new(
+            lp_model,
+            LpSettings {
+                horizon: 3,
+                ..LpSettings::default()
+            },
+        )
+        .unwrap();
+        Mpc::new(
+            Blocks {
+                predictor: Box::new(Tabulated {
+                    time: vec![0.0, 1e6],
+                    ta: vec![0.0; 2],
+                    isol: vec![0.0; 2],
+                }),
+                observer: Box::new(KalmanObserver::new(filter)),
+                optimizer: Box::new(lp),
+            },
+            wiring,
+            Names {
+                states: names(&["Ti_a"]),
+                outputs: names(&["T_a"]),
+            },
+            3,
+            ComfortSchedule::default(),
+            Price::default(),
+            3600.0,
+            3,
+            2000.0,
+        )
+    }
+
+    /// The night's 17 degC starts at 22:00, but the hour before it is
+    /// occupied: the plan holds 21 to its end, (21 - 0.9 * 21) / 0.002 W.
+    #[test]
+    fn the_last_occupied_hour_keeps_its_bound_to_its_end() {
+        let mut mpc = room(vec![]);
+        let heat = mpc.control(21.0 * 3600.0, &[21.0]).unwrap()[0];
+        assert!((heat - 1050.0).abs() < 1e-3, "{heat} W");
+        // And the hour before 7:00 reaches the day's bound by 7:00.
+        let mut mpc = room(vec![]);
+        let heat = mpc.control(6.0 * 3600.0, &[21.0]).unwrap()[0];
+        assert!((heat - 1050.0).abs() < 1e-3, "{heat} W");
+    }
+
+    /// Checkpoints at 6:30 and 7:00 in the step from 6:00: the first keeps
+    /// the night's bound of (6:00, 6:30], the second the day's from 7:00.
+    #[test]
+    fn checkpoints_keep_the_bound_over_their_own_part_of_the_step() {
+        use crate::optimizer::Checkpoint;
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        let half = |fraction: f64, a: f64, bu: f64, bd: f64| Checkpoint {
+            fraction,
+            a: m(a),
+            bu: m(bu),
+            bd: m(bd),
+        };
+        let mpc = room(vec![
+            half(0.5, 0.95, 0.001, 0.05),
+            half(1.0, 0.9, 0.002, 0.1),
+        ]);
+        let s = mpc.schedule(6.0 * 3600.0, &m(0.0));
+        assert_eq!(s.low.shape(), (1, 6));
+        assert_eq!(
+            s.low.iter().copied().collect::<Vec<_>>(),
+            [17.0, 21.0, 21.0, 21.0, 21.0, 21.0]
+        );
+        assert_eq!(s.high[(0, 0)], 26.0);
+        assert_eq!(s.high[(0, 1)], 24.0);
     }
 
     #[test]
