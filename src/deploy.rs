@@ -387,12 +387,13 @@ impl Setup {
         let qd = qd + DMatrix::identity(n, n) * args.observer_noise.powi(2);
         let margin = match args.margin {
             Some(m) => Margin::Fixed(m),
-            None => Margin::Chance(ChanceConstraint {
-                probability: args.comfort_probability,
-                a: discrete.a.clone(),
-                c: discrete.c.clone(),
-                q: qd.clone(),
-            }),
+            None => Margin::Chance(ChanceConstraint::new(
+                args.comfort_probability,
+                &discrete.a,
+                &discrete.c,
+                &qd,
+                args.horizon,
+            )),
         };
         // The observer runs at the readings' interval, with the same process
         // noise per control step.

@@ -83,12 +83,7 @@ fn controller(ss: &StateSpace, weather: &Weather, formulation: Formulation) -> M
     )
     .unwrap();
     let r = DMatrix::identity(9, 9) * 0.09;
-    let margin = Margin::Chance(ChanceConstraint {
-        probability: 0.9,
-        a: d.a.clone(),
-        c: d.c.clone(),
-        q: qd.clone(),
-    });
+    let margin = Margin::Chance(ChanceConstraint::new(0.9, &d.a, &d.c, &qd, 24));
     let (minute, q_minute) = ss.c2d_with_noise(&qc, 60.0);
     let filter = KalmanFilter::new(
         minute,

@@ -6,6 +6,10 @@
 //! (C P_k C')_oo` and `z_alpha` the standard normal quantile of the
 //! probability. The measurement noise R does not enter: comfort is scored on
 //! the air temperature, not on the sensor's reading of it.
+//!
+//! Only P changes between steps, so the propagation is split once:
+//! `P_k = A^k P A'^k + S_k`, `S_k = sum_{i<k} A^i Q A'^i`; a step then costs
+//! `C A^k P` per k, not two products of full matrices.
 
 use nalgebra::DMatrix;
 
@@ -23,15 +27,16 @@ impl Default for Margin {
     }
 }
 
-/// The model over one control step and its process noise, with the
-/// probability each bound is to hold.
+/// The probability each bound is to hold, with the model over one control
+/// step and its process noise, prepared for a horizon.
 #[derive(Debug, Clone)]
 pub struct ChanceConstraint {
     pub probability: f64,
-    pub a: DMatrix<f64>,
-    pub c: DMatrix<f64>,
-    /// Process noise covariance over one step, K^2.
-    pub q: DMatrix<f64>,
+    z: f64,
+    /// `C A^k`, k = 1..=n.
+    ca: Vec<DMatrix<f64>>,
+    /// `diag(C S_k C')` per output (rows), k = 1..=n (columns).
+    noise: DMatrix<f64>,
 }
 
 impl Margin {
@@ -46,17 +51,42 @@ impl Margin {
 }
 
 impl ChanceConstraint {
-    /// `z_alpha sigma` for `y_1 .. y_n`.
-    pub fn margins(&self, p: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
-        let z = normal_quantile(self.probability);
-        let mut out = DMatrix::zeros(self.c.nrows(), n);
-        let mut pk = p.clone();
+    /// For `n` steps of `x+ = a x + w`, `y = c x`, `cov w = q` (K^2 per step).
+    pub fn new(
+        probability: f64,
+        a: &DMatrix<f64>,
+        c: &DMatrix<f64>,
+        q: &DMatrix<f64>,
+        n: usize,
+    ) -> Self {
+        let ny = c.nrows();
+        let (mut ca, mut noise) = (Vec::with_capacity(n), DMatrix::zeros(ny, n));
+        let (mut cak, mut s) = (c.clone(), DMatrix::zeros(a.nrows(), a.nrows()));
         for k in 0..n {
-            pk = &self.a * &pk * self.a.transpose() + &self.q;
-            let cp = &self.c * &pk;
-            for o in 0..self.c.nrows() {
-                let var = cp.row(o).dot(&self.c.row(o));
-                out[(o, k)] = z * var.max(0.0).sqrt();
+            s = a * &s * a.transpose() + q;
+            cak = &cak * a;
+            let cs = c * &s;
+            for o in 0..ny {
+                noise[(o, k)] = cs.row(o).dot(&c.row(o));
+            }
+            ca.push(cak.clone());
+        }
+        Self {
+            probability,
+            z: normal_quantile(probability),
+            ca,
+            noise,
+        }
+    }
+
+    /// `z_alpha sigma` for `y_1 .. y_n` (at most the horizon it was made for).
+    pub fn margins(&self, p: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
+        let mut out = DMatrix::zeros(self.noise.nrows(), n);
+        for (k, cak) in self.ca.iter().enumerate().take(n) {
+            let cp = cak * p;
+            for o in 0..out.nrows() {
+                let var = cp.row(o).dot(&cak.row(o)) + self.noise[(o, k)];
+                out[(o, k)] = self.z * var.max(0.0).sqrt();
             }
         }
         out
@@ -98,16 +128,32 @@ mod tests {
     #[test]
     fn a_random_walk_widens_the_margin_as_the_square_root_of_time() {
         let m = |v: f64| DMatrix::from_element(1, 1, v);
-        let c = ChanceConstraint {
-            probability: 0.95,
-            a: m(1.0),
-            c: m(1.0),
-            q: m(0.01),
-        };
+        let c = ChanceConstraint::new(0.95, &m(1.0), &m(1.0), &m(0.01), 3);
         let margins = c.margins(&m(0.02), 3);
         for k in 0..3 {
             let sigma = (0.02 + (k + 1) as f64 * 0.01_f64).sqrt();
             assert_relative_eq!(margins[(0, k)], 1.644_853_626_9 * sigma, epsilon = 1e-9);
+        }
+    }
+
+    /// The split propagation against the plain recursion P+ = A P A' + Q, on
+    /// a coupled three-state model with two outputs.
+    #[test]
+    fn the_split_propagation_is_the_recursion() {
+        let a = DMatrix::from_row_slice(3, 3, &[0.8, 0.1, 0.0, 0.05, 0.9, 0.03, 0.0, 0.2, 0.7]);
+        let c = DMatrix::from_row_slice(2, 3, &[1.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        let q =
+            DMatrix::from_row_slice(3, 3, &[0.02, 0.001, 0.0, 0.001, 0.01, 0.0, 0.0, 0.0, 0.005]);
+        let p0 = DMatrix::from_row_slice(3, 3, &[0.3, 0.05, 0.01, 0.05, 0.2, 0.0, 0.01, 0.0, 0.1]);
+        let margins = ChanceConstraint::new(0.9, &a, &c, &q, 6).margins(&p0, 6);
+        let mut p = p0;
+        for k in 0..6 {
+            p = &a * &p * a.transpose() + &q;
+            let y = &c * &p * c.transpose();
+            for o in 0..2 {
+                let want = normal_quantile(0.9) * y[(o, o)].sqrt();
+                assert_relative_eq!(margins[(o, k)], want, max_relative = 1e-12);
+            }
         }
     }
 }
