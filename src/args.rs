@@ -221,8 +221,6 @@ pub fn forecast(s: &str) -> Result<String, String> {
     match s {
         "perfect" => Ok(s.to_string()),
         _ if s.strip_prefix("csv:").is_some_and(|p| !p.is_empty()) => Ok(s.to_string()),
-        // Said why not when the forecast is set up.
-        _ if s.starts_with("open-meteo:") => Ok(s.to_string()),
         _ => Err("expected `perfect` or `csv:FILE`".to_string()),
     }
 }

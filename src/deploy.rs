@@ -506,13 +506,7 @@ fn forecast(spec: &str) -> Result<Option<Tabulated>> {
             isol: t.complete_column("Isol")?,
         }));
     }
-    if spec.starts_with("open-meteo:") {
-        bail!(
-            "--forecast {spec}: the emulator runs on its weather file's clock, not on real time; \
-             a web forecast serves a real building (use `perfect` or `csv:FILE` here)"
-        );
-    }
-    bail!("--forecast {spec}: expected `perfect`, `csv:FILE` or `open-meteo:LAT,LON`")
+    bail!("--forecast {spec}: expected `perfect` or `csv:FILE`")
 }
 
 /// The readings' interval must cut the step into whole substeps of the plant.

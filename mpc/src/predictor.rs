@@ -1,8 +1,7 @@
 //! The predictor: the disturbances over the horizon, `Ta` (degC) and `Isol`
 //! (global horizontal irradiance, W/m2: what `fsid excite` logs as `Isol`).
 //! A perfect forecast reads the plant's own weather; a tabulated forecast
-//! comes from a file; [`OpenMeteo`] fetches a web forecast for a latitude
-//! and longitude.
+//! comes from a file.
 
 use nalgebra::DMatrix;
 use weather::Weather;
@@ -112,102 +111,6 @@ fn span_covers(first: f64, last: f64, from: f64, to: f64) -> Result<(), Predicto
     }
 }
 
-/// A web forecast from an Open-Meteo-style API: hourly `temperature_2m`
-/// and `shortwave_radiation` on Unix time (`timeformat=unixtime`), so it
-/// serves plants whose clock is Unix time (a real building).
-pub struct OpenMeteo {
-    pub url: String,
-    table: Tabulated,
-}
-
-/// Open-Meteo's public forecast endpoint.
-pub const OPEN_METEO: &str = "https://api.open-meteo.com/v1/forecast";
-
-impl OpenMeteo {
-    pub fn url(base: &str, latitude: f64, longitude: f64) -> String {
-        format!(
-            "{base}?latitude={latitude}&longitude={longitude}\
-             &hourly=temperature_2m,shortwave_radiation&timeformat=unixtime&forecast_days=3"
-        )
-    }
-
-    /// Fetches the forecast now. Through the system's `curl`: one request an
-    /// hour does not earn an HTTP and TLS stack in fsid's build.
-    pub fn fetch(latitude: f64, longitude: f64) -> Result<Self, PredictorError> {
-        if !(-90.0..=90.0).contains(&latitude) || !(-180.0..=180.0).contains(&longitude) {
-            return Err(PredictorError::Source(format!(
-                "latitude {latitude}, longitude {longitude}: expected degrees within +-90 and +-180"
-            )));
-        }
-        let url = Self::url(OPEN_METEO, latitude, longitude);
-        let out = std::process::Command::new("curl")
-            .args(["--silent", "--show-error", "--fail", "--max-time", "20", &url])
-            .output()
-            .map_err(|e| PredictorError::Source(format!("cannot run curl to fetch the web forecast ({e}): install curl, or use a forecast file")))?;
-        if !out.status.success() {
-            let why = String::from_utf8_lossy(&out.stderr).trim().to_string();
-            return Err(PredictorError::Source(format!(
-                "cannot fetch the web forecast from {OPEN_METEO} ({why}): check the network, or use a forecast file"
-            )));
-        }
-        let text = String::from_utf8_lossy(&out.stdout);
-        Ok(Self {
-            table: Self::parse(&text)?,
-            url,
-        })
-    }
-
-    /// Reads an API response.
-    pub fn parse(json: &str) -> Result<Tabulated, PredictorError> {
-        #[derive(serde::Deserialize)]
-        struct Response {
-            hourly: Hourly,
-        }
-        #[derive(serde::Deserialize)]
-        struct Hourly {
-            time: Vec<f64>,
-            temperature_2m: Vec<Option<f64>>,
-            shortwave_radiation: Vec<Option<f64>>,
-        }
-        let bad = |m: String| PredictorError::Source(format!("the web forecast: {m}"));
-        let r: Response = serde_json::from_str(json).map_err(|e| bad(e.to_string()))?;
-        let h = r.hourly;
-        if h.temperature_2m.len() != h.time.len() || h.shortwave_radiation.len() != h.time.len() {
-            return Err(bad("hourly columns of different lengths".into()));
-        }
-        // Radiation is the mean of the hour before its stamp: the mean of two
-        // neighbouring hours is the value at the stamp between them.
-        let n = h.time.len();
-        let at_stamp = |i: usize| match (
-            h.shortwave_radiation[i],
-            h.shortwave_radiation.get(i + 1).copied().flatten(),
-        ) {
-            (Some(a), Some(b)) => Some(0.5 * (a + b)),
-            (a, _) => a,
-        };
-        let (mut time, mut ta, mut isol) = (vec![], vec![], vec![]);
-        for i in 0..n {
-            // Missing hours (null) are left out and interpolated over.
-            if let (Some(t), Some(s)) = (h.temperature_2m[i], at_stamp(i)) {
-                time.push(h.time[i]);
-                ta.push(t);
-                isol.push(s);
-            }
-        }
-        Ok(Tabulated { time, ta, isol })
-    }
-}
-
-impl Predictor for OpenMeteo {
-    fn forecast(&mut self, t: f64, step: f64, n: usize) -> Result<DMatrix<f64>, PredictorError> {
-        self.table.forecast(t, step, n)
-    }
-
-    fn covers(&self, from: f64, to: f64) -> Result<(), PredictorError> {
-        self.table.covers(from, to)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -230,29 +133,5 @@ mod tests {
         );
         let e = t.forecast(3600.0, 3600.0, 3).unwrap_err();
         assert!(matches!(e, PredictorError::OutOfRange { wanted, .. } if wanted == 10_800.0));
-    }
-
-    /// A response recorded in the API's documented shape (tests/fixtures/open-meteo.json).
-    #[test]
-    fn a_recorded_web_forecast_is_read() {
-        let json = include_str!("../tests/fixtures/open-meteo.json");
-        let mut t = OpenMeteo::parse(json).unwrap();
-        assert_eq!(t.time.len(), 71, "72 hours, one with a null left out");
-        let d = t.forecast(t.time[0], 9.0 * 3600.0, 2).unwrap();
-        assert_eq!(d[(0, 0)], 1.7);
-        // At 9:00, between the hours ending at 9:00 (68.9) and at 10:00 (127.3).
-        assert!((d[(1, 1)] - 98.1).abs() < 1e-9, "{}", d[(1, 1)]);
-        // Hour 30 is null: interpolated between its neighbours.
-        let t30 = t.forecast(t.time[0] + 30.0 * 3600.0, 3600.0, 1).unwrap()[(0, 0)];
-        assert!((t30 - 0.5 * (1.4 + 2.1)).abs() < 1e-9, "{t30}");
-    }
-
-    #[test]
-    fn a_broken_response_says_so() {
-        let e = OpenMeteo::parse("{\"hourly\": {\"time\": [1]}}").unwrap_err();
-        assert!(
-            e.to_string().starts_with("the web forecast: missing field"),
-            "{e}"
-        );
     }
 }
