@@ -288,6 +288,21 @@ impl From<Interface> for fmi::Kind {
     }
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum InputsInterpolation {
+    Hold,
+    Linear,
+}
+
+impl From<InputsInterpolation> for fmi::Interpolation {
+    fn from(i: InputsInterpolation) -> Self {
+        match i {
+            InputsInterpolation::Hold => fmi::Interpolation::Hold,
+            InputsInterpolation::Linear => fmi::Interpolation::Linear,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum FmuCli {
     /// FMI version, interfaces, variables (causality, type, unit, start), default experiment.
@@ -295,15 +310,24 @@ enum FmuCli {
     /// Simulate from --start to --stop every --step, writing every Real output at every step (CSV).
     Simulate {
         fmu: PathBuf,
-        #[arg(long)]
+        /// Seconds (may be negative: `--start -86400`); default the FMU's default experiment, else 0.
+        #[arg(long, allow_negative_numbers = true)]
         start: Option<f64>,
-        #[arg(long)]
+        /// Seconds; the last communication point is exactly here.
+        #[arg(long, allow_negative_numbers = true)]
         stop: Option<f64>,
-        #[arg(long)]
+        /// Seconds between communication points (start + n step).
+        #[arg(long, allow_negative_numbers = true)]
         step: Option<f64>,
-        /// Inputs: CSV with `time` and a column per FMU input, each value held until the next row.
+        /// Inputs: CSV with `time` and a column per FMU input (every one of them, unless --allow-missing-inputs).
         #[arg(long, value_name = "CSV")]
         inputs: Option<PathBuf>,
+        /// How inputs move between rows: `hold` (each row's value until the next: fsid's default, a controller's output) or `linear` (FMPy's default, a measured boundary condition).
+        #[arg(long, value_enum, default_value = "hold")]
+        inputs_interpolation: InputsInterpolation,
+        /// Leave the FMU's inputs that --inputs has no column for at their start values.
+        #[arg(long)]
+        allow_missing_inputs: bool,
         /// Set a Real parameter or start value before initialization: NAME=VALUE (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE")]
         set: Vec<String>,
@@ -532,6 +556,8 @@ fn run(cli: Cli) -> Result<()> {
             stop,
             step,
             inputs,
+            inputs_interpolation,
+            allow_missing_inputs,
             set,
             in_process,
             interface,
@@ -547,6 +573,8 @@ fn run(cli: Cli) -> Result<()> {
                 stop,
                 step,
                 inputs,
+                interpolation: inputs_interpolation.into(),
+                allow_missing_inputs,
                 set,
                 interface: interface.map(Into::into),
                 isolation: plant::isolation(in_process)?,

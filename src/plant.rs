@@ -132,7 +132,9 @@ impl PlantKind {
             )),
             PlantKind::Fmu { path, map } => {
                 let isolation = isolation(map.in_process)?;
-                Box::new(FmuPlant::new(path, map, start, &isolation).map_err(|e| anyhow!(e))?)
+                Box::new(
+                    FmuPlant::new(path, map, start, &isolation, weather).map_err(|e| anyhow!(e))?,
+                )
             }
             PlantKind::Dymola(map) => {
                 Box::new(DymolaPlant::new(map, start).map_err(|e| anyhow!(e))?)

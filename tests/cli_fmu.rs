@@ -32,6 +32,8 @@ fn export_info_and_simulate() {
         "600",
         "--inputs",
         "in.csv",
+        // The other eight rooms' heat stays at its start value, 0 W.
+        "--allow-missing-inputs",
         "--set",
         "T_start=291.15",
         "--out",
@@ -376,4 +378,253 @@ fn after_fmi2fatal_the_fmu_is_not_called_again() {
             "{e}"
         );
     }
+}
+
+/// `fmus/switch.c`: a fan that switches only at an event once its input
+/// passes 0.5, integrated by fsid in a worker. Held, the fan starts at the
+/// input's step at 1 h; linear (FMPy's reading of the same rows), when the
+/// line from 0 to 1 passes 0.5, at 30 min. Both against the exact solution.
+#[test]
+fn model_exchange_follows_an_input_step_held_or_interpolated() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("switch", d);
+    std::fs::write(d.join("in.csv"), "time,u,Ta\n0,0,5\n3600,1,5\n7200,1,5\n").unwrap();
+    let room = |temp: f64, on: bool, s: f64| {
+        let target = if on { 25.0 } else { 5.0 };
+        target + (temp - target) * (-s / 1e4f64).exp()
+    };
+    for (mode, switch) in [("hold", 3600.0), ("linear", 1800.0)] {
+        let out = format!("{mode}.csv");
+        succeed(
+            &[
+                "fmu",
+                "simulate",
+                "switch.fmu",
+                "--stop",
+                "7200",
+                "--step",
+                "600",
+                "--inputs",
+                "in.csv",
+                "--inputs-interpolation",
+                mode,
+                "--out",
+                &out,
+            ],
+            d,
+        );
+        let (header, rows) = csv(&d.join(&out));
+        assert_eq!(header, ["time", "T", "Ta_out"]);
+        assert_eq!(rows.len(), 13);
+        for r in &rows {
+            let exact = if r[0] <= switch {
+                room(15.0, false, r[0])
+            } else {
+                room(room(15.0, false, switch), true, r[0] - switch)
+            };
+            assert!((r[1] - exact).abs() < 1e-4, "{mode}: {r:?} vs {exact}");
+        }
+    }
+}
+
+/// `fmus/clock.c` accepts only communication points that are exactly
+/// t0 + n h, as a fixed-step (Simulink) FMU does: ten seconds of 0.01 s
+/// steps (a sum of steps drifts from 0.03 s on), a negative start, and a
+/// last step shortened to land on the stop.
+#[test]
+fn communication_points_are_t0_plus_n_h_and_the_last_is_the_stop() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("clock", d);
+    let run = |start: &str, stop: &str, step: &str, extra: &[&str]| {
+        let mut args = vec![
+            "fmu",
+            "simulate",
+            "clock.fmu",
+            "--start",
+            start,
+            "--stop",
+            stop,
+            "--step",
+            step,
+            "--out",
+            "c.csv",
+        ];
+        args.extend_from_slice(extra);
+        succeed(&args, d);
+        csv(&d.join("c.csv"))
+    };
+    for extra in [&[][..], &["--in-process"][..]] {
+        let (header, rows) = run("0", "10", "0.01", extra);
+        assert_eq!(header, ["time", "steps", "last", "u_seen"]);
+        assert_eq!(rows.len(), 1001);
+        for (k, r) in rows.iter().enumerate() {
+            assert_eq!(r[0], k as f64 * 0.01, "row {k}");
+            assert_eq!(r[1], k as f64, "the FMU took every step");
+        }
+        assert_eq!(rows[1000][0], 10.0);
+        assert_eq!(rows[1000][2], 999.0 * 0.01);
+    }
+    // `--start -86400` as well as `--start=-86400`.
+    let (_, rows) = run("-86400", "-86399.9", "0.01", &[]);
+    assert_eq!(rows.len(), 11);
+    assert_eq!(rows[10][0], -86399.9);
+    assert_eq!(rows[10][1], 10.0);
+    // 0.3 s steps to 1 s: n 0.3 for n = 0..3 (3 x 0.3 is 0.8999999999999999
+    // in binary, as it should be) and a last step of about 0.1 s to 1.
+    let (_, rows) = run("0", "1", "0.3", &["--set", "h=0.3"]);
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(times, [0.0, 0.3, 2.0 * 0.3, 3.0 * 0.3, 1.0]);
+}
+
+/// What a user gets wrong in `--inputs` and the step: one line naming the file, column and row.
+#[test]
+fn bad_inputs_and_steps_are_refused_with_what_was_expected() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("switch", d);
+    let refused = |csv: &str, step: &str| {
+        std::fs::write(d.join("in.csv"), csv).unwrap();
+        let args = [
+            "fmu",
+            "simulate",
+            "switch.fmu",
+            "--stop",
+            "7200",
+            "--step",
+            step,
+            "--inputs",
+            "in.csv",
+            "--out",
+            "never.csv",
+        ];
+        let out = fsid(&args, d);
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{csv}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(!d.join("never.csv").exists(), "no output for a refused run");
+        let e = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert_eq!(e.lines().count(), 1, "{e}");
+        e
+    };
+    let e = refused("time,u,Ta\n0,0,5\n3600,NaN,5\n", "600");
+    assert!(
+        e.contains("in.csv: column `u`, row 2: missing or not a finite number"),
+        "{e}"
+    );
+    let e = refused("time,u,Ta\n0,0,5\n3600,1,\n", "600");
+    assert!(e.contains("in.csv: column `Ta`, row 2:"), "{e}");
+    let e = refused("time,u\n0,0\n3600,1\n", "600");
+    assert!(
+        e.contains("in.csv: no column for the FMU's input `Ta`: expected a column per input (--allow-missing-inputs keeps their start values)"),
+        "{e}"
+    );
+    let e = refused("time,u,Ta\n0,0,5\n", "9000");
+    assert!(
+        e.contains("--step 9000: longer than the interval from --start 0 to --stop 7200"),
+        "{e}"
+    );
+    // Asked for, a missing input keeps its start value (5 degC here, as the file had).
+    std::fs::write(d.join("in.csv"), "time,u\n0,0\n3600,1\n").unwrap();
+    succeed(
+        &[
+            "fmu",
+            "simulate",
+            "switch.fmu",
+            "--stop",
+            "7200",
+            "--step",
+            "600",
+            "--inputs",
+            "in.csv",
+            "--allow-missing-inputs",
+            "--out",
+            "ok.csv",
+        ],
+        d,
+    );
+    assert_eq!(csv(&d.join("ok.csv")).1.len(), 13);
+}
+
+/// `[weather]` in the plant map: the weather file's outdoor air into the
+/// FMU's input, in the FMU's unit (here K), from the same weather that
+/// excite writes as `Ta`. The test FMU echoes it as an output, mapped as
+/// the zone's temperature, so the log's truth column must be its Ta column.
+#[test]
+fn weather_reaches_an_fmu_plant_through_the_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build_edited("switch", d, "kelvin", |xml| {
+        xml.replace(
+            r#"<Real unit="degC" start="5"/>"#,
+            r#"<Real unit="K" start="278.15"/>"#,
+        )
+        .replace(r#"<Real unit="degC"/>"#, r#"<Real unit="K"/>"#)
+    });
+    let map = "floor_area = 20.0\ninterface = \"model-exchange\"\n[outputs]\nT_room = \"Ta_out\"\n[inputs]\nQ_room = \"u\"\n[weather]\nTa = \"Ta\"\n";
+    std::fs::write(d.join("map.toml"), map).unwrap();
+    let excite = |map: &str| {
+        fsid(
+            &[
+                "-q",
+                "excite",
+                "--days",
+                "1",
+                "--plant",
+                "fmu:kelvin.fmu",
+                "--plant-map",
+                map,
+                "--sensor",
+                "room",
+                "-o",
+                "x.csv",
+            ],
+            d,
+        )
+    };
+    let out = excite("map.toml");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = csv(&d.join("x.csv"));
+    assert_eq!(
+        header,
+        ["time", "Ta", "Isol", "T_room", "Q_room", "Ttrue_room"]
+    );
+    assert_eq!(rows.len(), 24);
+    let span = rows.iter().map(|r| r[1]).fold(f64::NEG_INFINITY, f64::max)
+        - rows.iter().map(|r| r[1]).fold(f64::INFINITY, f64::min);
+    assert!(span > 1.0, "a day of weather moves: {span} K");
+    for r in &rows {
+        assert!(
+            (r[5] - r[1]).abs() < 1e-3,
+            "the FMU saw {} degC, excite wrote Ta {}",
+            r[5],
+            r[1]
+        );
+    }
+    // A weather signal fsid does not have, and an FMU input in a unit it cannot convert.
+    std::fs::write(
+        d.join("bad.toml"),
+        map.replace("Ta = \"Ta\"", "Ta = \"Tb\""),
+    )
+    .unwrap();
+    let e = String::from_utf8_lossy(&excite("bad.toml").stderr).into_owned();
+    assert!(e.contains("bad.toml:") && e.contains("Tb"), "{e}");
+    std::fs::write(
+        d.join("unit.toml"),
+        map.replace("Ta = \"Ta\"", "Ta = \"Isol\""),
+    )
+    .unwrap();
+    let e = String::from_utf8_lossy(&excite("unit.toml").stderr).into_owned();
+    assert!(
+        e.contains("kelvin.fmu: `Ta` is in K: expected W/m2 for the weather's Isol"),
+        "{e}"
+    );
 }

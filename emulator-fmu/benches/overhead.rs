@@ -64,7 +64,7 @@ fn measure(fmu: &Fmu, isolation: &Isolation, root: &Path, steps: usize) -> (f64,
         let clock = Instant::now();
         for k in 0..steps {
             cs.set_real(&inputs, &heat(k)).unwrap();
-            cs.do_step(60.0).unwrap();
+            cs.do_step(864_000.0 + k as f64 * 60.0, 60.0).unwrap();
             cs.get_real(&outputs, &mut y).unwrap();
         }
         via.push(clock.elapsed().as_secs_f64() / steps as f64 * 1e6);

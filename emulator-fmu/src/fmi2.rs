@@ -1,8 +1,17 @@
 //! The FMI 2.0 co-simulation functions over the emulator. Every entry point
 //! catches panics (unwinding into C is undefined) and reports problems
 //! through the importer's logger and the return status.
+//!
+//! # Safety
+//!
+//! The importer's side of the contract, for every `unsafe` function here
+//! (FMI 2.0, section 2.1): a component is one that `fmi2Instantiate`
+//! returned and `fmi2FreeInstance` has not freed, used from one thread at a
+//! time; a value-reference array and its values array hold `n` elements
+//! each; strings are NUL-terminated or null. A null component is answered
+//! with fmi2Error.
 
-#![allow(non_snake_case, clippy::missing_safety_doc)]
+#![allow(non_snake_case)]
 
 use std::ffi::{c_char, c_double, c_int, c_uint, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -47,6 +56,9 @@ impl Instance {
         if let Some(logger) = self.logger {
             let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
             // The message goes in as "%s" so that a '%' in it is not a format.
+            // SAFETY: the importer's logger, called with its own environment,
+            // NUL-terminated strings that live through the call, and one
+            // string argument for the one "%s".
             unsafe {
                 logger(
                     self.environment,
@@ -70,7 +82,15 @@ fn guard(f: impl FnOnce() -> Status) -> Status {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(FATAL)
 }
 
+/// The instance behind a component.
+///
+/// # Safety
+///
+/// `c` is null or a live component (see the module's safety contract), not
+/// borrowed elsewhere while the reference lives.
 unsafe fn instance<'a>(c: *mut c_void) -> Option<&'a mut Instance> {
+    // SAFETY: the caller's contract: null, or a Box<Instance> we leaked in
+    // fmi2Instantiate and have not freed, used by one thread at a time.
     unsafe { (c as *mut Instance).as_mut() }
 }
 
@@ -78,6 +98,7 @@ fn text(p: *const c_char) -> String {
     if p.is_null() {
         String::new()
     } else {
+        // SAFETY: not null (checked); the importer passes NUL-terminated strings.
         unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
     }
 }
@@ -113,6 +134,9 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     _c: *mut c_void,
@@ -123,6 +147,9 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     OK
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Instantiate(
     name: *const c_char,
@@ -134,6 +161,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _logging_on: c_int,
 ) -> *mut c_void {
     let made = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: null or the importer's callback struct, alive during the call.
         let callbacks = unsafe { functions.as_ref() };
         let logger = callbacks.and_then(|f| f.logger);
         let environment = callbacks.map_or(std::ptr::null_mut(), |f| f.environment);
@@ -141,6 +169,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let say = |m: &str| {
             if let Some(l) = logger {
                 let t = CString::new(m).unwrap_or_default();
+                // SAFETY: as in `Instance::log`: the importer's logger, its
+                // environment, NUL-terminated strings, one "%s" argument.
                 unsafe {
                     l(
                         environment,
@@ -185,13 +215,21 @@ pub unsafe extern "C" fn fmi2Instantiate(
     made.unwrap_or(std::ptr::null_mut())
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
     if !c.is_null() {
+        // SAFETY: a live component is the Box<Instance> leaked in
+        // fmi2Instantiate; freed once here, never used after (the contract).
         let _ = catch_unwind(|| drop(unsafe { Box::from_raw(c as *mut Instance) }));
     }
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: *mut c_void,
@@ -201,6 +239,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     _stop_defined: c_int,
     _stop: c_double,
 ) -> Status {
+    // SAFETY: `c` is null or live (the module's contract).
     guard(|| match unsafe { instance(c) } {
         Some(i) => {
             i.start = start;
@@ -210,9 +249,13 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     })
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> Status {
     guard(|| {
+        // SAFETY: `c` is null or live (the module's contract).
         if unsafe { instance(c) }.is_some() {
             OK
         } else {
@@ -221,8 +264,12 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> Status {
     })
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Status {
+    // SAFETY: `c` is null or live (the module's contract).
     guard(|| match unsafe { instance(c) } {
         Some(i) => {
             i.emulator = Some(Emulator::new(
@@ -237,9 +284,13 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Status {
     })
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> Status {
     guard(|| {
+        // SAFETY: `c` is null or live (the module's contract).
         if unsafe { instance(c) }.is_some() {
             OK
         } else {
@@ -248,8 +299,12 @@ pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> Status {
     })
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Status {
+    // SAFETY: `c` is null or live (the module's contract).
     guard(|| match unsafe { instance(c) } {
         Some(i) => {
             i.emulator = None;
@@ -260,6 +315,9 @@ pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Status {
     })
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(
     c: *mut c_void,
@@ -268,9 +326,11 @@ pub unsafe extern "C" fn fmi2GetReal(
     values: *mut c_double,
 ) -> Status {
     guard(|| {
+        // SAFETY: `c` is null or live (the module's contract).
         let Some(i) = (unsafe { instance(c) }) else {
             return ERROR;
         };
+        // SAFETY: the contract: `vr` and `values` hold `n` elements each.
         let (refs, out) = unsafe {
             (
                 std::slice::from_raw_parts(vr, n),
@@ -298,6 +358,9 @@ pub unsafe extern "C" fn fmi2GetReal(
     })
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetReal(
     c: *mut c_void,
@@ -306,9 +369,11 @@ pub unsafe extern "C" fn fmi2SetReal(
     values: *const c_double,
 ) -> Status {
     guard(|| {
+        // SAFETY: `c` is null or live (the module's contract).
         let Some(i) = (unsafe { instance(c) }) else {
             return ERROR;
         };
+        // SAFETY: the contract: `vr` and `values` hold `n` elements each.
         let (refs, vals) = unsafe {
             (
                 std::slice::from_raw_parts(vr, n),
@@ -329,6 +394,9 @@ pub unsafe extern "C" fn fmi2SetReal(
     })
 }
 
+/// # Safety
+///
+/// The module's contract: a live component (or null), arrays of `n`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DoStep(
     c: *mut c_void,
@@ -337,6 +405,7 @@ pub unsafe extern "C" fn fmi2DoStep(
     _no_prior: c_int,
 ) -> Status {
     guard(|| {
+        // SAFETY: `c` is null or live (the module's contract).
         let Some(i) = (unsafe { instance(c) }) else {
             return ERROR;
         };
@@ -344,14 +413,20 @@ pub unsafe extern "C" fn fmi2DoStep(
         let Some(e) = i.emulator.as_mut() else {
             return i.fail("fmi2DoStep before initialization");
         };
-        if (e.time - t).abs() > 1e-6 * t.abs().max(1.0) || !(h > 0.0) {
+        if (e.time - t).abs() > 1e-6 * t.abs().max(1.0) || h.is_nan() || h <= 0.0 {
             let now = e.time;
             return i.fail(&format!(
                 "fmi2DoStep from t = {t} by {h}: the FMU is at t = {now}"
             ));
         }
+        // The importer's communication point, not the emulator's sum of
+        // steps: time stays t0 + n h however many steps are taken.
+        e.time = t;
         match e.advance(h, &heat) {
-            Ok(()) => OK,
+            Ok(()) => {
+                e.time = t + h;
+                OK
+            }
             Err(err) => i.fail(&err.to_string()),
         }
     })
@@ -360,9 +435,13 @@ pub unsafe extern "C" fn fmi2DoStep(
 /// The rest of the interface: fsid's emulator has no such variables or capabilities.
 macro_rules! unsupported {
     ($($name:ident($($arg:ident: $ty:ty),*);)*) => {$(
+        /// # Safety
+        ///
+        /// The module's contract: a live component (or null), arrays of `n`.
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $name(c: *mut c_void, $($arg: $ty),*) -> Status {
             $(let _ = $arg;)*
+            // SAFETY: `c` is null or live (the module's contract).
             guard(|| match unsafe { instance(c) } {
                 Some(i) => i.fail(concat!(stringify!($name), " is not supported by fsid's emulator FMU")),
                 None => ERROR,
@@ -374,8 +453,12 @@ macro_rules! unsupported {
 macro_rules! empty_access {
     ($($name:ident($ty:ty);)*) => {$(
         /// No variables of this type: only an empty request succeeds.
+        /// # Safety
+        ///
+        /// The module's contract: a live component (or null), arrays of `n`.
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $name(c: *mut c_void, _vr: *const c_uint, n: usize, _values: $ty) -> Status {
+            // SAFETY: `c` is null or live (the module's contract).
             guard(|| match unsafe { instance(c) } {
                 Some(_) if n == 0 => OK,
                 Some(i) => i.fail(concat!(stringify!($name), ": the FMU has no such variables")),

@@ -7,6 +7,8 @@
 //! `T_<zone>` outputs (K, 1000 + zone index), and the parameter `T_start`
 //! (K, 2000), the temperature of every node at the start.
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 pub mod fmi2;
 
 use std::io::Write;

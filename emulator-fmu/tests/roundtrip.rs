@@ -59,7 +59,7 @@ fn the_fmu_reproduces_the_emulator() {
             .map(|z| if (k + z) % 3 == 0 { 1500.0 } else { 0.0 })
             .collect();
         cs.set_real(&inputs, &heat).unwrap();
-        cs.do_step(3600.0).unwrap();
+        cs.do_step(start + k as f64 * 3600.0, 3600.0).unwrap();
         direct.advance(3600.0, &heat).unwrap();
         cs.get_real(&outputs, &mut y).unwrap();
         for (a, b) in y.iter().zip(direct.zone_temperatures()) {

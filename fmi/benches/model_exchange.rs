@@ -23,8 +23,9 @@ fn main() {
             me.enter_initialization(0.0, None, Some(1e-6)).unwrap();
             me.exit_initialization().unwrap();
             let clock = Instant::now();
-            while me.time() < 86_400.0 - 1e-6 {
-                me.do_step(step).unwrap();
+            let points = fmi::communication_points(0.0, 86_400.0, step);
+            for t in points.windows(2) {
+                me.do_step(t[0], t[1] - t[0]).unwrap();
             }
             times.push(clock.elapsed().as_secs_f64() * 1e3);
             last = Some((me.statistics(), me.events));
@@ -47,7 +48,7 @@ fn main() {
         for k in 0..96 {
             me.set_real(&[400], &[if k < 48 { 20.0 } else { 22.0 }])
                 .unwrap();
-            me.do_step(900.0).unwrap();
+            me.do_step(k as f64 * 900.0, 900.0).unwrap();
         }
         times.push(clock.elapsed().as_secs_f64() * 1e3);
         last = Some(me.statistics());

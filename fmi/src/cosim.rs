@@ -46,11 +46,13 @@ impl Simulator for CoSimulation {
         self.instance.exit_initialization()
     }
 
-    fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmiError> {
         self.instance.alive()?;
-        let s = unsafe { (self.do_step)(self.instance.component, self.time, h, 1) };
+        // SAFETY: the component is live (not freed, no fmi2Fatal: `alive`)
+        // and fmi2DoStep takes it and three plain values.
+        let s = unsafe { (self.do_step)(self.instance.component, t, h, 1) };
         self.instance.check("fmi2DoStep", s)?;
-        self.time += h;
+        self.time = t + h;
         Ok(())
     }
 }

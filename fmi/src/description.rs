@@ -9,6 +9,8 @@ pub struct ModelDescription {
     pub fmi_version: String,
     pub model_name: String,
     pub guid: String,
+    /// The `description` attribute: what the model is, in its author's words.
+    pub description: Option<String>,
     pub generation_tool: Option<String>,
     pub co_simulation: Option<Interface>,
     pub model_exchange: Option<Interface>,
@@ -38,7 +40,7 @@ pub struct DefaultExperiment {
     pub step_size: Option<f64>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VariableType {
     Real,
     Integer,
@@ -56,7 +58,12 @@ pub struct Variable {
     pub variability: String,
     pub kind: VariableType,
     pub start: Option<String>,
+    /// The unit: the variable's own, else its `declaredType`'s.
     pub unit: Option<String>,
+    /// The unit to show it in (`displayUnit`), the same way.
+    pub display_unit: Option<String>,
+    /// The `<SimpleType>` it is declared with (`Modelica.SIunits.Temperature`).
+    pub declared_type: Option<String>,
     pub description: Option<String>,
     /// For a derivative, the (1-based) index of the variable it is the derivative of.
     pub derivative: Option<usize>,
@@ -104,12 +111,15 @@ impl ModelDescription {
                 step_size: number(n, "stepSize"),
             })
             .unwrap_or_default();
+        let types = child("TypeDefinitions")
+            .map(simple_types)
+            .unwrap_or_default();
         let variables = match child("ModelVariables") {
             Some(list) => list
                 .children()
                 .filter(|n| n.has_tag_name("ScalarVariable"))
                 .enumerate()
-                .map(|(i, n)| variable(i, n))
+                .map(|(i, n)| variable(i, n, &types))
                 .collect::<Result<_, _>>()?,
             None => Vec::new(),
         };
@@ -133,6 +143,7 @@ impl ModelDescription {
             fmi_version,
             model_name: attr("modelName").unwrap_or_default(),
             guid: attr("guid").ok_or_else(|| bad("no guid".into()))?,
+            description: attr("description"),
             generation_tool: attr("generationTool"),
             co_simulation: interface("CoSimulation").transpose()?,
             model_exchange: interface("ModelExchange").transpose()?,
@@ -172,7 +183,36 @@ fn dependencies(
         .collect()
 }
 
-fn variable(i: usize, n: roxmltree::Node) -> Result<Variable, FmiError> {
+/// A `<SimpleType>`'s unit and display unit.
+#[derive(Debug, Clone, Default)]
+struct SimpleType {
+    unit: Option<String>,
+    display_unit: Option<String>,
+}
+
+/// The `<TypeDefinitions>` by name.
+fn simple_types(list: roxmltree::Node) -> std::collections::HashMap<String, SimpleType> {
+    list.children()
+        .filter(|n| n.has_tag_name("SimpleType"))
+        .filter_map(|n| {
+            let typed = n.children().find(|c| c.is_element())?;
+            let text = |a: &str| typed.attribute(a).map(str::to_string);
+            Some((
+                n.attribute("name")?.to_string(),
+                SimpleType {
+                    unit: text("unit"),
+                    display_unit: text("displayUnit"),
+                },
+            ))
+        })
+        .collect()
+}
+
+fn variable(
+    i: usize,
+    n: roxmltree::Node,
+    types: &std::collections::HashMap<String, SimpleType>,
+) -> Result<Variable, FmiError> {
     let bad = |m: String| FmiError::Description(format!("ScalarVariable {}: {m}", i + 1));
     let name = n
         .attribute("name")
@@ -197,6 +237,12 @@ fn variable(i: usize, n: roxmltree::Node) -> Result<Variable, FmiError> {
         "String" => VariableType::String,
         _ => VariableType::Enumeration,
     };
+    let declared_type = typed.attribute("declaredType").map(str::to_string);
+    let declared = declared_type
+        .as_ref()
+        .and_then(|t| types.get(t))
+        .cloned()
+        .unwrap_or_default();
     Ok(Variable {
         name,
         value_reference,
@@ -209,8 +255,13 @@ fn variable(i: usize, n: roxmltree::Node) -> Result<Variable, FmiError> {
         start: typed.attribute("start").map(str::to_string),
         unit: typed
             .attribute("unit")
-            .or_else(|| typed.attribute("declaredType"))
-            .map(str::to_string),
+            .map(str::to_string)
+            .or(declared.unit),
+        display_unit: typed
+            .attribute("displayUnit")
+            .map(str::to_string)
+            .or(declared.display_unit),
+        declared_type,
         description: n.attribute("description").map(str::to_string),
         derivative: typed
             .attribute("derivative")
@@ -287,6 +338,33 @@ mod tests {
         // One derivative without its list: it depends on everything, so no pattern.
         let d = ModelDescription::parse(&xml.replace(r#" dependencies="1 3""#, "")).unwrap();
         assert_eq!(d.state_dependencies, None);
+    }
+
+    #[test]
+    fn units_come_from_the_declared_type_unless_the_variable_has_its_own() {
+        let xml = r#"<fmiModelDescription fmiVersion="2.0" guid="g" description="A room">
+          <TypeDefinitions>
+            <SimpleType name="Modelica.SIunits.Temperature"><Real quantity="ThermodynamicTemperature" unit="K" displayUnit="degC"/></SimpleType>
+            <SimpleType name="Modelica.SIunits.Position"><Real unit="m"/></SimpleType>
+          </TypeDefinitions><ModelVariables>
+          <ScalarVariable name="T" valueReference="0"><Real declaredType="Modelica.SIunits.Temperature"/></ScalarVariable>
+          <ScalarVariable name="h" valueReference="1"><Real declaredType="Modelica.SIunits.Position" unit="mm"/></ScalarVariable>
+          <ScalarVariable name="x" valueReference="2"><Real declaredType="Unknown.Type"/></ScalarVariable>
+          </ModelVariables></fmiModelDescription>"#;
+        let d = ModelDescription::parse(xml).unwrap();
+        assert_eq!(d.description.as_deref(), Some("A room"));
+        let t = d.variable("T").unwrap();
+        assert_eq!(
+            (t.unit.as_deref(), t.display_unit.as_deref()),
+            (Some("K"), Some("degC"))
+        );
+        assert_eq!(
+            t.declared_type.as_deref(),
+            Some("Modelica.SIunits.Temperature")
+        );
+        assert_eq!(d.variable("h").unwrap().unit.as_deref(), Some("mm"));
+        // A type the description does not define gives no unit, not its name.
+        assert_eq!(d.variable("x").unwrap().unit, None);
     }
 
     #[test]

@@ -31,9 +31,14 @@ extern "C" fn fsid_fmi_log(
         if p.is_null() {
             String::new()
         } else {
+            // SAFETY: the FMU passes NUL-terminated strings (or null,
+            // handled above), and logger.c formatted the message into one.
             unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
         }
     };
+    // SAFETY: `env` is the componentEnvironment we gave fmi2Instantiate:
+    // the address of the instance's boxed Log, which lives (and does not
+    // move) until after fmi2FreeInstance, the FMU's last chance to log.
     let log = unsafe { &*(env as *const Log) };
     let line = format!(
         "[{} {} {}] {}",
@@ -83,7 +88,11 @@ pub(crate) struct Instance {
     once_key: Option<String>,
 }
 
+/// A function of the binary; `T` must be its FMI 2.0 signature (`ffi`).
 pub(crate) fn symbol<T: Copy>(lib: &Library, file: &str, name: &str) -> Result<T, FmiError> {
+    // SAFETY: every caller names an fmi2 function with its type from
+    // fmi2FunctionTypes.h (`ffi`); the pointer is used only while `lib`
+    // is loaded (the Instance holds both, the library dropped last).
     unsafe { lib.get::<T>(name.as_bytes()) }
         .map(|s| *s)
         .map_err(|_| FmiError::Symbol {
@@ -143,6 +152,9 @@ impl Instance {
         instance_name: &str,
         once_key: Option<String>,
     ) -> Result<Self, FmiError> {
+        // SAFETY: loading runs the binary's initializers; an FMU's binary is
+        // code the user chose to run (a crash in it is what worker
+        // isolation is for), and nothing else of ours is touched.
         let library = unsafe { Library::new(so) }.map_err(|e| {
             // libloading's Display says only "dlopen failed"; the cause is its source.
             let why = std::error::Error::source(&e).map_or(e.to_string(), |s| s.to_string());
@@ -179,8 +191,11 @@ impl Instance {
         let (name, guid, resources) = (
             c(instance_name)?,
             c(&fmu.description.guid)?,
-            c(&fmu.resource_uri())?,
+            c(&fmu.resource_uri()?)?,
         );
+        // SAFETY: the strings are NUL-terminated CStrings and the callbacks
+        // a boxed struct, all living as long as the instance (the callbacks
+        // and log in it; the FMU copies the strings).
         let component = unsafe {
             instantiate(
                 name.as_ptr(),
@@ -259,6 +274,7 @@ impl Instance {
         tolerance: Option<f64>,
     ) -> Result<(), FmiError> {
         self.alive()?;
+        // SAFETY: the component is live (`alive`: not freed, no fmi2Fatal); plain values.
         let s = unsafe {
             (self.functions.setup_experiment)(
                 self.component,
@@ -270,12 +286,14 @@ impl Instance {
             )
         };
         self.check("fmi2SetupExperiment", s)?;
+        // SAFETY: as for fmi2SetupExperiment.
         let s = unsafe { (self.functions.enter_initialization_mode)(self.component) };
         self.check("fmi2EnterInitializationMode", s)
     }
 
     pub fn exit_initialization(&mut self) -> Result<(), FmiError> {
         self.alive()?;
+        // SAFETY: the component is live (`alive`).
         let s = unsafe { (self.functions.exit_initialization_mode)(self.component) };
         self.check("fmi2ExitInitializationMode", s)?;
         self.initialized = true;
@@ -285,6 +303,8 @@ impl Instance {
     pub fn get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
         self.alive()?;
         same_length(refs.len(), values.len())?;
+        // SAFETY: the component is live (`alive`); both pointers cover
+        // `refs.len()` elements, the values' length checked equal.
         let s = unsafe {
             (self.functions.get_real)(
                 self.component,
@@ -299,6 +319,8 @@ impl Instance {
     pub fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), FmiError> {
         self.alive()?;
         same_length(refs.len(), values.len())?;
+        // SAFETY: the component is live (`alive`); both pointers cover
+        // `refs.len()` elements, the values' length checked equal.
         let s = unsafe {
             (self.functions.set_real)(self.component, refs.as_ptr(), refs.len(), values.as_ptr())
         };
@@ -308,6 +330,8 @@ impl Instance {
     pub fn get_integer(&mut self, refs: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
         self.alive()?;
         same_length(refs.len(), values.len())?;
+        // SAFETY: the component is live (`alive`); both pointers cover
+        // `refs.len()` elements, the values' length checked equal.
         let s = unsafe {
             (self.functions.get_integer)(
                 self.component,
@@ -322,6 +346,8 @@ impl Instance {
     pub fn set_integer(&mut self, refs: &[u32], values: &[i32]) -> Result<(), FmiError> {
         self.alive()?;
         same_length(refs.len(), values.len())?;
+        // SAFETY: the component is live (`alive`); both pointers cover
+        // `refs.len()` elements, the values' length checked equal.
         let s = unsafe {
             (self.functions.set_integer)(self.component, refs.as_ptr(), refs.len(), values.as_ptr())
         };
@@ -332,6 +358,8 @@ impl Instance {
     pub fn get_boolean(&mut self, refs: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
         self.alive()?;
         same_length(refs.len(), values.len())?;
+        // SAFETY: the component is live (`alive`); both pointers cover
+        // `refs.len()` elements, the values' length checked equal.
         let s = unsafe {
             (self.functions.get_boolean)(
                 self.component,
@@ -346,6 +374,8 @@ impl Instance {
     pub fn set_boolean(&mut self, refs: &[u32], values: &[i32]) -> Result<(), FmiError> {
         self.alive()?;
         same_length(refs.len(), values.len())?;
+        // SAFETY: the component is live (`alive`); both pointers cover
+        // `refs.len()` elements, the values' length checked equal.
         let s = unsafe {
             (self.functions.set_boolean)(self.component, refs.as_ptr(), refs.len(), values.as_ptr())
         };
@@ -383,6 +413,8 @@ impl Kind {
 impl Drop for Instance {
     fn drop(&mut self) {
         if !self.fatal {
+            // SAFETY: the component is live (not freed before: this is the
+            // only free; no fmi2Fatal: checked), and is not used after.
             unsafe {
                 if self.initialized {
                     (self.functions.terminate)(self.component);

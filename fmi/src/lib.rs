@@ -9,9 +9,12 @@
 //! log lines; a crash in the FMU's code (a segmentation fault) ends only
 //! the worker when one is used ([`Isolation`]).
 
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 mod cosim;
 pub mod description;
 mod ffi;
+mod inputs;
 mod instance;
 pub mod integrator;
 pub mod jacobian;
@@ -20,6 +23,7 @@ pub mod worker;
 
 pub use cosim::CoSimulation;
 pub use description::{ModelDescription, Variable, VariableType};
+pub use inputs::{InputTable, Interpolation};
 pub use instance::Kind;
 pub use model_exchange::{EventCounts, ModelExchange};
 
@@ -56,8 +60,19 @@ pub trait Simulator {
         tolerance: Option<f64>,
     ) -> Result<(), FmiError>;
     fn exit_initialization(&mut self) -> Result<(), FmiError>;
-    /// Advances `h` seconds from the current time with the inputs last set.
-    fn do_step(&mut self, h: f64) -> Result<(), FmiError>;
+    /// Advances from the communication point `t` by `h` seconds with the
+    /// inputs last set. `t` is the caller's `t0 + n h` (see
+    /// [`communication_points`]), as `fmi2DoStep` takes it: time is never
+    /// built by adding steps, which drifts.
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmiError>;
+    /// How fast each Real input changes over the next step (per second,
+    /// from the value last set): model exchange follows these ramps at every
+    /// integrator step, without events; co-simulation holds the values set
+    /// at the communication point, as FMPy does (the default here).
+    fn set_real_input_derivatives(&mut self, refs: &[u32], rates: &[f64]) -> Result<(), FmiError> {
+        let _ = (refs, rates);
+        Ok(())
+    }
     fn get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<(), FmiError>;
     fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), FmiError>;
     fn get_integer(&mut self, refs: &[u32], values: &mut [i32]) -> Result<(), FmiError>;
@@ -66,6 +81,19 @@ pub trait Simulator {
     fn set_boolean(&mut self, refs: &[u32], values: &[i32]) -> Result<(), FmiError>;
     /// The FMU's log lines since the last call to this.
     fn take_log(&mut self) -> Vec<String>;
+}
+
+/// The communication points from `start` to `stop` every `step`:
+/// `start + n step`, each computed from `n` (never by adding steps, which
+/// drifts), and the last exactly `stop` (a shorter last step where the
+/// interval is not a multiple of the step).
+pub fn communication_points(start: f64, stop: f64, step: f64) -> Vec<f64> {
+    // A grid point within a millionth of a step of `stop` is `stop`.
+    let steps = ((stop - start) / step - 1e-6).ceil().max(1.0) as usize;
+    (0..steps)
+        .map(|n| start + n as f64 * step)
+        .chain(std::iter::once(stop))
+        .collect()
 }
 
 /// The value calls of [`Simulator`], for an interface that holds an `instance`.
@@ -144,11 +172,17 @@ pub fn start(
     }
 }
 
-/// An FMU unpacked into a temporary folder (removed when dropped).
+/// An FMU: its `modelDescription.xml`, read from the archive, and the
+/// files that running it needs (the description, the Linux binary and
+/// `resources/`), unpacked into a temporary folder the first time they are
+/// asked for ([`Fmu::folder`]) and removed when dropped. Documentation and
+/// sources, often most of an exporter's files, stay in the archive.
 pub struct Fmu {
     pub path: PathBuf,
     pub description: ModelDescription,
-    folder: Folder,
+    /// The platforms it has binaries for (`binaries/<platform>/`).
+    pub platforms: Vec<String>,
+    folder: std::sync::OnceLock<Folder>,
 }
 
 enum Folder {
@@ -158,81 +192,154 @@ enum Folder {
     Borrowed(PathBuf),
 }
 
+impl Folder {
+    fn path(&self) -> &Path {
+        match self {
+            Folder::Temporary(t) => t.path(),
+            Folder::Borrowed(p) => p,
+        }
+    }
+}
+
+/// Whether an archive's file is needed to run the FMU here.
+fn needed(name: &str) -> bool {
+    name == "modelDescription.xml"
+        || name.starts_with("binaries/linux64/")
+        || name.starts_with("resources/")
+}
+
 impl Fmu {
+    /// Reads the FMU's description; nothing is unpacked yet.
     pub fn open(path: &Path) -> Result<Self, FmiError> {
-        let file = path.display().to_string();
+        let mut zip = archive(path)?;
         let fail = |message: String| FmiError::File {
-            file: file.clone(),
+            file: path.display().to_string(),
             message,
         };
-        let reader = std::fs::File::open(path).map_err(|e| fail(format!("cannot open ({e})")))?;
-        let mut zip = zip::ZipArchive::new(reader)
-            .map_err(|_| fail("not an FMU: not a zip archive".into()))?;
-        let folder = tempfile::Builder::new()
-            .prefix("fsid-fmu-")
-            .tempdir()
-            .map_err(|e| fail(format!("cannot unpack ({e})")))?;
-        zip.extract(folder.path())
-            .map_err(|e| fail(format!("cannot unpack ({e})")))?;
-        let description = read_description(path, folder.path())?;
+        let xml = {
+            let mut entry = zip
+                .by_name("modelDescription.xml")
+                .map_err(|_| fail("not an FMU: no modelDescription.xml at its root".into()))?;
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut entry, &mut text)
+                .map_err(|e| fail(format!("cannot read modelDescription.xml ({e})")))?;
+            text
+        };
+        let description = ModelDescription::parse(&xml).map_err(|e| fail(e.to_string()))?;
+        let mut platforms: Vec<String> = zip
+            .file_names()
+            .flatten()
+            .filter_map(|n| Some(n.strip_prefix("binaries/")?.split_once('/')?.0.to_string()))
+            .collect();
+        platforms.sort();
+        platforms.dedup();
         Ok(Self {
             path: path.to_path_buf(),
             description,
-            folder: Folder::Temporary(folder),
+            platforms,
+            folder: std::sync::OnceLock::new(),
         })
     }
 
     /// An FMU that another process (the one that started a worker) unpacked into `folder`.
     pub fn unpacked(path: &Path, folder: &Path) -> Result<Self, FmiError> {
-        Ok(Self {
-            path: path.to_path_buf(),
-            description: read_description(path, folder)?,
-            folder: Folder::Borrowed(folder.to_path_buf()),
-        })
-    }
-
-    /// The unpacked folder.
-    pub fn folder(&self) -> &Path {
-        match &self.folder {
-            Folder::Temporary(t) => t.path(),
-            Folder::Borrowed(p) => p,
-        }
-    }
-
-    /// `binaries/linux64/<modelIdentifier>.so`, which must exist.
-    pub fn binary(&self, model_identifier: &str) -> Result<PathBuf, FmiError> {
-        let so = self
-            .folder()
-            .join("binaries")
-            .join("linux64")
-            .join(format!("{model_identifier}.so"));
-        if so.is_file() {
-            return Ok(so);
-        }
-        let platforms: Vec<String> = std::fs::read_dir(self.folder().join("binaries"))
+        let platforms = std::fs::read_dir(folder.join("binaries"))
             .map(|d| {
                 d.flatten()
                     .map(|e| e.file_name().to_string_lossy().into_owned())
                     .collect()
             })
             .unwrap_or_default();
+        let lock = std::sync::OnceLock::new();
+        let _ = lock.set(Folder::Borrowed(folder.to_path_buf()));
+        Ok(Self {
+            path: path.to_path_buf(),
+            description: read_description(path, folder)?,
+            platforms,
+            folder: lock,
+        })
+    }
+
+    /// The unpacked folder: the description, the Linux binary and
+    /// `resources/`, unpacked on the first call.
+    pub fn folder(&self) -> Result<&Path, FmiError> {
+        if let Some(f) = self.folder.get() {
+            return Ok(f.path());
+        }
+        let unpacked = self.unpack()?;
+        // Another thread may have unpacked it meanwhile: either copy serves.
+        let _ = self.folder.set(Folder::Temporary(unpacked));
+        Ok(self.folder.get().expect("set above").path())
+    }
+
+    fn unpack(&self) -> Result<tempfile::TempDir, FmiError> {
+        let fail = |message: String| FmiError::File {
+            file: self.path.display().to_string(),
+            message,
+        };
+        let mut zip = archive(&self.path)?;
+        let folder = tempfile::Builder::new()
+            .prefix("fsid-fmu-")
+            .tempdir()
+            .map_err(|e| fail(format!("cannot unpack ({e})")))?;
+        for i in 0..zip.len() {
+            let mut entry = zip
+                .by_index(i)
+                .map_err(|e| fail(format!("cannot unpack ({e})")))?;
+            // A name that would leave the folder (`../`) is not unpacked.
+            let Some(name) = entry.enclosed_name() else {
+                continue;
+            };
+            if entry.is_dir() || !needed(&name.to_string_lossy().replace('\\', "/")) {
+                continue;
+            }
+            let to = folder.path().join(&name);
+            let written = to
+                .parent()
+                .map_or(Ok(()), std::fs::create_dir_all)
+                .and_then(|_| std::fs::File::create(&to))
+                .and_then(|mut f| std::io::copy(&mut entry, &mut f));
+            written.map_err(|e| fail(format!("cannot unpack {} ({e})", name.display())))?;
+        }
+        Ok(folder)
+    }
+
+    /// `binaries/linux64/<modelIdentifier>.so`, which must exist.
+    pub fn binary(&self, model_identifier: &str) -> Result<PathBuf, FmiError> {
+        let so = self
+            .folder()?
+            .join("binaries")
+            .join("linux64")
+            .join(format!("{model_identifier}.so"));
+        if so.is_file() {
+            return Ok(so);
+        }
         Err(FmiError::File {
             file: self.path.display().to_string(),
             message: format!(
                 "no Linux binary binaries/linux64/{model_identifier}.so (it has: {})",
-                if platforms.is_empty() {
+                if self.platforms.is_empty() {
                     "no binaries".to_string()
                 } else {
-                    platforms.join(", ")
+                    self.platforms.join(", ")
                 }
             ),
         })
     }
 
     /// `file://` URI of the `resources` folder, as `fmi2Instantiate` takes it.
-    pub fn resource_uri(&self) -> String {
-        format!("file://{}/resources", self.folder().display())
+    pub fn resource_uri(&self) -> Result<String, FmiError> {
+        Ok(format!("file://{}/resources", self.folder()?.display()))
     }
+}
+
+fn archive(path: &Path) -> Result<zip::ZipArchive<std::fs::File>, FmiError> {
+    let fail = |message: String| FmiError::File {
+        file: path.display().to_string(),
+        message,
+    };
+    let reader = std::fs::File::open(path).map_err(|e| fail(format!("cannot open ({e})")))?;
+    zip::ZipArchive::new(reader).map_err(|_| fail("not an FMU: not a zip archive".into()))
 }
 
 fn read_description(path: &Path, folder: &Path) -> Result<ModelDescription, FmiError> {

@@ -78,10 +78,10 @@ fn simulate(step: f64, t_step: f64) -> (Vec<f64>, Vec<f64>, ModelExchange) {
     me.exit_initialization().unwrap();
     let (mut times, mut temps) = (vec![], vec![]);
     let mut y = [0.0];
-    while me.time() < 86_400.0 - 1e-6 {
-        me.do_step(step).unwrap();
+    for t in fmi::communication_points(0.0, 86_400.0, step).windows(2) {
+        me.do_step(t[0], t[1] - t[0]).unwrap();
         me.get_real(&[0], &mut y).unwrap();
-        times.push(me.time());
+        times.push(t[1]);
         temps.push(y[0]);
     }
     (times, temps, me)
@@ -209,7 +209,7 @@ fn a_stiff_200_node_wall_matches_its_matrix_exponential() {
         for k in 0..96 {
             let t_in = if k < 48 { 20.0 } else { 22.0 };
             me.set_real(&[2 * n as u32], &[t_in]).unwrap();
-            me.do_step(900.0).unwrap();
+            me.do_step(k as f64 * 900.0, 900.0).unwrap();
             x = exact(&x, t_in, 900.0);
             me.get_real(&refs, &mut y).unwrap();
             worst = worst.max((DVector::from_column_slice(&y) - &x).amax());

@@ -37,9 +37,10 @@ pub(crate) enum Op {
     GetBoolean,
     SetBoolean,
     TakeLog,
+    SetRealRates,
 }
 
-pub(crate) const OPS: [Op; 11] = [
+pub(crate) const OPS: [Op; 12] = [
     Op::Open,
     Op::EnterInitialization,
     Op::ExitInitialization,
@@ -51,6 +52,7 @@ pub(crate) const OPS: [Op; 11] = [
     Op::GetBoolean,
     Op::SetBoolean,
     Op::TakeLog,
+    Op::SetRealRates,
 ];
 
 impl Op {
@@ -61,7 +63,7 @@ impl Op {
             Op::ExitInitialization => "fmi2ExitInitializationMode",
             Op::DoStep => "a step",
             Op::GetReal | Op::GetInteger | Op::GetBoolean => "a get",
-            Op::SetReal | Op::SetInteger | Op::SetBoolean => "a set",
+            Op::SetReal | Op::SetInteger | Op::SetBoolean | Op::SetRealRates => "a set",
             Op::TakeLog => "reading its log",
         }
     }
@@ -94,6 +96,7 @@ impl Remote {
         instance_name: &str,
     ) -> Result<Self, FmiError> {
         let file = fmu.path.display().to_string();
+        let folder = fmu.folder()?.display().to_string();
         let mut child = Command::new(program)
             .args(args)
             .stdin(Stdio::piped())
@@ -130,7 +133,7 @@ impl Remote {
         };
         remote.call(Op::Open, |w| {
             w.text(&fmu.path.display().to_string())?;
-            w.text(&fmu.folder().display().to_string())?;
+            w.text(&folder)?;
             w.u8(kind)?;
             w.text(instance_name)
         })?;
@@ -289,11 +292,21 @@ impl Simulator for Remote {
         self.settle()
     }
 
-    fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
-        self.call(Op::DoStep, |w| w.f64(h))?;
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), FmiError> {
+        self.call(Op::DoStep, |w| {
+            w.f64(t)?;
+            w.f64(h)
+        })?;
         self.settle()?;
-        self.time += h;
+        self.time = t + h;
         Ok(())
+    }
+
+    fn set_real_input_derivatives(&mut self, refs: &[u32], rates: &[f64]) -> Result<(), FmiError> {
+        self.queue(Op::SetRealRates, |w| {
+            w.u32s(refs)?;
+            w.f64s(rates)
+        })
     }
 
     fn get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {

@@ -90,10 +90,10 @@ fn answer<R: Read>(
 
 enum Arguments {
     None(Op),
-    Step(f64),
+    Step(f64, f64),
     Init(f64, Option<f64>, Option<f64>),
     Get(Op, Vec<u32>),
-    SetReals(Vec<u32>, Vec<f64>),
+    SetReals(Op, Vec<u32>, Vec<f64>),
     SetInts(Op, Vec<u32>, Vec<i32>),
 }
 
@@ -101,9 +101,9 @@ impl Arguments {
     fn read<R: Read>(op: Op, from: &mut In<R>) -> std::io::Result<Self> {
         Ok(match op {
             Op::EnterInitialization => Arguments::Init(from.f64()?, from.option()?, from.option()?),
-            Op::DoStep => Arguments::Step(from.f64()?),
+            Op::DoStep => Arguments::Step(from.f64()?, from.f64()?),
             Op::GetReal | Op::GetInteger | Op::GetBoolean => Arguments::Get(op, from.u32s()?),
-            Op::SetReal => Arguments::SetReals(from.u32s()?, from.f64s()?),
+            Op::SetReal | Op::SetRealRates => Arguments::SetReals(op, from.u32s()?, from.f64s()?),
             Op::SetInteger | Op::SetBoolean => Arguments::SetInts(op, from.u32s()?, from.i32s()?),
             _ => Arguments::None(op),
         })
@@ -113,7 +113,7 @@ impl Arguments {
         let none = |r: Result<(), FmiError>| r.map(|_| Values::None);
         match self {
             Arguments::Init(start, stop, tol) => none(s.enter_initialization(start, stop, tol)),
-            Arguments::Step(h) => none(s.do_step(h)),
+            Arguments::Step(t, h) => none(s.do_step(t, h)),
             Arguments::Get(Op::GetReal, refs) => {
                 let mut v = vec![0.0; refs.len()];
                 s.get_real(&refs, &mut v).map(|_| Values::Reals(v))
@@ -127,7 +127,8 @@ impl Arguments {
                 }
                 .map(|_| Values::Integers(v))
             }
-            Arguments::SetReals(refs, v) => none(s.set_real(&refs, &v)),
+            Arguments::SetReals(Op::SetReal, refs, v) => none(s.set_real(&refs, &v)),
+            Arguments::SetReals(_, refs, v) => none(s.set_real_input_derivatives(&refs, &v)),
             Arguments::SetInts(op, refs, v) => none(if op == Op::SetInteger {
                 s.set_integer(&refs, &v)
             } else {
@@ -150,10 +151,15 @@ pub fn serve_stdio() -> std::io::Result<()> {
         fn dup2(from: i32, to: i32) -> i32;
     }
     std::io::stdout().flush()?;
+    // SAFETY: dup takes a descriptor number and touches no memory.
     let answers = unsafe { dup(1) };
+    // SAFETY: as for dup; descriptor 1 is replaced by a copy of stderr,
+    // and std's stdout (flushed above) writes there from now on.
     if answers < 0 || unsafe { dup2(2, 1) } < 0 {
         return Err(std::io::Error::last_os_error());
     }
+    // SAFETY: `answers` is a fresh descriptor (dup succeeded) that nothing
+    // else owns: the File takes it over and closes it.
     let output = unsafe { std::fs::File::from_raw_fd(answers) };
     serve(SpinRead::new(std::io::stdin())?, output)
 }

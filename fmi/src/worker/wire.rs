@@ -1,5 +1,5 @@
 //! The worker's wire: little-endian framing over pipes, and a pipe reader
-//! that polls before it sleeps.
+//! that spins a bounded, adaptive time before it sleeps.
 
 use std::io::{Read, Write};
 use std::os::fd::AsRawFd;
@@ -87,14 +87,22 @@ impl<R: Read> In<R> {
     }
 }
 
-/// How long a reader polls before it sleeps: an answer usually comes within
+/// The most a reader spins before it blocks. An answer usually comes within
 /// microseconds, and a process put to sleep and woken again costs tens of
-/// them (measured: 50 us per round trip through blocking pipes, 2 vCPUs).
-const SPIN: Duration = Duration::from_micros(200);
+/// them (measured: 50 us per round trip through blocking pipes, 2 vCPUs);
+/// but on a busy machine a spinning reader takes the core the other side
+/// needs to answer.
+const MAX_SPIN: Duration = Duration::from_micros(200);
 
-/// A pipe's read end, read without sleeping for the first [`SPIN`], then in poll(2).
+/// A pipe's read end that spins for a bounded, adaptive time before it
+/// blocks in poll(2). The budget is twice the typical wait (a moving
+/// average), and nothing once that passes [`MAX_SPIN`]: on an idle machine
+/// answers come in microseconds and are caught spinning; under load they
+/// come late (the other side waits for a core), the average grows, and the
+/// reader only blocks, leaving the cores to the work.
 pub(crate) struct SpinRead<T: AsRawFd> {
     pipe: T,
+    typical: Duration,
 }
 
 #[repr(C)]
@@ -116,40 +124,74 @@ impl<T: AsRawFd> SpinRead<T> {
         const F_SETFL: i32 = 4;
         const O_NONBLOCK: i32 = 0o4000;
         let fd = pipe.as_raw_fd();
+        // SAFETY: fcntl on a descriptor we own (held by `pipe`), with
+        // commands that read and set its flags and touch no memory.
         let flags = unsafe { fcntl(fd, F_GETFL) };
+        // SAFETY: as above.
         if flags < 0 || unsafe { fcntl(fd, F_SETFL, flags | O_NONBLOCK) } < 0 {
             return Err(std::io::Error::last_os_error());
         }
-        Ok(Self { pipe })
+        Ok(Self {
+            pipe,
+            typical: Duration::from_micros(10),
+        })
+    }
+
+    /// One non-blocking read: the bytes read, or None if none are there yet.
+    fn try_read(&self, buf: &mut [u8]) -> std::io::Result<Option<usize>> {
+        loop {
+            // SAFETY: the descriptor is ours and open (held by `pipe`); the
+            // kernel writes at most `buf.len()` bytes into `buf`.
+            let n = unsafe { read(self.pipe.as_raw_fd(), buf.as_mut_ptr(), buf.len()) };
+            if n >= 0 {
+                return Ok(Some(n as usize));
+            }
+            let e = std::io::Error::last_os_error();
+            match e.kind() {
+                std::io::ErrorKind::WouldBlock => return Ok(None),
+                std::io::ErrorKind::Interrupted => continue,
+                _ => return Err(e),
+            }
+        }
+    }
+
+    /// Sleeps until the pipe has data (or is closed).
+    fn block(&self) {
+        const POLLIN: i16 = 1;
+        let mut p = PollFd {
+            fd: self.pipe.as_raw_fd(),
+            events: POLLIN,
+            revents: 0,
+        };
+        // SAFETY: one valid pollfd for a descriptor we own; poll writes only its revents.
+        unsafe { poll(&mut p, 1, -1) };
     }
 }
 
 impl<T: AsRawFd> Read for SpinRead<T> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        let fd = self.pipe.as_raw_fd();
-        let start = Instant::now();
-        loop {
-            let n = unsafe { read(fd, buf.as_mut_ptr(), buf.len()) };
-            if n >= 0 {
-                return Ok(n as usize);
-            }
-            let e = std::io::Error::last_os_error();
-            match e.kind() {
-                std::io::ErrorKind::WouldBlock => {}
-                std::io::ErrorKind::Interrupted => continue,
-                _ => return Err(e),
-            }
-            if start.elapsed() < SPIN {
-                std::hint::spin_loop();
-                continue;
-            }
-            const POLLIN: i16 = 1;
-            let mut p = PollFd {
-                fd,
-                events: POLLIN,
-                revents: 0,
-            };
-            unsafe { poll(&mut p, 1, -1) };
+        if let Some(n) = self.try_read(buf)? {
+            return Ok(n);
         }
+        let start = Instant::now();
+        let budget = if self.typical < MAX_SPIN {
+            (2 * self.typical).min(MAX_SPIN)
+        } else {
+            Duration::ZERO
+        };
+        let n = loop {
+            if start.elapsed() >= budget {
+                self.block();
+            } else {
+                std::hint::spin_loop();
+            }
+            if let Some(n) = self.try_read(buf)? {
+                break n;
+            }
+        };
+        // One long wait (the other side's own work) counts as no more than
+        // twice the bound, so that quick answers bring spinning back soon.
+        self.typical = (3 * self.typical + start.elapsed().min(2 * MAX_SPIN)) / 4;
+        Ok(n)
     }
 }

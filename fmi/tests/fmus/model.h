@@ -31,9 +31,13 @@ typedef struct {
 #define EXPORT __attribute__((visibility("default")))
 
 /* Optional hooks: ON_CALL(m) runs first in every call on an instance;
- * MODEL_FATAL(m) true after the derivatives makes fmi2GetDerivatives say fmi2Fatal. */
+ * MODEL_FATAL(m) true after the derivatives makes fmi2GetDerivatives say fmi2Fatal;
+ * MODEL_INIT(r) runs in fmi2ExitInitializationMode (initial equations). */
 #ifndef ON_CALL
 #define ON_CALL(m)
+#endif
+#ifndef MODEL_INIT
+#define MODEL_INIT(r)
 #endif
 
 typedef struct {
@@ -75,7 +79,7 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_defined, 
     return fmi2OK;
 }
 EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
-EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
+EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { MODEL_INIT(((Model *)c)->r); return fmi2OK; }
 EXPORT fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
 EXPORT fmi2Status fmi2Reset(fmi2Component c) { model_start(((Model *)c)->r); return fmi2OK; }
 EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
@@ -179,4 +183,30 @@ EXPORT fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real z[], size_t n
     if (n != N_INDICATORS) return fail(m, "wrong number of event indicators");
     model_indicators(m->t, m->r, z);
     return fmi2OK;
+}
+
+/* The rest of the fmi2 functions, which an importer such as FMPy loads:
+ * not supported here. */
+EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
+    (void)vr; (void)v; return n ? fail(c, "no strings") : fmi2OK;
+}
+EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
+    (void)vr; (void)v; return n ? fail(c, "no strings") : fmi2OK;
+}
+EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, void **s) { (void)s; return fail(c, "no FMU state"); }
+EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, void *s) { (void)s; return fail(c, "no FMU state"); }
+EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, void **s) { (void)s; return fail(c, "no FMU state"); }
+EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, void *s, size_t *n) {
+    (void)s; (void)n; return fail(c, "no FMU state");
+}
+EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, void *s, char b[], size_t n) {
+    (void)s; (void)b; (void)n; return fail(c, "no FMU state");
+}
+EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const char b[], size_t n, void **s) {
+    (void)s; (void)b; (void)n; return fail(c, "no FMU state");
+}
+EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
+                                               const fmi2ValueReference z[], size_t nz, const fmi2Real du[],
+                                               fmi2Real dz[]) {
+    (void)u; (void)nu; (void)z; (void)nz; (void)du; (void)dz; return fail(c, "no directional derivatives");
 }

@@ -13,13 +13,26 @@
 //! Q_living = "living.QHeat"
 //! [parameters]                # FMU variable = value, set before initialization
 //! "T_start" = 293.15
+//! [weather]                   # optional: FMU input = weather signal, in the FMU's unit
+//! "weaBus.TDryBul" = "Ta"     # Ta, T_sky (degC or K), Isol (global), Idir (direct
+//! "weaBus.HGloHor" = "Isol"   # normal), Idif (diffuse) W/m2, wind_speed m/s, wind_direction
 //! ```
+//!
+//! and, among the top-level keys, `weather_interpolation = "hold"` to hold
+//! the weather over each step instead of the default `"linear"`.
+//!
+//! The `[weather]` inputs come from the same weather the run writes as
+//! `Ta` and `Isol`: set in initialization mode at the start, then at every
+//! step, linear between communication points by default (as the weather
+//! file is read: model exchange follows the line inside the step,
+//! co-simulation holds its start) or held.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use fmi::{Fmu, Isolation, Kind, Simulator, VariableType};
+use fmi::{Fmu, Interpolation, Isolation, Kind, Simulator, VariableType};
 use serde::Deserialize;
+use weather::{Sample, Weather};
 
 use crate::plant::{Plant, PlantError};
 
@@ -39,9 +52,43 @@ pub struct PlantMap {
     pub inputs: BTreeMap<String, String>,
     #[serde(default)]
     pub parameters: BTreeMap<String, f64>,
+    /// FMU input = weather signal ([`WeatherSignal`]).
+    #[serde(default)]
+    pub weather: BTreeMap<String, WeatherSignal>,
+    /// How the `[weather]` inputs move between communication points (default linear).
+    #[serde(default)]
+    pub weather_interpolation: MapInterpolation,
     /// For a Dymola plant: how to run Dymola ([`crate::plants::dymola`]).
     #[serde(default)]
     pub dymola: Option<crate::plants::dymola::DymolaSection>,
+}
+
+/// A signal of the weather file, for an FMU input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+pub enum WeatherSignal {
+    /// Dry-bulb temperature.
+    Ta,
+    /// Global horizontal irradiance.
+    Isol,
+    /// Direct normal irradiance.
+    Idir,
+    /// Diffuse horizontal irradiance.
+    Idif,
+    #[serde(rename = "wind_speed")]
+    WindSpeed,
+    #[serde(rename = "wind_direction")]
+    WindDirection,
+    /// Effective sky temperature.
+    #[serde(rename = "T_sky")]
+    TSky,
+}
+
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MapInterpolation {
+    Hold,
+    #[default]
+    Linear,
 }
 
 #[derive(Debug, Clone, Copy, Deserialize)]
@@ -91,6 +138,12 @@ pub struct FmuPlant {
     input_refs: Vec<u32>,
     /// Added to each output to give degC (-273.15 for kelvin).
     offsets: Vec<f64>,
+    weather: Option<WeatherInputs>,
+    /// Communication points are `origin + steps interval` (never a sum of
+    /// steps, which drifts); a new interval starts a new origin.
+    origin: f64,
+    interval: f64,
+    steps: u64,
     // After the instance: the unpacked folder outlives it.
     _fmu: Fmu,
 }
@@ -102,6 +155,7 @@ impl FmuPlant {
         map: &PlantMap,
         start: f64,
         isolation: &Isolation,
+        weather: &Weather,
     ) -> Result<Self, String> {
         let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
         let file = path.display().to_string();
@@ -136,12 +190,13 @@ impl FmuPlant {
             .iter()
             .map(|(ours, theirs)| real(theirs, ours).map(|r| r.0))
             .collect::<Result<_, _>>()?;
+        let weather = WeatherInputs::new(&fmu, map, weather)?;
         let kind = map.interface.map(|i| match i {
             MapInterface::CoSimulation => Kind::CoSimulation,
             MapInterface::ModelExchange => Kind::ModelExchange,
         });
         let mut instance =
-            fmi::start(&fmu, kind, "fsid", isolation).map_err(|e| format!("{file}: {e}"))?;
+            fmi::start(&fmu, kind, "fsid", isolation).map_err(|e| in_fmu(&file, e))?;
         for (name, value) in &map.parameters {
             let (r, _) = real(name, "a parameter")?;
             instance
@@ -151,6 +206,11 @@ impl FmuPlant {
         instance
             .enter_initialization(start, None, None)
             .map_err(|e| format!("{file}: {e}"))?;
+        // The weather at the start takes part in the initialization.
+        if let Some(w) = &weather {
+            w.apply(instance.as_mut(), start, None)
+                .map_err(|e| format!("{file}: {e}"))?;
+        }
         instance
             .exit_initialization()
             .map_err(|e| format!("{file}: {e}"))?;
@@ -161,6 +221,10 @@ impl FmuPlant {
             output_refs,
             input_refs,
             offsets,
+            weather,
+            origin: start,
+            interval: 0.0,
+            steps: 0,
             _fmu: fmu,
         })
     }
@@ -176,7 +240,7 @@ impl Plant for FmuPlant {
     }
 
     fn time(&self) -> f64 {
-        self.instance.time()
+        self.origin + self.steps as f64 * self.interval
     }
 
     fn read(&mut self) -> Result<Vec<f64>, PlantError> {
@@ -188,11 +252,176 @@ impl Plant for FmuPlant {
     }
 
     fn advance(&mut self, interval: f64, inputs: &[f64]) -> Result<(), PlantError> {
+        if interval != self.interval {
+            self.origin = self.time();
+            (self.interval, self.steps) = (interval, 0);
+        }
+        let t = self.time();
         self.instance
             .set_real(&self.input_refs, inputs)
             .map_err(|e| PlantError(e.to_string()))?;
+        if let Some(w) = &self.weather {
+            w.apply(self.instance.as_mut(), t, Some(t + interval))
+                .map_err(|e| PlantError(e.to_string()))?;
+        }
         self.instance
-            .do_step(interval)
-            .map_err(|e| PlantError(e.to_string()))
+            .do_step(t, interval)
+            .map_err(|e| PlantError(e.to_string()))?;
+        self.steps += 1;
+        Ok(())
+    }
+}
+
+/// An importer's error with the FMU's path, once: file errors name it already.
+fn in_fmu(file: &str, e: fmi::FmiError) -> String {
+    match e {
+        fmi::FmiError::File { .. } => e.to_string(),
+        e => format!("{file}: {e}"),
+    }
+}
+
+impl Drop for FmuPlant {
+    /// The FMU's log lines, on stderr through tracing: its warnings and
+    /// errors as warnings, the rest only when asked (--verbose).
+    fn drop(&mut self) {
+        for line in self.instance.take_log() {
+            if line.contains(" fmi2OK ") {
+                tracing::info!("{line}");
+            } else {
+                tracing::warn!("{line}");
+            }
+        }
+    }
+}
+
+/// The FMU inputs that take the weather: which signal, in the FMU's unit.
+struct WeatherInputs {
+    refs: Vec<u32>,
+    signals: Vec<(WeatherSignal, Conversion)>,
+    weather: Weather,
+    interpolation: Interpolation,
+}
+
+/// From the weather's unit to the FMU's: value * scale + offset.
+#[derive(Debug, Clone, Copy)]
+struct Conversion {
+    scale: f64,
+    offset: f64,
+}
+
+impl WeatherSignal {
+    fn of(self, w: &Sample) -> f64 {
+        match self {
+            WeatherSignal::Ta => w.dry_bulb,
+            WeatherSignal::Isol => w.ghi,
+            WeatherSignal::Idir => w.dni,
+            WeatherSignal::Idif => w.dhi,
+            WeatherSignal::WindSpeed => w.wind_speed,
+            WeatherSignal::WindDirection => w.wind_direction,
+            WeatherSignal::TSky => w.sky_temperature,
+        }
+    }
+
+    /// The conversion into `unit` (None: the weather's own), or what was expected.
+    fn into_unit(self, unit: Option<&str>) -> Result<Conversion, &'static str> {
+        let same = Conversion {
+            scale: 1.0,
+            offset: 0.0,
+        };
+        match (self, unit) {
+            (_, None) => Ok(same),
+            (WeatherSignal::Ta | WeatherSignal::TSky, Some(u)) => match u {
+                "degC" => Ok(same),
+                "K" => Ok(Conversion {
+                    scale: 1.0,
+                    offset: 273.15,
+                }),
+                _ => Err("K or degC"),
+            },
+            (WeatherSignal::Isol | WeatherSignal::Idir | WeatherSignal::Idif, Some(u)) => match u {
+                "W/m2" | "W.m-2" | "W/(m2)" => Ok(same),
+                _ => Err("W/m2"),
+            },
+            (WeatherSignal::WindSpeed, Some(u)) => match u {
+                "m/s" | "m.s-1" => Ok(same),
+                _ => Err("m/s"),
+            },
+            (WeatherSignal::WindDirection, Some(u)) => match u {
+                "deg" => Ok(same),
+                "rad" => Ok(Conversion {
+                    scale: std::f64::consts::PI / 180.0,
+                    offset: 0.0,
+                }),
+                _ => Err("deg or rad"),
+            },
+        }
+    }
+}
+
+impl WeatherInputs {
+    /// The map's `[weather]`, checked against the FMU's inputs; None without one.
+    fn new(fmu: &Fmu, map: &PlantMap, weather: &Weather) -> Result<Option<Self>, String> {
+        if map.weather.is_empty() {
+            return Ok(None);
+        }
+        let file = fmu.path.display();
+        let (mut refs, mut signals) = (vec![], vec![]);
+        for (name, signal) in &map.weather {
+            let v = fmu
+                .description
+                .variable(name)
+                .filter(|v| v.causality == "input" && v.kind == VariableType::Real)
+                .ok_or_else(|| {
+                    format!("{file}: no Real input `{name}` ([weather] in the plant map)")
+                })?;
+            let conversion = signal.into_unit(v.unit.as_deref()).map_err(|expected| {
+                format!(
+                    "{file}: `{name}` is in {}: expected {expected} for the weather's {signal:?}",
+                    v.unit.as_deref().unwrap_or("")
+                )
+            })?;
+            refs.push(v.value_reference);
+            signals.push((*signal, conversion));
+        }
+        Ok(Some(Self {
+            refs,
+            signals,
+            weather: weather.clone(),
+            interpolation: match map.weather_interpolation {
+                MapInterpolation::Hold => Interpolation::Hold,
+                MapInterpolation::Linear => Interpolation::Linear,
+            },
+        }))
+    }
+
+    fn values(&self, t: f64) -> Vec<f64> {
+        let w = self.weather.at(t);
+        self.signals
+            .iter()
+            .map(|(s, c)| s.of(&w) * c.scale + c.offset)
+            .collect()
+    }
+
+    /// The values at `t` and, linear, their rates to those at `next`.
+    fn apply(
+        &self,
+        fmu: &mut dyn Simulator,
+        t: f64,
+        next: Option<f64>,
+    ) -> Result<(), fmi::FmiError> {
+        let now = self.values(t);
+        fmu.set_real(&self.refs, &now)?;
+        match (self.interpolation, next) {
+            (Interpolation::Linear, Some(next)) => {
+                let rates: Vec<f64> = self
+                    .values(next)
+                    .iter()
+                    .zip(&now)
+                    .map(|(b, a)| (b - a) / (next - t))
+                    .collect();
+                fmu.set_real_input_derivatives(&self.refs, &rates)
+            }
+            _ => Ok(()),
+        }
     }
 }
