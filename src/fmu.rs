@@ -128,10 +128,12 @@ fn variable_table(variables: &[fmi::Variable]) -> String {
     out
 }
 
-/// An importer's error with the FMU's path, once: file errors name it already.
+/// An importer's error with the FMU's path, once: file errors name it
+/// already (and come from a worker as their text).
 fn in_fmu(file: &str, e: fmi::FmiError) -> anyhow::Error {
     match e {
         fmi::FmiError::File { .. } => anyhow!(e),
+        e if e.to_string().starts_with(file) => anyhow!(e),
         e => anyhow!("{file}: {e}"),
     }
 }

@@ -628,3 +628,97 @@ fn weather_reaches_an_fmu_plant_through_the_map() {
         "{e}"
     );
 }
+
+/// `fmus/switch.c` as a plant in model exchange: excite's thermostat turns
+/// its fan input on and off, each change an event the FMU sees, so the room
+/// (5 degC outside, 25 degC with the fan on) stays in the band, 21..23 degC.
+/// Without input events the fan never starts and the room falls to 5 degC.
+#[test]
+fn a_plant_whose_fan_switches_at_events_follows_the_thermostat() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("switch", d);
+    let map = "floor_area = 20.0\ninterface = \"model-exchange\"\n[outputs]\nT_room = \"T\"\n[inputs]\nQ_room = \"u\"\n";
+    std::fs::write(d.join("map.toml"), map).unwrap();
+    succeed(
+        &[
+            "-q",
+            "excite",
+            "--days",
+            "1",
+            "--plant",
+            "fmu:switch.fmu",
+            "--plant-map",
+            "map.toml",
+            "--sensor",
+            "room",
+            "-o",
+            "x.csv",
+        ],
+        d,
+    );
+    let truth: Vec<f64> = csv(&d.join("x.csv"))
+        .1
+        .iter()
+        .map(|r| *r.last().unwrap())
+        .collect();
+    assert_eq!(truth.len(), 24);
+    assert!(truth.iter().all(|t| (20.8..23.2).contains(t)), "{truth:?}");
+}
+
+/// `fmu info` as `fmpy info` has it: description, platforms, variability,
+/// units through declared types, columns aligned whatever the names' length;
+/// and a wrong model identifier names the FMU once.
+#[test]
+fn fmu_info_shows_units_platforms_and_variability_aligned() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build_edited("clock", d, "clock", |xml| {
+        xml.replace(
+            r#"<ScalarVariable name="u" "#,
+            r#"<ScalarVariable name="a.rather.long.modelica.name.of.an.input" "#,
+        )
+    });
+    let text = succeed(&["fmu", "info", "clock.fmu"], d);
+    assert!(
+        text.contains(
+            "description     A fixed-step clock that refuses a drifting communication point"
+        ),
+        "{text}"
+    );
+    assert!(text.contains("platforms       linux64\n"), "{text}");
+    let table: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("variable "))
+        .collect();
+    assert_eq!(table.len(), 6, "{text}");
+    // Every column starts where its header does.
+    for header in ["causality", "variability", "type"] {
+        let at = table[0].find(header).unwrap();
+        for line in &table[1..] {
+            let (before, cell) = (&line[at - 1..at], &line[at..at + 1]);
+            assert!(before == " " && cell != " ", "{header}: {line}\n{text}");
+        }
+    }
+    let last = table.iter().find(|l| l.starts_with("last ")).unwrap();
+    assert_eq!(last.find(" s (h) ").map(|i| i + 1), table[0].find("unit"));
+    assert!(
+        last.contains(" output ") && last.contains(" discrete "),
+        "{last}"
+    );
+    // Its unit from the declared type Modelica.SIunits.Time, shown in hours.
+    assert!(last.contains(" s (h) "), "{last}");
+    assert!(!text.contains("Modelica.SIunits"), "{text}");
+
+    fmus::build_edited("clock", d, "wrong", |xml| {
+        xml.replace(r#"modelIdentifier="clock""#, r#"modelIdentifier="nope""#)
+    });
+    let out = fsid(&["fmu", "simulate", "wrong.fmu"], d);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(e.matches("wrong.fmu").count(), 1, "{e}");
+    assert!(
+        e.contains("no Linux binary binaries/linux64/nope.so (it has: linux64)"),
+        "{e}"
+    );
+}

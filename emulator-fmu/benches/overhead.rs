@@ -2,8 +2,10 @@
 //! through `fmi` (set the nine heat inputs, `fmi2DoStep`, get the nine
 //! temperatures) against the same emulator called directly, over one day
 //! of 60 s steps; and the value exchange alone (set and get, no step); in
-//! process and through a worker process (this bench binary run as one).
-//! Run: `cargo bench -p emulator-fmu --bench overhead`.
+//! process and through a worker process (this bench binary run as one),
+//! with the CPU time both processes spent per step (a worker that spins
+//! burns it). Run: `cargo bench -p emulator-fmu --bench overhead`; under
+//! load, with another process keeping both cores busy meanwhile.
 
 use std::path::Path;
 use std::time::Instant;
@@ -42,24 +44,57 @@ fn main() {
         ("in process", Isolation::InProcess),
         ("in a worker process", worker),
     ] {
-        let (via, direct, exchange) = measure(&fmu, &isolation, &root, steps);
+        let (via, direct, exchange, cpu) = measure(&fmu, &isolation, &root, steps);
         println!(
-            "{label}: per 60 s step, median of 5 days: through the FMU {:.1} us, direct {:.1} us, difference {:.1} us; set 9 + get 9 values alone {:.2} us",
-            via, direct, via - direct, exchange
+            "{label}: per 60 s step, median of 5 days: through the FMU {:.1} us, direct {:.1} us, difference {:.1} us; set 9 + get 9 values alone {:.2} us; CPU of both processes through the FMU {:.1} us",
+            via, direct, via - direct, exchange, cpu
         );
     }
 }
 
-/// Medians over 5 days of (through the FMU, direct, exchange alone), in us per step.
-fn measure(fmu: &Fmu, isolation: &Isolation, root: &Path, steps: usize) -> (f64, f64, f64) {
+/// CPU seconds so far of this process and its waited-for children.
+fn cpu_seconds() -> f64 {
+    #[repr(C)]
+    struct Rusage {
+        utime: [i64; 2],
+        stime: [i64; 2],
+        rest: [i64; 14],
+    }
+    unsafe extern "C" {
+        fn getrusage(who: i32, usage: *mut Rusage) -> i32;
+    }
+    let mut total = 0.0;
+    // RUSAGE_SELF, RUSAGE_CHILDREN.
+    for who in [0, -1] {
+        let mut u = Rusage {
+            utime: [0; 2],
+            stime: [0; 2],
+            rest: [0; 14],
+        };
+        // SAFETY: getrusage writes one struct rusage (Linux x86-64 layout
+        // above: two timevals and fourteen longs) into `u`.
+        unsafe { getrusage(who, &mut u) };
+        let s = |t: [i64; 2]| t[0] as f64 + t[1] as f64 * 1e-6;
+        total += s(u.utime) + s(u.stime);
+    }
+    total
+}
+
+/// Medians over 5 days of (through the FMU, direct, exchange alone, CPU of
+/// both processes through the FMU), in us per step.
+fn measure(fmu: &Fmu, isolation: &Isolation, root: &Path, steps: usize) -> (f64, f64, f64, f64) {
     let inputs: Vec<u32> = (0..9).collect();
     let outputs: Vec<u32> = (0..9).map(|i| fsid_emulator::OUTPUT_BASE + i).collect();
     let heat = |k: usize| vec![if k % 7 < 3 { 1000.0 } else { 0.0 }; 9];
-    let (mut via, mut direct, mut exchange) = (vec![], vec![], vec![]);
+    let (mut via, mut direct, mut exchange, mut cpu) = (vec![], vec![], vec![], vec![]);
     for _ in 0..5 {
+        let start = |cs: &mut Box<dyn fmi::Simulator>| {
+            cs.enter_initialization(864_000.0, None, None).unwrap();
+            cs.exit_initialization().unwrap();
+        };
+        let cpu_start = cpu_seconds();
         let mut cs = fmi::start(fmu, None, "bench", isolation).unwrap();
-        cs.enter_initialization(864_000.0, None, None).unwrap();
-        cs.exit_initialization().unwrap();
+        start(&mut cs);
         let mut y = vec![0.0; 9];
         let clock = Instant::now();
         for k in 0..steps {
@@ -68,6 +103,11 @@ fn measure(fmu: &Fmu, isolation: &Isolation, root: &Path, steps: usize) -> (f64,
             cs.get_real(&outputs, &mut y).unwrap();
         }
         via.push(clock.elapsed().as_secs_f64() / steps as f64 * 1e6);
+        // The worker's CPU time counts once it is waited for (its Drop).
+        drop(cs);
+        cpu.push((cpu_seconds() - cpu_start) / steps as f64 * 1e6);
+        let mut cs = fmi::start(fmu, None, "bench", isolation).unwrap();
+        start(&mut cs);
         let clock = Instant::now();
         for k in 0..steps {
             cs.set_real(&inputs, &heat(k)).unwrap();
@@ -85,8 +125,8 @@ fn measure(fmu: &Fmu, isolation: &Isolation, root: &Path, steps: usize) -> (f64,
         }
         direct.push(clock.elapsed().as_secs_f64() / steps as f64 * 1e6);
     }
-    for v in [&mut via, &mut direct, &mut exchange] {
+    for v in [&mut via, &mut direct, &mut exchange, &mut cpu] {
         v.sort_by(f64::total_cmp);
     }
-    (via[2], direct[2], exchange[2])
+    (via[2], direct[2], exchange[2], cpu[2])
 }

@@ -105,13 +105,17 @@ impl PlantMap {
             std::fs::read_to_string(path).map_err(|e| format!("{file}: cannot read ({e})"))?;
         let map: PlantMap =
             toml::from_str(&text).map_err(|e| format!("{file}: {}", e.message()))?;
-        if !(map.floor_area > 0.0) {
+        if map.floor_area.is_nan() || map.floor_area <= 0.0 {
             return Err(format!(
                 "{file}: floor_area = {}: expected the heated floor area in m2",
                 map.floor_area
             ));
         }
-        if let Some((zone, a)) = map.zone_areas.iter().find(|(_, a)| !(**a > 0.0)) {
+        if let Some((zone, a)) = map
+            .zone_areas
+            .iter()
+            .find(|(_, a)| a.is_nan() || **a <= 0.0)
+        {
             return Err(format!(
                 "{file}: zone_areas.{zone} = {a}: expected a floor area in m2"
             ));
@@ -272,11 +276,14 @@ impl Plant for FmuPlant {
     }
 }
 
-/// An importer's error with the FMU's path, once: file errors name it already.
+/// An importer's error with the FMU's path, once: file errors name it
+/// already (and come from a worker as their text).
 fn in_fmu(file: &str, e: fmi::FmiError) -> String {
-    match e {
-        fmi::FmiError::File { .. } => e.to_string(),
-        e => format!("{file}: {e}"),
+    let text = e.to_string();
+    if matches!(e, fmi::FmiError::File { .. }) || text.starts_with(file) {
+        text
+    } else {
+        format!("{file}: {text}")
     }
 }
 
