@@ -250,10 +250,10 @@ fn experiment(args: &SimulateArgs, d: &fmi::ModelDescription) -> Result<(f64, f6
     let start = args.start.or(e.start_time).unwrap_or(0.0);
     let stop = args.stop.or(e.stop_time).unwrap_or(start + 1.0);
     let step = args.step.or(e.step_size).unwrap_or((stop - start) / 500.0);
-    if !(stop > start) {
+    if stop.is_nan() || start.is_nan() || stop <= start {
         bail!("--start {start}, --stop {stop}: expected a start before the stop");
     }
-    if !(step > 0.0) {
+    if step.is_nan() || step <= 0.0 {
         bail!("--step {step}: expected a positive step in seconds");
     }
     if step > stop - start {
