@@ -329,6 +329,16 @@ impl WeatherSignal {
         }
     }
 
+    /// From `a` to `b` in the FMU's unit: a direction the short way round.
+    fn change(self, a: f64, b: f64, c: &Conversion) -> f64 {
+        let d = b - a;
+        if self != WeatherSignal::WindDirection {
+            return d;
+        }
+        let turn = 360.0 * c.scale;
+        d - turn * (d / turn).round()
+    }
+
     /// The conversion into `unit` (None: the weather's own), or what was expected.
     fn into_unit(self, unit: Option<&str>) -> Result<Conversion, &'static str> {
         let same = Conversion {
@@ -424,11 +434,52 @@ impl WeatherInputs {
                     .values(next)
                     .iter()
                     .zip(&now)
-                    .map(|(b, a)| (b - a) / (next - t))
+                    .zip(&self.signals)
+                    .map(|((b, a), (signal, c))| signal.change(*a, *b, c) / (next - t))
                     .collect();
                 fmu.set_real_input_derivatives(&self.refs, &rates)
             }
             _ => Ok(()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weather_signals_go_into_the_fmus_units() {
+        let ta = WeatherSignal::Ta.into_unit(Some("K")).unwrap();
+        assert_eq!(20.0 * ta.scale + ta.offset, 293.15);
+        let same = WeatherSignal::Ta.into_unit(Some("degC")).unwrap();
+        assert_eq!(20.0 * same.scale + same.offset, 20.0);
+        let rad = WeatherSignal::WindDirection.into_unit(Some("rad")).unwrap();
+        assert!((180.0 * rad.scale - std::f64::consts::PI).abs() < 1e-15);
+        assert_eq!(
+            WeatherSignal::Isol.into_unit(Some("K")).unwrap_err(),
+            "W/m2"
+        );
+        assert_eq!(
+            WeatherSignal::Ta.into_unit(Some("W/m2")).unwrap_err(),
+            "K or degC"
+        );
+    }
+
+    #[test]
+    fn a_wind_direction_changes_the_short_way_round() {
+        let deg = WeatherSignal::WindDirection.into_unit(Some("deg")).unwrap();
+        // From 350 to 10 degrees is +20, not -340.
+        assert_eq!(WeatherSignal::WindDirection.change(350.0, 10.0, &deg), 20.0);
+        assert_eq!(
+            WeatherSignal::WindDirection.change(10.0, 350.0, &deg),
+            -20.0
+        );
+        let rad = WeatherSignal::WindDirection.into_unit(Some("rad")).unwrap();
+        let (a, b) = (350.0 * rad.scale, 10.0 * rad.scale);
+        let d = WeatherSignal::WindDirection.change(a, b, &rad);
+        assert!((d - 20.0 * rad.scale).abs() < 1e-12, "{d}");
+        // Other signals change as they do.
+        assert_eq!(WeatherSignal::Ta.change(350.0, 10.0, &deg), -340.0);
     }
 }
