@@ -305,7 +305,7 @@ impl From<InputsInterpolation> for fmi::Interpolation {
 
 #[derive(Subcommand)]
 enum FmuCli {
-    /// FMI version, interfaces, variables (causality, type, unit, start), default experiment.
+    /// What is inside, as `fmpy info` shows it: description, platforms, interfaces, default experiment, and the variables (causality, variability, type, unit, start, description).
     Info { fmu: PathBuf },
     /// Simulate from --start to --stop every --step, writing every Real output at every step (CSV).
     Simulate {
