@@ -10,9 +10,9 @@ use std::path::Path;
 use fmi::{Fmu, Simulator};
 
 /// The test FMU `clock` with 410 documentation and source files of 5 kB
-/// (2 MB stored), a Windows binary and a resource added, as `big.fmu`.
+/// (2 MB stored), a Windows binary and a resource added.
 fn big_fmu(dir: &Path) -> std::path::PathBuf {
-    let fmu = common::build_edited("clock", dir, "big", |xml| xml);
+    let fmu = common::build("clock", dir);
     let file = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
