@@ -298,22 +298,46 @@ impl From<Interface> for fmi::Kind {
     }
 }
 
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum InputsInterpolation {
+    Hold,
+    Linear,
+}
+
+impl From<InputsInterpolation> for fmi::Interpolation {
+    fn from(i: InputsInterpolation) -> Self {
+        match i {
+            InputsInterpolation::Hold => fmi::Interpolation::Hold,
+            InputsInterpolation::Linear => fmi::Interpolation::Linear,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum FmuCli {
-    /// FMI version, interfaces, variables (causality, type, unit, start), default experiment.
+    /// What is inside, as `fmpy info` shows it: description, platforms, interfaces, default experiment, and the variables (causality, variability, type, unit, start, description).
     Info { fmu: PathBuf },
     /// Simulate from --start to --stop every --step, writing every Real output at every step (CSV).
     Simulate {
         fmu: PathBuf,
-        #[arg(long, value_parser = args::finite)]
+        /// Seconds (may be negative: `--start -86400`); default the FMU's default experiment, else 0.
+        #[arg(long, allow_negative_numbers = true, value_parser = args::finite)]
         start: Option<f64>,
-        #[arg(long, value_parser = args::finite)]
+        /// Seconds; the last communication point is exactly here.
+        #[arg(long, allow_negative_numbers = true, value_parser = args::finite)]
         stop: Option<f64>,
-        #[arg(long, value_parser = args::positive)]
+        /// Seconds between communication points (start + n step).
+        #[arg(long, allow_negative_numbers = true, value_parser = args::positive)]
         step: Option<f64>,
-        /// Inputs: CSV with `time` and a column per FMU input, each value held until the next row.
+        /// Inputs: CSV with `time` and a column per FMU input (every one of them, unless --allow-missing-inputs).
         #[arg(long, value_name = "CSV")]
         inputs: Option<PathBuf>,
+        /// How inputs move between rows: `hold` (each row's value until the next: fsid's default, a controller's output) or `linear` (FMPy's default, a measured boundary condition).
+        #[arg(long, value_enum, default_value = "hold")]
+        inputs_interpolation: InputsInterpolation,
+        /// Leave the FMU's inputs that --inputs has no column for at their start values.
+        #[arg(long)]
+        allow_missing_inputs: bool,
         /// Set a Real parameter or start value before initialization: NAME=VALUE (repeatable).
         #[arg(long = "set", value_name = "NAME=VALUE", value_parser = args::name_number)]
         set: Vec<(String, f64)>,
@@ -568,6 +592,8 @@ fn run(cli: Cli) -> Result<()> {
             stop,
             step,
             inputs,
+            inputs_interpolation,
+            allow_missing_inputs,
             set,
             in_process,
             interface,
@@ -578,6 +604,8 @@ fn run(cli: Cli) -> Result<()> {
             stop,
             step,
             inputs,
+            interpolation: inputs_interpolation.into(),
+            allow_missing_inputs,
             set,
             interface: interface.map(Into::into),
             isolation: plant::isolation(in_process)?,
