@@ -1,0 +1,15 @@
+//! `boptest`: BOPTEST's REST API (IBPSA Project 1's service API) over fsid's
+//! plants. [`testcase`] reads what a test case is, [`session`] runs one test
+//! (plant, baseline, history, KPIs by `mpc`'s calculator), [`server`] puts
+//! BOPTEST's routes over them with axum, [`points`] names the points as
+//! BOPTEST does and [`price`] holds the three price scenarios.
+
+pub mod args;
+pub mod points;
+pub mod price;
+pub mod server;
+pub mod session;
+pub mod testcase;
+
+pub use server::{run, serve, ServeSettings};
+pub use testcase::{Defaults, TestCase};

@@ -1,0 +1,517 @@
+//! The HTTP side: BOPTEST's routes over axum, every answer in BOPTEST's
+//! envelope `{"status", "message", "payload"}` with the same HTTP status.
+//! Each test is a [`Session`] behind its own lock; its plant runs on
+//! tokio's blocking pool, so a long step holds no request of another test,
+//! and a plant that fails or panics ends its own test (500), not the server.
+
+use std::collections::{BTreeMap, HashMap};
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use axum::body::Bytes;
+use axum::extract::{DefaultBodyLimit, Path, State};
+use axum::http::{header, HeaderMap, StatusCode, Uri};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post, put};
+use axum::Router;
+use serde_json::{json, Value};
+use tokio::net::TcpListener;
+
+use crate::args::{as_number, Args};
+use crate::points;
+use crate::price::Scenario;
+use crate::session::{Answer, CallError, Session, MAX_SPAN};
+use crate::testcase::TestCase;
+
+/// The server's settings, with their defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServeSettings {
+    /// Tests running at once, at most. Default 8.
+    pub max_tests: usize,
+    /// A test no call has touched for this long is stopped. Default 15 minutes.
+    pub idle_timeout: Duration,
+    /// The largest request body, bytes. Default 64 KiB.
+    pub body_limit: usize,
+}
+
+impl Default for ServeSettings {
+    fn default() -> Self {
+        Self {
+            max_tests: 8,
+            idle_timeout: Duration::from_secs(15 * 60),
+            body_limit: 64 * 1024,
+        }
+    }
+}
+
+struct Entry {
+    session: Mutex<Session>,
+    last_call: Mutex<Instant>,
+}
+
+struct Server {
+    cases: BTreeMap<String, Arc<TestCase>>,
+    tests: Mutex<HashMap<String, Arc<Entry>>>,
+    settings: ServeSettings,
+    counter: AtomicU64,
+}
+
+type Shared = Arc<Server>;
+
+/// BOPTEST's envelope.
+fn reply(status: StatusCode, message: impl Into<String>, payload: Value) -> Response {
+    let body = json!({"status": status.as_u16(), "message": message.into(), "payload": payload});
+    (status, axum::Json(body)).into_response()
+}
+
+fn bad_request(message: impl Into<String>) -> Response {
+    reply(StatusCode::BAD_REQUEST, message, Value::Null)
+}
+
+fn unknown_test(id: &str) -> Response {
+    bad_request(format!(
+        "unknown testid `{id}`: expected one that POST /testcases/{{name}}/select gave and that is not stopped"
+    ))
+}
+
+/// Runs the server on `listener` until the process ends.
+pub async fn serve(
+    listener: TcpListener,
+    cases: Vec<TestCase>,
+    settings: ServeSettings,
+) -> std::io::Result<()> {
+    let server = Arc::new(Server {
+        cases: cases
+            .into_iter()
+            .map(|c| (c.name.clone(), Arc::new(c)))
+            .collect(),
+        tests: Mutex::new(HashMap::new()),
+        settings,
+        counter: AtomicU64::new(0),
+    });
+    tokio::spawn(stop_idle(server.clone()));
+    axum::serve(listener, router(server)).await
+}
+
+fn router(server: Shared) -> Router {
+    let limit = server.settings.body_limit;
+    Router::new()
+        .route("/version", get(version))
+        .route("/testcases", get(testcases))
+        .route("/testcases/{name}/select", post(select))
+        .route("/stop/{id}", put(stop))
+        .route("/status/{id}", get(status))
+        .route("/name/{id}", get(name))
+        .route("/inputs/{id}", get(inputs))
+        .route("/measurements/{id}", get(measurements))
+        .route("/forecast_points/{id}", get(forecast_points))
+        .route("/initialize/{id}", put(initialize))
+        .route("/step/{id}", get(get_step).put(put_step))
+        .route("/scenario/{id}", get(get_scenario).put(put_scenario))
+        .route("/advance/{id}", post(advance))
+        .route("/forecast/{id}", put(forecast))
+        .route("/kpi/{id}", get(kpi))
+        .route("/results/{id}", put(results))
+        .fallback(|uri: Uri| async move {
+            reply(
+                StatusCode::NOT_FOUND,
+                format!("no route {}: see BOPTEST's API (GET /testcases, POST /testcases/{{name}}/select, ...)", uri.path()),
+                Value::Null,
+            )
+        })
+        .layer(DefaultBodyLimit::max(limit))
+        .with_state(server)
+}
+
+/// Stops the tests that no call has touched for the idle timeout.
+async fn stop_idle(server: Shared) {
+    let timeout = server.settings.idle_timeout;
+    let every = (timeout / 4).clamp(Duration::from_millis(50), Duration::from_secs(5));
+    loop {
+        tokio::time::sleep(every).await;
+        let mut tests = server.tests.lock().expect("the test table");
+        tests.retain(|id, e| {
+            let idle = e
+                .last_call
+                .lock()
+                .map(|t| t.elapsed() < timeout)
+                .unwrap_or(false);
+            if !idle {
+                tracing::info!(id, "stopped after the idle timeout");
+            }
+            idle
+        });
+    }
+}
+
+fn entry(server: &Server, id: &str) -> Option<Arc<Entry>> {
+    let e = server
+        .tests
+        .lock()
+        .expect("the test table")
+        .get(id)
+        .cloned()?;
+    *e.last_call.lock().expect("the call clock") = Instant::now();
+    Some(e)
+}
+
+/// Runs `call` on test `id`'s session on the blocking pool: its answer, or
+/// 400 (bad input, the test runs on), or 500 (the plant failed or panicked:
+/// the test is stopped).
+async fn with_session<F>(server: Shared, id: String, call: F) -> Response
+where
+    F: FnOnce(&mut Session) -> Result<Answer, CallError> + Send + 'static,
+{
+    let Some(e) = entry(&server, &id) else {
+        return unknown_test(&id);
+    };
+    let result = tokio::task::spawn_blocking(move || {
+        let mut session = e
+            .session
+            .lock()
+            .map_err(|_| CallError::Plant("an earlier call panicked".into()))?;
+        call(&mut session)
+    })
+    .await;
+    let failure = match result {
+        Ok(Ok(a)) => return reply(StatusCode::OK, a.message, a.payload),
+        Ok(Err(CallError::BadInput(m))) => return bad_request(m),
+        Ok(Err(CallError::Plant(m))) => m,
+        Err(join) => format!("the plant panicked ({join})"),
+    };
+    server.tests.lock().expect("the test table").remove(&id);
+    tracing::warn!(id, failure, "a test ended");
+    reply(
+        StatusCode::INTERNAL_SERVER_ERROR,
+        format!("{failure}: the test `{id}` is stopped; select the test case again"),
+        Value::Null,
+    )
+}
+
+/// Reads a test's session without the plant: routes that only look.
+fn look(server: &Server, id: &str, f: impl FnOnce(&Session) -> Value) -> Response {
+    let Some(e) = entry(server, id) else {
+        return unknown_test(id);
+    };
+    let Ok(session) = e.session.lock() else {
+        return reply(
+            StatusCode::INTERNAL_SERVER_ERROR,
+            "the test failed",
+            Value::Null,
+        );
+    };
+    reply(StatusCode::OK, "", f(&session))
+}
+
+fn args(uri: &Uri, headers: &HeaderMap, body: &Bytes) -> Result<Args, Response> {
+    let content_type = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok());
+    Args::parse(uri.query(), content_type, body).map_err(bad_request)
+}
+
+async fn version() -> Response {
+    reply(
+        StatusCode::OK,
+        "",
+        json!({"version": concat!("fsid-", env!("CARGO_PKG_VERSION"))}),
+    )
+}
+
+async fn testcases(State(s): State<Shared>) -> Response {
+    let list: Vec<Value> = s
+        .cases
+        .values()
+        .map(|c| json!({"testcaseid": c.name, "description": c.description}))
+        .collect();
+    reply(StatusCode::OK, "", json!(list))
+}
+
+fn new_id(server: &Server) -> String {
+    let n = server.counter.fetch_add(1, Ordering::Relaxed);
+    let nanos = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_nanos() as u64)
+        .unwrap_or(0);
+    format!("{:016x}-{n}", nanos.rotate_left(17) ^ 0x9e37_79b9_7f4a_7c15)
+}
+
+async fn select(State(s): State<Shared>, Path(name): Path<String>) -> Response {
+    let Some(case) = s.cases.get(&name).cloned() else {
+        let known: Vec<&str> = s.cases.keys().map(String::as_str).collect();
+        return reply(
+            StatusCode::NOT_FOUND,
+            format!(
+                "unknown test case `{name}`: expected one of {}",
+                known.join(", ")
+            ),
+            Value::Null,
+        );
+    };
+    let mut tests = s.tests.lock().expect("the test table");
+    if tests.len() >= s.settings.max_tests {
+        return reply(
+            StatusCode::SERVICE_UNAVAILABLE,
+            format!(
+                "{} tests are running, the most this server takes (--max-tests): stop one (PUT /stop/{{testid}})",
+                tests.len()
+            ),
+            Value::Null,
+        );
+    }
+    let id = new_id(&s);
+    tests.insert(
+        id.clone(),
+        Arc::new(Entry {
+            session: Mutex::new(Session::new(case)),
+            last_call: Mutex::new(Instant::now()),
+        }),
+    );
+    reply(StatusCode::OK, "", json!({"testid": id}))
+}
+
+async fn stop(State(s): State<Shared>, Path(id): Path<String>) -> Response {
+    match s.tests.lock().expect("the test table").remove(&id) {
+        Some(_) => reply(StatusCode::OK, format!("test `{id}` stopped"), Value::Null),
+        None => unknown_test(&id),
+    }
+}
+
+async fn status(State(s): State<Shared>, Path(id): Path<String>) -> Response {
+    look(&s, &id, |_| json!("Running"))
+}
+
+async fn name(State(s): State<Shared>, Path(id): Path<String>) -> Response {
+    look(&s, &id, |x| json!({"name": x.case.name}))
+}
+
+async fn inputs(State(s): State<Shared>, Path(id): Path<String>) -> Response {
+    look(&s, &id, |x| points::inputs(&x.case))
+}
+
+async fn measurements(State(s): State<Shared>, Path(id): Path<String>) -> Response {
+    look(&s, &id, |x| points::measurements(&x.case))
+}
+
+async fn forecast_points(State(s): State<Shared>, Path(id): Path<String>) -> Response {
+    look(&s, &id, |x| points::forecast_points(&x.case))
+}
+
+async fn kpi(State(s): State<Shared>, Path(id): Path<String>) -> Response {
+    look(&s, &id, Session::kpi)
+}
+
+async fn get_step(State(s): State<Shared>, Path(id): Path<String>) -> Response {
+    look(&s, &id, |x| json!(x.step))
+}
+
+async fn get_scenario(State(s): State<Shared>, Path(id): Path<String>) -> Response {
+    look(&s, &id, |x| {
+        json!({
+            "electricity_price": x.scenario.name(),
+            "time_period": x.time_period,
+            "temperature_uncertainty": null,
+            "solar_uncertainty": null,
+            "seed": null,
+        })
+    })
+}
+
+/// Parses the arguments, then runs `call` with them on the session.
+async fn call_with<F>(
+    s: Shared,
+    id: String,
+    uri: Uri,
+    headers: HeaderMap,
+    body: Bytes,
+    call: F,
+) -> Response
+where
+    F: FnOnce(&mut Session, &Args) -> Result<Answer, CallError> + Send + 'static,
+{
+    let a = match args(&uri, &headers, &body) {
+        Ok(a) => a,
+        Err(r) => return r,
+    };
+    with_session(s, id, move |session| call(session, &a)).await
+}
+
+fn input(r: Result<f64, String>) -> Result<f64, CallError> {
+    r.map_err(CallError::BadInput)
+}
+
+async fn initialize(
+    State(s): State<Shared>,
+    Path(id): Path<String>,
+    uri: Uri,
+    headers: HeaderMap,
+    body: Bytes,
+) -> Response {
+    call_with(s, id, uri, headers, body, |session, a| {
+        let start = input(a.number("start_time", "seconds of the year"))?;
+        let warmup = input(a.number("warmup_period", "seconds"))?;
+        session.time_period = None;
+        session.initialize(start, warmup)
+    })
+    .await
+}
+
+async fn put_step(
+    State(s): State<Shared>,
+    Path(id): Path<String>,
+    uri: Uri,
+    headers: HeaderMap,
+    body: Bytes,
+) -> Response {
+    call_with(s, id, uri, headers, body, |session, a| {
+        let step = input(a.number("step", "a step in seconds"))?;
+        if !(step > 0.0 && step <= MAX_SPAN) {
+            return Err(CallError::BadInput(format!(
+                "step = {step}: expected more than 0 and at most {MAX_SPAN} s"
+            )));
+        }
+        session.step = step;
+        Ok(Answer::ok(json!({"step": step})))
+    })
+    .await
+}
+
+async fn put_scenario(
+    State(s): State<Shared>,
+    Path(id): Path<String>,
+    uri: Uri,
+    headers: HeaderMap,
+    body: Bytes,
+) -> Response {
+    call_with(s, id, uri, headers, body, scenario).await
+}
+
+fn scenario(session: &mut Session, a: &Args) -> Result<Answer, CallError> {
+    let text = |k: &str| a.optional_string(k).map_err(CallError::BadInput);
+    for key in ["temperature_uncertainty", "solar_uncertainty"] {
+        if let Some(v) = text(key)? {
+            return Err(CallError::BadInput(format!(
+                "{key} = `{v}`: fsid's server gives perfect forecasts only (leave it out or null)"
+            )));
+        }
+    }
+    let price = match text("electricity_price")? {
+        None => None,
+        Some(p) => Some(Scenario::parse(&p).ok_or_else(|| {
+            CallError::BadInput(format!(
+                "electricity_price = `{p}`: expected constant, dynamic or highly_dynamic"
+            ))
+        })?),
+    };
+    let period = text("time_period")?;
+    if let Some(p) = price {
+        session.scenario = p;
+    }
+    let mut payload = serde_json::Map::new();
+    payload.insert("electricity_price".into(), json!(session.scenario.name()));
+    if let Some(p) = period {
+        let answer = session.time_period(&p)?;
+        payload.insert("time_period".into(), answer.payload);
+    }
+    Ok(Answer::ok(Value::Object(payload)))
+}
+
+async fn advance(
+    State(s): State<Shared>,
+    Path(id): Path<String>,
+    uri: Uri,
+    headers: HeaderMap,
+    body: Bytes,
+) -> Response {
+    call_with(s, id, uri, headers, body, |session, a| {
+        let u = overrides(&session.case, a)?;
+        session.advance(&u)
+    })
+    .await
+}
+
+/// The heat per zone an advance call sets (`None`: the baseline), checked against the inputs' limits.
+fn overrides(case: &TestCase, a: &Args) -> Result<Vec<Option<f64>>, CallError> {
+    let bad = |m: String| Err(CallError::BadInput(m));
+    let known: Vec<String> = (0..case.zones.len())
+        .flat_map(|z| [case.input_u(z), case.input_activate(z)])
+        .collect();
+    if let Some(k) = a.0.keys().find(|k| !known.contains(k)) {
+        return bad(format!(
+            "unknown input `{k}`: expected the names of GET /inputs/{{testid}}"
+        ));
+    }
+    let mut u = Vec::with_capacity(case.zones.len());
+    for z in 0..case.zones.len() {
+        let (name_u, name_a) = (case.input_u(z), case.input_activate(z));
+        let activate = match a.0.get(&name_a) {
+            None | Some(Value::Null) => false,
+            Some(v) => match as_number(v) {
+                Some(x) if x == 0.0 || x == 1.0 => x == 1.0,
+                _ => return bad(format!("`{name_a}` = {v}: expected 0 or 1")),
+            },
+        };
+        if !activate {
+            u.push(None);
+            continue;
+        }
+        let value = a
+            .number(&name_u, "heat in W")
+            .map_err(CallError::BadInput)?;
+        if !(0.0..=case.heat_max).contains(&value) {
+            return bad(format!(
+                "`{name_u}` = {value}: out of its limits, expected 0 to {} W",
+                case.heat_max
+            ));
+        }
+        u.push(Some(value));
+    }
+    Ok(u)
+}
+
+async fn forecast(
+    State(s): State<Shared>,
+    Path(id): Path<String>,
+    uri: Uri,
+    headers: HeaderMap,
+    body: Bytes,
+) -> Response {
+    call_with(s, id, uri, headers, body, |session, a| {
+        let names = a.names("point_names").map_err(CallError::BadInput)?;
+        let horizon = input(a.number("horizon", "seconds"))?;
+        let interval = input(a.number("interval", "seconds"))?;
+        session.forecast(&names, horizon, interval)
+    })
+    .await
+}
+
+async fn results(
+    State(s): State<Shared>,
+    Path(id): Path<String>,
+    uri: Uri,
+    headers: HeaderMap,
+    body: Bytes,
+) -> Response {
+    call_with(s, id, uri, headers, body, |session, a| {
+        let names = a.names("point_names").map_err(CallError::BadInput)?;
+        let start = input(a.number("start_time", "seconds"))?;
+        let end = input(a.number("final_time", "seconds"))?;
+        session.results(&names, start, end)
+    })
+    .await
+}
+
+/// Binds `bind` and serves until the process ends; prints the address it serves on first.
+pub fn run(bind: SocketAddr, cases: Vec<TestCase>, settings: ServeSettings) -> std::io::Result<()> {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_io()
+        .enable_time()
+        .build()?;
+    runtime.block_on(async move {
+        let listener = TcpListener::bind(bind).await?;
+        println!("serving BOPTEST's API on http://{}", listener.local_addr()?);
+        serve(listener, cases, settings).await
+    })
+}

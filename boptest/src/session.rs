@@ -1,0 +1,356 @@
+//! One running test: its plant, clock, scenario and history, and what each
+//! of BOPTEST's calls does to them, without HTTP. The plant runs in steps of
+//! at most 60 s (the emulator's own); unactivated inputs follow the
+//! baseline thermostat, decided at every such step on the true zone
+//! temperatures; every step is kept, and the KPIs are integrated over them
+//! by `mpc`'s calculator (BOPTEST's definitions).
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use mpc::controller::Controller;
+use mpc::controllers::thermostat::Thermostat;
+use mpc::kpi::KpiCalculator;
+use mpc::plant::Plant;
+use serde_json::{json, Map, Value};
+
+use crate::points;
+use crate::price::Scenario;
+use crate::testcase::TestCase;
+
+/// The plant's internal step, s (the emulator's, and at most BOPTEST's 30 s sampling doubled).
+pub const SUBSTEP: f64 = 60.0;
+/// The longest step or warm-up one call may ask for, s: a year.
+pub const MAX_SPAN: f64 = 365.0 * 86_400.0;
+/// K at 0 degC: BOPTEST's temperatures are in kelvin.
+pub const KELVIN: f64 = 273.15;
+
+/// Why a call failed: bad input (400, the test runs on) or the plant (500, the test ends).
+#[derive(Debug, Clone, PartialEq)]
+pub enum CallError {
+    BadInput(String),
+    Plant(String),
+}
+
+/// What a call answers: a message (empty when all went well) and the payload.
+pub struct Answer {
+    pub message: String,
+    pub payload: Value,
+}
+
+impl Answer {
+    pub fn ok(payload: Value) -> Self {
+        Answer {
+            message: String::new(),
+            payload,
+        }
+    }
+}
+
+fn bad<T>(message: String) -> Result<T, CallError> {
+    Err(CallError::BadInput(message))
+}
+
+/// The history: one row per internal step, the point values at its end.
+struct History {
+    time: Vec<f64>,
+    /// Zone air temperatures, degC, `[step][zone]`.
+    temperature: Vec<Vec<f64>>,
+    /// Heat over the step that ends there, W.
+    heat: Vec<Vec<f64>>,
+    activated: Vec<Vec<bool>>,
+}
+
+impl History {
+    fn new(t: f64, y: Vec<f64>) -> Self {
+        let n = y.len();
+        History {
+            time: vec![t],
+            temperature: vec![y],
+            heat: vec![vec![0.0; n]],
+            activated: vec![vec![false; n]],
+        }
+    }
+}
+
+/// A running (or selected, not yet initialized) test.
+pub struct Session {
+    pub case: Arc<TestCase>,
+    plant: Option<Box<dyn Plant + Send>>,
+    thermostat: Thermostat,
+    pub step: f64,
+    pub scenario: Scenario,
+    pub time_period: Option<String>,
+    /// Where the time period ends, s; `None`: no end.
+    end: Option<f64>,
+    history: Option<History>,
+    /// Sum of (wall time between advance calls) / step, and their count.
+    time_ratio: (f64, usize),
+    last_answer: Option<Instant>,
+}
+
+impl Session {
+    pub fn new(case: Arc<TestCase>) -> Self {
+        let thermostat =
+            Thermostat::new(case.comfort.clone(), case.zones.len(), case.baseline_power);
+        Session {
+            step: case.step,
+            thermostat,
+            case,
+            plant: None,
+            scenario: Scenario::Constant,
+            time_period: None,
+            end: None,
+            history: None,
+            time_ratio: (0.0, 0),
+            last_answer: None,
+        }
+    }
+
+    fn plant_error(e: impl std::fmt::Display) -> CallError {
+        CallError::Plant(e.to_string())
+    }
+
+    /// Starts the plant at `start - warmup`, runs the baseline to `start`, forgets the history.
+    pub fn initialize(&mut self, start: f64, warmup: f64) -> Result<Answer, CallError> {
+        if !(start.is_finite() && start >= 0.0) {
+            return bad(format!("start_time = {start}: expected seconds >= 0"));
+        }
+        if !(warmup.is_finite() && (0.0..=MAX_SPAN).contains(&warmup)) {
+            return bad(format!(
+                "warmup_period = {warmup}: expected 0 to {MAX_SPAN} s"
+            ));
+        }
+        self.thermostat = Thermostat::new(
+            self.case.comfort.clone(),
+            self.case.zones.len(),
+            self.case.baseline_power,
+        );
+        let mut plant = (self.case.plant)(start - warmup);
+        let baseline = vec![None; self.case.zones.len()];
+        let steps = (warmup / SUBSTEP).ceil() as usize;
+        let dt = if steps > 0 {
+            warmup / steps as f64
+        } else {
+            0.0
+        };
+        for _ in 0..steps {
+            let y = plant.read().map_err(Self::plant_error)?;
+            let t = plant.time();
+            let heat = self.heat(t, &y, &baseline);
+            plant.advance(dt, &heat).map_err(Self::plant_error)?;
+        }
+        let y = plant.read().map_err(Self::plant_error)?;
+        self.history = Some(History::new(plant.time(), y));
+        self.plant = Some(plant);
+        self.end = None;
+        self.time_ratio = (0.0, 0);
+        self.last_answer = Some(Instant::now());
+        Ok(Answer::ok(self.now()))
+    }
+
+    /// Initializes at a time period of the test case, which then ends after its length.
+    pub fn time_period(&mut self, name: &str) -> Result<Answer, CallError> {
+        let Some(p) = self.case.time_periods.get(name).cloned() else {
+            let known: Vec<&str> = self.case.time_periods.keys().map(String::as_str).collect();
+            return bad(format!(
+                "time_period `{name}`: expected one of {}",
+                known.join(", ")
+            ));
+        };
+        let answer = self.initialize(p.start, p.warmup)?;
+        self.end = Some(p.start + p.length);
+        self.time_period = Some(name.to_string());
+        Ok(answer)
+    }
+
+    /// Heat per zone at `t`: the activated inputs, the thermostat's for the rest.
+    fn heat(&mut self, t: f64, y: &[f64], u: &[Option<f64>]) -> Vec<f64> {
+        let baseline = self
+            .thermostat
+            .control(t, y)
+            .expect("the thermostat does not fail");
+        u.iter()
+            .zip(baseline)
+            .map(|(u, b)| u.unwrap_or(b))
+            .collect()
+    }
+
+    fn running(&mut self) -> Result<(&mut Box<dyn Plant + Send>, &mut History), CallError> {
+        match (self.plant.as_mut(), self.history.as_mut()) {
+            (Some(p), Some(h)) => Ok((p, h)),
+            _ => bad("the test is not initialized: PUT /initialize/{testid} with start_time and warmup_period (or PUT /scenario/{testid} with time_period) first".into()),
+        }
+    }
+
+    /// Runs one step with `u` (`None`: the baseline) per zone; the measurements at its end.
+    pub fn advance(&mut self, u: &[Option<f64>]) -> Result<Answer, CallError> {
+        let step = self.step;
+        let started = Instant::now();
+        let (plant, _) = self.running()?;
+        let t_start = plant.time();
+        if let Some(end) = self.end {
+            if t_start >= end - 1e-6 {
+                return Ok(Answer {
+                    message: "the end of the test case's time period was reached".into(),
+                    payload: json!({}),
+                });
+            }
+        }
+        if let Some(last) = self.last_answer {
+            self.time_ratio.0 += started.duration_since(last).as_secs_f64() / step;
+            self.time_ratio.1 += 1;
+        }
+        let span = match self.end {
+            Some(end) => step.min(end - t_start),
+            None => step,
+        };
+        let n = (span / SUBSTEP).ceil().max(1.0) as usize;
+        let dt = span / n as f64;
+        let activated: Vec<bool> = u.iter().map(Option::is_some).collect();
+        for _ in 0..n {
+            let (plant, history) = self.running()?;
+            let t = plant.time();
+            let y = history
+                .temperature
+                .last()
+                .cloned()
+                .expect("history starts with a row");
+            let heat = self.heat(t, &y, u);
+            let (plant, history) = self.running()?;
+            plant.advance(dt, &heat).map_err(Self::plant_error)?;
+            let y1 = plant.read().map_err(Self::plant_error)?;
+            if y1.iter().any(|v| !v.is_finite()) {
+                return Err(CallError::Plant(format!(
+                    "the plant gave non-finite temperatures at t = {} s",
+                    plant.time()
+                )));
+            }
+            history.time.push(plant.time());
+            history.temperature.push(y1);
+            history.heat.push(heat);
+            history.activated.push(activated.clone());
+        }
+        self.last_answer = Some(Instant::now());
+        Ok(Answer::ok(self.now()))
+    }
+
+    /// The measurements and inputs at the end of the history.
+    fn now(&self) -> Value {
+        let h = self.history.as_ref().expect("called once initialized");
+        let i = h.time.len() - 1;
+        Value::Object(self.row(h, i))
+    }
+
+    fn row(&self, h: &History, i: usize) -> Map<String, Value> {
+        let case = &self.case;
+        let t = h.time[i];
+        let w = case.weather.at(t);
+        let mut m = Map::new();
+        m.insert("time".into(), json!(t));
+        for (z, zone) in case.zones.iter().enumerate() {
+            m.insert(
+                points::temperature(zone),
+                json!(h.temperature[i][z] + KELVIN),
+            );
+            m.insert(points::heat(zone), json!(h.heat[i][z]));
+            m.insert(case.input_u(z), json!(h.heat[i][z]));
+            m.insert(case.input_activate(z), json!(h.activated[i][z] as u8));
+        }
+        m.insert(points::DRY_BULB.into(), json!(w.dry_bulb + KELVIN));
+        m.insert(points::GLOBAL_HORIZONTAL.into(), json!(w.ghi));
+        m
+    }
+
+    /// The time the test is at, s.
+    pub fn time(&self) -> Option<f64> {
+        self.history.as_ref().and_then(|h| h.time.last().copied())
+    }
+
+    /// BOPTEST's KPIs over the history since initialize.
+    pub fn kpi(&self) -> Value {
+        let case = &self.case;
+        let Some(h) = &self.history else {
+            return points::kpis(None, 0.0);
+        };
+        let mut k = KpiCalculator::new(
+            case.comfort.clone(),
+            case.prices.price(self.scenario),
+            case.floor_area,
+            case.zones.clone(),
+            self.step,
+        );
+        for i in 1..h.time.len() {
+            k.add(
+                h.time[i - 1],
+                &h.temperature[i - 1],
+                h.time[i],
+                &h.temperature[i],
+                &h.heat[i],
+            );
+        }
+        let (sum, n) = self.time_ratio;
+        let time_rat = if n > 0 { sum / n as f64 } else { 0.0 };
+        points::kpis(Some(k.finish(0)), time_rat)
+    }
+
+    /// The trajectories of `names` between `start` and `end`, s (both included).
+    pub fn results(&self, names: &[String], start: f64, end: f64) -> Result<Answer, CallError> {
+        let Some(h) = &self.history else {
+            return bad("the test is not initialized: there are no results yet".into());
+        };
+        let first = h.time.partition_point(|&t| t < start);
+        let last = h.time.partition_point(|&t| t <= end);
+        let rows: Vec<Map<String, Value>> = (first..last).map(|i| self.row(h, i)).collect();
+        let mut payload = Map::new();
+        let mut wanted = vec!["time".to_string()];
+        wanted.extend(names.iter().cloned());
+        for name in &wanted {
+            if !rows.is_empty() && !rows[0].contains_key(name) {
+                return bad(format!(
+                    "point_names: `{name}` is not a measurement or input of this test case (GET /measurements, GET /inputs)"
+                ));
+            }
+            let column: Vec<Value> = rows.iter().map(|r| r[name].clone()).collect();
+            payload.insert(name.clone(), Value::Array(column));
+        }
+        Ok(Answer::ok(Value::Object(payload)))
+    }
+
+    /// The boundary conditions from now to `horizon` every `interval`, s: weather, comfort bounds, prices.
+    pub fn forecast(
+        &self,
+        names: &[String],
+        horizon: f64,
+        interval: f64,
+    ) -> Result<Answer, CallError> {
+        let Some(now) = self.time() else {
+            return bad("the test is not initialized: PUT /initialize/{testid} first".into());
+        };
+        if !(horizon.is_finite() && (0.0..=MAX_SPAN).contains(&horizon)) {
+            return bad(format!("horizon = {horizon}: expected 0 to {MAX_SPAN} s"));
+        }
+        if !(interval.is_finite() && interval > 0.0 && horizon / interval <= 1e5) {
+            return bad(format!(
+                "interval = {interval}: expected a positive number of seconds, at most 100000 per horizon"
+            ));
+        }
+        let n = (horizon / interval + 1e-9).floor() as usize;
+        let times: Vec<f64> = (0..=n).map(|k| now + k as f64 * interval).collect();
+        let mut payload = Map::new();
+        payload.insert("time".into(), json!(times));
+        for name in names {
+            let values: Option<Vec<f64>> = times
+                .iter()
+                .map(|&t| points::forecast_value(&self.case, name, t))
+                .collect();
+            let Some(values) = values else {
+                return bad(format!(
+                    "point_names: `{name}` is not a forecast point of this test case (GET /forecast_points)"
+                ));
+            };
+            payload.insert(name.clone(), json!(values));
+        }
+        Ok(Answer::ok(Value::Object(payload)))
+    }
+}

@@ -1,0 +1,345 @@
+//! The server over loopback, as a client meets it: the error cases leave
+//! the test running, a failing or panicking plant ends its own test only,
+//! the limits (tests at once, idle time, body size) hold.
+
+use std::net::SocketAddr;
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Duration;
+
+use boptest::{Defaults, ServeSettings, TestCase};
+use mpc::plant::{Plant, PlantError};
+use serde_json::{json, Value};
+
+fn defaults() -> Defaults {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    Defaults {
+        building: emulator::Building::read(&root.join("datasets/house.toml")).unwrap(),
+        weather: weather::Weather::read(&root.join("datasets/weather/Uccle.TMY")).unwrap(),
+    }
+}
+
+/// The house, whose plant fails (or panics) at its `after`-th advance.
+struct Breaking {
+    inner: Box<dyn Plant + Send>,
+    left: usize,
+    panic: bool,
+}
+
+impl Plant for Breaking {
+    fn outputs(&self) -> &[String] {
+        self.inner.outputs()
+    }
+    fn inputs(&self) -> &[String] {
+        self.inner.inputs()
+    }
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+    fn read(&mut self) -> Result<Vec<f64>, PlantError> {
+        self.inner.read()
+    }
+    fn advance(&mut self, interval: f64, inputs: &[f64]) -> Result<(), PlantError> {
+        if self.left == 0 {
+            if self.panic {
+                panic!("the test plant panics");
+            }
+            return Err(PlantError("the test plant fails".into()));
+        }
+        self.left -= 1;
+        self.inner.advance(interval, inputs)
+    }
+}
+
+fn breaking(house: &TestCase, name: &str, after: usize, panic: bool) -> TestCase {
+    let mut case = house.clone();
+    case.name = name.into();
+    let make = house.plant.clone();
+    case.plant = Arc::new(move |start| {
+        Box::new(Breaking {
+            inner: make(start),
+            left: after,
+            panic,
+        })
+    });
+    case
+}
+
+/// A server on a free loopback port, on its own runtime thread.
+fn start(settings: ServeSettings) -> String {
+    let d = defaults();
+    let house = TestCase::house(&d);
+    let cases = vec![
+        breaking(&house, "fails", 90, false),
+        breaking(&house, "panics", 90, true),
+        house,
+    ];
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let addr: SocketAddr = listener.local_addr().unwrap();
+    listener.set_nonblocking(true).unwrap();
+    std::thread::spawn(move || {
+        let rt = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()
+            .unwrap();
+        rt.block_on(async move {
+            let l = tokio::net::TcpListener::from_std(listener).unwrap();
+            boptest::serve(l, cases, settings).await.unwrap();
+        });
+    });
+    format!("http://{addr}")
+}
+
+fn agent() -> ureq::Agent {
+    ureq::Agent::config_builder()
+        .http_status_as_error(false)
+        .timeout_global(Some(Duration::from_secs(120)))
+        .build()
+        .into()
+}
+
+/// (HTTP status, the envelope) of a call; `body` None: no body.
+fn call(method: &str, url: &str, body: Option<Value>) -> (u16, Value) {
+    let a = agent();
+    let mut r = match (method, body) {
+        ("GET", _) => a.get(url).call(),
+        ("POST", Some(b)) => a.post(url).send_json(b),
+        ("POST", None) => a.post(url).send_empty(),
+        ("PUT", Some(b)) => a.put(url).send_json(b),
+        ("PUT", None) => a.put(url).send_empty(),
+        _ => unreachable!(),
+    }
+    .unwrap();
+    let status = r.status().as_u16();
+    let text = r.body_mut().read_to_string().unwrap();
+    (
+        status,
+        serde_json::from_str(&text).unwrap_or(Value::String(text)),
+    )
+}
+
+fn select(url: &str, case: &str) -> String {
+    let (s, b) = call("POST", &format!("{url}/testcases/{case}/select"), None);
+    assert_eq!(s, 200, "{b}");
+    b["payload"]["testid"].as_str().unwrap().to_string()
+}
+
+fn initialize(url: &str, id: &str) -> Value {
+    let (s, b) = call(
+        "PUT",
+        &format!("{url}/initialize/{id}"),
+        Some(json!({"start_time": 864000, "warmup_period": 0})),
+    );
+    assert_eq!(s, 200, "{b}");
+    b["payload"].clone()
+}
+
+/// 400 with BOPTEST's envelope and a message containing `says`.
+fn refused(r: (u16, Value), says: &str) {
+    let (s, b) = r;
+    assert_eq!(s, 400, "{b}");
+    assert_eq!(b["status"], 400);
+    let m = b["message"].as_str().unwrap();
+    assert!(m.contains(says), "`{m}` should say `{says}`");
+}
+
+#[test]
+fn bad_requests_get_400_and_the_test_runs_on() {
+    let url = start(ServeSettings::default());
+    let id = select(&url, "fsid_house");
+    refused(
+        call("GET", &format!("{url}/kpi/nosuchtest"), None),
+        "unknown testid `nosuchtest`",
+    );
+    let adv = format!("{url}/advance/{id}");
+    refused(call("POST", &adv, Some(json!({}))), "not initialized");
+    let init = format!("{url}/initialize/{id}");
+    refused(
+        call("PUT", &init, Some(json!({"start_time": 0}))),
+        "missing argument `warmup_period`",
+    );
+    refused(
+        call(
+            "PUT",
+            &init,
+            Some(json!({"start_time": "noon", "warmup_period": 0})),
+        ),
+        "`start_time` = \"noon\": expected",
+    );
+    refused(
+        call(
+            "PUT",
+            &init,
+            Some(json!({"start_time": -5, "warmup_period": 0})),
+        ),
+        "start_time = -5",
+    );
+    refused(
+        call("PUT", &format!("{url}/step/{id}"), Some(json!({"step": 0}))),
+        "step = 0",
+    );
+    let y0 = initialize(&url, &id);
+    assert_eq!(y0["time"], 864000.0);
+    refused(
+        call(
+            "POST",
+            &adv,
+            Some(json!({"oveHeaZon_living_u": 2500, "oveHeaZon_living_activate": 1})),
+        ),
+        "`oveHeaZon_living_u` = 2500: out of its limits, expected 0 to 2000 W",
+    );
+    refused(
+        call("POST", &adv, Some(json!({"oveHeaZon_living_activate": 1}))),
+        "missing argument `oveHeaZon_living_u`",
+    );
+    refused(
+        call("POST", &adv, Some(json!({"oveHeaZon_attic_u": 1}))),
+        "unknown input `oveHeaZon_attic_u`",
+    );
+    refused(
+        call(
+            "PUT",
+            &format!("{url}/scenario/{id}"),
+            Some(json!({"electricity_price": "free"})),
+        ),
+        "electricity_price = `free`: expected constant, dynamic or highly_dynamic",
+    );
+    refused(
+        call(
+            "PUT",
+            &format!("{url}/forecast/{id}"),
+            Some(json!({"point_names": ["Nope"], "horizon": 3600, "interval": 600})),
+        ),
+        "`Nope` is not a forecast point",
+    );
+    // Still the same test, still where it was: an hour further after one good call.
+    let (s, b) = call(
+        "POST",
+        &adv,
+        Some(json!({"oveHeaZon_living_u": 1500, "oveHeaZon_living_activate": 1})),
+    );
+    assert_eq!(s, 200, "{b}");
+    assert_eq!(b["payload"]["time"], 864000.0 + 3600.0);
+    assert_eq!(b["payload"]["oveHeaZon_living_u"], 1500.0);
+    assert_eq!(b["payload"]["oveHeaZon_living_activate"], 1);
+    assert_eq!(b["payload"]["oveHeaZon_kitchen_activate"], 0);
+    let (s, b) = call("POST", &format!("{url}/testcases/nope/select"), None);
+    assert_eq!(s, 404, "{b}");
+}
+
+#[test]
+fn a_plant_that_fails_or_panics_ends_its_own_test_only() {
+    let url = start(ServeSettings::default());
+    let good = select(&url, "fsid_house");
+    initialize(&url, &good);
+    for case in ["fails", "panics"] {
+        let id = select(&url, case);
+        initialize(&url, &id);
+        // 90 one-minute steps are fine; the second hour breaks.
+        let adv = format!("{url}/advance/{id}");
+        assert_eq!(call("POST", &adv, None).0, 200);
+        let (s, b) = call("POST", &adv, None);
+        assert_eq!(s, 500, "{b}");
+        assert_eq!(b["status"], 500);
+        assert!(b["message"].as_str().unwrap().contains("is stopped"), "{b}");
+        refused(
+            call("GET", &format!("{url}/status/{id}"), None),
+            "unknown testid",
+        );
+    }
+    let (s, b) = call("POST", &format!("{url}/advance/{good}"), None);
+    assert_eq!(s, 200, "the other test runs on: {b}");
+}
+
+#[test]
+fn limits_on_tests_idle_time_and_bodies() {
+    let url = start(ServeSettings {
+        max_tests: 2,
+        idle_timeout: Duration::from_millis(300),
+        body_limit: 1024,
+    });
+    let a = select(&url, "fsid_house");
+    let _b = select(&url, "fsid_house");
+    let (s, b) = call("POST", &format!("{url}/testcases/fsid_house/select"), None);
+    assert_eq!(s, 503, "{b}");
+    assert!(
+        b["message"].as_str().unwrap().contains("--max-tests"),
+        "{b}"
+    );
+    let big = json!({"point_names": vec!["TDryBul"; 200], "horizon": 0, "interval": 1});
+    let (s, _) = call("PUT", &format!("{url}/forecast/{a}"), Some(big));
+    assert_eq!(s, 413, "a body over the limit");
+    // Every call touches its test, so look only once, after the timeout and a sweep.
+    std::thread::sleep(Duration::from_millis(1500));
+    refused(
+        call("GET", &format!("{url}/status/{a}"), None),
+        "unknown testid",
+    );
+    select(&url, "fsid_house");
+}
+
+#[test]
+fn scenario_time_periods_start_and_end_the_test() {
+    let url = start(ServeSettings::default());
+    let id = select(&url, "fsid_house");
+    let (s, b) = call(
+        "PUT",
+        &format!("{url}/scenario/{id}"),
+        Some(json!({"time_period": "peak_heat_day", "electricity_price": "highly_dynamic"})),
+    );
+    assert_eq!(s, 200, "{b}");
+    assert_eq!(b["payload"]["time_period"]["time"], 345600.0);
+    let (_, b) = call("GET", &format!("{url}/scenario/{id}"), None);
+    assert_eq!(b["payload"]["electricity_price"], "highly_dynamic");
+    assert_eq!(b["payload"]["time_period"], "peak_heat_day");
+    // Unactivated all the way: the baseline thermostat heats.
+    call(
+        "PUT",
+        &format!("{url}/step/{id}"),
+        Some(json!({"step": 86400 * 7})),
+    );
+    let (s, b) = call("POST", &format!("{url}/advance/{id}"), None);
+    assert_eq!(s, 200, "{b}");
+    let (s, b) = call("POST", &format!("{url}/advance/{id}"), None);
+    assert_eq!(s, 200, "{b}");
+    assert_eq!(b["payload"]["time"], 345600.0 + 14.0 * 86400.0);
+    let (s, b) = call("POST", &format!("{url}/advance/{id}"), None);
+    assert_eq!(s, 200, "{b}");
+    assert!(
+        b["message"]
+            .as_str()
+            .unwrap()
+            .contains("end of the test case's time period"),
+        "{b}"
+    );
+    assert_eq!(b["payload"], json!({}));
+    let (_, k) = call("GET", &format!("{url}/kpi/{id}"), None);
+    assert!(
+        k["payload"]["ener_tot"].as_f64().unwrap() > 1.0,
+        "the baseline heated: {k}"
+    );
+    assert!(k["payload"]["idis_tot"].is_null());
+}
+
+/// The peak heat period is around the coldest day of the weather, as its file says.
+#[test]
+fn the_peak_heat_day_is_the_coldest() {
+    let d = defaults();
+    let case = TestCase::house(&d);
+    let mean = |day: usize| -> f64 {
+        (0..24)
+            .map(|h| d.weather.at((day * 24 + h) as f64 * 3600.0).dry_bulb)
+            .sum::<f64>()
+            / 24.0
+    };
+    let coldest = (0..365)
+        .min_by(|&a, &b| mean(a).total_cmp(&mean(b)))
+        .unwrap();
+    let p = &case.time_periods["peak_heat_day"];
+    assert_eq!(
+        p.start,
+        (coldest as f64 - 7.0) * 86400.0,
+        "coldest day {coldest}"
+    );
+}
