@@ -2,9 +2,11 @@
 //! plants. [`testcase`] reads what a test case is, [`session`] runs one test
 //! (plant, baseline, history, KPIs by `mpc`'s calculator), [`server`] puts
 //! BOPTEST's routes over them with axum, [`points`] names the points as
-//! BOPTEST does and [`price`] holds the three price scenarios.
+//! BOPTEST does and [`price`] holds the three price scenarios. The other way
+//! round, [`client`] is a BOPTEST test case over HTTP as an `mpc` plant.
 
 pub mod args;
+pub mod client;
 pub mod points;
 pub mod price;
 pub mod server;

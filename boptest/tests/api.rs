@@ -2,22 +2,15 @@
 //! the test running, a failing or panicking plant ends its own test only,
 //! the limits (tests at once, idle time, body size) hold.
 
-use std::net::SocketAddr;
-use std::path::Path;
+mod common;
+
 use std::sync::Arc;
 use std::time::Duration;
 
-use boptest::{Defaults, ServeSettings, TestCase};
+use boptest::{ServeSettings, TestCase};
+use common::defaults;
 use mpc::plant::{Plant, PlantError};
 use serde_json::{json, Value};
-
-fn defaults() -> Defaults {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    Defaults {
-        building: emulator::Building::read(&root.join("datasets/house.toml")).unwrap(),
-        weather: weather::Weather::read(&root.join("datasets/weather/Uccle.TMY")).unwrap(),
-    }
-}
 
 /// The house, whose plant fails (or panics) at its `after`-th advance.
 struct Breaking {
@@ -65,30 +58,14 @@ fn breaking(house: &TestCase, name: &str, after: usize, panic: bool) -> TestCase
     case
 }
 
-/// A server on a free loopback port, on its own runtime thread.
 fn start(settings: ServeSettings) -> String {
-    let d = defaults();
-    let house = TestCase::house(&d);
+    let house = TestCase::house(&defaults());
     let cases = vec![
         breaking(&house, "fails", 90, false),
         breaking(&house, "panics", 90, true),
         house,
     ];
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr: SocketAddr = listener.local_addr().unwrap();
-    listener.set_nonblocking(true).unwrap();
-    std::thread::spawn(move || {
-        let rt = tokio::runtime::Builder::new_multi_thread()
-            .worker_threads(2)
-            .enable_all()
-            .build()
-            .unwrap();
-        rt.block_on(async move {
-            let l = tokio::net::TcpListener::from_std(listener).unwrap();
-            boptest::serve(l, cases, settings).await.unwrap();
-        });
-    });
-    format!("http://{addr}")
+    common::start(cases, settings)
 }
 
 fn agent() -> ureq::Agent {

@@ -1,0 +1,167 @@
+//! The other way round: a test case behind BOPTEST's API (BOPTEST's own
+//! containers or `fsid serve`) as an `mpc` plant. `T_<zone>` outputs are
+//! measurement points (K, read as degC), `Q_<zone>` inputs are input points
+//! `..._u` (W), always activated; the plant's time is the test's. The test
+//! is selected and initialized (no warm-up: the caller warms up, as for any
+//! plant) when the plant is made, and stopped when it is dropped.
+
+use std::time::Duration;
+
+use mpc::plant::{Plant, PlantError};
+use serde_json::{json, Map, Value};
+
+use crate::session::KELVIN;
+
+/// The longest a call may take, s: a long step of a Modelica test case is slow.
+const TIMEOUT: Duration = Duration::from_secs(600);
+
+pub struct BoptestPlant {
+    agent: ureq::Agent,
+    url: String,
+    testid: String,
+    outputs: Vec<String>,
+    inputs: Vec<String>,
+    /// The measurement point of each output, the input point of each input.
+    output_points: Vec<String>,
+    input_points: Vec<String>,
+    step: f64,
+    time: f64,
+    last: Vec<f64>,
+}
+
+fn error(what: &str, e: impl std::fmt::Display) -> PlantError {
+    PlantError(format!("BOPTEST {what}: {e}"))
+}
+
+impl BoptestPlant {
+    /// Selects `testcase` at `url` (such as `http://127.0.0.1:5000`) and initializes it at `start`, s.
+    /// `outputs` and `inputs` are (fsid name, BOPTEST point) pairs.
+    pub fn new(
+        url: &str,
+        testcase: &str,
+        outputs: Vec<(String, String)>,
+        inputs: Vec<(String, String)>,
+        start: f64,
+    ) -> Result<Self, PlantError> {
+        let agent: ureq::Agent = ureq::Agent::config_builder()
+            .http_status_as_error(false)
+            .timeout_global(Some(TIMEOUT))
+            .build()
+            .into();
+        let url = url.trim_end_matches('/').to_string();
+        let mut plant = BoptestPlant {
+            testid: String::new(),
+            outputs: outputs.iter().map(|(n, _)| n.clone()).collect(),
+            output_points: outputs.into_iter().map(|(_, p)| p).collect(),
+            inputs: inputs.iter().map(|(n, _)| n.clone()).collect(),
+            input_points: inputs.into_iter().map(|(_, p)| p).collect(),
+            agent,
+            url,
+            step: f64::NAN,
+            time: start,
+            last: Vec::new(),
+        };
+        let selected = plant.call("POST", &format!("/testcases/{testcase}/select"), None)?;
+        plant.testid = selected["testid"]
+            .as_str()
+            .ok_or_else(|| error("select", format!("no testid in {selected}")))?
+            .to_string();
+        let y = plant.call(
+            "PUT",
+            &format!("/initialize/{}", plant.testid),
+            Some(json!({"start_time": start, "warmup_period": 0})),
+        )?;
+        plant.take(&y)?;
+        Ok(plant)
+    }
+
+    /// One call; its payload, or the server's message as the error.
+    fn call(&self, method: &str, path: &str, body: Option<Value>) -> Result<Value, PlantError> {
+        let url = format!("{}{path}", self.url);
+        let response = match (method, body) {
+            ("GET", _) => self.agent.get(&url).call(),
+            ("POST", None) => self.agent.post(&url).send_empty(),
+            ("POST", Some(b)) => self.agent.post(&url).send_json(b),
+            ("PUT", None) => self.agent.put(&url).send_empty(),
+            ("PUT", Some(b)) => self.agent.put(&url).send_json(b),
+            _ => unreachable!("the methods BOPTEST uses"),
+        };
+        let mut response = response.map_err(|e| error(path, e))?;
+        let status = response.status().as_u16();
+        let text = response
+            .body_mut()
+            .read_to_string()
+            .map_err(|e| error(path, e))?;
+        let body: Value = serde_json::from_str(&text)
+            .map_err(|_| error(path, format!("HTTP {status}, not JSON: {text}")))?;
+        if status != 200 {
+            return Err(error(path, format!("HTTP {status}: {}", body["message"])));
+        }
+        Ok(body["payload"].clone())
+    }
+
+    /// The outputs and the time from a measurement payload.
+    fn take(&mut self, y: &Value) -> Result<(), PlantError> {
+        self.time = y["time"]
+            .as_f64()
+            .ok_or_else(|| error("measurements", format!("no time in {y}")))?;
+        self.last = self
+            .output_points
+            .iter()
+            .map(|p| {
+                y[p].as_f64()
+                    .map(|k| k - KELVIN)
+                    .ok_or_else(|| error("measurements", format!("no point `{p}`")))
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(())
+    }
+
+    /// The test's KPIs as BOPTEST computes them.
+    pub fn kpi(&self) -> Result<Value, PlantError> {
+        self.call("GET", &format!("/kpi/{}", self.testid), None)
+    }
+}
+
+impl Plant for BoptestPlant {
+    fn outputs(&self) -> &[String] {
+        &self.outputs
+    }
+
+    fn inputs(&self) -> &[String] {
+        &self.inputs
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn read(&mut self) -> Result<Vec<f64>, PlantError> {
+        Ok(self.last.clone())
+    }
+
+    fn advance(&mut self, interval: f64, inputs: &[f64]) -> Result<(), PlantError> {
+        if interval != self.step {
+            let path = format!("/step/{}", self.testid);
+            self.call("PUT", &path, Some(json!({"step": interval})))?;
+            self.step = interval;
+        }
+        let mut u = Map::new();
+        for (point, value) in self.input_points.iter().zip(inputs) {
+            let base = point.strip_suffix("_u").unwrap_or(point);
+            u.insert(point.clone(), json!(value));
+            u.insert(format!("{base}_activate"), json!(1));
+        }
+        let path = format!("/advance/{}", self.testid);
+        let y = self.call("POST", &path, Some(Value::Object(u)))?;
+        self.take(&y)
+    }
+}
+
+impl Drop for BoptestPlant {
+    fn drop(&mut self) {
+        if !self.testid.is_empty() {
+            let _ = self.call("PUT", &format!("/stop/{}", self.testid), None);
+        }
+    }
+}
