@@ -14,6 +14,7 @@ mod plant;
 mod plots;
 mod progress;
 mod report;
+mod serve;
 mod table;
 mod validate;
 
@@ -65,6 +66,9 @@ enum Command {
     /// Run the model as an MPC against the emulator, closed loop: KPIs, table, plots.
     #[command(name = "deploy-mpc", after_help = DEPLOY_EXAMPLES)]
     DeployMpc(DeployCli),
+    /// Serve fsid's plants as BOPTEST test cases behind BOPTEST's REST API.
+    #[command(after_help = SERVE_EXAMPLES)]
+    Serve(ServeCli),
     /// fsid's own worker process for an FMU (see fmi::worker); not for users.
     #[command(name = "fmu-worker", hide = true)]
     FmuWorker,
@@ -89,6 +93,32 @@ Examples:
   fsid deploy-mpc model.json --baseline
   fsid deploy-mpc model.json --start 01-08 --days 14 --out jan/
   fsid deploy-mpc model.json --comfort office.toml --price tariff.csv --horizon 48";
+
+const SERVE_EXAMPLES: &str = "\
+The built-in test case `fsid_house` is the nine-zone house on the Uccle TMY:
+inputs oveHeaZon_<zone>_u (W) with oveHeaZon_<zone>_activate (0: the baseline
+thermostat), measurements reaTZon_<zone>_y (K), reaQHea_<zone>_y (W). Any
+*.toml in --testcases adds a test case (see boptest/testcases/house.toml).
+
+Examples:
+  fsid serve
+  fsid serve --bind 127.0.0.1:0 --testcases cases/ --max-tests 16";
+
+#[derive(Args)]
+struct ServeCli {
+    /// Address to listen on (port 0: any free port; the address is printed).
+    #[arg(long, default_value = "127.0.0.1:5000")]
+    bind: std::net::SocketAddr,
+    /// A folder of test case files (*.toml) beside the built-in one.
+    #[arg(long, value_name = "DIR")]
+    testcases: Option<PathBuf>,
+    /// Tests running at once, at most.
+    #[arg(long, default_value_t = boptest::ServeSettings::default().max_tests)]
+    max_tests: usize,
+    /// A test no call touched for this long is stopped, s.
+    #[arg(long, default_value_t = boptest::ServeSettings::default().idle_timeout.as_secs_f64())]
+    idle_timeout: f64,
+}
 
 #[derive(Args)]
 struct DemoCli {
@@ -569,6 +599,12 @@ fn run(cli: Cli) -> Result<()> {
             quiet: cli.quiet,
         })
         .map(|_| ()),
+        Command::Serve(x) => serve::run(serve::ServeArgs {
+            bind: x.bind,
+            testcases: x.testcases,
+            max_tests: x.max_tests,
+            idle_timeout: x.idle_timeout,
+        }),
         Command::FmuWorker => fmi::worker::serve_stdio().map_err(|e| anyhow!("fmu-worker: {e}")),
         Command::Demo(d) => demo::run(demo::DemoArgs {
             quick: d.quick,

@@ -1,8 +1,9 @@
 //! Where the plant comes from, for `excite` and `deploy-mpc`: fsid's
 //! emulator in process (`--plant emulator`, the built-in house or
 //! `--building`), an FMI 2.0 FMU (`--plant fmu:PATH.fmu` with
-//! `--plant-map MAP.toml`), or Dymola (`--plant dymola` with a plant map
-//! that has a `[dymola]` table).
+//! `--plant-map MAP.toml`), Dymola (`--plant dymola` with a plant map
+//! that has a `[dymola]` table), or a BOPTEST test case over HTTP
+//! (`--plant boptest:URL/TESTCASE` with a plant map naming its points).
 
 use std::path::PathBuf;
 
@@ -16,8 +17,16 @@ use weather::Weather;
 /// Where the plant comes from.
 pub enum PlantKind {
     Emulator(emulator::Building),
-    Fmu { path: PathBuf, map: PlantMap },
+    Fmu {
+        path: PathBuf,
+        map: PlantMap,
+    },
     Dymola(PlantMap),
+    Boptest {
+        url: String,
+        testcase: String,
+        map: PlantMap,
+    },
 }
 
 impl PlantKind {
@@ -44,9 +53,22 @@ impl PlantKind {
             }
             return Ok(PlantKind::Dymola(map));
         }
+        if let Some(rest) = plant.strip_prefix("boptest:") {
+            let Some((url, testcase)) = rest
+                .rsplit_once('/')
+                .filter(|(u, t)| u.starts_with("http://") && !t.is_empty())
+            else {
+                bail!("--plant {plant}: expected boptest:http://HOST:PORT/TESTCASE");
+            };
+            return Ok(PlantKind::Boptest {
+                url: url.to_string(),
+                testcase: testcase.to_string(),
+                map: read_map()?,
+            });
+        }
         let Some(path) = plant.strip_prefix("fmu:") else {
             bail!(
-                "--plant {}: expected `emulator`, `fmu:PATH.fmu` or `dymola`",
+                "--plant {}: expected `emulator`, `fmu:PATH.fmu`, `dymola` or `boptest:URL/TESTCASE`",
                 plant
             );
         };
@@ -60,7 +82,9 @@ impl PlantKind {
     pub fn zones(&self) -> Result<Vec<String>> {
         match self {
             PlantKind::Emulator(b) => Ok(b.zones.iter().map(|z| z.name.clone()).collect()),
-            PlantKind::Fmu { map, .. } | PlantKind::Dymola(map) => {
+            PlantKind::Fmu { map, .. }
+            | PlantKind::Dymola(map)
+            | PlantKind::Boptest { map, .. } => {
                 let strip = |names: Vec<&String>, prefix: &str| -> Result<Vec<String>> {
                     names
                         .iter()
@@ -94,7 +118,9 @@ impl PlantKind {
     pub fn floor_area(&self) -> f64 {
         match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).sum(),
-            PlantKind::Fmu { map, .. } | PlantKind::Dymola(map) => map.floor_area,
+            PlantKind::Fmu { map, .. }
+            | PlantKind::Dymola(map)
+            | PlantKind::Boptest { map, .. } => map.floor_area,
         }
     }
 
@@ -103,7 +129,9 @@ impl PlantKind {
     pub fn floor_areas(&self) -> Result<Vec<f64>> {
         Ok(match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).collect(),
-            PlantKind::Fmu { map, .. } | PlantKind::Dymola(map) => {
+            PlantKind::Fmu { map, .. }
+            | PlantKind::Dymola(map)
+            | PlantKind::Boptest { map, .. } => {
                 let zones = self.zones()?;
                 if map.zone_areas.is_empty() {
                     vec![map.floor_area / zones.len() as f64; zones.len()]
@@ -136,6 +164,22 @@ impl PlantKind {
             }
             PlantKind::Dymola(map) => {
                 Box::new(DymolaPlant::new(map, start).map_err(|e| anyhow!(e))?)
+            }
+            // The test case starts from its own initial state, not `initial`.
+            PlantKind::Boptest { url, testcase, map } => {
+                let pairs = |m: &std::collections::BTreeMap<String, String>| {
+                    m.iter().map(|(k, v)| (k.clone(), v.clone())).collect()
+                };
+                Box::new(
+                    boptest::client::BoptestPlant::new(
+                        url,
+                        testcase,
+                        pairs(&map.outputs),
+                        pairs(&map.inputs),
+                        start,
+                    )
+                    .map_err(|e| anyhow!(e))?,
+                )
             }
         })
     }

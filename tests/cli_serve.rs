@@ -1,0 +1,331 @@
+//! `fsid serve` as BOPTEST's users meet it: started on a free loopback
+//! port, driven by a Python client written as BOPTEST's examples are
+//! (`scripts/boptest_client.py`, with `requests`), whose KPIs and
+//! measurements must equal an in-process run of the same plant with the
+//! same inputs (mpc's closed loop, not the server's code).
+
+mod common;
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use boptest::price::Scenario;
+use boptest::{Defaults, TestCase};
+use mpc::comfort::ComfortSchedule;
+use mpc::controller::{Controller, ControllerError};
+use mpc::controllers::thermostat::Thermostat;
+use mpc::kpi::KpiCalculator;
+use mpc::plant::Plant;
+use mpc::plants::emulator::EmulatorPlant;
+use mpc::simulation::{Simulation, SimulationSettings};
+use serde_json::Value;
+
+/// `fsid serve` on a free port, killed when dropped.
+struct Server {
+    child: Child,
+    url: String,
+}
+
+impl Server {
+    fn start() -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_fsid"))
+            .args(["serve", "--bind", "127.0.0.1:0"])
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("fsid serve starts");
+        let stdout = child.stdout.take().unwrap();
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || {
+            let mut line = String::new();
+            let _ = BufReader::new(stdout).read_line(&mut line);
+            let _ = tx.send(line);
+        });
+        let line = rx
+            .recv_timeout(Duration::from_secs(60))
+            .expect("fsid serve prints its address within a minute");
+        let url = line
+            .trim()
+            .rsplit(' ')
+            .next()
+            .filter(|u| u.starts_with("http://"))
+            .unwrap_or_else(|| panic!("no address in `{line}`"))
+            .to_string();
+        Server { child, url }
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The client's inputs again, one row per step.
+struct Replay {
+    u: Vec<Vec<f64>>,
+    k: usize,
+}
+
+impl Controller for Replay {
+    fn control(&mut self, _t: f64, _measured: &[f64]) -> Result<Vec<f64>, ControllerError> {
+        self.k += 1;
+        Ok(self.u[self.k - 1].clone())
+    }
+}
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn house() -> TestCase {
+    TestCase::house(&Defaults {
+        building: emulator::Building::read(&root().join("datasets/house.toml")).unwrap(),
+        weather: weather::Weather::read(&root().join("datasets/weather/Uccle.TMY")).unwrap(),
+    })
+}
+
+fn settings(end: f64, step: f64) -> SimulationSettings {
+    SimulationSettings {
+        end,
+        step,
+        substep: 60.0,
+        noise: 0.0,
+        seed: 1,
+    }
+}
+
+/// The client's run in process: the baseline thermostat at every minute of
+/// the warm-up, then the client's heat held over each step.
+fn in_process(case: &TestCase, run: &Value) -> (mpc::kpi::Kpis, Vec<f64>) {
+    let (start, warmup, step) = (
+        run["start"].as_f64().unwrap(),
+        run["warmup"].as_f64().unwrap(),
+        run["step"].as_f64().unwrap(),
+    );
+    // The client's rows are in its own zone order (the JSON object's); the plant's is the house's.
+    let sent: Vec<Vec<f64>> = serde_json::from_value(run["u"].clone()).unwrap();
+    let order: Vec<String> = serde_json::from_value(run["zones"].clone()).unwrap();
+    let column = |zone: &String| order.iter().position(|z| z == zone).unwrap();
+    let u: Vec<Vec<f64>> = sent
+        .iter()
+        .map(|row| case.zones.iter().map(|z| row[column(z)]).collect())
+        .collect();
+    let n = case.zones.len();
+    let building = emulator::Building::read(&root().join("datasets/house.toml")).unwrap();
+    let plant = EmulatorPlant::new(building, case.weather.clone(), start - warmup, case.initial);
+    let kpis = |price| {
+        KpiCalculator::new(
+            ComfortSchedule::default(),
+            price,
+            case.floor_area,
+            case.zones.clone(),
+            step,
+        )
+    };
+    let thermostat = Thermostat::new(ComfortSchedule::default(), n, case.baseline_power);
+    let mut warm = Simulation::new(
+        plant,
+        thermostat,
+        settings(start, 60.0),
+        kpis(mpc::price::Price::Constant(0.0)),
+    );
+    warm.run(&mut || {});
+    let end = start + u.len() as f64 * step;
+    let price = case
+        .prices
+        .price(Scenario::parse(run["scenario"].as_str().unwrap()).unwrap());
+    let mut sim = Simulation::new(
+        warm.plant,
+        Replay { u, k: 0 },
+        settings(end, step),
+        kpis(price),
+    );
+    let outcome = sim.run(&mut || {});
+    assert_eq!(outcome.stop, mpc::simulation::Stop::Finished);
+    (outcome.kpis, sim.plant.read().unwrap())
+}
+
+fn close(a: f64, b: f64, what: &str) {
+    assert!(
+        (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+        "{what}: served {a}, in process {b}"
+    );
+}
+
+#[test]
+fn a_boptest_client_runs_a_controller_and_the_kpis_agree_with_an_in_process_run() {
+    let check = Command::new("python3")
+        .args(["-c", "import requests"])
+        .output();
+    assert!(
+        check.is_ok_and(|o| o.status.success()),
+        "this test needs Python 3 with `requests` (.ci/run installs it: pip install requests)"
+    );
+    let server = Server::start();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.json");
+    let client = Command::new("python3")
+        .arg(root().join("scripts/boptest_client.py"))
+        .args([server.url.as_str(), "fsid_house"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        client.status.success(),
+        "{}",
+        String::from_utf8_lossy(&client.stderr)
+    );
+    let run: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+
+    let case = house();
+    let (kpis, y) = in_process(&case, &run);
+    let served = &run["kpi"];
+    close(
+        served["tdis_tot"].as_f64().unwrap(),
+        kpis.tdis_tot,
+        "tdis_tot",
+    );
+    close(
+        served["ener_tot"].as_f64().unwrap(),
+        kpis.ener_tot,
+        "ener_tot",
+    );
+    close(
+        served["cost_tot"].as_f64().unwrap(),
+        kpis.cost_tot,
+        "cost_tot",
+    );
+    assert!(
+        kpis.tdis_tot > 0.0 && kpis.ener_tot > 0.0,
+        "{kpis:?}: a run that tests something"
+    );
+    let time_rat = served["time_rat"].as_f64().unwrap();
+    assert!(
+        time_rat > 0.0 && time_rat < 0.01,
+        "time_rat {time_rat}: the client's own time per hour step"
+    );
+    for (z, zone) in case.zones.iter().enumerate() {
+        let served = run["final"][format!("reaTZon_{zone}_y")].as_f64().unwrap();
+        close(served, y[z] + 273.15, &format!("T_{zone}"));
+    }
+    // The results are every minute of the run, ending at the final measurement
+    // (of the zone the client asked for: its first).
+    let first = run["zones"][0].as_str().unwrap();
+    let z = case.zones.iter().position(|z| z == first).unwrap();
+    let trajectory = run["results"][format!("reaTZon_{first}_y")]
+        .as_array()
+        .unwrap();
+    assert_eq!(trajectory.len(), 48 * 60 + 1);
+    close(
+        trajectory.last().unwrap().as_f64().unwrap(),
+        y[z] + 273.15,
+        "the results' last temperature",
+    );
+}
+
+#[test]
+fn a_bad_command_line_exits_2_and_a_bad_testcase_folder_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = common::fsid(&["serve", "--bind", "localhost:five"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    let out = common::fsid(
+        &["serve", "--bind", "127.0.0.1:0", "--testcases", "nowhere"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--testcases nowhere: cannot read the folder"),
+        "{err}"
+    );
+    std::fs::write(
+        dir.path().join("bad.toml"),
+        "name = \"x\"\nheat_max = -1\n[prices]\nconstant = 1\ndynamic = []\nhighly_dynamic = []\n",
+    )
+    .unwrap();
+    let out = common::fsid(
+        &["serve", "--bind", "127.0.0.1:0", "--testcases", "."],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.toml: heat_max = -1: expected a positive number"),
+        "{err}"
+    );
+}
+
+/// fsid's MPC on a BOPTEST-API test case over HTTP (fsid's own server, so
+/// that the truth is known): `deploy-mpc --plant boptest:URL/fsid_house`
+/// closes the same loop as `deploy-mpc` on the emulator in process (noise
+/// off, so that the plant map's zone order does not change the noise draws).
+#[test]
+fn deploy_mpc_on_a_boptest_plant_equals_the_emulator_in_process() {
+    let server = Server::start();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    common::succeed(
+        &[
+            "-q", "excite", "--step", "900", "--days", "14", "-o", "jan.csv",
+        ],
+        d,
+    );
+    common::succeed(
+        &["-q", "fit", "jan.csv", "--starts", "2", "-o", "model.json"],
+        d,
+    );
+    let zones = house().zones;
+    let mut map = String::from("floor_area = 140.0\n[outputs]\n");
+    for z in &zones {
+        map += &format!("T_{z} = \"reaTZon_{z}_y\"\n");
+    }
+    map += "[inputs]\n";
+    for z in &zones {
+        map += &format!("Q_{z} = \"oveHeaZon_{z}_u\"\n");
+    }
+    std::fs::write(d.join("map.toml"), map).unwrap();
+    let run = [
+        "-q",
+        "deploy-mpc",
+        "model.json",
+        "--start",
+        "01-20",
+        "--days",
+        "1",
+        "--noise",
+        "0",
+    ];
+    let plant = format!("boptest:{}/fsid_house", server.url);
+    let via = [
+        &run[..],
+        &[
+            "--plant",
+            &plant,
+            "--plant-map",
+            "map.toml",
+            "--out",
+            "via-boptest",
+        ],
+    ]
+    .concat();
+    common::succeed(&via, d);
+    common::succeed(&[&run[..], &["--out", "in-process"]].concat(), d);
+    let json = |p: &str| -> Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join(p)).unwrap()).unwrap()
+    };
+    let (a, b) = (json("via-boptest/kpis.json"), json("in-process/kpis.json"));
+    for key in ["tdis_tot", "ener_tot", "cost_tot"] {
+        let (x, y) = (
+            a["mpc"][key].as_f64().unwrap(),
+            b["mpc"][key].as_f64().unwrap(),
+        );
+        assert!(
+            (x - y).abs() <= 1e-6 * y.abs().max(1e-3),
+            "{key}: over BOPTEST {x}, in process {y}"
+        );
+    }
+}
