@@ -94,6 +94,7 @@ fn settings(end: f64, step: f64) -> SimulationSettings {
         step,
         substep: 60.0,
         noise: 0.0,
+        reading: step,
         seed: 1,
     }
 }
