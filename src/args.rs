@@ -207,12 +207,16 @@ pub fn window(s: &str) -> Result<String, String> {
     Ok(s.to_string())
 }
 
-/// A plant: `emulator`, `dymola` or `fmu:PATH`.
+/// A plant: `emulator`, `dymola`, `fmu:PATH` or `boptest:URL/TESTCASE`.
 pub fn plant(s: &str) -> Result<String, String> {
+    let given = |prefix: &str| s.strip_prefix(prefix).is_some_and(|p| !p.is_empty());
     match s {
         "emulator" | "dymola" => Ok(s.to_string()),
-        _ if s.strip_prefix("fmu:").is_some_and(|p| !p.is_empty()) => Ok(s.to_string()),
-        _ => Err("expected `emulator`, `fmu:PATH.fmu` or `dymola`".to_string()),
+        _ if given("fmu:") || given("boptest:") => Ok(s.to_string()),
+        _ => Err(
+            "expected `emulator`, `fmu:PATH.fmu`, `dymola` or `boptest:http://HOST:PORT/TESTCASE`"
+                .to_string(),
+        ),
     }
 }
 

@@ -141,7 +141,7 @@ struct DemoCli {
 struct DeployCli {
     /// The model file from `fsid fit` (its aggregate is the controller model).
     model: PathBuf,
-    /// The plant: `emulator` (the built-in house, or --building), `fmu:PATH.fmu` (FMI 2.0, with --plant-map) or `dymola` (with --plant-map and its [dymola] table).
+    /// The plant: `emulator` (the built-in house, or --building), `fmu:PATH.fmu` (FMI 2.0, with --plant-map), `dymola` (with --plant-map and its [dymola] table) or `boptest:http://HOST:PORT/TESTCASE` (a BOPTEST test case, with --plant-map).
     #[arg(long, default_value = "emulator", value_parser = args::plant)]
     plant: String,
     /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone>, and the floor area (TOML).
@@ -291,7 +291,7 @@ struct ExciteCli {
     /// Building file (TOML; default: the built-in nine-zone house).
     #[arg(long, value_name = "FILE")]
     building: Option<PathBuf>,
-    /// The plant: `emulator`, `fmu:PATH.fmu` or `dymola`, the last two with --plant-map (the heat split by its zone_areas, else equally).
+    /// The plant: `emulator`, `fmu:PATH.fmu`, `dymola` or `boptest:http://HOST:PORT/TESTCASE`, the last three with --plant-map (the heat split by its zone_areas, else equally).
     #[arg(long, default_value = "emulator", value_parser = args::plant)]
     plant: String,
     /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone> (TOML, as for deploy-mpc).
