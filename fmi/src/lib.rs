@@ -301,6 +301,11 @@ impl Fmu {
                 .and_then(|mut f| std::io::copy(&mut entry, &mut f));
             written.map_err(|e| fail(format!("cannot unpack {} ({e})", name.display())))?;
         }
+        // fmi2Instantiate is given this folder's URI, and some FMUs (JModelica.org's)
+        // refuse to start when it does not exist, even if their archive holds no file
+        // there (only its directory entry, which the loop above skips).
+        std::fs::create_dir_all(folder.path().join("resources"))
+            .map_err(|e| fail(format!("cannot unpack resources/ ({e})")))?;
         Ok(folder)
     }
 

@@ -85,3 +85,15 @@ fn only_the_description_the_linux_binary_and_resources_are_unpacked() {
     drop(fmu);
     assert!(!folder.exists(), "removed with the FMU");
 }
+
+/// An archive with no file under `resources/` still gets the folder that
+/// fmi2Instantiate's resource location names: JModelica.org's FMUs refuse to
+/// start without it.
+#[test]
+fn the_resource_location_exists_though_the_archive_has_no_resources() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(&common::build("clock", dir.path())).unwrap();
+    let folder = fmu.folder().unwrap();
+    assert!(folder.join("resources").is_dir());
+    assert!(fmu.resource_uri().unwrap().ends_with("/resources"));
+}
