@@ -244,6 +244,7 @@ impl Setup {
         check_readings(args.observe_every, args.step)?;
         let model = crate::validate::read_model(&args.model)?;
         let name = args.model.display();
+        refuse_first_order_hold(&model, &name.to_string())?;
         let aggregate = model.aggregate.ok_or_else(|| {
             anyhow!("{name}: the model has no aggregate; fit it again with `fsid fit`")
         })?;
@@ -491,6 +492,25 @@ impl Setup {
             forecast: args.forecast.clone(),
         }
     }
+}
+
+/// The aggregate is discretized with a zero-order hold (the planned heat and
+/// the forecast held over each step): a zone fitted with a first-order hold
+/// on an input would be predicted under a hold it was not fitted with.
+fn refuse_first_order_hold(model: &crate::modelfile::ModelFile, name: &str) -> Result<()> {
+    for (zone, z) in &model.zones {
+        let hold = &z.chosen_attempt().hold;
+        if let Some((input, _)) = hold
+            .iter()
+            .find(|(_, h)| **h == identify::discretize::Hold::Foh)
+        {
+            bail!(
+                "{name}: zone `{zone}` was fitted with a first-order hold on `{input}`, but deploy-mpc \
+                 holds every input over a step: fit it again without --hold foh to control with it"
+            );
+        }
+    }
+    Ok(())
 }
 
 /// `perfect` (the plant's weather) or `csv:FILE` (columns time, Ta, Isol).

@@ -786,6 +786,19 @@ fn first_order_hold_is_recorded_and_validate_honours_it() {
         );
         assert!((fit - val).abs() < 1e-9, "{key}: fit {fit}, validate {val}");
     }
+    // deploy-mpc holds every input over a step: it refuses the model rather than
+    // predict it under a hold it was not fitted with, and writes nothing.
+    let out = fsid(
+        &["deploy-mpc", "model.json", "--days", "1", "--out", "mpc"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("first-order hold on `Isol`") && stderr(&out).contains("--hold foh"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!dir.path().join("mpc").exists());
 }
 
 #[test]
