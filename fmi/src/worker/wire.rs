@@ -94,6 +94,12 @@ impl<R: Read> In<R> {
 /// needs to answer.
 const MAX_SPIN: Duration = Duration::from_micros(200);
 
+/// The least a reader spins while answers come quickly: one average serves
+/// waits of two kinds (a get answered in a microsecond or two, a step that
+/// takes the FMU's own time), and twice that average fell short of a step,
+/// so every step ended in a sleep and a wake-up.
+const MIN_SPIN: Duration = Duration::from_micros(50);
+
 /// A pipe's read end that spins for a bounded, adaptive time before it
 /// blocks in poll(2). The budget is twice the typical wait (a moving
 /// average), and nothing once that passes [`MAX_SPIN`]: on an idle machine
@@ -175,7 +181,7 @@ impl<T: AsRawFd> Read for SpinRead<T> {
         }
         let start = Instant::now();
         let budget = if self.typical < MAX_SPIN {
-            (2 * self.typical).min(MAX_SPIN)
+            (2 * self.typical).clamp(MIN_SPIN, MAX_SPIN)
         } else {
             Duration::ZERO
         };
