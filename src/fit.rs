@@ -190,6 +190,7 @@ pub fn run(args: FitArgs) -> Result<()> {
         to: table.time[r.end - 1] + ts,
     };
     let mut file = ModelFile {
+        format: crate::modelfile::FORMAT,
         fsid_version: env!("CARGO_PKG_VERSION").to_string(),
         data: source(&table)?,
         sampling_time: ts,

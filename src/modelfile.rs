@@ -13,8 +13,19 @@ use identify::StateSpace;
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
+/// The model.json layout this fsid writes (docs/model-json.md). 2: the
+/// holds, the nesting flags, the lnL convention and whole-record fits.
+pub const FORMAT: u32 = 2;
+
+fn format_one() -> u32 {
+    1
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ModelFile {
+    /// The layout of this file: 1 before the field existed, [`FORMAT`] now.
+    #[serde(default = "format_one")]
+    pub format: u32,
     pub fsid_version: String,
     pub data: DataSource,
     /// Seconds between samples.

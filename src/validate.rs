@@ -197,8 +197,19 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
 pub fn read_model(path: &Path) -> Result<ModelFile> {
     let name = path.display();
     let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read"))?;
-    let model: ModelFile = serde_json::from_str(&text)
-        .map_err(|e| anyhow!("{name}: not an fsid model file ({e}); make one with `fsid fit`"))?;
+    let not_ours = |e: serde_json::Error| {
+        anyhow!("{name}: not an fsid model file ({e}); make one with `fsid fit`")
+    };
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(not_ours)?;
+    if let Some(format) = value.get("format").and_then(serde_json::Value::as_u64) {
+        if format > u64::from(crate::modelfile::FORMAT) {
+            bail!(
+                "{name}: model.json format {format}, written by a newer fsid (this one reads formats 1 to {}): update fsid",
+                crate::modelfile::FORMAT
+            );
+        }
+    }
+    let model: ModelFile = serde_json::from_value(value).map_err(not_ours)?;
     for (zone, z) in &model.zones {
         let Some(a) = z.attempts.iter().find(|a| a.structure == z.chosen) else {
             bail!(

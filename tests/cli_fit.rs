@@ -485,6 +485,21 @@ fn validate_refuses_a_model_from_another_data_set_and_bad_windows() {
         d,
     );
     assert!(out.status.success(), "{}", stderr(&out));
+    // The file says its layout; one from a newer fsid is refused, one from
+    // before the field (format 1) still loads.
+    let mut json = read_json(&d.join("living.json"));
+    assert_eq!(json["format"], 2);
+    json["format"] = 99.into();
+    std::fs::write(d.join("newer.json"), json.to_string()).unwrap();
+    fails_with(
+        d,
+        &["validate", "newer.json", "data.csv"],
+        &["newer.json", "format 99", "newer fsid"],
+    );
+    json.as_object_mut().unwrap().remove("format");
+    std::fs::write(d.join("older.json"), json.to_string()).unwrap();
+    let out = fsid(&["validate", "older.json", "data.csv", "-q"], d);
+    assert!(out.status.success(), "{}", stderr(&out));
     // Another zone's data: the model's zone `living` has no column there.
     let text = std::fs::read_to_string(d.join("data.csv"))
         .unwrap()
