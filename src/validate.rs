@@ -238,15 +238,7 @@ pub fn read_model(path: &Path) -> Result<ModelFile> {
 /// A hand-edited or damaged model must fail here with a line, not in the numerics.
 fn check_attempt(a: &crate::modelfile::Attempt) -> Result<()> {
     let ss = &a.state_space;
-    identify::StateSpace::new(
-        ss.a.clone(),
-        ss.b.clone(),
-        ss.c.clone(),
-        ss.d.clone(),
-        ss.states.clone(),
-        ss.inputs.clone(),
-        ss.outputs.clone(),
-    )?;
+    check_shapes(ss)?;
     let n = ss.n_states();
     let noise = &a.noise;
     if noise.process_covariance.shape() != (n, n)
@@ -274,15 +266,7 @@ fn check_attempt(a: &crate::modelfile::Attempt) -> Result<()> {
 /// positive semidefinite, as the observer and the LP need them.
 fn check_aggregate(agg: &crate::modelfile::Aggregate) -> Result<()> {
     let ss = &agg.state_space;
-    identify::StateSpace::new(
-        ss.a.clone(),
-        ss.b.clone(),
-        ss.c.clone(),
-        ss.d.clone(),
-        ss.states.clone(),
-        ss.inputs.clone(),
-        ss.outputs.clone(),
-    )?;
+    check_shapes(ss)?;
     check_state_space(ss)?;
     let (n, m, p) = (ss.n_states(), ss.n_inputs(), ss.n_outputs());
     if agg.n_states != n || agg.x0.len() != n {
@@ -313,6 +297,21 @@ fn check_aggregate(agg: &crate::modelfile::Aggregate) -> Result<()> {
 }
 
 /// Finite entries, and no growing mode: an RC network always leaks its heat.
+/// The matrices' shapes agree with each other and with the names, as
+/// `StateSpace::new` requires (serde fills the fields without it).
+fn check_shapes(ss: &identify::StateSpace) -> Result<()> {
+    identify::StateSpace::new(
+        ss.a.clone(),
+        ss.b.clone(),
+        ss.c.clone(),
+        ss.d.clone(),
+        ss.states.clone(),
+        ss.inputs.clone(),
+        ss.outputs.clone(),
+    )?;
+    Ok(())
+}
+
 fn check_state_space(ss: &identify::StateSpace) -> Result<()> {
     if ss.n_states() == 0 {
         bail!("state_space has no states");
