@@ -9,9 +9,9 @@ use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Result};
 use mpc::plant::Plant;
-use mpc::plants::dymola::DymolaPlant;
-use mpc::plants::emulator::EmulatorPlant;
-use mpc::plants::fmu::{FmuPlant, PlantMap};
+use plants::dymola::{DymolaMap, DymolaPlant};
+use plants::emulator::EmulatorPlant;
+use plants::fmu::{FmuPlant, PlantMap};
 use weather::Weather;
 
 /// Where the plant comes from.
@@ -21,7 +21,7 @@ pub enum PlantKind {
         path: PathBuf,
         map: PlantMap,
     },
-    Dymola(PlantMap),
+    Dymola(DymolaMap),
     Boptest {
         url: String,
         testcase: String,
@@ -38,19 +38,14 @@ impl PlantKind {
         if plant == "emulator" {
             return Ok(PlantKind::Emulator(crate::excite::load_building(building)?));
         }
-        let read_map = || -> Result<PlantMap> {
-            let map = plant_map
+        let map_path = || -> Result<&PathBuf> {
+            plant_map
                 .as_ref()
-                .ok_or_else(|| anyhow!("--plant {}: this plant needs --plant-map MAP.toml (which variable is each T_<zone> and Q_<zone>)", plant))?;
-            PlantMap::read(map).map_err(|e| anyhow!(e))
+                .ok_or_else(|| anyhow!("--plant {}: this plant needs --plant-map MAP.toml (which variable is each T_<zone> and Q_<zone>)", plant))
         };
+        let read_map = || -> Result<PlantMap> { Ok(PlantMap::read(map_path()?)?) };
         if plant == "dymola" {
-            let map = read_map()?;
-            if map.dymola.is_none() {
-                bail!(
-                    "--plant dymola: the plant map has no [dymola] table (command, model, workdir)"
-                );
-            }
+            let map = DymolaMap::read(map_path()?).map_err(|e| anyhow!("--plant dymola: {e}"))?;
             return Ok(PlantKind::Dymola(map));
         }
         if let Some(rest) = plant.strip_prefix("boptest:") {
@@ -83,7 +78,7 @@ impl PlantKind {
         match self {
             PlantKind::Emulator(b) => Ok(b.zones.iter().map(|z| z.name.clone()).collect()),
             PlantKind::Fmu { map, .. }
-            | PlantKind::Dymola(map)
+            | PlantKind::Dymola(DymolaMap { map, .. })
             | PlantKind::Boptest { map, .. } => {
                 let strip = |names: Vec<&String>, prefix: &str| -> Result<Vec<String>> {
                     names
@@ -119,7 +114,7 @@ impl PlantKind {
         match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).sum(),
             PlantKind::Fmu { map, .. }
-            | PlantKind::Dymola(map)
+            | PlantKind::Dymola(DymolaMap { map, .. })
             | PlantKind::Boptest { map, .. } => map.floor_area,
         }
     }
@@ -130,7 +125,7 @@ impl PlantKind {
         Ok(match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).collect(),
             PlantKind::Fmu { map, .. }
-            | PlantKind::Dymola(map)
+            | PlantKind::Dymola(DymolaMap { map, .. })
             | PlantKind::Boptest { map, .. } => {
                 let zones = self.zones()?;
                 if map.zone_areas.is_empty() {
@@ -160,13 +155,9 @@ impl PlantKind {
             )),
             PlantKind::Fmu { path, map } => {
                 let isolation = isolation(map.in_process)?;
-                Box::new(
-                    FmuPlant::new(path, map, start, &isolation, weather).map_err(|e| anyhow!(e))?,
-                )
+                Box::new(FmuPlant::new(path, map, start, &isolation, weather)?)
             }
-            PlantKind::Dymola(map) => {
-                Box::new(DymolaPlant::new(map, start).map_err(|e| anyhow!(e))?)
-            }
+            PlantKind::Dymola(map) => Box::new(DymolaPlant::new(map, start)?),
             // The test case starts from its own initial state, not `initial`.
             PlantKind::Boptest { url, testcase, map } => {
                 let pairs = |m: &std::collections::BTreeMap<String, String>| {

@@ -19,8 +19,8 @@ use mpc::controller::{Controller, ControllerError};
 use mpc::controllers::thermostat::Thermostat;
 use mpc::kpi::KpiCalculator;
 use mpc::plant::Plant;
-use mpc::plants::emulator::EmulatorPlant;
 use mpc::simulation::{Simulation, SimulationSettings};
+use plants::emulator::EmulatorPlant;
 use serde_json::Value;
 
 /// `fsid serve` on a free port, killed when dropped.

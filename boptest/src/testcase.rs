@@ -10,7 +10,7 @@ use std::sync::Arc;
 use emulator::Building;
 use mpc::comfort::ComfortSchedule;
 use mpc::plant::Plant;
-use mpc::plants::emulator::EmulatorPlant;
+use plants::emulator::EmulatorPlant;
 use serde::Deserialize;
 use weather::Weather;
 

@@ -10,9 +10,9 @@ use mpc::comfort::ComfortSchedule;
 use mpc::controllers::thermostat::Thermostat;
 use mpc::kpi::KpiCalculator;
 use mpc::plant::Plant;
-use mpc::plants::emulator::EmulatorPlant;
 use mpc::price::Price;
 use mpc::simulation::{Outcome, Simulation, SimulationSettings, Stop};
+use plants::emulator::EmulatorPlant;
 
 const START: f64 = 10.0 * 86_400.0;
 const HOURS: usize = 12;

@@ -87,16 +87,36 @@ impl Default for ComfortSchedule {
 
 #[derive(Debug, thiserror::Error)]
 pub enum ComfortError {
+    #[error("{file}: cannot read it ({source})")]
+    Read {
+        file: String,
+        source: std::io::Error,
+    },
+    /// Not TOML, or not the tables above.
     #[error("{file}: {message}")]
     Invalid { file: String, message: String },
+    #[error("{file}: [{key}] low = {low} is above high = {high}: expected low <= high, in degC")]
+    Bounds {
+        file: String,
+        key: &'static str,
+        low: f64,
+        high: f64,
+    },
+    #[error("{file}: [{key}] from = {from} to = {to}: expected hours with 0 <= from <= to <= 24")]
+    Hours {
+        file: String,
+        key: &'static str,
+        from: f64,
+        to: f64,
+    },
 }
 
 impl ComfortSchedule {
     pub fn read(path: &Path) -> Result<Self, ComfortError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ComfortError::Invalid {
+        let text = std::fs::read_to_string(path).map_err(|source| ComfortError::Read {
             file: file.clone(),
-            message: format!("cannot read it ({e})"),
+            source,
         })?;
         Self::parse(&file, &text)
     }
@@ -108,11 +128,11 @@ impl ComfortSchedule {
         };
         let s: ComfortSchedule =
             toml::from_str(text).map_err(|e| invalid(e.message().to_string()))?;
-        s.check().map_err(invalid)?;
+        s.check(file)?;
         Ok(s)
     }
 
-    fn check(&self) -> Result<(), String> {
+    fn check(&self, file: &str) -> Result<(), ComfortError> {
         let bounds = [
             ("weekday", self.weekday.low, self.weekday.high),
             ("weekend", self.weekend.low, self.weekend.high),
@@ -120,17 +140,22 @@ impl ComfortSchedule {
         ];
         for (key, low, high) in bounds {
             if !(low.is_finite() && high.is_finite() && low <= high) {
-                return Err(format!(
-                    "[{key}] low = {low} is above high = {high}: expected low <= high, in degC"
-                ));
+                return Err(ComfortError::Bounds {
+                    file: file.into(),
+                    key,
+                    low,
+                    high,
+                });
             }
         }
         for (key, p) in [("weekday", &self.weekday), ("weekend", &self.weekend)] {
             if !(0.0 <= p.from && p.from <= p.to && p.to <= 24.0) {
-                return Err(format!(
-                    "[{key}] from = {} to = {}: expected hours with 0 <= from <= to <= 24",
-                    p.from, p.to
-                ));
+                return Err(ComfortError::Hours {
+                    file: file.into(),
+                    key,
+                    from: p.from,
+                    to: p.to,
+                });
             }
         }
         Ok(())

@@ -1,7 +1,7 @@
 //! The controller: measured outputs in, plant inputs out, once per step.
 
 /// A failure the loop cannot go on from (a controller that can fall back does so itself).
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("the controller: {0}")]
 pub struct ControllerError(pub String);
 

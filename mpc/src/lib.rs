@@ -4,7 +4,8 @@
 //! [`predictor::Predictor`], an [`observer::Observer`] (the Kalman filter of
 //! `identify`) and an [`optimizer::Optimizer`] (the paper's LP, by Clarabel).
 //! KPIs follow BOPTEST ([`kpi`]). It depends on `identify`, never the other
-//! way round.
+//! way round; the plants themselves (emulator, FMU, Dymola) live in the
+//! `plants` crate, which depends on this one.
 
 pub mod comfort;
 pub mod controller;
@@ -15,7 +16,6 @@ pub mod margin;
 pub mod observer;
 pub mod optimizer;
 pub mod plant;
-pub mod plants;
 pub mod predictor;
 pub mod price;
 pub mod simulation;

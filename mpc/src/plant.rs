@@ -3,7 +3,7 @@
 //! simulation adds it, so that every plant is measured the same way.
 
 /// A failure of the plant: the loop stops and keeps what it had.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("the plant: {0}")]
 pub struct PlantError(pub String);
 

@@ -13,9 +13,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use crate::controller::Controller;
+use crate::controller::{Controller, ControllerError};
 use crate::kpi::{KpiCalculator, Kpis};
-use crate::plant::Plant;
+use crate::plant::{Plant, PlantError};
 
 /// The loop's settings, with the paper's defaults.
 #[derive(Debug, Clone, PartialEq)]
@@ -62,6 +62,22 @@ impl Record {
     }
 }
 
+/// What stopped the loop before its end.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LoopError {
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    #[error(transparent)]
+    Controller(#[from] ControllerError),
+    /// The controller's answer does not fit the plant (a bug in the controller).
+    #[error("the controller gave {given} inputs ({values:?}) for the plant's {expected}")]
+    Inputs {
+        given: usize,
+        values: Vec<f64>,
+        expected: usize,
+    },
+}
+
 /// Why the loop stopped.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Stop {
@@ -69,7 +85,7 @@ pub enum Stop {
     /// The plant or the controller failed at this time; what came before is kept.
     Failed {
         time: f64,
-        error: String,
+        error: LoopError,
     },
 }
 
@@ -144,21 +160,18 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         rng: &mut ChaCha8Rng,
         noise: &Normal<f64>,
         record: &mut Record,
-    ) -> Result<(), String> {
-        let truth = self.plant.read().map_err(|e| e.to_string())?;
+    ) -> Result<(), LoopError> {
+        let truth = self.plant.read()?;
         let measured: Vec<f64> = truth.iter().map(|y| y + noise.sample(rng)).collect();
         let clock = Instant::now();
-        let u = self
-            .controller
-            .control(t, &measured)
-            .map_err(|e| e.to_string())?;
+        let u = self.controller.control(t, &measured)?;
         let seconds = clock.elapsed().as_secs_f64();
         if u.len() != self.plant.inputs().len() || u.iter().any(|v| !v.is_finite()) {
-            return Err(format!(
-                "the controller gave {} inputs ({u:?}) for the plant's {}",
-                u.len(),
-                self.plant.inputs().len()
-            ));
+            return Err(LoopError::Inputs {
+                given: u.len(),
+                values: u,
+                expected: self.plant.inputs().len(),
+            });
         }
         self.kpis.add_step(seconds);
         let mut row = vec![t];
@@ -179,13 +192,13 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         u: &[f64],
         rng: &mut ChaCha8Rng,
         noise: &Normal<f64>,
-    ) -> Result<(), String> {
+    ) -> Result<(), LoopError> {
         let n = (self.settings.step / self.settings.substep).ceil().max(1.0) as usize;
         let dt = self.settings.step / n as f64;
         let every = (self.settings.reading / dt).round().max(1.0) as usize;
         for i in 0..n {
-            self.plant.advance(dt, u).map_err(|e| e.to_string())?;
-            let y1 = self.plant.read().map_err(|e| e.to_string())?;
+            self.plant.advance(dt, u)?;
+            let y1 = self.plant.read()?;
             let t0 = t + i as f64 * dt;
             self.kpis.add(t0, &y0, t0 + dt, &y1, u);
             // The reading at the step's end is the next step's, in control().

@@ -3,7 +3,7 @@
 use emulator::{Building, Emulator};
 use weather::Weather;
 
-use crate::plant::{Plant, PlantError};
+use mpc::plant::{Plant, PlantError};
 
 pub struct EmulatorPlant {
     pub emulator: Emulator,

@@ -34,7 +34,7 @@ use fmi::{Fmu, Interpolation, Isolation, Kind, Simulator, VariableType};
 use serde::Deserialize;
 use weather::{Sample, Weather};
 
-use crate::plant::{Plant, PlantError};
+use mpc::plant::{Plant, PlantError};
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -58,9 +58,85 @@ pub struct PlantMap {
     /// How the `[weather]` inputs move between communication points (default linear).
     #[serde(default)]
     pub weather_interpolation: MapInterpolation,
-    /// For a Dymola plant: how to run Dymola ([`crate::plants::dymola`]).
-    #[serde(default)]
-    pub dymola: Option<crate::plants::dymola::DymolaSection>,
+}
+
+/// A plant map that cannot be read, or says something impossible.
+#[derive(Debug, thiserror::Error)]
+pub enum PlantMapError {
+    #[error("{file}: cannot read ({source})")]
+    Read {
+        file: String,
+        source: std::io::Error,
+    },
+    /// Not TOML, or not the keys and types above.
+    #[error("{file}: {message}")]
+    Parse { file: String, message: String },
+    #[error("{file}: {key} = {value}: expected {expected}")]
+    Value {
+        file: String,
+        key: String,
+        value: f64,
+        expected: &'static str,
+    },
+    #[error("{file}: zone_areas add up to {sum} m2, floor_area is {floor_area}: expected the same total")]
+    ZoneAreas {
+        file: String,
+        sum: f64,
+        floor_area: f64,
+    },
+    #[error("{file}: expected [outputs] (T_<zone> = FMU variable) and [inputs] (Q_<zone> = FMU variable)")]
+    NoSignals { file: String },
+    /// A table a plant needs (a Dymola plant: `[dymola]`) is missing.
+    #[error("{file}: the plant map has no [{table}] table ({expected})")]
+    NoTable {
+        file: String,
+        table: &'static str,
+        expected: &'static str,
+    },
+}
+
+/// An FMU that does not fit its plant map, or fails to start.
+#[derive(Debug, thiserror::Error)]
+pub enum FmuPlantError {
+    #[error("{file}: no variable `{name}` ({role} in the plant map)")]
+    NoVariable {
+        file: String,
+        name: String,
+        role: String,
+    },
+    #[error("{file}: `{name}` is not a Real ({role} in the plant map)")]
+    NotReal {
+        file: String,
+        name: String,
+        role: String,
+    },
+    #[error("{file}: no Real input `{name}` ([weather] in the plant map)")]
+    NoWeatherInput { file: String, name: String },
+    /// A variable in a unit fsid cannot convert (`what`: the fsid signal it stands for).
+    #[error("{file}: `{name}` is in {unit}: expected {expected} for {what}")]
+    Unit {
+        file: String,
+        name: String,
+        unit: String,
+        expected: &'static str,
+        what: String,
+    },
+    /// The importer's error with the FMU's path, once: file errors name it
+    /// already (and come from a worker as their text).
+    #[error("{}", in_fmu(.file, .source))]
+    Fmi { file: String, source: fmi::FmiError },
+    /// The FMU cannot be opened (the error names the file).
+    #[error(transparent)]
+    Open(fmi::FmiError),
+    /// Initialization failed.
+    #[error("{file}: {source}")]
+    Initialize { file: String, source: fmi::FmiError },
+    #[error("{file}: {name}: {source}")]
+    Parameter {
+        file: String,
+        name: String,
+        source: fmi::FmiError,
+    },
 }
 
 /// A signal of the weather file, for an FMU input.
@@ -98,39 +174,79 @@ pub enum MapInterface {
     ModelExchange,
 }
 
+/// A plant map's TOML, read and parsed but not yet checked: a plant that
+/// adds its own table (Dymola's `[dymola]`) takes it out before
+/// [`PlantMap::from_table`] sees the rest.
+pub fn read_table(path: &Path) -> Result<toml::Table, PlantMapError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| PlantMapError::Read {
+        file: file.clone(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| PlantMapError::Parse {
+        file,
+        message: e.message().to_string(),
+    })
+}
+
 impl PlantMap {
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let file = path.display();
-        let text =
-            std::fs::read_to_string(path).map_err(|e| format!("{file}: cannot read ({e})"))?;
+    /// Reads and checks the plant map at `path`.
+    pub fn read(path: &Path) -> Result<Self, PlantMapError> {
+        Self::from_table(read_table(path)?, &path.display().to_string())
+    }
+
+    /// The map in `table` (read from `file`), checked.
+    pub fn from_table(table: toml::Table, file: &str) -> Result<Self, PlantMapError> {
         let map: PlantMap =
-            toml::from_str(&text).map_err(|e| format!("{file}: {}", e.message()))?;
-        if map.floor_area.is_nan() || map.floor_area <= 0.0 {
-            return Err(format!(
-                "{file}: floor_area = {}: expected the heated floor area in m2",
-                map.floor_area
+            toml::Value::Table(table)
+                .try_into()
+                .map_err(|e: toml::de::Error| PlantMapError::Parse {
+                    file: file.to_string(),
+                    message: e.message().to_string(),
+                })?;
+        map.check(file)?;
+        Ok(map)
+    }
+
+    fn check(&self, file: &str) -> Result<(), PlantMapError> {
+        let value = |key: String, value: f64, expected| PlantMapError::Value {
+            file: file.to_string(),
+            key,
+            value,
+            expected,
+        };
+        if self.floor_area.is_nan() || self.floor_area <= 0.0 {
+            return Err(value(
+                "floor_area".into(),
+                self.floor_area,
+                "the heated floor area in m2",
             ));
         }
-        if let Some((zone, a)) = map
+        if let Some((zone, a)) = self
             .zone_areas
             .iter()
             .find(|(_, a)| a.is_nan() || **a <= 0.0)
         {
-            return Err(format!(
-                "{file}: zone_areas.{zone} = {a}: expected a floor area in m2"
+            return Err(value(
+                format!("zone_areas.{zone}"),
+                *a,
+                "a floor area in m2",
             ));
         }
-        let sum: f64 = map.zone_areas.values().sum();
-        if !map.zone_areas.is_empty() && (sum - map.floor_area).abs() > 0.01 * map.floor_area {
-            return Err(format!(
-                "{file}: zone_areas add up to {sum} m2, floor_area is {}: expected the same total",
-                map.floor_area
-            ));
+        let sum: f64 = self.zone_areas.values().sum();
+        if !self.zone_areas.is_empty() && (sum - self.floor_area).abs() > 0.01 * self.floor_area {
+            return Err(PlantMapError::ZoneAreas {
+                file: file.to_string(),
+                sum,
+                floor_area: self.floor_area,
+            });
         }
-        if map.outputs.is_empty() || map.inputs.is_empty() {
-            return Err(format!("{file}: expected [outputs] (T_<zone> = FMU variable) and [inputs] (Q_<zone> = FMU variable)"));
+        if self.outputs.is_empty() || self.inputs.is_empty() {
+            return Err(PlantMapError::NoSignals {
+                file: file.to_string(),
+            });
         }
-        Ok(map)
+        Ok(())
     }
 }
 
@@ -160,18 +276,32 @@ impl FmuPlant {
         start: f64,
         isolation: &Isolation,
         weather: &Weather,
-    ) -> Result<Self, String> {
-        let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
+    ) -> Result<Self, FmuPlantError> {
         let file = path.display().to_string();
-        let real = |name: &str, role: &str| -> Result<(u32, Option<String>), String> {
+        let fmi_error = |source| FmuPlantError::Fmi {
+            file: file.clone(),
+            source,
+        };
+        let fmu = Fmu::open(path).map_err(FmuPlantError::Open)?;
+        let initialize = |source| FmuPlantError::Initialize {
+            file: file.clone(),
+            source,
+        };
+        let real = |name: &str, role: &str| -> Result<(u32, Option<String>), FmuPlantError> {
             let v = fmu
                 .description
                 .variable(name)
-                .ok_or_else(|| format!("{file}: no variable `{name}` ({role} in the plant map)"))?;
+                .ok_or_else(|| FmuPlantError::NoVariable {
+                    file: file.clone(),
+                    name: name.to_string(),
+                    role: role.to_string(),
+                })?;
             if v.kind != VariableType::Real {
-                return Err(format!(
-                    "{file}: `{name}` is not a Real ({role} in the plant map)"
-                ));
+                return Err(FmuPlantError::NotReal {
+                    file: file.clone(),
+                    name: name.to_string(),
+                    role: role.to_string(),
+                });
             }
             Ok((v.value_reference, v.unit.clone()))
         };
@@ -183,9 +313,13 @@ impl FmuPlant {
                 Some("K") => -273.15,
                 Some("degC") | None => 0.0,
                 Some(u) => {
-                    return Err(format!(
-                        "{file}: `{theirs}` is in {u}: expected K or degC for {ours}"
-                    ))
+                    return Err(FmuPlantError::Unit {
+                        file: file.clone(),
+                        name: theirs.clone(),
+                        unit: u.to_string(),
+                        expected: "K or degC",
+                        what: ours.clone(),
+                    })
                 }
             });
         }
@@ -199,25 +333,26 @@ impl FmuPlant {
             MapInterface::CoSimulation => Kind::CoSimulation,
             MapInterface::ModelExchange => Kind::ModelExchange,
         });
-        let mut instance =
-            fmi::start(&fmu, kind, "fsid", isolation).map_err(|e| in_fmu(&file, e))?;
+        let mut instance = fmi::start(&fmu, kind, "fsid", isolation).map_err(fmi_error)?;
         for (name, value) in &map.parameters {
             let (r, _) = real(name, "a parameter")?;
             instance
                 .set_real(&[r], &[*value])
-                .map_err(|e| format!("{file}: {name}: {e}"))?;
+                .map_err(|source| FmuPlantError::Parameter {
+                    file: file.clone(),
+                    name: name.clone(),
+                    source,
+                })?;
         }
         instance
             .enter_initialization(start, None, None)
-            .map_err(|e| format!("{file}: {e}"))?;
+            .map_err(initialize)?;
         // The weather at the start takes part in the initialization.
         if let Some(w) = &weather {
             w.apply(instance.as_mut(), start, None)
-                .map_err(|e| format!("{file}: {e}"))?;
+                .map_err(initialize)?;
         }
-        instance
-            .exit_initialization()
-            .map_err(|e| format!("{file}: {e}"))?;
+        instance.exit_initialization().map_err(initialize)?;
         Ok(Self {
             instance,
             outputs: map.outputs.keys().cloned().collect(),
@@ -278,7 +413,7 @@ impl Plant for FmuPlant {
 
 /// An importer's error with the FMU's path, once: file errors name it
 /// already (and come from a worker as their text).
-fn in_fmu(file: &str, e: fmi::FmiError) -> String {
+fn in_fmu(file: &str, e: &fmi::FmiError) -> String {
     let text = e.to_string();
     if matches!(e, fmi::FmiError::File { .. }) || text.starts_with(file) {
         text
@@ -377,26 +512,31 @@ impl WeatherSignal {
 
 impl WeatherInputs {
     /// The map's `[weather]`, checked against the FMU's inputs; None without one.
-    fn new(fmu: &Fmu, map: &PlantMap, weather: &Weather) -> Result<Option<Self>, String> {
+    fn new(fmu: &Fmu, map: &PlantMap, weather: &Weather) -> Result<Option<Self>, FmuPlantError> {
         if map.weather.is_empty() {
             return Ok(None);
         }
-        let file = fmu.path.display();
+        let file = fmu.path.display().to_string();
         let (mut refs, mut signals) = (vec![], vec![]);
         for (name, signal) in &map.weather {
             let v = fmu
                 .description
                 .variable(name)
                 .filter(|v| v.causality == "input" && v.kind == VariableType::Real)
-                .ok_or_else(|| {
-                    format!("{file}: no Real input `{name}` ([weather] in the plant map)")
+                .ok_or_else(|| FmuPlantError::NoWeatherInput {
+                    file: file.clone(),
+                    name: name.clone(),
                 })?;
-            let conversion = signal.into_unit(v.unit.as_deref()).map_err(|expected| {
-                format!(
-                    "{file}: `{name}` is in {}: expected {expected} for the weather's {signal:?}",
-                    v.unit.as_deref().unwrap_or("")
-                )
-            })?;
+            let conversion =
+                signal
+                    .into_unit(v.unit.as_deref())
+                    .map_err(|expected| FmuPlantError::Unit {
+                        file: file.clone(),
+                        name: name.clone(),
+                        unit: v.unit.clone().unwrap_or_default(),
+                        expected,
+                        what: format!("the weather's {signal:?}"),
+                    })?;
             refs.push(v.value_reference);
             signals.push((*signal, conversion));
         }

@@ -17,14 +17,15 @@
 //! "living.C" = 2e6
 //! ```
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use dymola::{Config, Session};
+use dymola::{Config, DymolaError, Session};
+use mpc::plant::{Plant, PlantError};
 use serde::Deserialize;
 
-use crate::plant::{Plant, PlantError};
-use crate::plants::fmu::PlantMap;
+use crate::fmu::{read_table, PlantMap, PlantMapError};
 
+/// The plant map's `[dymola]` table: how to run Dymola.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DymolaSection {
@@ -35,6 +36,38 @@ pub struct DymolaSection {
     pub workdir: PathBuf,
 }
 
+/// A Dymola plant's map: the FMU plant's keys and the `[dymola]` table.
+#[derive(Debug, Clone)]
+pub struct DymolaMap {
+    pub map: PlantMap,
+    pub dymola: DymolaSection,
+}
+
+impl DymolaMap {
+    /// Reads the plant map at `path`; without a `[dymola]` table it is no Dymola plant's.
+    pub fn read(path: &Path) -> Result<Self, PlantMapError> {
+        let file = path.display().to_string();
+        let mut table = read_table(path)?;
+        let dymola = table
+            .remove("dymola")
+            .ok_or_else(|| PlantMapError::NoTable {
+                file: file.clone(),
+                table: "dymola",
+                expected: "command, model, workdir",
+            })?;
+        let dymola = dymola
+            .try_into()
+            .map_err(|e: toml::de::Error| PlantMapError::Parse {
+                file: file.clone(),
+                message: format!("[dymola]: {}", e.message()),
+            })?;
+        Ok(Self {
+            map: PlantMap::from_table(table, &file)?,
+            dymola,
+        })
+    }
+}
+
 pub struct DymolaPlant {
     session: Session,
     outputs: Vec<String>,
@@ -43,11 +76,8 @@ pub struct DymolaPlant {
 
 impl DymolaPlant {
     /// Translates and initializes the model at `start` (the `.mos` step).
-    pub fn new(map: &PlantMap, start: f64) -> Result<Self, String> {
-        let d = map
-            .dymola
-            .as_ref()
-            .ok_or("the plant map has no [dymola] table (command, model, workdir)")?;
+    pub fn new(map: &DymolaMap, start: f64) -> Result<Self, DymolaError> {
+        let (d, map) = (&map.dymola, &map.map);
         let config = Config {
             dymola: d.command.clone(),
             model: d.model.clone(),
@@ -61,7 +91,7 @@ impl DymolaPlant {
                 .map(|(n, v)| (n.clone(), *v))
                 .collect(),
         };
-        let session = Session::start(config, start).map_err(|e| e.to_string())?;
+        let session = Session::start(config, start)?;
         Ok(Self {
             session,
             outputs: map.outputs.keys().cloned().collect(),

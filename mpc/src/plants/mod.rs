@@ -1,5 +1,0 @@
-//! The plants, one file each.
-
-pub mod dymola;
-pub mod emulator;
-pub mod fmu;
