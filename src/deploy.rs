@@ -249,7 +249,7 @@ impl Setup {
             anyhow!("{name}: the model has no aggregate; fit it again with `fsid fit`")
         })?;
         let plant = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
-        let weather = crate::excite::load_weather(&args.weather)?;
+        let weather = crate::loaders::load_weather(&args.weather)?;
         let comfort = match &args.comfort {
             Some(p) => ComfortSchedule::read(p)?,
             None => ComfortSchedule::default(),
@@ -296,7 +296,7 @@ impl Setup {
             };
             anyhow!("{source}: {e}")
         })?;
-        crate::excite::check_covers(&self.weather, &args.weather, args.start - WARM_UP, end)?;
+        crate::loaders::check_covers(&self.weather, &args.weather, args.start - WARM_UP, end)?;
         check_memory(args, ss.n_states(), ss.n_inputs(), ss.n_outputs())
     }
 

@@ -1,29 +1,30 @@
 //! `fsid excite`: identification data from the emulator. The house runs on
 //! its weather under the paper's hysteresis controller (3 kW on below 21
 //! degC in the living room, off above 23, split by floor area) after a day of
-//! warm-up. The thermostat acts at every internal step of the emulator (a
+//! warm-up, in `mpc`'s closed loop with the identification thermostat as its
+//! controller. The thermostat acts at every internal step of the emulator (a
 //! minute), as a real one would between the logger's samples; each sample
 //! holds every zone temperature with seeded white noise and the mean heating
 //! power of the interval that follows it (what an energy meter logs), in
 //! fsid's column convention. `fsid emulator info`
 //! describes the building.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Result};
-use emulator::Building;
-use mpc::hysteresis::Hysteresis;
+use mpc::comfort::ComfortSchedule;
+use mpc::controllers::thermostat::Thermostat;
+use mpc::kpi::KpiCalculator;
+use mpc::plant::Plant;
+use mpc::price::Price;
+use mpc::simulation::{Record, Simulation, SimulationSettings, Stop};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use weather::Weather;
 
-use crate::modelfile::write_file_atomic;
+use crate::loaders::{check_covers, load_building, load_weather};
 use crate::plant::PlantKind;
-
-/// The shipped defaults, built in so that `fsid excite` works from any folder.
-pub const DEFAULT_BUILDING: &str = include_str!("../datasets/house.toml");
-pub const DEFAULT_WEATHER: &str = include_str!("../datasets/weather/Uccle.TMY");
 
 pub struct ExciteArgs {
     /// Day of the year the data starts (1 = 1 January).
@@ -49,45 +50,6 @@ pub struct ExciteArgs {
 /// Warm-up before the first sample, s: the paper's one day.
 const WARM_UP: f64 = 86_400.0;
 
-pub fn load_building(path: &Option<PathBuf>) -> Result<Building> {
-    Ok(match path {
-        Some(p) => Building::read(p)?,
-        None => Building::parse("datasets/house.toml (built in)", DEFAULT_BUILDING)?,
-    })
-}
-
-pub fn load_weather(path: &Option<PathBuf>) -> Result<Weather> {
-    let w = match path {
-        Some(p) => Weather::read(p)?,
-        None => Weather::parse(
-            "datasets/weather/Uccle.TMY (built in)",
-            "tmy",
-            DEFAULT_WEATHER,
-        )?,
-    };
-    if !(w.location.latitude.is_finite() && w.location.longitude.is_finite()) {
-        bail!("the weather file has no location (a #LOCATION line): the sun cannot be placed");
-    }
-    Ok(w)
-}
-
-/// Refuse a weather file that stops before the run does: holding its last
-/// value for the missing days would be made-up weather.
-pub fn check_covers(weather: &Weather, path: &Option<PathBuf>, from: f64, to: f64) -> Result<()> {
-    if let Some(t) = weather.first_uncovered(from, to) {
-        let name = path
-            .as_ref()
-            .map_or("the weather".into(), |p| p.display().to_string());
-        bail!(
-            "{name}: does not cover the run: no weather at t = {t} s (day {:.2}); the file runs from {} s to {} s, the run (warm-up included) from {from} s to {to} s",
-            t / 86_400.0 + 1.0,
-            weather.time[0],
-            weather.time[weather.time.len() - 1]
-        );
-    }
-    Ok(())
-}
-
 pub fn run(args: ExciteArgs) -> Result<()> {
     if !(args.step > 0.0 && args.days > 0.0 && args.noise >= 0.0 && args.power >= 0.0) {
         bail!("--step and --days must be positive, --noise and --power not negative");
@@ -105,7 +67,6 @@ pub fn run(args: ExciteArgs) -> Result<()> {
                 names.join(", ")
             )
         })?;
-    let areas = kind.floor_areas()?;
     let start = (args.start_day - 1.0) * 86_400.0;
     check_covers(
         &weather,
@@ -113,63 +74,19 @@ pub fn run(args: ExciteArgs) -> Result<()> {
         start - WARM_UP,
         start + args.days * 86_400.0,
     )?;
-    let mut plant = kind.make(&weather, start - WARM_UP, 20.0)?;
-    let mut controller = Hysteresis::new(&areas)
+    let plant = kind.make(&weather, start - WARM_UP, 20.0)?;
+    let thermostat = Thermostat::identification(&kind.floor_areas()?, sensor)
         .band(args.band.0, args.band.1)
         .power(args.power);
-    let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
-    let noise = Normal::new(0.0, args.noise).expect("a non-negative sigma");
-    let warm_steps = (WARM_UP / args.step).round() as usize;
-    let steps = (args.days * 86_400.0 / args.step).round() as usize;
-    let bar = crate::progress::bar(warm_steps + steps, "simulating", args.quiet);
-    let mut csv = header(&names);
-    let mut rows: Vec<Vec<f64>> = Vec::new();
-    let substeps = (args.step / emulator::simulation::MAX_STEP).ceil() as usize;
-    let dt = args.step / substeps as f64;
-    for k in 0..warm_steps + steps {
-        let (t0, truth) = (plant.time(), plant.read()?);
-        let measured: Vec<f64> = truth.iter().map(|t| t + noise.sample(&mut rng)).collect();
-        let mut mean_heat = vec![0.0; names.len()];
-        for _ in 0..substeps {
-            let heat = controller.control(plant.read()?[sensor]);
-            plant.advance(dt, &heat)?;
-            for (m, h) in mean_heat.iter_mut().zip(&heat) {
-                *m += h / substeps as f64;
-            }
-        }
-        if k >= warm_steps {
-            let w = weather.at(t0);
-            row(
-                &mut csv, t0, w.dry_bulb, w.ghi, &measured, &mean_heat, &truth,
-            );
-            let values = [t0, w.dry_bulb, w.ghi].into_iter();
-            rows.push(
-                values
-                    .chain(measured)
-                    .chain(mean_heat)
-                    .chain(truth)
-                    .collect(),
-            );
-        }
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    if crate::table::is_parquet(&args.output) {
-        let columns: Vec<String> = csv
-            .lines()
-            .next()
-            .unwrap_or_default()
-            .split(',')
-            .map(String::from)
-            .collect();
-        crate::table::write_numbers(&args.output, &columns, &rows)?;
-    } else {
-        write_file_atomic(&args.output, csv.as_bytes())?;
-    }
+    let sampling = Sampling::new(&args);
+    let record = simulate(plant, thermostat, &kind, &sampling, args.quiet)?;
+    let rows = sampling.samples(&record, &weather, names.len(), args.noise, args.seed);
+    write(&args.output, &names, &rows)?;
     if !args.quiet {
         println!(
-            "wrote {}: {steps} samples every {} s from day {}, {} zones, noise sigma {} degC (seed {})",
+            "wrote {}: {} samples every {} s from day {}, {} zones, noise sigma {} degC (seed {})",
             args.output.display(),
+            sampling.samples,
             args.step,
             args.start_day,
             names.len(),
@@ -180,37 +97,156 @@ pub fn run(args: ExciteArgs) -> Result<()> {
     Ok(())
 }
 
-fn header(zones: &[String]) -> String {
-    let mut h = String::from("time,Ta,Isol");
-    for prefix in ["T", "Q", "Ttrue"] {
-        for z in zones {
-            h += &format!(",{prefix}_{z}");
-        }
-    }
-    h + "\n"
+/// The logger against the thermostat: a sample every `step`, the thermostat
+/// every `substeps`-th of it (the emulator's internal step at most).
+struct Sampling {
+    /// Samples in the warm-up, not written.
+    warm_up: usize,
+    /// Samples written.
+    samples: usize,
+    /// Thermostat decisions per sample.
+    substeps: usize,
+    /// Between decisions, s.
+    dt: f64,
 }
 
-fn row(
-    csv: &mut String,
-    t: f64,
-    ta: f64,
-    isol: f64,
-    measured: &[f64],
-    heat: &[f64],
-    truth: &[f64],
-) {
-    use std::fmt::Write;
-    let _ = write!(csv, "{t},{ta:.3},{isol:.2}");
-    for v in measured {
-        let _ = write!(csv, ",{v:.4}");
+impl Sampling {
+    fn new(args: &ExciteArgs) -> Self {
+        let substeps = (args.step / emulator::simulation::MAX_STEP).ceil() as usize;
+        Self {
+            warm_up: (WARM_UP / args.step).round() as usize,
+            samples: (args.days * 86_400.0 / args.step).round() as usize,
+            substeps,
+            dt: args.step / substeps as f64,
+        }
     }
-    for v in heat {
-        let _ = write!(csv, ",{v:.2}");
+
+    /// The thermostat's decisions from the warm-up's start to the end.
+    fn decisions(&self) -> usize {
+        (self.warm_up + self.samples) * self.substeps
     }
-    for v in truth {
-        let _ = write!(csv, ",{v:.4}");
+
+    /// The logger's rows from the loop's (one per decision, noise-free):
+    /// time, Ta, Isol, each zone measured (seeded white noise, drawn for the
+    /// warm-up's samples too), the mean heat of the interval, the truth.
+    fn samples(
+        &self,
+        record: &Record,
+        weather: &Weather,
+        zones: usize,
+        noise: f64,
+        seed: u64,
+    ) -> Vec<Vec<f64>> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let noise = Normal::new(0.0, noise).expect("a non-negative sigma");
+        // The record's columns: time, the truth, its (noise-free) measurement, the heat.
+        let (truth, heat) = (1..1 + zones, 1 + 2 * zones..1 + 3 * zones);
+        let mut rows = Vec::with_capacity(self.samples);
+        for (k, interval) in record.rows.chunks(self.substeps).enumerate() {
+            let (t0, truth) = (interval[0][0], &interval[0][truth.clone()]);
+            let measured: Vec<f64> = truth.iter().map(|t| t + noise.sample(&mut rng)).collect();
+            if k < self.warm_up {
+                continue;
+            }
+            let mut mean_heat = vec![0.0; zones];
+            for row in interval {
+                for (m, h) in mean_heat.iter_mut().zip(&row[heat.clone()]) {
+                    *m += h / self.substeps as f64;
+                }
+            }
+            let w = weather.at(t0);
+            let values = [t0, w.dry_bulb, w.ghi].into_iter();
+            rows.push(
+                values
+                    .chain(measured)
+                    .chain(mean_heat)
+                    .chain(truth.iter().copied())
+                    .collect(),
+            );
+        }
+        rows
     }
-    csv.push('\n');
+}
+
+/// The closed loop of `mpc::Simulation` with the thermostat deciding at every
+/// substep on the noise-free sensor (the logger adds its noise to its samples).
+fn simulate(
+    plant: Box<dyn Plant>,
+    thermostat: Thermostat,
+    kind: &PlantKind,
+    sampling: &Sampling,
+    quiet: bool,
+) -> Result<Record> {
+    let (outputs, _) = kind.signals()?;
+    let zones = outputs
+        .iter()
+        .map(|o| o.trim_start_matches("T_").to_string());
+    let kpis = KpiCalculator::new(
+        ComfortSchedule::default(),
+        Price::default(),
+        kind.floor_area(),
+        zones.collect(),
+        sampling.dt,
+    );
+    let settings = SimulationSettings {
+        end: plant.time() + sampling.decisions() as f64 * sampling.dt,
+        step: sampling.dt,
+        substep: sampling.dt,
+        noise: 0.0,
+        reading: sampling.dt,
+        seed: 0,
+    };
+    let mut sim = Simulation::new(plant, thermostat, settings, kpis);
+    let bar = crate::progress::bar(sampling.warm_up + sampling.samples, "simulating", quiet);
+    let mut decisions = 0;
+    let outcome = sim.run(&mut || {
+        decisions += 1;
+        if decisions % sampling.substeps == 0 {
+            bar.inc(1);
+        }
+    });
+    bar.finish_and_clear();
+    if let Stop::Failed { error, .. } = outcome.stop {
+        return Err(error.into());
+    }
+    Ok(outcome.record)
+}
+
+/// The samples as Parquet (as computed) or CSV, rounded as fsid has always
+/// written them: Ta to 1 mK, Isol to 0.01 W/m2, temperatures to 0.1 mK, heat
+/// to 0.01 W (far below the sensors' noise).
+fn write(path: &Path, zones: &[String], rows: &[Vec<f64>]) -> Result<()> {
+    let mut columns = vec!["time".to_string(), "Ta".into(), "Isol".into()];
+    for prefix in ["T", "Q", "Ttrue"] {
+        columns.extend(zones.iter().map(|z| format!("{prefix}_{z}")));
+    }
+    if crate::table::is_parquet(path) {
+        return crate::table::write_numbers(path, &columns, rows);
+    }
+    let n = zones.len();
+    let decimals = |j: usize| match j {
+        0 => None,
+        1 => Some(3),
+        2 => Some(2),
+        j if j < 3 + n => Some(4),
+        j if j < 3 + 2 * n => Some(2),
+        _ => Some(4),
+    };
+    let rounded: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| {
+            r.iter()
+                .enumerate()
+                .map(|(j, &v)| decimals(j).map_or(v, |d| round(v, d)))
+                .collect()
+        })
+        .collect();
+    crate::table::write_numbers(path, &columns, &rounded)
+}
+
+/// `v` to `decimals` places, as the decimal text says (`{:.4}` and parsed back).
+fn round(v: f64, decimals: usize) -> f64 {
+    format!("{v:.decimals$}").parse().unwrap_or(v)
 }
 
 /// `fsid emulator info`: the zones, their floor areas, the UA value, the states.

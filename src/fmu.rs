@@ -344,7 +344,7 @@ pub fn export_emulator(
         Some(p) => {
             std::fs::read_to_string(p).map_err(|e| anyhow!("{}: cannot read ({e})", p.display()))?
         }
-        None => crate::excite::DEFAULT_BUILDING.to_string(),
+        None => crate::loaders::DEFAULT_BUILDING.to_string(),
     };
     let (ext, bytes) = match weather {
         Some(p) => {
@@ -360,7 +360,7 @@ pub fn export_emulator(
         }
         None => (
             "TMY".to_string(),
-            crate::excite::DEFAULT_WEATHER.as_bytes().to_vec(),
+            crate::loaders::DEFAULT_WEATHER.as_bytes().to_vec(),
         ),
     };
     let tmp = out.with_extension("fmu.partial");

@@ -12,6 +12,7 @@ mod deploy;
 mod excite;
 mod fit;
 mod fmu;
+mod loaders;
 mod modelfile;
 mod outputs;
 mod plant;

@@ -36,7 +36,9 @@ impl PlantKind {
         building: &Option<PathBuf>,
     ) -> Result<Self> {
         if plant == "emulator" {
-            return Ok(PlantKind::Emulator(crate::excite::load_building(building)?));
+            return Ok(PlantKind::Emulator(crate::loaders::load_building(
+                building,
+            )?));
         }
         let map_path = || -> Result<&PathBuf> {
             plant_map

@@ -27,8 +27,8 @@ pub fn run(args: ServeArgs) -> Result<()> {
         );
     }
     let defaults = Defaults {
-        building: crate::excite::load_building(&None)?,
-        weather: crate::excite::load_weather(&None)?,
+        building: crate::loaders::load_building(&None)?,
+        weather: crate::loaders::load_weather(&None)?,
     };
     let mut cases = vec![TestCase::house(&defaults)];
     if let Some(dir) = &args.testcases {

@@ -10,7 +10,6 @@
 pub mod comfort;
 pub mod controller;
 pub mod controllers;
-pub mod hysteresis;
 pub mod kpi;
 pub mod margin;
 pub mod observer;

@@ -1,0 +1,53 @@
+//! Loading what the runs share: the building and the weather (the shipped
+//! ones built in, so that fsid works from any folder), and the check that a
+//! weather file covers a run. `excite`, `deploy-mpc`, `serve` and the plant
+//! choice (`plant.rs`) all load through here.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use emulator::Building;
+use weather::Weather;
+
+/// The shipped defaults, built in so that `fsid excite` works from any folder.
+pub const DEFAULT_BUILDING: &str = include_str!("../datasets/house.toml");
+pub const DEFAULT_WEATHER: &str = include_str!("../datasets/weather/Uccle.TMY");
+
+pub fn load_building(path: &Option<PathBuf>) -> Result<Building> {
+    Ok(match path {
+        Some(p) => Building::read(p)?,
+        None => Building::parse("datasets/house.toml (built in)", DEFAULT_BUILDING)?,
+    })
+}
+
+pub fn load_weather(path: &Option<PathBuf>) -> Result<Weather> {
+    let w = match path {
+        Some(p) => Weather::read(p)?,
+        None => Weather::parse(
+            "datasets/weather/Uccle.TMY (built in)",
+            "tmy",
+            DEFAULT_WEATHER,
+        )?,
+    };
+    if !(w.location.latitude.is_finite() && w.location.longitude.is_finite()) {
+        bail!("the weather file has no location (a #LOCATION line): the sun cannot be placed");
+    }
+    Ok(w)
+}
+
+/// Refuse a weather file that stops before the run does: holding its last
+/// value for the missing days would be made-up weather.
+pub fn check_covers(weather: &Weather, path: &Option<PathBuf>, from: f64, to: f64) -> Result<()> {
+    if let Some(t) = weather.first_uncovered(from, to) {
+        let name = path
+            .as_ref()
+            .map_or("the weather".into(), |p| p.display().to_string());
+        bail!(
+            "{name}: does not cover the run: no weather at t = {t} s (day {:.2}); the file runs from {} s to {} s, the run (warm-up included) from {from} s to {to} s",
+            t / 86_400.0 + 1.0,
+            weather.time[0],
+            weather.time[weather.time.len() - 1]
+        );
+    }
+    Ok(())
+}
