@@ -633,6 +633,7 @@ fn candidates(attempts: &[Attempt]) -> Vec<selection::Candidate> {
         .map(|a| selection::Candidate {
             structure: a.structure.clone(),
             states: a.state_space.states.clone(),
+            parameters: a.parameters.keys().cloned().collect(),
             log_likelihood: a.log_likelihood,
             n_free: a.n_parameters,
             bic: a.bic,

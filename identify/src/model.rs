@@ -16,7 +16,7 @@ use crate::params::ParamSpec;
 use crate::rc::RcNetwork;
 use crate::scales::Scales;
 use crate::statespace::StateSpace;
-use crate::structures::{Heating, Options, Structure};
+use crate::structures::{Options, Structure};
 
 /// The initial state covariance, K^2: the initial states are estimated, so this
 /// only has to let the first measurements pull them. It is part of the lnL
@@ -33,6 +33,16 @@ pub struct ZoneModel {
     p0_measured: f64,
     /// How each network input is held between samples, in the order of its inputs.
     holds: Vec<Hold>,
+}
+
+/// The capacity held to fix the scale of a network without a heat flow of
+/// known gain: `Ci` where there is one, else the measured node's.
+fn scale_capacity(network: &RcNetwork) -> String {
+    if network.parameters().iter().any(|p| p == "Ci") {
+        return "Ci".into();
+    }
+    let measured = network.measured().first().copied().unwrap_or(0);
+    network.capacity(measured).to_string()
 }
 
 /// The noise part of a parameter vector.
@@ -71,16 +81,26 @@ impl ZoneModel {
             .iter()
             .map(|name| scales.network_spec(name))
             .collect();
+        for (name, value) in structure.fixed() {
+            if let Some(s) = specs.iter_mut().find(|s| s.name == name) {
+                s.fixed = Some(value);
+            }
+        }
         // Without a heat-flow input of known scale, scaling every C, Aw and Gh by
-        // k and every R by 1/k leaves the model unchanged: hold Ci to fix that scale.
-        if options.heating != Heating::Power {
-            if let Some(ci) = specs.iter_mut().find(|s| s.name == "Ci") {
-                ci.fixed = Some(scales.capacity);
+        // k and every R by 1/k leaves the model unchanged: hold Ci (or the
+        // measured node's capacity) to fix that scale.
+        if !network.has_known_heat_flow() && !structure.fixed().iter().any(|(n, _)| n.starts_with('R')) {
+            let held = scale_capacity(&network);
+            if let Some(c) = specs.iter_mut().find(|s| s.name == held) {
+                c.fixed = Some(scales.capacity);
             }
         }
         let n_network = specs.len();
+        let held_noise = structure.fixed_noise();
         for state in network.states() {
-            specs.push(scales.process_noise_spec(state));
+            let mut spec = scales.process_noise_spec(state);
+            spec.fixed = held_noise.iter().find(|(s, _)| s == state).map(|(_, v)| *v);
+            specs.push(spec);
         }
         specs.push(scales.measurement_noise_spec());
         for state in network.states() {

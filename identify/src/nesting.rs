@@ -29,10 +29,18 @@ pub const EXTRA_ROUNDS: u64 = 2;
 /// cannot tell it from the smaller structure.
 const FAST: f64 = 0.01;
 
-/// Whether `big` nests `small`: it holds every state of `small`, and more.
+/// Whether `big` nests `small`: it holds every state of `small`, and more;
+/// or the same states and every parameter of `small`, and more (TiTeThTsAe's
+/// envelope aperture `Ae` on TiTeThTs, which is its limit `Ae = 0`).
 pub fn nests(big: &ZoneModel, small: &ZoneModel) -> bool {
     let (b, s) = (big.network.states(), small.network.states());
-    b.len() > s.len() && s.iter().all(|x| b.contains(x))
+    let more_states = b.len() > s.len() && s.iter().all(|x| b.contains(x));
+    let (bp, sp) = (big.network.parameters(), small.network.parameters());
+    let more_parameters = b.len() == s.len()
+        && s.iter().all(|x| b.contains(x))
+        && bp.len() > sp.len()
+        && sp.iter().all(|x| bp.contains(x));
+    more_states || more_parameters
 }
 
 /// A parameter vector of `big` under which it behaves as `small` does under
@@ -89,6 +97,16 @@ pub fn embed(small: &ZoneModel, theta: &[f64], big: &ZoneModel, data: &ZoneData)
                     set(&mut values, big, "Rih", FAST * ts / ch);
                 }
             },
+            "Ts" => {
+                // A sensor that follows the air within a share of a sample.
+                let cs = big
+                    .specs
+                    .iter()
+                    .find(|s| s.name == "Cs")
+                    .map_or(1e4, |s| 2.0 * s.lower);
+                set(&mut values, big, "Cs", cs);
+                set(&mut values, big, "Ris", FAST * ts / cs);
+            }
             "Tm" => {
                 if let Some(spec) = big.specs.iter().find(|s| s.name == "Rim") {
                     set(&mut values, big, "Rim", spec.upper);
@@ -110,6 +128,13 @@ pub fn embed(small: &ZoneModel, theta: &[f64], big: &ZoneModel, data: &ZoneData)
                 &format!("sigma_{state}"),
                 spec.start_range.0,
             );
+        }
+    }
+    // An extra solar aperture (`Ae`) shut: the smaller structure has none.
+    for spec in big.specs.iter().filter(|s| s.name.starts_with('A')) {
+        if get(&spec.name).is_none() {
+            let shut = spec.lower + 1e-6 * (spec.upper - spec.lower);
+            set(&mut values, big, &spec.name.clone(), shut);
         }
     }
     let quasi = quasi_steady(big, &values, data, &extra);
@@ -217,8 +242,8 @@ fn quasi_steady(model: &ZoneModel, theta: &[f64], data: &ZoneData, extra: &[&Str
     }
 }
 
-/// Fit every model of one zone in nesting order (fewest states first, those
-/// of one size in parallel), each warm-started from the optimum of every
+/// Fit every model of one zone in nesting order (those that nest none first,
+/// those of one depth in parallel), each warm-started from the optimum of every
 /// fitted structure it nests, and enforce `ln L(big) >= ln L(nested) -`
 /// [`TOLERANCE`]: a structure that falls short gets up to [`EXTRA_ROUNDS`]
 /// rounds of fresh starts, then [`Flag::BelowNested`]. The results come in
@@ -229,13 +254,9 @@ pub fn fit_nested(
     settings: &Settings,
 ) -> Vec<Result<Estimate, DataError>> {
     let mut results: Vec<Option<Result<Estimate, DataError>>> = vec![None; models.len()];
-    let mut sizes: Vec<usize> = models.iter().map(ZoneModel::n_states).collect();
-    sizes.sort_unstable();
-    sizes.dedup();
-    for size in sizes {
-        let level: Vec<usize> = (0..models.len())
-            .filter(|&i| models[i].n_states() == size)
-            .collect();
+    let depth = depths(models);
+    for d in 0..=depth.iter().copied().max().unwrap_or(0) {
+        let level: Vec<usize> = (0..models.len()).filter(|&i| depth[i] == d).collect();
         let fitted: Vec<(usize, Result<Estimate, DataError>)> = level
             .par_iter()
             .map(|&i| (i, fit_one(models, &results, i, data, settings)))
@@ -248,6 +269,23 @@ pub fn fit_nested(
         .into_iter()
         .map(|r| r.expect("every level fitted"))
         .collect()
+}
+
+/// Each model's place in the nesting order: 0 for one that nests none of the
+/// others, else one more than the deepest it nests.
+fn depths(models: &[ZoneModel]) -> Vec<usize> {
+    let mut depth = vec![0; models.len()];
+    // Nesting is a strict order: as many passes as models settle it.
+    for _ in 0..models.len() {
+        for i in 0..models.len() {
+            depth[i] = (0..models.len())
+                .filter(|&j| nests(&models[i], &models[j]))
+                .map(|j| depth[j] + 1)
+                .max()
+                .unwrap_or(0);
+        }
+    }
+    depth
 }
 
 /// The nested structures already fitted: `(index, estimate)`.

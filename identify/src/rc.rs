@@ -121,6 +121,17 @@ impl RcNetwork {
     pub fn inputs(&self) -> &[String] {
         &self.inputs
     }
+    /// The capacity parameter of node `i`.
+    pub fn capacity(&self, i: usize) -> &str {
+        &self.parameters[self.capacities[i]]
+    }
+
+    /// Whether some heat flow enters with a fixed gain (a heater's power in W),
+    /// which fixes the scale of the capacities and resistances.
+    pub fn has_known_heat_flow(&self) -> bool {
+        self.flows.iter().any(|f| matches!(f.gain, GainRef::Fixed(g) if g != 0.0))
+    }
+
     /// The indices of the measured states, in output order.
     pub fn measured(&self) -> &[usize] {
         &self.measured

@@ -10,6 +10,8 @@ pub struct Candidate {
     pub structure: String,
     /// The states, by which nesting is decided.
     pub states: Vec<String>,
+    /// The network parameters, which decide it between structures of the same states.
+    pub parameters: Vec<String>,
     pub log_likelihood: f64,
     /// Estimated parameters.
     pub n_free: usize,
@@ -19,9 +21,14 @@ pub struct Candidate {
 }
 
 impl Candidate {
+    /// As [`crate::nesting::nests`]: more states, or the same and more parameters.
     fn nests(&self, small: &Candidate) -> bool {
-        self.states.len() > small.states.len()
-            && small.states.iter().all(|s| self.states.contains(s))
+        let holds = small.states.iter().all(|s| self.states.contains(s));
+        let more_parameters = self.parameters.len() > small.parameters.len()
+            && small.parameters.iter().all(|p| self.parameters.contains(p));
+        holds
+            && (self.states.len() > small.states.len()
+                || (self.states.len() == small.states.len() && more_parameters))
     }
 }
 
@@ -110,6 +117,7 @@ mod tests {
         Candidate {
             structure: name.into(),
             states: states.iter().map(|s| s.to_string()).collect(),
+            parameters: Vec::new(),
             log_likelihood: ll,
             n_free: k,
             bic: -2.0 * ll + k as f64 * 1000f64.ln(),

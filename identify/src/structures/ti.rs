@@ -6,7 +6,7 @@ use crate::rc::RcNetwork;
 pub struct Ti;
 
 impl Structure for Ti {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "Ti"
     }
     fn network(&self, options: Options) -> RcNetwork {

@@ -6,7 +6,7 @@ use crate::rc::RcNetwork;
 pub struct TiTe;
 
 impl Structure for TiTe {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "TiTe"
     }
     fn network(&self, options: Options) -> RcNetwork {

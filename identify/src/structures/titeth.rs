@@ -6,7 +6,7 @@ use crate::rc::RcNetwork;
 pub struct TiTeTh;
 
 impl Structure for TiTeTh {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "TiTeTh"
     }
     fn network(&self, options: Options) -> RcNetwork {

@@ -6,7 +6,7 @@ use crate::rc::RcNetwork;
 pub struct TiTh;
 
 impl Structure for TiTh {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "TiTh"
     }
     fn network(&self, options: Options) -> RcNetwork {

@@ -6,7 +6,7 @@ use crate::rc::RcNetwork;
 pub struct TiTm;
 
 impl Structure for TiTm {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "TiTm"
     }
     fn network(&self, options: Options) -> RcNetwork {

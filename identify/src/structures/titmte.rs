@@ -6,7 +6,7 @@ use crate::rc::RcNetwork;
 pub struct TiTmTe;
 
 impl Structure for TiTmTe {
-    fn name(&self) -> &'static str {
+    fn name(&self) -> &str {
         "TiTmTe"
     }
     fn network(&self, options: Options) -> RcNetwork {
