@@ -10,7 +10,7 @@ use identify::{ZoneData, ZoneModel};
 
 #[test]
 fn fast_likelihood_equals_the_general_kalman_filter_with_gaps() {
-    for s in structures::all() {
+    for s in structures::library() {
         let (model, theta, mut data) = common::synthetic(s.name(), 600, 3);
         for k in [5, 6, 7, 100, 350] {
             data.y[k] = f64::NAN;
@@ -24,7 +24,7 @@ fn fast_likelihood_equals_the_general_kalman_filter_with_gaps() {
 
 #[test]
 fn gradient_matches_central_differences() {
-    for s in structures::all() {
+    for s in structures::library() {
         let (model, theta, data) = common::synthetic(s.name(), 500, 4);
         check_gradient(&model, &theta, data);
     }
@@ -51,6 +51,63 @@ fn first_order_hold_gradient_matches_central_differences() {
         );
         check_gradient(&model, &theta, data);
     }
+}
+
+/// TiTeTh written as a user network (tests/data/networks/titeth.toml) is the
+/// built-in: the same lnL to 1e-9 at the same parameters, and exact gradients.
+#[test]
+fn titeth_as_a_network_file_has_the_built_in_likelihood() {
+    let text = std::fs::read_to_string(common::third_party("networks/titeth.toml")).unwrap();
+    let mine = structures::file::parse(&text).unwrap();
+    let (built_in, theta, data) = common::synthetic("TiTeTh", 600, 5);
+    let (model, theta_mine, _) = common::synthetic_of(&mine, 600, 5);
+    assert_eq!(model.names(), built_in.names());
+    assert_eq!(theta_mine, theta);
+    let nll = |m: &ZoneModel| m.negative_log_likelihood(&theta, &data, &common::input_matrix(m, &data));
+    let (a, b) = (nll(&model), nll(&built_in));
+    assert!((a - b).abs() <= 1e-9, "network {a}, built-in {b}");
+    check_gradient(&model, &theta, data);
+}
+
+/// A network of the user's own with a held resistance, a held noise and an
+/// estimated gain: its gradient is exact too (fixed entries are not estimated
+/// but still differentiated).
+#[test]
+fn a_user_network_has_an_exact_gradient() {
+    let text = r#"
+name = "Mine"
+measured = "Ti"
+boundaries = ["Ta"]
+[[node]]
+name = "Ti"
+capacity = "Ci"
+[[node]]
+name = "Te"
+capacity = "Ce"
+process_noise = 0.0
+[[resistance]]
+name = "Rie"
+between = ["Ti", "Te"]
+[[resistance]]
+name = "Rea"
+between = ["Te", "Ta"]
+value = 0.007
+[[resistance]]
+name = "Ria"
+between = ["Ti", "Ta"]
+[[input]]
+name = "Q"
+node = "Ti"
+[[input]]
+name = "Isol"
+node = "Te"
+aperture = "Ae"
+"#;
+    let mine = structures::file::parse(text).unwrap();
+    let (model, theta, data) = common::synthetic_of(&mine, 500, 6);
+    assert!(!model.is_free(model.names().iter().position(|n| n == "Rea").unwrap()));
+    assert!(!model.is_free(model.names().iter().position(|n| n == "sigma_Te").unwrap()));
+    check_gradient(&model, &theta, data);
 }
 
 fn check_gradient(model: &ZoneModel, theta: &[f64], mut data: ZoneData) {

@@ -22,6 +22,9 @@ pub fn truth(name: &str) -> f64 {
         "Rea" => 7.0e-3,
         "Rih" => 4.0e-3,
         "Rim" => 1.0e-3,
+        // A sensor with a half-hour lag: slow enough for 15-minute samples to see.
+        "Cs" => 2.0e5,
+        "Ris" => 9.0e-3,
         "Aw" => 3.0,
         "Ae" => 6.0,
         other => panic!("no truth for {other}"),
@@ -30,7 +33,15 @@ pub fn truth(name: &str) -> f64 {
 
 /// A model of `structure` with its true parameter vector and data sampled from it.
 pub fn synthetic(structure: &str, n: usize, seed: u64) -> (ZoneModel, Vec<f64>, ZoneData) {
-    let s = structures::by_name(structure).unwrap();
+    synthetic_of(structures::by_name(structure).unwrap(), n, seed)
+}
+
+/// The same for any structure, a user network included.
+pub fn synthetic_of(
+    s: &dyn structures::Structure,
+    n: usize,
+    seed: u64,
+) -> (ZoneModel, Vec<f64>, ZoneData) {
     let inputs = simulate::winter_inputs(n, TS, seed);
     let placeholder = ZoneData {
         ts: TS,
