@@ -76,7 +76,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
     })?;
     let fit_seconds = fitted.elapsed().as_secs_f64();
     say(&args, "3/4 validate");
-    let reports = validate::run(ValidateArgs {
+    let validated = validate::run(ValidateArgs {
         model: model.clone(),
         data,
         read: ReadOptions::default(),
@@ -85,6 +85,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         to: None,
         in_sample: false,
         out: Some(out.join("validate")),
+        report_week: None,
         quiet: args.quiet,
     })?;
     say(
@@ -108,14 +109,9 @@ pub fn run(args: DemoArgs) -> Result<()> {
     let m = validate::read_model(&model)?;
     let mut html = Html::new("fsid demo: the nine-zone house from identification data to MPC");
     report::fit_section(&mut html, &m);
-    report::validate_section(&mut html, &out.join("validate"), &reports)?;
-    report::deploy_section(
-        &mut html,
-        &out.join("mpc"),
-        &deployed.mpc,
-        deployed.baseline.as_ref(),
-        &deployed.settings,
-    )?;
+    validated.section(&mut html, &out.join("validate"))?;
+    deployed.report.section(&mut html, &out.join("mpc"))?;
+    report::fit_details(&mut html, &m);
     let report = out.join("report.html");
     html.write(&report)?;
     let states = m.aggregate.as_ref().map_or(0, |a| a.n_states);
@@ -129,7 +125,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         chosen.join(", ")
     );
     println!("{:<10} {:>10} {:>10}", "zone", "RMSE sim", "updated");
-    for (zone, r) in &reports {
+    for (zone, r) in &validated.zones {
         println!(
             "{zone:<10} {:>10.3} {:>10.3}",
             r.rmse_sim_validation, r.rmse_kalman_updated

@@ -2,8 +2,8 @@
 //! emulator, and what it is worth. Everything that can be wrong with the
 //! inputs (model against plant, comfort file, weather coverage) is checked
 //! before the loop starts; the loop then runs to the end or stops with what
-//! it had. Writes the recorded table (CSV and Parquet), `kpis.json` and the
-//! paper's figures 5 to 7.
+//! it had. Writes the recorded table (CSV and Parquet), `kpis.json`, and
+//! hands the records to `report::deploy` for the figures and the page.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -26,7 +26,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::modelfile::{write_atomic, Aggregate};
-use crate::plots::{self, Line, Panel};
+use crate::report::deploy::{ClosedLoop, Inputs};
 use crate::table::{ReadOptions, Table};
 
 pub struct DeployArgs {
@@ -63,6 +63,8 @@ pub struct DeployArgs {
     pub noise: f64,
     pub seed: u64,
     pub out: PathBuf,
+    /// `--report-week`: the first second of the week the report shows.
+    pub report_week: Option<f64>,
     pub quiet: bool,
 }
 
@@ -102,12 +104,12 @@ pub struct SettingsEcho {
     pub forecast: String,
 }
 
-/// What a run leaves for the summary.
+/// What a run leaves for the summary and the report.
 pub struct Deployed {
     pub mpc: Kpis,
     pub baseline: Option<Kpis>,
-    pub settings: Vec<(String, String)>,
     pub seconds: f64,
+    pub report: ClosedLoop,
 }
 
 impl SettingsEcho {
@@ -142,31 +144,58 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
         let out = b.run(&mut || bar.inc(1));
         bar.finish_and_clear();
         check_stop(&out, "the baseline")?;
-        Some(out.kpis)
+        Some((out.record, out.kpis))
     } else {
         None
     };
-    write_outputs(&args, &setup, &outcome, &baseline)?;
-    check_stop(&outcome, "the MPC")?;
+    let baseline_kpis = baseline.as_ref().map(|(_, k)| k.clone());
+    write_outputs(&args, &setup, &outcome, &baseline_kpis)?;
+    let stopped = check_stop(&outcome, "the MPC");
     let settings = setup.echo(&args).pairs();
-    if outcome.record.rows.len() >= 2 {
+    let mpc = outcome.kpis.clone();
+    let report = ClosedLoop::new(Inputs {
+        zones: &setup.zones,
+        states: &setup.aggregate.state_space.states,
+        comfort: &setup.comfort,
+        utc_offset: setup.weather.location.time_zone,
+        record: outcome.record,
+        kpis: outcome.kpis,
+        baseline,
+        week: args.report_week,
+        settings,
+    });
+    report.figures(&args.out)?;
+    stopped?;
+    if report.mpc.time.len() >= 2 {
         let mut html =
             crate::report::Html::new(&format!("fsid deploy-mpc: {}", args.model.display()));
-        crate::report::deploy_section(
-            &mut html,
-            &args.out,
-            &outcome.kpis,
-            baseline.as_ref(),
-            &settings,
-        )?;
+        report.section(&mut html, &args.out)?;
         html.write(&args.out.join("report.html"))?;
     }
     Ok(Deployed {
-        mpc: outcome.kpis,
-        baseline,
-        settings,
+        mpc,
+        baseline: baseline_kpis,
         seconds: clock.elapsed().as_secs_f64(),
+        report,
     })
+}
+
+/// `--report-week` must start inside the run.
+fn check_report_week(args: &DeployArgs) -> Result<()> {
+    let Some(week) = args.report_week else {
+        return Ok(());
+    };
+    let end = args.start + args.days * 86_400.0;
+    if week < args.start || week >= end {
+        return Err(crate::args::Usage(format!(
+            "--report-week: day {} is outside the run (days {} to {})",
+            week / 86_400.0 + 1.0,
+            args.start / 86_400.0 + 1.0,
+            (end / 86_400.0).ceil()
+        ))
+        .into());
+    }
+    Ok(())
 }
 
 /// The most memory a deploy-mpc run may plan to take, bytes (README: errors).
@@ -242,6 +271,7 @@ impl Setup {
             bail!("--step, --days, --horizon, --weight and --p0 must be positive, --u-max not negative");
         }
         check_readings(args.observe_every, args.step)?;
+        check_report_week(args)?;
         let model = crate::validate::read_model(&args.model)?;
         let name = args.model.display();
         refuse_first_order_hold(&model, &name.to_string())?;
@@ -618,177 +648,12 @@ fn write_outputs(
             baseline: baseline.clone(),
             settings: setup.echo(args),
         },
-    )?;
-    if outcome.record.rows.len() >= 2 {
-        figures(
-            out,
-            &outcome.record,
-            &setup.zones,
-            &setup.aggregate.state_space.states,
-        )?;
-    }
-    Ok(())
+    )
 }
 
 fn write_record(path: &Path, record: &Record) -> Result<()> {
     crate::table::write_numbers(path, &record.columns, &record.rows)
 }
-
-/// The paper's figures 5 (temperatures and heat), 6 (Kalman gains over the
-/// first three days) and 7 (the living room, or the first zone, observed).
-pub fn figures(out: &Path, r: &Record, zones: &[String], states: &[String]) -> Result<()> {
-    let col = |n: &str| r.column(n).unwrap_or_else(|| vec![f64::NAN; r.rows.len()]);
-    let time = col("time");
-    let hours: Vec<f64> = time.iter().map(|t| (t - time[0]) / 3600.0).collect();
-    let temps: Vec<Vec<f64>> = zones.iter().map(|z| col(&format!("T_{z}"))).collect();
-    let heat: Vec<Vec<f64>> = zones
-        .iter()
-        .map(|z| col(&format!("Q_{z}")).iter().map(|q| q / 1000.0).collect())
-        .collect();
-    let (low, high, ta, isol) = (col("T_low"), col("T_high"), col("Ta"), col("Isol"));
-    let mut t_lines: Vec<Line> = zones
-        .iter()
-        .zip(&temps)
-        .enumerate()
-        .map(|(i, (z, v))| Line {
-            label: z.clone(),
-            values: v,
-            colour: plots::colour(i),
-        })
-        .collect();
-    t_lines.push(Line {
-        label: "comfort bounds".into(),
-        values: &low,
-        colour: plotters::style::BLACK,
-    });
-    t_lines.push(Line {
-        label: String::new(),
-        values: &high,
-        colour: plotters::style::BLACK,
-    });
-    let q_lines = zones
-        .iter()
-        .zip(&heat)
-        .enumerate()
-        .map(|(i, (z, v))| Line {
-            label: z.clone(),
-            values: v,
-            colour: plots::colour(i),
-        })
-        .collect();
-    plots::time_panels(
-        &out.join("fig5_closed_loop.svg"),
-        &hours,
-        &[
-            Panel {
-                title: "Zone temperatures (true) and comfort bounds".into(),
-                y_desc: "T [degC]",
-                lines: t_lines,
-                band: None,
-            },
-            Panel {
-                title: "Ambient temperature".into(),
-                y_desc: "Ta [degC]",
-                lines: vec![Line {
-                    label: "Ta".into(),
-                    values: &ta,
-                    colour: plots::colour(0),
-                }],
-                band: None,
-            },
-            Panel {
-                title: "Heat per zone".into(),
-                y_desc: "Q [kW]",
-                lines: q_lines,
-                band: None,
-            },
-            Panel {
-                title: "Global horizontal irradiance".into(),
-                y_desc: "Isol [W/m2]",
-                lines: vec![Line {
-                    label: "Isol".into(),
-                    values: &isol,
-                    colour: plots::colour(1),
-                }],
-                band: None,
-            },
-        ],
-    )?;
-    let three_days = hours.iter().take_while(|h| **h <= 72.0).count().max(2);
-    let outputs: Vec<String> = zones.iter().map(|z| format!("T_{z}")).collect();
-    let gains: Vec<(String, Vec<f64>)> = states
-        .iter()
-        .flat_map(|s| outputs.iter().map(move |o| format!("K_{s}_{o}")))
-        .filter_map(|n| r.column(&n).map(|v| (n, v[..three_days].to_vec())))
-        .filter(|(_, v)| v.iter().any(|k| k.abs() > 1e-9))
-        .collect();
-    plots::time_panels(
-        &out.join("fig6_kalman_gain.svg"),
-        &hours[..three_days],
-        &[Panel {
-            title: format!(
-                "Kalman gain elements, first three days ({} nonzero)",
-                gains.len()
-            ),
-            y_desc: "K [-]",
-            lines: gains
-                .iter()
-                .enumerate()
-                .map(|(i, (n, v))| Line {
-                    label: n.clone(),
-                    values: v,
-                    colour: plots::colour(i),
-                })
-                .collect(),
-            band: None,
-        }],
-    )?;
-    let zone = zones.iter().find(|z| *z == "living").unwrap_or(&zones[0]);
-    let (truth, measured) = (
-        col(&format!("T_{zone}")),
-        col(&format!("T_{zone}_measured")),
-    );
-    let (predicted, updated) = (
-        col(&format!("T_{zone}_predicted")),
-        col(&format!("T_{zone}_updated")),
-    );
-    let sigma = col(&format!("sigma_Ti_{zone}"));
-    let lower: Vec<f64> = updated.iter().zip(&sigma).map(|(u, s)| u - s).collect();
-    let upper: Vec<f64> = updated.iter().zip(&sigma).map(|(u, s)| u + s).collect();
-    plots::time_panels(
-        &out.join("fig7_observer.svg"),
-        &hours,
-        &[Panel {
-            title: format!("{zone}: truth, measurement, one-step prediction and Kalman update"),
-            y_desc: "T [degC]",
-            lines: vec![
-                Line {
-                    label: "measured".into(),
-                    values: &measured,
-                    colour: RGB_GREY,
-                },
-                Line {
-                    label: "truth".into(),
-                    values: &truth,
-                    colour: plotters::style::BLACK,
-                },
-                Line {
-                    label: "one-step prediction".into(),
-                    values: &predicted,
-                    colour: plots::colour(1),
-                },
-                Line {
-                    label: "Kalman update".into(),
-                    values: &updated,
-                    colour: plots::colour(0),
-                },
-            ],
-            band: Some((&lower, &upper)),
-        }],
-    )
-}
-
-const RGB_GREY: plotters::style::RGBColor = plotters::style::RGBColor(170, 170, 170);
 
 /// The headline figures, as the terminal shows them.
 pub fn summary(d: &Deployed) -> String {

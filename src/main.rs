@@ -213,6 +213,9 @@ struct DeployCli {
     /// Output folder.
     #[arg(long, default_value = "mpc")]
     out: PathBuf,
+    /// The first day (MM-DD or day of the year) of the week the report shows beside the whole run (default: the week with the most MPC discomfort).
+    #[arg(long, value_name = "MM-DD", value_parser = args::start_day)]
+    report_week: Option<f64>,
 }
 
 /// `--price`: a scenario's name, or else a file; a bare word that names
@@ -431,6 +434,9 @@ struct ValidateCli {
     /// Write validate.json and SVG plots into this folder.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// The first time of the week the report shows beside the whole window (default: the window's first).
+    #[arg(long, value_name = "T", value_parser = args::time)]
+    report_week: Option<String>,
 }
 
 #[derive(Args)]
@@ -656,6 +662,7 @@ fn run(cli: Cli) -> Result<()> {
             to: v.to,
             in_sample: v.in_sample,
             out: v.out,
+            report_week: v.report_week,
             quiet: cli.quiet,
         })
         .map(|_| ()),
@@ -814,6 +821,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         noise: d.noise,
         seed: d.seed,
         out: d.out,
+        report_week: d.report_week,
         quiet,
     })
 }

@@ -14,6 +14,10 @@ use identify::validation::Scores;
 use plotters::prelude::*;
 
 use crate::modelfile::write_file_atomic;
+use crate::report::calendar::Clock;
+
+mod closed_loop;
+pub use closed_loop::{boxes, day_bars, scatter, small_multiples, Boxes};
 
 const SIZE: (u32, u32) = (900, 420);
 
@@ -67,12 +71,46 @@ fn axis(lo: f64, hi: f64) -> Result<std::ops::Range<f64>> {
     }
 }
 
-/// The time axis of hours: from the first to the last, at least a little wide.
-fn time_axis(hours: &[f64]) -> Result<std::ops::Range<f64>> {
-    let (Some(first), Some(last)) = (hours.first(), hours.last()) else {
+/// The time axis in days: from the first to the last, at least a little wide.
+fn time_axis(days: &[f64]) -> Result<std::ops::Range<f64>> {
+    let (Some(first), Some(last)) = (days.first(), days.last()) else {
         return Err(NothingToDraw.into());
     };
     axis(*first, last.max(first + 1e-3))
+}
+
+/// Seconds as days, the unit of every time axis (its ticks fall on midnights).
+pub fn days(time: &[f64]) -> Vec<f64> {
+    time.iter().map(|t| t / 86_400.0).collect()
+}
+
+/// The most points a curve of a static figure keeps: about two per pixel.
+pub const SVG_POINTS: usize = 2000;
+
+/// The finite points of a curve, at most `limit`: beyond it, the lowest and
+/// the highest of each of `limit / 2` runs of samples, in time order, so
+/// that the overview keeps every peak while the file stays small (the HTML
+/// charts hold every sample).
+pub fn decimate(x: &[f64], y: &[f64], limit: usize) -> Vec<(f64, f64)> {
+    let points: Vec<(f64, f64)> = x
+        .iter()
+        .zip(y)
+        .filter(|(_, v)| v.is_finite())
+        .map(|(t, v)| (*t, *v))
+        .collect();
+    if points.len() <= limit.max(2) {
+        return points;
+    }
+    let runs = (limit / 2).max(1);
+    let size = points.len().div_ceil(runs);
+    points
+        .chunks(size)
+        .flat_map(|run| {
+            let lo = run.iter().copied().fold(run[0], |a, b| if b.1 < a.1 { b } else { a });
+            let hi = run.iter().copied().fold(run[0], |a, b| if b.1 > a.1 { b } else { a });
+            if lo.0 <= hi.0 { [lo, hi] } else { [hi, lo] }
+        })
+        .collect()
 }
 
 fn plot_error<E: std::fmt::Debug>(e: E) -> anyhow::Error {
@@ -94,37 +132,31 @@ fn range(values: impl Iterator<Item = f64>) -> Result<(f64, f64)> {
 /// Measured and simulated temperature over the validation window.
 pub fn simulation(
     path: &Path,
-    zone: &str,
-    hours: &[f64],
+    clock: &Clock,
+    title: &str,
+    time: &[f64],
     measured: &[f64],
     simulated: &[f64],
 ) -> Result<()> {
+    let days = days(time);
     svg(path, |root| {
         let (lo, hi) = range(measured.iter().chain(simulated).copied())?;
         let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!("{zone}: measured and simulated (validation)"),
-                ("sans-serif", 20),
-            )
+            .caption(title, ("sans-serif", 20))
             .margin(12)
             .x_label_area_size(36)
             .y_label_area_size(56)
-            .build_cartesian_2d(time_axis(hours)?, lo..hi)
+            .build_cartesian_2d(time_axis(&days)?, lo..hi)
             .map_err(plot_error)?;
         chart
             .configure_mesh()
-            .x_desc("time [h]")
+            .x_labels(8)
+            .x_label_formatter(&|d| clock.tick(*d))
+            .x_desc(clock.axis_label())
             .y_desc("T [degC]")
             .draw()
             .map_err(plot_error)?;
-        let points = |v: &[f64]| -> Vec<(f64, f64)> {
-            hours
-                .iter()
-                .zip(v)
-                .filter(|(_, y)| y.is_finite())
-                .map(|(t, y)| (*t, *y))
-                .collect()
-        };
+        let points = |v: &[f64]| -> Vec<(f64, f64)> { decimate(&days, v, SVG_POINTS) };
         chart
             .draw_series(LineSeries::new(points(measured), &BLACK))
             .map_err(plot_error)?
@@ -309,7 +341,14 @@ pub struct Panel<'a> {
     pub title: String,
     pub y_desc: &'a str,
     pub lines: Vec<Line<'a>>,
-    pub band: Option<(&'a [f64], &'a [f64])>,
+    pub band: Option<Band<'a>>,
+}
+
+/// A shaded band between two curves (a +-1 sigma band, the comfort bounds).
+pub struct Band<'a> {
+    pub label: &'a str,
+    pub lower: &'a [f64],
+    pub upper: &'a [f64],
 }
 
 /// A colour for the i-th of many curves (matplotlib's tab10).
@@ -330,82 +369,115 @@ pub fn colour(i: usize) -> RGBColor {
     RGBColor(r, g, b)
 }
 
-/// Panels stacked over a shared time axis in hours; a legend where a panel
-/// has few enough curves to name.
-pub fn time_panels(path: &Path, hours: &[f64], panels: &[Panel]) -> Result<()> {
+/// Panels stacked over a shared time axis with calendar dates; a legend
+/// where a panel has few enough curves to name.
+pub fn time_panels(path: &Path, clock: &Clock, time: &[f64], panels: &[Panel]) -> Result<()> {
     let height = 320 * panels.len().max(1) as u32;
+    let days = days(time);
     svg_sized(path, (1000, height), |root| {
         let areas = root.split_evenly((panels.len().max(1), 1));
-        let x = time_axis(hours)?;
         for (area, panel) in areas.iter().zip(panels) {
-            let band = panel
-                .band
-                .iter()
-                .flat_map(|(a, b)| a.iter().chain(b.iter()));
-            let (lo, hi) = range(
-                panel
-                    .lines
-                    .iter()
-                    .flat_map(|l| l.values.iter())
-                    .chain(band)
-                    .copied(),
-            )?;
-            let mut chart = ChartBuilder::on(area)
-                .caption(&panel.title, ("sans-serif", 18))
-                .margin(10)
-                .x_label_area_size(32)
-                .y_label_area_size(60)
-                .build_cartesian_2d(x.clone(), lo..hi)
-                .map_err(plot_error)?;
-            chart
-                .configure_mesh()
-                .x_desc("time [h]")
-                .y_desc(panel.y_desc)
-                .draw()
-                .map_err(plot_error)?;
-            if let Some((lower, upper)) = panel.band {
-                let mut outline: Vec<(f64, f64)> =
-                    hours.iter().zip(upper).map(|(t, y)| (*t, *y)).collect();
-                outline.extend(hours.iter().zip(lower).rev().map(|(t, y)| (*t, *y)));
-                outline.retain(|(_, y)| y.is_finite());
-                chart
-                    .draw_series(std::iter::once(Polygon::new(
-                        outline,
-                        RGBColor(180, 200, 240).mix(0.6).filled(),
-                    )))
-                    .map_err(plot_error)?
-                    .label("+-1 sigma")
-                    .legend(|(x, y)| {
-                        Rectangle::new(
-                            [(x, y - 5), (x + 15, y + 5)],
-                            RGBColor(180, 200, 240).filled(),
-                        )
-                    });
-            }
-            for line in &panel.lines {
-                let points: Vec<(f64, f64)> = hours
-                    .iter()
-                    .zip(line.values)
-                    .filter(|(_, y)| y.is_finite())
-                    .map(|(t, y)| (*t, *y))
-                    .collect();
-                let c = line.colour;
-                chart
-                    .draw_series(LineSeries::new(points, c))
-                    .map_err(plot_error)?
-                    .label(line.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
-            }
-            if panel.lines.len() <= 14 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .border_style(BLACK)
-                    .background_style(WHITE.mix(0.8))
-                    .draw()
-                    .map_err(plot_error)?;
-            }
+            let (lo, hi) = panel_range(panel)?;
+            draw_panel(area, clock, &days, panel, (lo, hi), 18, panel.lines.len() <= 14)?;
         }
         Ok(())
     })
+}
+
+/// The padded span of a panel's curves and band.
+pub(crate) fn panel_range(panel: &Panel) -> Result<(f64, f64)> {
+    let band = panel
+        .band
+        .iter()
+        .flat_map(|b| b.lower.iter().chain(b.upper.iter()));
+    range(
+        panel
+            .lines
+            .iter()
+            .flat_map(|l| l.values.iter())
+            .chain(band)
+            .copied(),
+    )
+}
+
+/// One panel on `area`: the band, the curves (decimated), calendar ticks.
+pub(crate) fn draw_panel(
+    area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+    clock: &Clock,
+    days: &[f64],
+    panel: &Panel,
+    (lo, hi): (f64, f64),
+    font: u32,
+    legend: bool,
+) -> Result<()> {
+    let week = days.last().zip(days.first()).is_some_and(|(b, a)| b - a <= 8.0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", font))
+        .margin(8)
+        .x_label_area_size(30)
+        .y_label_area_size(52)
+        .build_cartesian_2d(time_axis(days)?, lo..hi)
+        .map_err(plot_error)?;
+    let few = area.dim_in_pixel().0 < 500;
+    chart
+        .configure_mesh()
+        .x_labels(if few { 4 } else if week { 8 } else { 10 })
+        .x_label_formatter(&|d| clock.tick(*d))
+        .x_desc(if few { String::new() } else { clock.axis_label() })
+        .y_desc(panel.y_desc)
+        .draw()
+        .map_err(plot_error)?;
+    if let Some(band) = &panel.band {
+        let colour = RGBColor(180, 200, 240);
+        let mut outline = decimate(days, band.upper, SVG_POINTS);
+        outline.extend(decimate(days, band.lower, SVG_POINTS).into_iter().rev());
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                outline,
+                colour.mix(0.6).filled(),
+            )))
+            .map_err(plot_error)?
+            .label(band.label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], colour.filled()));
+    }
+    for line in &panel.lines {
+        let c = line.colour;
+        let drawn = chart
+            .draw_series(LineSeries::new(decimate(days, line.values, SVG_POINTS), c))
+            .map_err(plot_error)?;
+        if !line.label.is_empty() {
+            drawn
+                .label(line.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+        }
+    }
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.8))
+            .draw()
+            .map_err(plot_error)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_every_peak_and_the_order() {
+        let x: Vec<f64> = (0..10_000).map(f64::from).collect();
+        let mut y = vec![0.0; 10_000];
+        y[1234] = 5.0;
+        y[8000] = -3.0;
+        let d = decimate(&x, &y, 100);
+        assert!(d.len() <= 100);
+        assert!(d.contains(&(1234.0, 5.0)) && d.contains(&(8000.0, -3.0)));
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
+        // Few points pass untouched, the missing ones dropped.
+        assert_eq!(decimate(&[0.0, 1.0], &[1.0, f64::NAN], 100), vec![(0.0, 1.0)]);
+    }
 }

@@ -1,21 +1,30 @@
 //! The HTML report: one self-contained file per run of `demo`, `validate`
-//! and `deploy-mpc`, with the plots inlined (the SVGs the run wrote), the
-//! tables, and the settings and versions that made them. No script, no
-//! external resource: it opens anywhere, offline, and survives being mailed.
+//! and `deploy-mpc`, with the plots inlined (the SVGs the run wrote, kept
+//! for print), interactive charts where time series are long (uPlot,
+//! embedded: zoom, hover, legend), the tables, and the settings and
+//! versions that made them. No external resource: it opens anywhere,
+//! offline, and survives being mailed. The commands hand their numbers to
+//! the submodules here; the report imports none of the commands.
 
-use std::collections::BTreeMap;
+pub mod calendar;
+pub mod chart;
+pub mod closed_loop;
+pub mod deploy;
+pub mod settings;
+pub mod validation;
+
 use std::fmt::Write;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use mpc::kpi::Kpis;
 
 use crate::modelfile::{write_file_atomic, ModelFile};
-use crate::validate::ZoneReport;
 
 pub struct Html {
     title: String,
     body: String,
+    /// Whether the page holds interactive charts (and so needs uPlot).
+    charts: bool,
 }
 
 fn escape(s: &str) -> String {
@@ -29,6 +38,7 @@ impl Html {
         Self {
             title: title.to_string(),
             body: String::new(),
+            charts: false,
         }
     }
 
@@ -72,17 +82,43 @@ impl Html {
         Ok(())
     }
 
-    /// Writes the page, with the version and command line that made it.
-    pub fn write(self, path: &Path) -> Result<()> {
+    /// An interactive chart, drawn by the page's script from the numbers inlined here.
+    pub fn chart(&mut self, chart: &chart::Chart, clock: &calendar::Clock) {
+        self.charts = true;
+        let _ = writeln!(
+            self.body,
+            "<div class=\"chart\"><script type=\"application/json\">{}</script></div>",
+            chart.to_json(clock)
+        );
+    }
+
+    /// The page, with the version and command line that made it.
+    fn page(&self) -> String {
         let command: Vec<String> = std::env::args().collect();
-        let page = format!(
-            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{title}</title>\n<style>{STYLE}</style></head>\n<body><h1>{title}</h1>\n{body}<footer>fsid {version}; <code>{command}</code></footer></body></html>\n",
+        let (head, script) = if self.charts {
+            (
+                format!("<style>{}</style><style>{}</style>", chart::UPLOT_CSS, chart::STYLE),
+                format!(
+                    "<script>{}</script>\n<script>{}</script>\n",
+                    chart::UPLOT_JS,
+                    chart::SCRIPT
+                ),
+            )
+        } else {
+            (String::new(), String::new())
+        };
+        format!(
+            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{title}</title>\n<style>{STYLE}</style>{head}</head>\n<body><h1>{title}</h1>\n{body}<footer>fsid {version}; <code>{command}</code></footer>\n{script}</body></html>\n",
             title = escape(&self.title),
             body = self.body,
             version = env!("CARGO_PKG_VERSION"),
             command = escape(&command.join(" ")),
-        );
-        write_file_atomic(path, page.as_bytes())
+        )
+    }
+
+    /// Writes the page.
+    pub fn write(self, path: &Path) -> Result<()> {
+        write_file_atomic(path, self.page().as_bytes())
     }
 }
 
@@ -91,7 +127,8 @@ table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:
 th{background:#eee}td:first-child{text-align:left}figure{margin:1em 0}svg{max-width:100%;height:auto}\
 figcaption{color:#555;font-size:90%}footer{margin-top:3em;color:#777;font-size:85%}";
 
-fn f(v: f64, digits: usize) -> String {
+/// A number for a table, `-` when there is none.
+pub fn number(v: f64, digits: usize) -> String {
     if v.is_finite() {
         format!("{v:.digits$}")
     } else {
@@ -111,8 +148,8 @@ pub fn fit_section(html: &mut Html, model: &ModelFile) {
                 zone.clone(),
                 a.structure.clone(),
                 a.n_states.to_string(),
-                f(a.scores.rmse_sim_validation, 3),
-                f(a.seconds, 2),
+                number(a.scores.rmse_sim_validation, 3),
+                number(a.seconds, 2),
             ]
         })
         .collect();
@@ -134,110 +171,90 @@ pub fn fit_section(html: &mut Html, model: &ModelFile) {
     }
 }
 
-/// The paper's figure 4 and the residual diagnostics, from `fsid validate --out DIR`.
-pub fn validate_section(
-    html: &mut Html,
-    dir: &Path,
-    reports: &BTreeMap<String, ZoneReport>,
-) -> Result<()> {
-    html.heading("Validation: RMSE and residuals (the paper's figure 4)");
-    let rows: Vec<Vec<String>> = reports
-        .iter()
-        .map(|(zone, r)| {
-            vec![
-                zone.clone(),
-                r.structure.clone(),
-                f(r.rmse_sim_train, 3),
-                f(r.rmse_sim_validation, 3),
-                f(r.rmse_one_step, 3),
-                f(r.rmse_kalman_updated, 3),
-                f(r.ljung_box.p_value, 3),
-                f(r.ncpbes, 4),
-            ]
-        })
-        .collect();
-    html.table(
-        &[
-            "zone",
-            "structure",
-            "sim. train [K]",
-            "sim. validation [K]",
-            "one-step [K]",
-            "Kalman updated [K]",
-            "Ljung-Box p",
-            "nCPBES",
-        ],
-        &rows,
-    );
-    html.figure(&dir.join("rmse.svg"), "Figure 4: RMSE per zone")?;
-    for zone in reports.keys() {
-        html.figure(
-            &dir.join(format!(
-                "{}_simulation.svg",
-                crate::outputs::file_stem(zone)
-            )),
-            &format!("{zone}: measured and simulated over the validation window"),
-        )?;
-        html.figure(
-            &dir.join(format!("{}_acf.svg", crate::outputs::file_stem(zone))),
-            &format!("{zone}: autocorrelation of the one-step residuals"),
-        )?;
-        html.figure(
-            &dir.join(format!("{}_cpgram.svg", crate::outputs::file_stem(zone))),
-            &format!("{zone}: cumulated periodogram"),
-        )?;
+
+/// Per zone, the chosen structure's parameters with their 95 % confidence
+/// intervals (value +- 1.96 standard errors from the Hessian), and every
+/// structure tried with the numbers the selection compared.
+pub fn fit_details(html: &mut Html, model: &ModelFile) {
+    html.heading("Identification: parameters with 95 % confidence intervals");
+    for (zone, z) in &model.zones {
+        let a = z.chosen_attempt();
+        let rows: Vec<Vec<String>> = a
+            .parameters
+            .iter()
+            .map(|(name, p)| parameter_row(name, p))
+            .collect();
+        html.paragraph(&format!("{zone}: {} ({} states)", a.structure, a.n_states));
+        html.table(
+            &["parameter", "value", "95 % from", "95 % to", "+- [%]", "note"],
+            &rows,
+        );
     }
-    Ok(())
+    html.heading("Identification: the structures tried and the one chosen");
+    for (zone, z) in &model.zones {
+        html.paragraph(&format!(
+            "{zone}: chosen {} by {}; nesting {}.",
+            z.chosen,
+            z.criterion,
+            if z.nesting_ok {
+                "consistent (no structure fits worse than one it nests)"
+            } else {
+                "NOT consistent (see the flags)"
+            }
+        ));
+        let rows: Vec<Vec<String>> = z
+            .attempts
+            .iter()
+            .map(|a| {
+                vec![
+                    a.structure.clone(),
+                    a.n_states.to_string(),
+                    a.n_parameters.to_string(),
+                    number(a.log_likelihood, 1),
+                    number(a.aic, 1),
+                    number(a.bic, 1),
+                    number(a.scores.rmse_sim_validation, 3),
+                    a.flags.len().to_string(),
+                    if a.structure == z.chosen { "chosen" } else { "" }.into(),
+                ]
+            })
+            .collect();
+        html.table(
+            &["structure", "states", "parameters", "ln L", "AIC", "BIC", "RMSE sim. validation [K]", "flags", ""],
+            &rows,
+        );
+    }
 }
 
-/// The KPIs against the baseline and figures 5 to 7, from `fsid deploy-mpc --out DIR`.
-pub fn deploy_section(
-    html: &mut Html,
-    dir: &Path,
-    mpc: &Kpis,
-    baseline: Option<&Kpis>,
-    settings: &[(String, String)],
-) -> Result<()> {
-    html.heading("Closed loop: the MPC against the emulator");
-    let row = |name: &str, k: &Kpis| {
-        vec![
-            name.to_string(),
-            f(k.discomfort_kelvin_hours, 1),
-            f(k.tdis_tot, 2),
-            f(k.energy_kwh, 1),
-            f(k.ener_tot, 2),
-            f(k.cost_tot, 3),
-            format!("{:.2e}", k.time_rat),
-            k.fallbacks.to_string(),
-        ]
+fn parameter_row(name: &str, p: &identify::estimate::Parameter) -> Vec<String> {
+    let (from, to, rel) = match p.std_err {
+        Some(se) if se.is_finite() => (
+            p.value - 1.96 * se,
+            p.value + 1.96 * se,
+            100.0 * 1.96 * se / p.value.abs(),
+        ),
+        _ => (f64::NAN, f64::NAN, f64::NAN),
     };
-    let mut rows = vec![row("MPC", mpc)];
-    if let Some(b) = baseline {
-        rows.push(row("thermostat", b));
-    }
-    html.table(
-        &[
-            "controller",
-            "discomfort [K h]",
-            "tdis_tot [K h/zone]",
-            "heat [kWh]",
-            "ener_tot [kWh/m2]",
-            "cost_tot [/m2]",
-            "time_rat",
-            "fallbacks",
-        ],
-        &rows,
-    );
-    html.paragraph(&format!("{:.1} days; KPIs with BOPTEST's definitions, integrated every minute over the true temperatures.", mpc.days));
-    let settings: Vec<Vec<String>> = settings
-        .iter()
-        .map(|(k, v)| vec![k.clone(), v.clone()])
-        .collect();
-    html.table(&["setting", "value"], &settings);
-    html.figure(&dir.join("fig5_closed_loop.svg"), "Figure 5: zone temperatures with the comfort bounds, ambient temperature, heat per zone and irradiance")?;
-    html.figure(
-        &dir.join("fig6_kalman_gain.svg"),
-        "Figure 6: the Kalman gain elements over the first three days",
-    )?;
-    html.figure(&dir.join("fig7_observer.svg"), "Figure 7: truth, measurement, one-step prediction and Kalman update with its +-1 sigma band")
+    let note = if p.fixed {
+        "fixed"
+    } else if p.at_bound {
+        "at a bound"
+    } else {
+        ""
+    };
+    let g = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.4e}")
+        } else {
+            "-".into()
+        }
+    };
+    vec![
+        name.to_string(),
+        g(p.value),
+        g(from),
+        g(to),
+        number(rel, 1),
+        note.into(),
+    ]
 }

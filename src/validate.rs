@@ -29,6 +29,9 @@ pub struct ValidateArgs {
     /// Score the model on its own training window, labelled in-sample.
     pub in_sample: bool,
     pub out: Option<PathBuf>,
+    /// `--report-week`: the first time of the week the report shows (a time
+    /// of the data file); none: the first week of the validation window.
+    pub report_week: Option<String>,
     pub quiet: bool,
 }
 
@@ -39,28 +42,7 @@ const DEGENERATE: f64 = 5e-5;
 const ACF_LAGS: usize = 48;
 const LJUNG_BOX_LAGS: usize = 24;
 
-/// What `validate.json` holds for one zone.
-#[derive(Debug, Clone, Serialize)]
-pub struct ZoneReport {
-    pub structure: String,
-    pub rmse_sim_train: f64,
-    pub rmse_sim_validation: f64,
-    pub rmse_one_step: f64,
-    pub rmse_kalman_updated: f64,
-    /// Autocorrelation of the one-step residuals at lags 0..=48, and the 95 % band half-width.
-    pub acf: Vec<f64>,
-    pub acf_band: f64,
-    pub ljung_box: LjungBox,
-    /// Normalised cumulated-periodogram boundary excess sum (Leprince et al. 2022); 0 for white residuals.
-    pub ncpbes: f64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct LjungBox {
-    pub lags: usize,
-    pub statistic: f64,
-    pub p_value: f64,
-}
+pub use crate::report::validation::{LjungBox, ZoneReport};
 
 #[derive(Debug, Clone, Serialize)]
 struct Report {
@@ -74,7 +56,8 @@ struct Report {
 }
 
 /// Returns the per-zone report; with `--out`, also writes validate.json, the plots and report.html.
-pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
+/// Scores every zone; with `--out`, writes validate.json, the plots and report.html.
+pub fn run(args: ValidateArgs) -> Result<crate::report::validation::Validation> {
     let model = read_model(&args.model)?;
     let mut table = Table::read(&args.data, &args.read)?;
     crate::fit::in_seconds(&mut table, args.time_unit)?;
@@ -129,22 +112,12 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
         }
         print_table(&reports);
     }
+    let shown = shown(&table, &args, validate.clone(), reports.clone(), &series)?;
     if let Some(out) = &args.out {
         let staged = crate::outputs::OutDir::begin(out)?;
         let dir = staged.path();
-        let times: Vec<f64> = table.time[validate.clone()]
-            .iter()
-            .map(|t| (t - table.time[validate.start]) / 3600.0)
-            .collect();
-        for (zone, measured, v) in &series {
+        for (zone, _, v) in &series {
             let stem = crate::outputs::file_stem(zone);
-            plots::simulation(
-                &dir.join(format!("{stem}_simulation.svg")),
-                zone,
-                &times,
-                measured,
-                &v.simulated,
-            )?;
             plots::autocorrelation(
                 &dir.join(format!("{stem}_acf.svg")),
                 zone,
@@ -181,7 +154,8 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
             args.model.display(),
             args.data.display()
         ));
-        crate::report::validate_section(&mut html, dir, &reports)?;
+        shown.figures(dir)?;
+        shown.section(&mut html, dir)?;
         html.write(&dir.join("report.html"))?;
         staged.finish()?;
         if !args.quiet {
@@ -191,7 +165,55 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
             );
         }
     }
-    Ok(reports)
+    Ok(shown)
+}
+
+/// What the report shows of the validation window, and which week.
+fn shown(
+    table: &Table,
+    args: &ValidateArgs,
+    window: Range<usize>,
+    zones: BTreeMap<String, ZoneReport>,
+    series: &[(String, Vec<f64>, Validation)],
+) -> Result<crate::report::validation::Validation> {
+    let time = table.time[window].to_vec();
+    let week = match &args.report_week {
+        Some(spec) => {
+            let t = crate::table::parse_time(spec, table.timestamps).ok_or_else(|| {
+                crate::args::Usage(format!(
+                    "--report-week `{spec}`: not a time of {} (seconds, or a timestamp when the file has them)",
+                    args.data.display()
+                ))
+            })?;
+            if !(time.first().is_some_and(|a| t >= *a) && time.last().is_some_and(|b| t <= *b)) {
+                return Err(crate::args::Usage(format!(
+                    "--report-week {spec}: not inside the validation window of {}",
+                    args.data.display()
+                ))
+                .into());
+            }
+            t
+        }
+        None => time.first().copied().unwrap_or(0.0),
+    };
+    Ok(crate::report::validation::Validation {
+        zones,
+        clock: if table.timestamps {
+            crate::report::calendar::Clock::epoch()
+        } else {
+            crate::report::calendar::Clock::year_seconds()
+        },
+        time,
+        series: series
+            .iter()
+            .map(|(zone, measured, v)| crate::report::validation::ZoneSeries {
+                zone: zone.clone(),
+                measured: measured.clone(),
+                simulated: v.simulated.clone(),
+            })
+            .collect(),
+        week,
+    })
 }
 
 pub fn read_model(path: &Path) -> Result<ModelFile> {
