@@ -76,6 +76,9 @@ struct KpiFile {
     mpc: Kpis,
     #[serde(skip_serializing_if = "Option::is_none")]
     baseline: Option<Kpis>,
+    /// The plant's own KPIs of the MPC's run (a BOPTEST test case's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    boptest: Option<serde_json::Value>,
     settings: SettingsEcho,
 }
 
@@ -146,7 +149,12 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
     } else {
         None
     };
-    write_outputs(&args, &setup, &outcome, &baseline)?;
+    // A plant that failed may have ended its test: what fsid has is still written.
+    let own = sim.plant.own_kpis().unwrap_or_else(|e| {
+        tracing::warn!(%e, "the plant's own KPIs could not be fetched");
+        None
+    });
+    write_outputs(&args, &setup, &outcome, &baseline, own)?;
     check_stop(&outcome, "the MPC")?;
     let settings = setup.echo(&args).pairs();
     if outcome.record.rows.len() >= 2 {
@@ -330,6 +338,9 @@ impl Setup {
 
     /// The plant after the day of warm-up under the thermostat, at `start`.
     fn warmed_up(&self, args: &DeployArgs) -> Result<Box<dyn Plant>> {
+        if let Some(plant) = self.plant.warmed_up_by_itself(args.start, WARM_UP)? {
+            return Ok(plant);
+        }
         let thermostat = self.thermostat(args);
         let settings = SimulationSettings {
             end: args.start,
@@ -607,6 +618,7 @@ fn write_outputs(
     setup: &Setup,
     outcome: &Outcome,
     baseline: &Option<Kpis>,
+    own: Option<serde_json::Value>,
 ) -> Result<()> {
     let out = &args.out;
     write_record(&out.join("closed_loop.csv"), &outcome.record)?;
@@ -616,6 +628,7 @@ fn write_outputs(
         &KpiFile {
             mpc: outcome.kpis.clone(),
             baseline: baseline.clone(),
+            boptest: own,
             settings: setup.echo(args),
         },
     )?;

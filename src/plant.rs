@@ -167,23 +167,41 @@ impl PlantKind {
             PlantKind::Dymola(map) => {
                 Box::new(DymolaPlant::new(map, start).map_err(|e| anyhow!(e))?)
             }
-            // The test case starts from its own initial state, not `initial`.
-            PlantKind::Boptest { url, testcase, map } => {
-                let pairs = |m: &std::collections::BTreeMap<String, String>| {
-                    m.iter().map(|(k, v)| (k.clone(), v.clone())).collect()
-                };
-                Box::new(
-                    boptest::client::BoptestPlant::new(
-                        url,
-                        testcase,
-                        pairs(&map.outputs),
-                        pairs(&map.inputs),
-                        start,
-                    )
-                    .map_err(|e| anyhow!(e))?,
-                )
-            }
+            PlantKind::Boptest { .. } => self.boptest(start, 0.0)?,
         })
+    }
+}
+
+impl PlantKind {
+    /// The plant at `start` already warmed up over `warmup` s by itself,
+    /// where it can: a BOPTEST test case under its own baseline (BOPTEST's
+    /// `initialize`, whose KPIs then count from `start`). `None`: the
+    /// caller warms the plant up.
+    pub fn warmed_up_by_itself(&self, start: f64, warmup: f64) -> Result<Option<Box<dyn Plant>>> {
+        match self {
+            PlantKind::Boptest { .. } => Ok(Some(self.boptest(start, warmup)?)),
+            _ => Ok(None),
+        }
+    }
+
+    /// The test case from its own initial state (not fsid's `initial`).
+    fn boptest(&self, start: f64, warmup: f64) -> Result<Box<dyn Plant>> {
+        let PlantKind::Boptest { url, testcase, map } = self else {
+            bail!("not a BOPTEST plant");
+        };
+        let pairs = |m: &std::collections::BTreeMap<String, String>| {
+            m.iter().map(|(k, v)| (k.clone(), v.clone())).collect()
+        };
+        let plant = boptest::client::BoptestPlant::new(
+            url,
+            testcase,
+            pairs(&map.outputs),
+            pairs(&map.inputs),
+            start,
+            warmup,
+        )
+        .map_err(|e| anyhow!(e))?;
+        Ok(Box::new(plant))
     }
 }
 

@@ -319,14 +319,38 @@ fn deploy_mpc_on_a_boptest_plant_equals_the_emulator_in_process() {
         serde_json::from_str(&std::fs::read_to_string(d.join(p)).unwrap()).unwrap()
     };
     let (a, b) = (json("via-boptest/kpis.json"), json("in-process/kpis.json"));
-    for key in ["tdis_tot", "ener_tot", "cost_tot"] {
-        let (x, y) = (
-            a["mpc"][key].as_f64().unwrap(),
-            b["mpc"][key].as_f64().unwrap(),
-        );
+    let near = |x: f64, y: f64, what: &str| {
         assert!(
             (x - y).abs() <= 1e-6 * y.abs().max(1e-3),
-            "{key}: over BOPTEST {x}, in process {y}"
+            "{what}: over BOPTEST {x}, in process {y}"
+        )
+    };
+    for key in ["tdis_tot", "ener_tot", "cost_tot"] {
+        near(
+            a["mpc"][key].as_f64().unwrap(),
+            b["mpc"][key].as_f64().unwrap(),
+            key,
         );
     }
+    // BOPTEST's own KPIs, fetched at the end, are the in-process run's: the
+    // test case warmed itself up under its baseline (the thermostat at the
+    // same power as deploy-mpc's), and counts from the MPC's start. Its price
+    // is the test case's constant 0.25 per kWh, fsid's default is 1.
+    let own = &a["boptest"];
+    assert!(own.is_object(), "kpis.json has a boptest block: {a}");
+    assert!(b.get("boptest").is_none(), "the emulator has none");
+    for key in ["tdis_tot", "ener_tot"] {
+        near(
+            own[key].as_f64().unwrap(),
+            b["mpc"][key].as_f64().unwrap(),
+            &format!("boptest.{key}"),
+        );
+    }
+    near(
+        own["cost_tot"].as_f64().unwrap(),
+        0.25 * b["mpc"]["cost_tot"].as_f64().unwrap(),
+        "boptest.cost_tot",
+    );
+    assert!(b["mpc"]["tdis_tot"].as_f64().unwrap() >= 0.0);
+    assert!(b["mpc"]["ener_tot"].as_f64().unwrap() > 0.0, "{b}");
 }

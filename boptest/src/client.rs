@@ -2,8 +2,9 @@
 //! containers or `fsid serve`) as an `mpc` plant. `T_<zone>` outputs are
 //! measurement points (K, read as degC), `Q_<zone>` inputs are input points
 //! `..._u` (W), always activated; the plant's time is the test's. The test
-//! is selected and initialized (no warm-up: the caller warms up, as for any
-//! plant) when the plant is made, and stopped when it is dropped.
+//! is selected and initialized (warmed up under the test case's own
+//! baseline, as BOPTEST does) when the plant is made, and stopped when it is
+//! dropped; its KPIs are BOPTEST's, from initialize on.
 
 use std::time::Duration;
 
@@ -34,14 +35,17 @@ fn error(what: &str, e: impl std::fmt::Display) -> PlantError {
 }
 
 impl BoptestPlant {
-    /// Selects `testcase` at `url` (such as `http://127.0.0.1:5000`) and initializes it at `start`, s.
-    /// `outputs` and `inputs` are (fsid name, BOPTEST point) pairs.
+    /// Selects `testcase` at `url` (such as `http://127.0.0.1:5000`) and
+    /// initializes it at `start` after `warmup` s under its own baseline
+    /// (BOPTEST's KPIs then count from `start`), s. `outputs` and `inputs`
+    /// are (fsid name, BOPTEST point) pairs.
     pub fn new(
         url: &str,
         testcase: &str,
         outputs: Vec<(String, String)>,
         inputs: Vec<(String, String)>,
         start: f64,
+        warmup: f64,
     ) -> Result<Self, PlantError> {
         let agent: ureq::Agent = ureq::Agent::config_builder()
             .http_status_as_error(false)
@@ -69,7 +73,7 @@ impl BoptestPlant {
         let y = plant.call(
             "PUT",
             &format!("/initialize/{}", plant.testid),
-            Some(json!({"start_time": start, "warmup_period": 0})),
+            Some(json!({"start_time": start, "warmup_period": warmup})),
         )?;
         plant.take(&y)?;
         Ok(plant)
@@ -116,11 +120,6 @@ impl BoptestPlant {
             .collect::<Result<_, _>>()?;
         Ok(())
     }
-
-    /// The test's KPIs as BOPTEST computes them.
-    pub fn kpi(&self) -> Result<Value, PlantError> {
-        self.call("GET", &format!("/kpi/{}", self.testid), None)
-    }
 }
 
 impl Plant for BoptestPlant {
@@ -155,6 +154,12 @@ impl Plant for BoptestPlant {
         let path = format!("/advance/{}", self.testid);
         let y = self.call("POST", &path, Some(Value::Object(u)))?;
         self.take(&y)
+    }
+
+    /// The test's KPIs as BOPTEST computes them, since initialize.
+    fn own_kpis(&self) -> Result<Option<Value>, PlantError> {
+        self.call("GET", &format!("/kpi/{}", self.testid), None)
+            .map(Some)
     }
 }
 

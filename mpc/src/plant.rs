@@ -18,6 +18,11 @@ pub trait Plant {
     fn read(&mut self) -> Result<Vec<f64>, PlantError>;
     /// Applies `inputs` (in the order of [`Plant::inputs`]) for `interval` seconds.
     fn advance(&mut self, interval: f64, inputs: &[f64]) -> Result<(), PlantError>;
+    /// The plant's own account of the run, where it keeps one (a BOPTEST
+    /// test case's KPIs, as BOPTEST computes them), written beside fsid's.
+    fn own_kpis(&self) -> Result<Option<serde_json::Value>, PlantError> {
+        Ok(None)
+    }
 }
 
 /// A plant chosen at run time.
@@ -36,5 +41,8 @@ impl Plant for Box<dyn Plant> {
     }
     fn advance(&mut self, interval: f64, inputs: &[f64]) -> Result<(), PlantError> {
         (**self).advance(interval, inputs)
+    }
+    fn own_kpis(&self) -> Result<Option<serde_json::Value>, PlantError> {
+        (**self).own_kpis()
     }
 }
