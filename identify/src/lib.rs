@@ -9,12 +9,18 @@
 //! - [`model::ZoneModel`] puts network and noise under one parameter vector;
 //!   [`estimate::fit`] finds its maximum-likelihood estimate.
 //!
+//! - [`controller_model`] is model.json's types and checks; [`building`] fits
+//!   every zone of a building, chooses and aggregates; [`fleet`] fits many.
+//!
 //! This crate knows nothing of files or of the MPC: it takes plain vectors.
 
+pub mod building;
+pub mod controller_model;
 pub mod data;
 pub mod diagnostics;
 pub mod discretize;
 pub mod estimate;
+pub mod fleet;
 pub mod kalman;
 pub mod likelihood;
 pub mod model;

@@ -1,0 +1,844 @@
+//! Fitting one building: every zone of its data, every structure asked for,
+//! by maximum likelihood on the training rows; each attempt scored on the
+//! validation rows by the RMSE of a pure simulation (the paper's criterion),
+//! one structure chosen per zone ([`Select`]), and the chosen zone models
+//! aggregated into one [`ControllerModel`]. What `fsid fit`, the fleet fit
+//! and the Python package share; reading files, parsing windows and drawing
+//! progress are the callers' (progress through an [`Observer`]).
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::sync::Mutex;
+
+use rayon::prelude::*;
+
+use crate::controller_model::{
+    Aggregate, Attempt, ControllerModel, Correlation, DataSource, LikelihoodConvention, Noise,
+    Window, Zone, FORMAT,
+};
+use crate::data::DataError;
+use crate::discretize::Hold;
+use crate::estimate::{Estimate, Flag, Settings};
+use crate::scales::Scales;
+use crate::structures::{self, Heating, Options, Structure};
+use crate::{nesting, selection, validation, StateSpace, ZoneData, ZoneModel};
+
+/// Why a building could not be fitted.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitError {
+    /// About the data; the caller names the data (its file) before it.
+    #[error("{0}")]
+    Data(String),
+    /// A column could not be read: the column source's message, whole.
+    #[error("{0}")]
+    Column(String),
+    /// About the options, whatever the data.
+    #[error("{0}")]
+    Argument(String),
+}
+
+impl FitError {
+    /// The message as one line, with `source` (a file name) before a data error.
+    pub fn line(&self, source: &str) -> String {
+        match self {
+            FitError::Data(m) => format!("{source}: {m}"),
+            FitError::Column(m) | FitError::Argument(m) => m.clone(),
+        }
+    }
+}
+
+/// Where a building's columns come from: the CLI's table parses a column
+/// when first asked for it (a column nobody uses may hold anything), a
+/// [`BuildingData`] holds them parsed.
+pub trait Columns: Sync {
+    /// Seconds of every row, increasing (since the Unix epoch for timestamps).
+    fn time(&self) -> &[f64];
+    fn names(&self) -> Vec<String>;
+    fn has(&self, name: &str) -> bool {
+        self.names().iter().any(|n| n == name)
+    }
+    /// Column `name` as numbers, NaN where missing; an error is one whole line.
+    fn column(&self, name: &str) -> Result<Vec<f64>, String>;
+}
+
+/// A building's data as plain vectors: time in seconds and named columns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuildingData {
+    pub time: Vec<f64>,
+    pub columns: Vec<(String, Vec<f64>)>,
+}
+
+impl BuildingData {
+    /// Columns as long as `time`, and `time` strictly increasing; the error names the column or row.
+    pub fn new(time: Vec<f64>, columns: Vec<(String, Vec<f64>)>) -> Result<Self, FitError> {
+        for (name, v) in &columns {
+            if v.len() != time.len() {
+                return Err(FitError::Data(format!(
+                    "column `{name}` has {} rows, the time column {}",
+                    v.len(),
+                    time.len()
+                )));
+            }
+        }
+        if let Some(k) = time.iter().position(|t| !t.is_finite()) {
+            return Err(FitError::Data(format!(
+                "column `time`, row {}: missing time",
+                k + 1
+            )));
+        }
+        if let Some(k) = time.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(FitError::Data(format!(
+                "column `time`, row {}: time {} does not come after the previous row's {}; rows must be in time order",
+                k + 2,
+                time[k + 1],
+                time[k]
+            )));
+        }
+        Ok(Self { time, columns })
+    }
+}
+
+impl Columns for BuildingData {
+    fn time(&self) -> &[f64] {
+        &self.time
+    }
+    fn names(&self) -> Vec<String> {
+        self.columns.iter().map(|(n, _)| n.clone()).collect()
+    }
+    fn column(&self, name: &str) -> Result<Vec<f64>, String> {
+        self.columns
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.clone())
+            .ok_or_else(|| format!("missing column `{name}`"))
+    }
+}
+
+/// The sampling time of `time`, if the samples are regular (within 1 % of the median step).
+pub fn sampling_time(time: &[f64]) -> Result<f64, FitError> {
+    if time.len() < 2 {
+        return Err(FitError::Data(format!(
+            "{} rows: too little data",
+            time.len()
+        )));
+    }
+    let steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut sorted = steps.clone();
+    sorted.sort_by(f64::total_cmp);
+    let ts = sorted[sorted.len() / 2];
+    if let Some(k) = steps.iter().position(|s| (*s - ts).abs() > 0.01 * ts) {
+        return Err(FitError::Data(format!(
+            "row {}: irregular sampling: {} s since the previous row, but the usual step is {ts} s; resample the file to a fixed step (fsid needs regular samples)",
+            k + 2,
+            steps[k]
+        )));
+    }
+    Ok(ts)
+}
+
+/// How a zone's structure is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Select {
+    /// The paper's: the simplest within 2 % of the lowest validation simulation RMSE.
+    Cv,
+    /// Forward selection by likelihood-ratio tests along the nesting, from Ti.
+    Lr,
+    /// The lowest BIC.
+    Bic,
+}
+
+impl Select {
+    pub const NAMES: [&'static str; 3] = ["cv", "lr", "bic"];
+
+    pub fn parse(s: &str) -> Option<Select> {
+        match s {
+            "cv" => Some(Select::Cv),
+            "lr" => Some(Select::Lr),
+            "bic" => Some(Select::Bic),
+            _ => None,
+        }
+    }
+
+    /// The rule asked for, or the default: `cv` with a validation window, else `lr`.
+    pub fn resolve(asked: Option<Select>, whole_record: bool) -> Result<Select, FitError> {
+        match (asked, whole_record) {
+            (Some(Select::Cv), true) => Err(FitError::Argument(
+                "--select cv needs a validation window: with --validate none choose --select lr or bic".into(),
+            )),
+            (Some(s), _) => Ok(s),
+            (None, true) => Ok(Select::Lr),
+            (None, false) => Ok(Select::Cv),
+        }
+    }
+}
+
+/// The rows fitted and the rows scored.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Windows {
+    pub train: Range<usize>,
+    /// `None`: a fit on the whole record (or the training rows alone), scored in-sample.
+    pub validate: Option<Range<usize>>,
+}
+
+impl Windows {
+    /// `fsid fit`'s default: train on the first half, validate on the second.
+    pub fn halves(rows: usize) -> Windows {
+        Windows {
+            train: 0..rows / 2,
+            validate: Some(rows / 2..rows),
+        }
+    }
+
+    /// Every row fitted, scored in-sample (`--validate none`).
+    pub fn whole(rows: usize) -> Windows {
+        Windows {
+            train: 0..rows,
+            validate: None,
+        }
+    }
+}
+
+/// What to fit and how; the defaults are `fsid fit`'s.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitOptions {
+    /// Zones to fit (`T_<zone>` columns). Default: every one.
+    pub zones: Vec<String>,
+    /// Structures to try, by name. Default: all of [`structures::all`].
+    pub structures: Vec<String>,
+    /// A second solar aperture `Ae` onto the envelope node. Default off.
+    pub envelope_aperture: bool,
+    /// Every zone's air coupled to the other zones' measured temperatures. Default off.
+    pub coupled: bool,
+    /// Starts, seed and the optimiser's limits. Default [`Settings::default`].
+    pub settings: Settings,
+    /// The selection rule; default `cv` with a validation window, else `lr`.
+    pub select: Option<Select>,
+    /// Level of the likelihood-ratio tests of [`Select::Lr`]. Default 0.05.
+    pub alpha: f64,
+    /// Heating columns (`Q_<zone>`, `Thm_<zone>`) of unknown gain. Default none.
+    pub gain_columns: Vec<String>,
+    /// Standard deviation of the measured state's initial value, K. Default 1 (`sqrt(P0)`).
+    pub x0_sigma: f64,
+    /// For every input (`None`) or one (by input or column name); the later wins. Default: zero-order.
+    pub holds: Vec<(Option<String>, Hold)>,
+    /// Zones (and the structures of one size) fitted in parallel. Default on;
+    /// a fleet turns it off to spread buildings, not zones, over the cores.
+    pub parallel: bool,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            zones: Vec::new(),
+            structures: Vec::new(),
+            envelope_aperture: false,
+            coupled: false,
+            settings: Settings::default(),
+            select: None,
+            alpha: 0.05,
+            gain_columns: Vec::new(),
+            x0_sigma: crate::model::P0.sqrt(),
+            holds: Vec::new(),
+            parallel: true,
+        }
+    }
+}
+
+impl FitOptions {
+    pub fn zones(mut self, zones: Vec<String>) -> Self {
+        self.zones = zones;
+        self
+    }
+    pub fn structures(mut self, structures: Vec<String>) -> Self {
+        self.structures = structures;
+        self
+    }
+    pub fn starts(mut self, n: usize) -> Self {
+        self.settings = self.settings.starts(n);
+        self
+    }
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.settings = self.settings.seed(seed);
+        self
+    }
+    pub fn select(mut self, select: Option<Select>) -> Self {
+        self.select = select;
+        self
+    }
+    pub fn alpha(mut self, alpha: f64) -> Self {
+        self.alpha = alpha;
+        self
+    }
+    pub fn x0_sigma(mut self, sigma: f64) -> Self {
+        self.x0_sigma = sigma;
+        self
+    }
+    pub fn holds(mut self, holds: Vec<(Option<String>, Hold)>) -> Self {
+        self.holds = holds;
+        self
+    }
+    pub fn parallel(mut self, parallel: bool) -> Self {
+        self.parallel = parallel;
+        self
+    }
+}
+
+/// Told how the fit goes, for a progress bar; every method may be called from several threads.
+pub trait Observer: Sync {
+    /// Something to distrust, found before fitting (one line, no file name).
+    fn warning(&self, _line: &str) {}
+    /// Before any fitting: how many structure fits there will be.
+    fn planned(&self, _fits: usize) {}
+    /// A zone's structures are being fitted.
+    fn zone(&self, _zone: &str) {}
+    /// `n` more structure fits done.
+    fn done(&self, _n: usize) {}
+}
+
+/// An observer that ignores everything.
+pub struct Silent;
+impl Observer for Silent {}
+
+/// A fitted building: its model and what the caller should warn about.
+#[derive(Debug, Clone)]
+pub struct Fitted {
+    pub model: ControllerModel,
+    /// One line each (no file name), e.g. an input that never changes.
+    pub warnings: Vec<String>,
+}
+
+/// One zone's data as the estimator takes it, with where it came from.
+struct ZoneJob {
+    zone: String,
+    /// The whole record; the estimator sees the training rows of it (`data`).
+    record: ZoneData,
+    data: ZoneData,
+    /// Bounds and start ranges from the training data, shared by every structure.
+    scales: Scales,
+    options: Options,
+    /// Neighbour temperature inputs of a coupled model (`T_<zone>`).
+    neighbours: Vec<String>,
+    columns: BTreeMap<String, String>,
+}
+
+/// Fit every zone of `data` on `windows` as `options` say.
+pub fn fit_building(
+    data: &impl Columns,
+    ts: f64,
+    windows: &Windows,
+    options: &FitOptions,
+    observer: &dyn Observer,
+) -> Result<Fitted, FitError> {
+    let whole = windows.validate.is_none();
+    let select = Select::resolve(options.select, whole)?;
+    let rows = windows.train.clone();
+    // Without a validation window the scores are taken on the training rows, in-sample.
+    let scored = windows.validate.clone().unwrap_or(rows.clone());
+    let zones = zones(data, &options.zones)?;
+    check_gain_columns(data, &zones, &options.gain_columns)?;
+    let structures = chosen_structures(&options.structures)?;
+    let jobs: Vec<ZoneJob> = zones
+        .iter()
+        .map(|z| zone_job(data, z, ts, rows.clone(), options))
+        .collect::<Result<_, _>>()?;
+    check_holds(&jobs, &options.holds)?;
+    let mut warnings = Vec::new();
+    for job in &jobs {
+        let names: Vec<String> = job.columns.keys().cloned().collect();
+        job.record
+            .input_matrix(&names)
+            .map_err(|e| data_error(job, 0, e))?;
+        for w in constant_inputs(job) {
+            observer.warning(&w);
+            warnings.push(w);
+        }
+    }
+    observer.planned(jobs.len() * structures.len());
+    let fit_zone = |job: &ZoneJob| fit_zone(job, &structures, options, &rows, &scored, observer);
+    let per_zone: Vec<Result<Vec<Attempt>, FitError>> = if options.parallel {
+        jobs.par_iter().map(fit_zone).collect()
+    } else {
+        jobs.iter().map(fit_zone).collect()
+    };
+    let time = data.time();
+    let window = |r: &Range<usize>| Window {
+        from: time[r.start],
+        to: time[r.end - 1] + ts,
+    };
+    let mut model = ControllerModel {
+        format: FORMAT,
+        fsid_version: env!("CARGO_PKG_VERSION").to_string(),
+        data: DataSource {
+            file: String::new(),
+            sha256: String::new(),
+            rows: time.len(),
+        },
+        sampling_time: ts,
+        train: window(&rows),
+        validate: windows.validate.as_ref().map(window),
+        log_likelihood: LikelihoodConvention::of(options.x0_sigma),
+        zones: BTreeMap::new(),
+        aggregate: None,
+    };
+    for (job, attempts) in jobs.iter().zip(per_zone) {
+        let zone = zone_of(job, attempts?, select, options.alpha, &scored);
+        model.zones.insert(job.zone.clone(), zone);
+    }
+    model.aggregate = Some(Aggregate::of(&model.zones, ts));
+    Ok(Fitted { model, warnings })
+}
+
+/// Every structure of one zone, in nesting order; the first failure is the zone's error.
+fn fit_zone(
+    job: &ZoneJob,
+    structures: &[&'static dyn Structure],
+    options: &FitOptions,
+    rows: &Range<usize>,
+    scored: &Range<usize>,
+    observer: &dyn Observer,
+) -> Result<Vec<Attempt>, FitError> {
+    let models: Vec<ZoneModel> = structures
+        .iter()
+        .map(|s| {
+            ZoneModel::coupled(*s, job.options, &job.neighbours, &job.scales)
+                .x0_sigma(options.x0_sigma)
+                .held(|input| hold_of(&options.holds, input, &job.columns[input]))
+        })
+        .collect();
+    observer.zone(&job.zone);
+    let results = if options.parallel {
+        nesting::fit_nested(&models, &job.data, &options.settings)
+    } else {
+        // One thread: a pool of one runs the same code without spreading it.
+        SERIAL.with(|p| p.install(|| nesting::fit_nested(&models, &job.data, &options.settings)))
+    };
+    observer.done(models.len());
+    let failure = Mutex::new(None);
+    let mut attempts = Vec::new();
+    for (model, result) in models.iter().zip(results) {
+        match result {
+            Ok(est) => attempts.push(attempt(job, model, &est, rows.clone(), scored.clone())),
+            Err(e) => {
+                failure
+                    .lock()
+                    .expect("no panic holds it")
+                    .get_or_insert_with(|| data_error(job, rows.start, e));
+            }
+        }
+    }
+    match failure.into_inner().expect("no panic holds it") {
+        Some(e) => Err(e),
+        None => Ok(attempts),
+    }
+}
+
+thread_local! {
+    /// A rayon pool of one thread for each calling thread, made once: the
+    /// estimator's own parallel loops run in it one after another.
+    static SERIAL: rayon::ThreadPool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a pool of one thread");
+}
+
+/// A zone's attempts made a [`Zone`]: the choice, its criterion and the flags.
+fn zone_of(
+    job: &ZoneJob,
+    attempts: Vec<Attempt>,
+    select: Select,
+    alpha: f64,
+    scored: &Range<usize>,
+) -> Zone {
+    let (chosen, criterion) = choose(&attempts, select, alpha);
+    let worse_than_mean = worse_than_mean(&attempts, &chosen, &job.record.y[scored.clone()]);
+    let nesting_ok = !attempts
+        .iter()
+        .flat_map(|a| &a.flags)
+        .any(|f| matches!(f, Flag::BelowNested { .. }));
+    Zone {
+        chosen,
+        criterion,
+        columns: job.columns.clone(),
+        measured: format!("T_{}", job.zone),
+        nesting_ok,
+        worse_than_mean,
+        attempts,
+    }
+}
+
+/// The hold of one input: the last `--hold` that names it (by input or
+/// column name) or names none; zero-order by default.
+fn hold_of(holds: &[(Option<String>, Hold)], input: &str, column: &str) -> Hold {
+    holds
+        .iter()
+        .rev()
+        .find(|(name, _)| name.as_deref().is_none_or(|n| n == input || n == column))
+        .map_or(Hold::Zoh, |(_, h)| *h)
+}
+
+/// `--hold NAME=...` must name an input of the zones fitted.
+fn check_holds(jobs: &[ZoneJob], holds: &[(Option<String>, Hold)]) -> Result<(), FitError> {
+    for name in holds.iter().filter_map(|(n, _)| n.as_ref()) {
+        let known = jobs
+            .iter()
+            .any(|j| j.columns.iter().any(|(i, c)| i == name || c == name));
+        if !known {
+            let inputs: std::collections::BTreeSet<&String> =
+                jobs.iter().flat_map(|j| j.columns.values()).collect();
+            return Err(FitError::Data(format!(
+                "--hold {name}=...: no input of that name (inputs: {})",
+                inputs.into_iter().cloned().collect::<Vec<_>>().join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The zones: every `T_<zone>` column, or those named by `asked`.
+fn zones(data: &impl Columns, asked: &[String]) -> Result<Vec<String>, FitError> {
+    let found = all_zones(data);
+    if found.is_empty() {
+        return Err(FitError::Data(
+            "no zone temperature column `T_<zone>`; rename yours, e.g. --rename yTi=T_living"
+                .into(),
+        ));
+    }
+    if asked.is_empty() {
+        return Ok(found);
+    }
+    for z in asked {
+        if !found.contains(z) {
+            return Err(FitError::Data(format!(
+                "--zone {z}: no column `T_{z}` (zones in the file: {})",
+                found.join(", ")
+            )));
+        }
+    }
+    Ok(asked.to_vec())
+}
+
+/// Every zone of the data: the `<zone>` of each `T_<zone>` column.
+pub fn all_zones(data: &impl Columns) -> Vec<String> {
+    data.names()
+        .iter()
+        .filter_map(|n| n.strip_prefix("T_"))
+        .map(str::to_string)
+        .collect()
+}
+
+/// The structures named, or all of them.
+pub fn chosen_structures(asked: &[String]) -> Result<Vec<&'static dyn Structure>, FitError> {
+    if asked.is_empty() {
+        return Ok(structures::all());
+    }
+    asked
+        .iter()
+        .map(|name| {
+            structures::by_name(name).ok_or_else(|| {
+                FitError::Argument(format!(
+                    "--structure {name}: unknown structure (known: {})",
+                    structures::names().join(", ")
+                ))
+            })
+        })
+        .collect()
+}
+
+fn zone_job(
+    data: &impl Columns,
+    zone: &str,
+    ts: f64,
+    rows: Range<usize>,
+    options: &FitOptions,
+) -> Result<ZoneJob, FitError> {
+    let neighbours: Vec<String> = if options.coupled {
+        all_zones(data)
+            .into_iter()
+            .filter(|o| o != zone)
+            .map(|o| format!("T_{o}"))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let (heat_column, heating) = heating_column(data, zone, &options.gain_columns)?;
+    let heat_input = match heating {
+        Heating::Power => "Q",
+        Heating::Medium => "Thm",
+        Heating::Gain => "U",
+    };
+    let mut columns = BTreeMap::new();
+    columns.insert("Ta".to_string(), "Ta".to_string());
+    columns.insert("Isol".to_string(), "Isol".to_string());
+    columns.insert(heat_input.to_string(), heat_column);
+    for n in &neighbours {
+        columns.insert(n.clone(), n.clone());
+    }
+    let y = data
+        .column(&format!("T_{zone}"))
+        .map_err(FitError::Column)?;
+    let mut inputs = Vec::new();
+    for (input, column) in &columns {
+        inputs.push((
+            input.clone(),
+            data.column(column).map_err(FitError::Column)?,
+        ));
+    }
+    let record = ZoneData { ts, y, inputs };
+    let train = record.slice(rows);
+    Ok(ZoneJob {
+        zone: zone.to_string(),
+        scales: Scales::from_data(&train),
+        data: train,
+        record,
+        options: Options {
+            heating,
+            envelope_aperture: options.envelope_aperture,
+        },
+        neighbours,
+        columns,
+    })
+}
+
+/// The zone's heating column and how it enters: `U_<zone>`, or a `Q_<zone>`
+/// or `Thm_<zone>` named by `--gain`, through an estimated gain; else
+/// `Q_<zone>` as a heat flow, `Thm_<zone>` as a medium temperature.
+fn heating_column(
+    data: &impl Columns,
+    zone: &str,
+    gain_columns: &[String],
+) -> Result<(String, Heating), FitError> {
+    let (q, thm, u) = (
+        format!("Q_{zone}"),
+        format!("Thm_{zone}"),
+        format!("U_{zone}"),
+    );
+    if let Some(c) = [&q, &thm].into_iter().find(|c| gain_columns.contains(c)) {
+        return Ok((c.clone(), Heating::Gain));
+    }
+    Ok(if data.has(&u) {
+        (u, Heating::Gain)
+    } else if data.has(&q) {
+        (q, Heating::Power)
+    } else if data.has(&thm) {
+        (thm, Heating::Medium)
+    } else {
+        return Err(FitError::Data(format!("zone `{zone}` has no heating column: expected `Q_{zone}` (W), `Thm_{zone}` (degC) or `U_{zone}` (a heating signal of unknown gain)")));
+    })
+}
+
+/// `--gain` must name heating columns of the zones fitted.
+fn check_gain_columns(
+    data: &impl Columns,
+    zones: &[String],
+    gain_columns: &[String],
+) -> Result<(), FitError> {
+    for c in gain_columns {
+        let known = zones
+            .iter()
+            .any(|z| *c == format!("Q_{z}") || *c == format!("Thm_{z}"));
+        if !known {
+            let why = if data.has(c) {
+                "it is not the heating column `Q_<zone>` or `Thm_<zone>` of a zone fitted"
+            } else {
+                "the file has no such column (after renames)"
+            };
+            return Err(FitError::Data(format!("--gain {c}: {why}")));
+        }
+    }
+    Ok(())
+}
+
+/// A line for every input that never changes in the training rows.
+fn constant_inputs(job: &ZoneJob) -> Vec<String> {
+    job.data
+        .constant_inputs()
+        .into_iter()
+        .map(|input| {
+            let what = match input.as_str() {
+                "Isol" => "the solar aperture Aw",
+                "Ta" => "the resistances to ambient",
+                n if n.starts_with("T_") => "the coupling resistance",
+                _ => "the heating parameters",
+            };
+            format!(
+                "column `{}` never changes in the training window: {what} cannot be identified",
+                job.columns[&input]
+            )
+        })
+        .collect()
+}
+
+/// An estimator data error as a line naming column and row.
+fn data_error(job: &ZoneJob, first_row: usize, e: DataError) -> FitError {
+    FitError::Data(match e {
+        DataError::InputGap { name, index } => format!(
+            "column `{}`, row {}: missing value in an input; inputs must be complete (only temperatures may have gaps)",
+            job.columns[&name],
+            first_row + index + 1
+        ),
+        DataError::TooShort { got, needed, params } => format!(
+            "zone `{}`: too little data: {got} measured samples of `T_{}` in the training window, at least {needed} needed for {params} parameters",
+            job.zone,
+            job.zone
+        ),
+        other => format!("zone `{}`: {other}", job.zone),
+    })
+}
+
+fn attempt(
+    job: &ZoneJob,
+    model: &ZoneModel,
+    est: &Estimate,
+    train: Range<usize>,
+    validate: Range<usize>,
+) -> Attempt {
+    let noise = model.noise(&est.theta);
+    let ss = model.state_space(&est.theta);
+    let u = job
+        .record
+        .input_matrix(model.network.inputs())
+        .expect("inputs checked before fitting");
+    let scores = validation::scores(
+        &ss,
+        &noise,
+        model.holds(),
+        job.data.ts,
+        &u,
+        &job.record.y,
+        train,
+        validate,
+    )
+    .expect("the estimate's likelihood was finite, so its filter runs")
+    .scores;
+    let hold = model
+        .network
+        .inputs()
+        .iter()
+        .zip(model.holds())
+        .map(|(i, h)| (job.columns[i].clone(), *h))
+        .collect();
+    let one_step_rmse = model
+        .filter_run(&est.theta, &job.data)
+        .map(|run| validation::rms(run.innovations.as_slice()))
+        .expect("inputs checked before fitting");
+    Attempt {
+        structure: est.structure.clone(),
+        n_states: model.n_states(),
+        log_likelihood: est.log_likelihood,
+        n_parameters: est.n_free,
+        aic: est.aic,
+        bic: est.bic,
+        one_step_rmse,
+        scores,
+        seconds: est.seconds,
+        parameters: est
+            .names
+            .iter()
+            .cloned()
+            .zip(est.parameters.iter().cloned())
+            .collect(),
+        correlation: est.correlation.as_ref().map(|m| Correlation {
+            names: est.free_names.clone(),
+            matrix: m.clone(),
+        }),
+        flags: est.flags.clone(),
+        starts: est.starts.clone(),
+        state_space: zone_names(ss, job),
+        hold,
+        noise: Noise {
+            process_covariance: noise.qc,
+            measurement_variance: noise.r,
+            x0: noise.x0,
+            p0: noise.p0,
+        },
+    }
+}
+
+/// The structure's generic names made the zone's: `Ti` -> `Ti_living`, `Q` -> `Q_living`, output `T_living`.
+fn zone_names(mut ss: StateSpace, job: &ZoneJob) -> StateSpace {
+    ss.states = ss
+        .states
+        .iter()
+        .map(|s| format!("{s}_{}", job.zone))
+        .collect();
+    ss.inputs = ss.inputs.iter().map(|i| job.columns[i].clone()).collect();
+    ss.outputs = vec![format!("T_{}", job.zone)];
+    ss
+}
+
+/// Validation RMSEs within this share of the best count as equally good.
+const PARSIMONY: f64 = 0.02;
+
+/// The structure chosen by `select`, and the criterion as model.json records it.
+pub fn choose(attempts: &[Attempt], select: Select, alpha: f64) -> (String, String) {
+    match select {
+        Select::Cv => (choose_cv(attempts), "rmse_sim_validation".into()),
+        Select::Lr => {
+            let (chosen, _) = selection::forward_lr(&candidates(attempts), alpha);
+            (name_of(attempts, chosen), format!("lr (alpha {alpha})"))
+        }
+        Select::Bic => (
+            name_of(attempts, selection::min_bic(&candidates(attempts))),
+            "bic".into(),
+        ),
+    }
+}
+
+fn name_of(attempts: &[Attempt], i: Option<usize>) -> String {
+    i.map(|i| attempts[i].structure.clone())
+        .unwrap_or_else(|| choose_cv(attempts))
+}
+
+fn candidates(attempts: &[Attempt]) -> Vec<selection::Candidate> {
+    attempts
+        .iter()
+        .map(|a| selection::Candidate {
+            structure: a.structure.clone(),
+            states: a.state_space.states.clone(),
+            log_likelihood: a.log_likelihood,
+            n_free: a.n_parameters,
+            bic: a.bic,
+            failed: a.flags.iter().any(Flag::is_failure),
+        })
+        .collect()
+}
+
+/// The cross-validated choice: among attempts whose estimation did not fail
+/// (among all, if every one did), the simplest one (fewest states, then fewest
+/// parameters) whose validation simulation RMSE is within 2 % of the best. A
+/// structure that nests the truth fits as well to the last decimal; this keeps
+/// the choice from turning on noise.
+pub fn choose_cv(attempts: &[Attempt]) -> String {
+    let ok = |a: &&Attempt| !a.flags.iter().any(Flag::is_failure);
+    let pool: Vec<&Attempt> = if attempts.iter().any(|a| ok(&a)) {
+        attempts.iter().filter(ok).collect()
+    } else {
+        attempts.iter().collect()
+    };
+    let rmse = |a: &&Attempt| a.scores.rmse_sim_validation;
+    let best = pool.iter().map(rmse).fold(f64::INFINITY, f64::min);
+    pool.iter()
+        .filter(|a| rmse(a) <= best * (1.0 + PARSIMONY))
+        .min_by(|a, b| {
+            (a.n_states, a.n_parameters)
+                .cmp(&(b.n_states, b.n_parameters))
+                .then(rmse(a).total_cmp(&rmse(b)))
+        })
+        .map(|a| a.structure.clone())
+        .unwrap_or_default()
+}
+
+/// Whether the chosen structure's simulation RMSE exceeds the standard
+/// deviation of the measured data it is scored on: predicting their mean would do better.
+fn worse_than_mean(attempts: &[Attempt], chosen: &str, measured: &[f64]) -> bool {
+    let y: Vec<f64> = measured.iter().copied().filter(|v| v.is_finite()).collect();
+    if y.len() < 2 {
+        return false;
+    }
+    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    let sd = (y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / y.len() as f64).sqrt();
+    attempts
+        .iter()
+        .find(|a| a.structure == chosen)
+        .is_some_and(|a| a.scores.rmse_sim_validation > sd)
+}

@@ -1,0 +1,227 @@
+//! Fitting a fleet: many buildings, each with [`building::fit_building`], the
+//! buildings spread over rayon's threads and each building's own fit on one
+//! thread (no nested over-subscription). A building that cannot be loaded or
+//! fitted yields an error row; it never stops the fleet. The rows, one per
+//! building and zone, are plain structs: writing them (Parquet) is the caller's.
+
+use std::collections::BTreeSet;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::building::{self, Columns, FitOptions, Silent, Windows};
+use crate::controller_model::{Attempt, ControllerModel};
+use crate::diagnostics;
+use crate::estimate::Flag;
+use crate::validation;
+
+/// One building of a fleet made ready: its data, sampling time and windows.
+pub struct Loaded<C> {
+    pub data: C,
+    pub ts: f64,
+    pub windows: Windows,
+}
+
+/// What became of one building.
+#[derive(Debug, Clone)]
+pub struct BuildingResult {
+    pub building: String,
+    /// Loading and fitting, s.
+    pub seconds: f64,
+    /// The model and the nCPBES of each zone's chosen structure, or the one-line error.
+    pub outcome: Result<(ControllerModel, Vec<f64>), String>,
+}
+
+/// Told as buildings finish, for a progress bar (from any thread).
+pub trait FleetObserver: Sync {
+    fn finished(&self, _result: &BuildingResult) {}
+}
+
+impl FleetObserver for Silent {}
+
+/// Fit every building of `names`, loading each with `load` (on the thread
+/// that fits it). Results come in the order of `names`.
+pub fn fit_fleet<C, L>(
+    names: &[String],
+    load: L,
+    options: &FitOptions,
+    observer: &dyn FleetObserver,
+) -> Vec<BuildingResult>
+where
+    C: Columns,
+    L: Fn(&str) -> Result<Loaded<C>, String> + Sync,
+{
+    let options = options.clone().parallel(false);
+    names
+        .par_iter()
+        .map(|name| {
+            let result = fit_one(name, &load, &options);
+            observer.finished(&result);
+            result
+        })
+        .collect()
+}
+
+fn fit_one<C: Columns, L: Fn(&str) -> Result<Loaded<C>, String>>(
+    name: &str,
+    load: &L,
+    options: &FitOptions,
+) -> BuildingResult {
+    let clock = Instant::now();
+    let outcome = load(name).and_then(|l| {
+        let fitted = building::fit_building(&l.data, l.ts, &l.windows, options, &Silent)
+            .map_err(|e| e.line(name))?;
+        let ncpbes = ncpbes(&fitted.model, &l.data, &l.windows);
+        Ok((fitted.model, ncpbes))
+    });
+    BuildingResult {
+        building: name.to_string(),
+        seconds: clock.elapsed().as_secs_f64(),
+        outcome,
+    }
+}
+
+/// The nCPBES of the one-step residuals of each zone's chosen structure on
+/// the rows scored (the validation window, else the training rows).
+fn ncpbes(model: &ControllerModel, data: &impl Columns, windows: &Windows) -> Vec<f64> {
+    let scored = windows.validate.clone().unwrap_or(windows.train.clone());
+    model
+        .zones
+        .values()
+        .map(|zone| {
+            let a = zone.chosen_attempt();
+            residuals(
+                a,
+                &zone.measured,
+                data,
+                model.sampling_time,
+                windows.train.clone(),
+                scored.clone(),
+            )
+            .map_or(f64::NAN, |r| diagnostics::cumulated_periodogram(&r).ncpbes)
+        })
+        .collect()
+}
+
+fn residuals(
+    a: &Attempt,
+    measured: &str,
+    data: &impl Columns,
+    ts: f64,
+    train: std::ops::Range<usize>,
+    scored: std::ops::Range<usize>,
+) -> Option<Vec<f64>> {
+    let y = data.column(measured).ok()?;
+    let ss = &a.state_space;
+    let mut u = nalgebra::DMatrix::zeros(ss.n_inputs(), y.len());
+    for (row, name) in ss.inputs.iter().enumerate() {
+        let v = data.column(name).ok()?;
+        u.row_mut(row).copy_from_slice(&v);
+    }
+    let noise = a.noise.identified();
+    validation::scores(ss, &noise, &a.holds(), ts, &u, &y, train, scored)
+        .ok()
+        .map(|v| v.one_step_residuals)
+}
+
+/// One row of a fleet's table: a building's zone, or a building that failed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub building: String,
+    /// Empty for a building that failed.
+    pub zone: String,
+    pub structure: String,
+    pub log_likelihood: f64,
+    pub aic: f64,
+    pub bic: f64,
+    /// RMSE of a pure simulation of the validation window (in-sample without one), K.
+    pub rmse_sim_validation: f64,
+    pub rmse_one_step: f64,
+    pub ncpbes: f64,
+    /// The chosen attempt's flags, `; `-separated (`at_bound:Rea`, ...).
+    pub flags: String,
+    /// The building's loading and fitting, s.
+    pub seconds: f64,
+    /// Empty when the building was fitted.
+    pub error: String,
+    /// `(name, value, standard error)` of each parameter of the chosen structure.
+    pub parameters: Vec<(String, f64, f64)>,
+}
+
+/// The rows of one building: one per zone, or one error row.
+pub fn rows(result: &BuildingResult) -> Vec<Row> {
+    let empty = || Row {
+        building: result.building.clone(),
+        zone: String::new(),
+        structure: String::new(),
+        log_likelihood: f64::NAN,
+        aic: f64::NAN,
+        bic: f64::NAN,
+        rmse_sim_validation: f64::NAN,
+        rmse_one_step: f64::NAN,
+        ncpbes: f64::NAN,
+        flags: String::new(),
+        seconds: result.seconds,
+        error: String::new(),
+        parameters: Vec::new(),
+    };
+    match &result.outcome {
+        Err(e) => vec![Row {
+            error: e.clone(),
+            ..empty()
+        }],
+        Ok((model, ncpbes)) => model
+            .zones
+            .iter()
+            .zip(ncpbes)
+            .map(|((name, zone), &ncpbes)| {
+                let a = zone.chosen_attempt();
+                Row {
+                    zone: name.clone(),
+                    structure: a.structure.clone(),
+                    log_likelihood: a.log_likelihood,
+                    aic: a.aic,
+                    bic: a.bic,
+                    rmse_sim_validation: a.scores.rmse_sim_validation,
+                    rmse_one_step: a.scores.rmse_one_step,
+                    ncpbes,
+                    flags: flag_names(&a.flags),
+                    parameters: a
+                        .parameters
+                        .iter()
+                        .map(|(n, p)| (n.clone(), p.value, p.std_err.unwrap_or(f64::NAN)))
+                        .collect(),
+                    ..empty()
+                }
+            })
+            .collect(),
+    }
+}
+
+/// The names of every parameter in `rows`, sorted: the table's parameter columns.
+pub fn parameter_names(rows: &[Row]) -> Vec<String> {
+    let names: BTreeSet<&String> = rows
+        .iter()
+        .flat_map(|r| r.parameters.iter().map(|(n, _, _)| n))
+        .collect();
+    names.into_iter().cloned().collect()
+}
+
+/// Flags as short words: `not_converged`, `singular_hessian`, `at_bound:Rea`,
+/// `ridge:Ci~Rea`, `large_std_err:Aw`, `below_nested:Ti`.
+pub fn flag_names(flags: &[Flag]) -> String {
+    flags
+        .iter()
+        .map(|f| match f {
+            Flag::NotConverged { .. } => "not_converged".to_string(),
+            Flag::SingularHessian => "singular_hessian".to_string(),
+            Flag::AtBound { parameter } => format!("at_bound:{parameter}"),
+            Flag::Ridge { parameters, .. } => {
+                format!("ridge:{}~{}", parameters[0], parameters[1])
+            }
+            Flag::LargeStdErr { parameter } => format!("large_std_err:{parameter}"),
+            Flag::BelowNested { nested, .. } => format!("below_nested:{nested}"),
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
