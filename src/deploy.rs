@@ -129,6 +129,7 @@ impl SettingsEcho {
 
 pub fn run(args: DeployArgs) -> Result<Deployed> {
     let clock = Instant::now();
+    let week = report_week(&args)?;
     let setup = Setup::new(&args)?;
     // The plant is first built here (warmed up); a plant that cannot start leaves no folder behind.
     let mut sim = setup.mpc_simulation(&args)?;
@@ -161,7 +162,7 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
         record: outcome.record,
         kpis: outcome.kpis,
         baseline,
-        week: args.report_week,
+        week,
         settings,
     });
     report.figures(&args.out)?;
@@ -180,22 +181,26 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
     })
 }
 
-/// `--report-week` must start inside the run.
-fn check_report_week(args: &DeployArgs) -> Result<()> {
-    let Some(week) = args.report_week else {
-        return Ok(());
+/// `--report-week` as a time of the run, which may run past 31 December
+/// into the next year; it must start inside the run.
+fn report_week(args: &DeployArgs) -> Result<Option<f64>> {
+    const YEAR: f64 = 365.0 * 86_400.0;
+    let Some(day) = args.report_week else {
+        return Ok(None);
     };
     let end = args.start + args.days * 86_400.0;
-    if week < args.start || week >= end {
+    let week = if day < args.start { day + YEAR } else { day };
+    if week >= end {
+        let clock = crate::report::calendar::Clock::year_seconds();
         return Err(crate::args::Usage(format!(
-            "--report-week: day {} is outside the run (days {} to {})",
-            week / 86_400.0 + 1.0,
-            args.start / 86_400.0 + 1.0,
-            (end / 86_400.0).ceil()
+            "--report-week {}: outside the run, which goes from {} to {}",
+            clock.date(day),
+            clock.date(args.start),
+            clock.date(end - 1.0)
         ))
         .into());
     }
-    Ok(())
+    Ok(Some(week))
 }
 
 /// The most memory a deploy-mpc run may plan to take, bytes (README: errors).
@@ -271,7 +276,6 @@ impl Setup {
             bail!("--step, --days, --horizon, --weight and --p0 must be positive, --u-max not negative");
         }
         check_readings(args.observe_every, args.step)?;
-        check_report_week(args)?;
         let model = crate::validate::read_model(&args.model)?;
         let name = args.model.display();
         refuse_first_order_hold(&model, &name.to_string())?;

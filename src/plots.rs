@@ -108,7 +108,11 @@ pub fn decimate(x: &[f64], y: &[f64], limit: usize) -> Vec<(f64, f64)> {
         .flat_map(|run| {
             let lo = run.iter().copied().fold(run[0], |a, b| if b.1 < a.1 { b } else { a });
             let hi = run.iter().copied().fold(run[0], |a, b| if b.1 > a.1 { b } else { a });
-            if lo.0 <= hi.0 { [lo, hi] } else { [hi, lo] }
+            match lo.0.total_cmp(&hi.0) {
+                std::cmp::Ordering::Less => vec![lo, hi],
+                std::cmp::Ordering::Equal => vec![lo],
+                std::cmp::Ordering::Greater => vec![hi, lo],
+            }
         })
         .collect()
 }

@@ -108,7 +108,8 @@ pub fn scatter(
         if finite.is_empty() {
             return Err(NothingToDraw.into());
         }
-        let xmax = finite.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-3) * 1.25;
+        // Room on the right for the names.
+        let xmax = finite.iter().map(|p| p.1).fold(0.0, f64::max).max(1e-3) * 1.6;
         let ymax = finite.iter().map(|p| p.2).fold(0.0, f64::max).max(1e-3) * 1.25;
         let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 18))
@@ -129,8 +130,8 @@ pub fn scatter(
                 .map_err(plot_error)?;
             chart
                 .draw_series(std::iter::once(Text::new(
-                    format!("{name} ({x:.0} kWh, {y:.0} K h)"),
-                    (*x, *y),
+                    format!("  {name}: {x:.0} kWh, {y:.1} K h"),
+                    (*x, *y + ymax * 0.03),
                     ("sans-serif", 14).into_font().color(c),
                 )))
                 .map_err(plot_error)?;
@@ -142,12 +143,12 @@ pub fn scatter(
 /// Box plots by group: per zone, one box per controller.
 pub struct Boxes<'a> {
     pub label: &'a str,
-    /// Per zone: the 5th, 25th, 50th, 75th and 95th percentiles, if any.
+    /// Per zone: the lowest, 25th, 50th, 75th percentiles and the highest, if any.
     pub quantiles: Vec<Option<[f64; 5]>>,
     pub colour: RGBColor,
 }
 
-/// Per zone, a box (25-75 %), its median and whiskers (5-95 %) for each
+/// Per zone, a box (25-75 %), its median and whiskers (lowest to highest) for each
 /// controller, against a reference line at zero (the bound).
 pub fn boxes(path: &Path, title: &str, y_desc: &str, zones: &[String], groups: &[Boxes]) -> Result<()> {
     svg_sized(path, (1000, 400), |root| {

@@ -98,9 +98,13 @@ impl Clock {
             .checked_add_signed(Duration::milliseconds(millis))
     }
 
-    fn weekday(&self, d: &NaiveDateTime) -> Option<&'static str> {
+    /// A typical year's weekdays run on past 31 December, as the comfort
+    /// schedule's do (365 days later is one weekday on).
+    fn weekday(&self, t: f64, d: &NaiveDateTime) -> Option<&'static str> {
         let i = match self.origin {
-            Origin::TypicalYear { first_weekday } => (d.ordinal0() + first_weekday?) % 7,
+            Origin::TypicalYear { first_weekday } => {
+                ((t / 86_400.0).floor() as i64 + first_weekday? as i64).rem_euclid(7) as u32
+            }
             Origin::Epoch => d.weekday().num_days_from_monday(),
         };
         Some(WEEKDAYS[i as usize])
@@ -117,7 +121,7 @@ impl Clock {
     /// The date of time `t` (s): `Tue 1 Dec` (and the year for timestamps).
     pub fn date(&self, t: f64) -> String {
         match self.naive(t) {
-            Some(d) => match self.weekday(&d) {
+            Some(d) => match self.weekday(t, &d) {
                 Some(w) => format!("{w} {}", self.day_month(&d)),
                 None => self.day_month(&d),
             },
@@ -205,6 +209,8 @@ mod tests {
         assert_eq!(Clock::typical_year(0.0, 0).date(0.0), "Mon 1 Jan");
         assert_eq!(Clock::typical_year(0.0, 3).date(0.0), "Thu 1 Jan");
         assert_eq!(Clock::typical_year(0.0, 3).date(4.0 * 86_400.0), "Mon 5 Jan");
+        // A run from December into the next year: 365 days on is one weekday on.
+        assert_eq!(Clock::typical_year(0.0, 0).date(365.0 * 86_400.0), "Tue 1 Jan");
     }
 
     #[test]

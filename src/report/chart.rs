@@ -177,13 +177,18 @@ pub const SCRIPT: &str = r#"
   }
   function draw(div) {
     var spec = JSON.parse(div.querySelector("script").textContent);
-    var bars = spec.bars ? uPlot.paths.bars({ size: [0.8, 40], align: 1 }) : null;
+    // Bars side by side within their day: the first to the left of its
+    // middle, the second to the right.
+    var pair = spec.series.length === 2;
+    function bars(k) {
+      return uPlot.paths.bars({ size: [pair ? 0.4 : 0.8, 40], align: pair ? (k === 0 ? -1 : 1) : 0 });
+    }
     var series = [{ label: "time", value: function (u, v) { return v == null ? "-" : (spec.bars ? date(spec.clock, v) : date(spec.clock, v) + " " + hour(spec.clock, v)); } }];
-    spec.series.forEach(function (s) {
+    spec.series.forEach(function (s, k) {
       series.push({
-        label: s.label, stroke: s.colour, show: s.show, width: bars ? 0 : 1.5,
-        dash: s.dashed ? [6, 4] : undefined, paths: bars || undefined,
-        fill: bars ? s.colour : undefined, spanGaps: false,
+        label: s.label, stroke: s.colour, show: s.show, width: spec.bars ? 0 : 1.5,
+        dash: s.dashed ? [6, 4] : undefined, paths: spec.bars ? bars(k) : undefined,
+        fill: spec.bars ? s.colour : undefined, spanGaps: false,
         value: function (u, v) { return v == null ? "-" : v.toFixed(2); }
       });
     });
@@ -191,7 +196,10 @@ pub const SCRIPT: &str = r#"
       title: spec.title + " [" + spec.unit + "]",
       width: Math.max(400, div.clientWidth), height: spec.height,
       cursor: { sync: { key: spec.group, setSeries: true }, drag: { x: true, y: false } },
-      scales: { x: { time: false } },
+      scales: spec.bars ?
+        { x: { time: false, range: function (u, a, b) { return [a - 43200, b + 43200]; } },
+          y: { range: function (u, a, b) { return [0, b > 0 ? 1.1 * b : 1]; } } } :
+        { x: { time: false } },
       axes: [
         { splits: splits, values: function (u, ts) { return ts.map(function (t) { return tick(spec.clock, t); }); }, space: 90 },
         { label: spec.unit, size: 60 }

@@ -175,6 +175,9 @@ pub struct Daily {
 /// (the first such week on a tie; the first day when the run is shorter).
 pub fn worst_week(daily: &Daily) -> Option<f64> {
     let n = daily.start.len();
+    if n == 0 {
+        return None;
+    }
     let days = 7.min(n);
     (0..=n.checked_sub(days)?)
         .map(|i| (i, daily.discomfort_kh[i..i + days].iter().sum::<f64>()))
@@ -185,7 +188,8 @@ pub fn worst_week(daily: &Daily) -> Option<f64> {
         .map(|(i, _)| daily.start[i])
 }
 
-/// The 5th, 25th, 50th, 75th and 95th percentiles (linear between order statistics).
+/// The lowest, the 25th, 50th and 75th percentiles and the highest (linear
+/// between order statistics): the whiskers show whether a zone ever fell below.
 pub fn quantiles(values: &[f64]) -> Option<[f64; 5]> {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
@@ -197,7 +201,7 @@ pub fn quantiles(values: &[f64]) -> Option<[f64; 5]> {
         let (lo, hi) = (x.floor() as usize, x.ceil() as usize);
         v[lo] + (v[hi] - v[lo]) * (x - lo as f64)
     };
-    Some([at(0.05), at(0.25), at(0.5), at(0.75), at(0.95)])
+    Some([v[0], at(0.25), at(0.5), at(0.75), v[v.len() - 1]])
 }
 
 #[cfg(test)]
@@ -269,7 +273,7 @@ mod tests {
     #[test]
     fn quantiles_of_a_ramp() {
         let v: Vec<f64> = (0..=100).map(f64::from).collect();
-        assert_eq!(quantiles(&v), Some([5.0, 25.0, 50.0, 75.0, 95.0]));
+        assert_eq!(quantiles(&v), Some([0.0, 25.0, 50.0, 75.0, 100.0]));
         assert_eq!(quantiles(&[f64::NAN]), None);
     }
 }

@@ -34,8 +34,11 @@ pub struct ClosedLoop {
     /// The MPC's record (the observer's columns for figures 6 and 7).
     pub record: Record,
     pub mpc_kpis: Kpis,
-    /// The thermostat's run: as recorded, and on the MPC's time grid.
+    /// The thermostat's run on the MPC's time grid, its days (as recorded)
+    /// and KPIs.
     pub baseline: Option<(Trace, Daily, Kpis)>,
+    /// Per zone, the quantiles of the thermostat's occupied margins, as recorded.
+    pub baseline_occupied: Vec<Option<[f64; 5]>>,
     /// The first second of the week shown.
     pub week: f64,
     pub settings: Vec<(String, String)>,
@@ -60,9 +63,11 @@ impl ClosedLoop {
     pub fn new(i: Inputs) -> Self {
         let mpc = Trace::new("MPC", &i.record, i.zones, i.comfort);
         let mpc_daily = mpc.daily();
+        let mut baseline_occupied = Vec::new();
         let baseline = i.baseline.map(|(r, k)| {
             let t = Trace::new("thermostat", &r, i.zones, i.comfort);
             let d = t.daily();
+            baseline_occupied = t.occupied_margins().iter().map(|v| quantiles(v)).collect();
             (t.on_grid(&mpc.time), d, k)
         });
         let first = mpc.time.first().copied().unwrap_or(0.0);
@@ -77,6 +82,7 @@ impl ClosedLoop {
             record: i.record,
             mpc_kpis: i.kpis,
             baseline,
+            baseline_occupied,
             week,
             settings: i.settings,
         }
@@ -252,26 +258,16 @@ impl ClosedLoop {
             quantiles: self.mpc.occupied_margins().iter().map(|v| quantiles(v)).collect(),
             colour: MPC_COLOUR,
         }];
-        if let Some((b, _, _)) = &self.baseline {
-            // On the MPC's grid the bounds are the MPC trace's.
-            let margins = (0..self.zones.len())
-                .map(|z| {
-                    let v: Vec<f64> = (0..b.time.len())
-                        .filter(|i| self.mpc.occupied[*i])
-                        .map(|i| b.temps[z][i] - self.mpc.low[i])
-                        .collect();
-                    quantiles(&v)
-                })
-                .collect();
+        if self.baseline.is_some() {
             groups.push(Boxes {
-                label: "thermostat (mean per step)",
-                quantiles: margins,
+                label: "thermostat",
+                quantiles: self.baseline_occupied.clone(),
                 colour: THERMOSTAT_COLOUR,
             });
         }
         plots::boxes(
             &out.join("occupied_temperatures.svg"),
-            "Zone temperature above the lower comfort bound, occupied hours (box 25-75 %, whiskers 5-95 %)",
+            "Zone temperature above the lower comfort bound, occupied hours (box 25-75 %, whiskers lowest-highest)",
             "T - T_low [K]",
             &self.zones,
             &groups,
@@ -384,7 +380,7 @@ impl ClosedLoop {
         html.figure(&dir.join("comfort_energy.svg"), "Comfort against energy: discomfort and heat over the whole run, per controller")?;
         html.figure(&dir.join("daily_heat.svg"), "Heat per day and controller (for print; the chart above reads per day)")?;
         html.figure(&dir.join("daily_discomfort.svg"), "Discomfort per day and controller")?;
-        html.figure(&dir.join("occupied_temperatures.svg"), "How far above its lower bound each zone was in the occupied hours: the part of a box below the red line is time below the bound")?;
+        html.figure(&dir.join("occupied_temperatures.svg"), "How far above its lower bound each zone was in the occupied hours: a whisker below the red line means the zone fell below its bound at some time, a box reaching below it a quarter of the occupied hours or more")?;
         html.heading("Every zone over time: drag to zoom, click a zone in the legend to hide or show it");
         for chart in self.time_charts() {
             html.chart(&chart, &self.clock);
@@ -429,7 +425,8 @@ impl ClosedLoop {
         let bars = |title: &str, unit: &str, pick: fn(&Daily) -> &Vec<f64>| Chart {
             title: title.into(),
             unit: unit.into(),
-            time: self.mpc_daily.start.clone(),
+            // Each bar in the middle of its day, between the midnights.
+            time: self.mpc_daily.start.iter().map(|t| t + 43_200.0).collect(),
             series: c
                 .iter()
                 .map(|(n, d, _, col)| Series {
