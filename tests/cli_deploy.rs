@@ -48,6 +48,8 @@ fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
         "--days",
         "14",
         "--baseline",
+        "--report-week",
+        "01-10",
         "--out",
         "jan",
     ];
@@ -119,9 +121,54 @@ fn the_mpc_beats_the_thermostat_in_january_and_its_gain_settles() {
         "fig6_kalman_gain.svg",
         "fig7_observer.svg",
         "closed_loop.parquet",
+        "week_temperatures.svg",
+        "week_heat.svg",
+        "daily_heat.svg",
+        "comfort_energy.svg",
+        "occupied_temperatures.svg",
     ] {
         assert!(dir.join("jan").join(fig).is_file(), "{fig}");
     }
+    the_report_reads_in_dates_and_days(&dir.join("jan"), &k);
+}
+
+/// The report's daily heat adds up to the KPI's energy (both controllers
+/// hold their heat over each recorded row); the thermostat, recorded every
+/// minute, also to its discomfort. Its axes and settings name dates.
+fn the_report_reads_in_dates_and_days(dir: &Path, k: &serde_json::Value) {
+    let text = std::fs::read_to_string(dir.join("daily.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 14, "one row a day");
+    assert_eq!(rows[0][0], 7.0 * 86_400.0, "8 January");
+    let sum = |name: &str| {
+        let i = header.iter().position(|h| *h == name).unwrap();
+        rows.iter().map(|r| r[i]).sum::<f64>()
+    };
+    let kpi = |who: &str, key: &str| k[who][key].as_f64().unwrap();
+    for (who, name) in [("mpc", "MPC"), ("baseline", "thermostat")] {
+        let heat = sum(&format!("heat_kwh_{name}"));
+        assert!(
+            (heat - kpi(who, "energy_kwh")).abs() < 1e-3 * heat,
+            "{who}: {heat}"
+        );
+    }
+    let discomfort = sum("discomfort_kelvin_hours_thermostat");
+    let expected = kpi("baseline", "discomfort_kelvin_hours");
+    assert!(
+        (discomfort - expected).abs() < 0.05 * expected,
+        "{discomfort} {expected}"
+    );
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.contains("the week from Wed 10 Jan"), "--report-week");
+    assert!(html.contains("8 Jan 00:00 (UTC+1)"), "the start as a date");
+    assert!(html.contains("uPlot"), "the charts' library is inlined");
+    assert!(!html.contains("src=\"http"), "nothing fetched");
+    let svg = std::fs::read_to_string(dir.join("week_temperatures.svg")).unwrap();
+    assert!(svg.contains("Thu 11 Jan"), "calendar ticks");
 }
 
 fn fails_with(args: &[&str], dir: &Path, expected: &str) {
@@ -147,6 +194,25 @@ fn bad_input_gets_one_line_before_the_loop() {
         "[night]\nlow = 22.0\nhigh = 18.0\n",
     )
     .unwrap();
+    fails_with_code(
+        &["deploy-mpc", "model.json", "--report-week", "02-30"],
+        dir,
+        "--report-week",
+        2,
+    );
+    fails_with_code(
+        &[
+            "deploy-mpc",
+            "model.json",
+            "--report-week",
+            "06-01",
+            "--out",
+            "bad",
+        ],
+        dir,
+        "--report-week 1 Jun: outside the run, which goes from 1 Dec to 31 Mar",
+        2,
+    );
     fails_with(
         &[
             "deploy-mpc",

@@ -64,7 +64,7 @@ impl Clock {
     /// The time in the file's time zone, as `UTC+1` or what the file wrote.
     pub fn zone(&self) -> String {
         match self.utc_offset {
-            Some(h) if h == 0.0 => "UTC".into(),
+            Some(0.0) => "UTC".into(),
             Some(h) => format!("UTC{h:+}"),
             None => "the data file's time".into(),
         }
@@ -132,12 +132,7 @@ impl Clock {
     /// Date and hour of day: `1 Dec 06:00`.
     pub fn datetime(&self, t: f64) -> String {
         match self.naive(t) {
-            Some(d) => format!(
-                "{} {:02}:{:02}",
-                self.day_month(&d),
-                d.hour(),
-                d.minute()
-            ),
+            Some(d) => format!("{} {:02}:{:02}", self.day_month(&d), d.hour(), d.minute()),
             None => "-".into(),
         }
     }
@@ -208,9 +203,15 @@ mod tests {
     fn weekdays_follow_the_first_weekday_of_the_year() {
         assert_eq!(Clock::typical_year(0.0, 0).date(0.0), "Mon 1 Jan");
         assert_eq!(Clock::typical_year(0.0, 3).date(0.0), "Thu 1 Jan");
-        assert_eq!(Clock::typical_year(0.0, 3).date(4.0 * 86_400.0), "Mon 5 Jan");
+        assert_eq!(
+            Clock::typical_year(0.0, 3).date(4.0 * 86_400.0),
+            "Mon 5 Jan"
+        );
         // A run from December into the next year: 365 days on is one weekday on.
-        assert_eq!(Clock::typical_year(0.0, 0).date(365.0 * 86_400.0), "Tue 1 Jan");
+        assert_eq!(
+            Clock::typical_year(0.0, 0).date(365.0 * 86_400.0),
+            "Tue 1 Jan"
+        );
     }
 
     #[test]
