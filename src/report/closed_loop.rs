@@ -111,11 +111,7 @@ impl Trace {
     /// last as long as the one before): a thermostat recorded every minute
     /// shown on the MPC's grid.
     pub fn on_grid(&self, times: &[f64]) -> Trace {
-        let ends: Vec<f64> = times
-            .iter()
-            .zip(held(times))
-            .map(|(t, h)| t + h)
-            .collect();
+        let ends: Vec<f64> = times.iter().zip(held(times)).map(|(t, h)| t + h).collect();
         let mean = |v: &[f64]| -> Vec<f64> {
             let mut out = vec![(0.0, 0usize); times.len()];
             let mut k = 0;
@@ -175,6 +171,9 @@ pub struct Daily {
 /// (the first such week on a tie; the first day when the run is shorter).
 pub fn worst_week(daily: &Daily) -> Option<f64> {
     let n = daily.start.len();
+    if n == 0 {
+        return None;
+    }
     let days = 7.min(n);
     (0..=n.checked_sub(days)?)
         .map(|i| (i, daily.discomfort_kh[i..i + days].iter().sum::<f64>()))
@@ -185,7 +184,8 @@ pub fn worst_week(daily: &Daily) -> Option<f64> {
         .map(|(i, _)| daily.start[i])
 }
 
-/// The 5th, 25th, 50th, 75th and 95th percentiles (linear between order statistics).
+/// The lowest, the 25th, 50th and 75th percentiles and the highest (linear
+/// between order statistics): the whiskers show whether a zone ever fell below.
 pub fn quantiles(values: &[f64]) -> Option<[f64; 5]> {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() {
@@ -197,7 +197,7 @@ pub fn quantiles(values: &[f64]) -> Option<[f64; 5]> {
         let (lo, hi) = (x.floor() as usize, x.ceil() as usize);
         v[lo] + (v[hi] - v[lo]) * (x - lo as f64)
     };
-    Some([at(0.05), at(0.25), at(0.5), at(0.75), at(0.95)])
+    Some([v[0], at(0.25), at(0.5), at(0.75), v[v.len() - 1]])
 }
 
 #[cfg(test)]
@@ -248,7 +248,8 @@ mod tests {
         for i in 0..20 {
             d.start.push(i as f64 * 86_400.0);
             d.heat_kwh.push(0.0);
-            d.discomfort_kh.push(if (9..12).contains(&i) { 5.0 } else { 0.1 });
+            d.discomfort_kh
+                .push(if (9..12).contains(&i) { 5.0 } else { 0.1 });
         }
         // Days 5..12 and 6..13 ... all hold the three bad days; the first wins.
         assert_eq!(worst_week(&d), Some(5.0 * 86_400.0));
@@ -269,7 +270,7 @@ mod tests {
     #[test]
     fn quantiles_of_a_ramp() {
         let v: Vec<f64> = (0..=100).map(f64::from).collect();
-        assert_eq!(quantiles(&v), Some([5.0, 25.0, 50.0, 75.0, 95.0]));
+        assert_eq!(quantiles(&v), Some([0.0, 25.0, 50.0, 75.0, 100.0]));
         assert_eq!(quantiles(&[f64::NAN]), None);
     }
 }
