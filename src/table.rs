@@ -12,6 +12,7 @@
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use anyhow::{anyhow, bail, Context, Result};
 use chrono::{DateTime, NaiveDateTime};
@@ -36,15 +37,23 @@ pub struct ReadOptions {
 }
 
 /// A table read from a file: time in seconds and named columns, parsed to
-/// numbers when first asked for (a column nobody uses may hold anything).
+/// numbers when first asked for (a column nobody uses may hold anything),
+/// once: the numbers, or the error, are kept for the next ask.
 pub struct Table {
     pub path: PathBuf,
     /// Seconds; since the Unix epoch when the file had timestamps.
     pub time: Vec<f64>,
     /// Whether `time` came from timestamps.
     pub timestamps: bool,
-    columns: Vec<(String, Column)>,
+    columns: Vec<NamedColumn>,
     scales: Vec<(String, f64)>,
+}
+
+/// A column as read, and its numbers (or why it has none) once parsed.
+struct NamedColumn {
+    name: String,
+    text: Column,
+    parsed: OnceLock<Result<Vec<f64>, String>>,
 }
 
 impl Table {
@@ -83,7 +92,11 @@ impl Table {
             if original == time_name || (options.time.is_none() && renamed == "time") {
                 time = Some(time_column(path, &original, col)?);
             } else {
-                columns.push((renamed, col.clone()));
+                columns.push(NamedColumn {
+                    name: renamed,
+                    text: col.clone(),
+                    parsed: OnceLock::new(),
+                });
             }
         }
         let (time, timestamps) = time.ok_or_else(|| {
@@ -106,11 +119,11 @@ impl Table {
     }
 
     pub fn names(&self) -> impl Iterator<Item = &str> {
-        self.columns.iter().map(|(n, _)| n.as_str())
+        self.columns.iter().map(|c| c.name.as_str())
     }
 
     pub fn has(&self, name: &str) -> bool {
-        self.columns.iter().any(|(n, _)| n == name)
+        self.columns.iter().any(|c| c.name == name)
     }
 
     pub fn len(&self) -> usize {
@@ -119,12 +132,20 @@ impl Table {
 
     /// Column `name` as numbers (empty cells and `NaN`/`NA` are NaN), scaled as asked.
     pub fn column(&self, name: &str) -> Result<Vec<f64>> {
-        let file = self.path.display();
-        let (_, col) = self
+        let col = self
             .columns
             .iter()
-            .find(|(n, _)| n == name)
-            .ok_or_else(|| anyhow!("{file}: missing column `{name}`"))?;
+            .find(|c| c.name == name)
+            .ok_or_else(|| anyhow!("{}: missing column `{name}`", self.path.display()))?;
+        col.parsed
+            .get_or_init(|| self.parse(name, &col.text).map_err(|e| format!("{e:#}")))
+            .clone()
+            .map_err(|e| anyhow!(e))
+    }
+
+    /// The numbers of `col`, checked and scaled: done once per column.
+    fn parse(&self, name: &str, col: &Column) -> Result<Vec<f64>> {
+        let file = self.path.display();
         let mut values = numbers(&self.path, name, col)?;
         if let Some(row) = values.iter().position(|v| v.abs() > LARGEST) {
             bail!(

@@ -9,6 +9,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
+use identify::data::{DataError, ZoneData};
 use identify::diagnostics;
 use identify::validation::{self, Scores, Validation};
 use nalgebra::DMatrix;
@@ -279,21 +280,28 @@ fn check_measured(table: &Table, column: &str, window: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// The inputs a zone model takes, as columns of the data file.
+/// The inputs a zone model takes, as columns of the data file, through
+/// identify's one input-matrix builder (and its one gap check).
 fn inputs(table: &Table, model: &Path, zone: &str, names: &[String]) -> Result<DMatrix<f64>> {
     let file = table.path.display();
-    let mut u = DMatrix::zeros(names.len(), table.len());
-    for (i, name) in names.iter().enumerate() {
+    let mut data = ZoneData {
+        ts: 0.0,
+        y: vec![f64::NAN; table.len()],
+        inputs: Vec::with_capacity(names.len()),
+    };
+    for name in names {
         if !table.has(name) {
             bail!("{file}: no column `{name}`, which zone `{zone}` of {} takes as input: a model from another data set", model.display());
         }
-        let v = table.column(name)?;
-        if let Some(row) = v.iter().position(|x| !x.is_finite()) {
-            bail!("{file}: column `{name}`, row {}: missing value in an input; inputs must be complete", row + 1);
-        }
-        u.row_mut(i).copy_from_slice(&v);
+        data.inputs.push((name.clone(), table.column(name)?));
     }
-    Ok(u)
+    data.input_matrix(names).map_err(|e| match e {
+        DataError::InputGap { name, index } => anyhow!(
+            "{file}: column `{name}`, row {}: missing value in an input; inputs must be complete",
+            index + 1
+        ),
+        other => anyhow!("{file}: zone `{zone}`: {other}"),
+    })
 }
 
 fn report(structure: &str, v: &Validation) -> ZoneReport {
