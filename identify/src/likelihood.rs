@@ -43,7 +43,7 @@ pub struct Sensitivity {
 
 /// Measurements `y` (NaN: missing) and inputs `u` (inputs x samples).
 #[derive(Debug, Clone, Copy)]
-pub struct Record<'a> {
+pub struct Observations<'a> {
     pub y: &'a [f64],
     pub u: &'a DMatrix<f64>,
 }
@@ -64,7 +64,7 @@ pub struct Evaluation {
 }
 
 /// `-ln L`.
-pub fn negative_log_likelihood(model: &Model, data: Record) -> f64 {
+pub fn negative_log_likelihood(model: &Model, data: Observations) -> f64 {
     dispatch(model, &[], data, false).value
 }
 
@@ -72,13 +72,13 @@ pub fn negative_log_likelihood(model: &Model, data: Record) -> f64 {
 pub fn evaluate(
     model: &Model,
     sens: &[Sensitivity],
-    data: Record,
+    data: Observations,
     information: bool,
 ) -> Evaluation {
     dispatch(model, sens, data, information)
 }
 
-fn dispatch(model: &Model, sens: &[Sensitivity], data: Record, info: bool) -> Evaluation {
+fn dispatch(model: &Model, sens: &[Sensitivity], data: Observations, info: bool) -> Evaluation {
     match model.discrete.ad.nrows() {
         1 => filter::<1>(model, sens, data, info),
         2 => filter::<2>(model, sens, data, info),
@@ -119,7 +119,7 @@ const STEADY: f64 = 1e-13;
 fn filter<const N: usize>(
     model: &Model,
     sens: &[Sensitivity],
-    data: Record,
+    data: Observations,
     info: bool,
 ) -> Evaluation {
     let ad = square::<N>(&model.discrete.ad);

@@ -11,7 +11,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::data::{DataError, ZoneData};
 use crate::discretize::{self, Hold};
 use crate::kalman::{self, FilterRun, KalmanFilter};
-use crate::likelihood::{self, Record, Sensitivity};
+use crate::likelihood::{self, Observations, Sensitivity};
 use crate::params::ParamSpec;
 use crate::rc::RcNetwork;
 use crate::scales::Scales;
@@ -89,7 +89,9 @@ impl ZoneModel {
         // Without a heat-flow input of known scale, scaling every C, Aw and Gh by
         // k and every R by 1/k leaves the model unchanged: hold Ci (or the
         // measured node's capacity) to fix that scale.
-        if !network.has_known_heat_flow() && !structure.fixed().iter().any(|(n, _)| n.starts_with('R')) {
+        if !network.has_known_heat_flow()
+            && !structure.fixed().iter().any(|(n, _)| n.starts_with('R'))
+        {
             let held = scale_capacity(&network);
             if let Some(c) = specs.iter_mut().find(|s| s.name == held) {
                 c.fixed = Some(scales.capacity);
@@ -187,7 +189,7 @@ impl ZoneModel {
             x0: &noise.x0,
             p0: &noise.p0,
         };
-        likelihood::negative_log_likelihood(&model, Record { y: &data.y, u })
+        likelihood::negative_log_likelihood(&model, Observations { y: &data.y, u })
     }
 
     /// `-ln L` and its exact gradient with respect to `theta`.
@@ -220,7 +222,7 @@ impl ZoneModel {
             x0: &noise.x0,
             p0: &noise.p0,
         };
-        likelihood::evaluate(&model, &sens, Record { y: &data.y, u }, information)
+        likelihood::evaluate(&model, &sens, Observations { y: &data.y, u }, information)
     }
 
     /// The derivative of the discrete model with respect to every entry of `theta`.

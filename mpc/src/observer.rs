@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector};
 
 /// The estimate after one measurement.
 #[derive(Debug, Clone)]
-pub struct Estimate {
+pub struct StateEstimate {
     /// The updated state.
     pub x: DVector<f64>,
     /// Its covariance P, K^2.
@@ -22,7 +22,7 @@ pub struct Estimate {
     pub gain: DMatrix<f64>,
 }
 
-impl Estimate {
+impl StateEstimate {
     /// The standard deviation of each state, sqrt(diag P), K.
     pub fn sigma(&self, state: usize) -> f64 {
         self.covariance[(state, state)].max(0.0).sqrt()
@@ -33,7 +33,11 @@ impl Estimate {
 pub trait Observer {
     /// The estimate after measuring `y`, given the model inputs applied over
     /// the previous interval (`None` at the first step).
-    fn observe(&mut self, y: &DVector<f64>, previous_inputs: Option<&DVector<f64>>) -> Estimate;
+    fn observe(
+        &mut self,
+        y: &DVector<f64>,
+        previous_inputs: Option<&DVector<f64>>,
+    ) -> StateEstimate;
 }
 
 /// A Kalman filter with the covariances of identification (or configured ones).
@@ -48,7 +52,7 @@ impl KalmanObserver {
 }
 
 impl Observer for KalmanObserver {
-    fn observe(&mut self, y: &DVector<f64>, previous: Option<&DVector<f64>>) -> Estimate {
+    fn observe(&mut self, y: &DVector<f64>, previous: Option<&DVector<f64>>) -> StateEstimate {
         let nu = self.filter.model.b.ncols();
         let zero = DVector::zeros(nu);
         if let Some(u) = previous {
@@ -65,7 +69,7 @@ impl Observer for KalmanObserver {
                 DMatrix::zeros(self.filter.x.len(), y.len())
             }
         };
-        Estimate {
+        StateEstimate {
             x: self.filter.x.clone(),
             covariance: self.filter.p.clone(),
             predicted,

@@ -19,7 +19,7 @@ use crate::comfort::ComfortSchedule;
 use crate::controller::{Controller, ControllerError};
 use crate::controllers::thermostat::Thermostat;
 use crate::margin::Margin;
-use crate::observer::{Estimate, Observer};
+use crate::observer::{Observer, StateEstimate};
 use crate::optimizer::{Horizon, Optimizer, Plan};
 use crate::predictor::{Predictor, DISTURBANCES};
 use crate::price::Price;
@@ -132,7 +132,7 @@ pub struct Mpc {
 
 /// What one step leaves to record.
 struct StepRecord {
-    estimate: Estimate,
+    estimate: StateEstimate,
     forecast: DVector<f64>,
     bounds: (f64, f64),
     /// The margin of each output over the first step, K.
