@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 
 use serde_json::Value;
 
+/// A call's arguments by name, query string and body merged.
 #[derive(Debug)]
 pub struct Args(pub BTreeMap<String, Value>);
 
@@ -51,6 +52,7 @@ impl Args {
         as_number(v).ok_or_else(|| format!("`{key}` = {v}: expected {what}"))
     }
 
+    /// Argument `key` as a number (`what` says which), or None when it is absent.
     pub fn optional_number(&self, key: &str, what: &str) -> Result<Option<f64>, String> {
         match self.present(key) {
             None => Ok(None),
@@ -58,6 +60,7 @@ impl Args {
         }
     }
 
+    /// Argument `key` as a string, or None when it is absent.
     pub fn optional_string(&self, key: &str) -> Result<Option<String>, String> {
         match self.present(key) {
             None => Ok(None),
@@ -83,6 +86,7 @@ impl Args {
     }
 }
 
+/// A JSON value as a number: a number, a numeric string or a boolean (0 or 1).
 pub fn as_number(v: &Value) -> Option<f64> {
     match v {
         Value::Number(n) => n.as_f64(),

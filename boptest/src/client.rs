@@ -16,6 +16,7 @@ use crate::session::KELVIN;
 /// The longest a call may take, s: a long step of a Modelica test case is slow.
 const TIMEOUT: Duration = Duration::from_secs(600);
 
+/// A BOPTEST test case over HTTP as an `mpc` plant: `select`, `initialize`, then `advance` with the plant map's points.
 pub struct BoptestPlant {
     agent: ureq::Agent,
     url: String,

@@ -5,6 +5,8 @@
 //! BOPTEST does and [`price`] holds the three price scenarios. The other way
 //! round, [`client`] is a BOPTEST test case over HTTP as an `mpc` plant.
 
+#![warn(missing_docs)]
+
 pub mod args;
 pub mod client;
 pub mod points;

@@ -13,13 +13,17 @@ use crate::price::Scenario;
 use crate::session::KELVIN;
 use crate::testcase::TestCase;
 
+/// The outdoor dry-bulb temperature, K.
 pub const DRY_BULB: &str = "weaSta_reaWeaTDryBul_y";
+/// The global horizontal irradiance, W/m2.
 pub const GLOBAL_HORIZONTAL: &str = "weaSta_reaWeaHGloHor_y";
 
+/// The measurement point of `zone`'s air temperature, K.
 pub fn temperature(zone: &str) -> String {
     format!("reaTZon_{zone}_y")
 }
 
+/// The measurement point of `zone`'s heating power, W.
 pub fn heat(zone: &str) -> String {
     format!("reaQHea_{zone}_y")
 }

@@ -5,6 +5,7 @@
 use mpc::price::Price;
 use serde::Deserialize;
 
+/// The test case's electricity prices per scenario.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Prices {
@@ -12,23 +13,30 @@ pub struct Prices {
     pub constant: f64,
     /// Per kWh, hour 0 to 23 of every day.
     pub dynamic: Vec<f64>,
+    /// Per kWh, hour 0 to 23 of every day: the highly dynamic scenario's profile.
     pub highly_dynamic: Vec<f64>,
 }
 
+/// BOPTEST's electricity price scenarios.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Scenario {
+    /// One price at all hours.
     Constant,
+    /// A day's profile, the same every day.
     Dynamic,
+    /// The highly dynamic day's profile, the same every day.
     HighlyDynamic,
 }
 
 impl Scenario {
+    /// Every scenario, in BOPTEST's order.
     pub const ALL: [Scenario; 3] = [
         Scenario::Constant,
         Scenario::Dynamic,
         Scenario::HighlyDynamic,
     ];
 
+    /// The scenario BOPTEST names `s` (`constant`, `dynamic`, `highly_dynamic`).
     pub fn parse(s: &str) -> Option<Scenario> {
         Self::ALL.into_iter().find(|x| x.name() == s)
     }
@@ -56,6 +64,7 @@ impl Scenario {
 const HOURS: usize = 2 * 365 * 24;
 
 impl Prices {
+    /// That every price is finite and each profile as long as it should be, or what is wrong.
     pub fn check(&self) -> Result<(), String> {
         let profiles = [
             ("dynamic", &self.dynamic),

@@ -28,17 +28,22 @@ pub const KELVIN: f64 = 273.15;
 /// Why a call failed: bad input (400, the test runs on) or the plant (500, the test ends).
 #[derive(Debug, Clone, PartialEq)]
 pub enum CallError {
+    /// The call's arguments are wrong: 400, the test runs on.
     BadInput(String),
+    /// The plant failed: 500, the test ends.
     Plant(String),
 }
 
 /// What a call answers: a message (empty when all went well) and the payload.
 pub struct Answer {
+    /// Empty when all went well, else what went wrong.
     pub message: String,
+    /// The answer's data (BOPTEST's `payload`).
     pub payload: Value,
 }
 
 impl Answer {
+    /// A successful answer with `payload`.
     pub fn ok(payload: Value) -> Self {
         Answer {
             message: String::new(),
@@ -75,11 +80,15 @@ impl History {
 
 /// A running (or selected, not yet initialized) test.
 pub struct Session {
+    /// The test case it runs.
     pub case: Arc<TestCase>,
     plant: Option<Box<dyn Plant + Send>>,
     thermostat: Thermostat,
+    /// The control step, s.
     pub step: f64,
+    /// The price scenario the KPIs cost with.
     pub scenario: Scenario,
+    /// The time period chosen, if any (else a start given by `initialize`).
     pub time_period: Option<String>,
     /// Where the time period ends, s; `None`: no end.
     end: Option<f64>,
@@ -90,6 +99,7 @@ pub struct Session {
 }
 
 impl Session {
+    /// A test of `case`, selected but not yet initialized.
     pub fn new(case: Arc<TestCase>) -> Self {
         let thermostat =
             Thermostat::new(case.comfort.clone(), case.zones.len(), case.baseline_power);

@@ -22,6 +22,7 @@ pub const HOUSE: &str = include_str!("../testcases/house.toml");
 /// Two weeks: BOPTEST's length of a time period.
 pub const PERIOD_LENGTH: f64 = 14.0 * 86_400.0;
 
+/// A BOPTEST time period: when the test starts and how long it runs.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimePeriod {
@@ -76,13 +77,17 @@ pub type PlantFactory = Arc<dyn Fn(f64) -> Box<dyn Plant + Send> + Send + Sync>;
 /// A test case, read and checked.
 #[derive(Clone)]
 pub struct TestCase {
+    /// The test case's name (its `testid` prefix).
     pub name: String,
+    /// What it is, for `GET /name` and the listing.
     pub description: String,
     /// The zones, in the plant's order.
     pub zones: Vec<String>,
     /// m2, for `ener_tot` and `cost_tot`.
     pub floor_area: f64,
+    /// The weather the plant runs on and the forecasts come from.
     pub weather: Weather,
+    /// The comfort bounds the KPIs count discomfort against.
     pub comfort: ComfortSchedule,
     /// Every node of the plant at the start of the warm-up, degC.
     pub initial: f64,
@@ -92,14 +97,19 @@ pub struct TestCase {
     pub baseline_power: f64,
     /// The default step, s.
     pub step: f64,
+    /// The electricity prices per scenario.
     pub prices: Prices,
+    /// The time periods by name (`peak_heat_day`, ...).
     pub time_periods: BTreeMap<String, TimePeriod>,
+    /// How to make the plant (a fresh one per test).
     pub plant: PlantFactory,
 }
 
 /// The building and weather a test case gets when its file names none.
 pub struct Defaults {
+    /// The building of a test case whose file names none.
     pub building: Building,
+    /// The weather of a test case whose file names none.
     pub weather: Weather,
 }
 
@@ -179,10 +189,12 @@ impl TestCase {
         .expect("the built-in test case is valid")
     }
 
+    /// The control point of `zone`'s heating power, W.
     pub fn input_u(&self, zone: usize) -> String {
         format!("oveHeaZon_{}_u", self.zones[zone])
     }
 
+    /// The point that says whether `zone`'s heating input is overridden.
     pub fn input_activate(&self, zone: usize) -> String {
         format!("oveHeaZon_{}_activate", self.zones[zone])
     }

@@ -7,6 +7,8 @@
 //! the file formats. Dymola is proprietary and not needed to test this: the
 //! `dymosim-standin` program reads and writes the same files.
 
+#![warn(missing_docs)]
+
 pub mod mat4;
 pub mod textmatrix;
 
@@ -15,20 +17,43 @@ use std::process::Command;
 
 use textmatrix::{find, find_mut, Matrix};
 
+/// What went wrong with Dymola, dymosim or their files.
 #[derive(Debug, thiserror::Error)]
 pub enum DymolaError {
+    /// A text matrix file that does not parse.
     #[error("{file}, line {line}: {message}")]
     Format {
+        /// The file's path.
         file: String,
+        /// The line, 1-based.
         line: usize,
+        /// What is wrong with it.
         message: String,
     },
+    /// A file that parses but lacks what fsid needs (a matrix, a variable).
     #[error("{file}: {message}")]
-    Result { file: String, message: String },
+    Result {
+        /// The file's path.
+        file: String,
+        /// What is missing.
+        message: String,
+    },
+    /// A file that cannot be read or written.
     #[error("{file}: {message}")]
-    Io { file: String, message: String },
+    Io {
+        /// The file's path.
+        file: String,
+        /// The OS error.
+        message: String,
+    },
+    /// Dymola or dymosim failed to start or failed.
     #[error("{command}: {message}")]
-    Run { command: String, message: String },
+    Run {
+        /// The command run.
+        command: String,
+        /// Why it failed.
+        message: String,
+    },
 }
 
 fn io(file: &Path) -> impl Fn(std::io::Error) -> DymolaError + '_ {
@@ -41,11 +66,13 @@ fn io(file: &Path) -> impl Fn(std::io::Error) -> DymolaError + '_ {
 /// An experiment file, dsin.txt or dsfinal.txt, to edit and write again.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Experiment {
+    /// The file's matrices, in order.
     pub matrices: Vec<Matrix>,
     file: String,
 }
 
 impl Experiment {
+    /// Parses `text` (from `file`), checking it has experiment, initialName and initialValue.
     pub fn parse(text: &str, file: &str) -> Result<Self, DymolaError> {
         let matrices = textmatrix::parse(text, file)?;
         let e = Self {
@@ -60,6 +87,7 @@ impl Experiment {
         Ok(e)
     }
 
+    /// Reads and parses the experiment file at `path`.
     pub fn read(path: &Path) -> Result<Self, DymolaError> {
         let text = std::fs::read_to_string(path).map_err(io(path))?;
         Self::parse(&text, &path.display().to_string())
@@ -122,14 +150,17 @@ impl Experiment {
         find(&self.matrices, "experiment").expect("checked on parse")
     }
 
+    /// The run's start time, s.
     pub fn start(&self) -> f64 {
         self.experiment().get(0, 0).unwrap_or(0.0)
     }
 
+    /// The run's stop time, s.
     pub fn stop(&self) -> f64 {
         self.experiment().get(1, 0).unwrap_or(0.0)
     }
 
+    /// The number of output intervals (at least 1).
     pub fn intervals(&self) -> usize {
         self.experiment().get(3, 0).unwrap_or(1.0).max(1.0) as usize
     }
@@ -156,6 +187,7 @@ impl Experiment {
         find(&self.matrices, "initialValue")?.get(r, 1)
     }
 
+    /// Sets the variable's value (column 2 of initialValue), or says it has none.
     pub fn set_value(&mut self, name: &str, value: f64) -> Result<(), DymolaError> {
         let r = self.row(name).ok_or_else(|| DymolaError::Result {
             file: self.file.clone(),
@@ -180,6 +212,7 @@ impl Experiment {
             .collect()
     }
 
+    /// The file as text, to write for dymosim.
     pub fn to_text(&self) -> String {
         textmatrix::write(&self.matrices)
     }
@@ -205,6 +238,7 @@ pub fn inputs_file(names: &[String], time: &[f64], rows: &[Vec<f64>]) -> String 
 /// The input trajectories of a dsu.txt: names (after `time`), times, one row of values per time.
 pub type InputTable = (Vec<String>, Vec<f64>, Vec<Vec<f64>>);
 
+/// Parses a dsu.txt (`file` names it in errors): the names, times and values.
 pub fn read_inputs(text: &str, file: &str) -> Result<InputTable, DymolaError> {
     let m = textmatrix::parse(text, file)?;
     let missing = |n: &str| DymolaError::Result {
@@ -243,7 +277,9 @@ pub struct Config {
     pub files: Vec<PathBuf>,
     /// Where Dymola and dymosim run and leave their files.
     pub workdir: PathBuf,
+    /// The model's top-level inputs, in the order the session takes them.
     pub inputs: Vec<String>,
+    /// The model variables read after each step, in order.
     pub outputs: Vec<String>,
     /// Modifiers of the model's parameters, set at translation.
     pub parameters: Vec<(String, f64)>,
@@ -298,6 +334,7 @@ impl Session {
         Ok(session)
     }
 
+    /// The session's clock, s.
     pub fn time(&self) -> f64 {
         self.time
     }

@@ -9,9 +9,13 @@ use crate::DymolaError;
 /// One matrix as read: column-major doubles, or text columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mat {
+    /// The matrix's name.
     pub name: String,
+    /// Its number of rows.
     pub rows: usize,
+    /// Its number of columns.
     pub cols: usize,
+    /// The values, column by column.
     pub data: Vec<f64>,
 }
 
@@ -27,6 +31,7 @@ impl Mat {
     }
 }
 
+/// Every matrix of a MATLAB v4 file's bytes (`file` names it in errors).
 pub fn read_all(bytes: &[u8], file: &str) -> Result<Vec<Mat>, DymolaError> {
     let bad = |m: String| DymolaError::Result {
         file: file.into(),
@@ -89,6 +94,7 @@ pub fn read_all(bytes: &[u8], file: &str) -> Result<Vec<Mat>, DymolaError> {
 
 /// The trajectories of a result file by variable name: (times, values per name).
 pub struct Trajectories {
+    /// The output times, s.
     pub time: Vec<f64>,
     names: Vec<String>,
     /// Per variable: the data matrix (1 or 2) and signed 1-based row.
@@ -98,6 +104,7 @@ pub struct Trajectories {
 }
 
 impl Trajectories {
+    /// Reads a dsres.mat's bytes (`file` names it in errors).
     pub fn read(bytes: &[u8], file: &str) -> Result<Self, DymolaError> {
         let all = read_all(bytes, file)?;
         let get = |n: &str| {

@@ -8,18 +8,25 @@ use std::fmt::Write;
 
 use crate::DymolaError;
 
+/// A matrix's values.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Values {
+    /// Numbers, row-major.
     Numbers(Vec<f64>),
+    /// Text, one string per row.
     Text(Vec<String>),
 }
 
+/// One matrix of a Dymola text file (dsin.txt, dsu.txt): its header and values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Matrix {
     /// `double`, `float`, `int` or `char`.
     pub kind: String,
+    /// The matrix's name.
     pub name: String,
+    /// Its number of rows.
     pub rows: usize,
+    /// Its number of columns.
     pub cols: usize,
     /// Row-major numbers, or one string per row.
     pub values: Values,
@@ -28,6 +35,7 @@ pub struct Matrix {
 }
 
 impl Matrix {
+    /// A `double` matrix of `rows` x `cols` row-major `values`.
     pub fn numbers(name: &str, rows: usize, cols: usize, values: Vec<f64>) -> Self {
         Self {
             kind: "double".into(),
@@ -39,6 +47,7 @@ impl Matrix {
         }
     }
 
+    /// A `char` matrix, one row per line.
     pub fn text(name: &str, lines: Vec<String>) -> Self {
         let cols = lines.iter().map(|l| l.len()).max().unwrap_or(0).max(1);
         Self {
@@ -51,6 +60,7 @@ impl Matrix {
         }
     }
 
+    /// The number at (`row`, `col`), if the matrix has numbers there.
     pub fn get(&self, row: usize, col: usize) -> Option<f64> {
         match &self.values {
             Values::Numbers(v) if row < self.rows && col < self.cols => {
@@ -60,12 +70,14 @@ impl Matrix {
         }
     }
 
+    /// Sets the number at (`row`, `col`); nothing for a text matrix.
     pub fn set(&mut self, row: usize, col: usize, value: f64) {
         if let Values::Numbers(v) = &mut self.values {
             v[row * self.cols + col] = value;
         }
     }
 
+    /// The rows of a text matrix (none for numbers).
     pub fn lines(&self) -> &[String] {
         match &self.values {
             Values::Text(l) => l,
@@ -214,10 +226,12 @@ fn header(code: &str) -> Option<(String, String, usize, usize)> {
     ))
 }
 
+/// The matrix named `name`.
 pub fn find<'a>(matrices: &'a [Matrix], name: &str) -> Option<&'a Matrix> {
     matrices.iter().find(|m| m.name == name)
 }
 
+/// The matrix named `name`, to change.
 pub fn find_mut<'a>(matrices: &'a mut [Matrix], name: &str) -> Option<&'a mut Matrix> {
     matrices.iter_mut().find(|m| m.name == name)
 }

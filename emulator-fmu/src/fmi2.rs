@@ -30,6 +30,7 @@ const FATAL: Status = 4;
 type Logger =
     unsafe extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, ...);
 
+/// FMI 2.0's `fmi2CallbackFunctions`, as the importer passes them to `fmi2Instantiate`.
 #[repr(C)]
 pub struct CallbackFunctions {
     logger: Option<Logger>,
@@ -124,11 +125,13 @@ fn load(folder: &Path) -> Result<(Building, Weather), String> {
     Ok((building, weather))
 }
 
+/// FMI 2.0: the platform the FMU's types are for (`default`).
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
+/// FMI 2.0: the standard's version the FMU implements (`2.0`).
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()

@@ -7,6 +7,7 @@
 //! `T_<zone>` outputs (K, 1000 + zone index), and the parameter `T_start`
 //! (K, 2000), the temperature of every node at the start.
 
+#![warn(missing_docs)]
 #![deny(clippy::undocumented_unsafe_blocks)]
 
 pub mod fmi2;
@@ -16,9 +17,13 @@ use std::path::Path;
 
 use emulator::Building;
 
+/// The FMU's model identifier: the shared library's name.
 pub const MODEL_IDENTIFIER: &str = "fsid_emulator";
+/// The FMU's GUID, the same in modelDescription.xml and the library.
 pub const GUID: &str = "{f51d0e2a-7c1b-4d5e-9a3f-0e1a2b3c4d5e}";
+/// The value reference of the first zone's temperature output; zone `i` is `OUTPUT_BASE + i`.
 pub const OUTPUT_BASE: u32 = 1000;
+/// The value reference of the parameter `T_start`, every node's initial temperature.
 pub const T_START: u32 = 2000;
 /// The weather resource keeps its format in its extension.
 pub const WEATHER_STEM: &str = "weather";

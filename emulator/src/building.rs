@@ -10,21 +10,31 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+/// A building file (TOML): materials, constructions, zones and the surfaces between them and outside.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Building {
+    /// The building's name, for reports.
     pub name: String,
+    /// Values for the whole building unless a part says otherwise.
     #[serde(default)]
     pub defaults: Defaults,
+    /// Materials by name.
     pub materials: BTreeMap<String, Material>,
+    /// Constructions (layers of materials) by name.
     pub constructions: BTreeMap<String, Construction>,
+    /// Internal-gain schedules by name.
     #[serde(default)]
     pub schedules: BTreeMap<String, Schedule>,
+    /// The zones, in the order of the plant's outputs and inputs.
     pub zones: Vec<Zone>,
+    /// The surfaces to outside (walls, roofs) with their windows.
     #[serde(default)]
     pub outer: Vec<OuterSurface>,
+    /// The floors on the ground.
     #[serde(default)]
     pub ground_floors: Vec<GroundFloor>,
+    /// The walls and floors between two zones.
     #[serde(default)]
     pub internal: Vec<Internal>,
 }
@@ -76,6 +86,7 @@ impl Default for Defaults {
     }
 }
 
+/// A material's thermal properties.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
@@ -87,9 +98,11 @@ pub struct Material {
     pub specific_heat: f64,
 }
 
+/// One layer of a construction.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Layer {
+    /// The material's name (a key of `materials`).
     pub material: String,
     /// m.
     pub thickness: f64,
@@ -99,6 +112,7 @@ pub struct Layer {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Construction {
+    /// From outside (or the first zone) inwards.
     pub layers: Vec<Layer>,
 }
 
@@ -106,12 +120,15 @@ pub struct Construction {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Schedule {
+    /// 24 values, hour 0 to 23, W per m2 of floor.
     pub watts_per_m2: Vec<f64>,
 }
 
+/// A zone: one air volume at one temperature.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Zone {
+    /// The zone's name; fsid's signals are `T_<name>` and `Q_<name>`.
     pub name: String,
     /// m2.
     pub floor_area: f64,
@@ -120,6 +137,7 @@ pub struct Zone {
     /// Air changes per hour.
     #[serde(default)]
     pub infiltration: f64,
+    /// Mechanical ventilation, air changes per hour.
     #[serde(default)]
     pub ventilation: f64,
     /// A schedule name, or none.
@@ -127,10 +145,13 @@ pub struct Zone {
     pub gains: Option<String>,
 }
 
+/// A surface between a zone and outside.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OuterSurface {
+    /// The zone it encloses.
     pub zone: String,
+    /// The construction's name (a key of `constructions`).
     pub construction: String,
     /// Gross area including its windows, m2.
     pub area: f64,
@@ -138,10 +159,12 @@ pub struct OuterSurface {
     pub azimuth: f64,
     /// Degrees from horizontal: 90 a wall, 0 a flat roof.
     pub tilt: f64,
+    /// The windows in it.
     #[serde(default)]
     pub windows: Vec<Window>,
 }
 
+/// A window in an outer surface.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Window {
@@ -155,11 +178,15 @@ pub struct Window {
     pub frame: f64,
 }
 
+/// A floor on the ground.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GroundFloor {
+    /// The zone above it.
     pub zone: String,
+    /// The construction's name, from the ground up.
     pub construction: String,
+    /// Its area, m2.
     pub area: f64,
 }
 
@@ -167,8 +194,11 @@ pub struct GroundFloor {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Internal {
+    /// The two zones; the construction's first layer faces the first.
     pub zones: [String; 2],
+    /// The construction's name.
     pub construction: String,
+    /// Its area, m2.
     pub area: f64,
 }
 
@@ -177,18 +207,34 @@ pub struct Internal {
 pub enum BuildingError {
     /// The OS error is in the message, not a `source` (which anyhow would print twice).
     #[error("{file}: cannot read: {error}")]
-    Io { file: String, error: std::io::Error },
+    Io {
+        /// The file's path.
+        file: String,
+        /// The OS error.
+        error: std::io::Error,
+    },
+    /// Not TOML, or not the keys and types of a building file.
     #[error("{file}: {message}")]
-    Parse { file: String, message: String },
+    Parse {
+        /// The file's path.
+        file: String,
+        /// What the TOML parser says.
+        message: String,
+    },
+    /// A value that makes no building.
     #[error("{file}: {key}: {what}")]
     Invalid {
+        /// The file's path.
         file: String,
+        /// The key, as the file writes it.
         key: String,
+        /// What is wrong with it.
         what: String,
     },
 }
 
 impl Building {
+    /// Reads and checks the building file at `path`.
     pub fn read(path: &Path) -> Result<Building, BuildingError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|error| BuildingError::Io {
@@ -370,6 +416,7 @@ impl Building {
         Ok(())
     }
 
+    /// The index of the zone called `name` (a name checked on reading).
     pub fn zone_index(&self, name: &str) -> usize {
         self.zones
             .iter()
@@ -377,6 +424,7 @@ impl Building {
             .expect("checked")
     }
 
+    /// The heated floor area, m2: the zones' sum.
     pub fn floor_area(&self) -> f64 {
         self.zones.iter().map(|z| z.floor_area).sum()
     }

@@ -6,6 +6,8 @@
 //! zone and to the sky, sun on every facade and through every window), which
 //! [`simulation::Emulator`] integrates in steps of at most 60 s on real weather.
 
+#![warn(missing_docs)]
+
 pub mod building;
 pub mod network;
 pub mod simulation;

@@ -8,14 +8,18 @@ use crate::building::{Building, Construction};
 /// A boundary temperature a node exchanges heat with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Boundary {
+    /// The outdoor air.
     Ambient,
+    /// The sky, for long-wave exchange of outer surfaces.
     Sky,
+    /// The undisturbed ground below the floors.
     Ground,
 }
 
 /// Which way an inside surface faces, for its natural-convection law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Facing {
+    /// A wall: faces sideways.
     Wall,
     /// A floor: faces up into the zone.
     Floor,
@@ -26,19 +30,26 @@ pub enum Facing {
 /// An inside surface with temperature-dependent convection to its zone's air.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Convection {
+    /// The surface node.
     pub surface: usize,
+    /// The zone's air node.
     pub air: usize,
+    /// Its area, m2.
     pub area: f64,
+    /// Which way it faces.
     pub facing: Facing,
 }
 
 /// An opaque outer surface that absorbs sun.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sunlit {
+    /// The outer surface node the sun heats.
     pub node: usize,
     /// Absorptance times net area, m2.
     pub absorbing_area: f64,
+    /// Degrees from horizontal.
     pub tilt: f64,
+    /// Degrees clockwise from north.
     pub azimuth: f64,
 }
 
@@ -47,20 +58,27 @@ pub struct Sunlit {
 pub struct Glazing {
     /// g-value times glass area (frame excluded), m2.
     pub effective_area: f64,
+    /// Degrees from horizontal.
     pub tilt: f64,
+    /// Degrees clockwise from north.
     pub azimuth: f64,
     /// `(inside surface node, share)`, shares adding up to 1.
     pub targets: Vec<(usize, f64)>,
 }
 
+/// A zone's two nodes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ZoneNodes {
+    /// The air node (the zone's temperature).
     pub air: usize,
+    /// The radiative star node linking its inside surfaces.
     pub star: usize,
 }
 
+/// The thermal network: nodes, their capacities and couplings, and what the sun and the air do to them.
 #[derive(Debug, Clone, Default)]
 pub struct Network {
+    /// Each node's name, for the states of `fsid emulator info`.
     pub names: Vec<String>,
     /// J/K; zero for massless surface and star nodes.
     pub capacity: Vec<f64>,
@@ -68,9 +86,13 @@ pub struct Network {
     pub links: Vec<(usize, usize, f64)>,
     /// `(node, boundary, W/K)`.
     pub boundaries: Vec<(usize, Boundary, f64)>,
+    /// The inside surfaces' convection to their zone's air.
     pub convection: Vec<Convection>,
+    /// The outer surfaces the sun heats.
     pub sunlit: Vec<Sunlit>,
+    /// The windows' solar gains.
     pub glazing: Vec<Glazing>,
+    /// Each zone's air and star nodes.
     pub zones: Vec<ZoneNodes>,
     /// The building's heat-loss coefficient from its constructions, W/K.
     pub ua: f64,
@@ -164,6 +186,7 @@ impl Network {
         );
     }
 
+    /// The network of building `b`.
     pub fn build(b: &Building) -> Network {
         let mut net = Network::default();
         for z in &b.zones {

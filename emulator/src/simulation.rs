@@ -29,21 +29,28 @@ pub struct EnergyLog {
     pub heat_out: f64,
 }
 
+/// The building's network integrated on its weather: the plant fsid identifies and controls.
 pub struct Emulator {
+    /// The building it simulates.
     pub building: Building,
+    /// Its thermal network.
     pub network: Network,
     weather: Weather,
     /// The year the sun is computed for (weather time is within a typical year).
     year: i32,
     /// Seconds since 1 January 00:00, local standard time of the weather file.
     pub time: f64,
+    /// Every node's temperature, degC.
     pub state: Vec<f64>,
     factors: HashMap<u64, faer::sparse::linalg::solvers::Lu<usize, f64>>,
+    /// The energy that went in and out so far.
     pub energy: EnergyLog,
 }
 
+/// A step the emulator cannot take.
 #[derive(Debug, thiserror::Error)]
 pub enum EmulatorError {
+    /// The sparse LU of the network's matrix failed (a network without capacity or coupling).
     #[error("the network's matrix could not be factorised: {0}")]
     Factorisation(String),
 }

@@ -4,6 +4,7 @@ use crate::ffi;
 use crate::instance::{symbol, Instance, Kind};
 use crate::{FmiError, Fmu, Simulator};
 
+/// An FMU instantiated for co-simulation: it integrates itself between communication points.
 pub struct CoSimulation {
     instance: Instance,
     do_step: ffi::DoStep,

@@ -4,17 +4,26 @@
 
 use crate::FmiError;
 
+/// What an FMU's modelDescription.xml says, as far as fsid uses it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelDescription {
+    /// `fmiVersion`: fsid reads `2.0`.
     pub fmi_version: String,
+    /// `modelName`.
     pub model_name: String,
+    /// `guid`, checked by the FMU at instantiation.
     pub guid: String,
     /// The `description` attribute: what the model is, in its author's words.
     pub description: Option<String>,
+    /// `generationTool`: the exporter.
     pub generation_tool: Option<String>,
+    /// The co-simulation interface, if the FMU has one.
     pub co_simulation: Option<Interface>,
+    /// The model-exchange interface, if the FMU has one.
     pub model_exchange: Option<Interface>,
+    /// The `<DefaultExperiment>`.
     pub default_experiment: DefaultExperiment,
+    /// The `<ModelVariables>`, in order (a derivative's index is 1-based into this).
     pub variables: Vec<Variable>,
     /// The continuous states: the `<Derivatives>` listed in `<ModelStructure>`.
     pub number_of_states: usize,
@@ -22,41 +31,61 @@ pub struct ModelDescription {
     /// on, by position; `None` unless every derivative lists its
     /// `dependencies` (without them the standard has it depend on all).
     pub state_dependencies: Option<Vec<Vec<usize>>>,
+    /// `numberOfEventIndicators`.
     pub number_of_event_indicators: usize,
 }
 
 /// One of the FMU's interfaces (co-simulation or model exchange).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Interface {
+    /// The shared library's name under `binaries/<platform>/`.
     pub model_identifier: String,
+    /// Whether a process may hold only one instance of it.
     pub can_be_instantiated_only_once_per_process: bool,
 }
 
+/// The `<DefaultExperiment>`: the exporter's suggested run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DefaultExperiment {
+    /// `startTime`, s.
     pub start_time: Option<f64>,
+    /// `stopTime`, s.
     pub stop_time: Option<f64>,
+    /// `tolerance`, relative.
     pub tolerance: Option<f64>,
+    /// `stepSize`, s.
     pub step_size: Option<f64>,
 }
 
+/// A variable's FMI type.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum VariableType {
+    /// `<Real>`.
     Real,
+    /// `<Integer>`.
     Integer,
+    /// `<Boolean>`.
     Boolean,
+    /// `<String>`.
     String,
+    /// `<Enumeration>`.
     Enumeration,
 }
 
+/// One `<ScalarVariable>`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
+    /// Its name (`room.T`).
     pub name: String,
+    /// Its value reference, by which it is set and read.
     pub value_reference: u32,
     /// `parameter`, `calculatedParameter`, `input`, `output`, `local`, `independent`.
     pub causality: String,
+    /// `constant`, `fixed`, `tunable`, `discrete` or `continuous`.
     pub variability: String,
+    /// Its type.
     pub kind: VariableType,
+    /// Its start value, as written.
     pub start: Option<String>,
     /// The unit: the variable's own, else its `declaredType`'s.
     pub unit: Option<String>,
@@ -64,12 +93,14 @@ pub struct Variable {
     pub display_unit: Option<String>,
     /// The `<SimpleType>` it is declared with (`Modelica.SIunits.Temperature`).
     pub declared_type: Option<String>,
+    /// Its `description` attribute.
     pub description: Option<String>,
     /// For a derivative, the (1-based) index of the variable it is the derivative of.
     pub derivative: Option<usize>,
 }
 
 impl ModelDescription {
+    /// Parses a modelDescription.xml's `text`.
     pub fn parse(text: &str) -> Result<Self, FmiError> {
         let bad = |m: String| FmiError::Description(m);
         let doc = roxmltree::Document::parse(text).map_err(|e| bad(format!("not XML ({e})")))?;
@@ -152,6 +183,7 @@ impl ModelDescription {
         })
     }
 
+    /// The variable called `name`.
     pub fn variable(&self, name: &str) -> Option<&Variable> {
         self.variables.iter().find(|v| v.name == name)
     }

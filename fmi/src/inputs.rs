@@ -20,9 +20,11 @@ pub enum Interpolation {
 /// Input values by time, one column per value reference.
 #[derive(Debug, Clone)]
 pub struct InputTable {
+    /// The value references the columns set.
     pub refs: Vec<u32>,
     time: Vec<f64>,
     columns: Vec<Vec<f64>>,
+    /// Held or linear between rows.
     pub interpolation: Interpolation,
 }
 

@@ -72,7 +72,9 @@ struct Functions {
 /// Which interface to instantiate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
+    /// The FMU's equations, integrated by fsid.
     ModelExchange,
+    /// The FMU integrates itself.
     CoSimulation,
 }
 
@@ -402,6 +404,7 @@ fn format_log(lines: &str) -> String {
 }
 
 impl Kind {
+    /// The interface's name, as modelDescription.xml writes it.
     pub fn name(self) -> &'static str {
         match self {
             Kind::ModelExchange => "model exchange",

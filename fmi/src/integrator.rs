@@ -22,7 +22,9 @@ use crate::jacobian::{Factor, Jacobian, Sparsity};
 
 /// What the integrator needs of a system `x' = f(t, x)` with event indicators.
 pub trait Ode {
+    /// Why the system cannot be evaluated.
     type Error;
+    /// The derivatives `dx = f(t, x)`.
     fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), Self::Error>;
     /// The event indicators at (t, x); none when the system has none.
     fn indicators(&mut self, t: f64, x: &[f64], z: &mut [f64]) -> Result<(), Self::Error>;
@@ -42,6 +44,7 @@ pub struct Settings {
 }
 
 impl Settings {
+    /// `rtol`, and absolute tolerances from each state's nominal value.
     pub fn new(rtol: f64, nominals: &[f64]) -> Self {
         Self {
             rtol,
@@ -55,10 +58,15 @@ impl Settings {
 /// Work done so far, as `solve_ivp` reports it.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Statistics {
+    /// Accepted steps.
     pub steps: usize,
+    /// Rejected steps.
     pub rejected: usize,
+    /// Evaluations of the derivatives.
     pub derivative_calls: usize,
+    /// Jacobians computed (by finite differences).
     pub jacobians: usize,
+    /// LU factorizations of the iteration matrix.
     pub factorizations: usize,
 }
 
@@ -69,17 +77,24 @@ pub enum Stop {
     Reached,
     /// An event indicator changed sign; `x` is the state just after the
     /// crossing at `t`. [`TrBdf2::restart`] there before going on.
-    StateEvent { t: f64 },
+    StateEvent {
+        /// The crossing's time, s.
+        t: f64,
+    },
     /// A step ended; the caller may check for step events and continue.
     Step,
 }
 
+/// Why the integrator stopped short.
 #[derive(Debug, Clone, PartialEq)]
 pub enum IntegratorError<E> {
+    /// The system failed (its derivatives or event indicators).
     System(E),
     /// The step fell below [`Settings::min_step`]: the system is not smooth enough or diverges.
     StepTooSmall {
+        /// The time it got to, s.
         t: f64,
+        /// The step it would have needed, s.
         h: f64,
     },
 }
@@ -88,9 +103,12 @@ const GAMMA: f64 = 2.0 - std::f64::consts::SQRT_2;
 /// Both stages' implicit coefficient: gamma / 2.
 const D: f64 = GAMMA / 2.0;
 
+/// The TR-BDF2 integrator (trapezoidal stage, then BDF2), L-stable, with event location.
 pub struct TrBdf2 {
     settings: Settings,
+    /// The time the state is at, s.
     pub t: f64,
+    /// The state.
     pub x: DVector<f64>,
     f: DVector<f64>,
     z: Vec<f64>,
@@ -98,6 +116,7 @@ pub struct TrBdf2 {
     jacobian: Option<Jacobian>,
     /// The LU of I - d h J, with the h it was made for.
     lu: Option<(f64, Option<Factor>)>,
+    /// The work done so far.
     pub statistics: Statistics,
 }
 

@@ -52,17 +52,22 @@ impl Sparsity {
     }
 }
 
+/// The Jacobian of the derivatives, dense or on the sparsity pattern.
 pub enum Jacobian {
+    /// Every entry, states x states.
     Dense(DMatrix<f64>),
     /// (row, column, value) for the entries of the sparsity pattern.
     Sparse {
+        /// The number of states.
         n: usize,
+        /// The entries.
         entries: Vec<(usize, usize, f64)>,
     },
 }
 
 /// The factored iteration matrix.
 pub enum Factor {
+    /// nalgebra's dense LU.
     Dense(nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>),
     /// Boxed: faer's sparse LU is a few hundred bytes, the dense one a few words.
     Sparse(Box<faer::sparse::linalg::solvers::Lu<usize, f64>>),
@@ -92,6 +97,7 @@ impl Jacobian {
 }
 
 impl Factor {
+    /// The solution of `A x = b`, None where the matrix is singular.
     pub fn solve(&self, b: &DVector<f64>) -> Option<DVector<f64>> {
         match self {
             Factor::Dense(lu) => lu.solve(b),

@@ -9,6 +9,7 @@
 //! log lines; a crash in the FMU's code (a segmentation fault) ends only
 //! the worker when one is used ([`Isolation`]).
 
+#![warn(missing_docs)]
 #![deny(clippy::undocumented_unsafe_blocks)]
 
 mod cosim;
@@ -29,20 +30,39 @@ pub use model_exchange::{EventCounts, ModelExchange};
 
 use std::path::{Path, PathBuf};
 
+/// What went wrong importing or running an FMU.
 #[derive(Debug, thiserror::Error)]
 pub enum FmiError {
+    /// The archive or a file in it.
     #[error("{file}: {message}")]
-    File { file: String, message: String },
+    File {
+        /// The file's path.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// modelDescription.xml does not parse or lacks what fsid needs.
     #[error("modelDescription.xml: {0}")]
     Description(String),
+    /// The binary lacks an FMI function.
     #[error("{file}: the binary has no function {symbol}: not an FMI 2.0 binary")]
-    Symbol { file: String, symbol: String },
+    Symbol {
+        /// The binary's path.
+        file: String,
+        /// The function's name.
+        symbol: String,
+    },
+    /// An FMI function returned an error status.
     #[error("{function} returned {status}{log}")]
     Call {
+        /// The function called.
         function: &'static str,
+        /// The status it returned.
         status: &'static str,
+        /// The FMU's log lines, as a suffix of the message (empty without).
         log: String,
     },
+    /// A call the importer refuses, and why.
     #[error("{0}")]
     Usage(String),
 }
@@ -50,6 +70,7 @@ pub enum FmiError {
 /// A running FMU, whichever interface: the importer's one view of it.
 /// Values are set and read by value reference; booleans travel as 0 or 1.
 pub trait Simulator {
+    /// The FMU's time, s.
     fn time(&self) -> f64;
     /// Setup and initialization mode; start values may be set before, inputs
     /// between this and [`Simulator::exit_initialization`].
@@ -59,6 +80,7 @@ pub trait Simulator {
         stop: Option<f64>,
         tolerance: Option<f64>,
     ) -> Result<(), FmiError>;
+    /// Leaves initialization mode: the FMU is ready to step.
     fn exit_initialization(&mut self) -> Result<(), FmiError>;
     /// Advances from the communication point `t` by `h` seconds with the
     /// inputs last set. `t` is the caller's `t0 + n h` (see
@@ -73,11 +95,17 @@ pub trait Simulator {
         let _ = (refs, rates);
         Ok(())
     }
+    /// Reads the Reals `refs` into `values`.
     fn get_real(&mut self, refs: &[u32], values: &mut [f64]) -> Result<(), FmiError>;
+    /// Sets the Reals `refs` to `values`.
     fn set_real(&mut self, refs: &[u32], values: &[f64]) -> Result<(), FmiError>;
+    /// Reads the Integers `refs` into `values`.
     fn get_integer(&mut self, refs: &[u32], values: &mut [i32]) -> Result<(), FmiError>;
+    /// Sets the Integers `refs` to `values`.
     fn set_integer(&mut self, refs: &[u32], values: &[i32]) -> Result<(), FmiError>;
+    /// Reads the Booleans `refs` into `values` (0 or 1).
     fn get_boolean(&mut self, refs: &[u32], values: &mut [i32]) -> Result<(), FmiError>;
+    /// Sets the Booleans `refs` to `values` (0 or 1).
     fn set_boolean(&mut self, refs: &[u32], values: &[i32]) -> Result<(), FmiError>;
     /// The FMU's log lines since the last call to this.
     fn take_log(&mut self) -> Vec<String>;
@@ -150,7 +178,12 @@ pub enum Isolation {
     InProcess,
     /// In a worker process started as `program args...`, one that calls
     /// [`worker::serve_stdio`]: a crash ends the worker, and the caller gets an error.
-    Worker { program: PathBuf, args: Vec<String> },
+    Worker {
+        /// The worker's executable.
+        program: PathBuf,
+        /// The arguments it is started with.
+        args: Vec<String>,
+    },
 }
 
 /// [`instantiate`], in this process or in a worker.
@@ -178,7 +211,9 @@ pub fn start(
 /// asked for ([`Fmu::folder`]) and removed when dropped. Documentation and
 /// sources, often most of an exporter's files, stay in the archive.
 pub struct Fmu {
+    /// The archive's path.
     pub path: PathBuf,
+    /// Its modelDescription.xml.
     pub description: ModelDescription,
     /// The platforms it has binaries for (`binaries/<platform>/`).
     pub platforms: Vec<String>,

@@ -37,8 +37,11 @@ struct Functions {
 /// How many events of each kind the FMU has had.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct EventCounts {
+    /// Time events (the FMU's `nextEventTime`).
     pub time: usize,
+    /// State events (an event indicator crossing zero).
     pub state: usize,
+    /// Step events (`enterEventMode` after a completed integrator step).
     pub step: usize,
     /// Discontinuous input changes at communication points.
     pub input: usize,
@@ -74,6 +77,7 @@ impl Ramp {
     }
 }
 
+/// An FMU instantiated for model exchange, integrated by fsid's TR-BDF2 with the FMI event protocol.
 pub struct ModelExchange {
     instance: Instance,
     functions: Functions,
@@ -85,6 +89,7 @@ pub struct ModelExchange {
     integrator: Option<TrBdf2>,
     next_time_event: Option<f64>,
     time: f64,
+    /// How many events of each kind it has had.
     pub events: EventCounts,
     /// The FMU's inputs, and the value each has now (its start value until set).
     inputs: HashMap<InputKey, f64>,

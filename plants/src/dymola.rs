@@ -29,17 +29,23 @@ use crate::fmu::{read_table, PlantMap, PlantMapError};
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DymolaSection {
+    /// The command that runs Dymola; the script's path is appended.
     pub command: Vec<String>,
+    /// The Modelica model to translate, e.g. `House.Zone`.
     pub model: String,
+    /// Modelica files opened before translating.
     #[serde(default)]
     pub files: Vec<PathBuf>,
+    /// Where dsin.txt, dsu.txt, dsfinal.txt and dsres.mat live.
     pub workdir: PathBuf,
 }
 
 /// A Dymola plant's map: the FMU plant's keys and the `[dymola]` table.
 #[derive(Debug, Clone)]
 pub struct DymolaMap {
+    /// Which variable is each fsid signal, and the floor areas.
     pub map: PlantMap,
+    /// How to run Dymola.
     pub dymola: DymolaSection,
 }
 
@@ -68,6 +74,7 @@ impl DymolaMap {
     }
 }
 
+/// A Dymola session as the plant: one dymosim run per step.
 pub struct DymolaPlant {
     session: Session,
     outputs: Vec<String>,

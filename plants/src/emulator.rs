@@ -5,7 +5,9 @@ use weather::Weather;
 
 use mpc::plant::{Plant, PlantError};
 
+/// fsid's emulator as the plant, in process.
 pub struct EmulatorPlant {
+    /// The emulator it advances (its clock is the plant's).
     pub emulator: Emulator,
     outputs: Vec<String>,
     inputs: Vec<String>,

@@ -36,20 +36,26 @@ use weather::{Sample, Weather};
 
 use mpc::plant::{Plant, PlantError};
 
+/// Which FMU (or Modelica) variable is each fsid signal, and the floor areas for the KPIs.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlantMap {
+    /// The heated floor area, m2.
     pub floor_area: f64,
     /// Floor area per zone, m2; without it `excite` splits its heat equally.
     #[serde(default)]
     pub zone_areas: BTreeMap<String, f64>,
+    /// The interface to run; default co-simulation where the FMU has it.
     #[serde(default)]
     pub interface: Option<MapInterface>,
     /// Run the FMU inside fsid: faster, but a crash in it ends fsid.
     #[serde(default)]
     pub in_process: bool,
+    /// fsid output `T_<zone>` = FMU variable (K or degC).
     pub outputs: BTreeMap<String, String>,
+    /// fsid input `Q_<zone>` = FMU variable (W).
     pub inputs: BTreeMap<String, String>,
+    /// FMU variable = value, set before initialization.
     #[serde(default)]
     pub parameters: BTreeMap<String, f64>,
     /// FMU input = weather signal ([`WeatherSignal`]).
@@ -63,34 +69,58 @@ pub struct PlantMap {
 /// A plant map that cannot be read, or says something impossible.
 #[derive(Debug, thiserror::Error)]
 pub enum PlantMapError {
+    /// The file cannot be read.
     #[error("{file}: cannot read ({source})")]
     Read {
+        /// The plant map's path.
         file: String,
+        /// Why.
         source: std::io::Error,
     },
     /// Not TOML, or not the keys and types above.
     #[error("{file}: {message}")]
-    Parse { file: String, message: String },
+    Parse {
+        /// The plant map's path.
+        file: String,
+        /// What the TOML parser says.
+        message: String,
+    },
+    /// A number out of its range.
     #[error("{file}: {key} = {value}: expected {expected}")]
     Value {
+        /// The plant map's path.
         file: String,
+        /// The key, as the map writes it.
         key: String,
+        /// Its value.
         value: f64,
+        /// What it should be.
         expected: &'static str,
     },
+    /// The zones' floor areas do not add up to the whole.
     #[error("{file}: zone_areas add up to {sum} m2, floor_area is {floor_area}: expected the same total")]
     ZoneAreas {
+        /// The plant map's path.
         file: String,
+        /// The sum of `zone_areas`, m2.
         sum: f64,
+        /// `floor_area`, m2.
         floor_area: f64,
     },
+    /// No `[outputs]` or no `[inputs]`.
     #[error("{file}: expected [outputs] (T_<zone> = FMU variable) and [inputs] (Q_<zone> = FMU variable)")]
-    NoSignals { file: String },
+    NoSignals {
+        /// The plant map's path.
+        file: String,
+    },
     /// A table a plant needs (a Dymola plant: `[dymola]`) is missing.
     #[error("{file}: the plant map has no [{table}] table ({expected})")]
     NoTable {
+        /// The plant map's path.
         file: String,
+        /// The table's name.
         table: &'static str,
+        /// The keys it should hold.
         expected: &'static str,
     },
 }
@@ -98,43 +128,76 @@ pub enum PlantMapError {
 /// An FMU that does not fit its plant map, or fails to start.
 #[derive(Debug, thiserror::Error)]
 pub enum FmuPlantError {
+    /// A variable the map names is not in the FMU.
     #[error("{file}: no variable `{name}` ({role} in the plant map)")]
     NoVariable {
+        /// The FMU's path.
         file: String,
+        /// The variable's name in the FMU.
         name: String,
+        /// What the map makes of it (an fsid signal, or "a parameter").
         role: String,
     },
+    /// A variable the map names is not a Real.
     #[error("{file}: `{name}` is not a Real ({role} in the plant map)")]
     NotReal {
+        /// The FMU's path.
         file: String,
+        /// The variable's name in the FMU.
         name: String,
+        /// What the map makes of it (an fsid signal, or "a parameter").
         role: String,
     },
+    /// A `[weather]` entry that is no Real input of the FMU.
     #[error("{file}: no Real input `{name}` ([weather] in the plant map)")]
-    NoWeatherInput { file: String, name: String },
+    NoWeatherInput {
+        /// The FMU's path.
+        file: String,
+        /// The variable's name in the FMU.
+        name: String,
+    },
     /// A variable in a unit fsid cannot convert (`what`: the fsid signal it stands for).
     #[error("{file}: `{name}` is in {unit}: expected {expected} for {what}")]
     Unit {
+        /// The FMU's path.
         file: String,
+        /// The variable's name in the FMU.
         name: String,
+        /// Its unit, as the FMU declares it.
         unit: String,
+        /// The units fsid can convert from.
         expected: &'static str,
+        /// The fsid signal it stands for.
         what: String,
     },
     /// The importer's error with the FMU's path, once: file errors name it
     /// already (and come from a worker as their text).
     #[error("{}", in_fmu(.file, .source))]
-    Fmi { file: String, source: fmi::FmiError },
+    Fmi {
+        /// The FMU's path.
+        file: String,
+        /// The importer's error.
+        source: fmi::FmiError,
+    },
     /// The FMU cannot be opened (the error names the file).
     #[error(transparent)]
     Open(fmi::FmiError),
     /// Initialization failed.
     #[error("{file}: {source}")]
-    Initialize { file: String, source: fmi::FmiError },
+    Initialize {
+        /// The FMU's path.
+        file: String,
+        /// The importer's error.
+        source: fmi::FmiError,
+    },
+    /// A parameter of the map cannot be set.
     #[error("{file}: {name}: {source}")]
     Parameter {
+        /// The FMU's path.
         file: String,
+        /// The parameter's name in the FMU.
         name: String,
+        /// The importer's error.
         source: fmi::FmiError,
     },
 }
@@ -150,8 +213,10 @@ pub enum WeatherSignal {
     Idir,
     /// Diffuse horizontal irradiance.
     Idif,
+    /// Wind speed.
     #[serde(rename = "wind_speed")]
     WindSpeed,
+    /// Wind direction.
     #[serde(rename = "wind_direction")]
     WindDirection,
     /// Effective sky temperature.
@@ -159,18 +224,24 @@ pub enum WeatherSignal {
     TSky,
 }
 
+/// How the `[weather]` inputs move between communication points.
 #[derive(Debug, Clone, Copy, Default, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MapInterpolation {
+    /// Each step's start value, held over the step.
     Hold,
+    /// Linear from each step's start to its end (the default).
     #[default]
     Linear,
 }
 
+/// Which of the FMU's interfaces to run.
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MapInterface {
+    /// FMI co-simulation: the FMU integrates itself.
     CoSimulation,
+    /// FMI model exchange: fsid integrates the FMU's equations.
     ModelExchange,
 }
 
@@ -250,6 +321,7 @@ impl PlantMap {
     }
 }
 
+/// An FMI 2.0 FMU as the plant.
 pub struct FmuPlant {
     instance: Box<dyn Simulator>,
     outputs: Vec<String>,

@@ -5,6 +5,8 @@
 //! never the other way round: the MPC core knows only the trait. The
 //! BOPTEST plant (a test case over HTTP) lives in the `boptest` crate.
 
+#![warn(missing_docs)]
+
 pub mod dymola;
 pub mod emulator;
 pub mod fmu;

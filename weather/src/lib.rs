@@ -8,6 +8,8 @@
 //! local standard time (as in the `.mos` tables). Hourly values stand at the
 //! end of their hour, as EPW and TMY3 define them.
 
+#![warn(missing_docs)]
+
 pub mod solar;
 
 mod csv;
@@ -20,6 +22,7 @@ use std::path::Path;
 /// Where a weather file was measured.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Location {
+    /// The station's name, as the file gives it.
     pub name: String,
     /// Degrees north.
     pub latitude: f64,
@@ -53,9 +56,11 @@ pub struct Sample {
 /// A weather record: samples at increasing times, interpolated linearly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Weather {
+    /// Where it was measured.
     pub location: Location,
     /// Seconds since 1 January 00:00, local standard time.
     pub time: Vec<f64>,
+    /// The values at each `time`.
     pub samples: Vec<Sample>,
     /// The length of the year the record wraps around, s (365 days), if it covers one.
     pub period: Option<f64>,
@@ -64,17 +69,33 @@ pub struct Weather {
 /// Why a weather file could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum WeatherError {
-    /// The OS error is in the message, not a `source` (which anyhow would print twice).
+    /// The file cannot be read. The OS error is in the message, not a
+    /// `source` (which anyhow would print twice).
     #[error("{file}: cannot read: {error}")]
-    Io { file: String, error: std::io::Error },
+    Io {
+        /// The file's path.
+        file: String,
+        /// The OS error.
+        error: std::io::Error,
+    },
+    /// A line that does not parse.
     #[error("{file}: line {line}: {what}")]
     Format {
+        /// The file's path.
         file: String,
+        /// The line, 1-based.
         line: usize,
+        /// What is wrong with it.
         what: String,
     },
+    /// A column fsid needs holds no valid value.
     #[error("{file}: column `{column}` has no valid value; fsid needs it")]
-    Empty { file: String, column: String },
+    Empty {
+        /// The file's path.
+        file: String,
+        /// The column's name.
+        column: String,
+    },
 }
 
 /// 365 days: typical-year files wrap around it.

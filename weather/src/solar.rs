@@ -112,12 +112,16 @@ pub enum Sky {
 /// What the sky and the sun give a surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Irradiance {
+    /// Direct (beam) irradiance on the surface, W/m2.
     pub beam: f64,
+    /// Diffuse irradiance from the sky on the surface, W/m2.
     pub sky_diffuse: f64,
+    /// Irradiance reflected by the ground onto the surface, W/m2.
     pub ground_diffuse: f64,
 }
 
 impl Irradiance {
+    /// The sum of the three, W/m2.
     pub fn total(&self) -> f64 {
         self.beam + self.sky_diffuse + self.ground_diffuse
     }
@@ -126,9 +130,13 @@ impl Irradiance {
 /// Horizontal and normal irradiance at one instant, with what the Perez sky needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SkyState {
+    /// Where the sun is.
     pub sun: SunPosition,
+    /// Direct normal irradiance, W/m2.
     pub dni: f64,
+    /// Global horizontal irradiance, W/m2.
     pub ghi: f64,
+    /// Diffuse horizontal irradiance, W/m2.
     pub dhi: f64,
     /// Extraterrestrial normal irradiance, W/m2 ([`extraterrestrial`]).
     pub dni_extra: f64,
