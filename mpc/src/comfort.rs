@@ -22,42 +22,61 @@
 use serde::Deserialize;
 use std::path::Path;
 
+/// A period of the day with its own bounds (the weekday's or the weekend's occupied hours).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Period {
     /// Hours of the day the period starts and ends (0 to 24).
     pub from: f64,
+    /// The hour it ends.
     pub to: f64,
     /// Bounds, degC.
     pub low: f64,
+    /// The upper bound, degC.
     pub high: f64,
 }
 
+/// Bounds outside the periods (the night), degC.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Bounds {
+    /// The lower bound, degC.
     pub low: f64,
+    /// The upper bound, degC.
     pub high: f64,
 }
 
+/// The bounds by time of the week; see the module's defaults.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ComfortSchedule {
+    /// The weekday of day 0 (1 January of the weather's year).
     pub first_weekday: Weekday,
+    /// Monday to Friday's occupied hours.
     pub weekday: Period,
+    /// Saturday and Sunday's occupied hours.
     pub weekend: Period,
+    /// Every other hour.
     pub night: Bounds,
 }
 
+/// A day of the week.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Weekday {
+    /// Monday.
     Monday,
+    /// Tuesday.
     Tuesday,
+    /// Wednesday.
     Wednesday,
+    /// Thursday.
     Thursday,
+    /// Friday.
     Friday,
+    /// Saturday.
     Saturday,
+    /// Sunday.
     Sunday,
 }
 
@@ -85,33 +104,53 @@ impl Default for ComfortSchedule {
     }
 }
 
+/// A comfort file that cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ComfortError {
+    /// The file cannot be read.
     #[error("{file}: cannot read it ({source})")]
     Read {
+        /// The file's path.
         file: String,
+        /// The OS error.
         source: std::io::Error,
     },
     /// Not TOML, or not the tables above.
     #[error("{file}: {message}")]
-    Invalid { file: String, message: String },
+    Invalid {
+        /// The file's path.
+        file: String,
+        /// What the TOML parser says.
+        message: String,
+    },
+    /// A lower bound above its upper bound.
     #[error("{file}: [{key}] low = {low} is above high = {high}: expected low <= high, in degC")]
     Bounds {
+        /// The file's path.
         file: String,
+        /// The table (`weekday`, `weekend`, `night`).
         key: &'static str,
+        /// Its lower bound, degC.
         low: f64,
+        /// Its upper bound, degC.
         high: f64,
     },
+    /// A period's hours outside 0 <= from <= to <= 24.
     #[error("{file}: [{key}] from = {from} to = {to}: expected hours with 0 <= from <= to <= 24")]
     Hours {
+        /// The file's path.
         file: String,
+        /// The table (`weekday`, `weekend`).
         key: &'static str,
+        /// The hour it starts.
         from: f64,
+        /// The hour it ends.
         to: f64,
     },
 }
 
 impl ComfortSchedule {
+    /// Reads and checks the comfort file at `path`.
     pub fn read(path: &Path) -> Result<Self, ComfortError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| ComfortError::Read {
@@ -121,6 +160,7 @@ impl ComfortSchedule {
         Self::parse(&file, &text)
     }
 
+    /// Parses and checks `text` (from `file`).
     pub fn parse(file: &str, text: &str) -> Result<Self, ComfortError> {
         let invalid = |message: String| ComfortError::Invalid {
             file: file.into(),

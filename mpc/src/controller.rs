@@ -5,6 +5,7 @@
 #[error("the controller: {0}")]
 pub struct ControllerError(pub String);
 
+/// A controller of the closed loop (the MPC, a thermostat).
 pub trait Controller {
     /// The plant inputs over the interval from `t`, given the measurements
     /// (both in the plant's order).

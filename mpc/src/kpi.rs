@@ -20,25 +20,39 @@ use serde::Serialize;
 use crate::comfort::ComfortSchedule;
 use crate::price::Price;
 
+/// One zone's totals.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ZoneKpis {
+    /// Discomfort, K h.
     pub discomfort_kelvin_hours: f64,
+    /// Heat delivered, kWh.
     pub energy_kwh: f64,
 }
 
+/// The KPIs of a run (see the module's definitions).
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Kpis {
+    /// BOPTEST's thermal discomfort, K h per zone.
     pub tdis_tot: f64,
+    /// BOPTEST's energy use, kWh/m2.
     pub ener_tot: f64,
+    /// BOPTEST's cost, per m2.
     pub cost_tot: f64,
+    /// BOPTEST's computational time ratio: the controller's wall time per step over the step.
     pub time_rat: f64,
+    /// Discomfort summed over the zones, K h.
     pub discomfort_kelvin_hours: f64,
+    /// Heat delivered, all zones, kWh.
     pub energy_kwh: f64,
+    /// Its cost at the price.
     pub cost: f64,
+    /// The run's length, days.
     pub days: f64,
+    /// Control steps taken.
     pub steps: usize,
     /// Steps at which the controller fell back (a failed LP).
     pub fallbacks: usize,
+    /// Per zone, by name.
     pub zones: BTreeMap<String, ZoneKpis>,
 }
 
@@ -111,6 +125,7 @@ impl KpiCalculator {
         self.controller_seconds += controller_seconds;
     }
 
+    /// The KPIs so far, with the controller's `fallbacks`.
     pub fn finish(&self, fallbacks: usize) -> Kpis {
         let n = self.zones.len().max(1) as f64;
         let discomfort: f64 = self.discomfort.iter().sum();

@@ -7,6 +7,8 @@
 //! way round; the plants themselves (emulator, FMU, Dymola) live in the
 //! `plants` crate, which depends on this one.
 
+#![warn(missing_docs)]
+
 pub mod comfort;
 pub mod controller;
 pub mod controllers;

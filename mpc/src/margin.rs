@@ -18,6 +18,7 @@ use nalgebra::DMatrix;
 pub enum Margin {
     /// The same distance inside every bound, K.
     Fixed(f64),
+    /// Chance constraints from the observer's covariance.
     Chance(ChanceConstraint),
 }
 
@@ -31,6 +32,7 @@ impl Default for Margin {
 /// step and its process noise, prepared for a horizon.
 #[derive(Debug, Clone)]
 pub struct ChanceConstraint {
+    /// The probability each bound is to hold (0.5 to 1).
     pub probability: f64,
     z: f64,
     /// `C A^k`, k = 1..=n.

@@ -46,6 +46,7 @@ pub struct KalmanObserver {
 }
 
 impl KalmanObserver {
+    /// The observer over `filter`, the zone model's Kalman filter.
     pub fn new(filter: KalmanFilter) -> Self {
         Self { filter }
     }

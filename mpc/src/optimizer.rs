@@ -37,6 +37,7 @@ pub struct Horizon<'a> {
     /// Comfort bounds for `y_1 .. y_N`, degC: one column per checkpoint of
     /// each step (column `k m + j` for checkpoint j of step k; m = 1: one per step).
     pub low: &'a DMatrix<f64>,
+    /// Upper comfort bounds, the same way.
     pub high: &'a DMatrix<f64>,
     /// Price of heat over each step, per kWh.
     pub price: &'a [f64],
@@ -53,19 +54,24 @@ pub struct Plan {
     pub outputs: DMatrix<f64>,
     /// The objective, in price units (kWh at price 1).
     pub objective: f64,
+    /// The solver's iterations.
     pub iterations: u32,
 }
 
+/// Why there is no plan.
 #[derive(Debug, thiserror::Error)]
 pub enum OptimizerError {
+    /// Clarabel stopped without a solution.
     #[error("the LP solver stopped with {0:?}")]
     Failed(SolverStatus),
+    /// The LP's settings or model make no LP.
     #[error("the LP could not be set up: {0}")]
     Setup(String),
 }
 
 /// An optimizer plans the inputs over a horizon.
 pub trait Optimizer {
+    /// The optimal plan over `horizon`.
     fn plan(&mut self, horizon: &Horizon) -> Result<Plan, OptimizerError>;
     /// Where in a step its comfort checkpoints lie, as fractions of the step
     /// in (0, 1], ascending, the last 1 (the step's end).
@@ -100,6 +106,7 @@ pub struct LpSettings {
     /// kelvin for an hour, so that the slack is used only when comfort is
     /// out of reach.
     pub weight: f64,
+    /// Condensed (states eliminated) or sparse (states kept) LP.
     pub formulation: Formulation,
 }
 
@@ -118,10 +125,13 @@ impl Default for LpSettings {
 /// The model the LP plans with, split into controls and disturbances.
 #[derive(Debug, Clone)]
 pub struct LpModel {
+    /// State transition over one step.
     pub a: DMatrix<f64>,
     /// Heat inputs, K per W and step.
     pub bu: DMatrix<f64>,
+    /// Disturbance inputs (Ta, Isol), per unit and step.
     pub bd: DMatrix<f64>,
+    /// Outputs from states.
     pub c: DMatrix<f64>,
     /// The comfort checkpoints inside a step: the model discretized over a
     /// fraction of the step, ending with the whole step (`a`, `bu`, `bd`).
@@ -133,8 +143,11 @@ pub struct LpModel {
 pub struct Checkpoint {
     /// tau as a fraction of the step, (0, 1].
     pub fraction: f64,
+    /// State transition over the fraction.
     pub a: DMatrix<f64>,
+    /// Heat inputs over the fraction.
     pub bu: DMatrix<f64>,
+    /// Disturbance inputs over the fraction.
     pub bd: DMatrix<f64>,
 }
 
@@ -173,6 +186,7 @@ pub struct LinearMpc {
 }
 
 impl LinearMpc {
+    /// The LP of `model` under `settings`, checked and set up once.
     pub fn new(model: LpModel, settings: LpSettings) -> Result<Self, OptimizerError> {
         let n = settings.horizon;
         if n == 0 || !(settings.step > 0.0 && settings.u_max >= 0.0 && settings.weight > 0.0) {
@@ -218,6 +232,7 @@ impl LinearMpc {
         Ok(lp)
     }
 
+    /// The settings it was made with.
     pub fn settings(&self) -> &LpSettings {
         &self.settings
     }

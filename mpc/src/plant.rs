@@ -7,6 +7,7 @@
 #[error("the plant: {0}")]
 pub struct PlantError(pub String);
 
+/// The building the loop controls.
 pub trait Plant {
     /// The outputs' names: zone temperatures `T_<zone>`, degC.
     fn outputs(&self) -> &[String];

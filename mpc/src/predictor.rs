@@ -9,10 +9,20 @@ use weather::Weather;
 /// The disturbances every predictor gives, in this order.
 pub const DISTURBANCES: [&str; 2] = ["Ta", "Isol"];
 
+/// A forecast that cannot be given.
 #[derive(Debug, thiserror::Error)]
 pub enum PredictorError {
+    /// A time outside the forecast's span.
     #[error("the forecast covers {from} s to {to} s, but {wanted} s was asked: give a forecast that covers the run plus its horizon")]
-    OutOfRange { from: f64, to: f64, wanted: f64 },
+    OutOfRange {
+        /// The forecast's first time, s.
+        from: f64,
+        /// Its last time, s.
+        to: f64,
+        /// The time asked for, s.
+        wanted: f64,
+    },
+    /// The forecast's source failed.
     #[error("{0}")]
     Source(String),
 }
@@ -20,6 +30,7 @@ pub enum PredictorError {
 /// A predictor forecasts the disturbances ([`DISTURBANCES`]) at `t + k step`,
 /// k = 0..n, one column per step.
 pub trait Predictor {
+    /// The disturbances at `t + k step`, k = 0..n: rows [`DISTURBANCES`], one column per step.
     fn forecast(&mut self, t: f64, step: f64, n: usize) -> Result<DMatrix<f64>, PredictorError>;
     /// Whether it can forecast every time in `from..=to`.
     fn covers(&self, from: f64, to: f64) -> Result<(), PredictorError>;
@@ -27,6 +38,7 @@ pub trait Predictor {
 
 /// The plant's own weather: a perfect forecast (the paper's).
 pub struct PerfectForecast {
+    /// The weather the plant runs on.
     pub weather: Weather,
 }
 
@@ -55,8 +67,11 @@ impl Predictor for PerfectForecast {
 /// `Isol`, linearly interpolated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Tabulated {
+    /// s, on the plant's clock, increasing.
     pub time: Vec<f64>,
+    /// Outdoor temperature, degC.
     pub ta: Vec<f64>,
+    /// Global horizontal irradiance, W/m2.
     pub isol: Vec<f64>,
 }
 

@@ -2,18 +2,27 @@
 //! tariff, or a series in which each value holds from its time until the
 //! next; and BOPTEST's electricity price scenarios ([`Scenario`]).
 
+/// The price of heat at a time, per kWh.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Price {
+    /// The same price at all times.
     Constant(f64),
     /// `day` from `from` to `to` (hours of the day) every day, `night` otherwise.
     DayNight {
+        /// The price from `from` to `to`.
         day: f64,
+        /// The price otherwise.
         night: f64,
+        /// The hour of the day the day price starts.
         from: f64,
+        /// The hour it ends.
         to: f64,
     },
+    /// Each value from its time until the next.
     Series {
+        /// s, increasing.
         time: Vec<f64>,
+        /// The price from each time on.
         value: Vec<f64>,
     },
 }
@@ -31,6 +40,7 @@ pub enum Scenario {
 }
 
 impl Scenario {
+    /// Every scenario.
     pub const ALL: [Scenario; 2] = [Scenario::Constant, Scenario::Dynamic];
 
     /// The name BOPTEST's `/scenario` API gives it.
@@ -41,10 +51,12 @@ impl Scenario {
         }
     }
 
+    /// The scenario BOPTEST names `name`.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|s| s.name() == name)
     }
 
+    /// The scenario's price.
     pub fn price(self) -> Price {
         match self {
             Scenario::Constant => Price::Constant(0.2535),

@@ -32,6 +32,7 @@ pub struct SimulationSettings {
     /// Time between the readings the controller gets, s: a multiple of the
     /// substep. Default 3600 (one reading per step, the paper's).
     pub reading: f64,
+    /// The seed of the measurement noise.
     pub seed: u64,
 }
 
@@ -51,11 +52,14 @@ impl Default for SimulationSettings {
 /// A table of recorded signals: `time` and one column per signal.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Record {
+    /// `time`, then one name per signal.
     pub columns: Vec<String>,
+    /// One row per step, in the columns' order.
     pub rows: Vec<Vec<f64>>,
 }
 
 impl Record {
+    /// The column `name`, if recorded.
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
         let i = self.columns.iter().position(|c| c == name)?;
         Some(self.rows.iter().map(|r| r[i]).collect())
@@ -65,15 +69,20 @@ impl Record {
 /// What stopped the loop before its end.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LoopError {
+    /// The plant failed.
     #[error(transparent)]
     Plant(#[from] PlantError),
+    /// The controller failed.
     #[error(transparent)]
     Controller(#[from] ControllerError),
     /// The controller's answer does not fit the plant (a bug in the controller).
     #[error("the controller gave {given} inputs ({values:?}) for the plant's {expected}")]
     Inputs {
+        /// How many inputs it gave.
         given: usize,
+        /// The inputs it gave.
         values: Vec<f64>,
+        /// How many the plant takes.
         expected: usize,
     },
 }
@@ -81,28 +90,41 @@ pub enum LoopError {
 /// Why the loop stopped.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Stop {
+    /// It ran to the end.
     Finished,
     /// The plant or the controller failed at this time; what came before is kept.
     Failed {
+        /// When, on the plant's clock, s.
         time: f64,
+        /// What failed.
         error: LoopError,
     },
 }
 
+/// What a run gives.
 pub struct Outcome {
+    /// Every signal at every step.
     pub record: Record,
+    /// The KPIs.
     pub kpis: Kpis,
+    /// Why it stopped.
     pub stop: Stop,
 }
 
+/// A plant and a controller in the loop.
 pub struct Simulation<P: Plant, C: Controller> {
+    /// The plant.
     pub plant: P,
+    /// The controller.
     pub controller: C,
+    /// The loop's settings.
     pub settings: SimulationSettings,
+    /// The KPIs, integrated as the loop runs.
     pub kpis: KpiCalculator,
 }
 
 impl<P: Plant, C: Controller> Simulation<P, C> {
+    /// The loop of `plant` and `controller`.
     pub fn new(plant: P, controller: C, settings: SimulationSettings, kpis: KpiCalculator) -> Self {
         Self {
             plant,

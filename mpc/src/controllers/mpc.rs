@@ -100,18 +100,27 @@ impl Wiring {
 /// The names of the model the controller runs, for its recorded signals.
 #[derive(Debug, Clone)]
 pub struct Names {
+    /// The model's state names (`Ti`, `Te`, ...).
     pub states: Vec<String>,
+    /// The model's output names (`T_<zone>`).
     pub outputs: Vec<String>,
 }
 
+/// The model predictive controller: forecast, observe, plan, apply the first step; the thermostat when the LP fails.
 pub struct Mpc {
+    /// The disturbances' forecast.
     pub predictor: Box<dyn Predictor>,
+    /// The Kalman filter of the model.
     pub observer: Box<dyn Observer>,
+    /// The LP over the horizon.
     pub optimizer: Box<dyn Optimizer>,
+    /// The bounds it keeps.
     pub comfort: ComfortSchedule,
+    /// The price it minimizes the cost at.
     pub price: Price,
     /// The control step, s.
     pub step: f64,
+    /// The horizon, in control steps.
     pub horizon: usize,
     /// How far inside the comfort bounds the plan aims: the model is not
     /// the house, and a plan on the bound is below it half the time.
@@ -146,8 +155,11 @@ struct StepRecord {
 
 /// The pieces of an [`Mpc`].
 pub struct Blocks {
+    /// The disturbances' forecast.
     pub predictor: Box<dyn Predictor>,
+    /// The Kalman filter of the model.
     pub observer: Box<dyn Observer>,
+    /// The LP over the horizon.
     pub optimizer: Box<dyn Optimizer>,
 }
 
