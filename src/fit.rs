@@ -57,18 +57,7 @@ pub fn run(args: FitArgs) -> Result<()> {
     let file = table.path.display().to_string();
     let whole = args.validate.as_deref() == Some("none");
     Select::resolve(args.select, whole).map_err(|e| anyhow!(e.line(&file)))?;
-    let windows = if whole {
-        Windows {
-            train: train_rows(&table, args.train.as_deref())?,
-            validate: None,
-        }
-    } else {
-        let (train, validate) = windows(&table, args.train.as_deref(), args.validate.as_deref())?;
-        Windows {
-            train,
-            validate: Some(validate),
-        }
-    };
+    let windows = windows_of(&table, &args)?;
     let options = options(&args);
     let bar = Bar {
         bar: crate::progress::bar(0, "fitting", args.quiet),
@@ -93,6 +82,22 @@ pub fn run(args: FitArgs) -> Result<()> {
         println!("wrote {}", args.output.display());
     }
     Ok(())
+}
+
+/// The rows fitted and scored, as `--train` and `--validate` say.
+pub fn windows_of(table: &Table, args: &FitArgs) -> Result<Windows> {
+    Ok(if args.validate.as_deref() == Some("none") {
+        Windows {
+            train: train_rows(table, args.train.as_deref())?,
+            validate: None,
+        }
+    } else {
+        let (train, validate) = windows(table, args.train.as_deref(), args.validate.as_deref())?;
+        Windows {
+            train,
+            validate: Some(validate),
+        }
+    })
 }
 
 /// The library's options from the command line's.

@@ -11,6 +11,7 @@ mod demo;
 mod deploy;
 mod excite;
 mod fit;
+mod fleet;
 mod fmu;
 mod modelfile;
 mod outputs;
@@ -70,6 +71,9 @@ enum Command {
     /// Run the model as an MPC against the emulator, closed loop: KPIs, table, plots.
     #[command(name = "deploy-mpc", after_help = DEPLOY_EXAMPLES)]
     DeployMpc(DeployCli),
+    /// Many buildings at once, on every core: `fsid fleet fit`.
+    #[command(subcommand)]
+    Fleet(FleetCli),
     /// Serve fsid's plants as BOPTEST test cases behind BOPTEST's REST API.
     #[command(after_help = SERVE_EXAMPLES)]
     Serve(ServeCli),
@@ -444,6 +448,16 @@ struct FitCli {
     /// The data file: CSV or Parquet.
     data: PathBuf,
     #[command(flatten)]
+    options: FitOptionsCli,
+    /// Where to write the model.
+    #[arg(short, long, default_value = "model.json")]
+    output: PathBuf,
+}
+
+/// What `fit` and `fleet fit` share: how to read the data and what to fit.
+#[derive(Args)]
+struct FitOptionsCli {
+    #[command(flatten)]
     read: ReadCli,
     /// Fit only this zone (repeatable; default: every `T_<zone>` column).
     #[arg(long = "zone", value_name = "NAME")]
@@ -484,10 +498,32 @@ struct FitCli {
     /// How inputs are held between samples: zoh (constant, the default) or foh (linear), for every input, or INPUT=zoh|foh for one, by input or column name, e.g. --hold Ta=foh (repeatable; the later wins).
     #[arg(long = "hold", value_name = "[INPUT=]zoh|foh", value_parser = parse_hold)]
     holds: Vec<(Option<String>, identify::discretize::Hold)>,
-    /// Where to write the model.
-    #[arg(short, long, default_value = "model.json")]
-    output: PathBuf,
 }
+
+#[derive(Subcommand)]
+enum FleetCli {
+    /// Fit every building of a folder (one CSV or Parquet file each) or of a long-format Parquet file with a `building` column: one row per building and zone in a Parquet table; a building that fails gets its error in its row; a rerun skips the buildings already fitted.
+    #[command(after_help = FLEET_EXAMPLES)]
+    Fit(FleetFitCli),
+}
+
+#[derive(Args)]
+struct FleetFitCli {
+    /// A folder of data files (one building each, named by its file) or one long-format Parquet file.
+    input: PathBuf,
+    #[command(flatten)]
+    options: FitOptionsCli,
+    /// The column naming the building in a long-format file.
+    #[arg(long, default_value = "building", value_name = "COLUMN")]
+    building_column: String,
+    /// The table written (Parquet).
+    #[arg(long, value_name = "FILE.parquet")]
+    out: PathBuf,
+}
+
+const FLEET_EXAMPLES: &str = "Examples:
+  fsid fleet fit houses/ --structure Ti,TiTe,TiTeTh --out models.parquet
+  fsid fleet fit long.parquet --building-column house_id --out models.parquet";
 
 /// How to read a data file.
 #[derive(Args)]
@@ -594,7 +630,9 @@ fn run(cli: Cli) -> Result<()> {
     check_outputs(&cli.command)?;
     match cli.command {
         Command::Fit(f) => {
-            if f.validate.as_deref() == Some("none") && f.select.as_deref() == Some("cv") {
+            if f.options.validate.as_deref() == Some("none")
+                && f.options.select.as_deref() == Some("cv")
+            {
                 Cli::command()
                     .error(
                         clap::error::ErrorKind::ArgumentConflict,
@@ -603,6 +641,19 @@ fn run(cli: Cli) -> Result<()> {
                     .exit();
             }
             fit(f, cli.quiet)
+        }
+        Command::Fleet(FleetCli::Fit(f)) => {
+            if f.options.validate.as_deref() == Some("none")
+                && f.options.select.as_deref() == Some("cv")
+            {
+                Cli::command()
+                    .error(
+                        clap::error::ErrorKind::ArgumentConflict,
+                        "--select cv needs a validation window: with --validate none choose --select lr or bic",
+                    )
+                    .exit();
+            }
+            fleet_fit(f, cli.quiet)
         }
         Command::Excite(x) => excite::run(excite::ExciteArgs {
             start_day: x.start,
@@ -719,6 +770,7 @@ fn check_outputs(command: &Command) -> Result<()> {
     }
     match command {
         Command::Fit(f) => check_file_output(&f.output, &[&f.data]),
+        Command::Fleet(FleetCli::Fit(f)) => check_file_output(&f.out, &[&f.input]),
         Command::Excite(x) => {
             let inputs = [given(&x.building), given(&x.weather), given(&x.plant_map)].concat();
             check_file_output(&x.output, &refs(&inputs))
@@ -772,10 +824,24 @@ fn deploy_staged(mut args: deploy::DeployArgs) -> Result<deploy::Deployed> {
 
 /// `fsid fit`'s command line as the fit takes it.
 fn fit(f: FitCli, quiet: bool) -> Result<()> {
-    fit::run(fit::FitArgs {
+    fit::run(fit_args(f.data, f.options, f.output, quiet))
+}
+
+/// `fsid fleet fit`'s command line: the fit's, for every building.
+fn fleet_fit(f: FleetFitCli, quiet: bool) -> Result<()> {
+    fleet::run(fleet::FleetArgs {
+        input: f.input,
+        building_column: f.building_column,
+        out: f.out.clone(),
+        fit: fit_args(PathBuf::new(), f.options, f.out, quiet),
+    })
+}
+
+fn fit_args(data: PathBuf, f: FitOptionsCli, output: PathBuf, quiet: bool) -> fit::FitArgs {
+    fit::FitArgs {
         read: f.read.options(),
         time_unit: f.read.seconds_per_time_unit(),
-        data: f.data,
+        data,
         zones: f.zones,
         structures: f.structures,
         envelope_aperture: f.envelope_aperture,
@@ -788,9 +854,9 @@ fn fit(f: FitCli, quiet: bool) -> Result<()> {
         gain_columns: f.gain,
         x0_sigma: f.x0_sigma,
         holds: f.holds,
-        output: f.output,
+        output,
         quiet,
-    })
+    }
 }
 
 /// What `deploy-mpc`'s command line asks for, checked.

@@ -64,6 +64,13 @@ impl Table {
         } else {
             read_csv_as_text(path, options.delimiter)?
         };
+        Table::from_frame(path, &df, options)
+    }
+
+    /// A table from columns already read (one building of a long-format
+    /// fleet file); `path` names it in messages.
+    pub fn from_frame(path: &Path, df: &DataFrame, options: &ReadOptions) -> Result<Table> {
+        let name = path.display();
         if df.height() == 0 {
             bail!("{name}: no data rows (only a header)");
         }

@@ -17,6 +17,8 @@ use crate::validation;
 
 /// One building of a fleet made ready: its data, sampling time and windows.
 pub struct Loaded<C> {
+    /// Named before a data error (its file).
+    pub source: String,
     pub data: C,
     pub ts: f64,
     pub windows: Windows,
@@ -70,7 +72,7 @@ fn fit_one<C: Columns, L: Fn(&str) -> Result<Loaded<C>, String>>(
     let clock = Instant::now();
     let outcome = load(name).and_then(|l| {
         let fitted = building::fit_building(&l.data, l.ts, &l.windows, options, &Silent)
-            .map_err(|e| e.line(name))?;
+            .map_err(|e| e.line(&l.source))?;
         let ncpbes = ncpbes(&fitted.model, &l.data, &l.windows);
         Ok((fitted.model, ncpbes))
     });

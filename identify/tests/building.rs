@@ -148,6 +148,7 @@ fn a_fleet_fits_every_good_building_and_reports_the_bad_one() {
         }
         let windows = Windows::halves(data.time.len());
         Ok(Loaded {
+            source: name.to_string(),
             data,
             ts: common::TS,
             windows,
