@@ -61,6 +61,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         time_unit: 1.0,
         zones: vec![],
         structures: vec![],
+        structure_files: vec![],
         envelope_aperture: false,
         coupled: false,
         settings: Settings::default(),

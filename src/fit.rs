@@ -33,6 +33,8 @@ pub struct FitArgs {
     pub time_unit: f64,
     pub zones: Vec<String>,
     pub structures: Vec<String>,
+    /// User RC networks (`--structure-file`), fitted besides the `--structure`s named.
+    pub structure_files: Vec<PathBuf>,
     pub envelope_aperture: bool,
     /// Couple every zone's air to the other zones' measured temperatures.
     pub coupled: bool,
@@ -116,8 +118,8 @@ pub fn run(args: FitArgs) -> Result<()> {
     let scored = validate.clone().unwrap_or(rows.clone());
     let zones = zones(&table, &args.zones)?;
     check_gain_columns(&table, &zones, &args.gain_columns)?;
-    let structures = chosen_structures(&args.structures)?;
-    let jobs: Vec<ZoneJob> = zones
+    let structures = chosen_structures(&args.structures, &args.structure_files)?;
+    let mut jobs: Vec<ZoneJob> = zones
         .iter()
         .map(|z| {
             let neighbours = if args.coupled {
@@ -140,6 +142,9 @@ pub fn run(args: FitArgs) -> Result<()> {
             )
         })
         .collect::<Result<_>>()?;
+    for job in &mut jobs {
+        network_columns(&table, job, &structures, rows.clone())?;
+    }
     check_holds(&table, &jobs, &args.holds)?;
     for job in &jobs {
         let names: Vec<String> = job.columns.keys().cloned().collect();
@@ -363,11 +368,17 @@ fn all_zones(table: &Table) -> Vec<String> {
         .collect()
 }
 
-fn chosen_structures(asked: &[String]) -> Result<Vec<&'static dyn Structure>> {
-    if asked.is_empty() {
+fn chosen_structures(asked: &[String], files: &[PathBuf]) -> Result<Vec<&'static dyn Structure>> {
+    let mine = user_networks(files)?;
+    if asked.is_empty() && mine.is_empty() {
         return Ok(structures::all());
     }
-    asked
+    for s in &mine {
+        if asked.iter().any(|a| a.eq_ignore_ascii_case(s.name())) {
+            bail!("--structure-file: network `{}` has the name of a structure also asked for; rename it", s.name());
+        }
+    }
+    let named: Vec<&'static dyn Structure> = asked
         .iter()
         .map(|name| {
             structures::by_name(name).ok_or_else(|| {
@@ -377,7 +388,54 @@ fn chosen_structures(asked: &[String]) -> Result<Vec<&'static dyn Structure>> {
                 )
             })
         })
-        .collect()
+        .collect::<Result<_>>()?;
+    Ok(named.into_iter().chain(mine).collect())
+}
+
+/// The networks of `--structure-file`s, read and checked. They live as long
+/// as the run, as the built-ins do.
+fn user_networks(files: &[PathBuf]) -> Result<Vec<&'static dyn Structure>> {
+    let mut out: Vec<&'static dyn Structure> = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(f)
+            .with_context(|| format!("{}: cannot read the network file", f.display()))?;
+        let net = structures::file::parse(&text).map_err(|e| anyhow!("{}: {e}", f.display()))?;
+        if out.iter().any(|o| o.name() == net.name()) {
+            bail!("{}: network `{}` named twice", f.display(), net.name());
+        }
+        out.push(Box::leak(Box::new(net)));
+    }
+    Ok(out)
+}
+
+/// Inputs of a network beyond the zone's own (`Ta`, `Isol`, its heating,
+/// neighbours) are the table's columns of that name; any other is an error.
+fn network_columns(
+    table: &Table,
+    job: &mut ZoneJob,
+    structures: &[&'static dyn Structure],
+    rows: std::ops::Range<usize>,
+) -> Result<()> {
+    for s in structures {
+        for input in s.network(job.options).inputs() {
+            if job.columns.contains_key(input) {
+                continue;
+            }
+            if !table.has(input) {
+                bail!(
+                    "{}: structure `{}`: input `{input}`: zone `{}` has no such input (its inputs: {}) and the file no such column",
+                    table.path.display(),
+                    s.name(),
+                    job.zone,
+                    job.columns.keys().cloned().collect::<Vec<_>>().join(", ")
+                );
+            }
+            job.columns.insert(input.clone(), input.clone());
+            job.record.inputs.push((input.clone(), table.column(input)?));
+            job.data = job.record.slice(rows.clone());
+        }
+    }
+    Ok(())
 }
 
 fn zone_job(

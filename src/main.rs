@@ -442,9 +442,12 @@ struct FitCli {
     /// Fit only this zone (repeatable; default: every `T_<zone>` column).
     #[arg(long = "zone", value_name = "NAME")]
     zones: Vec<String>,
-    /// Structures to try, comma separated (default: all of Ti, TiTe, TiTh, TiTm, TiTeTh, TiTmTe).
+    /// Structures to try, comma separated (default: all of Ti, TiTe, TiTh, TiTm, TiTeTh, TiTmTe; also TiTs, TiTmTh, TiTeThTs, TiTmTeTs, TiTeThTsAe when named).
     #[arg(long = "structure", value_delimiter = ',', value_name = "A,B,..", value_parser = args::structure)]
     structures: Vec<String>,
+    /// Fit a user RC network written in TOML as well (repeatable; README: user networks). Alone, it replaces the default structures.
+    #[arg(long = "structure-file", value_name = "NET.toml")]
+    structure_files: Vec<PathBuf>,
     /// Add a second solar aperture `Ae` onto the envelope node, where the structure has one.
     #[arg(long)]
     envelope_aperture: bool,
@@ -771,6 +774,7 @@ fn fit(f: FitCli, quiet: bool) -> Result<()> {
         data: f.data,
         zones: f.zones,
         structures: f.structures,
+        structure_files: f.structure_files,
         envelope_aperture: f.envelope_aperture,
         coupled: f.coupled,
         settings: Settings::default().starts(f.starts).seed(f.seed),

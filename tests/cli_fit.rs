@@ -853,3 +853,38 @@ fn a_time_column_in_hours_is_named_as_the_likely_cause() {
         900.0
     );
 }
+
+/// `--structure-file`: TiTeTh written as a network (tests/data/networks/)
+/// fits beside the built-in to the same lnL and is recorded under its name.
+#[test]
+fn a_user_network_fits_as_the_built_in_it_redraws() {
+    let dir = tempfile::tempdir().unwrap();
+    synthetic_csv(dir.path(), 1344);
+    let net = third_party("networks/titeth.toml");
+    let out = fsid(
+        &[
+            "fit",
+            "data.csv",
+            "--structure",
+            "TiTeTh",
+            "--structure-file",
+            net.to_str().unwrap(),
+            "--starts",
+            "4",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let model = read_json(&dir.path().join("model.json"));
+    let attempts = model["zones"]["living"]["attempts"].as_array().unwrap();
+    let ll = |name: &str| {
+        attempts
+            .iter()
+            .find(|a| a["structure"] == name)
+            .unwrap_or_else(|| panic!("no attempt {name}"))["log_likelihood"]
+            .as_f64()
+            .unwrap()
+    };
+    let (mine, built_in) = (ll("MyTiTeTh"), ll("TiTeTh"));
+    assert!((mine - built_in).abs() < 1e-6, "{mine} against {built_in}");
+}
