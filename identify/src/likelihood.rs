@@ -156,6 +156,9 @@ fn filter<const N: usize>(
     let (mut de_cols, mut ds_cols) = (Vec::with_capacity(capacity), Vec::with_capacity(capacity));
     let mut steady = false;
     let (mut s, mut gain, mut p_updated) = (0.0, Vector::<N>::zeros(), p);
+    // `ln S + ln 2 pi`, taken once per change of `S` (a logarithm per sample was a
+    // fifth of a steady filter's time).
+    let mut log_term = 0.0;
     for (k, &y) in data.y.iter().enumerate() {
         let measured = y.is_finite();
         if !measured {
@@ -165,6 +168,7 @@ fn filter<const N: usize>(
             if !steady {
                 let pc = p * c;
                 s = c.dot(&pc) + r;
+                log_term = s.ln() + LN_2PI;
                 gain = pc / s;
                 p_updated = p - gain * pc.transpose();
                 for d in dirs.iter_mut().filter(|d| d.moves_covariance) {
@@ -178,7 +182,7 @@ fn filter<const N: usize>(
                 }
             }
             let e = y - c.dot(&x);
-            nll += 0.5 * (s.ln() + e * e / s + LN_2PI);
+            nll += 0.5 * (log_term + e * e / s);
             let (root_s, ds_scale) = (s.sqrt(), std::f64::consts::FRAC_1_SQRT_2 / s);
             for (g, d) in grad.iter_mut().zip(dirs.iter_mut()) {
                 let de = -c.dot(&d.dx);
@@ -203,11 +207,11 @@ fn filter<const N: usize>(
                 dx += dad * x;
             }
             if let Some(dbu) = &d.dbu {
-                dx += Vector::<N>::from_iterator(dbu.column(k).iter().copied());
+                dx += dbu.fixed_view::<N, 1>(0, k);
             }
             d.dx = dx;
         }
-        x = ad * x + Vector::<N>::from_iterator(bu.column(k).iter().copied());
+        x = ad * x + bu.fixed_view::<N, 1>(0, k);
         if !steady {
             let pa = p_updated * ad.transpose();
             let p_next = ad * pa + qd;
