@@ -34,10 +34,26 @@ fn main() {
             std::hint::black_box(model.evaluate(&theta, &data, &u, true));
         });
         row(&format!("{name}: -lnL"), nll);
+        let theta_ = theta.clone();
+        let disc = median(2000, || {
+            let ss = model.state_space(&theta_);
+            let noise = model.noise(&theta_);
+            std::hint::black_box(identify::discretize::discretize_held(
+                &ss.a,
+                &ss.b,
+                &noise.qc,
+                data.ts,
+                model.holds(),
+            ));
+        });
+        row(&format!("{name}: of which the discretization"), disc);
         row(
             &format!("{name}: -lnL + exact gradient + information"),
             full,
         );
+    }
+    if std::env::var_os("FSID_BENCH_LNL_ONLY").is_some() {
+        return;
     }
     for name in ["Ti", "TiTe", "TiTeTh"] {
         let (model, _, data) = common::synthetic(name, SAMPLES, 11);

@@ -95,22 +95,63 @@ fn square<const N: usize>(m: &DMatrix<f64>) -> Matrix<N> {
     Matrix::<N>::from_fn(|i, j| m[(i, j)])
 }
 
-/// The per-parameter state of the sensitivity recursion.
-struct Direction<const N: usize> {
+/// The covariance part of one parameter's sensitivity recursion, needed
+/// only until the filter is steady and only for a parameter that moves the
+/// covariances (an aperture or an initial state does not).
+struct CovarianceDirection<const N: usize> {
+    /// Which parameter.
+    j: usize,
     dad: Option<Matrix<N>>,
     dqd: Option<Matrix<N>>,
-    dbu: Option<DMatrix<f64>>,
     dr: f64,
-    /// Whether the parameter moves the covariances at all. An aperture or an
-    /// initial state does not: its `dP` stays zero and is never computed.
-    moves_covariance: bool,
-    dx: Vector<N>,
     /// `dP[k|k-1]` and `dP[k|k]`.
     dp: Matrix<N>,
     dp_updated: Matrix<N>,
-    // Cached at the update; constant once the filter is steady.
-    ds: f64,
-    dk: Vector<N>,
+}
+
+/// The state part of every parameter's sensitivity recursion, laid out by
+/// parameter in flat arrays: the per-sample loop over parameters is the hot
+/// path of a fit, and so it touches only these.
+struct StateDirections<const N: usize> {
+    /// `dx[k|k-1]`, per parameter.
+    dx: Vec<Vector<N>>,
+    /// `dAd`, zero for a parameter that does not move it.
+    dad: Vec<Matrix<N>>,
+    /// `dBd u_k` of every parameter stacked (`N` rows each), one column per sample.
+    dbu: DMatrix<f64>,
+    /// `dS` and `dK` at the last update; constant once the filter is steady.
+    ds: Vec<f64>,
+    dk: Vec<Vector<N>>,
+}
+
+impl<const N: usize> StateDirections<N> {
+    fn new(sens: &[Sensitivity], u: &DMatrix<f64>) -> Self {
+        let np = sens.len();
+        let m = u.nrows();
+        // Every dBd stacked, so that dBd u is one product for all parameters.
+        let mut dbd = DMatrix::zeros(N * np, m);
+        for (j, s) in sens.iter().enumerate() {
+            if let Some(b) = &s.bd {
+                dbd.view_mut((j * N, 0), (N, m)).copy_from(b);
+            }
+        }
+        StateDirections {
+            dx: sens
+                .iter()
+                .map(|s| {
+                    s.x0.as_ref()
+                        .map_or(Vector::<N>::zeros(), |v| Vector::<N>::from_column_slice(v))
+                })
+                .collect(),
+            dad: sens
+                .iter()
+                .map(|s| s.ad.as_ref().map_or(Matrix::<N>::zeros(), square::<N>))
+                .collect(),
+            dbu: dbd * u,
+            ds: vec![0.0; sens.len()],
+            dk: vec![Vector::<N>::zeros(); np],
+        }
+    }
 }
 
 /// Relative change of the predicted covariance below which the filter is steady.
@@ -129,22 +170,18 @@ fn filter<const N: usize>(
     let bu = &model.discrete.bd * data.u;
     let mut x = Vector::<N>::from_column_slice(model.x0);
     let mut p = square::<N>(model.p0);
-    let mut dirs: Vec<Direction<N>> = sens
+    let mut state = StateDirections::<N>::new(sens, data.u);
+    let mut cov: Vec<CovarianceDirection<N>> = sens
         .iter()
-        .map(|s| Direction {
+        .enumerate()
+        .filter(|(_, s)| s.ad.is_some() || s.qd.is_some() || s.r != 0.0)
+        .map(|(j, s)| CovarianceDirection {
+            j,
             dad: s.ad.as_ref().map(square::<N>),
             dqd: s.qd.as_ref().map(square::<N>),
-            dbu: s.bd.as_ref().map(|b| b * data.u),
             dr: s.r,
-            moves_covariance: s.ad.is_some() || s.qd.is_some() || s.r != 0.0,
-            dx: s
-                .x0
-                .as_ref()
-                .map_or(Vector::<N>::zeros(), |v| Vector::<N>::from_column_slice(v)),
             dp: Matrix::<N>::zeros(),
             dp_updated: Matrix::<N>::zeros(),
-            ds: 0.0,
-            dk: Vector::<N>::zeros(),
         })
         .collect();
     let np = sens.len();
@@ -159,10 +196,25 @@ fn filter<const N: usize>(
     // `ln S + ln 2 pi`, taken once per change of `S` (a logarithm per sample was a
     // fifth of a steady filter's time).
     let mut log_term = 0.0;
+    // The steady filter in one step, `x+ = (Ad - Ad K c') x + Ad K y + Bd u`,
+    // for the value alone: half the dependency chain of update then predict.
+    let mut closed_loop: Option<(Matrix<N>, Vector<N>)> = None;
+    let mut de = vec![0.0; np];
     for (k, &y) in data.y.iter().enumerate() {
         let measured = y.is_finite();
         if !measured {
             steady = false;
+            closed_loop = None;
+        }
+        if measured && np == 0 && steady {
+            let (f, adg) = closed_loop.get_or_insert_with(|| {
+                let adg = ad * gain;
+                (ad - adg * c.transpose(), adg)
+            });
+            let e = y - c.dot(&x);
+            nll += 0.5 * (log_term + e * e / s);
+            x = *f * x + *adg * y + bu.fixed_view::<N, 1>(0, k);
+            continue;
         }
         if measured {
             if !steady {
@@ -171,52 +223,54 @@ fn filter<const N: usize>(
                 log_term = s.ln() + LN_2PI;
                 gain = pc / s;
                 p_updated = p - gain * pc.transpose();
-                for d in dirs.iter_mut().filter(|d| d.moves_covariance) {
+                for d in cov.iter_mut() {
                     let dpc = d.dp * c;
-                    d.ds = c.dot(&dpc) + d.dr;
-                    d.dk = (dpc - gain * d.ds) / s;
+                    let ds = c.dot(&dpc) + d.dr;
+                    let dk = (dpc - gain * ds) / s;
                     // d(P - pc pc' / s) = dP - dk pc' - pc dk' - ds K K'
                     d.dp_updated = d.dp
-                        - (d.dk * pc.transpose() + pc * d.dk.transpose())
-                        - gain * gain.transpose() * d.ds;
+                        - (dk * pc.transpose() + pc * dk.transpose())
+                        - gain * gain.transpose() * ds;
+                    state.ds[d.j] = ds;
+                    state.dk[d.j] = dk;
                 }
             }
             let e = y - c.dot(&x);
-            nll += 0.5 * (log_term + e * e / s);
-            let (root_s, ds_scale) = (s.sqrt(), std::f64::consts::FRAC_1_SQRT_2 / s);
-            for (g, d) in grad.iter_mut().zip(dirs.iter_mut()) {
-                let de = -c.dot(&d.dx);
-                *g += 0.5 * (d.ds / s + 2.0 * e * de / s - e * e * d.ds / (s * s));
-                d.dx += d.dk * e + gain * de;
-                if info {
-                    de_cols.push(de / root_s);
-                    ds_cols.push(d.ds * ds_scale);
-                }
+            let inv_s = 1.0 / s;
+            nll += 0.5 * (log_term + e * e * inv_s);
+            // d(-ln L_k) = 0.5 dS (1/S - e^2/S^2) + e de / S
+            let (by_ds, by_de) = (0.5 * inv_s * (1.0 - e * e * inv_s), e * inv_s);
+            for j in 0..np {
+                let dej = -c.dot(&state.dx[j]);
+                grad[j] += state.ds[j] * by_ds + dej * by_de;
+                state.dx[j] += state.dk[j] * e + gain * dej;
+                de[j] = dej;
+            }
+            if info {
+                let (root_s, ds_scale) = (s.sqrt(), std::f64::consts::FRAC_1_SQRT_2 / s);
+                de_cols.extend(de.iter().map(|d| d / root_s));
+                ds_cols.extend(state.ds.iter().map(|d| d * ds_scale));
             }
             x += gain * e;
         } else {
             p_updated = p;
-            for d in dirs.iter_mut() {
+            for d in cov.iter_mut() {
                 d.dp_updated = d.dp;
             }
         }
         // Predict. The covariance parts only while the filter is not steady.
-        for d in dirs.iter_mut() {
-            let mut dx = ad * d.dx;
-            if let Some(dad) = &d.dad {
-                dx += dad * x;
-            }
-            if let Some(dbu) = &d.dbu {
-                dx += dbu.fixed_view::<N, 1>(0, k);
-            }
-            d.dx = dx;
+        let dbu = state.dbu.column(k);
+        for j in 0..np {
+            state.dx[j] = ad * state.dx[j]
+                + state.dad[j] * x
+                + dbu.fixed_rows::<N>(j * N);
         }
         x = ad * x + bu.fixed_view::<N, 1>(0, k);
         if !steady {
             let pa = p_updated * ad.transpose();
             let p_next = ad * pa + qd;
             let mut settled = measured && changed(&p_next, &p) < STEADY;
-            for d in dirs.iter_mut().filter(|d| d.moves_covariance) {
+            for d in cov.iter_mut() {
                 let mut dp = ad * d.dp_updated * ad.transpose();
                 if let Some(dad) = &d.dad {
                     let m = dad * pa;
