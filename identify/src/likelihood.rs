@@ -115,8 +115,11 @@ struct CovarianceDirection<const N: usize> {
 struct StateDirections<const N: usize> {
     /// `dx[k|k-1]`, per parameter.
     dx: Vec<Vector<N>>,
-    /// `dAd`, zero for a parameter that does not move it.
-    dad: Vec<Matrix<N>>,
+    /// `dAd`, `None` for a parameter that does not move it (a noise, an
+    /// aperture, an initial state): most parameters, whose zero products are skipped.
+    dad: Vec<Option<Matrix<N>>>,
+    /// Whether the parameter moves `Bd`.
+    moves_bd: Vec<bool>,
     /// `dBd u_k` of every parameter stacked (`N` rows each), one column per sample.
     dbu: DMatrix<f64>,
     /// `dS` and `dK` at the last update; constant once the filter is steady.
@@ -145,8 +148,9 @@ impl<const N: usize> StateDirections<N> {
                 .collect(),
             dad: sens
                 .iter()
-                .map(|s| s.ad.as_ref().map_or(Matrix::<N>::zeros(), square::<N>))
+                .map(|s| s.ad.as_ref().map(square::<N>))
                 .collect(),
+            moves_bd: sens.iter().map(|s| s.bd.is_some()).collect(),
             dbu: dbd * u,
             ds: vec![0.0; sens.len()],
             dk: vec![Vector::<N>::zeros(); np],
@@ -167,7 +171,17 @@ fn filter<const N: usize>(
     let qd = square::<N>(&model.discrete.qd);
     let c = Vector::<N>::from_column_slice(model.c);
     let r = model.r;
-    let bu = &model.discrete.bd * data.u;
+    // Bd by columns: `Bd u_k` is formed as the filter goes, off its dependency chain.
+    let bd: Vec<Vector<N>> = (0..model.discrete.bd.ncols())
+        .map(|i| Vector::<N>::from_iterator(model.discrete.bd.column(i).iter().copied()))
+        .collect();
+    let bu = |k: usize| {
+        let mut v = Vector::<N>::zeros();
+        for (b, &u) in bd.iter().zip(data.u.column(k).iter()) {
+            v += b * u;
+        }
+        v
+    };
     let mut x = Vector::<N>::from_column_slice(model.x0);
     let mut p = square::<N>(model.p0);
     let mut state = StateDirections::<N>::new(sens, data.u);
@@ -213,7 +227,7 @@ fn filter<const N: usize>(
             });
             let e = y - c.dot(&x);
             nll += 0.5 * (log_term + e * e / s);
-            x = *f * x + *adg * y + bu.fixed_view::<N, 1>(0, k);
+            x = *f * x + *adg * y + bu(k);
             continue;
         }
         if measured {
@@ -261,11 +275,16 @@ fn filter<const N: usize>(
         // Predict. The covariance parts only while the filter is not steady.
         let dbu = state.dbu.column(k);
         for j in 0..np {
-            state.dx[j] = ad * state.dx[j]
-                + state.dad[j] * x
-                + dbu.fixed_rows::<N>(j * N);
+            let mut dx = ad * state.dx[j];
+            if let Some(dad) = &state.dad[j] {
+                dx += dad * x;
+            }
+            if state.moves_bd[j] {
+                dx += dbu.fixed_rows::<N>(j * N);
+            }
+            state.dx[j] = dx;
         }
-        x = ad * x + bu.fixed_view::<N, 1>(0, k);
+        x = ad * x + bu(k);
         if !steady {
             let pa = p_updated * ad.transpose();
             let p_next = ad * pa + qd;
