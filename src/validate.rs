@@ -29,6 +29,9 @@ pub struct ValidateArgs {
     /// Score the model on its own training window, labelled in-sample.
     pub in_sample: bool,
     pub out: Option<PathBuf>,
+    /// `--report-week`: the first time of the week the report shows (a time
+    /// of the data file); none: the first week of the validation window.
+    pub report_week: Option<String>,
     pub quiet: bool,
 }
 
@@ -39,28 +42,7 @@ const DEGENERATE: f64 = 5e-5;
 const ACF_LAGS: usize = 48;
 const LJUNG_BOX_LAGS: usize = 24;
 
-/// What `validate.json` holds for one zone.
-#[derive(Debug, Clone, Serialize)]
-pub struct ZoneReport {
-    pub structure: String,
-    pub rmse_sim_train: f64,
-    pub rmse_sim_validation: f64,
-    pub rmse_one_step: f64,
-    pub rmse_kalman_updated: f64,
-    /// Autocorrelation of the one-step residuals at lags 0..=48, and the 95 % band half-width.
-    pub acf: Vec<f64>,
-    pub acf_band: f64,
-    pub ljung_box: LjungBox,
-    /// Normalised cumulated-periodogram boundary excess sum (Leprince et al. 2022); 0 for white residuals.
-    pub ncpbes: f64,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct LjungBox {
-    pub lags: usize,
-    pub statistic: f64,
-    pub p_value: f64,
-}
+pub use crate::report::validation::{LjungBox, ZoneReport};
 
 #[derive(Debug, Clone, Serialize)]
 struct Report {
@@ -74,7 +56,8 @@ struct Report {
 }
 
 /// Returns the per-zone report; with `--out`, also writes validate.json, the plots and report.html.
-pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
+/// Scores every zone; with `--out`, writes validate.json, the plots and report.html.
+pub fn run(args: ValidateArgs) -> Result<crate::report::validation::Validation> {
     let model = read_model(&args.model)?;
     let mut table = Table::read(&args.data, &args.read)?;
     crate::fit::in_seconds(&mut table, args.time_unit)?;
@@ -129,22 +112,12 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
         }
         print_table(&reports);
     }
+    let shown = shown(&table, &args, validate.clone(), reports.clone(), &series)?;
     if let Some(out) = &args.out {
         let staged = crate::outputs::OutDir::begin(out)?;
         let dir = staged.path();
-        let times: Vec<f64> = table.time[validate.clone()]
-            .iter()
-            .map(|t| (t - table.time[validate.start]) / 3600.0)
-            .collect();
-        for (zone, measured, v) in &series {
+        for (zone, _, v) in &series {
             let stem = crate::outputs::file_stem(zone);
-            plots::simulation(
-                &dir.join(format!("{stem}_simulation.svg")),
-                zone,
-                &times,
-                measured,
-                &v.simulated,
-            )?;
             plots::autocorrelation(
                 &dir.join(format!("{stem}_acf.svg")),
                 zone,
@@ -181,7 +154,8 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
             args.model.display(),
             args.data.display()
         ));
-        crate::report::validate_section(&mut html, dir, &reports)?;
+        shown.figures(dir)?;
+        shown.section(&mut html, dir)?;
         html.write(&dir.join("report.html"))?;
         staged.finish()?;
         if !args.quiet {
@@ -191,172 +165,63 @@ pub fn run(args: ValidateArgs) -> Result<BTreeMap<String, ZoneReport>> {
             );
         }
     }
-    Ok(reports)
+    Ok(shown)
+}
+
+/// What the report shows of the validation window, and which week.
+fn shown(
+    table: &Table,
+    args: &ValidateArgs,
+    window: Range<usize>,
+    zones: BTreeMap<String, ZoneReport>,
+    series: &[(String, Vec<f64>, Validation)],
+) -> Result<crate::report::validation::Validation> {
+    let time = table.time[window].to_vec();
+    let week = match &args.report_week {
+        Some(spec) => {
+            let t = crate::table::parse_time(spec, table.timestamps).ok_or_else(|| {
+                crate::args::Usage(format!(
+                    "--report-week `{spec}`: not a time of {} (seconds, or a timestamp when the file has them)",
+                    args.data.display()
+                ))
+            })?;
+            if !(time.first().is_some_and(|a| t >= *a) && time.last().is_some_and(|b| t <= *b)) {
+                return Err(crate::args::Usage(format!(
+                    "--report-week {spec}: not inside the validation window of {}",
+                    args.data.display()
+                ))
+                .into());
+            }
+            t
+        }
+        None => time.first().copied().unwrap_or(0.0),
+    };
+    Ok(crate::report::validation::Validation {
+        zones,
+        clock: if table.timestamps {
+            crate::report::calendar::Clock::epoch()
+        } else {
+            crate::report::calendar::Clock::year_seconds()
+        },
+        time,
+        series: series
+            .iter()
+            .map(
+                |(zone, measured, v)| crate::report::validation::ZoneSeries {
+                    zone: zone.clone(),
+                    measured: measured.clone(),
+                    simulated: v.simulated.clone(),
+                },
+            )
+            .collect(),
+        week,
+    })
 }
 
 pub fn read_model(path: &Path) -> Result<ModelFile> {
     let name = path.display();
     let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read"))?;
-    let not_ours = |e: serde_json::Error| {
-        anyhow!("{name}: not an fsid model file ({e}); make one with `fsid fit`")
-    };
-    let value: serde_json::Value = serde_json::from_str(&text).map_err(not_ours)?;
-    if let Some(format) = value.get("format").and_then(serde_json::Value::as_u64) {
-        if format > u64::from(crate::modelfile::FORMAT) {
-            bail!(
-                "{name}: model.json format {format}, written by a newer fsid (this one reads formats 1 to {}): update fsid",
-                crate::modelfile::FORMAT
-            );
-        }
-    }
-    let model: ModelFile = serde_json::from_value(value).map_err(not_ours)?;
-    for (zone, z) in &model.zones {
-        let Some(a) = z.attempts.iter().find(|a| a.structure == z.chosen) else {
-            bail!(
-                "{name}: zone `{zone}` chose `{}`, which is not among its attempts",
-                z.chosen
-            );
-        };
-        check_attempt(a)
-            .map_err(|e| anyhow!("{name}: zone `{zone}`, structure `{}`: {e}", a.structure))?;
-    }
-    if model.zones.is_empty() {
-        bail!("{name}: the model has no zones");
-    }
-    if !(model.sampling_time.is_finite() && model.sampling_time > 0.0) {
-        bail!(
-            "{name}: sampling_time must be a positive number of seconds, not {}",
-            model.sampling_time
-        );
-    }
-    if let Some(agg) = &model.aggregate {
-        check_aggregate(agg).map_err(|e| anyhow!("{name}: aggregate: {e}"))?;
-    }
-    Ok(model)
-}
-
-/// A hand-edited or damaged model must fail here with a line, not in the numerics.
-fn check_attempt(a: &crate::modelfile::Attempt) -> Result<()> {
-    let ss = &a.state_space;
-    check_shapes(ss)?;
-    let n = ss.n_states();
-    let noise = &a.noise;
-    if noise.process_covariance.shape() != (n, n)
-        || noise.p0.shape() != (n, n)
-        || noise.x0.len() != n
-    {
-        bail!("the noise terms do not match its {n} states");
-    }
-    if ss.n_outputs() != 1 {
-        bail!("a zone model has one output, this one {}", ss.n_outputs());
-    }
-    if !(noise.measurement_variance.is_finite() && noise.measurement_variance > 0.0) {
-        bail!(
-            "measurement_variance must be positive, not {}",
-            noise.measurement_variance
-        );
-    }
-    check_state_space(ss)?;
-    covariance("noise.process_covariance", &noise.process_covariance, n)?;
-    covariance("noise.p0", &noise.p0, n)?;
-    finite_vector("noise.x0", &noise.x0)
-}
-
-/// The controller model: consistent shapes, finite entries, covariances
-/// positive semidefinite, as the observer and the LP need them.
-fn check_aggregate(agg: &crate::modelfile::Aggregate) -> Result<()> {
-    let ss = &agg.state_space;
-    check_shapes(ss)?;
-    check_state_space(ss)?;
-    let (n, m, p) = (ss.n_states(), ss.n_inputs(), ss.n_outputs());
-    if agg.n_states != n || agg.x0.len() != n {
-        bail!("n_states and x0 do not match its {n} states");
-    }
-    let d = &agg.discrete;
-    if d.a.shape() != (n, n) || d.b.shape() != (n, m) {
-        bail!("discrete.a and discrete.b must be {n}x{n} and {n}x{m}");
-    }
-    if !(d.ts.is_finite() && d.ts > 0.0) {
-        bail!("discrete.ts must be positive, not {}", d.ts);
-    }
-    finite_matrix("discrete.a", &d.a)?;
-    finite_matrix("discrete.b", &d.b)?;
-    covariance("discrete.process_covariance", &d.process_covariance, n)?;
-    covariance("process_covariance", &agg.process_covariance, n)?;
-    covariance("measurement_covariance", &agg.measurement_covariance, p)?;
-    if agg
-        .measurement_covariance
-        .diagonal()
-        .iter()
-        .any(|v| *v <= 0.0)
-    {
-        bail!("measurement_covariance: every output needs a positive variance");
-    }
-    covariance("p0", &agg.p0, n)?;
-    finite_vector("x0", &agg.x0)
-}
-
-/// Finite entries, and no growing mode: an RC network always leaks its heat.
-/// The matrices' shapes agree with each other and with the names, as
-/// `StateSpace::new` requires (serde fills the fields without it).
-fn check_shapes(ss: &identify::StateSpace) -> Result<()> {
-    identify::StateSpace::new(
-        ss.a.clone(),
-        ss.b.clone(),
-        ss.c.clone(),
-        ss.d.clone(),
-        ss.states.clone(),
-        ss.inputs.clone(),
-        ss.outputs.clone(),
-    )?;
-    Ok(())
-}
-
-fn check_state_space(ss: &identify::StateSpace) -> Result<()> {
-    if ss.n_states() == 0 {
-        bail!("state_space has no states");
-    }
-    for (what, m) in [("A", &ss.a), ("B", &ss.b), ("C", &ss.c), ("D", &ss.d)] {
-        finite_matrix(&format!("state_space {what}"), m)?;
-    }
-    if let Some(l) = ss.a.complex_eigenvalues().iter().find(|l| l.re > 0.0) {
-        bail!(
-            "state_space A has an eigenvalue {:.3e} with a positive real part: the model is unstable, no RC network is",
-            l.re
-        );
-    }
-    Ok(())
-}
-
-/// Finite entries no larger than [`crate::table::LARGEST`] squared: a model's
-/// rates, gains and covariances are far smaller, and past it products overflow.
-fn finite_matrix(what: &str, m: &nalgebra::DMatrix<f64>) -> Result<()> {
-    finite_vector(what, m.as_slice())
-}
-
-fn finite_vector(what: &str, v: &[f64]) -> Result<()> {
-    let limit = crate::table::LARGEST * crate::table::LARGEST;
-    match v.iter().find(|x| !(x.is_finite() && x.abs() <= limit)) {
-        Some(x) => bail!("{what}: entry {x:e} is not a usable number"),
-        None => Ok(()),
-    }
-}
-
-/// A covariance: `n x n`, finite, symmetric and positive semidefinite.
-fn covariance(what: &str, m: &nalgebra::DMatrix<f64>, n: usize) -> Result<()> {
-    if m.shape() != (n, n) {
-        bail!("{what} must be {n}x{n}, not {}x{}", m.nrows(), m.ncols());
-    }
-    finite_matrix(what, m)?;
-    let scale = m.amax().max(f64::MIN_POSITIVE);
-    if (m - m.transpose()).amax() > 1e-9 * scale {
-        bail!("{what} is not symmetric");
-    }
-    let lowest = m.clone().symmetric_eigenvalues().min();
-    if lowest < -1e-9 * scale {
-        bail!("{what} is not positive semidefinite (an eigenvalue {lowest:e}): variances cannot be negative");
-    }
-    Ok(())
+    ModelFile::from_json(&text).map_err(|e| anyhow!("{name}: {e}"))
 }
 
 /// `--from`/`--to`, or the model's own validation window; never overlapping
