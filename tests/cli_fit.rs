@@ -888,3 +888,28 @@ fn a_user_network_fits_as_the_built_in_it_redraws() {
     let (mine, built_in) = (ll("MyTiTeTh"), ll("TiTeTh"));
     assert!((mine - built_in).abs() < 1e-6, "{mine} against {built_in}");
 }
+
+/// A time column in units of 15 minutes looks like 1-second samples (no
+/// warning about the step), but the air capacity comes out 900 times too
+/// small: that warning names the probable cause.
+#[test]
+fn an_absurd_air_capacity_names_the_time_unit() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = synthetic_csv(dir.path(), 600);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    let mut quarters = lines.next().unwrap().to_string() + "\n";
+    for l in lines {
+        let (t, rest) = l.split_once(',').unwrap();
+        quarters += &format!("{},{rest}\n", t.parse::<f64>().unwrap() / 900.0);
+    }
+    std::fs::write(&path, quarters).unwrap();
+    let out = fsid(&["fit", "data.csv", "--structure", "Ti,TiTe", "-q"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("fitted Ci =") && err.contains("--time-unit h"),
+        "{err}"
+    );
+    assert!(!err.contains("samples every"), "no step warning: {err}");
+}

@@ -394,6 +394,10 @@ pub fn fit_building(
     };
     for (job, attempts) in jobs.iter().zip(per_zone) {
         let zone = zone_of(job, attempts?, select, options.alpha, &scored);
+        if let Some(w) = absurd_capacity(&job.zone, zone.chosen_attempt()) {
+            observer.warning(&w);
+            warnings.push(w);
+        }
         model.zones.insert(job.zone.clone(), zone);
     }
     model.aggregate = Some(Aggregate::of(&model.zones, ts));
@@ -476,6 +480,26 @@ fn zone_of(
         worse_than_mean,
         attempts,
     }
+}
+
+/// The least heat capacity a zone's air node can have, J/K: the air of a
+/// small room (10 m3 at 1.2 kJ/(m3 K)) is about 12 kJ/K, furniture adds more.
+pub const LEAST_AIR_CAPACITY: f64 = 1e4;
+
+/// A warning if the chosen model's estimated air capacity `Ci` is below
+/// [`LEAST_AIR_CAPACITY`]: most likely a time column in hours (or minutes)
+/// read as seconds, which makes every capacity 3600 (or 60) times too small.
+/// A held `Ci` (heating of unknown gain) says nothing about the data.
+fn absurd_capacity(zone: &str, chosen: &Attempt) -> Option<String> {
+    let ci = chosen.parameters.get("Ci").filter(|p| !p.fixed)?;
+    (ci.value < LEAST_AIR_CAPACITY).then(|| {
+        format!(
+            "zone `{zone}`: {} fitted Ci = {:.3e} J/K, below the {:.0} kJ/K of the air of a small room: if the time column is in hours (or minutes), say so with --time-unit h (or min)",
+            chosen.structure,
+            ci.value,
+            LEAST_AIR_CAPACITY / 1e3
+        )
+    })
 }
 
 /// The hold of one input: the last `--hold` that names it (by input or
