@@ -229,6 +229,11 @@ fn quasi_steady(model: &ZoneModel, theta: &[f64], data: &ZoneData, extra: &[&Str
         .iter()
         .filter_map(|x| states.iter().position(|s| s == *x))
         .collect();
+    // No extra state (a nesting by parameters, as TiTeThTsAe over TiTeThTs):
+    // nothing to solve, and nalgebra's empty LU would underflow.
+    if e.is_empty() {
+        return Vec::new();
+    }
     let others: Vec<usize> = (0..states.len()).filter(|i| !e.contains(i)).collect();
     let a_ee = DMatrix::from_fn(e.len(), e.len(), |i, j| ss.a[(e[i], e[j])]);
     let rhs = DVector::from_fn(e.len(), |i, _| {
