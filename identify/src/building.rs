@@ -20,6 +20,7 @@ use crate::data::DataError;
 use crate::discretize::Hold;
 use crate::estimate::{Estimate, Flag, Settings};
 use crate::scales::Scales;
+use crate::structures::file::NetworkStructure;
 use crate::structures::{self, Heating, Options, Structure};
 use crate::{nesting, selection, validation, StateSpace, ZoneData, ZoneModel};
 
@@ -205,6 +206,9 @@ pub struct FitOptions {
     pub zones: Vec<String>,
     /// Structures to try, by name. Default: all of [`structures::all`].
     pub structures: Vec<String>,
+    /// User RC networks (`fsid fit --structure-file`), fitted besides the
+    /// structures named (alone, instead of the defaults). Default none.
+    pub networks: Vec<NetworkStructure>,
     /// A second solar aperture `Ae` onto the envelope node. Default off.
     pub envelope_aperture: bool,
     /// Every zone's air coupled to the other zones' measured temperatures. Default off.
@@ -231,6 +235,7 @@ impl Default for FitOptions {
         Self {
             zones: Vec::new(),
             structures: Vec::new(),
+            networks: Vec::new(),
             envelope_aperture: false,
             coupled: false,
             settings: Settings::default(),
@@ -251,6 +256,10 @@ impl FitOptions {
     }
     pub fn structures(mut self, structures: Vec<String>) -> Self {
         self.structures = structures;
+        self
+    }
+    pub fn networks(mut self, networks: Vec<NetworkStructure>) -> Self {
+        self.networks = networks;
         self
     }
     pub fn starts(mut self, n: usize) -> Self {
@@ -336,11 +345,14 @@ pub fn fit_building(
     let scored = windows.validate.clone().unwrap_or(rows.clone());
     let zones = zones(data, &options.zones)?;
     check_gain_columns(data, &zones, &options.gain_columns)?;
-    let structures = chosen_structures(&options.structures)?;
-    let jobs: Vec<ZoneJob> = zones
+    let structures = chosen_structures(&options.structures, &options.networks)?;
+    let mut jobs: Vec<ZoneJob> = zones
         .iter()
         .map(|z| zone_job(data, z, ts, rows.clone(), options))
         .collect::<Result<_, _>>()?;
+    for job in &mut jobs {
+        network_columns(data, job, &structures, rows.clone())?;
+    }
     check_holds(&jobs, &options.holds)?;
     let mut warnings = Vec::new();
     for job in &jobs {
@@ -382,6 +394,10 @@ pub fn fit_building(
     };
     for (job, attempts) in jobs.iter().zip(per_zone) {
         let zone = zone_of(job, attempts?, select, options.alpha, &scored);
+        if let Some(w) = absurd_capacity(&job.zone, zone.chosen_attempt()) {
+            observer.warning(&w);
+            warnings.push(w);
+        }
         model.zones.insert(job.zone.clone(), zone);
     }
     model.aggregate = Some(Aggregate::of(&model.zones, ts));
@@ -391,7 +407,7 @@ pub fn fit_building(
 /// Every structure of one zone, in nesting order; the first failure is the zone's error.
 fn fit_zone(
     job: &ZoneJob,
-    structures: &[&'static dyn Structure],
+    structures: &[&dyn Structure],
     options: &FitOptions,
     rows: &Range<usize>,
     scored: &Range<usize>,
@@ -466,6 +482,26 @@ fn zone_of(
     }
 }
 
+/// The least heat capacity a zone's air node can have, J/K: the air of a
+/// small room (10 m3 at 1.2 kJ/(m3 K)) is about 12 kJ/K, furniture adds more.
+pub const LEAST_AIR_CAPACITY: f64 = 1e4;
+
+/// A warning if the chosen model's estimated air capacity `Ci` is below
+/// [`LEAST_AIR_CAPACITY`]: most likely a time column in hours (or minutes)
+/// read as seconds, which makes every capacity 3600 (or 60) times too small.
+/// A held `Ci` (heating of unknown gain) says nothing about the data.
+fn absurd_capacity(zone: &str, chosen: &Attempt) -> Option<String> {
+    let ci = chosen.parameters.get("Ci").filter(|p| !p.fixed)?;
+    (ci.value < LEAST_AIR_CAPACITY).then(|| {
+        format!(
+            "zone `{zone}`: {} fitted Ci = {:.3e} J/K, below the {:.0} kJ/K of the air of a small room: if the time column is in hours (or minutes), say so with --time-unit h (or min)",
+            chosen.structure,
+            ci.value,
+            LEAST_AIR_CAPACITY / 1e3
+        )
+    })
+}
+
 /// The hold of one input: the last `--hold` that names it (by input or
 /// column name) or names none; zero-order by default.
 fn hold_of(holds: &[(Option<String>, Hold)], input: &str, column: &str) -> Hold {
@@ -526,12 +562,25 @@ pub fn all_zones(data: &impl Columns) -> Vec<String> {
         .collect()
 }
 
-/// The structures named, or all of them.
-pub fn chosen_structures(asked: &[String]) -> Result<Vec<&'static dyn Structure>, FitError> {
-    if asked.is_empty() {
+/// The structures named and the user's networks, or the defaults.
+pub fn chosen_structures<'a>(
+    asked: &[String],
+    networks: &'a [NetworkStructure],
+) -> Result<Vec<&'a dyn Structure>, FitError> {
+    if asked.is_empty() && networks.is_empty() {
         return Ok(structures::all());
     }
-    asked
+    for (i, net) in networks.iter().enumerate() {
+        let clash = asked.iter().any(|a| a.eq_ignore_ascii_case(net.name()))
+            || networks[..i].iter().any(|o| o.name() == net.name());
+        if clash {
+            return Err(FitError::Argument(format!(
+                "--structure-file: network `{}` has the name of another structure fitted; rename it",
+                net.name()
+            )));
+        }
+    }
+    let named: Vec<&'a dyn Structure> = asked
         .iter()
         .map(|name| {
             structures::by_name(name).ok_or_else(|| {
@@ -541,7 +590,41 @@ pub fn chosen_structures(asked: &[String]) -> Result<Vec<&'static dyn Structure>
                 ))
             })
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    Ok(named
+        .into_iter()
+        .chain(networks.iter().map(|n| n as &dyn Structure))
+        .collect())
+}
+
+/// Inputs of a network beyond the zone's own (`Ta`, `Isol`, its heating,
+/// neighbours) are the data's columns of that name; any other is an error.
+fn network_columns(
+    data: &impl Columns,
+    job: &mut ZoneJob,
+    structures: &[&dyn Structure],
+    rows: Range<usize>,
+) -> Result<(), FitError> {
+    for s in structures {
+        for input in s.network(job.options).inputs() {
+            if job.columns.contains_key(input) {
+                continue;
+            }
+            if !data.has(input) {
+                return Err(FitError::Data(format!(
+                    "structure `{}`: input `{input}`: zone `{}` has no such input (its inputs: {}) and the data no such column",
+                    s.name(),
+                    job.zone,
+                    job.columns.keys().cloned().collect::<Vec<_>>().join(", ")
+                )));
+            }
+            let column = data.column(input).map_err(FitError::Column)?;
+            job.columns.insert(input.clone(), input.clone());
+            job.record.inputs.push((input.clone(), column));
+            job.data = job.record.slice(rows.clone());
+        }
+    }
+    Ok(())
 }
 
 fn zone_job(
