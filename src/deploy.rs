@@ -199,7 +199,7 @@ fn report_week(args: &DeployArgs) -> Result<Option<f64>> {
     let end = args.start + args.days * 86_400.0;
     let week = if day < args.start { day + YEAR } else { day };
     if week >= end {
-        let clock = crate::report::calendar::Clock::year_seconds();
+        let clock = crate::calendar::Clock::year_seconds();
         return Err(crate::args::Usage(format!(
             "--report-week {}: outside the run, which goes from {} to {}",
             clock.date(day),

@@ -7,6 +7,7 @@
 //! internal error (a panic, caught by the hook installed in `main`).
 
 mod args;
+mod calendar;
 mod demo;
 mod deploy;
 mod excite;

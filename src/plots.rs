@@ -13,8 +13,8 @@ use identify::diagnostics::CumulatedPeriodogram;
 use identify::validation::Scores;
 use plotters::prelude::*;
 
+use crate::calendar::Clock;
 use crate::modelfile::write_file_atomic;
-use crate::report::calendar::Clock;
 
 mod closed_loop;
 pub use closed_loop::{boxes, day_bars, scatter, small_multiples, Boxes};

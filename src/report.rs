@@ -6,7 +6,6 @@
 //! offline, and survives being mailed. The commands hand their numbers to
 //! the submodules here; the report imports none of the commands.
 
-pub mod calendar;
 pub mod chart;
 pub mod closed_loop;
 pub mod deploy;
@@ -83,7 +82,7 @@ impl Html {
     }
 
     /// An interactive chart, drawn by the page's script from the numbers inlined here.
-    pub fn chart(&mut self, chart: &chart::Chart, clock: &calendar::Clock) {
+    pub fn chart(&mut self, chart: &chart::Chart, clock: &crate::calendar::Clock) {
         self.charts = true;
         let _ = writeln!(
             self.body,

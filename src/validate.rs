@@ -199,9 +199,9 @@ fn shown(
     Ok(crate::report::validation::Validation {
         zones,
         clock: if table.timestamps {
-            crate::report::calendar::Clock::epoch()
+            crate::calendar::Clock::epoch()
         } else {
-            crate::report::calendar::Clock::year_seconds()
+            crate::calendar::Clock::year_seconds()
         },
         time,
         series: series

@@ -8,7 +8,7 @@ use anyhow::Result;
 use plotters::prelude::*;
 
 use super::{axis, days, draw_panel, panel_range, plot_error, svg_sized, NothingToDraw, Panel};
-use crate::report::calendar::Clock;
+use crate::calendar::Clock;
 
 /// One small panel per zone, `columns` to a row, the same time and value
 /// axes in every panel so that zones compare at a glance; the legend in the first.

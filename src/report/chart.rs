@@ -8,7 +8,7 @@
 
 use std::fmt::Write;
 
-use super::calendar::Clock;
+use crate::calendar::Clock;
 
 pub const UPLOT_JS: &str = include_str!("vendor/uPlot.iife.min.js");
 pub const UPLOT_CSS: &str = include_str!("vendor/uPlot.min.css");

@@ -14,10 +14,10 @@ use mpc::kpi::Kpis;
 use mpc::simulation::Record;
 use plotters::style::{RGBColor, BLACK};
 
-use super::calendar::Clock;
 use super::chart::{css, Chart, Series};
 use super::closed_loop::{quantiles, worst_week, Daily, Trace};
 use super::{number as f, Html};
+use crate::calendar::Clock;
 use crate::plots::{self, Band, Boxes, Line, Panel};
 
 const GREY: RGBColor = RGBColor(150, 150, 150);
@@ -72,7 +72,7 @@ impl ClosedLoop {
         });
         let first = mpc.time.first().copied().unwrap_or(0.0);
         let week = i.week.or_else(|| worst_week(&mpc_daily)).unwrap_or(first);
-        let weekday = super::calendar::weekday_number(i.comfort.first_weekday);
+        let weekday = crate::calendar::weekday_number(i.comfort.first_weekday);
         Self {
             zones: i.zones.to_vec(),
             states: i.states.to_vec(),

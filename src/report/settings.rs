@@ -1,7 +1,7 @@
 //! A run's settings as a person reads them: the start as a date, steps in
 //! minutes, power in kW. `kpis.json` keeps the raw numbers (seconds, W).
 
-use super::calendar::Clock;
+use crate::calendar::Clock;
 
 /// (name, value) rows, each value in the unit a reader uses.
 pub fn rows(settings: &[(String, String)], clock: &Clock) -> Vec<Vec<String>> {

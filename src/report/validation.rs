@@ -11,9 +11,9 @@ use std::path::Path;
 use anyhow::Result;
 use serde::Serialize;
 
-use super::calendar::Clock;
 use super::chart::{css, Chart, Series};
 use super::{number as f, Html};
+use crate::calendar::Clock;
 use crate::outputs::file_stem;
 use crate::plots::{self, Line, Panel};
 
