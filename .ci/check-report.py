@@ -179,6 +179,8 @@ def screenshot(page, path):
 
 def main():
     report, shot = os.path.realpath(sys.argv[1]), sys.argv[2]
+    if not os.path.isfile(report):
+        sys.exit(f"error: {report}: no such report")
     browser = Browser()
     problems = []
     try:

@@ -250,11 +250,33 @@ pub fn fit_details(html: &mut Html, model: &ModelFile) {
     }
 }
 
+/// A parameter's unit as a reader uses it, and the factor from SI to it:
+/// capacities in kWh/K (the stored J/K over 3.6e6), the rest as stored.
+fn parameter_unit(name: &str) -> (&'static str, f64) {
+    let starts = |p: &str| name.starts_with(p);
+    if starts("C") {
+        ("kWh/K", 1.0 / 3.6e6)
+    } else if starts("R") {
+        ("K/W", 1.0)
+    } else if starts("A") {
+        ("m2", 1.0)
+    } else if starts("x0_") {
+        ("degC", 1.0)
+    } else if name == "sigma_y" {
+        ("K", 1.0)
+    } else if starts("sigma_") {
+        ("K/s^0.5", 1.0)
+    } else {
+        ("", 1.0)
+    }
+}
+
 fn parameter_row(name: &str, p: &identify::estimate::Parameter) -> Vec<String> {
+    let (unit, k) = parameter_unit(name);
     let (from, to, rel) = match p.std_err {
         Some(se) if se.is_finite() => (
-            p.value - 1.96 * se,
-            p.value + 1.96 * se,
+            k * (p.value - 1.96 * se),
+            k * (p.value + 1.96 * se),
             100.0 * 1.96 * se / p.value.abs(),
         ),
         _ => (f64::NAN, f64::NAN, f64::NAN),
@@ -275,7 +297,8 @@ fn parameter_row(name: &str, p: &identify::estimate::Parameter) -> Vec<String> {
     };
     vec![
         name.to_string(),
-        g(p.value),
+        unit.into(),
+        g(k * p.value),
         g(from),
         g(to),
         number(rel, 1),
