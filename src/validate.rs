@@ -155,7 +155,9 @@ pub fn run(args: ValidateArgs) -> Result<crate::report::validation::Validation> 
             args.data.display()
         ));
         shown.figures(dir)?;
+        crate::report::fit_section(&mut html, &model);
         shown.section(&mut html, dir)?;
+        crate::report::fit_details(&mut html, &model);
         html.write(&dir.join("report.html"))?;
         staged.finish()?;
         if !args.quiet {

@@ -5,9 +5,19 @@ use crate::calendar::Clock;
 
 /// (name, value) rows, each value in the unit a reader uses.
 pub fn rows(settings: &[(String, String)], clock: &Clock) -> Vec<Vec<String>> {
+    let step = settings
+        .iter()
+        .find(|(k, _)| k == "step")
+        .and_then(|(_, v)| v.parse::<f64>().ok());
     settings
         .iter()
-        .map(|(k, v)| vec![k.clone(), readable(k, v, clock)])
+        .map(|(k, v)| {
+            let value = match (k.as_str(), step, v.parse::<f64>()) {
+                ("horizon", Some(step), Ok(n)) => format!("{n} steps ({})", duration(n * step)),
+                _ => readable(k, v, clock),
+            };
+            vec![k.clone(), value]
+        })
         .collect()
 }
 
@@ -20,6 +30,7 @@ fn readable(key: &str, value: &str, clock: &Clock) -> String {
         "days" => format!("{x} days"),
         "step" | "observe_every" => duration(x),
         "u_max" => format!("{} kW per zone", x / 1000.0),
+        "price" => format!("{x} per kWh"),
         "margin" | "observer_noise" | "noise" => format!("{x} K"),
         _ => value.to_string(),
     }
@@ -48,11 +59,13 @@ mod tests {
             ("step".to_string(), "1800".to_string()),
             ("u_max".to_string(), "2000".to_string()),
             ("formulation".to_string(), "condensed".to_string()),
+            ("horizon".to_string(), "48".to_string()),
         ];
         let r = rows(&s, &clock);
         assert_eq!(r[0][1], "1 Dec 00:00 (UTC+1)");
         assert_eq!(r[1][1], "30 min");
         assert_eq!(r[2][1], "2 kW per zone");
         assert_eq!(r[3][1], "condensed");
+        assert_eq!(r[4][1], "48 steps (24 h)");
     }
 }
