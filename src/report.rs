@@ -82,8 +82,9 @@ impl Html {
     }
 
     /// An interactive chart, drawn by the page's script from the numbers inlined here.
-    pub fn chart(&mut self, chart: &chart::Chart, clock: &crate::calendar::Clock) {
+    pub fn chart(&mut self, chart: chart::Chart, clock: &crate::calendar::Clock) {
         self.charts = true;
+        let chart = chart.thinned(chart::MAX_ROWS);
         let _ = writeln!(
             self.body,
             "<div class=\"chart\"><script type=\"application/json\">{}</script></div>",

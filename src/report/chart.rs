@@ -64,7 +64,39 @@ fn json_string(s: &str) -> String {
     serde_json::to_string(s).expect("a string serializes")
 }
 
+/// The most rows a chart embeds: four months of hourly steps fit whole; a
+/// longer or finer record is averaged down so that the page stays quick to open.
+pub const MAX_ROWS: usize = 20_000;
+
 impl Chart {
+    /// At most `max` rows: each run of `k` consecutive rows as one, at its
+    /// first time, with the mean of its finite values; the title says so.
+    pub fn thinned(mut self, max: usize) -> Chart {
+        let n = self.time.len();
+        if n <= max || max == 0 {
+            return self;
+        }
+        let k = n.div_ceil(max);
+        let mean = |v: &[f64]| -> Vec<f64> {
+            v.chunks(k)
+                .map(|c| {
+                    let finite: Vec<f64> = c.iter().copied().filter(|x| x.is_finite()).collect();
+                    if finite.is_empty() {
+                        f64::NAN
+                    } else {
+                        finite.iter().sum::<f64>() / finite.len() as f64
+                    }
+                })
+                .collect()
+        };
+        self.time = self.time.iter().step_by(k).copied().collect();
+        for s in &mut self.series {
+            s.values = mean(&s.values);
+        }
+        self.title += &format!(" (each point the mean of {k} samples; the CSV holds every one)");
+        self
+    }
+
     /// The chart's data and options as JSON, for the page's script.
     pub fn to_json(&self, clock: &Clock) -> String {
         let mut s = String::new();
@@ -231,6 +263,30 @@ mod tests {
         let mut s = String::new();
         numbers(&mut s, &[1.0, 2.5, f64::NAN, -0.0001, 21.12345]);
         assert_eq!(s, "[1,2.5,null,0,21.123]");
+    }
+
+    #[test]
+    fn a_long_chart_is_averaged_down() {
+        let c = Chart {
+            title: "T".into(),
+            unit: "K".into(),
+            time: (0..10).map(f64::from).collect(),
+            series: vec![Series {
+                label: "a".into(),
+                values: vec![0.0, 2.0, 4.0, f64::NAN, 1.0, 1.0, 5.0, 7.0, 9.0, 9.0],
+                colour: "red".into(),
+                show: true,
+                dashed: false,
+            }],
+            bars: false,
+            group: "g".into(),
+            height: 100,
+        }
+        .thinned(4);
+        // Runs of three: 0..3, 3..6, 6..9, 9.
+        assert_eq!(c.time, vec![0.0, 3.0, 6.0, 9.0]);
+        assert_eq!(c.series[0].values, vec![2.0, 1.0, 7.0, 9.0]);
+        assert!(c.title.contains("mean of 3 samples"));
     }
 
     #[test]

@@ -444,7 +444,7 @@ impl ClosedLoop {
         ));
         html.heading("Day by day: move the cursor over a day to read it, drag to zoom, double-click for the whole run");
         for chart in self.daily_charts() {
-            html.chart(&chart, &self.clock);
+            html.chart(chart, &self.clock);
         }
         html.figure(
             &dir.join("comfort_energy.svg"),
@@ -463,7 +463,7 @@ impl ClosedLoop {
             "Every zone over time: drag to zoom, click a zone in the legend to hide or show it",
         );
         for chart in self.time_charts() {
-            html.chart(&chart, &self.clock);
+            html.chart(chart, &self.clock);
         }
         let week = format!("the week from {}", self.clock.date(self.week));
         html.figure(&dir.join("week_temperatures.svg"), &format!("Zone temperatures over {week} (the MPC's worst, or --report-week), with the comfort bounds shaded"))?;

@@ -134,7 +134,7 @@ impl Validation {
         html.heading(
             "Measured and simulated: drag to zoom, click a zone in the legend to hide or show it",
         );
-        html.chart(&self.chart(), &self.clock);
+        html.chart(self.chart(), &self.clock);
         html.figure(
             &dir.join("week_simulation.svg"),
             &format!(
