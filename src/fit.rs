@@ -28,6 +28,8 @@ pub struct FitArgs {
     pub time_unit: f64,
     pub zones: Vec<String>,
     pub structures: Vec<String>,
+    /// User RC networks (`--structure-file`), fitted besides the `--structure`s named.
+    pub structure_files: Vec<PathBuf>,
     pub envelope_aperture: bool,
     /// Couple every zone's air to the other zones' measured temperatures.
     pub coupled: bool,
@@ -57,19 +59,8 @@ pub fn run(args: FitArgs) -> Result<()> {
     let file = table.path.display().to_string();
     let whole = args.validate.as_deref() == Some("none");
     Select::resolve(args.select, whole).map_err(|e| anyhow!(e.line(&file)))?;
-    let windows = if whole {
-        Windows {
-            train: train_rows(&table, args.train.as_deref())?,
-            validate: None,
-        }
-    } else {
-        let (train, validate) = windows(&table, args.train.as_deref(), args.validate.as_deref())?;
-        Windows {
-            train,
-            validate: Some(validate),
-        }
-    };
-    let options = options(&args);
+    let windows = windows_of(&table, &args)?;
+    let options = options(&args).networks(user_networks(&args.structure_files)?);
     let bar = Bar {
         bar: crate::progress::bar(0, "fitting", args.quiet),
         file: file.clone(),
@@ -95,11 +86,28 @@ pub fn run(args: FitArgs) -> Result<()> {
     Ok(())
 }
 
+/// The rows fitted and scored, as `--train` and `--validate` say.
+pub fn windows_of(table: &Table, args: &FitArgs) -> Result<Windows> {
+    Ok(if args.validate.as_deref() == Some("none") {
+        Windows {
+            train: train_rows(table, args.train.as_deref())?,
+            validate: None,
+        }
+    } else {
+        let (train, validate) = windows(table, args.train.as_deref(), args.validate.as_deref())?;
+        Windows {
+            train,
+            validate: Some(validate),
+        }
+    })
+}
+
 /// The library's options from the command line's.
 pub fn options(args: &FitArgs) -> FitOptions {
     FitOptions {
         zones: args.zones.clone(),
         structures: args.structures.clone(),
+        networks: Vec::new(),
         envelope_aperture: args.envelope_aperture,
         coupled: args.coupled,
         settings: args.settings.clone(),
@@ -110,6 +118,19 @@ pub fn options(args: &FitArgs) -> FitOptions {
         holds: args.holds.clone(),
         parallel: true,
     }
+}
+
+/// The networks of `--structure-file`s, read and checked: one line naming
+/// the file and the node or key.
+fn user_networks(files: &[PathBuf]) -> Result<Vec<identify::structures::file::NetworkStructure>> {
+    files
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(f)
+                .with_context(|| format!("{}: cannot read the network file", f.display()))?;
+            identify::structures::file::parse(&text).map_err(|e| anyhow!("{}: {e}", f.display()))
+        })
+        .collect()
 }
 
 /// The fit's progress on the command line's bar.

@@ -11,9 +11,9 @@ use std::path::Path;
 use anyhow::Result;
 use serde::Serialize;
 
-use super::calendar::Clock;
 use super::chart::{css, Chart, Series};
 use super::{number as f, Html};
+use crate::calendar::Clock;
 use crate::outputs::file_stem;
 use crate::plots::{self, Line, Panel};
 
@@ -134,7 +134,7 @@ impl Validation {
         html.heading(
             "Measured and simulated: drag to zoom, click a zone in the legend to hide or show it",
         );
-        html.chart(&self.chart(), &self.clock);
+        html.chart(self.chart(), &self.clock);
         html.figure(
             &dir.join("week_simulation.svg"),
             &format!(
