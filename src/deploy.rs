@@ -17,7 +17,7 @@ use mpc::controllers::thermostat::Thermostat;
 use mpc::kpi::{KpiCalculator, Kpis};
 use mpc::margin::{ChanceConstraint, Margin};
 use mpc::observer::KalmanObserver;
-use mpc::optimizer::{Checkpoint, Formulation, LinearMpc, LpModel, LpSettings};
+use mpc::optimizer::{Checkpoint, Formulation, LpModel, LpSettings};
 use mpc::plant::Plant;
 use mpc::predictor::{PerfectForecast, Predictor, Tabulated};
 use mpc::price::Price;
@@ -182,6 +182,14 @@ fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
         // Every input's effect on every checkpoint of the horizon before it.
         Formulation::Condensed => rows * args.horizon as f64 * m as f64,
         Formulation::Sparse => rows * (n * n + n * m + p * n + m) as f64,
+        // The dense tableau of the largest block, at worst the whole model:
+        // a row per output and checkpoint (two with several), a column per
+        // heat, slack and row, 8 bytes each (1/12 of the 96 bytes above).
+        Formulation::Simplex => {
+            let rows = 2.0 * rows * p as f64;
+            let columns = rows + (args.horizon * (m + 2 * p)) as f64;
+            rows * columns / 12.0
+        }
     };
     let lp = 6.0 * 16.0 * nonzeros;
     let steps = args.days * 86_400.0 / args.step;
@@ -411,7 +419,7 @@ impl Setup {
                 }
             })
             .collect();
-        let lp = LinearMpc::new(
+        let lp = mpc::optimizer::optimizer(
             model,
             LpSettings {
                 horizon: args.horizon,
@@ -456,7 +464,7 @@ impl Setup {
             Blocks {
                 predictor: self.predictor(),
                 observer: Box::new(KalmanObserver::new(filter)),
-                optimizer: Box::new(lp),
+                optimizer: lp,
             },
             wiring,
             names,

@@ -180,8 +180,8 @@ struct DeployCli {
     /// Also run the thermostat baseline (every zone at the comfort lower bound) and compare.
     #[arg(long)]
     baseline: bool,
-    /// How the LP is written: condensed (states eliminated) or sparse.
-    #[arg(long, default_value = "condensed", value_parser = args::formulation)]
+    /// How the LP is solved: simplex (one LP per independent zone, a dense dual simplex), or Clarabel on the whole LP, condensed (states eliminated) or sparse (states as variables).
+    #[arg(long, default_value = "simplex", value_parser = args::formulation)]
     formulation: mpc::optimizer::Formulation,
     /// Weight of a kelvin hour of discomfort, in price units.
     #[arg(long, default_value_t = mpc::optimizer::LpSettings::default().weight, value_parser = args::positive)]

@@ -18,4 +18,6 @@ pub mod plant;
 pub mod plants;
 pub mod predictor;
 pub mod price;
+pub mod simplex;
 pub mod simulation;
+pub mod zones;

@@ -78,12 +78,45 @@ pub trait Optimizer {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Formulation {
-    /// States eliminated: fewer variables, denser rows. The default: faster
+    /// One condensed LP per independent block of the model (each zone of a
+    /// decoupled aggregate), each by the dense dual simplex of
+    /// [`crate::simplex`] (`crate::zones`). The default: the fastest by far
     /// on fsid's block-diagonal aggregates (BENCHMARKS.md).
     #[default]
+    Simplex,
+    /// Clarabel on the whole LP, states eliminated: fewer variables, denser rows.
     Condensed,
-    /// States as variables with equality rows: sparser, larger.
+    /// Clarabel on the whole LP, states as variables with equality rows:
+    /// sparser, larger, its cost linear in the horizon (a coupled aggregate's choice).
     Sparse,
+}
+
+impl Formulation {
+    pub const ALL: [Formulation; 3] = [
+        Formulation::Simplex,
+        Formulation::Condensed,
+        Formulation::Sparse,
+    ];
+
+    /// Its name on the command line and in `kpis.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Formulation::Simplex => "simplex",
+            Formulation::Condensed => "condensed",
+            Formulation::Sparse => "sparse",
+        }
+    }
+}
+
+/// The optimizer of a formulation: the zone simplex or Clarabel.
+pub fn optimizer(
+    model: LpModel,
+    settings: LpSettings,
+) -> Result<Box<dyn Optimizer>, OptimizerError> {
+    Ok(match settings.formulation {
+        Formulation::Simplex => Box::new(crate::zones::ZoneSimplex::new(model, settings)?),
+        Formulation::Condensed | Formulation::Sparse => Box::new(LinearMpc::new(model, settings)?),
+    })
 }
 
 /// Settings of the LP, with the paper's defaults.
@@ -110,7 +143,7 @@ impl Default for LpSettings {
             step: 3600.0,
             u_max: 2000.0,
             weight: 10.0,
-            formulation: Formulation::Condensed,
+            formulation: Formulation::default(),
         }
     }
 }
@@ -157,7 +190,8 @@ impl LpModel {
     }
 }
 
-/// The paper's equation 3, solved by Clarabel with its structure kept between steps.
+/// The paper's equation 3, solved by Clarabel with its structure kept
+/// between steps (the `Condensed` and `Sparse` formulations).
 pub struct LinearMpc {
     model: LpModel,
     settings: LpSettings,
@@ -229,7 +263,7 @@ impl LinearMpc {
             nu: self.model.bu.ncols(),
             ny: self.model.c.nrows(),
             m: self.model.checkpoints.len(),
-            states: matches!(self.settings.formulation, Formulation::Sparse),
+            states: self.settings.formulation == Formulation::Sparse,
         }
     }
 
@@ -544,7 +578,7 @@ mod tests {
 
     /// One room, T+ = 0.5 T + 0.5 Ta + 0.001 K/W u over one-hour steps, from
     /// 20 degC with Ta = 0 and 20 degC wanted at both steps.
-    fn room(u_max: f64, formulation: Formulation) -> LinearMpc {
+    fn room(u_max: f64, formulation: Formulation) -> Box<dyn Optimizer> {
         let m = |v: f64| DMatrix::from_element(1, 1, v);
         let model = LpModel::sampled(m(0.5), m(0.001), m(0.5), m(1.0));
         let settings = LpSettings {
@@ -554,10 +588,10 @@ mod tests {
             weight: 100.0,
             ..LpSettings::default()
         };
-        LinearMpc::new(model, settings).unwrap()
+        optimizer(model, settings).unwrap()
     }
 
-    fn solve(lp: &mut LinearMpc, price: [f64; 2]) -> Plan {
+    fn solve(lp: &mut Box<dyn Optimizer>, price: [f64; 2]) -> Plan {
         let x0 = DVector::from_element(1, 20.0);
         let d = DMatrix::zeros(1, 2);
         let low = DMatrix::from_element(1, 2, 20.0);
@@ -576,7 +610,7 @@ mod tests {
     // A watt at step 0 lifts T2 by half what a watt at step 1 does.
     #[test]
     fn flat_price_heats_just_in_time() {
-        for f in [Formulation::Condensed, Formulation::Sparse] {
+        for f in Formulation::ALL {
             let p = solve(&mut room(20_000.0, f), [1.0, 1.0]);
             assert_relative_eq!(p.u[(0, 0)], 10_000.0, max_relative = 1e-6);
             assert_relative_eq!(p.u[(0, 1)], 10_000.0, max_relative = 1e-6);
@@ -589,7 +623,7 @@ mod tests {
     // u0 goes to its bound 12 kW (T1 = 22) and u1 = (20 - 11) / 0.001 = 9 kW.
     #[test]
     fn a_dear_second_step_preheats_up_to_the_bound() {
-        for f in [Formulation::Condensed, Formulation::Sparse] {
+        for f in Formulation::ALL {
             let p = solve(&mut room(12_000.0, f), [1.0, 3.0]);
             assert_relative_eq!(p.u[(0, 0)], 12_000.0, max_relative = 1e-6);
             assert_relative_eq!(p.u[(0, 1)], 9_000.0, max_relative = 1e-6);
@@ -601,7 +635,7 @@ mod tests {
     // weight makes full heat cheaper than any discomfort.
     #[test]
     fn out_of_reach_comfort_uses_the_slack() {
-        for f in [Formulation::Condensed, Formulation::Sparse] {
+        for f in Formulation::ALL {
             let mut lp = room(9_000.0, f);
             let p = solve(&mut lp, [1.0, 1.0]);
             assert_relative_eq!(p.u[(0, 0)], 9_000.0, max_relative = 1e-6);
@@ -619,7 +653,7 @@ mod tests {
     #[test]
     fn comfort_holds_at_the_checkpoints_inside_a_step() {
         let m = |v: f64| DMatrix::from_element(1, 1, v);
-        for f in [Formulation::Condensed, Formulation::Sparse] {
+        for f in Formulation::ALL {
             let mut model = LpModel::sampled(m(0.25), m(0.0015), m(0.0), m(1.0));
             let settings = LpSettings {
                 horizon: 2,
@@ -641,7 +675,7 @@ mod tests {
                 high: &high,
                 price: &price,
             };
-            let end_only = LinearMpc::new(model.clone(), settings.clone())
+            let end_only = optimizer(model.clone(), settings.clone())
                 .unwrap()
                 .plan(&h)
                 .unwrap();
@@ -664,7 +698,7 @@ mod tests {
                 high: &high,
                 ..h
             };
-            let both = LinearMpc::new(model, settings).unwrap().plan(&h).unwrap();
+            let both = optimizer(model, settings).unwrap().plan(&h).unwrap();
             assert_relative_eq!(both.u[(0, 0)], 15_000.0, max_relative = 1e-6);
             // Step 1 from T1 = 2.5 + 22.5 = 25, above the bound: now the end
             // binds, (20 - 6.25) / 0.0015 (the half needs only 7.5 kW).
