@@ -9,7 +9,8 @@
 //!
 //! Only P changes between steps, so the propagation is split once:
 //! `P_k = A^k P A'^k + S_k`, `S_k = sum_{i<k} A^i Q A'^i`; a step then costs
-//! `C A^k P` per k, not two products of full matrices.
+//! one quadratic form per output and k over the nonzeros of `C A^k`'s row
+//! (a zone's own states in a decoupled aggregate), not products of full matrices.
 
 use nalgebra::DMatrix;
 
@@ -33,8 +34,9 @@ impl Default for Margin {
 pub struct ChanceConstraint {
     pub probability: f64,
     z: f64,
-    /// `C A^k`, k = 1..=n.
-    ca: Vec<DMatrix<f64>>,
+    /// The nonzeros of each row of `C A^k`, k = 1..=n (index k ny + o):
+    /// a decoupled zone's margin then costs its own few states only.
+    ca: Vec<(Vec<usize>, Vec<f64>)>,
     /// `diag(C S_k C')` per output (rows), k = 1..=n (columns).
     noise: DMatrix<f64>,
 }
@@ -60,7 +62,7 @@ impl ChanceConstraint {
         n: usize,
     ) -> Self {
         let ny = c.nrows();
-        let (mut ca, mut noise) = (Vec::with_capacity(n), DMatrix::zeros(ny, n));
+        let (mut ca, mut noise) = (Vec::with_capacity(n * ny), DMatrix::zeros(ny, n));
         let (mut cak, mut s) = (c.clone(), DMatrix::zeros(a.nrows(), a.nrows()));
         for k in 0..n {
             s = a * &s * a.transpose() + q;
@@ -69,7 +71,11 @@ impl ChanceConstraint {
             for o in 0..ny {
                 noise[(o, k)] = cs.row(o).dot(&c.row(o));
             }
-            ca.push(cak.clone());
+            for o in 0..ny {
+                let row = cak.row(o);
+                let nz: Vec<usize> = (0..row.len()).filter(|&j| row[j] != 0.0).collect();
+                ca.push((nz.clone(), nz.iter().map(|&j| row[j]).collect()));
+            }
         }
         Self {
             probability,
@@ -81,11 +87,16 @@ impl ChanceConstraint {
 
     /// `z_alpha sigma` for `y_1 .. y_n` (at most the horizon it was made for).
     pub fn margins(&self, p: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
-        let mut out = DMatrix::zeros(self.noise.nrows(), n);
-        for (k, cak) in self.ca.iter().enumerate().take(n) {
-            let cp = cak * p;
-            for o in 0..out.nrows() {
-                let var = cp.row(o).dot(&cak.row(o)) + self.noise[(o, k)];
+        let ny = self.noise.nrows();
+        let mut out = DMatrix::zeros(ny, n);
+        for k in 0..n.min(self.noise.ncols()) {
+            for o in 0..ny {
+                let (index, value) = &self.ca[k * ny + o];
+                let mut var = self.noise[(o, k)];
+                for (&i, vi) in index.iter().zip(value) {
+                    let pv: f64 = index.iter().zip(value).map(|(&j, vj)| p[(i, j)] * vj).sum();
+                    var += vi * pv;
+                }
                 out[(o, k)] = self.z * var.max(0.0).sqrt();
             }
         }

@@ -405,7 +405,7 @@ impl Controller for Mpc {
 
     fn measure(&mut self, _t: f64, measured: &[f64]) {
         let y = self.outputs(measured);
-        self.observer.observe(&y, self.previous.as_ref());
+        self.observer.assimilate(&y, self.previous.as_ref());
     }
 }
 
