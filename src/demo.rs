@@ -102,8 +102,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
     if args.quick {
         d.start = 7.0 * 86_400.0;
         d.days = 14.0;
-        d.step = 1800.0;
-        d.horizon = 48;
+        d.mpc.step = 1800.0;
+        d.mpc.horizon = 48;
     }
     let deployed = crate::deploy_staged(d)?;
     let m = validate::read_model(&model)?;

@@ -10,19 +10,17 @@ use std::time::Instant;
 
 use crate::plant::PlantKind;
 use anyhow::{anyhow, bail, Context, Result};
-use identify::kalman::KalmanFilter;
 use mpc::comfort::ComfortSchedule;
-use mpc::controllers::mpc::{Blocks, Mpc, Names, Wiring};
+use mpc::controllers::from_model::Identified;
+use mpc::controllers::mpc::{Mpc, Wiring};
 use mpc::controllers::thermostat::Thermostat;
 use mpc::kpi::{KpiCalculator, Kpis};
-use mpc::margin::{ChanceConstraint, Margin};
-use mpc::observer::KalmanObserver;
-use mpc::optimizer::{Checkpoint, Formulation, LpModel, LpSettings};
+use mpc::optimizer::Formulation;
 use mpc::plant::Plant;
 use mpc::predictor::{PerfectForecast, Predictor, Tabulated};
 use mpc::price::Price;
+use mpc::settings::MpcSettings;
 use mpc::simulation::{Outcome, Record, Simulation, SimulationSettings, Stop};
-use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
 use crate::modelfile::{write_atomic, Aggregate};
@@ -38,28 +36,13 @@ pub struct DeployArgs {
     /// Seconds after 1 January 00:00 of the weather year.
     pub start: f64,
     pub days: f64,
-    pub step: f64,
-    pub horizon: usize,
-    /// Comfort checkpoints per step (1: at the samples only).
-    pub checkpoints: usize,
     pub comfort: Option<PathBuf>,
     pub price: PriceSpec,
     pub forecast: String,
     pub baseline: bool,
-    pub formulation: Formulation,
-    pub weight: f64,
-    pub u_max: f64,
-    /// Initial state variance of the observer, K^2.
-    pub p0: f64,
-    /// Process noise added to every observer state, K per step (standard deviation).
-    pub observer_noise: f64,
-    /// How far inside the comfort bounds the MPC aims, K (None: chance constraints).
-    pub margin: Option<f64>,
-    /// The probability each comfort bound is to hold under the observer's
-    /// uncertainty (chance constraints), in (0.5, 1).
-    pub comfort_probability: f64,
-    /// Time between the readings the observer assimilates, s (a divisor of the step).
-    pub observe_every: f64,
+    /// The controller's settings; its comfort and price are read from
+    /// `comfort` and `price` above when the run starts.
+    pub mpc: MpcSettings,
     pub noise: f64,
     pub seed: u64,
     pub out: PathBuf,
@@ -84,26 +67,18 @@ struct KpiFile {
     settings: SettingsEcho,
 }
 
+/// The run's settings as `kpis.json` echoes them: the controller's own
+/// ([`MpcSettings`]) with the run's around them.
 #[derive(Serialize)]
 pub struct SettingsEcho {
     pub model: String,
     pub start: f64,
     pub days: f64,
-    pub step: f64,
-    pub horizon: usize,
-    pub checkpoints: usize,
-    pub u_max: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub margin: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub comfort_probability: Option<f64>,
-    pub observe_every: f64,
+    #[serde(flatten)]
+    pub mpc: MpcSettings,
     pub price: String,
-    pub observer_noise: f64,
-    pub weight: f64,
     pub noise: f64,
     pub seed: u64,
-    pub formulation: Formulation,
     pub forecast: String,
 }
 
@@ -137,7 +112,7 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
     let mut sim = setup.mpc_simulation(&args)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
-    let steps = (args.days * 86_400.0 / args.step).round() as usize;
+    let steps = (args.days * 86_400.0 / args.mpc.step).round() as usize;
     let bar = crate::progress::bar(steps, "MPC", args.quiet);
     let outcome = sim.run(&mut || bar.inc(1));
     bar.finish_and_clear();
@@ -214,28 +189,28 @@ pub const MEMORY_LIMIT: f64 = 4.0 * (1u64 << 30) as f64;
 /// costed as the solver holds it (about six copies of its nonzeros: matrix,
 /// KKT system and factor), the record as one row of numbers per step.
 fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
-    let rows = (args.horizon * args.checkpoints) as f64;
-    let nonzeros = match args.formulation {
+    let rows = (args.mpc.horizon * args.mpc.checkpoints) as f64;
+    let nonzeros = match args.mpc.formulation {
         // Every input's effect on every checkpoint of the horizon before it.
-        Formulation::Condensed => rows * args.horizon as f64 * m as f64,
+        Formulation::Condensed => rows * args.mpc.horizon as f64 * m as f64,
         Formulation::Sparse => rows * (n * n + n * m + p * n + m) as f64,
         // The dense tableau of the largest block, at worst the whole model:
         // a row per output and checkpoint (two with several), a column per
         // heat, slack and row, 8 bytes each (1/12 of the 96 bytes above).
         Formulation::Simplex => {
             let rows = 2.0 * rows * p as f64;
-            let columns = rows + (args.horizon * (m + 2 * p)) as f64;
+            let columns = rows + (args.mpc.horizon * (m + 2 * p)) as f64;
             rows * columns / 12.0
         }
     };
     let lp = 6.0 * 16.0 * nonzeros;
-    let steps = args.days * 86_400.0 / args.step;
+    let steps = args.days * 86_400.0 / args.mpc.step;
     let record = 8.0 * steps * (3 * n + 2 * m + 8) as f64;
     let gib = |b: f64| b / (1u64 << 30) as f64;
     if lp > MEMORY_LIMIT {
         bail!(
             "--horizon {}: the LP would need about {:.1} GiB, more than the {:.0} GiB limit; shorten the horizon (or --checkpoints)",
-            args.horizon,
+            args.mpc.horizon,
             gib(lp),
             gib(MEMORY_LIMIT)
         );
@@ -244,7 +219,7 @@ fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
         bail!(
             "--days {} at --step {} s: the record would need about {:.1} GiB, more than the {:.0} GiB limit; run fewer days or a longer step",
             args.days,
-            args.step,
+            args.mpc.step,
             gib(record),
             gib(MEMORY_LIMIT)
         );
@@ -276,17 +251,17 @@ struct Setup {
 
 impl Setup {
     fn new(args: &DeployArgs) -> Result<Self> {
-        if !(args.step > 0.0
+        if !(args.mpc.step > 0.0
             && args.days > 0.0
-            && args.horizon > 0
-            && args.checkpoints > 0
-            && args.u_max >= 0.0
-            && args.weight > 0.0
-            && args.p0 > 0.0)
+            && args.mpc.horizon > 0
+            && args.mpc.checkpoints > 0
+            && args.mpc.u_max >= 0.0
+            && args.mpc.weight > 0.0
+            && args.mpc.p0 > 0.0)
         {
             bail!("--step, --days, --horizon, --weight and --p0 must be positive, --u-max not negative");
         }
-        check_readings(args.observe_every, args.step)?;
+        check_readings(args.mpc.observe_every, args.mpc.step)?;
         check_report_week(args)?;
         let model = crate::validate::read_model(&args.model)?;
         let name = args.model.display();
@@ -328,9 +303,9 @@ impl Setup {
         if ss.d.iter().any(|v| *v != 0.0) {
             bail!("{name}: the aggregate has a direct feedthrough (D != 0); the MPC needs a strictly proper model");
         }
-        let end = args.start + args.days * 86_400.0 + args.horizon as f64 * args.step;
+        let end = args.start + args.days * 86_400.0 + args.mpc.horizon as f64 * args.mpc.step;
         if let PriceSpec::File(path) = &args.price {
-            price_covers(path, &self.price, args.start, end - args.step)?;
+            price_covers(path, &self.price, args.start, end - args.mpc.step)?;
         }
         self.predictor().covers(args.start, end).map_err(|e| {
             let source = match &args.forecast[..] {
@@ -371,7 +346,7 @@ impl Setup {
 
     /// The baseline's controller, which also warms the plant up.
     fn thermostat(&self, args: &DeployArgs) -> Thermostat {
-        Thermostat::new(self.comfort.clone(), self.zones.len(), args.u_max)
+        Thermostat::new(self.comfort.clone(), self.zones.len(), args.mpc.u_max)
     }
 
     /// The plant after the day of warm-up under the thermostat, at `start`.
@@ -403,8 +378,8 @@ impl Setup {
             step,
             substep: 60.0_f64.min(step),
             noise: args.noise,
-            reading: if step == args.step {
-                args.observe_every
+            reading: if step == args.mpc.step {
+                args.mpc.observe_every
             } else {
                 step
             },
@@ -418,8 +393,8 @@ impl Setup {
         Ok(Simulation::new(
             plant,
             controller,
-            self.settings(args, args.step),
-            self.kpis(args.step),
+            self.settings(args, args.mpc.step),
+            self.kpis(args.mpc.step),
         ))
     }
 
@@ -441,83 +416,24 @@ impl Setup {
 
     fn controller(&self, args: &DeployArgs, plant: &dyn Plant) -> Result<Mpc> {
         let agg = &self.aggregate;
-        let ss = &agg.state_space;
-        let wiring = Wiring::new(&ss.inputs, &ss.outputs, plant.inputs(), plant.outputs())
-            .map_err(|e| anyhow!(e))?;
-        let (discrete, qd) = ss.c2d_with_noise(&agg.process_covariance, args.step);
-        let (bu, bd) = wiring.split(&discrete.b);
-        let mut model = LpModel::sampled(discrete.a.clone(), bu, bd, discrete.c.clone());
-        model.checkpoints = (1..=args.checkpoints)
-            .map(|j| {
-                let fraction = j as f64 / args.checkpoints as f64;
-                let part = ss.c2d(args.step * fraction);
-                let (bu, bd) = wiring.split(&part.b);
-                Checkpoint {
-                    fraction,
-                    a: part.a,
-                    bu,
-                    bd,
-                }
-            })
-            .collect();
-        let lp = mpc::optimizer::optimizer(
+        let model = Identified {
+            state_space: &agg.state_space,
+            process_covariance: &agg.process_covariance,
+            measurement_covariance: &agg.measurement_covariance,
+        };
+        let settings = MpcSettings {
+            comfort: self.comfort.clone(),
+            price: self.price.clone(),
+            initial_state: INITIAL_STATE,
+            ..args.mpc.clone()
+        };
+        Ok(Mpc::from_model(
             model,
-            LpSettings {
-                horizon: args.horizon,
-                step: args.step,
-                u_max: args.u_max,
-                weight: args.weight,
-                formulation: args.formulation,
-            },
-        )?;
-        let n = ss.n_states();
-        // Identification may drive a state's process noise to zero, and a
-        // filter that trusts its model fully stops listening to the sensor.
-        let qd = qd + DMatrix::identity(n, n) * args.observer_noise.powi(2);
-        let margin = match args.margin {
-            Some(m) => Margin::Fixed(m),
-            None => Margin::Chance(ChanceConstraint::new(
-                args.comfort_probability,
-                &discrete.a,
-                &discrete.c,
-                &qd,
-                args.horizon,
-            )),
-        };
-        // The observer runs at the readings' interval, with the same process
-        // noise per control step.
-        let (fine, q_fine) = ss.c2d_with_noise(&agg.process_covariance, args.observe_every);
-        let q_fine = q_fine
-            + DMatrix::identity(n, n)
-                * (args.observer_noise.powi(2) * args.observe_every / args.step);
-        let filter = KalmanFilter::new(
-            fine,
-            q_fine,
-            agg.measurement_covariance.clone(),
-            DVector::from_element(n, INITIAL_STATE),
-            DMatrix::identity(n, n) * args.p0,
-        );
-        let names = Names {
-            states: ss.states.clone(),
-            outputs: ss.outputs.clone(),
-        };
-        let mut mpc = Mpc::new(
-            Blocks {
-                predictor: self.predictor(),
-                observer: Box::new(KalmanObserver::new(filter)),
-                optimizer: lp,
-            },
-            wiring,
-            names,
-            ss.inputs.len(),
-            self.comfort.clone(),
-            self.price.clone(),
-            args.step,
-            args.horizon,
-            args.u_max,
-        );
-        mpc.margin = margin;
-        Ok(mpc)
+            plant.inputs(),
+            plant.outputs(),
+            self.predictor(),
+            settings,
+        )?)
     }
 
     fn echo(&self, args: &DeployArgs) -> SettingsEcho {
@@ -525,19 +441,10 @@ impl Setup {
             model: args.model.display().to_string(),
             start: args.start,
             days: args.days,
-            step: args.step,
-            horizon: args.horizon,
-            checkpoints: args.checkpoints,
-            u_max: args.u_max,
-            margin: args.margin,
-            comfort_probability: args.margin.is_none().then_some(args.comfort_probability),
-            observe_every: args.observe_every,
+            mpc: args.mpc.clone(),
             price: args.price.to_string(),
-            observer_noise: args.observer_noise,
-            weight: args.weight,
             noise: args.noise,
             seed: args.seed,
-            formulation: args.formulation,
             forecast: args.forecast.clone(),
         }
     }

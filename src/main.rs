@@ -28,6 +28,7 @@ use std::process::ExitCode;
 use anyhow::{anyhow, Result};
 use clap::{Args, CommandFactory, Parser, Subcommand};
 use identify::Settings;
+use mpc::settings::MpcSettings;
 
 use crate::table::ReadOptions;
 
@@ -135,7 +136,7 @@ struct DemoCli {
 }
 
 /// `Parser` as well as `Args`: the demo parses its deploy-mpc run from
-/// these same attributes, so the defaults have one source.
+/// these same attributes; the controller's defaults are [`MpcSettings`]'s.
 #[derive(Parser)]
 #[command(name = "deploy-mpc")]
 struct DeployCli {
@@ -160,18 +161,18 @@ struct DeployCli {
     #[arg(long, default_value_t = 121.0, value_parser = args::positive)]
     days: f64,
     /// Control step, s.
-    #[arg(long, default_value_t = 3600.0, value_parser = args::positive)]
+    #[arg(long, default_value_t = MpcSettings::default().step, value_parser = args::positive)]
     step: f64,
     /// Steps in the horizon.
-    #[arg(long, default_value_t = 24, value_parser = args::count())]
+    #[arg(long, default_value_t = MpcSettings::default().horizon, value_parser = args::count())]
     horizon: usize,
     /// Comfort checkpoints per step: the bounds hold every step/N inside it, not only at its end (1: the paper's).
-    #[arg(long, default_value_t = 1, value_parser = args::count())]
+    #[arg(long, default_value_t = MpcSettings::default().checkpoints, value_parser = args::count())]
     checkpoints: usize,
     /// Comfort schedule (TOML; default: 21-24 degC weekdays 7-22 h, 20-25 weekends 9-23 h, 17-26 at night).
     #[arg(long, value_name = "FILE")]
     comfort: Option<PathBuf>,
-    /// Price of heat: BOPTEST's `constant` or `dynamic` (day/night) scenario, EUR/kWh, or a CSV file (time, price per kWh); default 1 per kWh.
+    /// Price of heat: BOPTEST's `constant`, `dynamic` (day/night) or `highly_dynamic` (hourly, day-ahead-like) scenario, EUR/kWh, or a CSV file (time, price per kWh); default 1 per kWh.
     #[arg(long, value_name = "SCENARIO|FILE", value_parser = parse_price)]
     price: Option<deploy::PriceSpec>,
     /// Weather forecast: `perfect` (the plant's weather file) or `csv:FILE` (time, Ta, Isol).
@@ -184,25 +185,25 @@ struct DeployCli {
     #[arg(long, default_value = "simplex", value_parser = args::formulation)]
     formulation: mpc::optimizer::Formulation,
     /// Weight of a kelvin hour of discomfort, in price units.
-    #[arg(long, default_value_t = mpc::optimizer::LpSettings::default().weight, value_parser = args::positive)]
+    #[arg(long, default_value_t = MpcSettings::default().weight, value_parser = args::positive)]
     weight: f64,
     /// Heat per zone at most, W.
-    #[arg(long, default_value_t = 2000.0, value_parser = args::non_negative)]
+    #[arg(long, default_value_t = MpcSettings::default().u_max, value_parser = args::non_negative)]
     u_max: f64,
     /// Initial variance of every observer state, K^2.
-    #[arg(long, default_value_t = 4.0, value_parser = args::positive)]
+    #[arg(long, default_value_t = MpcSettings::default().p0, value_parser = args::positive)]
     p0: f64,
     /// Process noise added to every observer state, K per step (standard deviation).
-    #[arg(long, default_value_t = 0.1, value_parser = args::non_negative)]
+    #[arg(long, default_value_t = MpcSettings::default().observer_noise, value_parser = args::non_negative)]
     observer_noise: f64,
     /// The probability each comfort bound holds under the observer's uncertainty (chance constraints), in (0.5, 1).
-    #[arg(long, default_value_t = 0.9, value_parser = parse_probability)]
+    #[arg(long, default_value_t = MpcSettings::default().comfort_probability, value_parser = parse_probability)]
     comfort_probability: f64,
     /// A fixed distance inside the comfort bounds instead of chance constraints, K.
     #[arg(long, conflicts_with = "comfort_probability", value_parser = args::non_negative)]
     margin: Option<f64>,
     /// The observer assimilates a reading every S seconds (the sensors' minute; the step: once per step, the paper's).
-    #[arg(long, value_name = "S", default_value_t = 60.0, value_parser = args::positive)]
+    #[arg(long, value_name = "S", default_value_t = MpcSettings::default().observe_every, value_parser = args::positive)]
     observe_every: f64,
     /// Measurement noise on every zone temperature, degC.
     #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
@@ -283,7 +284,7 @@ struct ExciteCli {
     #[arg(long, default_value_t = 31.0, value_parser = args::positive)]
     days: f64,
     /// Seconds between samples.
-    #[arg(long, default_value_t = 3600.0, value_parser = args::positive)]
+    #[arg(long, default_value_t = MpcSettings::default().step, value_parser = args::positive)]
     step: f64,
     /// Seed of the measurement noise.
     #[arg(long, default_value_t = 0)]
@@ -795,6 +796,21 @@ fn fit(f: FitCli, quiet: bool) -> Result<()> {
 
 /// What `deploy-mpc`'s command line asks for, checked.
 fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
+    // Comfort and price are read from their files when the run starts.
+    let mpc = mpc::settings::MpcSettings {
+        step: d.step,
+        horizon: d.horizon,
+        checkpoints: d.checkpoints,
+        u_max: d.u_max,
+        weight: d.weight,
+        formulation: d.formulation,
+        margin: d.margin,
+        comfort_probability: d.comfort_probability,
+        observe_every: d.observe_every,
+        observer_noise: d.observer_noise,
+        p0: d.p0,
+        ..Default::default()
+    };
     Ok(deploy::DeployArgs {
         model: d.model,
         plant: d.plant,
@@ -803,21 +819,11 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         weather: d.weather,
         start: d.start,
         days: d.days,
-        step: d.step,
-        horizon: d.horizon,
-        checkpoints: d.checkpoints,
         comfort: d.comfort,
         price: d.price.unwrap_or(deploy::PriceSpec::Unit),
         forecast: d.forecast,
         baseline: d.baseline,
-        formulation: d.formulation,
-        weight: d.weight,
-        u_max: d.u_max,
-        p0: d.p0,
-        observer_noise: d.observer_noise,
-        margin: d.margin,
-        comfort_probability: d.comfort_probability,
-        observe_every: d.observe_every,
+        mpc,
         noise: d.noise,
         seed: d.seed,
         out: d.out,

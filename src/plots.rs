@@ -106,9 +106,19 @@ pub fn decimate(x: &[f64], y: &[f64], limit: usize) -> Vec<(f64, f64)> {
     points
         .chunks(size)
         .flat_map(|run| {
-            let lo = run.iter().copied().fold(run[0], |a, b| if b.1 < a.1 { b } else { a });
-            let hi = run.iter().copied().fold(run[0], |a, b| if b.1 > a.1 { b } else { a });
-            if lo.0 <= hi.0 { [lo, hi] } else { [hi, lo] }
+            let lo = run
+                .iter()
+                .copied()
+                .fold(run[0], |a, b| if b.1 < a.1 { b } else { a });
+            let hi = run
+                .iter()
+                .copied()
+                .fold(run[0], |a, b| if b.1 > a.1 { b } else { a });
+            if lo.0 <= hi.0 {
+                [lo, hi]
+            } else {
+                [hi, lo]
+            }
         })
         .collect()
 }
@@ -378,7 +388,15 @@ pub fn time_panels(path: &Path, clock: &Clock, time: &[f64], panels: &[Panel]) -
         let areas = root.split_evenly((panels.len().max(1), 1));
         for (area, panel) in areas.iter().zip(panels) {
             let (lo, hi) = panel_range(panel)?;
-            draw_panel(area, clock, &days, panel, (lo, hi), 18, panel.lines.len() <= 14)?;
+            draw_panel(
+                area,
+                clock,
+                &days,
+                panel,
+                (lo, hi),
+                18,
+                panel.lines.len() <= 14,
+            )?;
         }
         Ok(())
     })
@@ -410,7 +428,10 @@ pub(crate) fn draw_panel(
     font: u32,
     legend: bool,
 ) -> Result<()> {
-    let week = days.last().zip(days.first()).is_some_and(|(b, a)| b - a <= 8.0);
+    let week = days
+        .last()
+        .zip(days.first())
+        .is_some_and(|(b, a)| b - a <= 8.0);
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", font))
         .margin(8)
@@ -421,9 +442,19 @@ pub(crate) fn draw_panel(
     let few = area.dim_in_pixel().0 < 500;
     chart
         .configure_mesh()
-        .x_labels(if few { 4 } else if week { 8 } else { 10 })
+        .x_labels(if few {
+            4
+        } else if week {
+            8
+        } else {
+            10
+        })
         .x_label_formatter(&|d| clock.tick(*d))
-        .x_desc(if few { String::new() } else { clock.axis_label() })
+        .x_desc(if few {
+            String::new()
+        } else {
+            clock.axis_label()
+        })
         .y_desc(panel.y_desc)
         .draw()
         .map_err(plot_error)?;
@@ -478,6 +509,9 @@ mod tests {
         assert!(d.contains(&(1234.0, 5.0)) && d.contains(&(8000.0, -3.0)));
         assert!(d.windows(2).all(|w| w[0].0 < w[1].0));
         // Few points pass untouched, the missing ones dropped.
-        assert_eq!(decimate(&[0.0, 1.0], &[1.0, f64::NAN], 100), vec![(0.0, 1.0)]);
+        assert_eq!(
+            decimate(&[0.0, 1.0], &[1.0, f64::NAN], 100),
+            vec![(0.0, 1.0)]
+        );
     }
 }

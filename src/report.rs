@@ -97,7 +97,11 @@ impl Html {
         let command: Vec<String> = std::env::args().collect();
         let (head, script) = if self.charts {
             (
-                format!("<style>{}</style><style>{}</style>", chart::UPLOT_CSS, chart::STYLE),
+                format!(
+                    "<style>{}</style><style>{}</style>",
+                    chart::UPLOT_CSS,
+                    chart::STYLE
+                ),
                 format!(
                     "<script>{}</script>\n<script>{}</script>\n",
                     chart::UPLOT_JS,
@@ -171,7 +175,6 @@ pub fn fit_section(html: &mut Html, model: &ModelFile) {
     }
 }
 
-
 /// Per zone, the chosen structure's parameters with their 95 % confidence
 /// intervals (value +- 1.96 standard errors from the Hessian), and every
 /// structure tried with the numbers the selection compared.
@@ -186,7 +189,14 @@ pub fn fit_details(html: &mut Html, model: &ModelFile) {
             .collect();
         html.paragraph(&format!("{zone}: {} ({} states)", a.structure, a.n_states));
         html.table(
-            &["parameter", "value", "95 % from", "95 % to", "+- [%]", "note"],
+            &[
+                "parameter",
+                "value",
+                "95 % from",
+                "95 % to",
+                "+- [%]",
+                "note",
+            ],
             &rows,
         );
     }
@@ -215,12 +225,27 @@ pub fn fit_details(html: &mut Html, model: &ModelFile) {
                     number(a.bic, 1),
                     number(a.scores.rmse_sim_validation, 3),
                     a.flags.len().to_string(),
-                    if a.structure == z.chosen { "chosen" } else { "" }.into(),
+                    if a.structure == z.chosen {
+                        "chosen"
+                    } else {
+                        ""
+                    }
+                    .into(),
                 ]
             })
             .collect();
         html.table(
-            &["structure", "states", "parameters", "ln L", "AIC", "BIC", "RMSE sim. validation [K]", "flags", ""],
+            &[
+                "structure",
+                "states",
+                "parameters",
+                "ln L",
+                "AIC",
+                "BIC",
+                "RMSE sim. validation [K]",
+                "flags",
+                "",
+            ],
             &rows,
         );
     }

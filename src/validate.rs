@@ -206,11 +206,13 @@ fn shown(
         time,
         series: series
             .iter()
-            .map(|(zone, measured, v)| crate::report::validation::ZoneSeries {
-                zone: zone.clone(),
-                measured: measured.clone(),
-                simulated: v.simulated.clone(),
-            })
+            .map(
+                |(zone, measured, v)| crate::report::validation::ZoneSeries {
+                    zone: zone.clone(),
+                    measured: measured.clone(),
+                    simulated: v.simulated.clone(),
+                },
+            )
             .collect(),
         week,
     })

@@ -138,7 +138,7 @@ fn in_process(case: &TestCase, run: &Value) -> (mpc::kpi::Kpis, Vec<f64>) {
     let end = start + u.len() as f64 * step;
     let price = case
         .prices
-        .price(Scenario::parse(run["scenario"].as_str().unwrap()).unwrap());
+        .price(Scenario::from_name(run["scenario"].as_str().unwrap()).unwrap());
     let mut sim = Simulation::new(
         warm.plant,
         Replay { u, k: 0 },

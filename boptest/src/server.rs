@@ -399,7 +399,7 @@ fn scenario(session: &mut Session, a: &Args) -> Result<Answer, CallError> {
     }
     let price = match text("electricity_price")? {
         None => None,
-        Some(p) => Some(Scenario::parse(&p).ok_or_else(|| {
+        Some(p) => Some(Scenario::from_name(&p).ok_or_else(|| {
             CallError::BadInput(format!(
                 "electricity_price = `{p}`: expected constant, dynamic or highly_dynamic"
             ))

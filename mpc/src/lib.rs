@@ -18,6 +18,7 @@ pub mod plant;
 pub mod plants;
 pub mod predictor;
 pub mod price;
+pub mod settings;
 pub mod simplex;
 pub mod simulation;
 pub mod zones;

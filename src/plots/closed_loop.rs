@@ -149,7 +149,13 @@ pub struct Boxes<'a> {
 
 /// Per zone, a box (25-75 %), its median and whiskers (5-95 %) for each
 /// controller, against a reference line at zero (the bound).
-pub fn boxes(path: &Path, title: &str, y_desc: &str, zones: &[String], groups: &[Boxes]) -> Result<()> {
+pub fn boxes(
+    path: &Path,
+    title: &str,
+    y_desc: &str,
+    zones: &[String],
+    groups: &[Boxes],
+) -> Result<()> {
     svg_sized(path, (1000, 400), |root| {
         let values = groups
             .iter()
@@ -199,7 +205,13 @@ pub fn boxes(path: &Path, title: &str, y_desc: &str, zones: &[String], groups: &
                 Some(vec![
                     PathElement::new(vec![(mid, q[0]), (mid, q[4])], c.stroke_width(1)),
                     PathElement::new(
-                        vec![(x0, q[1]), (x0 + width, q[1]), (x0 + width, q[3]), (x0, q[3]), (x0, q[1])],
+                        vec![
+                            (x0, q[1]),
+                            (x0 + width, q[1]),
+                            (x0 + width, q[3]),
+                            (x0, q[3]),
+                            (x0, q[1]),
+                        ],
                         c.stroke_width(2),
                     ),
                     PathElement::new(vec![(x0, q[2]), (x0 + width, q[2])], c.stroke_width(3)),

@@ -128,12 +128,7 @@ impl Clock {
     /// Date and hour of day: `1 Dec 06:00`.
     pub fn datetime(&self, t: f64) -> String {
         match self.naive(t) {
-            Some(d) => format!(
-                "{} {:02}:{:02}",
-                self.day_month(&d),
-                d.hour(),
-                d.minute()
-            ),
+            Some(d) => format!("{} {:02}:{:02}", self.day_month(&d), d.hour(), d.minute()),
             None => "-".into(),
         }
     }
@@ -204,7 +199,10 @@ mod tests {
     fn weekdays_follow_the_first_weekday_of_the_year() {
         assert_eq!(Clock::typical_year(0.0, 0).date(0.0), "Mon 1 Jan");
         assert_eq!(Clock::typical_year(0.0, 3).date(0.0), "Thu 1 Jan");
-        assert_eq!(Clock::typical_year(0.0, 3).date(4.0 * 86_400.0), "Mon 5 Jan");
+        assert_eq!(
+            Clock::typical_year(0.0, 3).date(4.0 * 86_400.0),
+            "Mon 5 Jan"
+        );
     }
 
     #[test]

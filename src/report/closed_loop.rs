@@ -111,11 +111,7 @@ impl Trace {
     /// last as long as the one before): a thermostat recorded every minute
     /// shown on the MPC's grid.
     pub fn on_grid(&self, times: &[f64]) -> Trace {
-        let ends: Vec<f64> = times
-            .iter()
-            .zip(held(times))
-            .map(|(t, h)| t + h)
-            .collect();
+        let ends: Vec<f64> = times.iter().zip(held(times)).map(|(t, h)| t + h).collect();
         let mean = |v: &[f64]| -> Vec<f64> {
             let mut out = vec![(0.0, 0usize); times.len()];
             let mut k = 0;
@@ -248,7 +244,8 @@ mod tests {
         for i in 0..20 {
             d.start.push(i as f64 * 86_400.0);
             d.heat_kwh.push(0.0);
-            d.discomfort_kh.push(if (9..12).contains(&i) { 5.0 } else { 0.1 });
+            d.discomfort_kh
+                .push(if (9..12).contains(&i) { 5.0 } else { 0.1 });
         }
         // Days 5..12 and 6..13 ... all hold the three bad days; the first wins.
         assert_eq!(worst_week(&d), Some(5.0 * 86_400.0));

@@ -115,14 +115,26 @@ impl ClosedLoop {
                     lines: t_lines,
                     band: Some(self.bounds_band(0..m.time.len())),
                 },
-                single("Ambient temperature", "Ta [degC]", "Ta", &ta, plots::colour(0)),
+                single(
+                    "Ambient temperature",
+                    "Ta [degC]",
+                    "Ta",
+                    &ta,
+                    plots::colour(0),
+                ),
                 Panel {
                     title: "Heat per zone, MPC".into(),
                     y_desc: "Q [kW]",
                     lines: q_lines,
                     band: None,
                 },
-                single("Global horizontal irradiance", "Isol [W/m2]", "Isol", &isol, plots::colour(1)),
+                single(
+                    "Global horizontal irradiance",
+                    "Isol [W/m2]",
+                    "Isol",
+                    &isol,
+                    plots::colour(1),
+                ),
             ],
         )
     }
@@ -249,7 +261,12 @@ impl ClosedLoop {
     fn occupied_figure(&self, out: &Path) -> Result<()> {
         let mut groups = vec![Boxes {
             label: "MPC",
-            quantiles: self.mpc.occupied_margins().iter().map(|v| quantiles(v)).collect(),
+            quantiles: self
+                .mpc
+                .occupied_margins()
+                .iter()
+                .map(|v| quantiles(v))
+                .collect(),
             colour: MPC_COLOUR,
         }];
         if let Some((b, _, _)) = &self.baseline {
@@ -282,13 +299,19 @@ impl ClosedLoop {
     /// living room, or the first zone, observed), whole and one week.
     fn observer_figures(&self, out: &Path) -> Result<()> {
         let time = &self.mpc.time;
-        let three_days = time.partition_point(|t| *t < time[0] + 3.0 * 86_400.0 + 1.0).max(2);
+        let three_days = time
+            .partition_point(|t| *t < time[0] + 3.0 * 86_400.0 + 1.0)
+            .max(2);
         let outputs: Vec<String> = self.zones.iter().map(|z| format!("T_{z}")).collect();
         let gains: Vec<(String, Vec<f64>)> = self
             .states
             .iter()
             .flat_map(|s| outputs.iter().map(move |o| format!("K_{s}_{o}")))
-            .filter_map(|n| self.record.column(&n).map(|v| (n, v[..three_days].to_vec())))
+            .filter_map(|n| {
+                self.record
+                    .column(&n)
+                    .map(|v| (n, v[..three_days].to_vec()))
+            })
             .filter(|(_, v)| v.iter().any(|k| k.abs() > 1e-9))
             .collect();
         plots::time_panels(
@@ -296,7 +319,10 @@ impl ClosedLoop {
             &self.clock,
             &time[..three_days],
             &[Panel {
-                title: format!("Kalman gain elements, first three days ({} nonzero)", gains.len()),
+                title: format!(
+                    "Kalman gain elements, first three days ({} nonzero)",
+                    gains.len()
+                ),
                 y_desc: "K [-]",
                 lines: gains
                     .iter()
@@ -312,7 +338,12 @@ impl ClosedLoop {
         )?;
         let zone = self.observed_zone();
         let col = |s: &str| self.column(&format!("T_{zone}{s}"));
-        let (truth, measured, predicted, updated) = (col(""), col("_measured"), col("_predicted"), col("_updated"));
+        let (truth, measured, predicted, updated) = (
+            col(""),
+            col("_measured"),
+            col("_predicted"),
+            col("_updated"),
+        );
         let sigma = self.column(&format!("sigma_Ti_{zone}"));
         let lower: Vec<f64> = updated.iter().zip(&sigma).map(|(u, s)| u - s).collect();
         let upper: Vec<f64> = updated.iter().zip(&sigma).map(|(u, s)| u + s).collect();
@@ -322,7 +353,11 @@ impl ClosedLoop {
             lines: vec![
                 line("measured", &measured[rows.clone()], RGBColor(170, 170, 170)),
                 line("truth", &truth[rows.clone()], BLACK),
-                line("one-step prediction", &predicted[rows.clone()], plots::colour(1)),
+                line(
+                    "one-step prediction",
+                    &predicted[rows.clone()],
+                    plots::colour(1),
+                ),
                 line("Kalman update", &updated[rows.clone()], plots::colour(0)),
             ],
             band: Some(Band {
@@ -331,10 +366,20 @@ impl ClosedLoop {
                 upper: &upper[rows],
             }),
         };
-        plots::time_panels(&out.join("fig7_observer.svg"), &self.clock, time, &[panel(0..time.len())])?;
+        plots::time_panels(
+            &out.join("fig7_observer.svg"),
+            &self.clock,
+            time,
+            &[panel(0..time.len())],
+        )?;
         let week = self.week_rows();
         if week.len() >= 2 {
-            plots::time_panels(&out.join("fig7_week.svg"), &self.clock, &time[week.clone()], &[panel(week)])?;
+            plots::time_panels(
+                &out.join("fig7_week.svg"),
+                &self.clock,
+                &time[week.clone()],
+                &[panel(week)],
+            )?;
         }
         Ok(())
     }
@@ -381,23 +426,43 @@ impl ClosedLoop {
         for chart in self.daily_charts() {
             html.chart(&chart, &self.clock);
         }
-        html.figure(&dir.join("comfort_energy.svg"), "Comfort against energy: discomfort and heat over the whole run, per controller")?;
-        html.figure(&dir.join("daily_heat.svg"), "Heat per day and controller (for print; the chart above reads per day)")?;
-        html.figure(&dir.join("daily_discomfort.svg"), "Discomfort per day and controller")?;
+        html.figure(
+            &dir.join("comfort_energy.svg"),
+            "Comfort against energy: discomfort and heat over the whole run, per controller",
+        )?;
+        html.figure(
+            &dir.join("daily_heat.svg"),
+            "Heat per day and controller (for print; the chart above reads per day)",
+        )?;
+        html.figure(
+            &dir.join("daily_discomfort.svg"),
+            "Discomfort per day and controller",
+        )?;
         html.figure(&dir.join("occupied_temperatures.svg"), "How far above its lower bound each zone was in the occupied hours: the part of a box below the red line is time below the bound")?;
-        html.heading("Every zone over time: drag to zoom, click a zone in the legend to hide or show it");
+        html.heading(
+            "Every zone over time: drag to zoom, click a zone in the legend to hide or show it",
+        );
         for chart in self.time_charts() {
             html.chart(&chart, &self.clock);
         }
         let week = format!("the week from {}", self.clock.date(self.week));
         html.figure(&dir.join("week_temperatures.svg"), &format!("Zone temperatures over {week} (the MPC's worst, or --report-week), with the comfort bounds shaded"))?;
-        html.figure(&dir.join("week_heat.svg"), &format!("Heat per zone over {week}"))?;
+        html.figure(
+            &dir.join("week_heat.svg"),
+            &format!("Heat per zone over {week}"),
+        )?;
         html.figure(&dir.join("fig5_closed_loop.svg"), "Figure 5, the whole run: zone temperatures with the comfort bounds, ambient temperature, heat per zone and irradiance")?;
-        html.figure(&dir.join("fig6_kalman_gain.svg"), "Figure 6: the Kalman gain elements over the first three days")?;
+        html.figure(
+            &dir.join("fig6_kalman_gain.svg"),
+            "Figure 6: the Kalman gain elements over the first three days",
+        )?;
         html.figure(&dir.join("fig7_week.svg"), &format!("Figure 7 over {week}: truth, measurement, one-step prediction and Kalman update with its +-1 sigma band"))?;
         html.figure(&dir.join("fig7_observer.svg"), "Figure 7, the whole run")?;
         html.heading("Settings");
-        html.table(&["setting", "value"], &super::settings::rows(&self.settings, &self.clock));
+        html.table(
+            &["setting", "value"],
+            &super::settings::rows(&self.settings, &self.clock),
+        );
         Ok(())
     }
 
@@ -419,7 +484,16 @@ impl ClosedLoop {
             })
             .collect();
         html.table(
-            &["controller", "discomfort [K h]", "tdis_tot [K h/zone]", "heat [kWh]", "ener_tot [kWh/m2]", "cost_tot [/m2]", "time_rat", "fallbacks"],
+            &[
+                "controller",
+                "discomfort [K h]",
+                "tdis_tot [K h/zone]",
+                "heat [kWh]",
+                "ener_tot [kWh/m2]",
+                "cost_tot [/m2]",
+                "time_rat",
+                "fallbacks",
+            ],
             &rows,
         );
     }
@@ -478,7 +552,12 @@ impl ClosedLoop {
         let below: Vec<Vec<f64>> = m
             .temps
             .iter()
-            .map(|t| t.iter().zip(&m.low).map(|(t, l)| (l - t).max(0.0)).collect())
+            .map(|t| {
+                t.iter()
+                    .zip(&m.low)
+                    .map(|(t, l)| (l - t).max(0.0))
+                    .collect()
+            })
             .collect();
         let mut temps = zones(&m.temps, "MPC", true, false);
         let bound = |label: &str, v: &[f64]| Series {
@@ -503,8 +582,16 @@ impl ClosedLoop {
             dashed: false,
         };
         vec![
-            chart("Below the lower bound per zone, MPC (zero: at or above it)", "K", zones(&below, "", true, false)),
-            chart("Zone temperatures and the comfort bounds (the thermostat's in the legend)", "degC", temps),
+            chart(
+                "Below the lower bound per zone, MPC (zero: at or above it)",
+                "K",
+                zones(&below, "", true, false),
+            ),
+            chart(
+                "Zone temperatures and the comfort bounds (the thermostat's in the legend)",
+                "degC",
+                temps,
+            ),
             chart("Heat per zone (the thermostat's in the legend)", "kW", heat),
             chart("Ambient temperature", "degC", vec![ta]),
         ]

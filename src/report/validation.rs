@@ -61,7 +61,9 @@ pub struct Validation {
 impl Validation {
     fn week_rows(&self) -> std::ops::Range<usize> {
         let a = self.time.partition_point(|t| *t < self.week);
-        let b = self.time.partition_point(|t| *t < self.week + 7.0 * 86_400.0);
+        let b = self
+            .time
+            .partition_point(|t| *t < self.week + 7.0 * 86_400.0);
         a..b
     }
 
@@ -102,7 +104,11 @@ impl Validation {
                 band: None,
             })
             .collect();
-        let columns = if panels.len() > 4 { 3 } else { panels.len().clamp(1, 2) };
+        let columns = if panels.len() > 4 {
+            3
+        } else {
+            panels.len().clamp(1, 2)
+        };
         plots::small_multiples(
             &dir.join("week_simulation.svg"),
             &self.clock,
@@ -125,17 +131,31 @@ impl Validation {
         }
         score_table(html, &self.zones);
         html.figure(&dir.join("rmse.svg"), "Figure 4: RMSE per zone")?;
-        html.heading("Measured and simulated: drag to zoom, click a zone in the legend to hide or show it");
+        html.heading(
+            "Measured and simulated: drag to zoom, click a zone in the legend to hide or show it",
+        );
         html.chart(&self.chart(), &self.clock);
         html.figure(
             &dir.join("week_simulation.svg"),
-            &format!("Measured (black) and simulated (red), the week from {}", self.clock.date(self.week)),
+            &format!(
+                "Measured (black) and simulated (red), the week from {}",
+                self.clock.date(self.week)
+            ),
         )?;
         for zone in self.zones.keys() {
             let stem = file_stem(zone);
-            html.figure(&dir.join(format!("{stem}_simulation.svg")), &format!("{zone}: measured and simulated over the validation window"))?;
-            html.figure(&dir.join(format!("{stem}_acf.svg")), &format!("{zone}: autocorrelation of the one-step residuals"))?;
-            html.figure(&dir.join(format!("{stem}_cpgram.svg")), &format!("{zone}: cumulated periodogram"))?;
+            html.figure(
+                &dir.join(format!("{stem}_simulation.svg")),
+                &format!("{zone}: measured and simulated over the validation window"),
+            )?;
+            html.figure(
+                &dir.join(format!("{stem}_acf.svg")),
+                &format!("{zone}: autocorrelation of the one-step residuals"),
+            )?;
+            html.figure(
+                &dir.join(format!("{stem}_cpgram.svg")),
+                &format!("{zone}: cumulated periodogram"),
+            )?;
         }
         Ok(())
     }
@@ -188,7 +208,16 @@ fn score_table(html: &mut Html, zones: &BTreeMap<String, ZoneReport>) {
         })
         .collect();
     html.table(
-        &["zone", "structure", "sim. train [K]", "sim. validation [K]", "one-step [K]", "Kalman updated [K]", "Ljung-Box p", "nCPBES"],
+        &[
+            "zone",
+            "structure",
+            "sim. train [K]",
+            "sim. validation [K]",
+            "one-step [K]",
+            "Kalman updated [K]",
+            "Ljung-Box p",
+            "nCPBES",
+        ],
         &rows,
     );
 }

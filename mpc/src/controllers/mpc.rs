@@ -144,37 +144,52 @@ struct StepRecord {
     fell_back: bool,
 }
 
-/// The pieces of an [`Mpc`].
-pub struct Blocks {
+/// The pieces of an [`Mpc`] (see [`Mpc::from_model`] for the usual way of
+/// making them from an identified model and [`crate::settings::MpcSettings`]).
+pub struct Parts {
     pub predictor: Box<dyn Predictor>,
     pub observer: Box<dyn Observer>,
     pub optimizer: Box<dyn Optimizer>,
+    pub wiring: Wiring,
+    pub names: Names,
+    /// Inputs of the model (heat and disturbances).
+    pub n_model_inputs: usize,
+    pub comfort: ComfortSchedule,
+    pub price: Price,
+    /// The control step, s.
+    pub step: f64,
+    pub horizon: usize,
+    /// The fallback thermostat's heat per zone, W.
+    pub u_max: f64,
+    pub margin: Margin,
 }
 
 impl Mpc {
-    /// `u_max` is the fallback thermostat's heat per zone, W.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        blocks: Blocks,
-        wiring: Wiring,
-        names: Names,
-        n_model_inputs: usize,
-        comfort: ComfortSchedule,
-        price: Price,
-        step: f64,
-        horizon: usize,
-        u_max: f64,
-    ) -> Self {
-        let fallback = Thermostat::new(comfort.clone(), wiring.controls.len(), u_max);
-        Self {
-            predictor: blocks.predictor,
-            observer: blocks.observer,
-            optimizer: blocks.optimizer,
+    pub fn new(parts: Parts) -> Self {
+        let Parts {
+            predictor,
+            observer,
+            optimizer,
+            wiring,
+            names,
+            n_model_inputs,
             comfort,
             price,
             step,
             horizon,
-            margin: Margin::default(),
+            u_max,
+            margin,
+        } = parts;
+        let fallback = Thermostat::new(comfort.clone(), wiring.controls.len(), u_max);
+        Self {
+            predictor,
+            observer,
+            optimizer,
+            comfort,
+            price,
+            step,
+            horizon,
+            margin,
             wiring,
             names,
             n_model_inputs,
@@ -530,28 +545,27 @@ mod tests {
             },
         )
         .unwrap();
-        Mpc::new(
-            Blocks {
-                predictor: Box::new(Tabulated {
-                    time: vec![0.0, 1e6],
-                    ta: vec![0.0; 2],
-                    isol: vec![0.0; 2],
-                }),
-                observer: Box::new(KalmanObserver::new(filter)),
-                optimizer: Box::new(lp),
-            },
+        Mpc::new(Parts {
+            predictor: Box::new(Tabulated {
+                time: vec![0.0, 1e6],
+                ta: vec![0.0; 2],
+                isol: vec![0.0; 2],
+            }),
+            observer: Box::new(KalmanObserver::new(filter)),
+            optimizer: Box::new(lp),
             wiring,
-            Names {
+            names: Names {
                 states: names(&["Ti_a"]),
                 outputs: names(&["T_a"]),
             },
-            3,
-            ComfortSchedule::default(),
-            Price::default(),
-            3600.0,
-            3,
-            2000.0,
-        )
+            n_model_inputs: 3,
+            comfort: ComfortSchedule::default(),
+            price: Price::default(),
+            step: 3600.0,
+            horizon: 3,
+            u_max: 2000.0,
+            margin: Margin::default(),
+        })
     }
 
     /// The night's 17 degC starts at 22:00, but the hour before it is
@@ -629,24 +643,23 @@ mod tests {
             ta: vec![0.0; 2],
             isol: vec![0.0; 2],
         };
-        let mut mpc = Mpc::new(
-            Blocks {
-                predictor: Box::new(forecast),
-                observer: Box::new(KalmanObserver::new(filter)),
-                optimizer: Box::new(Flaky { calls: 0 }),
-            },
+        let mut mpc = Mpc::new(Parts {
+            predictor: Box::new(forecast),
+            observer: Box::new(KalmanObserver::new(filter)),
+            optimizer: Box::new(Flaky { calls: 0 }),
             wiring,
-            Names {
+            names: Names {
                 states: names(&["Ti_a"]),
                 outputs: names(&["T_a"]),
             },
-            3,
-            ComfortSchedule::default(),
-            Price::default(),
-            3600.0,
-            3,
-            2000.0,
-        );
+            n_model_inputs: 3,
+            comfort: ComfortSchedule::default(),
+            price: Price::default(),
+            step: 3600.0,
+            horizon: 3,
+            u_max: 2000.0,
+            margin: Margin::default(),
+        });
         let eight = 8.0 * 3600.0; // Monday 8:00: the lower bound is 21
         let heat: Vec<f64> = (0..6)
             .map(|k| mpc.control(eight + k as f64 * 3600.0, &[20.0]).unwrap()[0])

@@ -1,0 +1,71 @@
+//! The bench's house: nine zones, 23 states, a plausible RC chain per zone
+//! (five of three states, four of two), with inputs Q_z for every zone,
+//! then Ta and Isol. Shared by the bench and `tests/formulations.rs`.
+
+use identify::statespace::StateSpace;
+use nalgebra::DMatrix;
+
+/// Nine zones: air, mass and (for the first five) envelope, with inputs
+/// Q_z for every zone, then Ta and Isol.
+pub fn house() -> StateSpace {
+    coupled(0.0)
+}
+
+/// The same with a wall of `ua` W/K between the air of each zone and the next
+/// (0: block-diagonal, one block per zone).
+pub fn coupled(ua: f64) -> StateSpace {
+    let sizes = [3, 3, 3, 3, 3, 2, 2, 2, 2];
+    let n: usize = sizes.iter().sum();
+    let (mut a, mut b) = (DMatrix::zeros(n, n), DMatrix::zeros(n, 11));
+    let (mut states, mut outputs) = (vec![], vec![]);
+    let mut i = 0;
+    for (z, &s) in sizes.iter().enumerate() {
+        let f = 1.0 + 0.1 * z as f64;
+        let (ci, cm, ce) = (2e6 * f, 2e7 * f, 1e7 * f);
+        let (rim, rie, rea) = (2e-3, 5e-3 * f, 8e-3);
+        // Air: to mass, to envelope (or straight outside), heat and sun.
+        let rout = if s == 3 { rie } else { rie + rea };
+        a[(i, i)] = -(1.0 / rim + 1.0 / rout) / ci;
+        a[(i, i + 1)] = 1.0 / (rim * ci);
+        a[(i + 1, i)] = 1.0 / (rim * cm);
+        a[(i + 1, i + 1)] = -1.0 / (rim * cm);
+        b[(i, z)] = 1.0 / ci;
+        b[(i, 10)] = 3.0 / ci;
+        if s == 3 {
+            a[(i, i + 2)] = 1.0 / (rie * ci);
+            a[(i + 2, i)] = 1.0 / (rie * ce);
+            a[(i + 2, i + 2)] = -(1.0 / rie + 1.0 / rea) / ce;
+            b[(i + 2, 9)] = 1.0 / (rea * ce);
+        } else {
+            b[(i, 9)] = 1.0 / (rout * ci);
+        }
+        states.extend((0..s).map(|k| format!("x{k}_z{z}")));
+        outputs.push(format!("T_z{z}"));
+        i += s;
+    }
+    let air: Vec<usize> = sizes
+        .iter()
+        .scan(0, |i, &s| {
+            let at = *i;
+            *i += s;
+            Some(at)
+        })
+        .collect();
+    for z in 0..8 {
+        let (p, q) = (air[z], air[z + 1]);
+        let (cp, cq) = (1.0 / b[(p, z)], 1.0 / b[(q, z + 1)]);
+        a[(p, p)] -= ua / cp;
+        a[(p, q)] += ua / cp;
+        a[(q, q)] -= ua / cq;
+        a[(q, p)] += ua / cq;
+    }
+    let mut c = DMatrix::zeros(9, n);
+    let mut i = 0;
+    for (z, &s) in sizes.iter().enumerate() {
+        c[(z, i)] = 1.0;
+        i += s;
+    }
+    let mut inputs: Vec<String> = (0..9).map(|z| format!("Q_z{z}")).collect();
+    inputs.extend(["Ta".into(), "Isol".into()]);
+    StateSpace::new(a, b, c, DMatrix::zeros(9, 11), states, inputs, outputs).unwrap()
+}

@@ -1,0 +1,148 @@
+//! Every formulation solves the bench's LPs alike: the closed loop of the
+//! bench (`benches/controller.rs`: nine zones, 23 states, hourly, 0.3 degC
+//! noise, a reading a minute, chance constraints) runs two days on each
+//! horizon, and at every step the zone simplex, Clarabel condensed and
+//! Clarabel sparse are handed the same LP. Their objectives agree to 1e-6
+//! relative and their first moves to a fraction of a watt; the decoupled
+//! house is split into its nine zones, the coupled one stays whole.
+
+use identify::statespace::StateSpace;
+use mpc::controller::Controller;
+use mpc::controllers::from_model::Identified;
+use mpc::controllers::mpc::Mpc;
+use mpc::optimizer::{Formulation, Horizon, Optimizer, OptimizerError, Plan};
+use mpc::predictor::PerfectForecast;
+use mpc::settings::MpcSettings;
+use mpc::zones::blocks;
+use nalgebra::{DMatrix, DVector};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use weather::Weather;
+
+#[path = "../benches/support/house.rs"]
+mod house;
+
+fn controller(ss: &StateSpace, weather: &Weather, f: Formulation, n: usize) -> Mpc {
+    let nx = ss.n_states();
+    let qc = DMatrix::identity(nx, nx) * 1e-6;
+    let r = DMatrix::identity(9, 9) * 0.09;
+    let model = Identified {
+        state_space: ss,
+        process_covariance: &qc,
+        measurement_covariance: &r,
+    };
+    let settings = MpcSettings::builder()
+        .formulation(f)
+        .horizon(n)
+        .observer_noise(0.0)
+        .build()
+        .unwrap();
+    let forecast = Box::new(PerfectForecast {
+        weather: weather.clone(),
+    });
+    Mpc::from_model(model, &ss.inputs[..9], &ss.outputs, forecast, settings).unwrap()
+}
+
+/// Hands each LP to every formulation and checks that they agree.
+struct Compare {
+    optimizers: Vec<(Formulation, Box<dyn Optimizer>)>,
+    steps: usize,
+}
+
+impl Optimizer for Compare {
+    fn plan(&mut self, h: &Horizon) -> Result<Plan, OptimizerError> {
+        let plans: Vec<(Formulation, Plan)> = self
+            .optimizers
+            .iter_mut()
+            .map(|(f, o)| (*f, o.plan(h).unwrap()))
+            .collect();
+        let (_, reference) = &plans[0];
+        for (f, p) in &plans[1..] {
+            let (a, b) = (reference.objective, p.objective);
+            assert!(
+                (a - b).abs() <= 1e-6 * a.abs().max(b.abs()),
+                "step {}: objective {a} (simplex) against {b} ({f:?})",
+                self.steps
+            );
+            for (i, (x, y)) in reference
+                .u
+                .column(0)
+                .iter()
+                .zip(p.u.column(0).iter())
+                .enumerate()
+            {
+                assert!(
+                    (x - y).abs() <= 0.5,
+                    "step {}: first move of input {i}: {x} W (simplex) against {y} W ({f:?})",
+                    self.steps
+                );
+            }
+        }
+        self.steps += 1;
+        Ok(plans.into_iter().next().unwrap().1)
+    }
+}
+
+fn agree(ss: &StateSpace, n: usize) -> usize {
+    let weather = Weather::read(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../datasets/weather/Uccle.TMY"
+    )))
+    .unwrap();
+    let mut mpc = controller(ss, &weather, Formulation::Simplex, n);
+    let optimizers = Formulation::ALL
+        .into_iter()
+        .map(|f| (f, controller(ss, &weather, f, n).optimizer))
+        .collect();
+    mpc.optimizer = Box::new(Compare {
+        optimizers,
+        steps: 0,
+    });
+    let truth = ss.c2d(60.0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let noise = Normal::new(0.0, 0.3).unwrap();
+    let mut x = DVector::from_element(ss.n_states(), 19.0);
+    let steps = 48;
+    for k in 0..steps {
+        let t = 10.0 * 86_400.0 + k as f64 * 3600.0;
+        let mut read = |x: &DVector<f64>| -> Vec<f64> {
+            (&truth.c * x)
+                .iter()
+                .map(|v| v + noise.sample(&mut rng))
+                .collect()
+        };
+        let y = read(&x);
+        let u = mpc.control(t, &y).unwrap();
+        let w = weather.at(t);
+        let full = DVector::from_vec(u).push(w.dry_bulb).push(w.ghi);
+        for minute in 1..=60 {
+            x = &truth.a * &x + &truth.b * &full;
+            if minute < 60 {
+                mpc.measure(t + 60.0 * minute as f64, &read(&x));
+            }
+        }
+    }
+    assert_eq!(mpc.fallbacks(), 0);
+    steps
+}
+
+#[test]
+fn every_formulation_solves_the_decoupled_bench_alike() {
+    let ss = house::house();
+    let d = ss.c2d(3600.0);
+    let model = mpc::optimizer::LpModel::sampled(
+        d.a.clone(),
+        d.b.columns(0, 9).into_owned(),
+        d.b.columns(9, 2).into_owned(),
+        d.c.clone(),
+    );
+    assert_eq!(blocks(&model).len(), 9, "one LP per zone");
+    for n in [24, 48] {
+        assert_eq!(agree(&ss, n), 48);
+    }
+}
+
+#[test]
+fn every_formulation_solves_the_coupled_bench_alike() {
+    assert_eq!(agree(&house::coupled(50.0), 24), 48);
+}
