@@ -213,7 +213,7 @@ fn bad_input_gets_one_line_before_the_loop() {
     fails_with_code(
         &["deploy-mpc", "model.json", "--price", "hourly"],
         dir,
-        "no price scenario `hourly`: expected constant, dynamic or a CSV file",
+        "no price scenario `hourly`: expected constant, dynamic, highly_dynamic or a CSV file",
         2,
     );
     // A price file that ends before the run and its horizon do.
@@ -299,40 +299,52 @@ fn out_of_reach_comfort_runs_on_the_slack_and_says_so_once() {
 /// BOPTEST's day/night tariff over the same two weeks: the MPC buys its heat
 /// cheaper per kWh than the thermostat does, and keeps comfort better.
 #[test]
-fn the_mpc_shifts_heat_into_cheap_hours_under_the_dynamic_tariff() {
+fn the_mpc_shifts_heat_into_cheap_hours_under_the_dynamic_tariffs() {
     let dir = model();
-    let out = fsid(
-        &[
-            "-q",
-            "deploy-mpc",
-            "model.json",
-            "--start",
-            "01-08",
-            "--days",
-            "14",
-            "--price",
-            "dynamic",
-            "--baseline",
-            "--out",
-            "tariff",
-        ],
-        dir,
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let k = json(&dir.join("tariff/kpis.json"));
-    let (mpc, base) = (&k["mpc"], &k["baseline"]);
-    let f = |v: &serde_json::Value, key: &str| v[key].as_f64().unwrap();
-    let per_kwh = |v: &serde_json::Value| f(v, "cost") / f(v, "energy_kwh");
-    assert!(per_kwh(mpc) < per_kwh(base), "{mpc} {base}");
-    assert!(f(mpc, "tdis_tot") < f(base, "tdis_tot"), "{mpc} {base}");
-    // cost_tot is BOPTEST's: the cost per m2 of floor, between the two tiers' prices times ener_tot.
-    let ratio = f(mpc, "cost_tot") / f(mpc, "ener_tot");
-    assert!((0.2383..=0.2666).contains(&ratio), "{ratio}");
-    assert_eq!(k["settings"]["price"], "dynamic");
+    // Each scenario's cheapest and dearest hour, EUR/kWh.
+    for (scenario, cheapest, dearest) in [
+        ("dynamic", 0.2383, 0.2666),
+        ("highly_dynamic", 0.243, 0.312),
+    ] {
+        let folder = format!("tariff-{scenario}");
+        let out = fsid(
+            &[
+                "-q",
+                "deploy-mpc",
+                "model.json",
+                "--start",
+                "01-08",
+                "--days",
+                "14",
+                "--price",
+                scenario,
+                "--baseline",
+                "--out",
+                &folder,
+            ],
+            dir,
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let k = json(&dir.join(&folder).join("kpis.json"));
+        let (mpc, base) = (&k["mpc"], &k["baseline"]);
+        let f = |v: &serde_json::Value, key: &str| v[key].as_f64().unwrap();
+        let per_kwh = |v: &serde_json::Value| f(v, "cost") / f(v, "energy_kwh");
+        assert!(per_kwh(mpc) < per_kwh(base), "{scenario}: {mpc} {base}");
+        // Without giving up comfort: at most a quarter of the thermostat's discomfort.
+        assert!(
+            f(mpc, "tdis_tot") <= 0.25 * f(base, "tdis_tot"),
+            "{scenario}: {mpc} {base}"
+        );
+        // cost_tot is BOPTEST's: the cost per m2 of floor, between the
+        // cheapest and dearest hour's price times ener_tot.
+        let ratio = f(mpc, "cost_tot") / f(mpc, "ener_tot");
+        assert!((cheapest..=dearest).contains(&ratio), "{scenario}: {ratio}");
+        assert_eq!(k["settings"]["price"], scenario);
+    }
 }
 
 /// The emulator exported as an FMU and driven through the importer as the

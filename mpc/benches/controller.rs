@@ -3,9 +3,11 @@
 //! built by `Mpc::from_model` with `deploy-mpc`'s defaults otherwise. The
 //! loop is closed on the model itself with 0.3 degC noise: the observer
 //! assimilates a reading every minute, the plan keeps chance constraints
-//! at 0.9. Every formulation at N = 24 and 48 on the decoupled house, and
-//! on a coupled one (a 50 W/K wall between neighbouring zones: one block).
-//! Wall time and the thread's CPU time per step (the machine is shared).
+//! at 0.9. Every formulation at N = 24 and 48 on the decoupled house (three
+//! weeks of hours), and on a coupled one (a 50 W/K wall between neighbouring
+//! zones: one block; one week). Wall time and the thread's CPU time per
+//! step (the machine is shared), and the CPU time of the 59 readings
+//! between decisions (the observer alone).
 //! Run: `cargo bench -p mpc --bench controller`.
 
 use std::path::Path;
@@ -58,15 +60,15 @@ fn cpu() -> f64 {
     t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
-/// Median and p90 of wall and CPU ms per step over three weeks of hours.
-fn run(ss: &StateSpace, weather: &Weather, formulation: Formulation, n: usize) -> [f64; 4] {
+/// Median and p90 of wall and CPU ms per step over `steps` hours.
+fn run(ss: &StateSpace, weather: &Weather, f: Formulation, n: usize, steps: usize) -> [f64; 5] {
+    let formulation = f;
     let mut mpc = controller(ss, weather, formulation, n);
     let truth = ss.c2d(60.0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     let noise = Normal::new(0.0, 0.3).unwrap();
     let mut x = DVector::from_element(ss.n_states(), 19.0);
-    let (mut wall, mut busy) = (Vec::new(), Vec::new());
-    let steps = 24 * 21;
+    let (mut wall, mut busy, mut readings) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..steps {
         let t = 10.0 * 86_400.0 + k as f64 * 3600.0;
         let mut read = |x: &DVector<f64>| -> Vec<f64> {
@@ -79,6 +81,7 @@ fn run(ss: &StateSpace, weather: &Weather, formulation: Formulation, n: usize) -
         let (clock, c0) = (Instant::now(), cpu());
         let u = mpc.control(t, &y).unwrap();
         let (mut seconds, mut cpu_s) = (clock.elapsed().as_secs_f64(), cpu() - c0);
+        let mut between = 0.0;
         let w = weather.at(t);
         let full = DVector::from_vec(u).push(w.dry_bulb).push(w.ghi);
         // The minute readings of the hour, the last being the next step's.
@@ -89,33 +92,45 @@ fn run(ss: &StateSpace, weather: &Weather, formulation: Formulation, n: usize) -
                 let (clock, c0) = (Instant::now(), cpu());
                 mpc.measure(t + 60.0 * minute as f64, &y);
                 seconds += clock.elapsed().as_secs_f64();
-                cpu_s += cpu() - c0;
+                between += cpu() - c0;
             }
         }
+        cpu_s += between;
         wall.push(seconds * 1e3);
         busy.push(cpu_s * 1e3);
+        readings.push(between * 1e3);
     }
     assert_eq!(mpc.fallbacks(), 0, "{formulation:?}: no fallback");
     wall.sort_by(f64::total_cmp);
     busy.sort_by(f64::total_cmp);
+    readings.sort_by(f64::total_cmp);
     let at = |v: &[f64], q: usize| v[steps * q / 10];
-    [at(&wall, 5), at(&wall, 9), at(&busy, 5), at(&busy, 9)]
+    [
+        at(&wall, 5),
+        at(&wall, 9),
+        at(&busy, 5),
+        at(&busy, 9),
+        at(&readings, 5),
+    ]
 }
 
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let weather = Weather::read(&root.join("datasets/weather/Uccle.TMY")).unwrap();
+    // Three weeks of hours on the decoupled house, one on the (slower) coupled one.
     let houses = [
-        ("decoupled", house::house()),
-        ("coupled", house::coupled(50.0)),
+        ("decoupled", house::house(), 24 * 21),
+        ("coupled", house::coupled(50.0), 24 * 7),
     ];
-    println!("house      formulation  N   wall median  p90      CPU median  p90  [ms per step]");
-    for (name, ss) in &houses {
+    println!(
+        "house      formulation  N   wall median  p90      CPU median  p90   of which 59 readings [ms per step]"
+    );
+    for (name, ss, steps) in &houses {
         for formulation in Formulation::ALL {
             for n in [24, 48] {
-                let [w50, w90, c50, c90] = run(ss, &weather, formulation, n);
+                let [w50, w90, c50, c90, r50] = run(ss, &weather, formulation, n, *steps);
                 println!(
-                    "{name:<10} {:<12} {n:<3} {w50:>8.3} {w90:>8.3} {c50:>11.3} {c90:>8.3}",
+                    "{name:<10} {:<12} {n:<3} {w50:>8.3} {w90:>8.3} {c50:>11.3} {c90:>8.3} {r50:>8.3}",
                     formulation.name()
                 );
             }

@@ -6,9 +6,11 @@
 //! join (`A` and every checkpoint's `A` and `Bu`, `C`); a coupled aggregate
 //! is one block. Each block's LP is written condensed (heat and slack only)
 //! and solved by the dense dual simplex of [`crate::simplex`], its matrix
-//! built once; a step sets bounds and costs only. A block whose simplex
-//! fails is solved by Clarabel (built on first need), so that a numerical
-//! accident costs time, not the plan.
+//! built once; a step sets bounds and costs only. A block too large for a
+//! dense tableau (a coupled aggregate: one block of every zone) is solved by
+//! Clarabel on the sparse formulation, whose cost grows linearly in the
+//! horizon. A block whose simplex fails is solved by Clarabel (built on
+//! first need), so that a numerical accident costs time, not the plan.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -132,8 +134,10 @@ struct BlockLp {
     bd: Vec<f64>,
     c_a: Vec<Vec<f64>>,
     c_bd: Vec<Vec<f64>>,
-    lp: DenseLp,
-    /// Clarabel on this block, built when the simplex first fails.
+    /// The simplex; none for a block too large for a dense tableau.
+    lp: Option<DenseLp>,
+    /// Clarabel on this block: sparse for a large block (from the start),
+    /// condensed when the simplex first fails on a small one.
     fallback: Option<LinearMpc>,
     settings: LpSettings,
     // Work space of the free response.
@@ -143,7 +147,7 @@ struct BlockLp {
 }
 
 impl BlockLp {
-    fn new(block: Block, model: LpModel, settings: &LpSettings) -> Self {
+    fn new(block: Block, model: LpModel, settings: &LpSettings) -> Result<Self, OptimizerError> {
         let (n, m) = (settings.horizon, model.checkpoints.len());
         let c = &model.c;
         let c_a: Vec<DMatrix<f64>> = model.checkpoints.iter().map(|p| c * &p.a).collect();
@@ -161,9 +165,18 @@ impl BlockLp {
             .iter()
             .map(|ca| powers.iter().map(|pb| ca * pb).collect())
             .collect();
-        let lp = condensed(&block, &model, n, &c_bu, &markov);
         let nx = block.states.len();
-        Self {
+        let large = tableau_size(&block, n, m) > LARGEST_TABLEAU;
+        let lp = (!large).then(|| condensed(&block, &model, n, &c_bu, &markov));
+        let fallback = large.then(|| {
+            let sparse = LpSettings {
+                formulation: Formulation::Sparse,
+                ..settings.clone()
+            };
+            LinearMpc::new(model.clone(), sparse)
+        });
+        let fallback = fallback.transpose()?;
+        Ok(Self {
             a: rows_of(&model.a),
             bd: rows_of(&model.bd),
             c_a: c_a.iter().map(rows_of).collect(),
@@ -177,12 +190,12 @@ impl BlockLp {
             n,
             m,
             lp,
-            fallback: None,
+            fallback,
             settings: settings.clone(),
             x: vec![0.0; nx],
             next: vec![0.0; nx],
             offset: Vec::new(),
-        }
+        })
     }
 
     fn ny(&self) -> usize {
@@ -223,8 +236,14 @@ impl BlockLp {
 
     /// The bounds and costs of this step.
     fn load(&mut self, h: &Horizon) {
+        if self.lp.is_none() {
+            return;
+        }
         self.free_response(h);
-        let (n, m, ny, nu) = (self.n, self.m, self.ny(), self.nu());
+        let (n, m) = (self.n, self.m);
+        let (ny, nu) = (self.block.outputs.len(), self.block.inputs.len());
+        let Some(lp) = self.lp.as_mut() else { return };
+
         let hours = self.settings.step / 3600.0;
         let rows = n * m * ny;
         for k in 0..n {
@@ -234,25 +253,25 @@ impl BlockLp {
                     let (f, col) = (self.offset[r], k * m + j);
                     let (low, high) = (h.low[(out, col)] - f, h.high[(out, col)] - f);
                     if m == 1 {
-                        self.lp.set_row_bounds(r, low, high);
+                        lp.set_row_bounds(r, low, high);
                     } else {
-                        self.lp.set_row_bounds(r, low, f64::INFINITY);
-                        self.lp.set_row_bounds(rows + r, f64::NEG_INFINITY, high);
+                        lp.set_row_bounds(r, low, f64::INFINITY);
+                        lp.set_row_bounds(rows + r, f64::NEG_INFINITY, high);
                     }
                 }
             }
             for i in 0..nu {
-                self.lp.cost[k * nu + i] = h.price[k] * hours;
+                lp.cost[k * nu + i] = h.price[k] * hours;
             }
         }
         let weight = self.settings.weight * hours;
-        self.lp.cost[n * nu..].fill(weight);
+        lp.cost[n * nu..].fill(weight);
         let u_max = self.settings.u_max / 1000.0;
-        self.lp.low[..n * nu].fill(0.0);
-        self.lp.high[..n * nu].fill(u_max);
-        let vars = self.lp.columns();
-        self.lp.low[n * nu..vars].fill(0.0);
-        self.lp.high[n * nu..vars].fill(f64::INFINITY);
+        lp.low[..n * nu].fill(0.0);
+        lp.high[..n * nu].fill(u_max);
+        let vars = lp.columns();
+        lp.low[n * nu..vars].fill(0.0);
+        lp.high[n * nu..vars].fill(f64::INFINITY);
     }
 
     /// Heat (W, into `u`) and slack (K, into `delta`) of the block's plan; its objective and pivots.
@@ -264,16 +283,19 @@ impl BlockLp {
     ) -> Result<(f64, u32), OptimizerError> {
         self.load(h);
         let (n, ny, nu) = (self.n, self.ny(), self.nu());
-        match self.lp.solve() {
+        let Some(lp) = self.lp.as_mut() else {
+            return self.clarabel(h, u, delta);
+        };
+        match lp.solve() {
             Ok(s) => {
                 for k in 0..n {
                     for (i, &q) in self.block.inputs.iter().enumerate() {
-                        u[(q, k)] = 1000.0 * self.lp.x(k * nu + i).max(0.0);
+                        u[(q, k)] = 1000.0 * lp.x(k * nu + i).max(0.0);
                     }
                     for (o, &out) in self.block.outputs.iter().enumerate() {
-                        let mut d = self.lp.x(n * nu + k * ny + o);
+                        let mut d = lp.x(n * nu + k * ny + o);
                         if self.m == 1 {
-                            d += self.lp.x(n * nu + n * ny + k * ny + o);
+                            d += lp.x(n * nu + n * ny + k * ny + o);
                         }
                         delta[(out, k)] = d.max(0.0);
                     }
@@ -320,6 +342,25 @@ impl BlockLp {
         }
         Ok((plan.objective, plan.iterations))
     }
+}
+
+/// Above this many tableau entries a block is solved by Clarabel, sparse:
+/// the dense tableau's pivots cost rows x columns each and their number
+/// grows with the rows, so the simplex's step grows as N^3, the sparse
+/// interior point's about as N (BENCHMARKS.md: a zone of N = 48 is 9 216
+/// entries and 0.1 ms; the coupled house at N = 24, 186 624 entries, is
+/// faster by Clarabel).
+const LARGEST_TABLEAU: usize = 40_000;
+
+/// Entries of the dense tableau of a block's condensed LP.
+fn tableau_size(block: &Block, n: usize, m: usize) -> usize {
+    let (nu, ny) = (block.inputs.len(), block.outputs.len());
+    let (rows, vars) = if m == 1 {
+        (n * ny, n * nu + 2 * n * ny)
+    } else {
+        (2 * n * m * ny, n * nu + n * ny)
+    };
+    rows * (rows + vars)
 }
 
 /// The block's LP condensed: heat `u(k, i)` in kW, then the slacks. With
@@ -406,7 +447,7 @@ impl ZoneSimplex {
                 let part = restrict(&model, &b);
                 BlockLp::new(b, part, &settings)
             })
-            .collect();
+            .collect::<Result<_, _>>()?;
         Ok(Self {
             model,
             settings,

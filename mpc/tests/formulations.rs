@@ -3,8 +3,8 @@
 //! noise, a reading a minute, chance constraints) runs two days on each
 //! horizon, and at every step the zone simplex, Clarabel condensed and
 //! Clarabel sparse are handed the same LP. Their objectives agree to 1e-6
-//! relative and their first moves to a fraction of a watt; the decoupled
-//! house is split into its nine zones, the coupled one stays whole.
+//! relative and their first moves to half a watt; the decoupled house is
+//! split into its nine zones, the coupled one stays whole.
 
 use identify::statespace::StateSpace;
 use mpc::controller::Controller;
@@ -142,7 +142,12 @@ fn every_formulation_solves_the_decoupled_bench_alike() {
     }
 }
 
+/// At N = 4 the coupled house's one block is the simplex's (a tableau of
+/// 5 184 entries); at 24 it is past `zones::LARGEST_TABLEAU` and the
+/// simplex formulation hands it to Clarabel, sparse.
 #[test]
 fn every_formulation_solves_the_coupled_bench_alike() {
-    assert_eq!(agree(&house::coupled(50.0), 24), 48);
+    for n in [4, 24] {
+        assert_eq!(agree(&house::coupled(50.0), n), 48);
+    }
 }
