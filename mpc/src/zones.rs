@@ -7,9 +7,9 @@
 //! is one block. Each block's LP is written condensed (heat and slack only)
 //! and solved by the dense dual simplex of [`crate::simplex`], its matrix
 //! built once; a step sets bounds and costs only. A block too large for a
-//! dense tableau (a coupled aggregate: one block of every zone) is solved by
-//! Clarabel on the sparse formulation, whose cost grows linearly in the
-//! horizon. A block whose simplex fails is solved by Clarabel (built on
+//! dense tableau (a coupled aggregate over a long horizon) is solved by
+//! Clarabel on the sparse formulation, whose cost grows more slowly with
+//! the horizon. A block whose simplex fails is solved by Clarabel (built on
 //! first need), so that a numerical accident costs time, not the plan.
 
 use nalgebra::{DMatrix, DVector};
@@ -147,7 +147,12 @@ struct BlockLp {
 }
 
 impl BlockLp {
-    fn new(block: Block, model: LpModel, settings: &LpSettings) -> Result<Self, OptimizerError> {
+    fn new(
+        block: Block,
+        model: LpModel,
+        settings: &LpSettings,
+        largest: usize,
+    ) -> Result<Self, OptimizerError> {
         let (n, m) = (settings.horizon, model.checkpoints.len());
         let c = &model.c;
         let c_a: Vec<DMatrix<f64>> = model.checkpoints.iter().map(|p| c * &p.a).collect();
@@ -166,7 +171,7 @@ impl BlockLp {
             .map(|ca| powers.iter().map(|pb| ca * pb).collect())
             .collect();
         let nx = block.states.len();
-        let large = tableau_size(&block, n, m) > LARGEST_TABLEAU;
+        let large = tableau_size(&block, n, m) > largest;
         let lp = (!large).then(|| condensed(&block, &model, n, &c_bu, &markov));
         let fallback = large.then(|| {
             let sparse = LpSettings {
@@ -347,10 +352,9 @@ impl BlockLp {
 /// Above this many tableau entries a block is solved by Clarabel, sparse:
 /// the dense tableau's pivots cost rows x columns each and their number
 /// grows with the rows, so the simplex's step grows as N^3, the sparse
-/// interior point's about as N (BENCHMARKS.md: a zone of N = 48 is 9 216
-/// entries and 0.1 ms; the coupled house at N = 24, 186 624 entries, is
-/// faster by Clarabel).
-const LARGEST_TABLEAU: usize = 40_000;
+/// interior point's more slowly (BENCHMARKS.md: on the coupled house the
+/// simplex is still the faster at N = 48, 746 496 entries).
+pub const LARGEST_TABLEAU: usize = 1_000_000;
 
 /// Entries of the dense tableau of a block's condensed LP.
 fn tableau_size(block: &Block, n: usize, m: usize) -> usize {
@@ -427,6 +431,15 @@ pub struct ZoneSimplex {
 
 impl ZoneSimplex {
     pub fn new(model: LpModel, settings: LpSettings) -> Result<Self, OptimizerError> {
+        Self::with_largest_tableau(model, settings, LARGEST_TABLEAU)
+    }
+
+    /// With blocks of more than `largest` tableau entries left to Clarabel.
+    pub fn with_largest_tableau(
+        model: LpModel,
+        settings: LpSettings,
+        largest: usize,
+    ) -> Result<Self, OptimizerError> {
         if settings.horizon == 0
             || !(settings.step > 0.0 && settings.u_max >= 0.0 && settings.weight > 0.0)
             || !settings.u_max.is_finite()
@@ -445,7 +458,7 @@ impl ZoneSimplex {
             .into_iter()
             .map(|b| {
                 let part = restrict(&model, &b);
-                BlockLp::new(b, part, &settings)
+                BlockLp::new(b, part, &settings, largest)
             })
             .collect::<Result<_, _>>()?;
         Ok(Self {
@@ -557,5 +570,44 @@ mod tests {
         let mut coupled = a;
         coupled[(0, 2)] = 0.01;
         assert_eq!(blocks(&LpModel::sampled(coupled, bu, bd, c)).len(), 1);
+    }
+
+    /// A block past the limit goes to Clarabel, sparse: the same plan.
+    #[test]
+    fn a_large_block_is_left_to_clarabel() {
+        let a = DMatrix::from_row_slice(2, 2, &[0.8, 0.1, 0.1, 0.8]);
+        let bu = DMatrix::from_row_slice(2, 2, &[0.002, 0.0, 0.0, 0.002]);
+        let bd = DMatrix::from_row_slice(2, 2, &[0.1, 0.0, 0.1, 0.0]);
+        let c = DMatrix::<f64>::identity(2, 2);
+        let model = LpModel::sampled(a, bu, bd, c);
+        let settings = LpSettings {
+            horizon: 6,
+            ..LpSettings::default()
+        };
+        let x0 = DVector::from_element(2, 19.0);
+        let d = DMatrix::from_element(2, 6, 2.0);
+        let (low, high) = (
+            DMatrix::from_element(2, 6, 21.0),
+            DMatrix::from_element(2, 6, 24.0),
+        );
+        let price = [1.0, 2.0, 1.0, 3.0, 1.0, 1.0];
+        let h = Horizon {
+            x0: &x0,
+            disturbances: &d,
+            low: &low,
+            high: &high,
+            price: &price,
+        };
+        let mut dense = ZoneSimplex::new(model.clone(), settings.clone()).unwrap();
+        let mut handed = ZoneSimplex::with_largest_tableau(model, settings, 10).unwrap();
+        assert!(handed.blocks[0].lp.is_none() && dense.blocks[0].lp.is_some());
+        let (p, q) = (dense.plan(&h).unwrap(), handed.plan(&h).unwrap());
+        assert!(
+            (p.objective - q.objective).abs() < 1e-6 * p.objective,
+            "{} {}",
+            p.objective,
+            q.objective
+        );
+        assert!((p.u[(0, 0)] - q.u[(0, 0)]).abs() < 0.5);
     }
 }

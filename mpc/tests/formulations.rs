@@ -142,12 +142,8 @@ fn every_formulation_solves_the_decoupled_bench_alike() {
     }
 }
 
-/// At N = 4 the coupled house's one block is the simplex's (a tableau of
-/// 5 184 entries); at 24 it is past `zones::LARGEST_TABLEAU` and the
-/// simplex formulation hands it to Clarabel, sparse.
+/// The coupled house is one block: the simplex takes all nine zones at once.
 #[test]
 fn every_formulation_solves_the_coupled_bench_alike() {
-    for n in [4, 24] {
-        assert_eq!(agree(&house::coupled(50.0), n), 48);
-    }
+    assert_eq!(agree(&house::coupled(50.0), 24), 48);
 }
