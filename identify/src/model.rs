@@ -89,7 +89,9 @@ impl ZoneModel {
         // Without a heat-flow input of known scale, scaling every C, Aw and Gh by
         // k and every R by 1/k leaves the model unchanged: hold Ci (or the
         // measured node's capacity) to fix that scale.
-        if !network.has_known_heat_flow() && !structure.fixed().iter().any(|(n, _)| n.starts_with('R')) {
+        if !network.has_known_heat_flow()
+            && !structure.fixed().iter().any(|(n, _)| n.starts_with('R'))
+        {
             let held = scale_capacity(&network);
             if let Some(c) = specs.iter_mut().find(|s| s.name == held) {
                 c.fixed = Some(scales.capacity);

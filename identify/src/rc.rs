@@ -129,7 +129,9 @@ impl RcNetwork {
     /// Whether some heat flow enters with a fixed gain (a heater's power in W),
     /// which fixes the scale of the capacities and resistances.
     pub fn has_known_heat_flow(&self) -> bool {
-        self.flows.iter().any(|f| matches!(f.gain, GainRef::Fixed(g) if g != 0.0))
+        self.flows
+            .iter()
+            .any(|f| matches!(f.gain, GainRef::Fixed(g) if g != 0.0))
     }
 
     /// The indices of the measured states, in output order.

@@ -63,7 +63,8 @@ fn titeth_as_a_network_file_has_the_built_in_likelihood() {
     let (model, theta_mine, _) = common::synthetic_of(&mine, 600, 5);
     assert_eq!(model.names(), built_in.names());
     assert_eq!(theta_mine, theta);
-    let nll = |m: &ZoneModel| m.negative_log_likelihood(&theta, &data, &common::input_matrix(m, &data));
+    let nll =
+        |m: &ZoneModel| m.negative_log_likelihood(&theta, &data, &common::input_matrix(m, &data));
     let (a, b) = (nll(&model), nll(&built_in));
     assert!((a - b).abs() <= 1e-9, "network {a}, built-in {b}");
     check_gradient(&model, &theta, data);

@@ -126,13 +126,13 @@ impl Structure for NetworkStructure {
 
 /// The network of a TOML text, checked.
 pub fn parse(text: &str) -> Result<NetworkStructure, NetworkError> {
-    let raw: Raw = toml::from_str(text).map_err(|e| {
-        NetworkError(format!("{}{}", e.message(), line_of(text, e.span())))
+    let raw: Raw = toml::from_str(text)
+        .map_err(|e| NetworkError(format!("{}{}", e.message(), line_of(text, e.span()))))?;
+    let name = raw.name.clone().ok_or_else(|| {
+        NetworkError(
+            "key `name` missing: the structure's name, as the table and model.json show it".into(),
+        )
     })?;
-    let name = raw
-        .name
-        .clone()
-        .ok_or_else(|| NetworkError("key `name` missing: the structure's name, as the table and model.json show it".into()))?;
     check_nodes(&raw)?;
     let measured = check_measured(&raw)?;
     check_resistances(&raw)?;
@@ -453,15 +453,42 @@ aperture = "Aw"
     #[test]
     fn a_bad_network_is_one_line_naming_its_node_or_key() {
         let cases = [
-            (TITE.replace("capacity = \"Ce\"", ""), "node `Te`: no capacity"),
-            (TITE.replace("measured = \"Ti\"", ""), "key `measured` missing"),
-            (TITE.replace("measured = \"Ti\"", "measured = \"Tx\""), "measured = \"Tx\": no such node"),
-            (TITE.replace("between = [\"Ti\", \"Te\"]", "between = [\"Ti\", \"Ti\"]"), "resistance `Rie`: joins node `Ti` to itself"),
-            (TITE.replace("value = 0.01", "value = 0.0"), "resistance `Rea` between Ta and Te: value = 0"),
-            (TITE.replace("name = \"Q\"\nnode = \"Ti\"", "name = \"Q\""), "input `Q` enters no node"),
-            (TITE.replace("name = \"Q\"\nnode = \"Ti\"", "name = \"Q\"\nnode = \"Th\""), "input `Q`: node `Th` is no node"),
-            (TITE.replace("capacity = \"Ce\"", "capacity = \"Xe\""), "node `Te`: parameter `Xe` must start with C"),
-            (TITE.replace("capacity = \"Ce\"", "capacity = \"Ce\"\nsize = 3"), "unknown field `size`"),
+            (
+                TITE.replace("capacity = \"Ce\"", ""),
+                "node `Te`: no capacity",
+            ),
+            (
+                TITE.replace("measured = \"Ti\"", ""),
+                "key `measured` missing",
+            ),
+            (
+                TITE.replace("measured = \"Ti\"", "measured = \"Tx\""),
+                "measured = \"Tx\": no such node",
+            ),
+            (
+                TITE.replace("between = [\"Ti\", \"Te\"]", "between = [\"Ti\", \"Ti\"]"),
+                "resistance `Rie`: joins node `Ti` to itself",
+            ),
+            (
+                TITE.replace("value = 0.01", "value = 0.0"),
+                "resistance `Rea` between Ta and Te: value = 0",
+            ),
+            (
+                TITE.replace("name = \"Q\"\nnode = \"Ti\"", "name = \"Q\""),
+                "input `Q` enters no node",
+            ),
+            (
+                TITE.replace("name = \"Q\"\nnode = \"Ti\"", "name = \"Q\"\nnode = \"Th\""),
+                "input `Q`: node `Th` is no node",
+            ),
+            (
+                TITE.replace("capacity = \"Ce\"", "capacity = \"Xe\""),
+                "node `Te`: parameter `Xe` must start with C",
+            ),
+            (
+                TITE.replace("capacity = \"Ce\"", "capacity = \"Ce\"\nsize = 3"),
+                "unknown field `size`",
+            ),
         ];
         for (text, expected) in cases {
             let e = error(&text);

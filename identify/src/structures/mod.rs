@@ -116,7 +116,9 @@ fn heated(net: RcNetwork, node: &str, options: Options) -> RcNetwork {
 
 /// The sensor `Ts` behind `Ris` from the air, with a capacity `Cs` of its own, measured.
 fn sensed(net: RcNetwork) -> RcNetwork {
-    net.node("Ts", "Cs").resistor("Ti", "Ts", "Ris").measure("Ts")
+    net.node("Ts", "Cs")
+        .resistor("Ti", "Ts", "Ris")
+        .measure("Ts")
 }
 
 /// The solar aperture `Aw` onto the indoor air, and `Ae` onto the envelope if asked.

@@ -11,7 +11,11 @@ impl Structure for TiTeThTs {
         "TiTeThTs"
     }
     fn network(&self, options: Options) -> RcNetwork {
-        heated(sunlit(sensed(envelope_and_heater()), options), "Th", options)
+        heated(
+            sunlit(sensed(envelope_and_heater()), options),
+            "Th",
+            options,
+        )
     }
 }
 

@@ -16,6 +16,10 @@ impl Structure for TiTeThTsAe {
             envelope_aperture: true,
             ..options
         };
-        heated(sunlit(sensed(envelope_and_heater()), options), "Th", options)
+        heated(
+            sunlit(sensed(envelope_and_heater()), options),
+            "Th",
+            options,
+        )
     }
 }
