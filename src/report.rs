@@ -6,7 +6,6 @@
 //! offline, and survives being mailed. The commands hand their numbers to
 //! the submodules here; the report imports none of the commands.
 
-pub mod calendar;
 pub mod chart;
 pub mod closed_loop;
 pub mod deploy;
@@ -83,8 +82,9 @@ impl Html {
     }
 
     /// An interactive chart, drawn by the page's script from the numbers inlined here.
-    pub fn chart(&mut self, chart: &chart::Chart, clock: &calendar::Clock) {
+    pub fn chart(&mut self, chart: chart::Chart, clock: &crate::calendar::Clock) {
         self.charts = true;
+        let chart = chart.thinned(chart::MAX_ROWS);
         let _ = writeln!(
             self.body,
             "<div class=\"chart\"><script type=\"application/json\">{}</script></div>",
@@ -251,11 +251,33 @@ pub fn fit_details(html: &mut Html, model: &ModelFile) {
     }
 }
 
+/// A parameter's unit as a reader uses it, and the factor from SI to it:
+/// capacities in kWh/K (the stored J/K over 3.6e6), the rest as stored.
+fn parameter_unit(name: &str) -> (&'static str, f64) {
+    let starts = |p: &str| name.starts_with(p);
+    if starts("C") {
+        ("kWh/K", 1.0 / 3.6e6)
+    } else if starts("R") {
+        ("K/W", 1.0)
+    } else if starts("A") {
+        ("m2", 1.0)
+    } else if starts("x0_") {
+        ("degC", 1.0)
+    } else if name == "sigma_y" {
+        ("K", 1.0)
+    } else if starts("sigma_") {
+        ("K/s^0.5", 1.0)
+    } else {
+        ("", 1.0)
+    }
+}
+
 fn parameter_row(name: &str, p: &identify::estimate::Parameter) -> Vec<String> {
+    let (unit, k) = parameter_unit(name);
     let (from, to, rel) = match p.std_err {
         Some(se) if se.is_finite() => (
-            p.value - 1.96 * se,
-            p.value + 1.96 * se,
+            k * (p.value - 1.96 * se),
+            k * (p.value + 1.96 * se),
             100.0 * 1.96 * se / p.value.abs(),
         ),
         _ => (f64::NAN, f64::NAN, f64::NAN),
@@ -276,7 +298,8 @@ fn parameter_row(name: &str, p: &identify::estimate::Parameter) -> Vec<String> {
     };
     vec![
         name.to_string(),
-        g(p.value),
+        unit.into(),
+        g(k * p.value),
         g(from),
         g(to),
         number(rel, 1),

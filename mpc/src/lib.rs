@@ -10,7 +10,6 @@
 pub mod comfort;
 pub mod controller;
 pub mod controllers;
-pub mod hysteresis;
 pub mod kpi;
 pub mod margin;
 pub mod observer;
@@ -18,4 +17,7 @@ pub mod optimizer;
 pub mod plant;
 pub mod predictor;
 pub mod price;
+pub mod settings;
+pub mod simplex;
 pub mod simulation;
+pub mod zones;
