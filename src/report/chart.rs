@@ -22,6 +22,8 @@ pub struct Series {
     /// Drawn when the page opens (else toggled on from the legend).
     pub show: bool,
     pub dashed: bool,
+    /// Held from each time to the next (heat, bounds) rather than sampled.
+    pub stepped: bool,
 }
 
 /// One chart: a shared x of times in seconds and its series.
@@ -118,11 +120,12 @@ impl Chart {
             }
             let _ = write!(
                 s,
-                "{{\"label\":{},\"colour\":{},\"show\":{},\"dashed\":{},\"values\":",
+                "{{\"label\":{},\"colour\":{},\"show\":{},\"dashed\":{},\"stepped\":{},\"values\":",
                 json_string(&series.label),
                 json_string(&series.colour),
                 series.show,
-                series.dashed
+                series.dashed,
+                series.stepped
             );
             numbers(&mut s, &series.values);
             s.push('}');
@@ -181,17 +184,21 @@ pub const SCRIPT: &str = r#"
     return out;
   }
   function tooltip(spec) {
-    var box;
+    var box, hovered = false;
     return {
       hooks: {
         init: function (u) {
           box = document.createElement("div");
           box.className = "fsid-tooltip";
           u.over.appendChild(box);
+          // Only the chart under the mouse shows its values; the others of
+          // its group follow with their cursor line alone.
+          u.over.addEventListener("mouseenter", function () { hovered = true; });
+          u.over.addEventListener("mouseleave", function () { hovered = false; box.style.display = "none"; });
         },
         setCursor: function (u) {
           var i = u.cursor.idx;
-          if (i == null || u.cursor.left < 0) { box.style.display = "none"; return; }
+          if (!hovered || i == null || u.cursor.left < 0) { box.style.display = "none"; return; }
           var t = u.data[0][i];
           var lines = [(spec.bars ? date(spec.clock, t) : date(spec.clock, t) + " " + hour(spec.clock, t))];
           for (var s = 1; s < u.series.length; s++) {
@@ -219,7 +226,8 @@ pub const SCRIPT: &str = r#"
     spec.series.forEach(function (s, k) {
       series.push({
         label: s.label, stroke: s.colour, show: s.show, width: spec.bars ? 0 : 1.5,
-        dash: s.dashed ? [6, 4] : undefined, paths: spec.bars ? bars(k) : undefined,
+        dash: s.dashed ? [6, 4] : undefined,
+        paths: spec.bars ? bars(k) : s.stepped ? uPlot.paths.stepped({ align: 1 }) : undefined,
         fill: spec.bars ? s.colour : undefined, spanGaps: false,
         value: function (u, v) { return v == null ? "-" : v.toFixed(2); }
       });
@@ -277,6 +285,7 @@ mod tests {
                 colour: "red".into(),
                 show: true,
                 dashed: false,
+                stepped: false,
             }],
             bars: false,
             group: "g".into(),

@@ -533,6 +533,7 @@ impl ClosedLoop {
                     colour: css(*col),
                     show: true,
                     dashed: false,
+                    stepped: false,
                 })
                 .collect(),
             bars: true,
@@ -556,20 +557,22 @@ impl ClosedLoop {
             group: "time".into(),
             height: 300,
         };
-        let zones = |v: &[Vec<f64>], who: &str, show: bool, dashed: bool| -> Vec<Series> {
-            self.zones
-                .iter()
-                .zip(v)
-                .enumerate()
-                .map(|(i, (z, v))| Series {
-                    label: format!("{z} {who}"),
-                    values: v.clone(),
-                    colour: css(plots::colour(i)),
-                    show,
-                    dashed,
-                })
-                .collect()
-        };
+        let zones =
+            |v: &[Vec<f64>], who: &str, show: bool, dashed: bool, stepped: bool| -> Vec<Series> {
+                self.zones
+                    .iter()
+                    .zip(v)
+                    .enumerate()
+                    .map(|(i, (z, v))| Series {
+                        label: format!("{z} {who}").trim_end().to_string(),
+                        values: v.clone(),
+                        colour: css(plots::colour(i)),
+                        show,
+                        dashed,
+                        stepped,
+                    })
+                    .collect()
+            };
         let below: Vec<Vec<f64>> = m
             .temps
             .iter()
@@ -580,20 +583,21 @@ impl ClosedLoop {
                     .collect()
             })
             .collect();
-        let mut temps = zones(&m.temps, "MPC", true, false);
+        let mut temps = zones(&m.temps, "MPC", true, false, false);
         let bound = |label: &str, v: &[f64]| Series {
             label: label.into(),
             values: v.to_vec(),
             colour: css(BLACK),
             show: true,
             dashed: true,
+            stepped: true,
         };
         temps.push(bound("T_low", &m.low));
         temps.push(bound("T_high", &m.high));
-        let mut heat = zones(&m.heat_kw, "MPC", true, false);
+        let mut heat = zones(&m.heat_kw, "MPC", true, false, true);
         if let Some((b, _, _)) = &self.baseline {
-            temps.extend(zones(&b.temps, "thermostat", false, true));
-            heat.extend(zones(&b.heat_kw, "thermostat", false, true));
+            temps.extend(zones(&b.temps, "thermostat", false, true, false));
+            heat.extend(zones(&b.heat_kw, "thermostat", false, true, true));
         }
         let ta = Series {
             label: "Ta".into(),
@@ -601,12 +605,13 @@ impl ClosedLoop {
             colour: css(GREY),
             show: true,
             dashed: false,
+            stepped: false,
         };
         vec![
             chart(
                 "Below the lower bound per zone, MPC (zero: at or above it)",
                 "K",
-                zones(&below, "", true, false),
+                zones(&below, "", true, false, false),
             ),
             chart(
                 "Zone temperatures and the comfort bounds (the thermostat's in the legend)",

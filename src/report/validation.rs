@@ -170,6 +170,7 @@ impl Validation {
                 colour: colour.clone(),
                 show: i == 0,
                 dashed: false,
+                stepped: false,
             });
             series.push(Series {
                 label: format!("{} simulated", s.zone),
@@ -177,6 +178,7 @@ impl Validation {
                 colour,
                 show: i == 0,
                 dashed: true,
+                stepped: false,
             });
         }
         Chart {
