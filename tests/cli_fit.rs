@@ -904,7 +904,10 @@ fn an_absurd_air_capacity_names_the_time_unit() {
         quarters += &format!("{},{rest}\n", t.parse::<f64>().unwrap() / 900.0);
     }
     std::fs::write(&path, quarters).unwrap();
-    let out = fsid(&["fit", "data.csv", "--structure", "Ti,TiTe", "-q"], dir.path());
+    let out = fsid(
+        &["fit", "data.csv", "--structure", "Ti,TiTe", "-q"],
+        dir.path(),
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     let err = stderr(&out);
     assert!(

@@ -96,10 +96,7 @@ fn warm_started_titeth() {
         std::hint::black_box(fit_with(&big, &data, &settings, &warm).expect("valid data"));
     });
     row("TiTeTh: fit, 8 starts + 3 warm starts", t);
-    let all: Vec<ZoneModel> = structures::all()
-        .iter()
-        .map(|s| model(s.name()))
-        .collect();
+    let all: Vec<ZoneModel> = structures::all().iter().map(|s| model(s.name())).collect();
     let t = median(5, || {
         std::hint::black_box(nesting::fit_nested(&all, &data, &settings));
     });

@@ -14,7 +14,15 @@ use identify::{nesting, Settings, ZoneModel};
 fn the_new_structures_keep_the_nesting_guarantee() {
     let (truth_model, truth, data) = common::synthetic("TiTeThTs", 1344, 21);
     let scales = Scales::from_data(&data);
-    let names = ["Ti", "TiTs", "TiTh", "TiTeTh", "TiTmTh", "TiTeThTs", "TiTeThTsAe"];
+    let names = [
+        "Ti",
+        "TiTs",
+        "TiTh",
+        "TiTeTh",
+        "TiTmTh",
+        "TiTeThTs",
+        "TiTeThTsAe",
+    ];
     let models: Vec<ZoneModel> = names
         .iter()
         .map(|n| ZoneModel::new(structures::by_name(n).unwrap(), Options::default(), &scales))
@@ -23,7 +31,9 @@ fn the_new_structures_keep_the_nesting_guarantee() {
     let est: Vec<_> = results.into_iter().map(|r| r.unwrap()).collect();
     for (i, e) in est.iter().enumerate() {
         assert!(
-            !e.flags.iter().any(|f| matches!(f, Flag::BelowNested { .. })),
+            !e.flags
+                .iter()
+                .any(|f| matches!(f, Flag::BelowNested { .. })),
             "{}: {:?}",
             names[i],
             e.flags
@@ -41,8 +51,14 @@ fn the_new_structures_keep_the_nesting_guarantee() {
             }
         }
     }
-    assert!(nesting::nests(&models[6], &models[5]), "Ae nests by parameters");
-    assert!(nesting::nests(&models[5], &models[3]), "the sensor over TiTeTh");
+    assert!(
+        nesting::nests(&models[6], &models[5]),
+        "Ae nests by parameters"
+    );
+    assert!(
+        nesting::nests(&models[5], &models[3]),
+        "the sensor over TiTeTh"
+    );
     let u = common::input_matrix(&truth_model, &data);
     let at_truth = -truth_model.negative_log_likelihood(&truth, &data, &u);
     assert!(
