@@ -89,16 +89,17 @@ impl Validation {
             .map(|s| Panel {
                 title: s.zone.clone(),
                 y_desc: "T [degC]",
+                // The measurement drawn last, over the simulation.
                 lines: vec![
-                    Line {
-                        label: "measured".into(),
-                        values: &s.measured[rows.clone()],
-                        colour: plotters::style::BLACK,
-                    },
                     Line {
                         label: "simulated".into(),
                         values: &s.simulated[rows.clone()],
                         colour: plotters::style::RED,
+                    },
+                    Line {
+                        label: "measured".into(),
+                        values: &s.measured[rows.clone()],
+                        colour: plotters::style::BLACK,
                     },
                 ],
                 band: None,
