@@ -1,0 +1,173 @@
+"""Fleets: many buildings fitted by one Rust call (rayon over the buildings,
+each building's fit on one thread), on one machine or across a Dask cluster.
+
+The table has one row per building and zone, as ``fsid fleet fit`` writes it:
+``building, zone, structure, flags, error, log_likelihood, aic, bic,
+rmse_sim_validation, rmse_one_step, ncpbes, seconds`` and ``<parameter>`` /
+``<parameter>_se`` for every parameter. A building that fails has its error
+in ``error`` and never stops the others.
+
+``fit_ray`` is not provided: Ray did not install within this project's CI
+budget, and an untested stub would be worse than none.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterable, List, Optional, Sequence
+
+import numpy as np
+import pandas as pd
+
+from . import _fsid, _Frame, _holds, _names
+
+__all__ = ["fit", "fit_files", "fit_dask"]
+
+
+def _options(
+    zone: Any = None,
+    structures: Any = None,
+    starts: int = 8,
+    seed: int = 0,
+    select: Optional[str] = None,
+    alpha: float = 0.05,
+    x0_sigma: float = 1.0,
+    hold: Any = None,
+    gain: Optional[Sequence[str]] = None,
+    validate: Any = None,
+):
+    if validate not in (None, "none"):
+        raise ValueError("validate: a fleet takes the default halves (None) or 'none'")
+    return dict(
+        zones=_names(zone, "zone"),
+        structures=_names(structures, "structures"),
+        starts=int(starts),
+        seed=int(seed),
+        select=select,
+        alpha=float(alpha),
+        x0_sigma=float(x0_sigma),
+        holds=_holds(hold),
+        gain=list(gain or []),
+        whole=validate == "none",
+    )
+
+
+def fit(df: Any, building: str = "building", **options: Any) -> pd.DataFrame:
+    """Fit every building of a long-format DataFrame (a ``building`` column,
+    each building's rows in time order) in one Rust call; the fleet table.
+
+    ``options``: ``fsid.fit``'s (``zone``, ``structures``, ``starts``,
+    ``seed``, ``select``, ``alpha``, ``x0_sigma``, ``hold``, ``gain``), and
+    ``validate=None`` (halves) or ``"none"``.
+    """
+    opts = _options(**options)
+    if _is_polars_frame(df):
+        ids_col = df.get_column(building).to_numpy()
+        rest = df.drop(building)
+    else:
+        if building not in df.columns:
+            raise ValueError(f"no building column `{building}`")
+        ids_col = df[building].to_numpy()
+        rest = df.drop(columns=[building])
+    codes, ids = pd.factorize(pd.Series(ids_col).astype(str), sort=True)
+    frame = _Frame(rest)
+    table = _fsid.fleet_fit(
+        [str(i) for i in ids],
+        np.ascontiguousarray(codes, dtype=np.int64),
+        frame.time,
+        frame.names,
+        frame.columns,
+        opts["zones"],
+        opts["structures"],
+        opts["starts"],
+        opts["seed"],
+        opts["select"],
+        opts["alpha"],
+        opts["x0_sigma"],
+        opts["holds"],
+        opts["gain"],
+        opts["whole"],
+    )
+    return pd.DataFrame(table)
+
+
+def _is_polars_frame(df: Any) -> bool:
+    return type(df).__module__.split(".")[0] == "polars"
+
+
+def _read(path: str) -> pd.DataFrame:
+    if str(path).lower().endswith(".parquet"):
+        return pd.read_parquet(path)
+    return pd.read_csv(path)
+
+
+def _stem(path: str) -> str:
+    name = str(path).replace("\\", "/").rsplit("/", 1)[-1]
+    return name.rsplit(".", 1)[0]
+
+
+def fit_files(paths: Iterable[str], **options: Any) -> pd.DataFrame:
+    """Fit buildings, one CSV or Parquet file each (named by the file's stem):
+    the files are read with pandas, then all fitted in one Rust call. A file
+    that cannot be read is an error row."""
+    frames, errors = [], []
+    for p in paths:
+        try:
+            f = _read(p)
+            f.insert(0, "__building", _stem(p))
+            frames.append(f)
+        except Exception as e:  # a damaged file is that building's error row
+            errors.append({"building": _stem(p), "error": f"{p}: cannot read: {e}"})
+    table = fit(pd.concat(frames, ignore_index=True), building="__building", **options) if frames else pd.DataFrame()
+    if errors:
+        table = pd.concat([table, pd.DataFrame(errors)], ignore_index=True)
+    return table.sort_values(["building", "zone"], na_position="first", ignore_index=True) if len(table) else table
+
+
+def _chunks(items: List[str], n: int) -> List[List[str]]:
+    n = max(1, min(n, len(items)))
+    return [items[i::n] for i in range(n)]
+
+
+def fit_dask(
+    paths_or_ddf: Any,
+    client: Any = None,
+    building: str = "building",
+    partitions: Optional[int] = None,
+    **options: Any,
+) -> pd.DataFrame:
+    """Fit a fleet on a Dask cluster: each task fits its share of the
+    buildings in one Rust call (``fit_files`` for paths, ``fit`` for the
+    partitions of a long-format dask DataFrame, shuffled so that a building's
+    rows are in one partition). Dask reruns the task of a worker that dies,
+    and results are gathered once per task, so no building is lost or
+    counted twice. ``client``: a ``dask.distributed.Client`` (default: the
+    current one). Returns the fleet table as a pandas DataFrame.
+    """
+    from dask.distributed import default_client
+
+    client = client or default_client()
+    _options(**options)  # bad options fail here, not on a worker
+    if isinstance(paths_or_ddf, (list, tuple)):
+        paths = [str(p) for p in paths_or_ddf]
+        workers = len(client.scheduler_info()["workers"]) or 1
+        chunks = _chunks(paths, partitions or workers)
+        futures = client.map(fit_files, chunks, pure=False, **options)
+        parts = client.gather(futures)
+    else:
+        ddf = paths_or_ddf.shuffle(on=building)
+        parts_ = ddf.to_delayed()
+        import dask
+
+        futures = client.compute([dask.delayed(_fit_partition)(p, building, options) for p in parts_])
+        parts = client.gather(futures)
+    parts = [p for p in parts if len(p)]
+    if not parts:
+        return pd.DataFrame()
+    table = pd.concat(parts, ignore_index=True)
+    return table.sort_values(["building", "zone"], ignore_index=True)
+
+
+def _fit_partition(df: pd.DataFrame, building: str, options: dict) -> pd.DataFrame:
+    if len(df) == 0:
+        return pd.DataFrame()
+    return fit(df.sort_values([building, "time"]), building=building, **options)

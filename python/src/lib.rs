@@ -1,0 +1,479 @@
+//! `fsid._fsid`: the Rust half of the Python package. Columns come in as
+//! numpy float64 arrays (or, for a column that is not numeric, the line
+//! saying why, raised only if the fit asks for it); models go out as
+//! model.json text, which the Python half (`fsid/__init__.py`) wraps. Every
+//! computation runs with the GIL released. A data error is `InputError`
+//! with the CLI's line (without a file name), an option error `ValueError`.
+
+use std::collections::BTreeMap;
+
+use identify::building::{self, Columns, FitError, FitOptions, Select, Silent, Windows};
+use identify::controller_model::ControllerModel;
+use identify::discretize::Hold;
+use identify::fleet::{self, Loaded};
+use identify::{diagnostics, validation};
+use nalgebra::DMatrix;
+use numpy::PyReadonlyArray1;
+use pyo3::create_exception;
+use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+create_exception!(
+    _fsid,
+    InputError,
+    PyException,
+    "Data fsid cannot use: the message names the column and row."
+);
+
+/// Lags of the Ljung-Box test, as `fsid validate`.
+const LJUNG_BOX_LAGS: usize = 24;
+
+/// A DataFrame's columns as the fit reads them.
+struct Frame {
+    time: Vec<f64>,
+    columns: Vec<(String, Result<Vec<f64>, String>)>,
+}
+
+impl Columns for Frame {
+    fn time(&self) -> &[f64] {
+        &self.time
+    }
+    fn names(&self) -> Vec<String> {
+        self.columns.iter().map(|(n, _)| n.clone()).collect()
+    }
+    fn column(&self, name: &str) -> Result<Vec<f64>, String> {
+        match self.columns.iter().find(|(n, _)| n == name) {
+            Some((_, Ok(v))) => Ok(v.clone()),
+            Some((_, Err(e))) => Err(e.clone()),
+            None => Err(format!("missing column `{name}`")),
+        }
+    }
+}
+
+/// A column from Python: a float64 array, or the line saying why it is not numeric.
+#[derive(FromPyObject)]
+enum PyColumn<'py> {
+    Numbers(PyReadonlyArray1<'py, f64>),
+    Bad(String),
+}
+
+fn frame(
+    time: PyReadonlyArray1<f64>,
+    names: Vec<String>,
+    columns: Vec<PyColumn>,
+) -> PyResult<Frame> {
+    if names.len() != columns.len() {
+        return Err(PyValueError::new_err("as many names as columns"));
+    }
+    let columns = names
+        .into_iter()
+        .zip(columns)
+        .map(|(n, c)| {
+            let v = match c {
+                PyColumn::Numbers(a) => Ok(a.as_array().to_vec()),
+                PyColumn::Bad(e) => Err(e),
+            };
+            (n, v)
+        })
+        .collect::<Vec<_>>();
+    let time = time.as_array().to_vec();
+    let lengths: Vec<(String, Vec<f64>)> = columns
+        .iter()
+        .map(|(n, c)| {
+            (
+                n.clone(),
+                c.as_ref().map_or(vec![0.0; time.len()], |v| v.clone()),
+            )
+        })
+        .collect();
+    building::BuildingData::new(time.clone(), lengths).map_err(to_py)?;
+    Ok(Frame { time, columns })
+}
+
+fn to_py(e: FitError) -> PyErr {
+    match e {
+        FitError::Data(m) | FitError::Column(m) => InputError::new_err(m),
+        FitError::Argument(m) => PyValueError::new_err(m),
+    }
+}
+
+fn hold(s: &str) -> PyResult<Hold> {
+    Hold::parse(s).ok_or_else(|| PyValueError::new_err(format!("hold `{s}`: expected zoh or foh")))
+}
+
+/// The fit's options from keyword arguments.
+#[allow(clippy::too_many_arguments)] // one per keyword of fsid.fit
+fn options(
+    zones: Vec<String>,
+    structures: Vec<String>,
+    starts: usize,
+    seed: u64,
+    select: Option<String>,
+    alpha: f64,
+    x0_sigma: f64,
+    holds: Vec<(Option<String>, String)>,
+    gain: Vec<String>,
+) -> PyResult<FitOptions> {
+    let select = match select.as_deref() {
+        None => None,
+        Some(s) => Some(Select::parse(s).ok_or_else(|| {
+            PyValueError::new_err(format!("select `{s}`: expected one of cv, lr, bic"))
+        })?),
+    };
+    if starts == 0 {
+        return Err(PyValueError::new_err("starts: at least 1"));
+    }
+    if !(alpha > 0.0 && alpha < 1.0) {
+        return Err(PyValueError::new_err(format!(
+            "alpha {alpha}: expected a level between 0 and 1"
+        )));
+    }
+    if !(x0_sigma.is_finite() && x0_sigma > 0.0) {
+        return Err(PyValueError::new_err(format!(
+            "x0_sigma {x0_sigma}: expected a positive number"
+        )));
+    }
+    building::chosen_structures(&structures).map_err(to_py)?;
+    let holds = holds
+        .into_iter()
+        .map(|(n, h)| Ok((n, hold(&h)?)))
+        .collect::<PyResult<_>>()?;
+    let mut o = FitOptions::default()
+        .zones(zones)
+        .structures(structures)
+        .starts(starts)
+        .seed(seed)
+        .select(select)
+        .alpha(alpha)
+        .x0_sigma(x0_sigma)
+        .holds(holds);
+    o.gain_columns = gain;
+    Ok(o)
+}
+
+fn windows(
+    rows: usize,
+    train: Option<(usize, usize)>,
+    validate: Option<(usize, usize)>,
+    whole: bool,
+) -> Windows {
+    let train = train.map_or(0..if whole { rows } else { rows / 2 }, |(a, b)| a..b);
+    let validate = if whole {
+        None
+    } else {
+        Some(validate.map_or(train.end..rows, |(a, b)| a..b))
+    };
+    Windows { train, validate }
+}
+
+/// Fit every zone; returns model.json text.
+#[pyfunction]
+#[pyo3(signature = (time, names, columns, train, validate, whole, zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain))]
+#[allow(clippy::too_many_arguments)] // one per keyword of fsid.fit
+fn fit(
+    py: Python<'_>,
+    time: PyReadonlyArray1<f64>,
+    names: Vec<String>,
+    columns: Vec<PyColumn>,
+    train: Option<(usize, usize)>,
+    validate: Option<(usize, usize)>,
+    whole: bool,
+    zones: Vec<String>,
+    structures: Vec<String>,
+    starts: usize,
+    seed: u64,
+    select: Option<String>,
+    alpha: f64,
+    x0_sigma: f64,
+    holds: Vec<(Option<String>, String)>,
+    gain: Vec<String>,
+) -> PyResult<String> {
+    let data = frame(time, names, columns)?;
+    let opts = options(
+        zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain,
+    )?;
+    let w = windows(data.time.len(), train, validate, whole);
+    if w.train.is_empty() || w.train.end > data.time.len() {
+        return Err(PyValueError::new_err("train: no rows in the window"));
+    }
+    py.allow_threads(|| {
+        let ts = building::sampling_time(&data.time).map_err(to_py)?;
+        let fitted = building::fit_building(&data, ts, &w, &opts, &Silent).map_err(to_py)?;
+        Ok(fitted.model.to_json())
+    })
+}
+
+/// model.json text checked as the CLI checks it; returns it as fsid writes it.
+#[pyfunction]
+fn check_model(py: Python<'_>, text: String) -> PyResult<String> {
+    py.allow_threads(|| {
+        ControllerModel::from_json(&text)
+            .map(|m| m.to_json())
+            .map_err(|e| InputError::new_err(e.to_string()))
+    })
+}
+
+fn read_model(text: &str) -> PyResult<ControllerModel> {
+    ControllerModel::from_json(text).map_err(|e| InputError::new_err(e.to_string()))
+}
+
+/// A zone's inputs (rows, in the model's order) and measurements from the frame.
+fn zone_data(
+    data: &Frame,
+    ss: &identify::StateSpace,
+    measured: &str,
+) -> PyResult<(DMatrix<f64>, Vec<f64>)> {
+    let y = data.column(measured).map_err(InputError::new_err)?;
+    let mut u = DMatrix::zeros(ss.n_inputs(), y.len());
+    for (row, name) in ss.inputs.iter().enumerate() {
+        let v = data.column(name).map_err(InputError::new_err)?;
+        if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+            return Err(InputError::new_err(format!(
+                "column `{name}`, row {}: missing value in an input; inputs must be complete (only temperatures may have gaps)",
+                k + 1
+            )));
+        }
+        u.row_mut(row).copy_from_slice(&v);
+    }
+    Ok((u, y))
+}
+
+/// The figure-4 RMSEs and residual diagnostics of every zone: `{zone: {name: value}}`.
+#[pyfunction]
+fn validate(
+    py: Python<'_>,
+    model: String,
+    time: PyReadonlyArray1<f64>,
+    names: Vec<String>,
+    columns: Vec<PyColumn>,
+    train: (usize, usize),
+    scored: (usize, usize),
+) -> PyResult<Py<PyDict>> {
+    let data = frame(time, names, columns)?;
+    let reports = py.allow_threads(|| -> PyResult<BTreeMap<String, Vec<(&str, f64)>>> {
+        let m = read_model(&model)?;
+        let mut out = BTreeMap::new();
+        for (zone, z) in &m.zones {
+            let a = z.chosen_attempt();
+            let (u, y) = zone_data(&data, &a.state_space, &z.measured)?;
+            let v = validation::scores(
+                &a.state_space,
+                &a.noise.identified(),
+                &a.holds(),
+                m.sampling_time,
+                &u,
+                &y,
+                train.0..train.1,
+                scored.0..scored.1,
+            )
+            .map_err(|e| InputError::new_err(format!("zone `{zone}`: {e}")))?;
+            let e = &v.one_step_residuals;
+            let (lb, p) = diagnostics::ljung_box_test(e, LJUNG_BOX_LAGS);
+            out.insert(
+                zone.clone(),
+                vec![
+                    ("rmse_sim_train", v.scores.rmse_sim_train),
+                    ("rmse_sim_validation", v.scores.rmse_sim_validation),
+                    ("rmse_one_step", v.scores.rmse_one_step),
+                    ("rmse_kalman_updated", v.scores.rmse_kalman_updated),
+                    ("ljung_box_statistic", lb),
+                    ("ljung_box_p_value", p),
+                    ("ncpbes", diagnostics::cumulated_periodogram(e).ncpbes),
+                ],
+            );
+        }
+        Ok(out)
+    })?;
+    let d = PyDict::new(py);
+    for (zone, values) in reports {
+        let z = PyDict::new(py);
+        for (k, v) in values {
+            z.set_item(k, v)?;
+        }
+        d.set_item(zone, z)?;
+    }
+    Ok(d.unbind())
+}
+
+/// Per zone: the pure simulation from the estimated initial state at the
+/// first row, and the Kalman filter's one-step predictions and updated
+/// outputs: `{zone: (simulated, predicted, updated)}`.
+#[pyfunction]
+fn simulate(
+    py: Python<'_>,
+    model: String,
+    time: PyReadonlyArray1<f64>,
+    names: Vec<String>,
+    columns: Vec<PyColumn>,
+) -> PyResult<BTreeMap<String, (Vec<f64>, Vec<f64>, Vec<f64>)>> {
+    let data = frame(time, names, columns)?;
+    py.allow_threads(|| {
+        let m = read_model(&model)?;
+        let mut out = BTreeMap::new();
+        for (zone, z) in &m.zones {
+            let a = z.chosen_attempt();
+            let (u, y) = zone_data(&data, &a.state_space, &z.measured)?;
+            let noise = a.noise.identified();
+            let holds = a.holds();
+            let (model, qd) = a.state_space.c2d_held(&noise.qc, m.sampling_time, &holds);
+            let held = identify::discretize::held_inputs(&u, &holds);
+            let simulated = validation::simulate(&model, &noise.x0, &held, 0..y.len());
+            let filter = identify::kalman::KalmanFilter::new(
+                model,
+                qd,
+                DMatrix::from_element(1, 1, noise.r),
+                nalgebra::DVector::from_column_slice(&noise.x0),
+                noise.p0.clone(),
+            );
+            let run =
+                identify::kalman::run(filter, &held, &DMatrix::from_row_slice(1, y.len(), &y))
+                    .map_err(|e| InputError::new_err(format!("zone `{zone}`: {e}")))?;
+            out.insert(
+                zone.clone(),
+                (
+                    simulated,
+                    run.predicted.row(0).iter().copied().collect(),
+                    run.updated.row(0).iter().copied().collect(),
+                ),
+            );
+        }
+        Ok(out)
+    })
+}
+
+/// Fit a fleet in long format: `building` holds each row's building index
+/// into `ids`; the rows of one building must be in time order. Returns the
+/// fleet table's columns `{name: list}`.
+#[pyfunction]
+#[pyo3(signature = (ids, building, time, names, columns, zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain, whole))]
+#[allow(clippy::too_many_arguments)] // one per keyword of fsid.fleet
+fn fleet_fit(
+    py: Python<'_>,
+    ids: Vec<String>,
+    building: PyReadonlyArray1<i64>,
+    time: PyReadonlyArray1<f64>,
+    names: Vec<String>,
+    columns: Vec<PyColumn>,
+    zones: Vec<String>,
+    structures: Vec<String>,
+    starts: usize,
+    seed: u64,
+    select: Option<String>,
+    alpha: f64,
+    x0_sigma: f64,
+    holds: Vec<(Option<String>, String)>,
+    gain: Vec<String>,
+    whole: bool,
+) -> PyResult<Py<PyDict>> {
+    let opts = options(
+        zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain,
+    )?;
+    let codes = building.as_array().to_vec();
+    let time = time.as_array().to_vec();
+    let cols: Vec<(String, Result<Vec<f64>, String>)> = names
+        .into_iter()
+        .zip(columns)
+        .map(|(n, c)| {
+            let v = match c {
+                PyColumn::Numbers(a) => Ok(a.as_array().to_vec()),
+                PyColumn::Bad(e) => Err(e),
+            };
+            (n, v)
+        })
+        .collect();
+    let rows = py.allow_threads(|| {
+        let mut members: Vec<Vec<usize>> = vec![Vec::new(); ids.len()];
+        for (row, &c) in codes.iter().enumerate() {
+            if let Some(m) = usize::try_from(c).ok().and_then(|c| members.get_mut(c)) {
+                m.push(row);
+            }
+        }
+        let load = |name: &str| -> Result<Loaded<Frame>, String> {
+            let i = ids
+                .iter()
+                .position(|n| n == name)
+                .expect("a listed building");
+            let take = |v: &[f64]| members[i].iter().map(|&r| v[r]).collect::<Vec<f64>>();
+            let data = Frame {
+                time: take(&time),
+                columns: cols
+                    .iter()
+                    .map(|(n, c)| (n.clone(), c.as_ref().map(|v| take(v)).map_err(Clone::clone)))
+                    .collect(),
+            };
+            let lengths: Vec<(String, Vec<f64>)> = Vec::new();
+            building::BuildingData::new(data.time.clone(), lengths).map_err(|e| e.line(name))?;
+            let ts = building::sampling_time(&data.time).map_err(|e| e.line(name))?;
+            let windows = if whole {
+                Windows::whole(data.time.len())
+            } else {
+                Windows::halves(data.time.len())
+            };
+            Ok(Loaded {
+                source: name.to_string(),
+                data,
+                ts,
+                windows,
+            })
+        };
+        let results = fleet::fit_fleet(&ids, load, &opts, &Silent);
+        results.iter().flat_map(fleet::rows).collect::<Vec<_>>()
+    });
+    table(py, &rows)
+}
+
+/// The fleet rows as columns, as `fsid fleet fit` writes them.
+fn table(py: Python<'_>, rows: &[fleet::Row]) -> PyResult<Py<PyDict>> {
+    let d = PyDict::new(py);
+    let text = |f: fn(&fleet::Row) -> &str| rows.iter().map(f).collect::<Vec<_>>();
+    d.set_item("building", text(|r| &r.building))?;
+    d.set_item("zone", text(|r| &r.zone))?;
+    d.set_item("structure", text(|r| &r.structure))?;
+    d.set_item("flags", text(|r| &r.flags))?;
+    d.set_item("error", text(|r| &r.error))?;
+    let num = |f: fn(&fleet::Row) -> f64| rows.iter().map(f).collect::<Vec<_>>();
+    d.set_item("log_likelihood", num(|r| r.log_likelihood))?;
+    d.set_item("aic", num(|r| r.aic))?;
+    d.set_item("bic", num(|r| r.bic))?;
+    d.set_item("rmse_sim_validation", num(|r| r.rmse_sim_validation))?;
+    d.set_item("rmse_one_step", num(|r| r.rmse_one_step))?;
+    d.set_item("ncpbes", num(|r| r.ncpbes))?;
+    d.set_item("seconds", num(|r| r.seconds))?;
+    for p in fleet::parameter_names(rows) {
+        let (v, s): (Vec<f64>, Vec<f64>) = rows
+            .iter()
+            .map(|r| {
+                r.parameters
+                    .iter()
+                    .find(|(n, _, _)| *n == p)
+                    .map_or((f64::NAN, f64::NAN), |(_, v, s)| (*v, *s))
+            })
+            .unzip();
+        d.set_item(&p, v)?;
+        d.set_item(format!("{p}_se"), s)?;
+    }
+    Ok(d.unbind())
+}
+
+/// The structures fsid knows, by name.
+#[pyfunction]
+fn structures() -> Vec<String> {
+    identify::structures::names()
+        .into_iter()
+        .map(String::from)
+        .collect()
+}
+
+#[pymodule]
+fn _fsid(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add_function(wrap_pyfunction!(fit, m)?)?;
+    m.add_function(wrap_pyfunction!(check_model, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet_fit, m)?)?;
+    m.add_function(wrap_pyfunction!(structures, m)?)?;
+    m.add("FORMAT", identify::controller_model::FORMAT)?;
+    Ok(())
+}
