@@ -222,7 +222,10 @@ class Model:
     """A fitted building: model.json as fsid writes and reads it."""
 
     def __init__(self, text: str, _checked: bool = False):
-        self._text = text if _checked else _fsid.check_model(text)
+        if not _checked:
+            _fsid.check_model(text)
+        # Kept as given: to_json() returns the very text read or written.
+        self._text = text
         self.json: Dict[str, Any] = json.loads(self._text)
 
     @classmethod
