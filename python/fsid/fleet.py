@@ -18,7 +18,7 @@ from typing import Any, Iterable, List, Optional, Sequence
 import numpy as np
 import pandas as pd
 
-from . import _fsid, _Frame, _holds, _names
+from . import _Frame, _fsid, _holds, _names, _numbers
 
 __all__ = ["fit", "fit_files", "fit_dask"]
 
@@ -97,7 +97,8 @@ def _is_polars_frame(df: Any) -> bool:
 def _read(path: str) -> pd.DataFrame:
     if str(path).lower().endswith(".parquet"):
         return pd.read_parquet(path)
-    return pd.read_csv(path)
+    # round_trip: the exact float of every cell, as the CLI parses it.
+    return pd.read_csv(path, float_precision="round_trip")
 
 
 def _stem(path: str) -> str:
@@ -113,14 +114,36 @@ def fit_files(paths: Iterable[str], **options: Any) -> pd.DataFrame:
     for p in paths:
         try:
             f = _read(p)
-            f.insert(0, "__building", _stem(p))
-            frames.append(f)
         except Exception as e:  # a damaged file is that building's error row
-            errors.append({"building": _stem(p), "error": f"{p}: cannot read: {e}"})
+            errors.append(_error_row(p, f"{p}: cannot read: {e}"))
+            continue
+        bad = _first_bad_column(f)
+        if bad is not None:
+            errors.append(_error_row(p, f"{p}: {bad}"))
+            continue
+        f.insert(0, "__building", _stem(p))
+        frames.append(f)
     table = fit(pd.concat(frames, ignore_index=True), building="__building", **options) if frames else pd.DataFrame()
     if errors:
         table = pd.concat([table, pd.DataFrame(errors)], ignore_index=True)
     return table.sort_values(["building", "zone"], na_position="first", ignore_index=True) if len(table) else table
+
+
+def _error_row(path: str, error: str) -> dict:
+    return {"building": _stem(path), "zone": "", "structure": "", "flags": "", "error": error}
+
+
+def _first_bad_column(f: pd.DataFrame) -> Optional[str]:
+    """The line for a file's first column that is not numeric, checked per
+    file so that one damaged cell does not turn a whole fleet's column to text."""
+    for c in f.columns:
+        if c == "time" or f[c].dtype.kind in "fiub":
+            continue
+        bad = _numbers(f[c], str(c))
+        if isinstance(bad, str):
+            return bad
+        f[c] = bad
+    return None
 
 
 def _chunks(items: List[str], n: int) -> List[List[str]]:

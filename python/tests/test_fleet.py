@@ -1,0 +1,95 @@
+"""Fleets from Python: one Rust call per partition, on this process and on a
+Dask LocalCluster of two workers on loopback; the same table as
+`fsid fleet fit` on the same files, a damaged file an error row."""
+
+import subprocess
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import fsid
+from test_errors import house
+
+OPTS = dict(structures=["Ti", "TiTe"], starts=2)
+NUMBERS = ["log_likelihood", "aic", "bic", "rmse_sim_validation", "ncpbes", "Ci", "Ci_se"]
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    d = tmp_path_factory.mktemp("fleet")
+    for seed in range(1, 5):
+        house(seed=seed).to_csv(d / f"house{seed}.csv", index=False)
+    (d / "broken.csv").write_text("time,Ta,Isol,T_living,Q_living\n0,1,0,20,0\n900,abc,0,20,0\n")
+    return d
+
+
+def files(folder):
+    return sorted(str(p) for p in folder.glob("*.csv"))
+
+
+@pytest.fixture(scope="module")
+def local(folder):
+    return fsid.fleet.fit_files(files(folder), **OPTS)
+
+
+def test_every_house_fitted_and_the_damaged_one_reported(local):
+    assert list(local.building) == ["broken", "house1", "house2", "house3", "house4"]
+    assert local.error[0].endswith("broken.csv: column `Ta`, row 2: `abc` is not a number (dtype object)")
+    assert local.zone[0] == ""
+    assert (local.error[1:] == "").all()
+    assert (local.zone[1:] == "living").all()
+    assert np.isfinite(local.log_likelihood[1:]).all()
+
+
+def test_the_cli_fleet_gives_the_same_table(folder, local, fsid_bin, tmp_path):
+    out = tmp_path / "models.parquet"
+    subprocess.run(
+        [fsid_bin, "fleet", "fit", str(folder), "--structure", "Ti,TiTe", "--starts", "2", "-q", "--out", str(out)],
+        check=True,
+    )
+    cli = pd.read_parquet(out)
+    assert list(cli.building) == list(local.building)
+    # The CLI reads the file itself: its line names the cell as its reader does.
+    assert cli.error[0].endswith("broken.csv: column `Ta`, row 2: `abc` is not a number"), cli.error[0]
+    good = local.error == ""
+    for c in NUMBERS:
+        np.testing.assert_allclose(cli[c][good], local[c][good], rtol=1e-12, err_msg=c)
+    assert list(cli.structure) == list(local.structure)
+
+
+@pytest.fixture(scope="module")
+def client():
+    distributed = pytest.importorskip("dask.distributed")
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, processes=True
+    )
+    c = distributed.Client(cluster, timeout=60)
+    yield c
+    c.close()
+    cluster.close()
+
+
+def test_dask_on_two_workers_gives_the_same_table(folder, local, client):
+    table = fsid.fleet.fit_dask(files(folder), client=client, **OPTS)
+    assert list(table.building) == list(local.building)
+    good = local.error == ""
+    for c in NUMBERS:
+        np.testing.assert_allclose(table[c][good], local[c][good], rtol=1e-12, err_msg=c)
+
+
+def test_dask_on_a_long_dataframe(folder, local, client):
+    import dask.dataframe as dd
+
+    frames = []
+    for p in files(folder):
+        if "broken" in p:
+            continue
+        f = pd.read_csv(p, float_precision="round_trip")
+        f["building"] = p.rsplit("/", 1)[-1][:-4]
+        frames.append(f)
+    ddf = dd.from_pandas(pd.concat(frames, ignore_index=True), npartitions=3)
+    table = fsid.fleet.fit_dask(ddf, client=client, **OPTS)
+    assert list(table.building) == ["house1", "house2", "house3", "house4"]
+    want = local[local.building != "broken"].reset_index(drop=True)
+    np.testing.assert_allclose(table.log_likelihood, want.log_likelihood, rtol=1e-12)
