@@ -13,6 +13,7 @@ mod excite;
 mod fit;
 mod fleet;
 mod fmu;
+mod loaders;
 mod modelfile;
 mod outputs;
 mod plant;

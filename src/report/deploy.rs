@@ -34,8 +34,11 @@ pub struct ClosedLoop {
     /// The MPC's record (the observer's columns for figures 6 and 7).
     pub record: Record,
     pub mpc_kpis: Kpis,
-    /// The thermostat's run: as recorded, and on the MPC's time grid.
+    /// The thermostat's run on the MPC's time grid, its days (as recorded)
+    /// and KPIs.
     pub baseline: Option<(Trace, Daily, Kpis)>,
+    /// Per zone, the quantiles of the thermostat's occupied margins, as recorded.
+    pub baseline_occupied: Vec<Option<[f64; 5]>>,
     /// The first second of the week shown.
     pub week: f64,
     pub settings: Vec<(String, String)>,
@@ -60,9 +63,11 @@ impl ClosedLoop {
     pub fn new(i: Inputs) -> Self {
         let mpc = Trace::new("MPC", &i.record, i.zones, i.comfort);
         let mpc_daily = mpc.daily();
+        let mut baseline_occupied = Vec::new();
         let baseline = i.baseline.map(|(r, k)| {
             let t = Trace::new("thermostat", &r, i.zones, i.comfort);
             let d = t.daily();
+            baseline_occupied = t.occupied_margins().iter().map(|v| quantiles(v)).collect();
             (t.on_grid(&mpc.time), d, k)
         });
         let first = mpc.time.first().copied().unwrap_or(0.0);
@@ -77,6 +82,7 @@ impl ClosedLoop {
             record: i.record,
             mpc_kpis: i.kpis,
             baseline,
+            baseline_occupied,
             week,
             settings: i.settings,
         }
@@ -91,6 +97,7 @@ impl ClosedLoop {
         if self.mpc.time.len() < 2 {
             return Ok(());
         }
+        self.write_daily(&out.join("daily.csv"))?;
         self.overview(out)?;
         self.week_figures(out)?;
         self.daily_figures(out)?;
@@ -258,6 +265,29 @@ impl ClosedLoop {
         )
     }
 
+    /// The daily figures as numbers: `day_start` (s), then heat (kWh) and
+    /// discomfort (K h) per controller.
+    fn write_daily(&self, path: &Path) -> Result<()> {
+        let c = self.controllers();
+        let mut columns = vec!["day_start".to_string()];
+        for (name, ..) in &c {
+            columns.push(format!("heat_kwh_{name}"));
+            columns.push(format!("discomfort_kelvin_hours_{name}"));
+        }
+        let rows: Vec<Vec<f64>> = (0..self.mpc_daily.start.len())
+            .map(|i| {
+                let mut row = vec![self.mpc_daily.start[i]];
+                for (_, d, ..) in &c {
+                    let at = |v: &[f64]| v.get(i).copied().unwrap_or(f64::NAN);
+                    row.push(at(&d.heat_kwh));
+                    row.push(at(&d.discomfort_kh));
+                }
+                row
+            })
+            .collect();
+        crate::table::write_numbers(path, &columns, &rows)
+    }
+
     fn occupied_figure(&self, out: &Path) -> Result<()> {
         let mut groups = vec![Boxes {
             label: "MPC",
@@ -269,26 +299,16 @@ impl ClosedLoop {
                 .collect(),
             colour: MPC_COLOUR,
         }];
-        if let Some((b, _, _)) = &self.baseline {
-            // On the MPC's grid the bounds are the MPC trace's.
-            let margins = (0..self.zones.len())
-                .map(|z| {
-                    let v: Vec<f64> = (0..b.time.len())
-                        .filter(|i| self.mpc.occupied[*i])
-                        .map(|i| b.temps[z][i] - self.mpc.low[i])
-                        .collect();
-                    quantiles(&v)
-                })
-                .collect();
+        if self.baseline.is_some() {
             groups.push(Boxes {
-                label: "thermostat (mean per step)",
-                quantiles: margins,
+                label: "thermostat",
+                quantiles: self.baseline_occupied.clone(),
                 colour: THERMOSTAT_COLOUR,
             });
         }
         plots::boxes(
             &out.join("occupied_temperatures.svg"),
-            "Zone temperature above the lower comfort bound, occupied hours (box 25-75 %, whiskers 5-95 %)",
+            "Zone temperature above the lower comfort bound, occupied hours (box 25-75 %, whiskers lowest-highest)",
             "T - T_low [K]",
             &self.zones,
             &groups,
@@ -438,7 +458,7 @@ impl ClosedLoop {
             &dir.join("daily_discomfort.svg"),
             "Discomfort per day and controller",
         )?;
-        html.figure(&dir.join("occupied_temperatures.svg"), "How far above its lower bound each zone was in the occupied hours: the part of a box below the red line is time below the bound")?;
+        html.figure(&dir.join("occupied_temperatures.svg"), "How far above its lower bound each zone was in the occupied hours: a whisker below the red line means the zone fell below its bound at some time, a box reaching below it a quarter of the occupied hours or more")?;
         html.heading(
             "Every zone over time: drag to zoom, click a zone in the legend to hide or show it",
         );
@@ -503,7 +523,8 @@ impl ClosedLoop {
         let bars = |title: &str, unit: &str, pick: fn(&Daily) -> &Vec<f64>| Chart {
             title: title.into(),
             unit: unit.into(),
-            time: self.mpc_daily.start.clone(),
+            // Each bar in the middle of its day, between the midnights.
+            time: self.mpc_daily.start.iter().map(|t| t + 43_200.0).collect(),
             series: c
                 .iter()
                 .map(|(n, d, _, col)| Series {
