@@ -1,0 +1,75 @@
+"""Type stubs of the native half of fsid (Rust, PyO3). Use the functions of
+`fsid` and `fsid.fleet`; these take the columns as fsid.fit prepares them."""
+
+from typing import Dict, List, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+FORMAT: int
+
+class InputError(Exception):
+    """Data fsid cannot use: the message names the column and row, as the CLI's line."""
+
+Column = Union[npt.NDArray[np.float64], str]
+Hold = Tuple[Optional[str], str]
+
+def structures() -> List[str]: ...
+def fit(
+    time: npt.NDArray[np.float64],
+    names: List[str],
+    columns: List[Column],
+    train: Optional[Tuple[int, int]],
+    validate: Optional[Tuple[int, int]],
+    whole: bool,
+    zones: List[str],
+    structures: List[str],
+    starts: int,
+    seed: int,
+    select: Optional[str],
+    alpha: float,
+    x0_sigma: float,
+    holds: List[Hold],
+    gain: List[str],
+) -> str:
+    """Fit every zone; model.json text."""
+
+def check_model(text: str) -> str:
+    """model.json checked as the CLI checks it (InputError if not usable)."""
+
+def validate(
+    model: str,
+    time: npt.NDArray[np.float64],
+    names: List[str],
+    columns: List[Column],
+    train: Tuple[int, int],
+    scored: Tuple[int, int],
+) -> Dict[str, Dict[str, float]]:
+    """Figure-4 RMSEs and residual diagnostics per zone."""
+
+def simulate(
+    model: str,
+    time: npt.NDArray[np.float64],
+    names: List[str],
+    columns: List[Column],
+) -> Dict[str, Tuple[List[float], List[float], List[float]]]:
+    """Per zone: (pure simulation, one-step predictions, updated outputs)."""
+
+def fleet_fit(
+    ids: List[str],
+    building: npt.NDArray[np.int64],
+    time: npt.NDArray[np.float64],
+    names: List[str],
+    columns: List[Column],
+    zones: List[str],
+    structures: List[str],
+    starts: int,
+    seed: int,
+    select: Optional[str],
+    alpha: float,
+    x0_sigma: float,
+    holds: List[Hold],
+    gain: List[str],
+    whole: bool,
+) -> Dict[str, list]:
+    """A long-format fleet fitted in one call: the fleet table's columns."""
