@@ -119,10 +119,24 @@ def test_predict_and_simulate_follow_the_measurements(model):
     assert math.isclose(np.sqrt(np.nanmean(e**2)), model._chosen("house")["one_step_rmse"], rel_tol=1e-9)
 
 
+def same_fit(a, b):
+    """The same zones and windows, the fit times aside."""
+    a, b = json.loads(a.to_json()), json.loads(b.to_json())
+    for m in (a, b):
+        for at in m["zones"]["house"]["attempts"]:
+            at.pop("seconds")
+    assert a["zones"] == b["zones"]
+    assert a["train"] == b["train"] and a["validate"] == b["validate"]
+
+
 def test_a_datetime_index_is_a_time_column(model):
     df = blg1()
     df.index = pd.DatetimeIndex(pd.to_datetime(df.pop("time")))
-    again = fsid.fit(df, structures=["Ti", "TiTe"], train=TRAIN, validate=VALIDATE)
-    assert again.json["zones"] == model.json["zones"] or math.isclose(
-        again.log_likelihood["house"], model.log_likelihood["house"], rel_tol=1e-12
-    )
+    same_fit(fsid.fit(df, structures=["Ti", "TiTe"], train=TRAIN, validate=VALIDATE), model)
+
+
+def test_a_polars_frame_fits_as_the_pandas_one(model):
+    import polars as pl  # a test requirement, not a dependency of fsid
+    df = blg1()
+    df["time"] = pd.to_datetime(df["time"])
+    same_fit(fsid.fit(pl.from_pandas(df), structures=["Ti", "TiTe"], train=TRAIN, validate=VALIDATE), model)
