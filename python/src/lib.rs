@@ -296,6 +296,9 @@ fn validate(
     Ok(d.unbind())
 }
 
+/// Per zone: (simulated, one-step predicted, updated) outputs.
+type Runs = BTreeMap<String, (Vec<f64>, Vec<f64>, Vec<f64>)>;
+
 /// Per zone: the pure simulation from the estimated initial state at the
 /// first row, and the Kalman filter's one-step predictions and updated
 /// outputs: `{zone: (simulated, predicted, updated)}`.
@@ -306,7 +309,7 @@ fn simulate(
     time: PyReadonlyArray1<f64>,
     names: Vec<String>,
     columns: Vec<PyColumn>,
-) -> PyResult<BTreeMap<String, (Vec<f64>, Vec<f64>, Vec<f64>)>> {
+) -> PyResult<Runs> {
     let data = frame(time, names, columns)?;
     py.allow_threads(|| {
         let m = read_model(&model)?;
