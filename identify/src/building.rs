@@ -221,8 +221,9 @@ pub struct FitOptions {
     pub x0_sigma: f64,
     /// For every input (`None`) or one (by input or column name); the later wins. Default: zero-order.
     pub holds: Vec<(Option<String>, Hold)>,
-    /// Zones (and the structures of one size) fitted in parallel. Default on;
-    /// a fleet turns it off to spread buildings, not zones, over the cores.
+    /// Zones fitted in parallel. Default on; a fleet turns it off and runs
+    /// each building in a rayon pool of one thread, so that the estimator's
+    /// own parallel loops (starts, structures of one size) stay on it.
     pub parallel: bool,
 }
 
@@ -406,12 +407,7 @@ fn fit_zone(
         })
         .collect();
     observer.zone(&job.zone);
-    let results = if options.parallel {
-        nesting::fit_nested(&models, &job.data, &options.settings)
-    } else {
-        // One thread: a pool of one runs the same code without spreading it.
-        SERIAL.with(|p| p.install(|| nesting::fit_nested(&models, &job.data, &options.settings)))
-    };
+    let results = nesting::fit_nested(&models, &job.data, &options.settings);
     observer.done(models.len());
     let failure = Mutex::new(None);
     let mut attempts = Vec::new();
@@ -430,15 +426,6 @@ fn fit_zone(
         Some(e) => Err(e),
         None => Ok(attempts),
     }
-}
-
-thread_local! {
-    /// A rayon pool of one thread for each calling thread, made once: the
-    /// estimator's own parallel loops run in it one after another.
-    static SERIAL: rayon::ThreadPool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("a pool of one thread");
 }
 
 /// A zone's attempts made a [`Zone`]: the choice, its criterion and the flags.

@@ -1,13 +1,14 @@
 //! Fitting a fleet: many buildings, each with [`building::fit_building`], the
-//! buildings spread over rayon's threads and each building's own fit on one
-//! thread (no nested over-subscription). A building that cannot be loaded or
+//! buildings spread over as many threads as rayon's pool has and each
+//! building's own fit on one thread (no nested over-subscription). A building that cannot be loaded or
 //! fitted yields an error row; it never stops the fleet. The rows, one per
 //! building and zone, are plain structs: writing them (Parquet) is the caller's.
 
 use std::collections::BTreeSet;
 use std::time::Instant;
 
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 use crate::building::{self, Columns, FitOptions, Silent, Windows};
 use crate::controller_model::{Attempt, ControllerModel};
@@ -42,7 +43,12 @@ pub trait FleetObserver: Sync {
 impl FleetObserver for Silent {}
 
 /// Fit every building of `names`, loading each with `load` (on the thread
-/// that fits it). Results come in the order of `names`.
+/// that fits it). As many worker threads as rayon's pool has (so
+/// `RAYON_NUM_THREADS` sets it), each with a rayon pool of one thread in
+/// which its buildings are fitted one after another: the estimator's own
+/// parallel loops stay on that thread, and no worker takes up a second
+/// building while one waits (as a rayon worker would). Results come in the
+/// order of `names`.
 pub fn fit_fleet<C, L>(
     names: &[String],
     load: L,
@@ -54,13 +60,30 @@ where
     L: Fn(&str) -> Result<Loaded<C>, String> + Sync,
 {
     let options = options.clone().parallel(false);
-    names
-        .par_iter()
-        .map(|name| {
-            let result = fit_one(name, &load, &options);
-            observer.finished(&result);
-            result
-        })
+    let next = AtomicUsize::new(0);
+    let done: Mutex<Vec<Option<BuildingResult>>> = Mutex::new(vec![None; names.len()]);
+    let workers = rayon::current_num_threads().min(names.len()).max(1);
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .expect("a pool of one thread");
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(name) = names.get(i) else { break };
+                    let result = pool.install(|| fit_one(name, &load, &options));
+                    observer.finished(&result);
+                    done.lock().expect("no panic holds it")[i] = Some(result);
+                }
+            });
+        }
+    });
+    done.into_inner()
+        .expect("no panic holds it")
+        .into_iter()
+        .map(|r| r.expect("every building fitted"))
         .collect()
 }
 

@@ -1,5 +1,6 @@
-"""The speed-up of a Dask fleet fit from 1 to 2 workers (one thread each,
-LocalCluster on 127.0.0.1), on a folder of houses, each fitted once per run.
+"""The speed-up of a Dask fleet fit from 1 to 2 workers (one thread each and
+RAYON_NUM_THREADS=1, so a worker is one core; LocalCluster on 127.0.0.1), on a
+folder of houses, each fitted once per run.
 
     python python/benchmarks/dask_speedup.py DIR [ZONE]
 """
@@ -17,7 +18,8 @@ OPTS = dict(structures="Ti,TiTe,TiTeTh")
 
 def run(paths, workers: int, zone: str) -> float:
     with LocalCluster(n_workers=workers, threads_per_worker=1, host="127.0.0.1",
-                      dashboard_address=None, processes=True) as cluster, Client(cluster) as client:
+                      dashboard_address=None, processes=True,
+                      env={"RAYON_NUM_THREADS": "1"}) as cluster, Client(cluster) as client:
         # Warm the workers (import fsid) outside the clock.
         client.run(lambda: __import__("fsid"))
         t = time.perf_counter()

@@ -164,7 +164,9 @@ def fit_dask(
     rows are in one partition). Dask reruns the task of a worker that dies,
     and results are gathered once per task, so no building is lost or
     counted twice. ``client``: a ``dask.distributed.Client`` (default: the
-    current one). Returns the fleet table as a pandas DataFrame.
+    current one). Each task fits on as many threads as rayon has in that
+    worker: start workers with ``--nthreads 1`` and ``RAYON_NUM_THREADS`` set
+    to the cores each may use. Returns the fleet table as a pandas DataFrame.
     """
     from dask.distributed import default_client
 
