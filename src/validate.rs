@@ -156,7 +156,9 @@ pub fn run(args: ValidateArgs) -> Result<crate::report::validation::Validation> 
             args.data.display()
         ));
         shown.figures(dir)?;
+        crate::report::fit_section(&mut html, &model);
         shown.section(&mut html, dir)?;
+        crate::report::fit_details(&mut html, &model);
         html.write(&dir.join("report.html"))?;
         staged.finish()?;
         if !args.quiet {
@@ -200,9 +202,9 @@ fn shown(
     Ok(crate::report::validation::Validation {
         zones,
         clock: if table.timestamps {
-            crate::report::calendar::Clock::epoch()
+            crate::calendar::Clock::epoch()
         } else {
-            crate::report::calendar::Clock::year_seconds()
+            crate::calendar::Clock::year_seconds()
         },
         time,
         series: series

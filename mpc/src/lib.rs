@@ -17,4 +17,7 @@ pub mod optimizer;
 pub mod plant;
 pub mod predictor;
 pub mod price;
+pub mod settings;
+pub mod simplex;
 pub mod simulation;
+pub mod zones;
