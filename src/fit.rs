@@ -268,14 +268,21 @@ fn print_table(zone: &str, samples: usize, ts: f64, z: &modelfile::Zone, whole: 
         (&z.attempts, &z.chosen, &z.criterion);
     println!("zone {zone} ({samples} samples every {ts} s)");
     let sim = if whole { "sim in" } else { "sim val" };
+    // As wide as the longest name (a user network's, TiTeThTsAe).
+    let w = attempts
+        .iter()
+        .map(|a| a.structure.len())
+        .max()
+        .unwrap_or(0)
+        .max(9);
     println!(
-        "  {:<9} {:>6} {:>6} {:>11} {:>11} {:>11} {:>9} {:>9} {:>8}  flags",
+        "  {:<w$} {:>6} {:>6} {:>11} {:>11} {:>11} {:>9} {:>9} {:>8}  flags",
         "structure", "states", "params", "lnL", "AIC", "BIC", "1-step", sim, "time [s]"
     );
     for a in attempts {
         let mark = if a.structure == chosen { "*" } else { " " };
         println!(
-            "{mark} {:<9} {:>6} {:>6} {:>11.1} {:>11.1} {:>11.1} {:>9.4} {:>9.4} {:>8.2}  {}",
+            "{mark} {:<w$} {:>6} {:>6} {:>11.1} {:>11.1} {:>11.1} {:>9.4} {:>9.4} {:>8.2}  {}",
             a.structure,
             a.n_states,
             a.n_parameters,
