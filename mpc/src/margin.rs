@@ -19,6 +19,7 @@ use nalgebra::DMatrix;
 pub enum Margin {
     /// The same distance inside every bound, K.
     Fixed(f64),
+    /// Chance constraints from the observer's covariance.
     Chance(ChanceConstraint),
 }
 
@@ -32,6 +33,7 @@ impl Default for Margin {
 /// step and its process noise, prepared for a horizon.
 #[derive(Debug, Clone)]
 pub struct ChanceConstraint {
+    /// The probability each bound is to hold (0.5 to 1).
     pub probability: f64,
     z: f64,
     /// The nonzeros of each row of `C A^k`, k = 1..=n (index k ny + o):

@@ -3,18 +3,27 @@
 //! from its time until the next; and BOPTEST's electricity price scenarios
 //! ([`Scenario`], [`Prices`]), for `deploy-mpc` and the `boptest` crate alike.
 
+/// The price of heat at a time, per kWh.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Price {
+    /// The same price at all times.
     Constant(f64),
     /// `day` from `from` to `to` (hours of the day) every day, `night` otherwise.
     DayNight {
+        /// The price from `from` to `to`.
         day: f64,
+        /// The price otherwise.
         night: f64,
+        /// The hour of the day the day price starts.
         from: f64,
+        /// The hour it ends.
         to: f64,
     },
+    /// Each value from its time until the next.
     Series {
+        /// s, increasing.
         time: Vec<f64>,
+        /// The price from each time on.
         value: Vec<f64>,
     },
     /// A price per hour of the day (24 values, 00:00-01:00 first), every day.
@@ -63,6 +72,7 @@ impl Scenario {
         }
     }
 
+    /// The scenario BOPTEST names `name`.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|s| s.name() == name)
     }
