@@ -114,10 +114,10 @@ pub fn decimate(x: &[f64], y: &[f64], limit: usize) -> Vec<(f64, f64)> {
                 .iter()
                 .copied()
                 .fold(run[0], |a, b| if b.1 > a.1 { b } else { a });
-            if lo.0 <= hi.0 {
-                [lo, hi]
-            } else {
-                [hi, lo]
+            match lo.0.total_cmp(&hi.0) {
+                std::cmp::Ordering::Less => vec![lo, hi],
+                std::cmp::Ordering::Equal => vec![lo],
+                std::cmp::Ordering::Greater => vec![hi, lo],
             }
         })
         .collect()

@@ -9,6 +9,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
+use identify::data::{DataError, ZoneData};
 use identify::diagnostics;
 use identify::validation::{self, Scores, Validation};
 use nalgebra::DMatrix;
@@ -221,166 +222,7 @@ fn shown(
 pub fn read_model(path: &Path) -> Result<ModelFile> {
     let name = path.display();
     let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read"))?;
-    let not_ours = |e: serde_json::Error| {
-        anyhow!("{name}: not an fsid model file ({e}); make one with `fsid fit`")
-    };
-    let value: serde_json::Value = serde_json::from_str(&text).map_err(not_ours)?;
-    if let Some(format) = value.get("format").and_then(serde_json::Value::as_u64) {
-        if format > u64::from(crate::modelfile::FORMAT) {
-            bail!(
-                "{name}: model.json format {format}, written by a newer fsid (this one reads formats 1 to {}): update fsid",
-                crate::modelfile::FORMAT
-            );
-        }
-    }
-    let model: ModelFile = serde_json::from_value(value).map_err(not_ours)?;
-    for (zone, z) in &model.zones {
-        let Some(a) = z.attempts.iter().find(|a| a.structure == z.chosen) else {
-            bail!(
-                "{name}: zone `{zone}` chose `{}`, which is not among its attempts",
-                z.chosen
-            );
-        };
-        check_attempt(a)
-            .map_err(|e| anyhow!("{name}: zone `{zone}`, structure `{}`: {e}", a.structure))?;
-    }
-    if model.zones.is_empty() {
-        bail!("{name}: the model has no zones");
-    }
-    if !(model.sampling_time.is_finite() && model.sampling_time > 0.0) {
-        bail!(
-            "{name}: sampling_time must be a positive number of seconds, not {}",
-            model.sampling_time
-        );
-    }
-    if let Some(agg) = &model.aggregate {
-        check_aggregate(agg).map_err(|e| anyhow!("{name}: aggregate: {e}"))?;
-    }
-    Ok(model)
-}
-
-/// A hand-edited or damaged model must fail here with a line, not in the numerics.
-fn check_attempt(a: &crate::modelfile::Attempt) -> Result<()> {
-    let ss = &a.state_space;
-    check_shapes(ss)?;
-    let n = ss.n_states();
-    let noise = &a.noise;
-    if noise.process_covariance.shape() != (n, n)
-        || noise.p0.shape() != (n, n)
-        || noise.x0.len() != n
-    {
-        bail!("the noise terms do not match its {n} states");
-    }
-    if ss.n_outputs() != 1 {
-        bail!("a zone model has one output, this one {}", ss.n_outputs());
-    }
-    if !(noise.measurement_variance.is_finite() && noise.measurement_variance > 0.0) {
-        bail!(
-            "measurement_variance must be positive, not {}",
-            noise.measurement_variance
-        );
-    }
-    check_state_space(ss)?;
-    covariance("noise.process_covariance", &noise.process_covariance, n)?;
-    covariance("noise.p0", &noise.p0, n)?;
-    finite_vector("noise.x0", &noise.x0)
-}
-
-/// The controller model: consistent shapes, finite entries, covariances
-/// positive semidefinite, as the observer and the LP need them.
-fn check_aggregate(agg: &crate::modelfile::Aggregate) -> Result<()> {
-    let ss = &agg.state_space;
-    check_shapes(ss)?;
-    check_state_space(ss)?;
-    let (n, m, p) = (ss.n_states(), ss.n_inputs(), ss.n_outputs());
-    if agg.n_states != n || agg.x0.len() != n {
-        bail!("n_states and x0 do not match its {n} states");
-    }
-    let d = &agg.discrete;
-    if d.a.shape() != (n, n) || d.b.shape() != (n, m) {
-        bail!("discrete.a and discrete.b must be {n}x{n} and {n}x{m}");
-    }
-    if !(d.ts.is_finite() && d.ts > 0.0) {
-        bail!("discrete.ts must be positive, not {}", d.ts);
-    }
-    finite_matrix("discrete.a", &d.a)?;
-    finite_matrix("discrete.b", &d.b)?;
-    covariance("discrete.process_covariance", &d.process_covariance, n)?;
-    covariance("process_covariance", &agg.process_covariance, n)?;
-    covariance("measurement_covariance", &agg.measurement_covariance, p)?;
-    if agg
-        .measurement_covariance
-        .diagonal()
-        .iter()
-        .any(|v| *v <= 0.0)
-    {
-        bail!("measurement_covariance: every output needs a positive variance");
-    }
-    covariance("p0", &agg.p0, n)?;
-    finite_vector("x0", &agg.x0)
-}
-
-/// Finite entries, and no growing mode: an RC network always leaks its heat.
-/// The matrices' shapes agree with each other and with the names, as
-/// `StateSpace::new` requires (serde fills the fields without it).
-fn check_shapes(ss: &identify::StateSpace) -> Result<()> {
-    identify::StateSpace::new(
-        ss.a.clone(),
-        ss.b.clone(),
-        ss.c.clone(),
-        ss.d.clone(),
-        ss.states.clone(),
-        ss.inputs.clone(),
-        ss.outputs.clone(),
-    )?;
-    Ok(())
-}
-
-fn check_state_space(ss: &identify::StateSpace) -> Result<()> {
-    if ss.n_states() == 0 {
-        bail!("state_space has no states");
-    }
-    for (what, m) in [("A", &ss.a), ("B", &ss.b), ("C", &ss.c), ("D", &ss.d)] {
-        finite_matrix(&format!("state_space {what}"), m)?;
-    }
-    if let Some(l) = ss.a.complex_eigenvalues().iter().find(|l| l.re > 0.0) {
-        bail!(
-            "state_space A has an eigenvalue {:.3e} with a positive real part: the model is unstable, no RC network is",
-            l.re
-        );
-    }
-    Ok(())
-}
-
-/// Finite entries no larger than [`crate::table::LARGEST`] squared: a model's
-/// rates, gains and covariances are far smaller, and past it products overflow.
-fn finite_matrix(what: &str, m: &nalgebra::DMatrix<f64>) -> Result<()> {
-    finite_vector(what, m.as_slice())
-}
-
-fn finite_vector(what: &str, v: &[f64]) -> Result<()> {
-    let limit = crate::table::LARGEST * crate::table::LARGEST;
-    match v.iter().find(|x| !(x.is_finite() && x.abs() <= limit)) {
-        Some(x) => bail!("{what}: entry {x:e} is not a usable number"),
-        None => Ok(()),
-    }
-}
-
-/// A covariance: `n x n`, finite, symmetric and positive semidefinite.
-fn covariance(what: &str, m: &nalgebra::DMatrix<f64>, n: usize) -> Result<()> {
-    if m.shape() != (n, n) {
-        bail!("{what} must be {n}x{n}, not {}x{}", m.nrows(), m.ncols());
-    }
-    finite_matrix(what, m)?;
-    let scale = m.amax().max(f64::MIN_POSITIVE);
-    if (m - m.transpose()).amax() > 1e-9 * scale {
-        bail!("{what} is not symmetric");
-    }
-    let lowest = m.clone().symmetric_eigenvalues().min();
-    if lowest < -1e-9 * scale {
-        bail!("{what} is not positive semidefinite (an eigenvalue {lowest:e}): variances cannot be negative");
-    }
-    Ok(())
+    ModelFile::from_json(&text).map_err(|e| anyhow!("{name}: {e}"))
 }
 
 /// `--from`/`--to`, or the model's own validation window; never overlapping
@@ -438,21 +280,28 @@ fn check_measured(table: &Table, column: &str, window: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// The inputs a zone model takes, as columns of the data file.
+/// The inputs a zone model takes, as columns of the data file, through
+/// identify's one input-matrix builder (and its one gap check).
 fn inputs(table: &Table, model: &Path, zone: &str, names: &[String]) -> Result<DMatrix<f64>> {
     let file = table.path.display();
-    let mut u = DMatrix::zeros(names.len(), table.len());
-    for (i, name) in names.iter().enumerate() {
+    let mut data = ZoneData {
+        ts: 0.0,
+        y: vec![f64::NAN; table.len()],
+        inputs: Vec::with_capacity(names.len()),
+    };
+    for name in names {
         if !table.has(name) {
             bail!("{file}: no column `{name}`, which zone `{zone}` of {} takes as input: a model from another data set", model.display());
         }
-        let v = table.column(name)?;
-        if let Some(row) = v.iter().position(|x| !x.is_finite()) {
-            bail!("{file}: column `{name}`, row {}: missing value in an input; inputs must be complete", row + 1);
-        }
-        u.row_mut(i).copy_from_slice(&v);
+        data.inputs.push((name.clone(), table.column(name)?));
     }
-    Ok(u)
+    data.input_matrix(names).map_err(|e| match e {
+        DataError::InputGap { name, index } => anyhow!(
+            "{file}: column `{name}`, row {}: missing value in an input; inputs must be complete",
+            index + 1
+        ),
+        other => anyhow!("{file}: zone `{zone}`: {other}"),
+    })
 }
 
 fn report(structure: &str, v: &Validation) -> ZoneReport {

@@ -11,7 +11,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::data::{DataError, ZoneData};
 use crate::discretize::{self, Hold};
 use crate::kalman::{self, FilterRun, KalmanFilter};
-use crate::likelihood::{self, Record, Sensitivity};
+use crate::likelihood::{self, Observations, Sensitivity};
 use crate::params::ParamSpec;
 use crate::rc::RcNetwork;
 use crate::scales::Scales;
@@ -189,7 +189,7 @@ impl ZoneModel {
             x0: &noise.x0,
             p0: &noise.p0,
         };
-        likelihood::negative_log_likelihood(&model, Record { y: &data.y, u })
+        likelihood::negative_log_likelihood(&model, Observations { y: &data.y, u })
     }
 
     /// `-ln L` and its exact gradient with respect to `theta`.
@@ -222,7 +222,7 @@ impl ZoneModel {
             x0: &noise.x0,
             p0: &noise.p0,
         };
-        likelihood::evaluate(&model, &sens, Record { y: &data.y, u }, information)
+        likelihood::evaluate(&model, &sens, Observations { y: &data.y, u }, information)
     }
 
     /// The derivative of the discrete model with respect to every entry of `theta`.

@@ -12,7 +12,7 @@ use crate::zones::{components, nonzeros};
 
 /// The estimate after one measurement.
 #[derive(Debug, Clone)]
-pub struct Estimate {
+pub struct StateEstimate {
     /// The updated state.
     pub x: DVector<f64>,
     /// Its covariance P, K^2.
@@ -25,7 +25,7 @@ pub struct Estimate {
     pub gain: DMatrix<f64>,
 }
 
-impl Estimate {
+impl StateEstimate {
     /// The standard deviation of each state, sqrt(diag P), K.
     pub fn sigma(&self, state: usize) -> f64 {
         self.covariance[(state, state)].max(0.0).sqrt()
@@ -36,7 +36,11 @@ impl Estimate {
 pub trait Observer {
     /// The estimate after measuring `y`, given the model inputs applied over
     /// the previous interval (`None` at the first step).
-    fn observe(&mut self, y: &DVector<f64>, previous_inputs: Option<&DVector<f64>>) -> Estimate;
+    fn observe(
+        &mut self,
+        y: &DVector<f64>,
+        previous_inputs: Option<&DVector<f64>>,
+    ) -> StateEstimate;
     /// The same, for a reading between decisions: no estimate is asked for.
     fn assimilate(&mut self, y: &DVector<f64>, previous_inputs: Option<&DVector<f64>>) {
         self.observe(y, previous_inputs);
@@ -96,9 +100,9 @@ impl KalmanObserver {
         }
     }
 
-    fn estimate(&self) -> Estimate {
+    fn estimate(&self) -> StateEstimate {
         let (nx, ny) = (self.n_states, self.n_outputs);
-        let mut e = Estimate {
+        let mut e = StateEstimate {
             x: DVector::zeros(nx),
             covariance: DMatrix::zeros(nx, nx),
             predicted: DVector::zeros(ny),
@@ -113,7 +117,7 @@ impl KalmanObserver {
 }
 
 impl Observer for KalmanObserver {
-    fn observe(&mut self, y: &DVector<f64>, previous: Option<&DVector<f64>>) -> Estimate {
+    fn observe(&mut self, y: &DVector<f64>, previous: Option<&DVector<f64>>) -> StateEstimate {
         self.step(y, previous);
         self.estimate()
     }
@@ -292,7 +296,7 @@ impl FilterBlock {
     }
 
     /// The block's part of the full estimate.
-    fn write(&self, e: &mut Estimate) {
+    fn write(&self, e: &mut StateEstimate) {
         let (n, p) = (self.states.len(), self.outputs.len());
         let mut updated = vec![0.0; p];
         self.output(&mut updated);

@@ -3,9 +3,11 @@
 use emulator::{Building, Emulator};
 use weather::Weather;
 
-use crate::plant::{Plant, PlantError};
+use mpc::plant::{Plant, PlantError};
 
+/// fsid's emulator as the plant, in process.
 pub struct EmulatorPlant {
+    /// The emulator it advances (its clock is the plant's).
     pub emulator: Emulator,
     outputs: Vec<String>,
     inputs: Vec<String>,
