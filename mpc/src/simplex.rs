@@ -146,16 +146,16 @@ impl DenseLp {
         for j in 0..n {
             let (c, lo, hi) = (self.cost[j], self.low[j], self.high[j]);
             self.reduced[j] = c;
-            let (status, v) = if lo == hi {
-                (Status::AtLow, lo)
-            } else if c > 0.0 || (c == 0.0 && lo.is_finite()) {
+            // A fixed variable, or one whose cost pulls it down (or is
+            // indifferent, with a floor): at its lower bound.
+            let (status, v) = if lo == hi || c > 0.0 || (c == 0.0 && lo.is_finite()) {
                 (Status::AtLow, lo)
             } else if c < 0.0 || hi.is_finite() {
                 (Status::AtHigh, hi)
             } else {
                 (Status::Free, 0.0)
             };
-            if !v.is_finite() && !(c == 0.0 && status == Status::Free) {
+            if !v.is_finite() {
                 return Err(SimplexError::Unbounded(j));
             }
             self.status[j] = status;

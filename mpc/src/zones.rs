@@ -46,17 +46,17 @@ pub fn components(n: usize, edges: impl IntoIterator<Item = (usize, usize)>) -> 
         }
     }
     let mut label = vec![usize::MAX; n];
-    let mut out = vec![0; n];
     let mut next = 0;
-    for i in 0..n {
-        let r = root(&mut parent, i);
-        if label[r] == usize::MAX {
-            label[r] = next;
-            next += 1;
-        }
-        out[i] = label[r];
-    }
-    out
+    (0..n)
+        .map(|i| {
+            let r = root(&mut parent, i);
+            if label[r] == usize::MAX {
+                label[r] = next;
+                next += 1;
+            }
+            label[r]
+        })
+        .collect()
 }
 
 /// The nonzeros of `m` as (row, column) pairs.
