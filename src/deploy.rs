@@ -419,12 +419,7 @@ impl Setup {
     }
 
     fn controller(&self, args: &DeployArgs, plant: &dyn Plant) -> Result<Mpc> {
-        let agg = &self.aggregate;
-        let model = Identified {
-            state_space: &agg.state_space,
-            process_covariance: &agg.process_covariance,
-            measurement_covariance: &agg.measurement_covariance,
-        };
+        let model = Identified::from(&self.aggregate);
         let settings = MpcSettings {
             comfort: self.comfort.clone(),
             price: self.price.clone(),

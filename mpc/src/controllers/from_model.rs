@@ -28,6 +28,17 @@ pub struct Identified<'a> {
     pub measurement_covariance: &'a DMatrix<f64>,
 }
 
+impl<'a> From<&'a identify::controller_model::Aggregate> for Identified<'a> {
+    /// model.json's aggregate, as `fsid fit` writes it.
+    fn from(a: &'a identify::controller_model::Aggregate) -> Self {
+        Self {
+            state_space: &a.state_space,
+            process_covariance: &a.process_covariance,
+            measurement_covariance: &a.measurement_covariance,
+        }
+    }
+}
+
 /// Why a model and settings make no controller.
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
