@@ -154,7 +154,8 @@ impl DenseLp {
         for j in 0..n {
             let (c, lo, hi) = (self.cost[j], self.low[j], self.high[j]);
             self.reduced[j] = c;
-            // A fixed variable, or one whose cost pushes it down (or is free of cost with a finite low).
+            // A fixed variable, or one whose cost pulls it down (or is
+            // indifferent, with a floor): at its lower bound.
             let (status, v) = if lo == hi || c > 0.0 || (c == 0.0 && lo.is_finite()) {
                 (Status::AtLow, lo)
             } else if c < 0.0 || hi.is_finite() {
@@ -162,7 +163,7 @@ impl DenseLp {
             } else {
                 (Status::Free, 0.0)
             };
-            if !(v.is_finite() || (c == 0.0 && status == Status::Free)) {
+            if !v.is_finite() {
                 return Err(SimplexError::Unbounded(j));
             }
             self.status[j] = status;
