@@ -122,7 +122,9 @@ pub fn options(args: &FitArgs) -> FitOptions {
 
 /// The networks of `--structure-file`s, read and checked: one line naming
 /// the file and the node or key.
-fn user_networks(files: &[PathBuf]) -> Result<Vec<identify::structures::file::NetworkStructure>> {
+pub fn user_networks(
+    files: &[PathBuf],
+) -> Result<Vec<identify::structures::file::NetworkStructure>> {
     files
         .iter()
         .map(|f| {

@@ -69,7 +69,8 @@ pub fn run(args: FleetArgs) -> Result<()> {
     }
     let progress = Progress::new(&args, todo.len(), kept);
     let load = |name: &str| load(&buildings[name], name, &args.input, &args.fit);
-    let results = fleet::fit_fleet(&todo, load, &fit::options(&args.fit), &progress);
+    let options = fit::options(&args.fit).networks(fit::user_networks(&args.fit.structure_files)?);
+    let results = fleet::fit_fleet(&todo, load, &options, &progress);
     progress.bar.finish_and_clear();
     let rows = progress.rows.into_inner().expect("no panic holds it");
     write_rows(&args.out, &rows)?;

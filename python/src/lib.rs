@@ -134,7 +134,7 @@ fn options(
             "x0_sigma {x0_sigma}: expected a positive number"
         )));
     }
-    building::chosen_structures(&structures).map_err(to_py)?;
+    building::chosen_structures(&structures, &[]).map_err(to_py)?;
     let holds = holds
         .into_iter()
         .map(|(n, h)| Ok((n, hold(&h)?)))
