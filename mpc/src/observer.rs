@@ -60,6 +60,7 @@ pub struct KalmanObserver {
 }
 
 impl KalmanObserver {
+    /// The observer over `filter`, the zone model's Kalman filter.
     pub fn new(filter: KalmanFilter) -> Self {
         let m = &filter.model;
         let (nx, ny) = (m.a.nrows(), m.c.nrows());

@@ -79,12 +79,16 @@ impl Default for MpcSettings {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{field} = {value}: expected {expected}")]
 pub struct SettingsError {
+    /// The field's name.
     pub field: &'static str,
+    /// The value given.
     pub value: String,
+    /// What it should be.
     pub expected: &'static str,
 }
 
 impl MpcSettings {
+    /// A builder from the defaults, checking each setting on `build`.
     pub fn builder() -> MpcSettingsBuilder {
         MpcSettingsBuilder(Self::default())
     }

@@ -30,10 +30,13 @@ enum Status {
 /// Why a solve has no answer.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimplexError {
+    /// A row that cannot reach its bounds.
     #[error("the LP is infeasible (row {0} cannot reach its bounds)")]
     Infeasible(usize),
+    /// A cost towards an infinite bound.
     #[error("the start is not dual feasible: variable {0} has a cost towards an infinite bound")]
     Unbounded(usize),
+    /// The pivot limit was reached.
     #[error("no optimum after {0} pivots")]
     IterationLimit(usize),
 }
@@ -54,6 +57,7 @@ pub struct DenseLp {
     pub cost: Vec<f64>,
     /// Bounds of the structural variables, then of the m rows (logicals).
     pub low: Vec<f64>,
+    /// Upper bounds, the same way.
     pub high: Vec<f64>,
     // Work space, kept between solves.
     tableau: Vec<f64>,
@@ -66,7 +70,9 @@ pub struct DenseLp {
 /// The answer of a solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Solved {
+    /// The optimal objective.
     pub objective: f64,
+    /// The pivots it took.
     pub pivots: usize,
 }
 
@@ -90,10 +96,12 @@ impl DenseLp {
         }
     }
 
+    /// The number of rows, m.
     pub fn rows(&self) -> usize {
         self.m
     }
 
+    /// The number of structural variables, n.
     pub fn columns(&self) -> usize {
         self.n
     }

@@ -23,8 +23,11 @@ use crate::simplex::DenseLp;
 /// States, heat inputs and outputs of one independent part of the model.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct Block {
+    /// The block's states, as indices of the model's.
     pub states: Vec<usize>,
+    /// Its heat inputs, as indices of the model's.
     pub inputs: Vec<usize>,
+    /// Its outputs, as indices of the model's.
     pub outputs: Vec<usize>,
 }
 
@@ -430,6 +433,7 @@ pub struct ZoneSimplex {
 }
 
 impl ZoneSimplex {
+    /// The blocks' LPs of `model` under `settings`.
     pub fn new(model: LpModel, settings: LpSettings) -> Result<Self, OptimizerError> {
         Self::with_largest_tableau(model, settings, LARGEST_TABLEAU)
     }

@@ -42,12 +42,16 @@ impl<'a> From<&'a identify::controller_model::Aggregate> for Identified<'a> {
 /// Why a model and settings make no controller.
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
+    /// A setting out of its range.
     #[error(transparent)]
     Settings(#[from] SettingsError),
+    /// The model's signals do not match the plant's.
     #[error("{0}")]
     Wiring(String),
+    /// The model has a direct feedthrough.
     #[error("the model has a direct feedthrough (D != 0); the MPC needs a strictly proper model")]
     Feedthrough,
+    /// The LP cannot be set up.
     #[error(transparent)]
     Optimizer(#[from] OptimizerError),
 }
