@@ -44,6 +44,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         plant: "emulator".into(),
         plant_map: None,
         weather: None,
+        weather_hold: false,
         sensor: "living".into(),
         band: (21.0, 23.0),
         power: 3000.0,

@@ -35,6 +35,8 @@ pub struct DeployArgs {
     pub plant_map: Option<PathBuf>,
     pub building: Option<PathBuf>,
     pub weather: Option<PathBuf>,
+    /// Hold the weather's last values past its end instead of refusing.
+    pub weather_hold: bool,
     /// Seconds after 1 January 00:00 of the weather year.
     pub start: f64,
     pub days: f64,
@@ -304,7 +306,12 @@ impl Setup {
             };
             anyhow!("{source}: {e}")
         })?;
-        crate::excite::check_covers(&self.weather, &args.weather, args.start - WARM_UP, end)?;
+        crate::excite::check_covers(
+            &self.weather,
+            &args.weather,
+            (args.start - WARM_UP, end),
+            args.weather_hold,
+        )?;
         check_memory(args, ss.n_states(), ss.n_inputs(), ss.n_outputs())
     }
 

@@ -37,6 +37,8 @@ pub struct ExciteArgs {
     pub plant: String,
     pub plant_map: Option<PathBuf>,
     pub weather: Option<PathBuf>,
+    /// Hold the weather's last values past its end instead of refusing.
+    pub weather_hold: bool,
     pub sensor: String,
     /// The thermostat's band, degC.
     pub band: (f64, f64),
@@ -72,14 +74,26 @@ pub fn load_weather(path: &Option<PathBuf>) -> Result<Weather> {
 }
 
 /// Refuse a weather file that stops before the run does: holding its last
-/// value for the missing days would be made-up weather.
-pub fn check_covers(weather: &Weather, path: &Option<PathBuf>, from: f64, to: f64) -> Result<()> {
+/// value for the missing days would be made-up weather, so it takes
+/// `--weather-hold` (`hold`), and then a warning says from when.
+pub fn check_covers(
+    weather: &Weather,
+    path: &Option<PathBuf>,
+    (from, to): (f64, f64),
+    hold: bool,
+) -> Result<()> {
     if let Some(t) = weather.first_uncovered(from, to) {
         let name = path
             .as_ref()
             .map_or("the weather".into(), |p| p.display().to_string());
+        if hold {
+            tracing::warn!(
+                "{name}: no weather from t = {t} s on: its last values are held (--weather-hold)"
+            );
+            return Ok(());
+        }
         bail!(
-            "{name}: does not cover the run: no weather at t = {t} s (day {:.2}); the file runs from {} s to {} s, the run (warm-up included) from {from} s to {to} s",
+            "{name}: does not cover the run: no weather at t = {t} s (day {:.2}); the file runs from {} s to {} s, the run (warm-up included) from {from} s to {to} s (--weather-hold holds its last values)",
             t / 86_400.0 + 1.0,
             weather.time[0],
             weather.time[weather.time.len() - 1]
@@ -89,11 +103,16 @@ pub fn check_covers(weather: &Weather, path: &Option<PathBuf>, from: f64, to: f6
 }
 
 pub fn run(args: ExciteArgs) -> Result<()> {
+    let weather = load_weather(&args.weather)?;
+    run_on(args, weather)
+}
+
+/// `run` on weather already read (`args.weather` names it in messages).
+pub fn run_on(args: ExciteArgs, weather: Weather) -> Result<()> {
     if !(args.step > 0.0 && args.days > 0.0 && args.noise >= 0.0 && args.power >= 0.0) {
         bail!("--step and --days must be positive, --noise and --power not negative");
     }
     let kind = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
-    let weather = load_weather(&args.weather)?;
     let names = kind.zones()?;
     let sensor = names
         .iter()
@@ -110,8 +129,8 @@ pub fn run(args: ExciteArgs) -> Result<()> {
     check_covers(
         &weather,
         &args.weather,
-        start - WARM_UP,
-        start + args.days * 86_400.0,
+        (start - WARM_UP, start + args.days * 86_400.0),
+        args.weather_hold,
     )?;
     let mut plant = kind.make(&weather, start - WARM_UP, 20.0)?;
     let mut controller = Hysteresis::new(&areas)

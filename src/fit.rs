@@ -270,7 +270,27 @@ fn windows(
         (Some(t), Some(v)) => (table.window(t, "--train")?, table.window(v, "--validate")?),
     };
     table.check_apart(&v, &t, "the training window")?;
+    check_validation_rows(table, &v, validate)?;
     Ok((t, v))
+}
+
+/// A `--validate` window of at least the samples validate's scores need
+/// (the residuals' autocorrelation over its lags), as `fsid validate` asks.
+/// The default split (the second half) is left to the data's length.
+fn check_validation_rows(
+    table: &Table,
+    v: &std::ops::Range<usize>,
+    validate: Option<&str>,
+) -> Result<()> {
+    let least = crate::validate::MIN_VALIDATION_SAMPLES;
+    if let Some(w) = validate.filter(|_| v.len() < least) {
+        bail!(
+            "{}: --validate {w} holds {} samples, at least {least} needed for the validation scores; give a longer window",
+            table.path.display(),
+            v.len()
+        );
+    }
+    Ok(())
 }
 
 /// The hold of one input: the last `--hold` that names it (by input or

@@ -11,6 +11,7 @@ mod demo;
 mod deploy;
 mod excite;
 mod fit;
+mod fleet_excite;
 mod fmu;
 mod modelfile;
 mod outputs;
@@ -70,6 +71,9 @@ enum Command {
     /// Run the model as an MPC against the emulator, closed loop: KPIs, table, plots.
     #[command(name = "deploy-mpc", after_help = DEPLOY_EXAMPLES)]
     DeployMpc(DeployCli),
+    /// Many buildings at once: `fsid fleet excite` makes a synthetic fleet.
+    #[command(subcommand)]
+    Fleet(FleetCli),
     /// Serve fsid's plants as BOPTEST test cases behind BOPTEST's REST API.
     #[command(after_help = SERVE_EXAMPLES)]
     Serve(ServeCli),
@@ -107,6 +111,49 @@ thermostat), measurements reaTZon_<zone>_y (K), reaQHea_<zone>_y (W). Any
 Examples:
   fsid serve
   fsid serve --bind 127.0.0.1:0 --testcases cases/ --max-tests 16";
+
+#[derive(Subcommand)]
+enum FleetCli {
+    /// N different single-family houses (one zone, `house`) on the shipped climates, each excited as `fsid excite` does, with its building and true heat-loss coefficients beside its data.
+    #[command(after_help = FLEET_EXCITE_EXAMPLES)]
+    Excite(FleetExciteCli),
+}
+
+const FLEET_EXCITE_EXAMPLES: &str = "\
+Writes into DIR, per house: house_0001.csv (data in fsid's columns: T_house,
+Q_house, Ta, Isol), house_0001.toml (its building, for fsid excite --building)
+and house_0001.truth.json (what was drawn; ua, ua_ambient, ua_air, ua_ground
+in W/K; capacity in J/K); fleet_truth.json holds every house's truth. The
+ranges drawn from are in README.md, section \"A synthetic fleet\".
+
+Examples:
+  fsid fleet excite 100 --out fleet --seed 1
+  fsid fleet excite 8 --out small --days 28 --step 600";
+
+#[derive(Args)]
+struct FleetExciteCli {
+    /// How many houses.
+    #[arg(value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    count: u32,
+    /// The folder to write (replaced whole at the end).
+    #[arg(long)]
+    out: PathBuf,
+    /// Seed of the draws and of the measurement noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Day of the year of the first sample (1 = 1 January).
+    #[arg(long, default_value_t = 8.0, value_parser = args::day_of_year)]
+    start: f64,
+    /// Days of data.
+    #[arg(long, default_value_t = 14.0, value_parser = args::positive)]
+    days: f64,
+    /// Seconds between samples.
+    #[arg(long, default_value_t = 900.0, value_parser = args::positive)]
+    step: f64,
+    /// Standard deviation of the measurement noise, degC.
+    #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
+    noise: f64,
+}
 
 #[derive(Args)]
 struct ServeCli {
@@ -153,6 +200,9 @@ struct DeployCli {
     /// Weather file of the plant (default: the built-in Uccle TMY).
     #[arg(long, value_name = "FILE")]
     weather: Option<PathBuf>,
+    /// Run on when the weather file ends before the run does, holding its last values (refused otherwise).
+    #[arg(long)]
+    weather_hold: bool,
     /// First day: MM-DD of the weather year, or the day of the year (1 = 1 January).
     #[arg(long, default_value = "12-01", value_parser = args::start_day)]
     start: f64,
@@ -300,6 +350,9 @@ struct ExciteCli {
     /// Weather file: .mos, .TMY, .epw, TMY3 .csv or plain .csv (default: the built-in Uccle TMY).
     #[arg(long, value_name = "FILE")]
     weather: Option<PathBuf>,
+    /// Run on when the weather file ends before the run does, holding its last values (refused otherwise).
+    #[arg(long)]
+    weather_hold: bool,
     /// The zone whose temperature the thermostat reads.
     #[arg(long, default_value = "living")]
     sensor: String,
@@ -608,10 +661,21 @@ fn run(cli: Cli) -> Result<()> {
             plant: x.plant,
             plant_map: x.plant_map,
             weather: x.weather,
+            weather_hold: x.weather_hold,
             sensor: x.sensor,
             band: x.band,
             power: x.power,
             output: x.output,
+            quiet: cli.quiet,
+        }),
+        Command::Fleet(FleetCli::Excite(f)) => fleet_excite::run(fleet_excite::FleetArgs {
+            count: f.count as usize,
+            out: f.out,
+            seed: f.seed,
+            start_day: f.start,
+            days: f.days,
+            step: f.step,
+            noise: f.noise,
             quiet: cli.quiet,
         }),
         Command::Emulator(EmulatorCli::Info { building }) => excite::info(&building),
@@ -689,6 +753,7 @@ fn check_values(command: &Command) -> Result<()> {
     match command {
         Command::Excite(x) => args::check_steps(x.days, x.step)?,
         Command::DeployMpc(d) => args::check_steps(d.days, d.step)?,
+        Command::Fleet(FleetCli::Excite(f)) => args::check_steps(f.days, f.step)?,
         _ => {}
     }
     Ok(())
@@ -794,6 +859,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         plant_map: d.plant_map,
         building: d.building,
         weather: d.weather,
+        weather_hold: d.weather_hold,
         start: d.start,
         days: d.days,
         step: d.step,

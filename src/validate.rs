@@ -399,7 +399,7 @@ fn validation_rows(
 
 /// The fewest measured samples a validation window may hold: the residual
 /// autocorrelation is drawn over [`ACF_LAGS`] lags and needs more samples than lags.
-const MIN_VALIDATION_SAMPLES: usize = ACF_LAGS + 1;
+pub const MIN_VALIDATION_SAMPLES: usize = ACF_LAGS + 1;
 
 /// Enough measurements in the validation window for the scores to mean something.
 fn check_measured(table: &Table, column: &str, window: &[f64]) -> Result<()> {

@@ -276,6 +276,43 @@ fn a_missing_code_in_plain_csv_weather_is_no_weather() {
     }
 }
 
+/// A weather file that ends before the run is refused (the corpus); with
+/// `--weather-hold` its last values are held, and a warning says from when.
+#[test]
+fn weather_hold_runs_on_past_the_file_with_a_warning() {
+    let dir = workdir();
+    let d = dir.path();
+    let run = [
+        "excite",
+        "--weather",
+        "weather_short.csv",
+        "--start",
+        "3",
+        "--days",
+        "1",
+        "-o",
+        "e.csv",
+    ];
+    let out = common::fsid(&run, d);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!d.join("e.csv").exists());
+    let out = common::fsid(&[&run[..], &["--weather-hold"]].concat(), d);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(
+            "weather_short.csv: no weather from t = 172800 s on: its last values are held"
+        ),
+        "{err}"
+    );
+    let (_, rows) = common::csv(&d.join("e.csv"));
+    assert_eq!(rows.len(), 24, "the whole day, hourly");
+}
+
 /// SIGTERM in the middle of a run: exit 143, no temporary and no half folder left.
 #[test]
 fn a_terminated_run_leaves_nothing_behind() {

@@ -55,6 +55,7 @@ fn the_loop_over_http_equals_the_loop_in_process() {
         pairs(&|z| (format!("T_{z}"), format!("reaTZon_{z}_y"))),
         pairs(&|z| (format!("Q_{z}"), format!("oveHeaZon_{z}_u"))),
         START,
+        0.0,
     )
     .unwrap();
     let local = EmulatorPlant::new(d.building.clone(), d.weather.clone(), START, case.initial);
@@ -73,7 +74,7 @@ fn the_loop_over_http_equals_the_loop_in_process() {
     close(h.ener_tot, p.ener_tot, "ener_tot");
     close(h.cost_tot, p.cost_tot, "cost_tot");
     assert!(p.tdis_tot > 0.0 && p.ener_tot > 0.0, "{p:?}");
-    let served = remote.kpi().unwrap();
+    let served = remote.own_kpis().unwrap().unwrap();
     close(
         served["tdis_tot"].as_f64().unwrap(),
         p.tdis_tot,
@@ -95,7 +96,7 @@ fn the_loop_over_http_equals_the_loop_in_process() {
 fn a_server_that_refuses_is_an_error_naming_the_call() {
     let d = common::defaults();
     let url = common::start(vec![TestCase::house(&d)], ServeSettings::default());
-    let e = BoptestPlant::new(&url, "nope", vec![], vec![], 0.0)
+    let e = BoptestPlant::new(&url, "nope", vec![], vec![], 0.0, 0.0)
         .err()
         .unwrap();
     assert!(
@@ -104,7 +105,7 @@ fn a_server_that_refuses_is_an_error_naming_the_call() {
     );
     let bad = vec![("Q_living".to_string(), "oveHeaZon_living_u".to_string())];
     let t = vec![("T_living".to_string(), "reaTZon_living_y".to_string())];
-    let mut p = BoptestPlant::new(&url, "fsid_house", t, bad, START).unwrap();
+    let mut p = BoptestPlant::new(&url, "fsid_house", t, bad, START, 0.0).unwrap();
     let e = p.advance(3600.0, &[5000.0]).unwrap_err();
     assert!(e.to_string().contains("out of its limits"), "{e}");
 }

@@ -85,6 +85,73 @@ impl Default for ComfortSchedule {
     }
 }
 
+/// A comfort file as written: every key optional, each missing one the default's.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ComfortFile {
+    first_weekday: Option<Weekday>,
+    weekday: Option<PeriodFile>,
+    weekend: Option<PeriodFile>,
+    night: Option<BoundsFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PeriodFile {
+    from: Option<f64>,
+    to: Option<f64>,
+    low: Option<f64>,
+    high: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BoundsFile {
+    low: Option<f64>,
+    high: Option<f64>,
+}
+
+impl ComfortFile {
+    /// The schedule with the file's keys over `d`'s.
+    fn over(self, d: ComfortSchedule) -> ComfortSchedule {
+        let period = |f: Option<PeriodFile>, d: Period| match f {
+            None => d,
+            Some(f) => Period {
+                from: f.from.unwrap_or(d.from),
+                to: f.to.unwrap_or(d.to),
+                low: f.low.unwrap_or(d.low),
+                high: f.high.unwrap_or(d.high),
+            },
+        };
+        let night = match self.night {
+            None => d.night,
+            Some(f) => Bounds {
+                low: f.low.unwrap_or(d.night.low),
+                high: f.high.unwrap_or(d.night.high),
+            },
+        };
+        ComfortSchedule {
+            first_weekday: self.first_weekday.unwrap_or(d.first_weekday),
+            weekday: period(self.weekday, d.weekday),
+            weekend: period(self.weekend, d.weekend),
+            night,
+        }
+    }
+}
+
+/// A TOML error as one line: the line number and the line it is on (which
+/// names the key), then what was wrong.
+fn located(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().replace("f64", "a number");
+    let Some(span) = e.span() else {
+        return message;
+    };
+    let start = span.start.min(text.len());
+    let line = text[..start].matches('\n').count() + 1;
+    let content = text.lines().nth(line - 1).unwrap_or("").trim();
+    format!("line {line} (`{content}`): {message}")
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum ComfortError {
     #[error("{file}: {message}")]
@@ -106,8 +173,8 @@ impl ComfortSchedule {
             file: file.into(),
             message,
         };
-        let s: ComfortSchedule =
-            toml::from_str(text).map_err(|e| invalid(e.message().to_string()))?;
+        let f: ComfortFile = toml::from_str(text).map_err(|e| invalid(located(text, &e)))?;
+        let s = f.over(Self::default());
         s.check().map_err(invalid)?;
         Ok(s)
     }
@@ -188,6 +255,30 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_key_is_optional_and_a_bad_value_names_its_line() {
+        let s = ComfortSchedule::parse("c.toml", "[weekday]\nlow = 19\n").unwrap();
+        let d = ComfortSchedule::default();
+        assert_eq!(s.weekday.low, 19.0);
+        assert_eq!(
+            (s.weekday.from, s.weekday.high),
+            (d.weekday.from, d.weekday.high)
+        );
+        assert_eq!((s.weekend.clone(), s.night.clone()), (d.weekend, d.night));
+        let e = ComfortSchedule::parse("c.toml", "[night]\nhigh = 27\n\n[weekday]\nlow = \"x\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("c.toml: line 5 (`low = \"x\"`): "), "{e}");
+        assert!(e.contains("expected a number") && !e.contains('\n'), "{e}");
+        let e = ComfortSchedule::parse("c.toml", "[weekday]\nlo = 19\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 2") && e.contains("unknown field `lo`"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn weekdays_weekends_and_nights() {
         let s = ComfortSchedule::default();
         let h = 3600.0;
@@ -265,7 +356,8 @@ mod tests {
         );
         let e = ComfortSchedule::parse("c.toml", "[nite]\nlow = 1.0\n").unwrap_err();
         assert!(
-            e.to_string().starts_with("c.toml: unknown field `nite`"),
+            e.to_string()
+                .starts_with("c.toml: line 1 (`[nite]`): unknown field `nite`"),
             "{e}"
         );
     }
