@@ -203,6 +203,9 @@ struct DeployCli {
     /// Run on when the weather file ends before the run does, holding its last values (refused otherwise).
     #[arg(long)]
     weather_hold: bool,
+    /// What the MPC hands the plant: `heat` per zone, or `setpoint`: the air temperature it plans for the end of each step, as the zone's setpoint (a BOPTEST test case that takes setpoints, with [heat] in its plant map).
+    #[arg(long, value_enum, default_value_t = MpcOutput::Heat)]
+    mpc_output: MpcOutput,
     /// First day: MM-DD of the weather year, or the day of the year (1 = 1 January).
     #[arg(long, default_value = "12-01", value_parser = args::start_day)]
     start: f64,
@@ -263,6 +266,9 @@ struct DeployCli {
     /// Output folder.
     #[arg(long, default_value = "mpc")]
     out: PathBuf,
+    /// The first day (MM-DD or day of the year) of the week the report shows beside the whole run (default: the week with the most MPC discomfort).
+    #[arg(long, value_name = "MM-DD", value_parser = args::start_day)]
+    report_week: Option<f64>,
 }
 
 /// `--price`: a scenario's name, or else a file; a bare word that names
@@ -364,6 +370,21 @@ struct ExciteCli {
     power: f64,
     #[arg(short, long, default_value = "data.csv")]
     output: PathBuf,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum MpcOutput {
+    Heat,
+    Setpoint,
+}
+
+impl From<MpcOutput> for mpc::controllers::mpc::Output {
+    fn from(o: MpcOutput) -> Self {
+        match o {
+            MpcOutput::Heat => Self::Heat,
+            MpcOutput::Setpoint => Self::Setpoint,
+        }
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -484,6 +505,9 @@ struct ValidateCli {
     /// Write validate.json and SVG plots into this folder.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// The first time of the week the report shows beside the whole window (default: the window's first).
+    #[arg(long, value_name = "T", value_parser = args::time)]
+    report_week: Option<String>,
 }
 
 #[derive(Args)]
@@ -720,6 +744,7 @@ fn run(cli: Cli) -> Result<()> {
             to: v.to,
             in_sample: v.in_sample,
             out: v.out,
+            report_week: v.report_week,
             quiet: cli.quiet,
         })
         .map(|_| ()),
@@ -860,6 +885,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         building: d.building,
         weather: d.weather,
         weather_hold: d.weather_hold,
+        mpc_output: d.mpc_output.into(),
         start: d.start,
         days: d.days,
         step: d.step,
@@ -880,6 +906,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         noise: d.noise,
         seed: d.seed,
         out: d.out,
+        report_week: d.report_week,
         quiet,
     })
 }

@@ -9,9 +9,9 @@ use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Result};
 use mpc::plant::Plant;
-use mpc::plants::dymola::DymolaPlant;
-use mpc::plants::emulator::EmulatorPlant;
-use mpc::plants::fmu::{FmuPlant, PlantMap};
+use plants::dymola::{DymolaMap, DymolaPlant};
+use plants::emulator::EmulatorPlant;
+use plants::fmu::{FmuPlant, PlantMap};
 use weather::Weather;
 
 /// Where the plant comes from.
@@ -21,11 +21,13 @@ pub enum PlantKind {
         path: PathBuf,
         map: PlantMap,
     },
-    Dymola(PlantMap),
+    Dymola(DymolaMap),
     Boptest {
         url: String,
         testcase: String,
         map: PlantMap,
+        /// Its inputs are air temperature setpoints (`--mpc-output setpoint`).
+        setpoints: bool,
     },
 }
 
@@ -38,19 +40,14 @@ impl PlantKind {
         if plant == "emulator" {
             return Ok(PlantKind::Emulator(crate::excite::load_building(building)?));
         }
-        let read_map = || -> Result<PlantMap> {
-            let map = plant_map
+        let map_path = || -> Result<&PathBuf> {
+            plant_map
                 .as_ref()
-                .ok_or_else(|| anyhow!("--plant {}: this plant needs --plant-map MAP.toml (which variable is each T_<zone> and Q_<zone>)", plant))?;
-            PlantMap::read(map).map_err(|e| anyhow!(e))
+                .ok_or_else(|| anyhow!("--plant {}: this plant needs --plant-map MAP.toml (which variable is each T_<zone> and Q_<zone>)", plant))
         };
+        let read_map = || -> Result<PlantMap> { Ok(PlantMap::read(map_path()?)?) };
         if plant == "dymola" {
-            let map = read_map()?;
-            if map.dymola.is_none() {
-                bail!(
-                    "--plant dymola: the plant map has no [dymola] table (command, model, workdir)"
-                );
-            }
+            let map = DymolaMap::read(map_path()?).map_err(|e| anyhow!("--plant dymola: {e}"))?;
             return Ok(PlantKind::Dymola(map));
         }
         if let Some(rest) = plant.strip_prefix("boptest:") {
@@ -64,6 +61,7 @@ impl PlantKind {
                 url: url.to_string(),
                 testcase: testcase.to_string(),
                 map: read_map()?,
+                setpoints: false,
             });
         }
         let Some(path) = plant.strip_prefix("fmu:") else {
@@ -83,7 +81,7 @@ impl PlantKind {
         match self {
             PlantKind::Emulator(b) => Ok(b.zones.iter().map(|z| z.name.clone()).collect()),
             PlantKind::Fmu { map, .. }
-            | PlantKind::Dymola(map)
+            | PlantKind::Dymola(DymolaMap { map, .. })
             | PlantKind::Boptest { map, .. } => {
                 let strip = |names: Vec<&String>, prefix: &str| -> Result<Vec<String>> {
                     names
@@ -119,7 +117,7 @@ impl PlantKind {
         match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).sum(),
             PlantKind::Fmu { map, .. }
-            | PlantKind::Dymola(map)
+            | PlantKind::Dymola(DymolaMap { map, .. })
             | PlantKind::Boptest { map, .. } => map.floor_area,
         }
     }
@@ -130,7 +128,7 @@ impl PlantKind {
         Ok(match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).collect(),
             PlantKind::Fmu { map, .. }
-            | PlantKind::Dymola(map)
+            | PlantKind::Dymola(DymolaMap { map, .. })
             | PlantKind::Boptest { map, .. } => {
                 let zones = self.zones()?;
                 if map.zone_areas.is_empty() {
@@ -160,13 +158,9 @@ impl PlantKind {
             )),
             PlantKind::Fmu { path, map } => {
                 let isolation = isolation(map.in_process)?;
-                Box::new(
-                    FmuPlant::new(path, map, start, &isolation, weather).map_err(|e| anyhow!(e))?,
-                )
+                Box::new(FmuPlant::new(path, map, start, &isolation, weather)?)
             }
-            PlantKind::Dymola(map) => {
-                Box::new(DymolaPlant::new(map, start).map_err(|e| anyhow!(e))?)
-            }
+            PlantKind::Dymola(map) => Box::new(DymolaPlant::new(map, start)?),
             PlantKind::Boptest { .. } => self.boptest(start, 0.0)?,
         })
     }
@@ -184,9 +178,31 @@ impl PlantKind {
         }
     }
 
+    /// Drive the plant by air temperature setpoints: a BOPTEST test case
+    /// whose plant map's `[inputs]` name setpoint points and `[heat]` the
+    /// heat each delivers.
+    pub fn take_setpoints(&mut self) -> Result<()> {
+        match self {
+            PlantKind::Boptest { map, setpoints, .. } => {
+                if map.heat.is_empty() {
+                    bail!("--mpc-output setpoint: the plant map needs a [heat] table naming the heat measurement of each Q_<zone> (such as Q_living = \"reaQHea_living_y\")");
+                }
+                *setpoints = true;
+                Ok(())
+            }
+            _ => bail!("--mpc-output setpoint: only a BOPTEST plant (--plant boptest:URL/TESTCASE) takes setpoints here"),
+        }
+    }
+
     /// The test case from its own initial state (not fsid's `initial`).
     fn boptest(&self, start: f64, warmup: f64) -> Result<Box<dyn Plant>> {
-        let PlantKind::Boptest { url, testcase, map } = self else {
+        let PlantKind::Boptest {
+            url,
+            testcase,
+            map,
+            setpoints,
+        } = self
+        else {
             bail!("not a BOPTEST plant");
         };
         let pairs = |m: &std::collections::BTreeMap<String, String>| {
@@ -201,6 +217,11 @@ impl PlantKind {
             warmup,
         )
         .map_err(|e| anyhow!(e))?;
+        if *setpoints {
+            return Ok(Box::new(
+                plant.with_setpoints(&map.heat).map_err(|e| anyhow!(e))?,
+            ));
+        }
         Ok(Box::new(plant))
     }
 }

@@ -19,8 +19,8 @@ use mpc::controller::{Controller, ControllerError};
 use mpc::controllers::thermostat::Thermostat;
 use mpc::kpi::KpiCalculator;
 use mpc::plant::Plant;
-use mpc::plants::emulator::EmulatorPlant;
 use mpc::simulation::{Simulation, SimulationSettings};
+use plants::emulator::EmulatorPlant;
 use serde_json::Value;
 
 /// `fsid serve` on a free port, killed when dropped.
@@ -353,4 +353,124 @@ fn deploy_mpc_on_a_boptest_plant_equals_the_emulator_in_process() {
     );
     assert!(b["mpc"]["tdis_tot"].as_f64().unwrap() >= 0.0);
     assert!(b["mpc"]["ener_tot"].as_f64().unwrap() > 0.0, "{b}");
+}
+
+/// `--mpc-output setpoint` on a test case that takes air temperature
+/// setpoints (the served house's `oveTSetZon_<zone>_u`): the MPC hands it
+/// the temperatures it plans for the end of each step, the zones follow
+/// them, and fsid's KPIs (counted on the heat the test case reports
+/// delivered) equal BOPTEST's own.
+#[test]
+fn deploy_mpc_hands_setpoints_to_a_test_case_that_takes_them() {
+    let server = Server::start();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    common::succeed(
+        &[
+            "-q", "excite", "--step", "900", "--days", "14", "-o", "jan.csv",
+        ],
+        d,
+    );
+    common::succeed(
+        &["-q", "fit", "jan.csv", "--starts", "2", "-o", "model.json"],
+        d,
+    );
+    let zones = house().zones;
+    let table = |name: &str, point: &dyn Fn(&str) -> String, signal: &str| {
+        let mut t = format!("[{name}]\n");
+        for z in &zones {
+            t += &format!("{signal}_{z} = \"{}\"\n", point(z));
+        }
+        t
+    };
+    let outputs = table("outputs", &|z| format!("reaTZon_{z}_y"), "T");
+    let inputs = table("inputs", &|z| format!("oveTSetZon_{z}_u"), "Q");
+    let heat = table("heat", &|z| format!("reaQHea_{z}_y"), "Q");
+    std::fs::write(
+        d.join("sp.toml"),
+        format!("floor_area = 140.0\n{outputs}{inputs}{heat}"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("no_heat.toml"),
+        format!("floor_area = 140.0\n{outputs}{inputs}"),
+    )
+    .unwrap();
+    let plant = format!("boptest:{}/fsid_house", server.url);
+    let run = |map: &str, out: &str| {
+        common::fsid(
+            &[
+                "-q",
+                "deploy-mpc",
+                "model.json",
+                "--start",
+                "01-20",
+                "--days",
+                "1",
+                "--noise",
+                "0",
+                "--plant",
+                &plant,
+                "--plant-map",
+                map,
+                "--mpc-output",
+                "setpoint",
+                "--out",
+                out,
+            ],
+            d,
+        )
+    };
+    let out = run("sp.toml", "sp");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let k: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("sp/kpis.json")).unwrap()).unwrap();
+    for key in ["tdis_tot", "ener_tot"] {
+        let (fsid, own) = (
+            k["mpc"][key].as_f64().unwrap(),
+            k["boptest"][key].as_f64().unwrap(),
+        );
+        assert!(
+            (fsid - own).abs() <= 1e-9 * own.abs().max(1e-3),
+            "{key}: fsid {fsid}, BOPTEST {own}"
+        );
+    }
+    assert!(k["mpc"]["ener_tot"].as_f64().unwrap() > 0.0);
+    // Each step's setpoint (the Q_ column, degC) is where the zone ends the step, within the on/off's swing.
+    let (header, rows) = common::csv(&d.join("sp/closed_loop.csv"));
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let (t, q) = (col("T_living"), col("Q_living"));
+    let misses: Vec<f64> = rows.windows(2).map(|w| (w[1][t] - w[0][q]).abs()).collect();
+    let mean = misses.iter().sum::<f64>() / misses.len() as f64;
+    assert!(
+        mean < 0.5,
+        "the living room misses its setpoints by {mean} K on average"
+    );
+    assert!(rows.iter().all(|r| (5.0..=35.0).contains(&r[q])));
+
+    let out = run("no_heat.toml", "x");
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--mpc-output setpoint: the plant map needs a [heat] table"),
+        "{err}"
+    );
+    let out = common::fsid(
+        &[
+            "deploy-mpc",
+            "model.json",
+            "--mpc-output",
+            "setpoint",
+            "--out",
+            "y",
+        ],
+        d,
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("only a BOPTEST plant"), "{err}");
 }

@@ -1,6 +1,7 @@
 //! BOPTEST's point names for fsid's plants, with their descriptions, units
 //! and limits: inputs `oveHeaZon_<zone>_u` (heat, W) with
-//! `oveHeaZon_<zone>_activate`; measurements `reaTZon_<zone>_y` (air
+//! `oveHeaZon_<zone>_activate`, or an air temperature setpoint
+//! `oveTSetZon_<zone>_u` (K) with `oveTSetZon_<zone>_activate`; measurements `reaTZon_<zone>_y` (air
 //! temperature, K), `reaQHea_<zone>_y` (heat, W) and the weather station's
 //! `weaSta_reaWeaTDryBul_y` (K) and `weaSta_reaWeaHGloHor_y` (W/m2);
 //! forecast points `TDryBul`, `HGloHor`, `LowerSetp[<zone>]`,
@@ -12,6 +13,9 @@ use serde_json::{json, Map, Value};
 use crate::price::Scenario;
 use crate::session::KELVIN;
 use crate::testcase::TestCase;
+
+/// The setpoints a test accepts, K: 5 to 35 degC.
+pub const SETPOINT_LIMITS: (f64, f64) = (278.15, 308.15);
 
 pub const DRY_BULB: &str = "weaSta_reaWeaTDryBul_y";
 pub const GLOBAL_HORIZONTAL: &str = "weaSta_reaWeaHGloHor_y";
@@ -49,6 +53,26 @@ pub fn inputs(case: &TestCase) -> Value {
             point(
                 format!(
                     "Activation of {} (0: the baseline thermostat, 1: the value given)",
+                    case.input_u(z)
+                ),
+                "1",
+                Some((0.0, 1.0)),
+            ),
+        );
+        m.insert(
+            case.setpoint_u(z),
+            point(
+                format!("Air temperature setpoint of zone {zone} (full heat below it, none above, every minute)"),
+                "K",
+                Some(SETPOINT_LIMITS),
+            ),
+        );
+        m.insert(
+            case.setpoint_activate(z),
+            point(
+                format!(
+                    "Activation of {} (0: the baseline thermostat, 1: the setpoint given; {} wins when both are)",
+                    case.setpoint_u(z),
                     case.input_u(z)
                 ),
                 "1",

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use emulator::Building;
 use mpc::comfort::ComfortSchedule;
 use mpc::plant::Plant;
-use mpc::plants::emulator::EmulatorPlant;
+use plants::emulator::EmulatorPlant;
 use serde::Deserialize;
 use weather::Weather;
 
@@ -185,6 +185,15 @@ impl TestCase {
 
     pub fn input_activate(&self, zone: usize) -> String {
         format!("oveHeaZon_{}_activate", self.zones[zone])
+    }
+
+    /// The zone's air temperature setpoint, K, as BOPTEST's test cases name theirs.
+    pub fn setpoint_u(&self, zone: usize) -> String {
+        format!("oveTSetZon_{}_u", self.zones[zone])
+    }
+
+    pub fn setpoint_activate(&self, zone: usize) -> String {
+        format!("oveTSetZon_{}_activate", self.zones[zone])
     }
 }
 

@@ -320,3 +320,87 @@ fn the_peak_heat_day_is_the_coldest() {
         "coldest day {coldest}"
     );
 }
+
+/// The forecast of a test with an uncertainty scenario: reproducible by
+/// seed, different for another seed or level, errors of the size BOPTEST's
+/// models give (the first hour's dry-bulb error has sd K0), the truth when
+/// no uncertainty is asked, and a bad level refused.
+#[test]
+fn uncertain_forecasts_are_seeded_and_sized_by_their_level() {
+    let url = start(ServeSettings::default());
+    let id = select(&url, "fsid_house");
+    initialize(&url, &id);
+    let scenario = format!("{url}/scenario/{id}");
+    let forecast = |points: Value| -> Value {
+        let (s, b) = call(
+            "PUT",
+            &format!("{url}/forecast/{id}"),
+            Some(json!({"point_names": points, "horizon": 86400, "interval": 1800})),
+        );
+        assert_eq!(s, 200, "{b}");
+        b["payload"].clone()
+    };
+    let series = |p: &Value, name: &str| -> Vec<f64> {
+        p[name]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    let truth = forecast(json!(["TDryBul", "HGloHor"]));
+    let set = |body: Value| {
+        let (s, b) = call("PUT", &scenario, Some(body));
+        assert_eq!(s, 200, "{b}");
+    };
+    set(json!({"temperature_uncertainty": "high", "solar_uncertainty": "medium", "seed": 7}));
+    let a = forecast(json!(["TDryBul", "HGloHor"]));
+    let b = forecast(json!(["TDryBul", "HGloHor"]));
+    assert_eq!(a, b, "the same seed, the same forecast");
+    let t = series(&a, "TDryBul");
+    assert_eq!(t.len(), 49);
+    assert_ne!(t, series(&truth, "TDryBul"));
+    let g = series(&a, "HGloHor");
+    for (g, truth) in g.iter().zip(series(&truth, "HGloHor")) {
+        assert!(*g >= 0.2 * truth - 1e-9 && *g <= 2.0 * truth + 1e-9);
+    }
+    let (_, got) = call("GET", &scenario, None);
+    assert_eq!(got["payload"]["temperature_uncertainty"], "high");
+    assert_eq!(got["payload"]["seed"], 7);
+    set(json!({"seed": 8}));
+    assert_ne!(forecast(json!(["TDryBul"])), forecast_with(&a, "TDryBul"));
+
+    // The first hour's error over many seeds: BOPTEST's low level, F0 0 and K0 0.6 K.
+    set(json!({"temperature_uncertainty": "low"}));
+    let t0 = series(&truth, "TDryBul")[0];
+    let first: Vec<f64> = (0..200)
+        .map(|seed| {
+            set(json!({"seed": seed}));
+            t0 - series(&forecast(json!(["TDryBul"])), "TDryBul")[0]
+        })
+        .collect();
+    let mean = first.iter().sum::<f64>() / 200.0;
+    let sd = (first.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / 199.0).sqrt();
+    assert!(mean.abs() < 4.0 * 0.6 / 200f64.sqrt(), "mean {mean}");
+    assert!((sd / 0.6 - 1.0).abs() < 0.2, "sd {sd}");
+
+    set(json!({"temperature_uncertainty": "null", "solar_uncertainty": "null"}));
+    assert_eq!(forecast(json!(["TDryBul", "HGloHor"])), truth);
+    refused(
+        call(
+            "PUT",
+            &scenario,
+            Some(json!({"solar_uncertainty": "extreme"})),
+        ),
+        "solar_uncertainty = `extreme`: expected low, medium, high or null",
+    );
+    refused(
+        call("PUT", &scenario, Some(json!({"seed": -1}))),
+        "seed = -1: expected a whole number",
+    );
+}
+
+/// Just one point of a forecast payload, with its time.
+fn forecast_with(p: &Value, name: &str) -> Value {
+    json!({"time": p["time"], name: p[name]})
+}

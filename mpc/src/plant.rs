@@ -3,7 +3,7 @@
 //! simulation adds it, so that every plant is measured the same way.
 
 /// A failure of the plant: the loop stops and keeps what it had.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("the plant: {0}")]
 pub struct PlantError(pub String);
 
@@ -22,6 +22,11 @@ pub trait Plant {
     /// test case's KPIs, as BOPTEST computes them), written beside fsid's.
     fn own_kpis(&self) -> Result<Option<serde_json::Value>, PlantError> {
         Ok(None)
+    }
+    /// The heat each input delivered over the last advance, W, where it is
+    /// not the input itself (a plant that takes setpoints); the KPIs count it.
+    fn delivered(&self) -> Option<Vec<f64>> {
+        None
     }
 }
 
@@ -44,5 +49,8 @@ impl Plant for Box<dyn Plant> {
     }
     fn own_kpis(&self) -> Result<Option<serde_json::Value>, PlantError> {
         (**self).own_kpis()
+    }
+    fn delivered(&self) -> Option<Vec<f64>> {
+        (**self).delivered()
     }
 }
