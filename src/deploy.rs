@@ -301,7 +301,7 @@ impl Setup {
             }
             plant.take_setpoints()?;
         }
-        let weather = crate::excite::load_weather(&args.weather)?;
+        let weather = crate::loaders::load_weather(&args.weather)?;
         let comfort = match &args.comfort {
             Some(p) => ComfortSchedule::read(p)?,
             None => ComfortSchedule::default(),
@@ -348,7 +348,7 @@ impl Setup {
             };
             anyhow!("{source}: {e}")
         })?;
-        crate::excite::check_covers(
+        crate::loaders::check_covers(
             &self.weather,
             &args.weather,
             (args.start - WARM_UP, end),

@@ -27,7 +27,7 @@ use crate::outputs::{write_file_atomic, OutDir};
 
 /// The shipped climates a house is drawn on: (name, format, text).
 const CLIMATES: [(&str, &str, &str); 3] = [
-    ("Uccle", "tmy", excite::DEFAULT_WEATHER),
+    ("Uccle", "tmy", crate::loaders::DEFAULT_WEATHER),
     (
         "Chicago",
         "mos",

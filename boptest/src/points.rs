@@ -17,13 +17,17 @@ use crate::testcase::TestCase;
 /// The setpoints a test accepts, K: 5 to 35 degC.
 pub const SETPOINT_LIMITS: (f64, f64) = (278.15, 308.15);
 
+/// The outdoor dry-bulb temperature, K.
 pub const DRY_BULB: &str = "weaSta_reaWeaTDryBul_y";
+/// The global horizontal irradiance, W/m2.
 pub const GLOBAL_HORIZONTAL: &str = "weaSta_reaWeaHGloHor_y";
 
+/// The measurement point of `zone`'s air temperature, K.
 pub fn temperature(zone: &str) -> String {
     format!("reaTZon_{zone}_y")
 }
 
+/// The measurement point of `zone`'s heating power, W.
 pub fn heat(zone: &str) -> String {
     format!("reaQHea_{zone}_y")
 }

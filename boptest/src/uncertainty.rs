@@ -25,12 +25,16 @@ use rand_distr::{Distribution, Normal};
 /// An uncertainty level, as BOPTEST names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Level {
+    /// `low`.
     Low,
+    /// `medium`.
     Medium,
+    /// `high`.
     High,
 }
 
 impl Level {
+    /// BOPTEST's name of a level, or `None`.
     pub fn parse(s: &str) -> Option<Level> {
         match s {
             "low" => Some(Level::Low),
@@ -40,6 +44,7 @@ impl Level {
         }
     }
 
+    /// The level's name, as BOPTEST writes it.
     pub fn name(self) -> &'static str {
         match self {
             Level::Low => "low",
@@ -52,20 +57,30 @@ impl Level {
 /// The dry-bulb error model: AR(1), normal innovations, K.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TemperatureModel {
+    /// Mean of the first hour's error, K.
     pub f0: f64,
+    /// Its standard deviation, K.
     pub k0: f64,
+    /// The autocorrelation from one hour to the next.
     pub f: f64,
+    /// The innovations' standard deviation, K.
     pub k: f64,
+    /// The innovations' mean, K.
     pub mu: f64,
 }
 
 /// The global-horizontal error model: AR(1), Laplace innovations, W/m2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolarModel {
+    /// Location of the first hour's error, W/m2.
     pub ag0: f64,
+    /// Its scale, W/m2.
     pub bg0: f64,
+    /// The autocorrelation from one hour to the next.
     pub phi: f64,
+    /// The innovations' location, W/m2.
     pub ag: f64,
+    /// Their scale, W/m2.
     pub bg: f64,
 }
 
@@ -79,6 +94,7 @@ pub fn temperature(level: Level) -> TemperatureModel {
     TemperatureModel { f0, k0, f, k, mu }
 }
 
+/// BOPTEST's solar parameters of each level.
 pub fn solar(level: Level) -> SolarModel {
     let (ag0, bg0, phi, ag, bg) = match level {
         Level::Low => (4.44, 57.42, 0.62, 1.86, 45.64),
@@ -97,8 +113,11 @@ pub fn solar(level: Level) -> SolarModel {
 /// What a test's forecasts are uncertain by (`PUT /scenario`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Uncertainty {
+    /// The dry bulb's level; `None`: perfect.
     pub temperature: Option<Level>,
+    /// The global horizontal's level; `None`: perfect.
     pub solar: Option<Level>,
+    /// The seed the errors are drawn with.
     pub seed: u64,
 }
 

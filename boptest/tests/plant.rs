@@ -74,7 +74,10 @@ fn the_loop_over_http_equals_the_loop_in_process() {
     close(h.ener_tot, p.ener_tot, "ener_tot");
     close(h.cost_tot, p.cost_tot, "cost_tot");
     assert!(p.tdis_tot > 0.0 && p.ener_tot > 0.0, "{p:?}");
-    let served = remote.own_kpis().unwrap().unwrap();
+    let served = remote
+        .own_kpis()
+        .unwrap()
+        .expect("a BOPTEST plant keeps its KPIs");
     close(
         served["tdis_tot"].as_f64().unwrap(),
         p.tdis_tot,
