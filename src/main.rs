@@ -565,6 +565,8 @@ struct FitOptionsCli {
     holds: Vec<(Option<String>, identify::discretize::Hold)>,
 }
 
+// Parsed once per run: the size of the fit's options does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum FleetCli {
     /// Fit every building of a folder (one CSV or Parquet file each) or of a long-format Parquet file with a `building` column: one row per building and zone in a Parquet table; a building that fails gets its error in its row; a rerun skips the buildings already fitted.

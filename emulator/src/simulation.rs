@@ -212,12 +212,22 @@ impl Emulator {
             dni_extra: solar::extraterrestrial((t / 86_400.0).floor() + 1.0),
             albedo: b.defaults.albedo,
         };
+        // Surfaces share few orientations: the sun on each is computed once.
+        let mut seen: Vec<(f64, f64, solar::Irradiance)> = Vec::new();
+        let mut on = |tilt: f64, azimuth: f64| {
+            if let Some(&(_, _, i)) = seen.iter().find(|(t, a, _)| *t == tilt && *a == azimuth) {
+                return i;
+            }
+            let i = solar::on_surface(&sky, tilt, azimuth, Sky::Perez);
+            seen.push((tilt, azimuth, i));
+            i
+        };
         for s in &net.sunlit {
-            let i = solar::on_surface(&sky, s.tilt, s.azimuth, Sky::Perez);
+            let i = on(s.tilt, s.azimuth);
             q.push((s.node, s.absorbing_area * i.total()));
         }
         for g in &net.glazing {
-            let i = solar::on_surface(&sky, g.tilt, g.azimuth, Sky::Perez);
+            let i = on(g.tilt, g.azimuth);
             let cos = solar::cos_incidence(sky.sun, g.tilt, g.azimuth);
             let transmitted = g.effective_area
                 * (i.beam * incidence_modifier(cos)
