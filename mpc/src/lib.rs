@@ -7,6 +7,8 @@
 //! way round; the plants themselves (emulator, FMU, Dymola) live in the
 //! `plants` crate, which depends on this one.
 
+#![warn(missing_docs)]
+
 pub mod comfort;
 pub mod controller;
 pub mod controllers;
@@ -17,4 +19,7 @@ pub mod optimizer;
 pub mod plant;
 pub mod predictor;
 pub mod price;
+pub mod settings;
+pub mod simplex;
 pub mod simulation;
+pub mod zones;

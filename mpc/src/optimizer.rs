@@ -37,6 +37,7 @@ pub struct Horizon<'a> {
     /// Comfort bounds for `y_1 .. y_N`, degC: one column per checkpoint of
     /// each step (column `k m + j` for checkpoint j of step k; m = 1: one per step).
     pub low: &'a DMatrix<f64>,
+    /// Upper comfort bounds, the same way.
     pub high: &'a DMatrix<f64>,
     /// Price of heat over each step, per kWh.
     pub price: &'a [f64],
@@ -53,19 +54,24 @@ pub struct Plan {
     pub outputs: DMatrix<f64>,
     /// The objective, in price units (kWh at price 1).
     pub objective: f64,
+    /// The solver's iterations.
     pub iterations: u32,
 }
 
+/// Why there is no plan.
 #[derive(Debug, thiserror::Error)]
 pub enum OptimizerError {
+    /// Clarabel stopped without a solution.
     #[error("the LP solver stopped with {0:?}")]
     Failed(SolverStatus),
+    /// The LP's settings or model make no LP.
     #[error("the LP could not be set up: {0}")]
     Setup(String),
 }
 
 /// An optimizer plans the inputs over a horizon.
 pub trait Optimizer {
+    /// The optimal plan over `horizon`.
     fn plan(&mut self, horizon: &Horizon) -> Result<Plan, OptimizerError>;
     /// Where in a step its comfort checkpoints lie, as fractions of the step
     /// in (0, 1], ascending, the last 1 (the step's end).
@@ -78,12 +84,46 @@ pub trait Optimizer {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Formulation {
-    /// States eliminated: fewer variables, denser rows. The default: faster
+    /// One condensed LP per independent block of the model (each zone of a
+    /// decoupled aggregate), each by the dense dual simplex of
+    /// [`crate::simplex`] (`crate::zones`). The default: the fastest by far
     /// on fsid's block-diagonal aggregates (BENCHMARKS.md).
     #[default]
+    Simplex,
+    /// Clarabel on the whole LP, states eliminated: fewer variables, denser rows.
     Condensed,
-    /// States as variables with equality rows: sparser, larger.
+    /// Clarabel on the whole LP, states as variables with equality rows:
+    /// sparser, larger, its cost linear in the horizon (a coupled aggregate's choice).
     Sparse,
+}
+
+impl Formulation {
+    /// Every formulation.
+    pub const ALL: [Formulation; 3] = [
+        Formulation::Simplex,
+        Formulation::Condensed,
+        Formulation::Sparse,
+    ];
+
+    /// Its name on the command line and in `kpis.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Formulation::Simplex => "simplex",
+            Formulation::Condensed => "condensed",
+            Formulation::Sparse => "sparse",
+        }
+    }
+}
+
+/// The optimizer of a formulation: the zone simplex or Clarabel.
+pub fn optimizer(
+    model: LpModel,
+    settings: LpSettings,
+) -> Result<Box<dyn Optimizer>, OptimizerError> {
+    Ok(match settings.formulation {
+        Formulation::Simplex => Box::new(crate::zones::ZoneSimplex::new(model, settings)?),
+        Formulation::Condensed | Formulation::Sparse => Box::new(LinearMpc::new(model, settings)?),
+    })
 }
 
 /// Settings of the LP, with the paper's defaults.
@@ -100,6 +140,7 @@ pub struct LpSettings {
     /// kelvin for an hour, so that the slack is used only when comfort is
     /// out of reach.
     pub weight: f64,
+    /// Condensed (states eliminated) or sparse (states kept) LP.
     pub formulation: Formulation,
 }
 
@@ -110,7 +151,7 @@ impl Default for LpSettings {
             step: 3600.0,
             u_max: 2000.0,
             weight: 10.0,
-            formulation: Formulation::Condensed,
+            formulation: Formulation::default(),
         }
     }
 }
@@ -118,10 +159,13 @@ impl Default for LpSettings {
 /// The model the LP plans with, split into controls and disturbances.
 #[derive(Debug, Clone)]
 pub struct LpModel {
+    /// State transition over one step.
     pub a: DMatrix<f64>,
     /// Heat inputs, K per W and step.
     pub bu: DMatrix<f64>,
+    /// Disturbance inputs (Ta, Isol), per unit and step.
     pub bd: DMatrix<f64>,
+    /// Outputs from states.
     pub c: DMatrix<f64>,
     /// The comfort checkpoints inside a step: the model discretized over a
     /// fraction of the step, ending with the whole step (`a`, `bu`, `bd`).
@@ -133,8 +177,11 @@ pub struct LpModel {
 pub struct Checkpoint {
     /// tau as a fraction of the step, (0, 1].
     pub fraction: f64,
+    /// State transition over the fraction.
     pub a: DMatrix<f64>,
+    /// Heat inputs over the fraction.
     pub bu: DMatrix<f64>,
+    /// Disturbance inputs over the fraction.
     pub bd: DMatrix<f64>,
 }
 
@@ -157,7 +204,8 @@ impl LpModel {
     }
 }
 
-/// The paper's equation 3, solved by Clarabel with its structure kept between steps.
+/// The paper's equation 3, solved by Clarabel with its structure kept
+/// between steps (the `Condensed` and `Sparse` formulations).
 pub struct LinearMpc {
     model: LpModel,
     settings: LpSettings,
@@ -173,6 +221,7 @@ pub struct LinearMpc {
 }
 
 impl LinearMpc {
+    /// The LP of `model` under `settings`, checked and set up once.
     pub fn new(model: LpModel, settings: LpSettings) -> Result<Self, OptimizerError> {
         let n = settings.horizon;
         if n == 0 || !(settings.step > 0.0 && settings.u_max >= 0.0 && settings.weight > 0.0) {
@@ -218,6 +267,7 @@ impl LinearMpc {
         Ok(lp)
     }
 
+    /// The settings it was made with.
     pub fn settings(&self) -> &LpSettings {
         &self.settings
     }
@@ -229,7 +279,7 @@ impl LinearMpc {
             nu: self.model.bu.ncols(),
             ny: self.model.c.nrows(),
             m: self.model.checkpoints.len(),
-            states: matches!(self.settings.formulation, Formulation::Sparse),
+            states: self.settings.formulation == Formulation::Sparse,
         }
     }
 
@@ -544,7 +594,7 @@ mod tests {
 
     /// One room, T+ = 0.5 T + 0.5 Ta + 0.001 K/W u over one-hour steps, from
     /// 20 degC with Ta = 0 and 20 degC wanted at both steps.
-    fn room(u_max: f64, formulation: Formulation) -> LinearMpc {
+    fn room(u_max: f64, formulation: Formulation) -> Box<dyn Optimizer> {
         let m = |v: f64| DMatrix::from_element(1, 1, v);
         let model = LpModel::sampled(m(0.5), m(0.001), m(0.5), m(1.0));
         let settings = LpSettings {
@@ -554,10 +604,10 @@ mod tests {
             weight: 100.0,
             ..LpSettings::default()
         };
-        LinearMpc::new(model, settings).unwrap()
+        optimizer(model, settings).unwrap()
     }
 
-    fn solve(lp: &mut LinearMpc, price: [f64; 2]) -> Plan {
+    fn solve(lp: &mut Box<dyn Optimizer>, price: [f64; 2]) -> Plan {
         let x0 = DVector::from_element(1, 20.0);
         let d = DMatrix::zeros(1, 2);
         let low = DMatrix::from_element(1, 2, 20.0);
@@ -576,7 +626,7 @@ mod tests {
     // A watt at step 0 lifts T2 by half what a watt at step 1 does.
     #[test]
     fn flat_price_heats_just_in_time() {
-        for f in [Formulation::Condensed, Formulation::Sparse] {
+        for f in Formulation::ALL {
             let p = solve(&mut room(20_000.0, f), [1.0, 1.0]);
             assert_relative_eq!(p.u[(0, 0)], 10_000.0, max_relative = 1e-6);
             assert_relative_eq!(p.u[(0, 1)], 10_000.0, max_relative = 1e-6);
@@ -589,7 +639,7 @@ mod tests {
     // u0 goes to its bound 12 kW (T1 = 22) and u1 = (20 - 11) / 0.001 = 9 kW.
     #[test]
     fn a_dear_second_step_preheats_up_to_the_bound() {
-        for f in [Formulation::Condensed, Formulation::Sparse] {
+        for f in Formulation::ALL {
             let p = solve(&mut room(12_000.0, f), [1.0, 3.0]);
             assert_relative_eq!(p.u[(0, 0)], 12_000.0, max_relative = 1e-6);
             assert_relative_eq!(p.u[(0, 1)], 9_000.0, max_relative = 1e-6);
@@ -601,7 +651,7 @@ mod tests {
     // weight makes full heat cheaper than any discomfort.
     #[test]
     fn out_of_reach_comfort_uses_the_slack() {
-        for f in [Formulation::Condensed, Formulation::Sparse] {
+        for f in Formulation::ALL {
             let mut lp = room(9_000.0, f);
             let p = solve(&mut lp, [1.0, 1.0]);
             assert_relative_eq!(p.u[(0, 0)], 9_000.0, max_relative = 1e-6);
@@ -619,7 +669,7 @@ mod tests {
     #[test]
     fn comfort_holds_at_the_checkpoints_inside_a_step() {
         let m = |v: f64| DMatrix::from_element(1, 1, v);
-        for f in [Formulation::Condensed, Formulation::Sparse] {
+        for f in Formulation::ALL {
             let mut model = LpModel::sampled(m(0.25), m(0.0015), m(0.0), m(1.0));
             let settings = LpSettings {
                 horizon: 2,
@@ -641,7 +691,7 @@ mod tests {
                 high: &high,
                 price: &price,
             };
-            let end_only = LinearMpc::new(model.clone(), settings.clone())
+            let end_only = optimizer(model.clone(), settings.clone())
                 .unwrap()
                 .plan(&h)
                 .unwrap();
@@ -664,7 +714,7 @@ mod tests {
                 high: &high,
                 ..h
             };
-            let both = LinearMpc::new(model, settings).unwrap().plan(&h).unwrap();
+            let both = optimizer(model, settings).unwrap().plan(&h).unwrap();
             assert_relative_eq!(both.u[(0, 0)], 15_000.0, max_relative = 1e-6);
             // Step 1 from T1 = 2.5 + 22.5 = 25, above the bound: now the end
             // binds, (20 - 6.25) / 0.0015 (the half needs only 7.5 kW).

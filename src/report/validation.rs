@@ -11,9 +11,9 @@ use std::path::Path;
 use anyhow::Result;
 use serde::Serialize;
 
-use super::calendar::Clock;
 use super::chart::{css, Chart, Series};
 use super::{number as f, Html};
+use crate::calendar::Clock;
 use crate::outputs::file_stem;
 use crate::plots::{self, Line, Panel};
 
@@ -89,16 +89,17 @@ impl Validation {
             .map(|s| Panel {
                 title: s.zone.clone(),
                 y_desc: "T [degC]",
+                // The measurement drawn last, over the simulation.
                 lines: vec![
-                    Line {
-                        label: "measured".into(),
-                        values: &s.measured[rows.clone()],
-                        colour: plotters::style::BLACK,
-                    },
                     Line {
                         label: "simulated".into(),
                         values: &s.simulated[rows.clone()],
                         colour: plotters::style::RED,
+                    },
+                    Line {
+                        label: "measured".into(),
+                        values: &s.measured[rows.clone()],
+                        colour: plotters::style::BLACK,
                     },
                 ],
                 band: None,
@@ -134,7 +135,7 @@ impl Validation {
         html.heading(
             "Measured and simulated: drag to zoom, click a zone in the legend to hide or show it",
         );
-        html.chart(&self.chart(), &self.clock);
+        html.chart(self.chart(), &self.clock);
         html.figure(
             &dir.join("week_simulation.svg"),
             &format!(
@@ -170,6 +171,7 @@ impl Validation {
                 colour: colour.clone(),
                 show: i == 0,
                 dashed: false,
+                stepped: false,
             });
             series.push(Series {
                 label: format!("{} simulated", s.zone),
@@ -177,6 +179,7 @@ impl Validation {
                 colour,
                 show: i == 0,
                 dashed: true,
+                stepped: false,
             });
         }
         Chart {
