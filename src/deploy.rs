@@ -33,6 +33,10 @@ pub struct DeployArgs {
     pub plant_map: Option<PathBuf>,
     pub building: Option<PathBuf>,
     pub weather: Option<PathBuf>,
+    /// Hold the weather's last values past its end instead of refusing.
+    pub weather_hold: bool,
+    /// Heat, or the planned air temperatures as setpoints (a BOPTEST plant).
+    pub mpc_output: mpc::controllers::mpc::Output,
     /// Seconds after 1 January 00:00 of the weather year.
     pub start: f64,
     pub days: f64,
@@ -273,7 +277,13 @@ impl Setup {
         let aggregate = model.aggregate.ok_or_else(|| {
             anyhow!("{name}: the model has no aggregate; fit it again with `fsid fit`")
         })?;
-        let plant = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
+        let mut plant = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
+        if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
+            if args.baseline {
+                bail!("--baseline with --mpc-output setpoint: the baseline thermostat gives heat, not setpoints; run it without --baseline");
+            }
+            plant.take_setpoints()?;
+        }
         let weather = crate::loaders::load_weather(&args.weather)?;
         let comfort = match &args.comfort {
             Some(p) => ComfortSchedule::read(p)?,
@@ -321,7 +331,12 @@ impl Setup {
             };
             anyhow!("{source}: {e}")
         })?;
-        crate::loaders::check_covers(&self.weather, &args.weather, args.start - WARM_UP, end)?;
+        crate::loaders::check_covers(
+            &self.weather,
+            &args.weather,
+            (args.start - WARM_UP, end),
+            args.weather_hold,
+        )?;
         check_memory(args, ss.n_states(), ss.n_inputs(), ss.n_outputs())
     }
 
@@ -426,13 +441,18 @@ impl Setup {
             initial_state: INITIAL_STATE,
             ..args.mpc.clone()
         };
-        Ok(Mpc::from_model(
+        let mut mpc = Mpc::from_model(
             model,
             plant.inputs(),
             plant.outputs(),
             self.predictor(),
             settings,
-        )?)
+        )?;
+        if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
+            mpc.output_setpoints(plant.inputs())
+                .map_err(|e| anyhow!(e))?;
+        }
+        Ok(mpc)
     }
 
     fn echo(&self, args: &DeployArgs) -> SettingsEcho {

@@ -38,6 +38,8 @@ pub struct ExciteArgs {
     pub plant: String,
     pub plant_map: Option<PathBuf>,
     pub weather: Option<PathBuf>,
+    /// Hold the weather's last values past its end instead of refusing.
+    pub weather_hold: bool,
     pub sensor: String,
     /// The thermostat's band, degC.
     pub band: (f64, f64),
@@ -51,11 +53,16 @@ pub struct ExciteArgs {
 const WARM_UP: f64 = 86_400.0;
 
 pub fn run(args: ExciteArgs) -> Result<()> {
+    let weather = load_weather(&args.weather)?;
+    run_on(args, weather)
+}
+
+/// `run` on weather already read (`args.weather` names it in messages).
+pub fn run_on(args: ExciteArgs, weather: Weather) -> Result<()> {
     if !(args.step > 0.0 && args.days > 0.0 && args.noise >= 0.0 && args.power >= 0.0) {
         bail!("--step and --days must be positive, --noise and --power not negative");
     }
     let kind = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
-    let weather = load_weather(&args.weather)?;
     let names = kind.zones()?;
     let sensor = names
         .iter()
@@ -71,8 +78,8 @@ pub fn run(args: ExciteArgs) -> Result<()> {
     check_covers(
         &weather,
         &args.weather,
-        start - WARM_UP,
-        start + args.days * 86_400.0,
+        (start - WARM_UP, start + args.days * 86_400.0),
+        args.weather_hold,
     )?;
     let plant = kind.make(&weather, start - WARM_UP, 20.0)?;
     let thermostat = Thermostat::identification(&kind.floor_areas()?, sensor)

@@ -36,14 +36,26 @@ pub fn load_weather(path: &Option<PathBuf>) -> Result<Weather> {
 }
 
 /// Refuse a weather file that stops before the run does: holding its last
-/// value for the missing days would be made-up weather.
-pub fn check_covers(weather: &Weather, path: &Option<PathBuf>, from: f64, to: f64) -> Result<()> {
+/// value for the missing days would be made-up weather, so it takes
+/// `--weather-hold` (`hold`), and then a warning says from when.
+pub fn check_covers(
+    weather: &Weather,
+    path: &Option<PathBuf>,
+    (from, to): (f64, f64),
+    hold: bool,
+) -> Result<()> {
     if let Some(t) = weather.first_uncovered(from, to) {
         let name = path
             .as_ref()
             .map_or("the weather".into(), |p| p.display().to_string());
+        if hold {
+            tracing::warn!(
+                "{name}: no weather from t = {t} s on: its last values are held (--weather-hold)"
+            );
+            return Ok(());
+        }
         bail!(
-            "{name}: does not cover the run: no weather at t = {t} s (day {:.2}); the file runs from {} s to {} s, the run (warm-up included) from {from} s to {to} s",
+            "{name}: does not cover the run: no weather at t = {t} s (day {:.2}); the file runs from {} s to {} s, the run (warm-up included) from {from} s to {to} s (--weather-hold holds its last values)",
             t / 86_400.0 + 1.0,
             weather.time[0],
             weather.time[weather.time.len() - 1]

@@ -26,6 +26,8 @@ pub enum PlantKind {
         url: String,
         testcase: String,
         map: PlantMap,
+        /// Its inputs are air temperature setpoints (`--mpc-output setpoint`).
+        setpoints: bool,
     },
 }
 
@@ -61,6 +63,7 @@ impl PlantKind {
                 url: url.to_string(),
                 testcase: testcase.to_string(),
                 map: read_map()?,
+                setpoints: false,
             });
         }
         let Some(path) = plant.strip_prefix("fmu:") else {
@@ -177,9 +180,31 @@ impl PlantKind {
         }
     }
 
+    /// Drive the plant by air temperature setpoints: a BOPTEST test case
+    /// whose plant map's `[inputs]` name setpoint points and `[heat]` the
+    /// heat each delivers.
+    pub fn take_setpoints(&mut self) -> Result<()> {
+        match self {
+            PlantKind::Boptest { map, setpoints, .. } => {
+                if map.heat.is_empty() {
+                    bail!("--mpc-output setpoint: the plant map needs a [heat] table naming the heat measurement of each Q_<zone> (such as Q_living = \"reaQHea_living_y\")");
+                }
+                *setpoints = true;
+                Ok(())
+            }
+            _ => bail!("--mpc-output setpoint: only a BOPTEST plant (--plant boptest:URL/TESTCASE) takes setpoints here"),
+        }
+    }
+
     /// The test case from its own initial state (not fsid's `initial`).
     fn boptest(&self, start: f64, warmup: f64) -> Result<Box<dyn Plant>> {
-        let PlantKind::Boptest { url, testcase, map } = self else {
+        let PlantKind::Boptest {
+            url,
+            testcase,
+            map,
+            setpoints,
+        } = self
+        else {
             bail!("not a BOPTEST plant");
         };
         let pairs = |m: &std::collections::BTreeMap<String, String>| {
@@ -194,6 +219,11 @@ impl PlantKind {
             warmup,
         )
         .map_err(|e| anyhow!(e))?;
+        if *setpoints {
+            return Ok(Box::new(
+                plant.with_setpoints(&map.heat).map_err(|e| anyhow!(e))?,
+            ));
+        }
         Ok(Box::new(plant))
     }
 }

@@ -29,6 +29,10 @@ pub struct BoptestPlant {
     step: f64,
     time: f64,
     last: Vec<f64>,
+    /// Setpoint mode: the inputs are air temperatures (degC, sent in K),
+    /// and these measurement points give the heat each delivered, W.
+    heat_points: Option<Vec<String>>,
+    delivered: Option<Vec<f64>>,
 }
 
 fn error(what: &str, e: impl std::fmt::Display) -> PlantError {
@@ -65,6 +69,8 @@ impl BoptestPlant {
             step: f64::NAN,
             time: start,
             last: Vec::new(),
+            heat_points: None,
+            delivered: None,
         };
         let selected = plant.call("POST", &format!("/testcases/{testcase}/select"), None)?;
         plant.testid = selected["testid"]
@@ -78,6 +84,29 @@ impl BoptestPlant {
         )?;
         plant.take(&y)?;
         Ok(plant)
+    }
+
+    /// Setpoint mode (`--mpc-output setpoint`): the input points are
+    /// temperature setpoints, and `heat` names, for each input, the
+    /// measurement of the heat it delivers.
+    pub fn with_setpoints(
+        mut self,
+        heat: &std::collections::BTreeMap<String, String>,
+    ) -> Result<Self, PlantError> {
+        let points = self
+            .inputs
+            .iter()
+            .map(|q| {
+                heat.get(q).cloned().ok_or_else(|| {
+                    error(
+                        "plant map",
+                        format!("setpoints need [heat] {q} = \"<the heat measurement point>\""),
+                    )
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        self.heat_points = Some(points);
+        Ok(self)
     }
 
     /// One call; its payload, or the server's message as the error.
@@ -105,8 +134,18 @@ impl BoptestPlant {
         Ok(body["payload"].clone())
     }
 
-    /// The outputs and the time from a measurement payload.
+    /// The outputs and the time from a measurement payload (and in setpoint mode the heat delivered).
     fn take(&mut self, y: &Value) -> Result<(), PlantError> {
+        if let Some(points) = &self.heat_points {
+            let heat = points
+                .iter()
+                .map(|p| {
+                    y[p].as_f64()
+                        .ok_or_else(|| error("measurements", format!("no point `{p}`")))
+                })
+                .collect::<Result<_, _>>()?;
+            self.delivered = Some(heat);
+        }
         self.time = y["time"]
             .as_f64()
             .ok_or_else(|| error("measurements", format!("no time in {y}")))?;
@@ -147,14 +186,23 @@ impl Plant for BoptestPlant {
             self.step = interval;
         }
         let mut u = Map::new();
+        let offset = if self.heat_points.is_some() {
+            KELVIN
+        } else {
+            0.0
+        };
         for (point, value) in self.input_points.iter().zip(inputs) {
             let base = point.strip_suffix("_u").unwrap_or(point);
-            u.insert(point.clone(), json!(value));
+            u.insert(point.clone(), json!(value + offset));
             u.insert(format!("{base}_activate"), json!(1));
         }
         let path = format!("/advance/{}", self.testid);
         let y = self.call("POST", &path, Some(Value::Object(u)))?;
         self.take(&y)
+    }
+
+    fn delivered(&self) -> Option<Vec<f64>> {
+        self.delivered.clone()
     }
 
     /// The test's KPIs as BOPTEST computes them, since initialize.

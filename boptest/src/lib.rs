@@ -14,6 +14,7 @@ pub mod price;
 pub mod server;
 pub mod session;
 pub mod testcase;
+pub mod uncertainty;
 
 pub use server::{run, serve, ServeSettings};
 pub use testcase::{Defaults, TestCase};

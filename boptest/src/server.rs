@@ -22,8 +22,9 @@ use tokio::net::TcpListener;
 use crate::args::{as_number, Args};
 use crate::points;
 use crate::price::Scenario;
-use crate::session::{Answer, CallError, Session, MAX_SPAN};
+use crate::session::{Answer, CallError, Command, Session, KELVIN, MAX_SPAN};
 use crate::testcase::TestCase;
+use crate::uncertainty::Level;
 
 /// The server's settings, with their defaults.
 #[derive(Debug, Clone, PartialEq)]
@@ -312,9 +313,9 @@ async fn get_scenario(State(s): State<Shared>, Path(id): Path<String>) -> Respon
         json!({
             "electricity_price": x.scenario.name(),
             "time_period": x.time_period,
-            "temperature_uncertainty": null,
-            "solar_uncertainty": null,
-            "seed": null,
+            "temperature_uncertainty": x.uncertainty.temperature.map(Level::name),
+            "solar_uncertainty": x.uncertainty.solar.map(Level::name),
+            "seed": x.uncertainty.seed,
         })
     })
 }
@@ -390,13 +391,29 @@ async fn put_scenario(
 
 fn scenario(session: &mut Session, a: &Args) -> Result<Answer, CallError> {
     let text = |k: &str| a.optional_string(k).map_err(CallError::BadInput);
-    for key in ["temperature_uncertainty", "solar_uncertainty"] {
-        if let Some(v) = text(key)? {
-            return Err(CallError::BadInput(format!(
-                "{key} = `{v}`: fsid's server gives perfect forecasts only (leave it out or null)"
-            )));
+    let level = |key: &str| -> Result<Option<Option<Level>>, CallError> {
+        match text(key)? {
+            None => Ok(None),
+            Some(v) if v == "null" || v.is_empty() => Ok(Some(None)),
+            Some(v) => Level::parse(&v).map(|l| Some(Some(l))).ok_or_else(|| {
+                CallError::BadInput(format!("{key} = `{v}`: expected low, medium, high or null"))
+            }),
         }
-    }
+    };
+    let temperature = level("temperature_uncertainty")?;
+    let solar = level("solar_uncertainty")?;
+    let seed = match a
+        .optional_number("seed", "a seed")
+        .map_err(CallError::BadInput)?
+    {
+        None => None,
+        Some(s) if s.fract() == 0.0 && (0.0..=u64::MAX as f64).contains(&s) => Some(s as u64),
+        Some(s) => {
+            return Err(CallError::BadInput(format!(
+                "seed = {s}: expected a whole number, 0 or above"
+            )))
+        }
+    };
     let price = match text("electricity_price")? {
         None => None,
         Some(p) => Some(Scenario::from_name(&p).ok_or_else(|| {
@@ -408,6 +425,15 @@ fn scenario(session: &mut Session, a: &Args) -> Result<Answer, CallError> {
     let period = text("time_period")?;
     if let Some(p) = price {
         session.scenario = p;
+    }
+    if let Some(t) = temperature {
+        session.uncertainty.temperature = t;
+    }
+    if let Some(s) = solar {
+        session.uncertainty.solar = s;
+    }
+    if let Some(s) = seed {
+        session.uncertainty.seed = s;
     }
     let mut payload = serde_json::Map::new();
     payload.insert("electricity_price".into(), json!(session.scenario.name()));
@@ -432,43 +458,75 @@ async fn advance(
     .await
 }
 
-/// The heat per zone an advance call sets (`None`: the baseline), checked against the inputs' limits.
-fn overrides(case: &TestCase, a: &Args) -> Result<Vec<Option<f64>>, CallError> {
-    let bad = |m: String| Err(CallError::BadInput(m));
+/// What an advance call sets per zone (heat, a setpoint or the baseline),
+/// checked against the inputs' limits; heat wins when both are activated.
+fn overrides(case: &TestCase, a: &Args) -> Result<Vec<Command>, CallError> {
     let known: Vec<String> = (0..case.zones.len())
-        .flat_map(|z| [case.input_u(z), case.input_activate(z)])
+        .flat_map(|z| {
+            [
+                case.input_u(z),
+                case.input_activate(z),
+                case.setpoint_u(z),
+                case.setpoint_activate(z),
+            ]
+        })
         .collect();
     if let Some(k) = a.0.keys().find(|k| !known.contains(k)) {
-        return bad(format!(
+        return Err(CallError::BadInput(format!(
             "unknown input `{k}`: expected the names of GET /inputs/{{testid}}"
+        )));
+    }
+    (0..case.zones.len())
+        .map(|z| {
+            let heat = (0.0, case.heat_max);
+            if let Some(q) = activated(
+                a,
+                &case.input_u(z),
+                &case.input_activate(z),
+                ("heat in W", "W"),
+                heat,
+            )? {
+                return Ok(Command::Heat(q));
+            }
+            let limits = points::SETPOINT_LIMITS;
+            let setpoint = activated(
+                a,
+                &case.setpoint_u(z),
+                &case.setpoint_activate(z),
+                ("a temperature in K", "K"),
+                limits,
+            )?;
+            Ok(setpoint.map_or(Command::Baseline, |k| Command::Setpoint(k - KELVIN)))
+        })
+        .collect()
+}
+
+/// The value of input `name_u` when `name_a` is 1, within `limits`; `None` when not activated.
+fn activated(
+    a: &Args,
+    name_u: &str,
+    name_a: &str,
+    (what, unit): (&str, &str),
+    (low, high): (f64, f64),
+) -> Result<Option<f64>, CallError> {
+    let bad = |m: String| Err(CallError::BadInput(m));
+    let on = match a.0.get(name_a) {
+        None | Some(Value::Null) => false,
+        Some(v) => match as_number(v) {
+            Some(x) if x == 0.0 || x == 1.0 => x == 1.0,
+            _ => return bad(format!("`{name_a}` = {v}: expected 0 or 1")),
+        },
+    };
+    if !on {
+        return Ok(None);
+    }
+    let value = a.number(name_u, what).map_err(CallError::BadInput)?;
+    if !(low..=high).contains(&value) {
+        return bad(format!(
+            "`{name_u}` = {value}: out of its limits, expected {low} to {high} {unit}"
         ));
     }
-    let mut u = Vec::with_capacity(case.zones.len());
-    for z in 0..case.zones.len() {
-        let (name_u, name_a) = (case.input_u(z), case.input_activate(z));
-        let activate = match a.0.get(&name_a) {
-            None | Some(Value::Null) => false,
-            Some(v) => match as_number(v) {
-                Some(x) if x == 0.0 || x == 1.0 => x == 1.0,
-                _ => return bad(format!("`{name_a}` = {v}: expected 0 or 1")),
-            },
-        };
-        if !activate {
-            u.push(None);
-            continue;
-        }
-        let value = a
-            .number(&name_u, "heat in W")
-            .map_err(CallError::BadInput)?;
-        if !(0.0..=case.heat_max).contains(&value) {
-            return bad(format!(
-                "`{name_u}` = {value}: out of its limits, expected 0 to {} W",
-                case.heat_max
-            ));
-        }
-        u.push(Some(value));
-    }
-    Ok(u)
+    Ok(Some(value))
 }
 
 async fn forecast(

@@ -17,6 +17,7 @@ use serde_json::{json, Map, Value};
 use crate::points;
 use crate::price::Scenario;
 use crate::testcase::TestCase;
+use crate::uncertainty::{self, Uncertainty};
 
 /// The plant's internal step, s (the emulator's, and at most BOPTEST's 30 s sampling doubled).
 pub const SUBSTEP: f64 = 60.0;
@@ -32,6 +33,19 @@ pub enum CallError {
     BadInput(String),
     /// The plant failed: 500, the test ends.
     Plant(String),
+}
+
+/// What an `advance` asks of one zone: its heat, W, an air temperature
+/// setpoint, degC (a local on/off controller at the zone's full heat,
+/// decided every internal step), or the baseline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Command {
+    /// Not activated: the baseline thermostat.
+    Baseline,
+    /// Heat, W.
+    Heat(f64),
+    /// Air temperature setpoint, degC.
+    Setpoint(f64),
 }
 
 /// What a call answers: a message (empty when all went well) and the payload.
@@ -88,6 +102,8 @@ pub struct Session {
     pub step: f64,
     /// The price scenario the KPIs cost with.
     pub scenario: Scenario,
+    /// The forecasts' uncertainty (BOPTEST's error models), none by default.
+    pub uncertainty: Uncertainty,
     /// The time period chosen, if any (else a start given by `initialize`).
     pub time_period: Option<String>,
     /// Where the time period ends, s; `None`: no end.
@@ -109,6 +125,7 @@ impl Session {
             case,
             plant: None,
             scenario: Scenario::Constant,
+            uncertainty: Uncertainty::default(),
             time_period: None,
             end: None,
             history: None,
@@ -137,7 +154,7 @@ impl Session {
             self.case.baseline_power,
         );
         let mut plant = (self.case.plant)(start - warmup);
-        let baseline = vec![None; self.case.zones.len()];
+        let baseline = vec![Command::Baseline; self.case.zones.len()];
         let steps = (warmup / SUBSTEP).ceil() as usize;
         let dt = if steps > 0 {
             warmup / steps as f64
@@ -174,15 +191,23 @@ impl Session {
         Ok(answer)
     }
 
-    /// Heat per zone at `t`: the activated inputs, the thermostat's for the rest.
-    fn heat(&mut self, t: f64, y: &[f64], u: &[Option<f64>]) -> Vec<f64> {
+    /// Heat per zone at `t`: the activated inputs (heat, or full heat below
+    /// a setpoint), the thermostat's for the rest.
+    fn heat(&mut self, t: f64, y: &[f64], u: &[Command]) -> Vec<f64> {
         let baseline = self
             .thermostat
             .control(t, y)
             .expect("the thermostat does not fail");
+        let full = self.case.heat_max;
         u.iter()
             .zip(baseline)
-            .map(|(u, b)| u.unwrap_or(b))
+            .zip(y)
+            .map(|((u, b), &y)| match *u {
+                Command::Baseline => b,
+                Command::Heat(q) => q,
+                Command::Setpoint(s) if y < s => full,
+                Command::Setpoint(_) => 0.0,
+            })
             .collect()
     }
 
@@ -194,7 +219,7 @@ impl Session {
     }
 
     /// Runs one step with `u` (`None`: the baseline) per zone; the measurements at its end.
-    pub fn advance(&mut self, u: &[Option<f64>]) -> Result<Answer, CallError> {
+    pub fn advance(&mut self, u: &[Command]) -> Result<Answer, CallError> {
         let step = self.step;
         let started = Instant::now();
         let (plant, _) = self.running()?;
@@ -217,7 +242,7 @@ impl Session {
         };
         let n = (span / SUBSTEP).ceil().max(1.0) as usize;
         let dt = span / n as f64;
-        let activated: Vec<bool> = u.iter().map(Option::is_some).collect();
+        let activated: Vec<bool> = u.iter().map(|c| *c != Command::Baseline).collect();
         for _ in 0..n {
             let (plant, history) = self.running()?;
             let t = plant.time();
@@ -350,6 +375,10 @@ impl Session {
         let mut payload = Map::new();
         payload.insert("time".into(), json!(times));
         for name in names {
+            if let Some(values) = self.uncertain(name, now, horizon, &times) {
+                payload.insert(name.clone(), json!(values));
+                continue;
+            }
             let values: Option<Vec<f64>> = times
                 .iter()
                 .map(|&t| points::forecast_value(&self.case, name, t))
@@ -362,5 +391,38 @@ impl Session {
             payload.insert(name.clone(), json!(values));
         }
         Ok(Answer::ok(Value::Object(payload)))
+    }
+
+    /// `TDryBul` (K) or `HGloHor` (W/m2) at `times` with BOPTEST's error
+    /// models, drawn at the hours from the one `now` is in; `None` for a
+    /// point without uncertainty.
+    fn uncertain(&self, name: &str, now: f64, horizon: f64, times: &[f64]) -> Option<Vec<f64>> {
+        let u = &self.uncertainty;
+        let start = (now / 3600.0).floor() * 3600.0;
+        let hours = (horizon / 3600.0).ceil() as usize + 2;
+        let hour = (start / 3600.0) as i64;
+        let truth = |f: &dyn Fn(f64) -> f64| -> Vec<f64> {
+            (0..hours).map(|k| f(start + k as f64 * 3600.0)).collect()
+        };
+        let hourly = match name {
+            "TDryBul" => {
+                let model = uncertainty::temperature(u.temperature?);
+                let t = truth(&|t| self.case.weather.at(t).dry_bulb + KELVIN);
+                let e = model.errors(&mut uncertainty::rng(u.seed, hour, 0), hours);
+                t.iter().zip(&e).map(|(t, e)| t - e).collect::<Vec<f64>>()
+            }
+            "HGloHor" => {
+                let model = uncertainty::solar(u.solar?);
+                let g = truth(&|t| self.case.weather.at(t).ghi);
+                model.forecast(&mut uncertainty::rng(u.seed, hour, 1), &g)
+            }
+            _ => return None,
+        };
+        Some(
+            times
+                .iter()
+                .map(|&t| uncertainty::hourly_at(start, &hourly, t))
+                .collect(),
+        )
     }
 }

@@ -198,6 +198,16 @@ impl TestCase {
     pub fn input_activate(&self, zone: usize) -> String {
         format!("oveHeaZon_{}_activate", self.zones[zone])
     }
+
+    /// The zone's air temperature setpoint, K, as BOPTEST's test cases name theirs.
+    pub fn setpoint_u(&self, zone: usize) -> String {
+        format!("oveTSetZon_{}_u", self.zones[zone])
+    }
+
+    /// The activation point of [`TestCase::setpoint_u`].
+    pub fn setpoint_activate(&self, zone: usize) -> String {
+        format!("oveTSetZon_{}_activate", self.zones[zone])
+    }
 }
 
 fn check(file: &str, f: &TestCaseFile) -> Result<(), String> {

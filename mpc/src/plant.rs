@@ -24,6 +24,11 @@ pub trait Plant {
     fn own_kpis(&self) -> Result<Option<serde_json::Value>, PlantError> {
         Ok(None)
     }
+    /// The heat each input delivered over the last advance, W, where it is
+    /// not the input itself (a plant that takes setpoints); the KPIs count it.
+    fn delivered(&self) -> Option<Vec<f64>> {
+        None
+    }
 }
 
 /// A plant chosen at run time.
@@ -45,5 +50,8 @@ impl Plant for Box<dyn Plant> {
     }
     fn own_kpis(&self) -> Result<Option<serde_json::Value>, PlantError> {
         (**self).own_kpis()
+    }
+    fn delivered(&self) -> Option<Vec<f64>> {
+        (**self).delivered()
     }
 }

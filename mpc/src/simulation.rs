@@ -222,7 +222,10 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
             self.plant.advance(dt, u)?;
             let y1 = self.plant.read()?;
             let t0 = t + i as f64 * dt;
-            self.kpis.add(t0, &y0, t0 + dt, &y1, u);
+            match self.plant.delivered() {
+                Some(heat) => self.kpis.add(t0, &y0, t0 + dt, &y1, &heat),
+                None => self.kpis.add(t0, &y0, t0 + dt, &y1, u),
+            }
             // The reading at the step's end is the next step's, in control().
             if (i + 1) % every == 0 && i + 1 < n {
                 let measured: Vec<f64> = y1.iter().map(|y| y + noise.sample(rng)).collect();

@@ -55,6 +55,10 @@ pub struct PlantMap {
     pub outputs: BTreeMap<String, String>,
     /// fsid input `Q_<zone>` = FMU variable (W).
     pub inputs: BTreeMap<String, String>,
+    /// For a BOPTEST plant driven by setpoints (`--mpc-output setpoint`):
+    /// the measurement of the heat each `Q_<zone>` input delivers, W.
+    #[serde(default)]
+    pub heat: BTreeMap<String, String>,
     /// FMU variable = value, set before initialization.
     #[serde(default)]
     pub parameters: BTreeMap<String, f64>,

@@ -106,8 +106,23 @@ pub struct Names {
     pub outputs: Vec<String>,
 }
 
+/// What the controller hands the plant each step: the plan's first heat,
+/// or (for a plant that takes air temperature setpoints) the temperature the
+/// plan expects at the end of the step, degC.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Output {
+    /// The plan's first heat, W.
+    #[default]
+    Heat,
+    /// The planned air temperature at the step's end, degC.
+    Setpoint,
+}
+
 /// The model predictive controller: forecast, observe, plan, apply the first step; the thermostat when the LP fails.
 pub struct Mpc {
+    /// Heat or setpoints; setpoints name, for each plant input, its zone's model output.
+    output: Output,
+    setpoint_rows: Vec<usize>,
     /// The disturbances' forecast.
     pub predictor: Box<dyn Predictor>,
     /// The Kalman filter of the model.
@@ -201,6 +216,8 @@ impl Mpc {
         } = parts;
         let fallback = Thermostat::new(comfort.clone(), wiring.controls.len(), u_max);
         Self {
+            output: Output::Heat,
+            setpoint_rows: Vec::new(),
             predictor,
             observer,
             optimizer,
@@ -219,6 +236,36 @@ impl Mpc {
             fallbacks: 0,
             slack_said: false,
         }
+    }
+
+    /// Hand the plant setpoints: the planned `T_<zone>` for each input
+    /// `Q_<zone>` (in the plant's input order), or say which has none.
+    pub fn output_setpoints(&mut self, plant_inputs: &[String]) -> Result<(), String> {
+        self.setpoint_rows = plant_inputs
+            .iter()
+            .map(|q| {
+                let zone = q.strip_prefix("Q_").unwrap_or(q);
+                let t = format!("T_{zone}");
+                self.names.outputs.iter().position(|o| *o == t).ok_or_else(|| {
+                    format!("--mpc-output setpoint: the plant's input {q} has no model output {t} to plan a setpoint by")
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        self.output = Output::Setpoint;
+        Ok(())
+    }
+
+    /// The setpoints of this step: the plan's temperatures at its end, or
+    /// (when the LP failed) the comfort's lower bound over the step.
+    fn setpoints(&self, t: f64, fell_back: bool) -> Vec<f64> {
+        let planned = self.plan.as_ref().filter(|_| !fell_back);
+        self.setpoint_rows
+            .iter()
+            .map(|&o| match planned {
+                Some((plan, _)) => plan.outputs[(o, 0)],
+                None => self.comfort.strictest(t, t + self.step).0,
+            })
+            .collect()
     }
 
     /// Comfort bounds at the checkpoints of steps 0..N-1, with the margins
@@ -359,6 +406,9 @@ impl Controller for Mpc {
             slack,
             fell_back,
         });
+        if self.output == Output::Setpoint {
+            return Ok(self.setpoints(t, fell_back));
+        }
         Ok(heat)
     }
 
