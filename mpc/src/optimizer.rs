@@ -186,6 +186,30 @@ pub struct Checkpoint {
 }
 
 impl LpModel {
+    /// That a horizon of `n` steps fits this model (shapes) and holds only
+    /// finite numbers: every formulation checks it before it plans.
+    pub(crate) fn check(&self, h: &Horizon, n: usize) -> Result<(), OptimizerError> {
+        let (nx, ny, m) = (self.a.nrows(), self.c.nrows(), self.checkpoints.len());
+        let ok = h.x0.len() == nx
+            && h.disturbances.shape() == (self.bd.ncols(), n)
+            && h.low.shape() == (ny, n * m)
+            && h.high.shape() == (ny, n * m)
+            && h.price.len() == n;
+        let finite =
+            h.x0.iter()
+                .chain(h.disturbances.iter())
+                .chain(h.low.iter())
+                .chain(h.high.iter())
+                .chain(h.price.iter())
+                .all(|v| v.is_finite());
+        if !ok || !finite {
+            return Err(OptimizerError::Setup(
+                "the horizon's data do not match the model or are not finite".into(),
+            ));
+        }
+        Ok(())
+    }
+
     /// Comfort checked only at the end of each step.
     pub fn sampled(a: DMatrix<f64>, bu: DMatrix<f64>, bd: DMatrix<f64>, c: DMatrix<f64>) -> Self {
         let end = Checkpoint {
@@ -433,25 +457,7 @@ impl LinearMpc {
     }
 
     fn check(&self, h: &Horizon) -> Result<(), OptimizerError> {
-        let d = self.dims();
-        let ok = h.x0.len() == d.nx
-            && h.disturbances.shape() == (self.model.bd.ncols(), d.n)
-            && h.low.shape() == (d.ny, d.n * d.m)
-            && h.high.shape() == (d.ny, d.n * d.m)
-            && h.price.len() == d.n;
-        let finite =
-            h.x0.iter()
-                .chain(h.disturbances.iter())
-                .chain(h.low.iter())
-                .chain(h.high.iter())
-                .chain(h.price.iter())
-                .all(|v| v.is_finite());
-        if !ok || !finite {
-            return Err(OptimizerError::Setup(
-                "the horizon's data do not match the model or are not finite".into(),
-            ));
-        }
-        Ok(())
+        self.model.check(h, self.settings.horizon)
     }
 }
 

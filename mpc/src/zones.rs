@@ -478,30 +478,7 @@ impl ZoneSimplex {
     }
 
     fn check(&self, h: &Horizon) -> Result<(), OptimizerError> {
-        let (nx, ny, n) = (
-            self.model.a.nrows(),
-            self.model.c.nrows(),
-            self.settings.horizon,
-        );
-        let m = self.model.checkpoints.len();
-        let ok = h.x0.len() == nx
-            && h.disturbances.shape() == (self.model.bd.ncols(), n)
-            && h.low.shape() == (ny, n * m)
-            && h.high.shape() == (ny, n * m)
-            && h.price.len() == n;
-        let finite =
-            h.x0.iter()
-                .chain(h.disturbances.iter())
-                .chain(h.low.iter())
-                .chain(h.high.iter())
-                .chain(h.price.iter())
-                .all(|v| v.is_finite());
-        if !ok || !finite {
-            return Err(OptimizerError::Setup(
-                "the horizon's data do not match the model or are not finite".into(),
-            ));
-        }
-        Ok(())
+        self.model.check(h, self.settings.horizon)
     }
 }
 
