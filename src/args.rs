@@ -229,18 +229,6 @@ pub fn forecast(s: &str) -> Result<String, String> {
     }
 }
 
-/// How the LP is written.
-pub fn formulation(s: &str) -> Result<mpc::optimizer::Formulation, String> {
-    use mpc::optimizer::Formulation;
-    Formulation::ALL
-        .into_iter()
-        .find(|f| f.name() == s)
-        .ok_or_else(|| {
-            let names: Vec<&str> = Formulation::ALL.iter().map(|f| f.name()).collect();
-            format!("expected one of {}", names.join(", "))
-        })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

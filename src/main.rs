@@ -231,7 +231,7 @@ struct DeployCli {
     #[arg(long)]
     baseline: bool,
     /// How the LP is solved: simplex (one LP per independent zone, a dense dual simplex), or Clarabel on the whole LP, condensed (states eliminated) or sparse (states as variables).
-    #[arg(long, default_value = "simplex", value_parser = args::formulation)]
+    #[arg(long, value_enum, default_value_t = MpcSettings::default().formulation)]
     formulation: mpc::optimizer::Formulation,
     /// Weight of a kelvin hour of discomfort, in price units.
     #[arg(long, default_value_t = MpcSettings::default().weight, value_parser = args::positive)]

@@ -81,7 +81,10 @@ pub trait Optimizer {
 }
 
 /// How the linear program is written (see the module comment).
+/// With the `clap` feature a `clap::ValueEnum`: `--formulation`'s values are
+/// the variants' lowercase names, the same as [`Formulation::name`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Formulation {
     /// One condensed LP per independent block of the model (each zone of a
