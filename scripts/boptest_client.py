@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A BOPTEST client written as BOPTEST's documented Python examples are
 (requests, the service API's routes, nothing fsid-specific but the test
-case's name), run by tests/cli_serve.rs against `fsid serve`.
+case's name), run by tests/cli/serve.rs against `fsid serve`.
 
 It selects the test case, sets the price scenario, initializes, sets the
 step, reads the forecast of the comfort bounds every step and runs a

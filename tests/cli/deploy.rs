@@ -2,7 +2,7 @@
 //! emulator, a fitted model, then the closed loop against the emulator with
 //! the thermostat baseline, and the errors that must come before the loop.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

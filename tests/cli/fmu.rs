@@ -1,6 +1,6 @@
 //! `fsid fmu` as a user runs it on the emulator exported as an FMU.
 
-mod common;
+use crate::common;
 
 use common::{csv, fsid, succeed};
 
@@ -185,7 +185,7 @@ fn excite_drives_an_fmu_plant() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("this plant needs --plant-map"));
 }
 
-#[path = "../fmi/tests/common/mod.rs"]
+#[path = "../../fmi/tests/common/mod.rs"]
 mod fmus;
 
 #[test]

@@ -3,7 +3,7 @@
 //! same lnL to the last bit), the damaged one an error row, a rerun skips
 //! what is done, and a long-format Parquet file gives the same rows.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

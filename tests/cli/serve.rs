@@ -4,7 +4,7 @@
 //! measurements must equal an in-process run of the same plant with the
 //! same inputs (mpc's closed loop, not the server's code).
 
-mod common;
+use crate::common;
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;

@@ -3,7 +3,7 @@
 
 use std::process::Output;
 
-mod common;
+use crate::common;
 use common::{fsid, succeed};
 
 fn ok(o: Output) -> String {
@@ -89,7 +89,7 @@ fn excite_then_fit_then_validate() {
             .unwrap();
     // The filter's update never makes the output worse than its prediction. (That it
     // beats the 0.3 K noise in every zone holds on synthetic zones with known noise,
-    // tests/cli_fit.rs; on this emulator data some zones come out at 0.3 to 0.5 K:
+    // tests/cli/fit.rs; on this emulator data some zones come out at 0.3 to 0.5 K:
     // a zone whose estimated process noise is zero has a blind observer.)
     let zones = report["zones"].as_object().unwrap();
     assert_eq!(zones.len(), 9);

@@ -2,7 +2,7 @@
 //! (the UA that `fsid emulator info` computes from each written building
 //! file), reproducible by seed, house by house.
 
-mod common;
+use crate::common;
 
 use common::{fsid, succeed};
 use serde_json::Value;
