@@ -229,6 +229,20 @@ pub fn forecast(s: &str) -> Result<String, String> {
     }
 }
 
+/// A value of a closed set (a `clap::ValueEnum`), its mistake answered on
+/// the error's first line with every valid value, as the other parsers here
+/// say what they expected (clap's own list comes on a later line).
+pub fn one_of<E: clap::ValueEnum>(s: &str) -> Result<E, String> {
+    E::from_str(s.trim(), false).map_err(|_| {
+        let names: Vec<String> = E::value_variants()
+            .iter()
+            .filter_map(|v| v.to_possible_value())
+            .map(|p| p.get_name().to_string())
+            .collect();
+        format!("expected one of {}", names.join(", "))
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -23,29 +23,58 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use weather::Weather;
 
+use crate::args;
 use crate::loaders::{check_covers, load_building, load_weather};
 use crate::plant::PlantKind;
 
+/// What `fsid excite` was asked to do: its command line (clap derives on
+/// it directly), and what the demo and `fleet excite` fill in themselves.
+#[derive(clap::Args)]
 pub struct ExciteArgs {
-    /// Day of the year the data starts (1 = 1 January).
+    /// Day of the year of the first sample (1 = 1 January).
+    #[arg(long = "start", default_value_t = 1.0, value_parser = args::day_of_year)]
     pub start_day: f64,
+    /// Days of data.
+    #[arg(long, default_value_t = 31.0, value_parser = args::positive)]
     pub days: f64,
+    /// Seconds between samples.
+    #[arg(long, default_value_t = mpc::settings::MpcSettings::default().step, value_parser = args::positive)]
     pub step: f64,
+    /// Seed of the measurement noise.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Standard deviation of the measurement noise, degC.
+    #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
     pub noise: f64,
+    /// Building file (TOML; default: the built-in nine-zone house).
+    #[arg(long, value_name = "FILE")]
     pub building: Option<PathBuf>,
-    /// `emulator` or `fmu:PATH.fmu`.
+    /// The plant: `emulator`, `fmu:PATH.fmu`, `dymola` or `boptest:http://HOST:PORT/TESTCASE`, the last three with --plant-map (the heat split by its zone_areas, else equally).
+    #[arg(long, default_value = "emulator", value_parser = args::plant)]
     pub plant: String,
+    /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone> (TOML, as for deploy-mpc).
+    #[arg(long, value_name = "MAP.toml")]
     pub plant_map: Option<PathBuf>,
+    /// Weather file: .mos, .TMY, .epw, TMY3 .csv or plain .csv (default: the built-in Uccle TMY).
+    #[arg(long, value_name = "FILE")]
     pub weather: Option<PathBuf>,
-    /// Hold the weather's last values past its end instead of refusing.
+    /// Run on when the weather file ends before the run does, holding its last values (refused otherwise).
+    #[arg(long)]
     pub weather_hold: bool,
+    /// The zone whose temperature the thermostat reads.
+    #[arg(long, default_value = "living")]
     pub sensor: String,
-    /// The thermostat's band, degC.
+    /// The thermostat's band LOW..HIGH, degC: on below LOW, off above HIGH.
+    #[arg(long, default_value = "21..23", value_name = "LOW..HIGH", value_parser = args::band)]
     pub band: (f64, f64),
-    /// Its total power when on, W.
+    /// The thermostat's total heating power when on, W (split by floor area).
+    #[arg(long, default_value_t = 3000.0, value_parser = args::non_negative)]
     pub power: f64,
+    /// Where to write: CSV, or Parquet for a name ending in .parquet.
+    #[arg(short, long, default_value = "data.csv")]
     pub output: PathBuf,
+    /// `--quiet`, a global flag: set from the top-level command line.
+    #[arg(skip)]
     pub quiet: bool,
 }
 

@@ -57,7 +57,7 @@ struct Cli {
 enum Command {
     /// Make identification data: the emulator under the hysteresis controller, with noisy sensors.
     #[command(after_help = EXCITE_EXAMPLES)]
-    Excite(ExciteCli),
+    Excite(excite::ExciteArgs),
     /// FMI 2.0 FMUs: `info`, `simulate`, and the emulator exported as one.
     #[command(subcommand)]
     Fmu(FmuCli),
@@ -231,7 +231,7 @@ struct DeployCli {
     #[arg(long)]
     baseline: bool,
     /// How the LP is solved: simplex (one LP per independent zone, a dense dual simplex), or Clarabel on the whole LP, condensed (states eliminated) or sparse (states as variables).
-    #[arg(long, value_enum, default_value_t = MpcSettings::default().formulation)]
+    #[arg(long, value_enum, default_value_t = MpcSettings::default().formulation, value_parser = args::one_of::<mpc::optimizer::Formulation>)]
     formulation: mpc::optimizer::Formulation,
     /// Weight of a kelvin hour of discomfort, in price units.
     #[arg(long, default_value_t = MpcSettings::default().weight, value_parser = args::positive)]
@@ -323,51 +323,6 @@ Examples:
   fsid excite -o data.csv
   fsid excite --days 28 --step 900 --seed 7 -o january.csv
   fsid excite --building my-house.toml --weather site.epw --sensor kitchen";
-
-#[derive(Args)]
-struct ExciteCli {
-    /// Day of the year of the first sample (1 = 1 January).
-    #[arg(long, default_value_t = 1.0, value_parser = args::day_of_year)]
-    start: f64,
-    /// Days of data.
-    #[arg(long, default_value_t = 31.0, value_parser = args::positive)]
-    days: f64,
-    /// Seconds between samples.
-    #[arg(long, default_value_t = MpcSettings::default().step, value_parser = args::positive)]
-    step: f64,
-    /// Seed of the measurement noise.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Standard deviation of the measurement noise, degC.
-    #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
-    noise: f64,
-    /// Building file (TOML; default: the built-in nine-zone house).
-    #[arg(long, value_name = "FILE")]
-    building: Option<PathBuf>,
-    /// The plant: `emulator`, `fmu:PATH.fmu`, `dymola` or `boptest:http://HOST:PORT/TESTCASE`, the last three with --plant-map (the heat split by its zone_areas, else equally).
-    #[arg(long, default_value = "emulator", value_parser = args::plant)]
-    plant: String,
-    /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone> (TOML, as for deploy-mpc).
-    #[arg(long, value_name = "MAP.toml")]
-    plant_map: Option<PathBuf>,
-    /// Weather file: .mos, .TMY, .epw, TMY3 .csv or plain .csv (default: the built-in Uccle TMY).
-    #[arg(long, value_name = "FILE")]
-    weather: Option<PathBuf>,
-    /// Run on when the weather file ends before the run does, holding its last values (refused otherwise).
-    #[arg(long)]
-    weather_hold: bool,
-    /// The zone whose temperature the thermostat reads.
-    #[arg(long, default_value = "living")]
-    sensor: String,
-    /// The thermostat's band LOW..HIGH, degC: on below LOW, off above HIGH.
-    #[arg(long, default_value = "21..23", value_name = "LOW..HIGH", value_parser = args::band)]
-    band: (f64, f64),
-    /// The thermostat's total heating power when on, W (split by floor area).
-    #[arg(long, default_value_t = 3000.0, value_parser = args::non_negative)]
-    power: f64,
-    #[arg(short, long, default_value = "data.csv")]
-    output: PathBuf,
-}
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum MpcOutput {
@@ -551,8 +506,8 @@ struct FitOptionsCli {
     #[arg(long, value_name = "FROM..TO|none", value_parser = args::window)]
     validate: Option<String>,
     /// How each zone's structure is chosen: cv (the simplest within 2 % of the best validation simulation; the default with a validation window), lr (forward selection by likelihood-ratio tests from Ti; the default with --validate none) or bic.
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(fit::Select::NAMES))]
-    select: Option<String>,
+    #[arg(long, value_enum, value_parser = args::one_of::<fit::Select>)]
+    select: Option<fit::Select>,
     /// Level of the likelihood-ratio tests of --select lr.
     #[arg(long, default_value_t = 0.05, value_parser = parse_alpha)]
     alpha: f64,
@@ -565,6 +520,22 @@ struct FitOptionsCli {
     /// How inputs are held between samples: zoh (constant, the default) or foh (linear), for every input, or INPUT=zoh|foh for one, by input or column name, e.g. --hold Ta=foh (repeatable; the later wins).
     #[arg(long = "hold", value_name = "[INPUT=]zoh|foh", value_parser = parse_hold)]
     holds: Vec<(Option<String>, identify::discretize::Hold)>,
+}
+
+impl FitOptionsCli {
+    /// `--select cv` with `--validate none` is a command-line conflict: clap's
+    /// error and exit 2, before the data is read (identify's `Select::resolve`
+    /// says the same to a caller of the library).
+    fn check_select(&self) {
+        if self.validate.as_deref() == Some("none") && self.select == Some(fit::Select::Cv) {
+            Cli::command()
+                .error(
+                    clap::error::ErrorKind::ArgumentConflict,
+                    "--select cv needs a validation window: with --validate none choose --select lr or bic",
+                )
+                .exit();
+        }
+    }
 }
 
 // Parsed once per run: the size of the fit's options does not matter.
@@ -613,17 +584,25 @@ struct ReadCli {
     #[arg(long = "scale", value_name = "NAME=FACTOR", value_parser = args::name_number)]
     scales: Vec<(String, f64)>,
     /// The unit of a numeric time column: s, min or h (windows such as --train are then still given in seconds).
-    #[arg(long, default_value = "s", value_parser = clap::builder::PossibleValuesParser::new(["s", "min", "h"]))]
-    time_unit: String,
+    #[arg(long, value_enum, default_value_t = TimeUnit::S, value_parser = args::one_of::<TimeUnit>)]
+    time_unit: TimeUnit,
+}
+
+/// `--time-unit`: the unit of a numeric time column.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum TimeUnit {
+    S,
+    Min,
+    H,
 }
 
 impl ReadCli {
     /// Seconds per unit of the time column.
     fn seconds_per_time_unit(&self) -> f64 {
-        match self.time_unit.as_str() {
-            "min" => 60.0,
-            "h" => 3600.0,
-            _ => 1.0,
+        match self.time_unit {
+            TimeUnit::S => 1.0,
+            TimeUnit::Min => 60.0,
+            TimeUnit::H => 3600.0,
         }
     }
 
@@ -702,48 +681,17 @@ fn run(cli: Cli) -> Result<()> {
     check_outputs(&cli.command)?;
     match cli.command {
         Command::Fit(f) => {
-            if f.options.validate.as_deref() == Some("none")
-                && f.options.select.as_deref() == Some("cv")
-            {
-                Cli::command()
-                    .error(
-                        clap::error::ErrorKind::ArgumentConflict,
-                        "--select cv needs a validation window: with --validate none choose --select lr or bic",
-                    )
-                    .exit();
-            }
+            f.options.check_select();
             fit(f, cli.quiet)
         }
         Command::Fleet(FleetCli::Fit(f)) => {
-            if f.options.validate.as_deref() == Some("none")
-                && f.options.select.as_deref() == Some("cv")
-            {
-                Cli::command()
-                    .error(
-                        clap::error::ErrorKind::ArgumentConflict,
-                        "--select cv needs a validation window: with --validate none choose --select lr or bic",
-                    )
-                    .exit();
-            }
+            f.options.check_select();
             fleet_fit(f, cli.quiet)
         }
-        Command::Excite(x) => excite::run(excite::ExciteArgs {
-            start_day: x.start,
-            days: x.days,
-            step: x.step,
-            seed: x.seed,
-            noise: x.noise,
-            building: x.building,
-            plant: x.plant,
-            plant_map: x.plant_map,
-            weather: x.weather,
-            weather_hold: x.weather_hold,
-            sensor: x.sensor,
-            band: x.band,
-            power: x.power,
-            output: x.output,
-            quiet: cli.quiet,
-        }),
+        Command::Excite(mut x) => {
+            x.quiet = cli.quiet;
+            excite::run(x)
+        }
         Command::Fleet(FleetCli::Excite(f)) => fleet_excite::run(fleet_excite::FleetArgs {
             count: f.count as usize,
             out: f.out,
@@ -934,7 +882,7 @@ fn fit_args(data: PathBuf, f: FitOptionsCli, output: PathBuf, quiet: bool) -> fi
         settings: Settings::default().starts(f.starts).seed(f.seed),
         train: f.train,
         validate: f.validate,
-        select: f.select.as_deref().and_then(fit::Select::parse),
+        select: f.select,
         alpha: f.alpha,
         gain_columns: f.gain,
         x0_sigma: f.x0_sigma,

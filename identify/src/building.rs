@@ -137,8 +137,10 @@ pub fn sampling_time(time: &[f64]) -> Result<f64, FitError> {
     Ok(ts)
 }
 
-/// How a zone's structure is chosen.
+/// How a zone's structure is chosen. With the `clap` feature a
+/// `clap::ValueEnum` whose values are [`Select::NAMES`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Select {
     /// The paper's: the simplest within 2 % of the lowest validation simulation RMSE.
     Cv,
