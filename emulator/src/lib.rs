@@ -9,6 +9,7 @@
 #![warn(missing_docs)]
 
 pub mod building;
+pub mod ldl;
 pub mod network;
 pub mod simulation;
 

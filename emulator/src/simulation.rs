@@ -1,20 +1,19 @@
 //! Time integration of the network: implicit (backward) Euler on every node,
 //! steps of at most 60 s, so that the stiff surface and air nodes are stable
-//! at any step. The matrix `C/dt + G` is constant and factorised once per step
-//! length (faer's sparse LU: the network has a few links per node); the
+//! at any step. The matrix `C/dt + G` is constant, symmetric positive definite
+//! and factorised once per step length (a sparse LDLᵀ, [`crate::ldl`]: the
+//! network has a few links per node); the
 //! temperature-dependent part of the inside convection enters as a
 //! correction evaluated at the start of each step, equal and opposite on
 //! surface and air, so the energy balance still closes exactly.
 
 use std::collections::HashMap;
 
-use faer::linalg::solvers::Solve;
-use faer::sparse::{SparseColMat, Triplet};
-use faer::Mat;
 use weather::solar::{self, Sky, SkyState};
 use weather::Weather;
 
 use crate::building::Building;
+use crate::ldl::Ldl;
 use crate::network::{natural_convection, Boundary, Network, NOMINAL_CONVECTION};
 
 /// Internal step, s.
@@ -42,15 +41,18 @@ pub struct Emulator {
     pub time: f64,
     /// Every node's temperature, degC.
     pub state: Vec<f64>,
-    factors: HashMap<u64, faer::sparse::linalg::solvers::Lu<usize, f64>>,
+    factors: HashMap<u64, Ldl>,
     /// The energy that went in and out so far.
     pub energy: EnergyLog,
+    /// A step's right-hand side and heat sources, kept to step without allocating.
+    rhs: Vec<f64>,
+    sources: Vec<(usize, f64)>,
 }
 
 /// A step the emulator cannot take.
 #[derive(Debug, thiserror::Error)]
 pub enum EmulatorError {
-    /// The sparse LU of the network's matrix failed (a network without capacity or coupling).
+    /// The network's matrix has no LDLᵀ (a network without capacity or coupling).
     #[error("the network's matrix could not be factorised: {0}")]
     Factorisation(String),
 }
@@ -69,6 +71,8 @@ impl Emulator {
             state: vec![initial; n],
             factors: HashMap::new(),
             energy: EnergyLog::default(),
+            rhs: Vec::with_capacity(n),
+            sources: Vec::new(),
         }
     }
 
@@ -109,23 +113,33 @@ impl Emulator {
     fn step(&mut self, dt: f64, heat: &[f64]) -> Result<(), EmulatorError> {
         let t = self.time + dt;
         let w = self.weather.at(t);
-        let boundary = |b: Boundary, ground: f64| match b {
+        let ground = self.building.defaults.ground_temperature;
+        let boundary = |b: Boundary| match b {
             Boundary::Ambient => w.dry_bulb,
             Boundary::Sky => w.sky_temperature,
             Boundary::Ground => ground,
         };
-        let ground = self.building.defaults.ground_temperature;
-        let net = &self.network;
-        let n = net.capacity.len();
-        let mut rhs: Vec<f64> = (0..n)
-            .map(|i| net.capacity[i] / dt * self.state[i])
-            .collect();
-        for &(i, b, g) in &net.boundaries {
-            rhs[i] += g * boundary(b, ground);
+        let key = dt.to_bits();
+        if !self.factors.contains_key(&key) {
+            let ldl = self.factorise(dt)?;
+            self.factors.insert(key, ldl);
         }
-        let sources = self.sources(t, heat);
-        for (i, q) in &sources {
-            rhs[*i] += q;
+        let mut sources = std::mem::take(&mut self.sources);
+        self.sources_into(t, heat, &mut sources);
+        let net = &self.network;
+        let rhs = &mut self.rhs;
+        rhs.clear();
+        rhs.extend(
+            net.capacity
+                .iter()
+                .zip(&self.state)
+                .map(|(c, x)| c / dt * x),
+        );
+        for &(i, b, g) in &net.boundaries {
+            rhs[i] += g * boundary(b);
+        }
+        for &(i, q) in &sources {
+            rhs[i] += q;
         }
         // The nonlinear part of the inside convection, at the start of the step.
         for c in &net.convection {
@@ -135,58 +149,44 @@ impl Emulator {
             rhs[c.surface] -= q;
             rhs[c.air] += q;
         }
-        let key = dt.to_bits();
-        if !self.factors.contains_key(&key) {
-            let lu = self.factorise(dt)?;
-            self.factors.insert(key, lu);
-        }
-        let mut x = Mat::<f64>::from_fn(n, 1, |i, _| rhs[i]);
-        self.factors[&key].solve_in_place(&mut x);
-        let net = &self.network;
+        let ldl = self.factors.get_mut(&key).expect("factorised above");
+        ldl.solve_in_place(rhs);
         let out: f64 = net
             .boundaries
             .iter()
-            .map(|&(i, b, g)| g * (x[(i, 0)] - boundary(b, ground)))
+            .map(|&(i, b, g)| g * (rhs[i] - boundary(b)))
             .sum();
         self.energy.heat_out += out * dt;
         self.energy.heat_in += sources.iter().map(|s| s.1).sum::<f64>() * dt;
-        for (i, s) in self.state.iter_mut().enumerate() {
-            *s = x[(i, 0)];
-        }
+        self.state.copy_from_slice(rhs);
+        self.sources = sources;
         self.time = t;
         Ok(())
     }
 
     /// `C/dt + G` with every boundary conductance on the diagonal.
-    fn factorise(
-        &self,
-        dt: f64,
-    ) -> Result<faer::sparse::linalg::solvers::Lu<usize, f64>, EmulatorError> {
+    fn factorise(&self, dt: f64) -> Result<Ldl, EmulatorError> {
         let net = &self.network;
-        let n = net.capacity.len();
         let mut diag: Vec<f64> = net.capacity.iter().map(|c| c / dt).collect();
-        let mut entries = Vec::with_capacity(n + 2 * net.links.len());
+        let mut entries = Vec::with_capacity(diag.len() + net.links.len());
         for &(a, b, g) in &net.links {
             diag[a] += g;
             diag[b] += g;
-            entries.push(Triplet::new(a, b, -g));
-            entries.push(Triplet::new(b, a, -g));
+            entries.push((a, b, -g));
         }
         for &(i, _, g) in &net.boundaries {
             diag[i] += g;
         }
-        entries.extend(diag.iter().enumerate().map(|(i, &d)| Triplet::new(i, i, d)));
-        let m = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &entries)
-            .map_err(|e| EmulatorError::Factorisation(format!("{e:?}")))?;
-        m.sp_lu()
-            .map_err(|e| EmulatorError::Factorisation(format!("{e:?}")))
+        entries.extend(diag.iter().enumerate().map(|(i, &d)| (i, i, d)));
+        Ldl::factorise(diag.len(), &entries)
+            .map_err(|e| EmulatorError::Factorisation(e.to_string()))
     }
 
     /// Heat into nodes at time `t`: heaters, internal gains, absorbed and transmitted sun.
-    fn sources(&self, t: f64, heat: &[f64]) -> Vec<(usize, f64)> {
+    fn sources_into(&self, t: f64, heat: &[f64], q: &mut Vec<(usize, f64)>) {
         let b = &self.building;
         let net = &self.network;
-        let mut q = Vec::new();
+        q.clear();
         let hour = ((t / 3600.0).floor() as i64).rem_euclid(24) as usize;
         for ((zone, nodes), &p) in b.zones.iter().zip(&net.zones).zip(heat) {
             let conv = b.defaults.heater_convective;
@@ -200,7 +200,7 @@ impl Emulator {
         }
         let w = self.weather.at(t);
         if w.ghi <= 0.0 && w.dni <= 0.0 {
-            return q;
+            return;
         }
         let loc = &self.weather.location;
         let unix = solar::unix_time(self.year, t, loc.time_zone);
@@ -236,7 +236,6 @@ impl Emulator {
                 q.push((node, share * transmitted));
             }
         }
-        q
     }
 }
 
@@ -249,5 +248,50 @@ fn incidence_modifier(cos: f64) -> f64 {
         0.0
     } else {
         (1.0 - 0.1 * (1.0 / cos - 1.0)).max(0.0)
+    }
+}
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use super::*;
+
+    /// The default house's `C/dt + G`, factorised and solved: `A x` gives the
+    /// right-hand side back (each row's sum as the scale).
+    #[test]
+    fn the_house_matrix_is_solved_to_rounding() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let building = Building::read(&root.join("datasets/house.toml")).unwrap();
+        let weather = Weather::read(&root.join("datasets/weather/Uccle.TMY")).unwrap();
+        let e = Emulator::new(building, weather, 0.0, 20.0);
+        let dt = 60.0;
+        let net = &e.network;
+        let n = net.capacity.len();
+        let mut ldl = e.factorise(dt).unwrap();
+        let b: Vec<f64> = (0..n).map(|i| 1e3 * (i as f64 * 0.71).sin()).collect();
+        let mut x = b.clone();
+        ldl.solve_in_place(&mut x);
+        let mut ax: Vec<f64> = (0..n).map(|i| net.capacity[i] / dt * x[i]).collect();
+        let mut scale: Vec<f64> = (0..n)
+            .map(|i| (net.capacity[i] / dt * x[i]).abs())
+            .collect();
+        for &(a, c, g) in &net.links {
+            ax[a] += g * (x[a] - x[c]);
+            ax[c] += g * (x[c] - x[a]);
+            scale[a] += g * (x[a].abs() + x[c].abs());
+            scale[c] += g * (x[a].abs() + x[c].abs());
+        }
+        for &(i, _, g) in &net.boundaries {
+            ax[i] += g * x[i];
+            scale[i] += (g * x[i]).abs();
+        }
+        for i in 0..n {
+            assert!(
+                (ax[i] - b[i]).abs() <= 1e-12 * scale[i].max(1.0),
+                "row {i}: {} against {}",
+                ax[i],
+                b[i]
+            );
+        }
     }
 }
