@@ -211,6 +211,10 @@ fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
             let columns = rows + (args.mpc.horizon * (m + 2 * p)) as f64;
             rows * columns / 12.0
         }
+        // Per stage P, K~, L and the slacks' coupling, 8 bytes each.
+        Formulation::Riccati => {
+            (args.mpc.horizon * (n * n + n * m + m * m + p * (n + m))) as f64 / 12.0
+        }
     };
     let lp = 6.0 * 16.0 * nonzeros;
     let steps = args.days * 86_400.0 / args.mpc.step;

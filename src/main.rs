@@ -230,7 +230,7 @@ struct DeployCli {
     /// Also run the thermostat baseline (every zone at the comfort lower bound) and compare.
     #[arg(long)]
     baseline: bool,
-    /// How the LP is solved: simplex (one LP per independent zone, a dense dual simplex), or Clarabel on the whole LP, condensed (states eliminated) or sparse (states as variables).
+    /// How the LP is solved: simplex (one LP per independent zone, a dense dual simplex), Clarabel on the whole LP, condensed (states eliminated) or sparse (states as variables), or riccati (an interior point on the whole LP, its Newton step a Riccati recursion: cost linear in the horizon).
     #[arg(long, default_value = "simplex", value_parser = args::formulation)]
     formulation: mpc::optimizer::Formulation,
     /// Weight of a kelvin hour of discomfort, in price units.

@@ -19,6 +19,7 @@ pub mod optimizer;
 pub mod plant;
 pub mod predictor;
 pub mod price;
+pub mod riccati;
 pub mod settings;
 pub mod simplex;
 pub mod simulation;

@@ -67,6 +67,9 @@ pub enum OptimizerError {
     /// The LP's settings or model make no LP.
     #[error("the LP could not be set up: {0}")]
     Setup(String),
+    /// The interior point of [`crate::riccati`] stopped short of the optimum.
+    #[error("the interior point found no optimum in {0} iterations")]
+    NoOptimum(u32),
 }
 
 /// An optimizer plans the inputs over a horizon.
@@ -93,16 +96,22 @@ pub enum Formulation {
     /// Clarabel on the whole LP, states eliminated: fewer variables, denser rows.
     Condensed,
     /// Clarabel on the whole LP, states as variables with equality rows:
-    /// sparser, larger, its cost linear in the horizon (a coupled aggregate's choice).
+    /// sparser, larger, its cost growing faster than the horizon (the dense
+    /// `A` of a coupled aggregate fills its factor).
     Sparse,
+    /// An interior point on the whole LP whose Newton step is a Riccati
+    /// recursion over the stages ([`crate::riccati`]): its cost linear in
+    /// the horizon, the coupled aggregate's choice.
+    Riccati,
 }
 
 impl Formulation {
     /// Every formulation.
-    pub const ALL: [Formulation; 3] = [
+    pub const ALL: [Formulation; 4] = [
         Formulation::Simplex,
         Formulation::Condensed,
         Formulation::Sparse,
+        Formulation::Riccati,
     ];
 
     /// Its name on the command line and in `kpis.json`.
@@ -111,6 +120,7 @@ impl Formulation {
             Formulation::Simplex => "simplex",
             Formulation::Condensed => "condensed",
             Formulation::Sparse => "sparse",
+            Formulation::Riccati => "riccati",
         }
     }
 }
@@ -123,6 +133,7 @@ pub fn optimizer(
     Ok(match settings.formulation {
         Formulation::Simplex => Box::new(crate::zones::ZoneSimplex::new(model, settings)?),
         Formulation::Condensed | Formulation::Sparse => Box::new(LinearMpc::new(model, settings)?),
+        Formulation::Riccati => Box::new(crate::riccati::RiccatiIpm::new(model, settings)?),
     })
 }
 
