@@ -5,10 +5,11 @@
 //! assimilates a reading every minute, the plan keeps chance constraints
 //! at 0.9. Every formulation at N = 24 and 48 on the decoupled house (three
 //! weeks of hours), and on a coupled one (a 50 W/K wall between neighbouring
-//! zones: one block; one week). Wall time and the thread's CPU time per
+//! zones: one block; one week) from N = 24 to 192 where that stays cheap. Wall time and the thread's CPU time per
 //! step (the machine is shared), and the CPU time of the 59 readings
 //! between decisions (the observer alone).
-//! Run: `cargo bench -p mpc --bench controller`.
+//! Run: `cargo bench -p mpc --bench controller`; words after `--` pick rows
+//! (`-- coupled riccati N=96`).
 
 use std::path::Path;
 use std::time::Instant;
@@ -114,9 +115,41 @@ fn run(ss: &StateSpace, weather: &Weather, f: Formulation, n: usize, steps: usiz
     ]
 }
 
+/// The rows of the table: every formulation on the decoupled house at N = 24
+/// and 48; on the coupled one the horizon doubled up to 192 for the
+/// formulations whose step stays within a second (Clarabel condensed at 24 only).
+fn rows() -> Vec<(usize, Formulation, usize)> {
+    let mut rows = Vec::new();
+    for f in Formulation::ALL {
+        rows.extend([(0, f, 24), (0, f, 48)]);
+    }
+    for f in Formulation::ALL {
+        let horizons: &[usize] = match f {
+            Formulation::Condensed => &[24],
+            Formulation::Sparse => &[24, 48, 96],
+            Formulation::Simplex | Formulation::Riccati => &[24, 48, 96, 192],
+        };
+        rows.extend(horizons.iter().map(|&n| (1, f, n)));
+    }
+    rows
+}
+
+/// Whether a row is asked for: every word after `--` (cargo's own `--bench`
+/// aside) names its house, its formulation or its horizon (`N=48`).
+fn wanted(words: &[String], house: &str, f: Formulation, n: usize) -> bool {
+    let horizon = format!("N={n}");
+    words
+        .iter()
+        .all(|w| w == house || w == f.name() || *w == horizon)
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let weather = Weather::read(&root.join("datasets/weather/Uccle.TMY")).unwrap();
+    let words: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|w| !w.starts_with("--"))
+        .collect();
     // Three weeks of hours on the decoupled house, one on the (slower) coupled one.
     let houses = [
         ("decoupled", house::house(), 24 * 21),
@@ -125,15 +158,15 @@ fn main() {
     println!(
         "house      formulation  N   wall median  p90      CPU median  p90   of which 59 readings [ms per step]"
     );
-    for (name, ss, steps) in &houses {
-        for formulation in Formulation::ALL {
-            for n in [24, 48] {
-                let [w50, w90, c50, c90, r50] = run(ss, &weather, formulation, n, *steps);
-                println!(
-                    "{name:<10} {:<12} {n:<3} {w50:>8.3} {w90:>8.3} {c50:>11.3} {c90:>8.3} {r50:>8.3}",
-                    formulation.name()
-                );
-            }
+    for (h, formulation, n) in rows() {
+        let (name, ss, steps) = &houses[h];
+        if !wanted(&words, name, formulation, n) {
+            continue;
         }
+        let [w50, w90, c50, c90, r50] = run(ss, &weather, formulation, n, *steps);
+        println!(
+            "{name:<10} {:<12} {n:<3} {w50:>8.3} {w90:>8.3} {c50:>11.3} {c90:>8.3} {r50:>8.3}",
+            formulation.name()
+        );
     }
 }

@@ -175,6 +175,8 @@ struct Scratch {
     hessian: DMatrix<f64>,
     weighted: DMatrix<f64>,
     coupling: DMatrix<f64>,
+    scaled: DMatrix<f64>,
+    k_t: DMatrix<f64>,
     pa: DMatrix<f64>,
     pb: DMatrix<f64>,
     x: DVector<f64>,
@@ -197,6 +199,12 @@ pub struct RiccatiIpm {
     /// K per kW.
     bu: DMatrix<f64>,
     bd: DMatrix<f64>,
+    /// `A'`, `Bu'` and `outputs'`, kept so that every product of the
+    /// factorisation is nalgebra's blocked `gemm` (its `gemm_tr` is a dot
+    /// product per entry, twice as slow here).
+    a_t: DMatrix<f64>,
+    bu_t: DMatrix<f64>,
+    outputs_t: DMatrix<f64>,
     /// `[C A_j  C Bu_j]` stacked by checkpoint (row `j ny + o`), Bu in K per kW.
     outputs: DMatrix<f64>,
     /// `C Bd_j` stacked the same way.
@@ -249,9 +257,13 @@ impl RiccatiIpm {
             c_bd.view_mut((rows, 0), (ny, model.bd.ncols()))
                 .copy_from(&(&model.c * &p.bd));
         }
+        let bu = heat(&model.bu);
         Ok(Self {
+            a_t: model.a.transpose(),
+            bu_t: bu.transpose(),
+            outputs_t: outputs.transpose(),
             a: model.a.clone(),
-            bu: heat(&model.bu),
+            bu,
             bd: model.bd.clone(),
             outputs,
             c_bd,
@@ -290,6 +302,8 @@ impl RiccatiIpm {
                 hessian: DMatrix::zeros(d.nz(), d.nz()),
                 weighted: DMatrix::zeros(d.my(), d.nz()),
                 coupling: DMatrix::zeros(ny, d.nz()),
+                scaled: DMatrix::zeros(d.nz(), ny),
+                k_t: DMatrix::zeros(nx, nu),
                 pa: DMatrix::zeros(nx, nx),
                 pb: DMatrix::zeros(nx, nu),
                 x: DVector::zeros(nx),
@@ -515,18 +529,18 @@ impl RiccatiIpm {
             }
             curvature[(o, k)] += lo + hi;
         }
-        t.hessian.gemm_tr(1.0, &self.outputs, &t.weighted, 0.0);
+        t.hessian.gemm(1.0, &self.outputs_t, &t.weighted, 0.0);
         for i in 0..d.nu {
             t.hessian[(d.nx + i, d.nx + i)] += w[i] + w[d.up() + i];
         }
         // Minus the coupling's Schur complement: sum_o c_o c_o' / h_o.
-        t.weighted.rows_mut(0, d.ny).copy_from(&t.coupling);
         for o in 0..d.ny {
             let c = 1.0 / curvature[(o, k)];
-            t.weighted.row_mut(o).scale_mut(c);
+            for i in 0..d.nz() {
+                t.scaled[(i, o)] = c * t.coupling[(o, i)];
+            }
         }
-        t.hessian
-            .gemm_tr(-1.0, &t.weighted.rows(0, d.ny), &t.coupling, 1.0);
+        t.hessian.gemm(-1.0, &t.scaled, &t.coupling, 1.0);
         self.f.coupling[k].copy_from(&t.coupling);
     }
 
@@ -549,11 +563,11 @@ impl RiccatiIpm {
                 t.pa.gemm(1.0, p, &self.a, 0.0);
                 t.pb.gemm(1.0, p, &self.bu, 0.0);
                 let mut h = t.hessian.view_mut((0, 0), (d.nx, d.nx));
-                h.gemm_tr(1.0, &self.a, &t.pa, 1.0);
+                h.gemm(1.0, &self.a_t, &t.pa, 1.0);
                 let mut h = t.hessian.view_mut((d.nx, 0), (d.nu, d.nx));
-                h.gemm_tr(1.0, &self.bu, &t.pa, 1.0);
+                h.gemm(1.0, &self.bu_t, &t.pa, 1.0);
                 let mut h = t.hessian.view_mut((d.nx, d.nx), (d.nu, d.nu));
-                h.gemm_tr(1.0, &self.bu, &t.pb, 1.0);
+                h.gemm(1.0, &self.bu_t, &t.pb, 1.0);
             }
             let l = &mut self.f.l[k];
             l.copy_from(&t.hessian.view((d.nx, d.nx), (d.nu, d.nu)));
@@ -568,7 +582,8 @@ impl RiccatiIpm {
             if k >= 1 {
                 let p = &mut head[k];
                 p.copy_from(&t.hessian.view((0, 0), (d.nx, d.nx)));
-                p.gemm_tr(-1.0, kk, kk, 1.0);
+                kk.transpose_to(&mut t.k_t);
+                p.gemm(-1.0, &t.k_t, kk, 1.0);
                 symmetrize(p);
             }
         }
@@ -754,6 +769,7 @@ impl Optimizer for RiccatiIpm {
         self.load(h);
         self.start();
         let iterations = self.iterate()?;
+        if std::env::var("RICCATI_DEBUG").is_ok() { eprintln!("iterations {iterations}"); }
         Ok(self.unpack(h, iterations))
     }
 }
