@@ -514,33 +514,51 @@ impl RiccatiIpm {
     fn stage_hessian(&mut self, k: usize) {
         let d = self.d;
         let (w, t) = (self.f.w.column(k), &mut self.tmp);
-        t.weighted.copy_from(&self.outputs);
         t.coupling.fill(0.0);
         let curvature = &mut self.f.curvature;
         for o in 0..d.ny {
             curvature[(o, k)] = w[d.slack() + o];
         }
         for r in 0..d.my() {
-            let (lo, hi, o) = (w[d.low() + r], w[d.high() + r], r % d.ny);
-            t.weighted.row_mut(r).scale_mut(lo + hi);
-            // Row r of G on z is -M_r (low) and +M_r (high), on delta_o -1 both.
-            for c in 0..d.nz() {
-                t.coupling[(o, c)] += (lo - hi) * self.outputs[(r, c)];
+            let (lo, hi) = (w[d.low() + r], w[d.high() + r]);
+            t.diff[r] = lo + hi;
+            curvature[(r % d.ny, k)] += lo + hi;
+        }
+        // Row r of G on z is -M_r (low) and +M_r (high), on delta_o -1 both.
+        for c in 0..d.nz() {
+            for r in 0..d.my() {
+                let (lo, hi) = (w[d.low() + r], w[d.high() + r]);
+                t.coupling[(r % d.ny, c)] += (lo - hi) * self.outputs[(r, c)];
             }
-            curvature[(o, k)] += lo + hi;
+        }
+        // With one checkpoint delta_o couples to row o alone and its Schur
+        // complement is a weight on that row: (lo + hi) - (lo - hi)^2 / h_o.
+        let single = d.m == 1;
+        if single {
+            for o in 0..d.ny {
+                let (lo, hi) = (w[d.low() + o], w[d.high() + o]);
+                t.diff[o] -= (lo - hi) * (lo - hi) / curvature[(o, k)];
+            }
+        }
+        for c in 0..d.nz() {
+            for r in 0..d.my() {
+                t.weighted[(r, c)] = t.diff[r] * self.outputs[(r, c)];
+            }
         }
         t.hessian.gemm(1.0, &self.outputs_t, &t.weighted, 0.0);
         for i in 0..d.nu {
             t.hessian[(d.nx + i, d.nx + i)] += w[i] + w[d.up() + i];
         }
-        // Minus the coupling's Schur complement: sum_o c_o c_o' / h_o.
-        for o in 0..d.ny {
-            let c = 1.0 / curvature[(o, k)];
-            for i in 0..d.nz() {
-                t.scaled[(i, o)] = c * t.coupling[(o, i)];
+        if !single {
+            // Minus the coupling's Schur complement: sum_o c_o c_o' / h_o.
+            for o in 0..d.ny {
+                let c = 1.0 / curvature[(o, k)];
+                for i in 0..d.nz() {
+                    t.scaled[(i, o)] = c * t.coupling[(o, i)];
+                }
             }
+            t.hessian.gemm(-1.0, &t.scaled, &t.coupling, 1.0);
         }
-        t.hessian.gemm(-1.0, &t.scaled, &t.coupling, 1.0);
         self.f.coupling[k].copy_from(&t.coupling);
     }
 
@@ -559,13 +577,14 @@ impl RiccatiIpm {
             self.stage_hessian(k);
             let t = &mut self.tmp;
             let (head, tail) = self.f.p.split_at_mut(k + 1);
+            // The next stage's cost-to-go: Q += A'PA, S' += A'P Bu, R += Bu'P Bu.
             if let Some(p) = tail.first() {
                 t.pa.gemm(1.0, p, &self.a, 0.0);
                 t.pb.gemm(1.0, p, &self.bu, 0.0);
                 let mut h = t.hessian.view_mut((0, 0), (d.nx, d.nx));
                 h.gemm(1.0, &self.a_t, &t.pa, 1.0);
-                let mut h = t.hessian.view_mut((d.nx, 0), (d.nu, d.nx));
-                h.gemm(1.0, &self.bu_t, &t.pa, 1.0);
+                let mut h = t.hessian.view_mut((0, d.nx), (d.nx, d.nu));
+                h.gemm(1.0, &self.a_t, &t.pb, 1.0);
                 let mut h = t.hessian.view_mut((d.nx, d.nx), (d.nu, d.nu));
                 h.gemm(1.0, &self.bu_t, &t.pb, 1.0);
             }
@@ -576,14 +595,14 @@ impl RiccatiIpm {
                     "the interior point's stage {k} lost positive definiteness"
                 )));
             }
-            let kk = &mut self.f.k[k];
-            kk.copy_from(&t.hessian.view((d.nx, 0), (d.nu, d.nx)));
-            l.solve_lower_triangular_mut(kk);
+            // K~' = S' L^-T, column by column (contiguous), then K~.
+            t.k_t.copy_from(&t.hessian.view((0, d.nx), (d.nx, d.nu)));
+            right_solve_lower_transposed(l, &mut t.k_t);
+            t.k_t.transpose_to(&mut self.f.k[k]);
             if k >= 1 {
                 let p = &mut head[k];
                 p.copy_from(&t.hessian.view((0, 0), (d.nx, d.nx)));
-                kk.transpose_to(&mut t.k_t);
-                p.gemm(-1.0, &t.k_t, kk, 1.0);
+                p.gemm(-1.0, &t.k_t, &self.f.k[k], 1.0);
                 symmetrize(p);
             }
         }
@@ -806,6 +825,24 @@ fn cholesky(a: &mut DMatrix<f64>) -> bool {
 fn axpy(y: &mut DMatrix<f64>, a: f64, x: &DMatrix<f64>) {
     for (y, x) in y.iter_mut().zip(x.iter()) {
         *y += a * x;
+    }
+}
+
+/// `X = X L^-T` in place for lower-triangular `L`: column i of the answer
+/// is (column i of X - sum_{p < i} L_ip column p) / L_ii.
+fn right_solve_lower_transposed(l: &DMatrix<f64>, x: &mut DMatrix<f64>) {
+    let rows = x.nrows();
+    for i in 0..l.nrows() {
+        let (done, rest) = x.as_mut_slice().split_at_mut(i * rows);
+        let col = &mut rest[..rows];
+        for p in 0..i {
+            let lip = l[(i, p)];
+            for (c, v) in col.iter_mut().zip(&done[p * rows..(p + 1) * rows]) {
+                *c -= lip * v;
+            }
+        }
+        let inv = 1.0 / l[(i, i)];
+        col.iter_mut().for_each(|c| *c *= inv);
     }
 }
 
