@@ -48,6 +48,10 @@ use crate::optimizer::{Horizon, LpModel, LpSettings, Optimizer, OptimizerError, 
 const TOLERANCE: f64 = 1e-10;
 /// Newton iterations at most.
 const MAX_ITERATIONS: u32 = 100;
+/// The least slack and multiplier of a warm start. On the bench's coupled
+/// house (N = 24) the mean iterations per step were 16.0 cold, 11.5 warm at
+/// 0.01, 10.0 at 0.1 and 0.3, 10.5 at 1; at 1e-4 some warm starts failed.
+const WARM_FLOOR: f64 = 0.1;
 /// The fraction of the step to the boundary taken.
 const STEP_BACK: f64 = 0.995;
 
@@ -215,6 +219,8 @@ pub struct RiccatiIpm {
     r: Residuals,
     f: Factors,
     tmp: Scratch,
+    /// Whether `at` holds the last step's optimum (a warm start).
+    solved: bool,
 }
 
 impl RiccatiIpm {
@@ -318,6 +324,7 @@ impl RiccatiIpm {
             d,
             model,
             settings,
+            solved: false,
         })
     }
 
@@ -353,15 +360,16 @@ impl RiccatiIpm {
         for k in 0..d.n {
             at.z.view_mut((d.nx, k), (d.nu, 1)).fill(0.5 * u_max);
             if k + 1 < d.n {
-                let (x, u) = (at.z.view((0, k), (d.nx, 1)), at.z.view((d.nx, k), (d.nu, 1)));
+                let (x, u) = (
+                    at.z.view((0, k), (d.nx, 1)),
+                    at.z.view((d.nx, k), (d.nu, 1)),
+                );
                 self.tmp.x.copy_from(&self.data.bd_d.column(k));
                 self.tmp.x.gemm(1.0, &self.a, &x, 1.0);
                 self.tmp.x.gemm(1.0, &self.bu, &u, 1.0);
                 at.z.view_mut((0, k + 1), (d.nx, 1)).copy_from(&self.tmp.x);
             }
-            self.tmp
-                .y
-                .gemv(1.0, &self.outputs, &at.z.column(k), 0.0);
+            self.tmp.y.gemv(1.0, &self.outputs, &at.z.column(k), 0.0);
             self.tmp.y += self.data.f.column(k);
             at.delta.column_mut(k).fill(0.0);
             for r in 0..d.my() {
@@ -379,6 +387,27 @@ impl RiccatiIpm {
         for (s, r) in self.at.s.iter_mut().zip(self.r.g.iter()) {
             *s = (*s - r).max(1e-2);
         }
+    }
+
+    /// A warm start: the last optimum a stage on (its last stage kept), the
+    /// new state in x_0, every slack and multiplier pushed off the boundary.
+    fn shift(&mut self) {
+        let d = self.d;
+        let x0 = &mut self.tmp.x;
+        x0.copy_from(&self.at.z.view((0, 0), (d.nx, 1)));
+        for m in [
+            &mut self.at.z,
+            &mut self.at.delta,
+            &mut self.at.s,
+            &mut self.at.lambda,
+            &mut self.at.pi,
+        ] {
+            let rows = m.nrows();
+            m.as_mut_slice().copy_within(rows.., 0);
+        }
+        self.at.z.view_mut((0, 0), (d.nx, 1)).copy_from(x0);
+        self.at.s.apply(|v| *v = v.max(WARM_FLOOR));
+        self.at.lambda.apply(|v| *v = v.max(WARM_FLOOR));
     }
 
     /// `out = G (z, delta)` for one stage's rows.
@@ -448,7 +477,14 @@ impl RiccatiIpm {
                 g[d.high() + r] -= data.high[(r, k)] - data.f[(r, k)];
             }
             t.rows.copy_from(&at.lambda.column(k));
-            Self::apply_gt(&d, &self.outputs, &t.rows, &mut t.diff, &mut t.z, &mut t.delta);
+            Self::apply_gt(
+                &d,
+                &self.outputs,
+                &t.rows,
+                &mut t.diff,
+                &mut t.z,
+                &mut t.delta,
+            );
             for i in 0..d.nu {
                 t.z[d.nx + i] += data.price[k];
             }
@@ -493,7 +529,8 @@ impl RiccatiIpm {
                 dual = dual.max(v.abs());
             }
         }
-        let scale_d = 1.0 + self.data.weight + self.data.price.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+        let scale_d =
+            1.0 + self.data.weight + self.data.price.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
         let mu = self.at.s.dot(&self.at.lambda) / (d.n * d.nr()) as f64;
         (primal, dual / scale_d, mu)
     }
@@ -615,18 +652,24 @@ impl RiccatiIpm {
         let d = self.d;
         let (at, f, r, t) = (&self.at, &mut self.f, &self.r, &mut self.tmp);
         // t = (lambda r_g - r_s) / s, the gradient r_z + G't, delta eliminated.
-        for (((tv, l), g), (rs, s)) in f
-            .t
-            .iter_mut()
-            .zip(at.lambda.iter())
-            .zip(r.g.iter())
-            .zip(r.s.iter().zip(at.s.iter()))
+        for (((tv, l), g), (rs, s)) in
+            f.t.iter_mut()
+                .zip(at.lambda.iter())
+                .zip(r.g.iter())
+                .zip(r.s.iter().zip(at.s.iter()))
         {
             *tv = (l * g - rs) / s;
         }
         for k in 0..d.n {
             t.rows.copy_from(&f.t.column(k));
-            Self::apply_gt(&d, &self.outputs, &t.rows, &mut t.diff, &mut t.z, &mut t.delta);
+            Self::apply_gt(
+                &d,
+                &self.outputs,
+                &t.rows,
+                &mut t.diff,
+                &mut t.z,
+                &mut t.delta,
+            );
             t.z += r.z.column(k);
             t.delta += r.delta.column(k);
             for o in 0..d.ny {
@@ -786,9 +829,22 @@ impl Optimizer for RiccatiIpm {
     fn plan(&mut self, h: &Horizon) -> Result<Plan, OptimizerError> {
         self.model.check(h, self.settings.horizon)?;
         self.load(h);
-        self.start();
-        let iterations = self.iterate()?;
-        if std::env::var("RICCATI_DEBUG").is_ok() { eprintln!("iterations {iterations}"); }
+        let warm = std::mem::take(&mut self.solved);
+        let iterations = if warm {
+            self.shift();
+            match self.iterate() {
+                Ok(i) => i,
+                // A warm start that fails costs its iterations, not the plan.
+                Err(_) => {
+                    self.start();
+                    MAX_ITERATIONS + self.iterate()?
+                }
+            }
+        } else {
+            self.start();
+            self.iterate()?
+        };
+        self.solved = true;
         Ok(self.unpack(h, iterations))
     }
 }

@@ -8,16 +8,15 @@
 //! and solved by the dense dual simplex of [`crate::simplex`], its matrix
 //! built once; a step sets bounds and costs only. A block too large for a
 //! dense tableau (a coupled aggregate over a long horizon) is solved by
-//! Clarabel on the sparse formulation, whose cost grows more slowly with
-//! the horizon. A block whose simplex fails is solved by Clarabel (built on
-//! first need), so that a numerical accident costs time, not the plan.
+//! the Riccati-structured interior point of [`crate::riccati`], whose cost
+//! grows linearly with the horizon. A block whose simplex fails is solved
+//! by that interior point too (built on first need), so that a numerical
+//! accident costs time, not the plan.
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::optimizer::{
-    Checkpoint, Formulation, Horizon, LinearMpc, LpModel, LpSettings, Optimizer, OptimizerError,
-    Plan,
-};
+use crate::optimizer::{Checkpoint, Horizon, LpModel, LpSettings, Optimizer, OptimizerError, Plan};
+use crate::riccati::RiccatiIpm;
 use crate::simplex::DenseLp;
 
 /// States, heat inputs and outputs of one independent part of the model.
@@ -139,9 +138,9 @@ struct BlockLp {
     c_bd: Vec<Vec<f64>>,
     /// The simplex; none for a block too large for a dense tableau.
     lp: Option<DenseLp>,
-    /// Clarabel on this block: sparse for a large block (from the start),
-    /// condensed when the simplex first fails on a small one.
-    fallback: Option<LinearMpc>,
+    /// The interior point on this block: from the start for a large block,
+    /// when the simplex first fails on a small one.
+    fallback: Option<RiccatiIpm>,
     settings: LpSettings,
     // Work space of the free response.
     x: Vec<f64>,
@@ -176,14 +175,9 @@ impl BlockLp {
         let nx = block.states.len();
         let large = tableau_size(&block, n, m) > largest;
         let lp = (!large).then(|| condensed(&block, &model, n, &c_bu, &markov));
-        let fallback = large.then(|| {
-            let sparse = LpSettings {
-                formulation: Formulation::Sparse,
-                ..settings.clone()
-            };
-            LinearMpc::new(model.clone(), sparse)
-        });
-        let fallback = fallback.transpose()?;
+        let fallback = large
+            .then(|| RiccatiIpm::new(model.clone(), settings.clone()))
+            .transpose()?;
         Ok(Self {
             a: rows_of(&model.a),
             bd: rows_of(&model.bd),
@@ -292,7 +286,7 @@ impl BlockLp {
         self.load(h);
         let (n, ny, nu) = (self.n, self.ny(), self.nu());
         let Some(lp) = self.lp.as_mut() else {
-            return self.clarabel(h, u, delta);
+            return self.interior(h, u, delta);
         };
         match lp.solve() {
             Ok(s) => {
@@ -311,24 +305,20 @@ impl BlockLp {
                 Ok((s.objective, s.pivots as u32))
             }
             Err(e) => {
-                tracing::debug!(error = %e, "simplex: Clarabel solves the block");
-                self.clarabel(h, u, delta)
+                tracing::debug!(error = %e, "simplex: the interior point solves the block");
+                self.interior(h, u, delta)
             }
         }
     }
 
-    fn clarabel(
+    fn interior(
         &mut self,
         h: &Horizon,
         u: &mut DMatrix<f64>,
         delta: &mut DMatrix<f64>,
     ) -> Result<(f64, u32), OptimizerError> {
         if self.fallback.is_none() {
-            let settings = LpSettings {
-                formulation: Formulation::Condensed,
-                ..self.settings.clone()
-            };
-            self.fallback = Some(LinearMpc::new(self.model.clone(), settings)?);
+            self.fallback = Some(RiccatiIpm::new(self.model.clone(), self.settings.clone())?);
         }
         let b = &self.block;
         let x0 = DVector::from_iterator(b.states.len(), b.states.iter().map(|&s| h.x0[s]));
@@ -553,9 +543,9 @@ mod tests {
         assert_eq!(blocks(&LpModel::sampled(coupled, bu, bd, c)).len(), 1);
     }
 
-    /// A block past the limit goes to Clarabel, sparse: the same plan.
+    /// A block past the limit goes to the interior point: the same plan.
     #[test]
-    fn a_large_block_is_left_to_clarabel() {
+    fn a_large_block_is_left_to_the_interior_point() {
         let a = DMatrix::from_row_slice(2, 2, &[0.8, 0.1, 0.1, 0.8]);
         let bu = DMatrix::from_row_slice(2, 2, &[0.002, 0.0, 0.0, 0.002]);
         let bd = DMatrix::from_row_slice(2, 2, &[0.1, 0.0, 0.1, 0.0]);
