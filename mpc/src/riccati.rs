@@ -913,3 +913,123 @@ fn symmetrize(p: &mut DMatrix<f64>) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// One room, T+ = a T + 0.001 K/W u over one-hour steps, no weather,
+    /// comfort [low, high] at the end of every step, from `t0`.
+    fn room(a: f64, u_max: f64, t0: f64, low: f64, high: f64, n: usize) -> (RiccatiIpm, Plan) {
+        let m = |v: f64| DMatrix::from_element(1, 1, v);
+        let model = LpModel::sampled(m(a), m(0.001), m(0.0), m(1.0));
+        let settings = LpSettings {
+            horizon: n,
+            u_max,
+            weight: 100.0,
+            ..LpSettings::default()
+        };
+        let mut lp = RiccatiIpm::new(model, settings).unwrap();
+        let x0 = DVector::from_element(1, t0);
+        let d = DMatrix::zeros(1, n);
+        let (lo, hi) = (
+            DMatrix::from_element(1, n, low),
+            DMatrix::from_element(1, n, high),
+        );
+        let price = vec![1.0; n];
+        let h = Horizon {
+            x0: &x0,
+            disturbances: &d,
+            low: &lo,
+            high: &hi,
+            price: &price,
+        };
+        let plan = lp.plan(&h).unwrap();
+        (lp, plan)
+    }
+
+    // Holding 20 degC from 20 with a = 0.5: each step needs 10 kW exactly
+    // (a watt earlier is worth half a watt later, so no preheating).
+    #[test]
+    fn a_binding_lower_bound_is_held_just_in_time() {
+        let (_, p) = room(0.5, 20_000.0, 20.0, 20.0, 30.0, 4);
+        for k in 0..4 {
+            assert_relative_eq!(p.u[(0, k)], 10_000.0, max_relative = 1e-7);
+            assert_relative_eq!(p.outputs[(0, k)], 20.0, max_relative = 1e-8);
+            assert!(p.delta[(0, k)] < 1e-8);
+        }
+        assert_relative_eq!(p.objective, 40.0, max_relative = 1e-8);
+    }
+
+    // 40 degC out of reach with at most 9 kW: full heat every step (a kW
+    // lifts the next output a kelvin, worth 100 against its price 1), the
+    // slack the rest: T = 19, 18.5, 18.25, 18.125.
+    #[test]
+    fn out_of_reach_bounds_run_on_the_slack() {
+        let (_, p) = room(0.5, 9_000.0, 20.0, 40.0, 50.0, 4);
+        let temperatures = [19.0, 18.5, 18.25, 18.125];
+        for (k, t) in temperatures.iter().enumerate() {
+            assert_relative_eq!(p.u[(0, k)], 9_000.0, max_relative = 1e-7);
+            assert_relative_eq!(p.delta[(0, k)], 40.0 - t, max_relative = 1e-7);
+        }
+        let slack: f64 = temperatures.iter().map(|t| 40.0 - t).sum();
+        assert_relative_eq!(p.objective, 36.0 + 100.0 * slack, max_relative = 1e-8);
+    }
+
+    // Too warm with no cooling: no heat, and the upper slack is the free
+    // decay's excess, 30 * 0.9^k - 20.
+    #[test]
+    fn a_binding_upper_bound_takes_the_slack_above() {
+        let (_, p) = room(0.9, 2_000.0, 30.0, 10.0, 20.0, 5);
+        for k in 0..5 {
+            assert!(p.u[(0, k)] < 1e-4, "{}", p.u[(0, k)]);
+            let t = 30.0 * 0.9_f64.powi(k as i32 + 1);
+            assert_relative_eq!(p.delta[(0, k)], (t - 20.0).max(0.0), epsilon = 1e-7);
+        }
+    }
+
+    // No heat allowed: the LP keeps its slacks only (no interior to a box
+    // [0, 0]); T = 10, 5 against 20.
+    #[test]
+    fn no_heat_at_all_leaves_the_slack() {
+        let (_, p) = room(0.5, 0.0, 20.0, 20.0, 30.0, 2);
+        assert_eq!(p.u, DMatrix::zeros(1, 2));
+        assert_relative_eq!(p.delta[(0, 0)], 10.0, max_relative = 1e-8);
+        assert_relative_eq!(p.delta[(0, 1)], 15.0, max_relative = 1e-8);
+        assert_relative_eq!(p.objective, 2500.0, max_relative = 1e-8);
+    }
+
+    // A warm start from a different LP's optimum ends where a cold one does.
+    #[test]
+    fn a_warm_start_finds_the_cold_optimum() {
+        let (mut lp, _) = room(0.5, 20_000.0, 20.0, 20.0, 30.0, 4);
+        assert!(lp.solved);
+        let x0 = DVector::from_element(1, 15.0);
+        let d = DMatrix::zeros(1, 4);
+        let (lo, hi) = (
+            DMatrix::from_element(1, 4, 21.0),
+            DMatrix::from_element(1, 4, 30.0),
+        );
+        let price = [1.0, 3.0, 1.0, 1.0];
+        let h = Horizon {
+            x0: &x0,
+            disturbances: &d,
+            low: &lo,
+            high: &hi,
+            price: &price,
+        };
+        let warm = lp.plan(&h).unwrap();
+        lp.solved = false;
+        let cold = lp.plan(&h).unwrap();
+        // By hand: step 1 is dear, and a watt at step 0 saves half a watt
+        // there at three times the price, so u0 preheats to its bound (T1 =
+        // 27.5); then u1 = (21 - 13.75) / 0.001, u2 = u3 = 10.5 kW.
+        for p in [&warm, &cold] {
+            assert_relative_eq!(p.objective, 20.0 + 3.0 * 7.25 + 21.0, max_relative = 1e-8);
+            for (k, u) in [20_000.0, 7_250.0, 10_500.0, 10_500.0].iter().enumerate() {
+                assert_relative_eq!(p.u[(0, k)], u, max_relative = 1e-7);
+            }
+        }
+    }
+}

@@ -1,10 +1,11 @@
 //! Every formulation solves the bench's LPs alike: the closed loop of the
 //! bench (`benches/controller.rs`: nine zones, 23 states, hourly, 0.3 degC
 //! noise, a reading a minute, chance constraints) runs two days on each
-//! horizon, and at every step the zone simplex, Clarabel condensed and
-//! Clarabel sparse are handed the same LP. Their objectives agree to 1e-6
-//! relative and their first moves to half a watt; the decoupled house is
-//! split into its nine zones, the coupled one stays whole.
+//! horizon, and at every step the zone simplex, Clarabel condensed,
+//! Clarabel sparse and the Riccati interior point are handed the same LP.
+//! Their objectives agree to 1e-6 relative and their first moves to half a
+//! watt; the decoupled house is split into its nine zones, the coupled one
+//! stays whole (N = 48 without Clarabel condensed, 0.3 s a step there).
 
 use identify::statespace::StateSpace;
 use mpc::controller::Controller;
@@ -56,26 +57,28 @@ impl Optimizer for Compare {
             .iter_mut()
             .map(|(f, o)| (*f, o.plan(h).unwrap()))
             .collect();
-        let (_, reference) = &plans[0];
-        for (f, p) in &plans[1..] {
-            let (a, b) = (reference.objective, p.objective);
-            assert!(
-                (a - b).abs() <= 1e-6 * a.abs().max(b.abs()),
-                "step {}: objective {a} (simplex) against {b} ({f:?})",
-                self.steps
-            );
-            for (i, (x, y)) in reference
-                .u
-                .column(0)
-                .iter()
-                .zip(p.u.column(0).iter())
-                .enumerate()
-            {
+        // Every pair, so that each formulation is checked against Clarabel itself.
+        for (i, (e, reference)) in plans.iter().enumerate() {
+            for (f, p) in &plans[i + 1..] {
+                let (a, b) = (reference.objective, p.objective);
                 assert!(
-                    (x - y).abs() <= 0.5,
-                    "step {}: first move of input {i}: {x} W (simplex) against {y} W ({f:?})",
+                    (a - b).abs() <= 1e-6 * a.abs().max(b.abs()),
+                    "step {}: objective {a} ({e:?}) against {b} ({f:?})",
                     self.steps
                 );
+                for (i, (x, y)) in reference
+                    .u
+                    .column(0)
+                    .iter()
+                    .zip(p.u.column(0).iter())
+                    .enumerate()
+                {
+                    assert!(
+                        (x - y).abs() <= 0.5,
+                        "step {}: first move of input {i}: {x} W ({e:?}) against {y} W ({f:?})",
+                        self.steps
+                    );
+                }
             }
         }
         self.steps += 1;
@@ -83,16 +86,16 @@ impl Optimizer for Compare {
     }
 }
 
-fn agree(ss: &StateSpace, n: usize) -> usize {
+fn agree(ss: &StateSpace, n: usize, formulations: &[Formulation]) -> usize {
     let weather = Weather::read(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../datasets/weather/Uccle.TMY"
     )))
     .unwrap();
     let mut mpc = controller(ss, &weather, Formulation::Simplex, n);
-    let optimizers = Formulation::ALL
-        .into_iter()
-        .map(|f| (f, controller(ss, &weather, f, n).optimizer))
+    let optimizers = formulations
+        .iter()
+        .map(|&f| (f, controller(ss, &weather, f, n).optimizer))
         .collect();
     mpc.optimizer = Box::new(Compare {
         optimizers,
@@ -138,12 +141,19 @@ fn every_formulation_solves_the_decoupled_bench_alike() {
     );
     assert_eq!(blocks(&model).len(), 9, "one LP per zone");
     for n in [24, 48] {
-        assert_eq!(agree(&ss, n), 48);
+        assert_eq!(agree(&ss, n, &Formulation::ALL), 48);
     }
 }
 
 /// The coupled house is one block: the simplex takes all nine zones at once.
 #[test]
 fn every_formulation_solves_the_coupled_bench_alike() {
-    assert_eq!(agree(&house::coupled(50.0), 24), 48);
+    let ss = house::coupled(50.0);
+    assert_eq!(agree(&ss, 24, &Formulation::ALL), 48);
+    let fast = [
+        Formulation::Simplex,
+        Formulation::Sparse,
+        Formulation::Riccati,
+    ];
+    assert_eq!(agree(&ss, 48, &fast), 48);
 }
