@@ -858,7 +858,7 @@ fn cholesky(a: &mut DMatrix<f64>) -> bool {
         for p in 0..j {
             diag -= a[(j, p)] * a[(j, p)];
         }
-        if !(diag > 0.0) || !diag.is_finite() {
+        if diag.is_nan() || diag <= 0.0 || diag.is_infinite() {
             return false;
         }
         let diag = diag.sqrt();
