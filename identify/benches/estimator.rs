@@ -3,7 +3,8 @@
 //! with all their starts. Medians over repeats; run with
 //! `cargo bench -p identify --bench estimator`, record in BENCHMARKS.md.
 //! (No criterion: a median of wall times is all these figures need, and it
-//! spares every build 45 s.)
+//! spares every build 45 s.) `FSID_BENCH_ONLY=lnl|fit|warm|nested` runs one
+//! group alone (for `perf stat` or callgrind on a loaded machine).
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -24,6 +25,24 @@ fn main() {
         rayon::current_num_threads()
     );
     println!("{:<44} {:>10}", "what", "median");
+    if wanted("lnl") {
+        likelihoods();
+    }
+    if std::env::var_os("FSID_BENCH_LNL_ONLY").is_some() {
+        return;
+    }
+    if wanted("fit") {
+        fits();
+    }
+    warm_started_titeth();
+}
+
+/// Whether `FSID_BENCH_ONLY` (if set) names this group.
+fn wanted(group: &str) -> bool {
+    std::env::var("FSID_BENCH_ONLY").map_or(true, |g| g == group)
+}
+
+fn likelihoods() {
     for name in ["Ti", "TiTe", "TiTeTh"] {
         let (model, theta, data) = common::synthetic(name, SAMPLES, 11);
         let u = common::input_matrix(&model, &data);
@@ -52,9 +71,9 @@ fn main() {
             full,
         );
     }
-    if std::env::var_os("FSID_BENCH_LNL_ONLY").is_some() {
-        return;
-    }
+}
+
+fn fits() {
     for name in ["Ti", "TiTe", "TiTeTh"] {
         let (model, _, data) = common::synthetic(name, SAMPLES, 11);
         let settings = Settings::default();
@@ -66,13 +85,15 @@ fn main() {
             t,
         );
     }
-    warm_started_titeth();
 }
 
 /// TiTeTh as `fsid fit` fits it: its Latin-hypercube starts plus one embedded
 /// from each of Ti, TiTe and TiTh (fitted beforehand, not timed); and the
 /// whole nesting-ordered fit of the six structures.
 fn warm_started_titeth() {
+    if !wanted("warm") && !wanted("nested") {
+        return;
+    }
     let (_, _, data) = common::synthetic("TiTeTh", SAMPLES, 11);
     let scales = Scales::from_data(&data);
     let model = |name: &str| {
@@ -92,10 +113,15 @@ fn warm_started_titeth() {
             nesting::embed(&small, &est.theta, &big, &data)
         })
         .collect();
-    let t = median(7, || {
-        std::hint::black_box(fit_with(&big, &data, &settings, &warm).expect("valid data"));
-    });
-    row("TiTeTh: fit, 8 starts + 3 warm starts", t);
+    if wanted("warm") {
+        let t = median(7, || {
+            std::hint::black_box(fit_with(&big, &data, &settings, &warm).expect("valid data"));
+        });
+        row("TiTeTh: fit, 8 starts + 3 warm starts", t);
+    }
+    if !wanted("nested") {
+        return;
+    }
     let all: Vec<ZoneModel> = structures::all().iter().map(|s| model(s.name())).collect();
     let t = median(5, || {
         std::hint::black_box(nesting::fit_nested(&all, &data, &settings));

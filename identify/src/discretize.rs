@@ -85,13 +85,42 @@ pub fn foh_derivative(
     db: &DMatrix<f64>,
 ) -> (DMatrix<f64>, DMatrix<f64>) {
     let (n, m) = (a.nrows(), b.ncols());
-    let l = frechet(
-        &augmented_foh(a, b, ts, true),
-        &augmented_foh(da, db, ts, false),
-    );
+    let l = input_derivative(a, b, ts, da, db, true);
     let l12 = l.view((0, n), (n, m)).into_owned();
     let l13 = l.view((0, n + m), (n, m)).into_owned();
     (&l12 - &l13, l13)
+}
+
+/// The derivative of the augmented exponential's first `n` rows for a change
+/// `(da, db)`: the blocks `[dAd | dBd]` (zero-order hold) or `[dAd | dE12 | dE13]`
+/// (first-order, `ramp`), from one exponential of
+/// `[[A ts, dA ts, dB' ts], [0, A ts, B' ts], [0, 0, N]]`, where `B'` and `N`
+/// are the input part of the augmented matrix (`[B, 0]` and the ramp's shift
+/// for a first-order hold, `B` and `0` for a zero-order one). That is the
+/// Frechet derivative's block matrix `[[Z, dZ], [0, Z]]` without its first
+/// input block, which starts at zero and stays there in the columns the
+/// derivative is read from: `2n + m` (or `2n + 2m`) rows instead of
+/// `2n + 2m` (or `2n + 4m`), a third of the work for three states and inputs.
+fn input_derivative(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    ts: f64,
+    da: &DMatrix<f64>,
+    db: &DMatrix<f64>,
+    ramp: bool,
+) -> DMatrix<f64> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let w = if ramp { 2 * m } else { m };
+    let mut z = DMatrix::zeros(2 * n + w, 2 * n + w);
+    z.view_mut((0, 0), (n, n)).copy_from(&(a * ts));
+    z.view_mut((0, n), (n, n)).copy_from(&(da * ts));
+    z.view_mut((0, 2 * n), (n, m)).copy_from(&(db * ts));
+    z.view_mut((n, n), (n, n)).copy_from(&(a * ts));
+    z.view_mut((n, 2 * n), (n, m)).copy_from(&(b * ts));
+    if ramp {
+        z.view_mut((2 * n, 2 * n + m), (m, m)).fill_with_identity();
+    }
+    z.exp().view((0, n), (n, n + w)).into_owned()
 }
 
 /// `[[A ts, B ts, 0], [0, 0, I], [0, 0, 0]]`, the identity block only if `ramp`
@@ -222,12 +251,95 @@ pub fn derivative(
     db: &DMatrix<f64>,
     dqc: &DMatrix<f64>,
 ) -> Discrete {
+    Discrete {
+        qd: process_noise_derivative(a, qc, ts, da, dqc),
+        ..input_derivative_zoh(a, b, ts, da, db)
+    }
+}
+
+/// The change of `(Ad, Bd)` of a zero-order hold for a change `(da, db)`; `qd`
+/// left empty (0 x 0): [`NoiseDerivative`] gives it.
+pub fn input_derivative_zoh(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    ts: f64,
+    da: &DMatrix<f64>,
+    db: &DMatrix<f64>,
+) -> Discrete {
     let (n, m) = (a.nrows(), b.ncols());
-    let l = frechet(&augmented_zoh(a, b, ts), &augmented_zoh(da, db, ts));
+    let l = input_derivative(a, b, ts, da, db, false);
     Discrete {
         ad: l.view((0, 0), (n, n)).into_owned(),
         bd: l.view((0, n), (n, m)).into_owned(),
-        qd: process_noise_derivative(a, qc, ts, da, dqc),
+        qd: DMatrix::zeros(0, 0),
+    }
+}
+
+/// The derivatives of `Qd` at one point `(A, Qc)`, from the Lyapunov equation
+/// that `Qd` satisfies, `A Qd + Qd A' = Ad Qc Ad' - Qc` (the integral of
+/// `d(e^(As) Qc e^(A's))/ds`). Its derivative is the same equation in `dQd`,
+/// `A dQd + dQd A' = dAd Qc Ad' + Ad Qc dAd' + Ad dQc Ad' - dQc - dA Qd - Qd dA'`,
+/// so that one factorization of `I (x) A + A (x) I` (`n^2` rows) serves every
+/// parameter: a solve each, where the Frechet derivative of Van Loan's matrix
+/// was an exponential of `4n` rows each. Where that operator is nearly singular
+/// (a mode so slow that `|lambda| ts` is below [`SLOW_MODE`], or eigenvalues
+/// too far apart), the right-hand side loses its digits to cancellation, and
+/// the Frechet derivative is taken instead.
+pub struct NoiseDerivative<'a> {
+    a: &'a DMatrix<f64>,
+    qc: &'a DMatrix<f64>,
+    ts: f64,
+    ad: &'a DMatrix<f64>,
+    qd: &'a DMatrix<f64>,
+    lyapunov: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
+}
+
+/// `|lambda| ts` of the slowest mode below which [`NoiseDerivative`] takes the Frechet derivative.
+pub const SLOW_MODE: f64 = 1e-6;
+
+impl<'a> NoiseDerivative<'a> {
+    /// At `(A, Qc)` over `ts`, whose discretization is `(Ad, Qd)`.
+    pub fn new(
+        a: &'a DMatrix<f64>,
+        qc: &'a DMatrix<f64>,
+        ts: f64,
+        ad: &'a DMatrix<f64>,
+        qd: &'a DMatrix<f64>,
+    ) -> Self {
+        let n = a.nrows();
+        let eye = DMatrix::<f64>::identity(n, n);
+        let lu = (eye.kronecker(a) + a.kronecker(&eye)).lu();
+        let pivots = lu.u().diagonal().map(f64::abs);
+        let (small, large) = (pivots.min(), pivots.max());
+        let tame = small.is_finite()
+            && large.is_finite()
+            && small * ts > SLOW_MODE
+            && small > SLOW_MODE * large;
+        NoiseDerivative {
+            a,
+            qc,
+            ts,
+            ad,
+            qd,
+            lyapunov: tame.then_some(lu),
+        }
+    }
+
+    /// `dQd` for a change `(da, dqc)` of `(A, Qc)` that changes `Ad` by `dad`.
+    pub fn of(&self, da: &DMatrix<f64>, dad: &DMatrix<f64>, dqc: &DMatrix<f64>) -> DMatrix<f64> {
+        let n = self.a.nrows();
+        let solved = self.lyapunov.as_ref().and_then(|lu| {
+            let m = dad * self.qc * self.ad.transpose();
+            let k = da * self.qd;
+            let rhs =
+                &m + m.transpose() + self.ad * dqc * self.ad.transpose() - dqc - &k - k.transpose();
+            let x = lu.solve(&nalgebra::DVector::from_column_slice(rhs.as_slice()))?;
+            Some(DMatrix::from_column_slice(n, n, x.as_slice()))
+        });
+        match solved {
+            Some(x) if x.iter().all(|v| v.is_finite()) => symmetric(&x),
+            _ => process_noise_derivative(self.a, self.qc, self.ts, da, dqc),
+        }
     }
 }
 
@@ -288,10 +400,6 @@ pub fn exp_and_frechet(x: &DMatrix<f64>, e: &DMatrix<f64>) -> (DMatrix<f64>, DMa
         eb.view((0, 0), (n, n)).into_owned(),
         eb.view((0, n), (n, n)).into_owned(),
     )
-}
-
-fn frechet(x: &DMatrix<f64>, e: &DMatrix<f64>) -> DMatrix<f64> {
-    exp_and_frechet(x, e).1
 }
 
 fn symmetric(m: &DMatrix<f64>) -> DMatrix<f64> {
@@ -405,6 +513,87 @@ mod tests {
         assert_relative_eq!(d.ad, fd(&plus.ad, &minus.ad), max_relative = 1e-6);
         assert_relative_eq!(d.bd, fd(&plus.bd, &minus.bd), max_relative = 1e-6);
         assert_relative_eq!(d.qd, fd(&plus.qd, &minus.qd), max_relative = 1e-6);
+    }
+
+    /// The reduced block exponential of `derivative` and `foh_derivative`
+    /// against the full Frechet derivative `[[Z, dZ], [0, Z]]` of the augmented
+    /// matrix it stands for, to rounding.
+    #[test]
+    fn reduced_derivative_equals_the_full_frechet_derivative() {
+        let a = DMatrix::from_row_slice(
+            3,
+            3,
+            &[-2e-3, 1e-3, 0.0, 5e-4, -9e-4, 4e-4, 0.0, 2e-4, -3e-4],
+        );
+        let b = DMatrix::from_row_slice(3, 2, &[1e-3, 2e-6, 4e-4, 0.0, 1e-4, 0.0]);
+        let da = DMatrix::from_row_slice(3, 3, &[-1e-4, 1e-4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let db = DMatrix::from_row_slice(3, 2, &[1e-4, 3e-7, 0.0, 0.0, 0.0, 0.0]);
+        let ts = 900.0;
+        let (n, m) = (3, 2);
+        let full = exp_and_frechet(&augmented_zoh(&a, &b, ts), &augmented_zoh(&da, &db, ts)).1;
+        let d = derivative(
+            &a,
+            &b,
+            &DMatrix::identity(3, 3),
+            ts,
+            &da,
+            &db,
+            &DMatrix::zeros(3, 3),
+        );
+        assert_relative_eq!(
+            d.ad,
+            full.view((0, 0), (n, n)).into_owned(),
+            max_relative = 1e-11
+        );
+        assert_relative_eq!(
+            d.bd,
+            full.view((0, n), (n, m)).into_owned(),
+            max_relative = 1e-11
+        );
+        let full = exp_and_frechet(
+            &augmented_foh(&a, &b, ts, true),
+            &augmented_foh(&da, &db, ts, false),
+        )
+        .1;
+        let (d0, d1) = foh_derivative(&a, &b, ts, &da, &db);
+        let e13 = full.view((0, n + m), (n, m)).into_owned();
+        assert_relative_eq!(d1, e13.clone(), max_relative = 1e-11);
+        assert_relative_eq!(d0, full.view((0, n), (n, m)) - e13, max_relative = 1e-11);
+    }
+
+    /// `dQd` from the Lyapunov equation against Van Loan's Frechet derivative,
+    /// for a change of `A` and one of `Qc`, on a stiff three-state model; and a
+    /// mode too slow for it falls back to the Frechet derivative.
+    #[test]
+    fn lyapunov_noise_derivative_equals_the_frechet_one() {
+        let a = DMatrix::from_row_slice(
+            3,
+            3,
+            &[-2e-3, 1e-3, 0.0, 5e-4, -9e-4, 4e-4, 0.0, 2e-2, -3e-2],
+        );
+        let qc = DMatrix::from_diagonal(&DVector::from_column_slice(&[1e-6, 4e-7, 2e-8]));
+        let da = DMatrix::from_row_slice(3, 3, &[-1e-4, 1e-4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        let dqc = DMatrix::from_diagonal(&DVector::from_column_slice(&[0.0, 3e-7, 0.0]));
+        let zero = DMatrix::zeros(3, 3);
+        let ts = 900.0;
+        let d = discretize(&a, &DMatrix::zeros(3, 1), &qc, ts);
+        let dad =
+            input_derivative_zoh(&a, &DMatrix::zeros(3, 1), ts, &da, &DMatrix::zeros(3, 1)).ad;
+        let lyapunov = NoiseDerivative::new(&a, &qc, ts, &d.ad, &d.qd);
+        assert!(lyapunov.lyapunov.is_some());
+        let frechet = process_noise_derivative(&a, &qc, ts, &da, &zero);
+        assert_relative_eq!(lyapunov.of(&da, &dad, &zero), frechet, max_relative = 1e-9);
+        let frechet = process_noise_derivative(&a, &qc, ts, &zero, &dqc);
+        assert_relative_eq!(
+            lyapunov.of(&zero, &zero, &dqc),
+            frechet,
+            max_relative = 1e-9
+        );
+        let slow = DMatrix::from_diagonal(&DVector::from_column_slice(&[-1e-3, -1e-12, -2e-3]));
+        let d = discretize(&slow, &DMatrix::zeros(3, 1), &qc, ts);
+        assert!(NoiseDerivative::new(&slow, &qc, ts, &d.ad, &d.qd)
+            .lyapunov
+            .is_none());
     }
 
     /// An absurd entry (a damaged model file) costs a bounded number of

@@ -190,6 +190,22 @@ impl<'a> Likelihood<'a> {
         p
     }
 
+    /// The gradient of `-ln L` in free coordinates, without the information;
+    /// zeros where the model breaks down (as [`Likelihood::evaluate`]).
+    fn gradient_alone(&self, eta: &DVector<f64>) -> DVector<f64> {
+        let e = self
+            .model
+            .evaluate(&self.theta(eta), self.data, &self.u, false);
+        let gradient = DVector::from_fn(self.free.len(), |k, _| {
+            e.gradient[self.free[k]] * self.model.specs[self.free[k]].slope(eta[k])
+        });
+        if e.value.is_finite() && gradient.iter().all(|x| x.is_finite()) {
+            gradient
+        } else {
+            DVector::zeros(self.free.len())
+        }
+    }
+
     fn per_sample(&self) -> f64 {
         self.data.n_measured().max(1) as f64
     }
@@ -388,6 +404,54 @@ pub fn fit_with(
     warm: &[Vec<f64>],
 ) -> Result<Estimate, DataError> {
     let clock = Instant::now();
+    let found = search(model, data, settings, warm)?;
+    Ok(conclude(model, data, settings, found, clock))
+}
+
+/// The starts of one or more searches of one structure, before the statistics:
+/// [`fit_with`] is [`search`] then [`conclude`], and a caller that searches
+/// again (the nesting's extra starts) merges first and concludes once, so that
+/// the Hessian (two gradient evaluations per free parameter) is paid once.
+#[derive(Clone)]
+pub struct Search {
+    runs: Vec<(DVector<f64>, Start)>,
+    /// `ln L` at the best start, by the value-only filter (as [`Estimate::log_likelihood`]).
+    pub log_likelihood: f64,
+}
+
+impl Search {
+    fn best(&self) -> &(DVector<f64>, Start) {
+        self.runs
+            .iter()
+            .min_by(|a, b| {
+                a.1.negative_log_likelihood
+                    .total_cmp(&b.1.negative_log_likelihood)
+            })
+            .expect("at least one start")
+    }
+
+    /// The full parameter vector of the best start.
+    pub fn theta(&self, model: &ZoneModel, data: &ZoneData) -> Result<Vec<f64>, DataError> {
+        Ok(Likelihood::new(model, data)?.theta(&self.best().0))
+    }
+
+    /// The starts of both; the best of either is the best.
+    pub fn merge(&mut self, other: Search) {
+        let better = other.log_likelihood > self.log_likelihood;
+        self.runs.extend(other.runs);
+        if better {
+            self.log_likelihood = other.log_likelihood;
+        }
+    }
+}
+
+/// Every start of [`fit_with`], without the statistics.
+pub fn search(
+    model: &ZoneModel,
+    data: &ZoneData,
+    settings: &Settings,
+    warm: &[Vec<f64>],
+) -> Result<Search, DataError> {
     let problem = Likelihood::new(model, data)?;
     let n_free = problem.n_free();
     let n_measured = data.n_measured();
@@ -413,16 +477,26 @@ pub fn fit_with(
         .collect();
     let always: Vec<usize> = (n_cold..runs.len()).collect();
     finals(model, data, &mut runs, settings, &always);
-    let best = runs
-        .iter()
-        .min_by(|a, b| {
-            a.1.negative_log_likelihood
-                .total_cmp(&b.1.negative_log_likelihood)
-        })
-        .expect("at least one start");
-    let eta = best.0.clone();
-    let mut estimate = statistics(model, &problem, &eta, settings);
-    if !runs.iter().any(|r| r.1.converged) {
+    let mut found = Search {
+        runs,
+        log_likelihood: f64::NEG_INFINITY,
+    };
+    found.log_likelihood = -problem.value(&found.best().0);
+    Ok(found)
+}
+
+/// The statistics at the best start of `found`, its starts and the time since `clock`.
+pub fn conclude(
+    model: &ZoneModel,
+    data: &ZoneData,
+    settings: &Settings,
+    found: Search,
+    clock: Instant,
+) -> Estimate {
+    let problem = Likelihood::new(model, data).expect("checked by search");
+    let best = found.best();
+    let mut estimate = statistics(model, &problem, &best.0, settings);
+    if !found.runs.iter().any(|r| r.1.converged) {
         estimate.flags.insert(
             0,
             Flag::NotConverged {
@@ -430,9 +504,9 @@ pub fn fit_with(
             },
         );
     }
-    estimate.starts = runs.into_iter().map(|r| r.1).collect();
+    estimate.starts = found.runs.into_iter().map(|r| r.1).collect();
     estimate.seconds = clock.elapsed().as_secs_f64();
-    Ok(estimate)
+    estimate
 }
 
 /// The screen's best starts, and those in `always`, go on to `max_iters` if
@@ -672,18 +746,26 @@ fn statistics(
 }
 
 /// The Hessian of `-ln L` over the free coordinates `which`, by central
-/// differences of the exact gradient.
+/// differences of the exact gradient (without the information, which it does
+/// not need), the directions in parallel.
 fn hessian(problem: &Likelihood, eta: &DVector<f64>, which: &[usize]) -> DMatrix<f64> {
     let n = which.len();
     let h = 1e-4;
+    let (model, data) = (problem.model, problem.data);
+    let columns: Vec<DVector<f64>> = which
+        .par_iter()
+        .map(|&i| {
+            let problem = Likelihood::new(model, data).expect("checked by search");
+            let (mut up, mut down) = (eta.clone(), eta.clone());
+            up[i] += h;
+            down[i] -= h;
+            (problem.gradient_alone(&up) - problem.gradient_alone(&down)) / (2.0 * h)
+        })
+        .collect();
     let mut hess = DMatrix::zeros(n, n);
-    for (a, &i) in which.iter().enumerate() {
-        let (mut up, mut down) = (eta.clone(), eta.clone());
-        up[i] += h;
-        down[i] -= h;
-        let (gu, gd) = (problem.evaluate(&up).1, problem.evaluate(&down).1);
+    for (a, column) in columns.iter().enumerate() {
         for (b, &j) in which.iter().enumerate() {
-            hess[(b, a)] = (gu[j] - gd[j]) / (2.0 * h);
+            hess[(b, a)] = column[j];
         }
     }
     (&hess + hess.transpose()) * 0.5

@@ -214,7 +214,7 @@ impl ZoneModel {
         let ss = self.state_space(theta);
         let noise = self.noise(theta);
         let discrete = discretize::discretize_held(&ss.a, &ss.b, &noise.qc, data.ts, &self.holds);
-        let sens = self.sensitivities(theta, &ss, &noise, data.ts);
+        let sens = self.sensitivities(theta, &ss, &noise, &discrete, data.ts);
         let model = likelihood::Model {
             discrete: &discrete,
             c: ss.c.as_slice(),
@@ -231,6 +231,7 @@ impl ZoneModel {
         theta: &[f64],
         ss: &StateSpace,
         noise: &Noise,
+        discrete: &discretize::Discrete,
         ts: f64,
     ) -> Vec<Sensitivity> {
         let n = self.n_states();
@@ -243,9 +244,11 @@ impl ZoneModel {
             (g0, g1)
         });
         let zero_q = DMatrix::zeros(n, n);
+        let noise_derivative =
+            discretize::NoiseDerivative::new(&ss.a, &noise.qc, ts, &discrete.ad, &discrete.qd);
         for (da, db) in self.network.jacobian(&theta[..self.n_network]) {
             let s = if da.iter().any(|&v| v != 0.0) {
-                let d = discretize::derivative(&ss.a, &ss.b, &noise.qc, ts, &da, &db, &zero_q);
+                let d = discretize::input_derivative_zoh(&ss.a, &ss.b, ts, &da, &db);
                 let bd = if first_order {
                     let (d0, d1) = discretize::foh_derivative(&ss.a, &ss.b, ts, &da, &db);
                     discretize::held_columns(&d.bd, &d0, &d1, &self.holds)
@@ -253,9 +256,9 @@ impl ZoneModel {
                     d.bd
                 };
                 Sensitivity {
+                    qd: Some(noise_derivative.of(&da, &d.ad, &zero_q)),
                     ad: Some(d.ad),
                     bd: Some(bd),
-                    qd: Some(d.qd),
                     ..Default::default()
                 }
             } else {
@@ -280,7 +283,7 @@ impl ZoneModel {
             let mut dqc = DMatrix::zeros(n, n);
             dqc[(i, i)] = 2.0 * sigma;
             out.push(Sensitivity {
-                qd: Some(discretize::process_noise(&ss.a, &dqc, ts)),
+                qd: Some(noise_derivative.of(&zero_q, &zero_q, &dqc)),
                 ..Default::default()
             });
         }

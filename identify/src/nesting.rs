@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
 use crate::data::{DataError, ZoneData};
-use crate::estimate::{fit_with, Estimate, Flag, Settings};
+use crate::estimate::{conclude, search, Estimate, Flag, Settings};
 use crate::model::ZoneModel;
 
 /// `ln L` a bigger structure may fall short of a nested one's before it counts as a miss.
@@ -142,16 +142,6 @@ pub fn embed(small: &ZoneModel, theta: &[f64], big: &ZoneModel, data: &ZoneData)
         set(&mut values, big, &format!("x0_{state}"), x);
     }
     values
-}
-
-/// The better of two estimates of one structure, with the starts of both.
-fn keep_better(best: &mut Estimate, again: Estimate) {
-    let mut starts = std::mem::take(&mut best.starts);
-    starts.extend(again.starts.iter().cloned());
-    if again.log_likelihood > best.log_likelihood {
-        *best = again;
-    }
-    best.starts = starts;
 }
 
 /// The optima that an optimum `theta` points to and random starts often miss:
@@ -322,30 +312,30 @@ fn fit_one(
         .map(|(j, e)| embed(&models[*j], &e.theta, model, data))
         .collect();
     let clock = std::time::Instant::now();
-    let mut best = fit_with(model, data, settings, &warm)?;
-    let other = alternatives(model, &best.theta, data.ts);
+    let mut found = search(model, data, settings, &warm)?;
+    let other = alternatives(model, &found.theta(model, data)?, data.ts);
     let only_these = Settings {
         starts: 0,
         ..settings.clone()
     };
-    let again = fit_with(model, data, &only_these, &other)?;
-    keep_better(&mut best, again);
-    let worst_deficit = |e: &Estimate| {
+    found.merge(search(model, data, &only_these, &other)?);
+    let worst_deficit = |ll: f64| {
         below
             .iter()
-            .map(|(_, n)| n.log_likelihood - e.log_likelihood)
+            .map(|(_, n)| n.log_likelihood - ll)
             .fold(f64::NEG_INFINITY, f64::max)
     };
     for round in 1..=EXTRA_ROUNDS {
-        if worst_deficit(&best) <= TOLERANCE {
+        if worst_deficit(found.log_likelihood) <= TOLERANCE {
             break;
         }
         let more = settings
             .clone()
             .seed(settings.seed.wrapping_add(round * 7919));
-        let again = fit_with(model, data, &more, &[best.theta.clone()])?;
-        keep_better(&mut best, again);
+        let again = search(model, data, &more, &[found.theta(model, data)?])?;
+        found.merge(again);
     }
+    let mut best = conclude(model, data, settings, found, clock);
     for (j, e) in &below {
         let deficit = e.log_likelihood - best.log_likelihood;
         if deficit > TOLERANCE {
