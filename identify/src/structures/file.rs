@@ -1,14 +1,17 @@
 //! A user's own RC network, written in TOML (`fsid fit --structure-file`):
 //! nodes with a capacity each, resistances between nodes or from a node to a
 //! boundary temperature, inputs entering nodes with a fixed gain, an estimated
-//! gain or through a solar aperture, the measured node and, per node, the
-//! process noise held or estimated. [`parse`] checks the network and compiles
-//! it into a [`Structure`] that the estimator takes as it takes the built-ins,
-//! with the same exact gradients (the builder's dual numbers).
+//! gain or through a solar aperture, the measured node, the node the zone's
+//! heating enters and, per node, the process noise held or estimated.
+//! [`parse`] checks the network and compiles it into a [`Structure`] that the
+//! estimator takes as it takes the built-ins, which are written in this format
+//! too (`ti.toml`, `titeth.toml`, ... beside this file), with the same exact
+//! gradients (the builder's dual numbers).
 //!
 //! ```toml
 //! name = "TiTe"
 //! measured = "Ti"
+//! heated = "Ti"              # optional: the zone's heating, as the data say
 //! boundaries = ["Ta"]
 //! [[node]]
 //! name = "Ti"
@@ -30,7 +33,18 @@
 //! name = "Isol"              # W/m2 through the estimated aperture Aw
 //! node = "Ti"
 //! aperture = "Aw"
+//! [[input]]
+//! name = "Isol"
+//! node = "Te"
+//! aperture = "Ae"
+//! optional = true            # drawn only under `--envelope-aperture`
 //! ```
+//!
+//! `heated` names the node the zone's heating enters, in the form the data
+//! give it ([`super::Heating`]): a heat flow `Q` (W, gain 1), a heating-medium
+//! temperature `Thm` behind a resistance `Rhm`, or a signal `U` through an
+//! estimated gain `Gh`. A network without `heated` takes exactly the inputs
+//! it lists, whatever the data's heating column.
 //!
 //! A parameter's kind is its first letter, as in the built-ins, because its
 //! bounds and starts come from the data by kind ([`crate::scales`]):
@@ -39,7 +53,7 @@
 
 use serde::Deserialize;
 
-use super::{Options, Structure};
+use super::{Heating, Options, Structure};
 use crate::rc::{Gain, RcNetwork};
 
 /// A network file that cannot be used: one line naming the node or key.
@@ -56,6 +70,7 @@ fn bad<T>(message: String) -> Result<T, NetworkError> {
 struct Raw {
     name: Option<String>,
     measured: Option<String>,
+    heated: Option<String>,
     #[serde(default)]
     boundaries: Vec<String>,
     #[serde(default)]
@@ -89,6 +104,8 @@ struct RawInput {
     node: Option<String>,
     gain: Option<RawGain>,
     aperture: Option<String>,
+    #[serde(default)]
+    optional: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -98,11 +115,16 @@ enum RawGain {
     Param(String),
 }
 
-/// A checked user network; see the module documentation.
+/// A checked network; see the module documentation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NetworkStructure {
     name: String,
+    /// Every node, resistance and listed input but the optional ones, measured.
     network: RcNetwork,
+    /// The optional inputs, `(node, input, aperture)`, drawn under `--envelope-aperture`.
+    optional: Vec<(String, String, String)>,
+    /// The node the zone's heating enters, where the file names one.
+    heated: Option<String>,
     fixed: Vec<(String, f64)>,
     fixed_noise: Vec<(String, f64)>,
 }
@@ -111,10 +133,19 @@ impl Structure for NetworkStructure {
     fn name(&self) -> &str {
         &self.name
     }
-    /// The network as written: the options of the built-ins (heating, `Ae`)
-    /// do not apply, the file says where every input enters.
-    fn network(&self, _options: Options) -> RcNetwork {
-        self.network.clone()
+    /// The network as written, with its optional inputs if `options` ask for
+    /// the envelope aperture and the zone's heating at the `heated` node.
+    fn network(&self, options: Options) -> RcNetwork {
+        let mut net = self.network.clone();
+        if options.envelope_aperture {
+            for (node, input, aperture) in &self.optional {
+                net = net.heat(node, input, Gain::Param(aperture.clone()));
+            }
+        }
+        match &self.heated {
+            Some(node) => heat(net, node, options.heating),
+            None => net,
+        }
     }
     fn fixed(&self) -> Vec<(String, f64)> {
         self.fixed.clone()
@@ -137,10 +168,22 @@ pub fn parse(text: &str) -> Result<NetworkStructure, NetworkError> {
     let measured = check_measured(&raw)?;
     check_resistances(&raw)?;
     check_inputs(&raw)?;
+    check_heated(&raw)?;
     check_connected(&raw, &measured)?;
     Ok(NetworkStructure {
         name,
         network: build(&raw, &measured),
+        optional: raw
+            .input
+            .iter()
+            .filter(|i| i.optional)
+            .map(|i| {
+                let node = i.node.clone().expect("checked");
+                let aperture = i.aperture.clone().expect("checked");
+                (node, i.name.clone(), aperture)
+            })
+            .collect(),
+        heated: raw.heated.clone(),
         fixed: fixed_values(&raw)?,
         fixed_noise: raw
             .node
@@ -314,8 +357,50 @@ fn check_inputs(raw: &Raw) -> Result<(), NetworkError> {
             (None, Some(a)) => kind(&what, a, 'A', "a solar aperture, m2")?,
             _ => {}
         }
+        if input.optional && input.aperture.is_none() {
+            return bad(format!(
+                "{what}: optional = true is for a solar aperture (aperture = \"A...\"), drawn under --envelope-aperture"
+            ));
+        }
     }
     Ok(())
+}
+
+/// The inputs `heated` draws, by the zone's heating: a flow, a medium temperature, a signal.
+const HEATING_INPUTS: [&str; 3] = ["Q", "Thm", "U"];
+
+/// `heated` must name a node, and the file must not draw the heating inputs itself too.
+fn check_heated(raw: &Raw) -> Result<(), NetworkError> {
+    let Some(h) = &raw.heated else {
+        return Ok(());
+    };
+    if !is_node(raw, h) {
+        return bad(format!(
+            "heated = \"{h}\": no such node (nodes: {})",
+            node_names(raw)
+        ));
+    }
+    let listed = raw
+        .input
+        .iter()
+        .map(|i| &i.name)
+        .chain(&raw.boundaries)
+        .find(|n| HEATING_INPUTS.contains(&n.as_str()));
+    match listed {
+        Some(n) => bad(format!(
+            "input `{n}`: heated = \"{h}\" draws the heating (Q, Thm or U, as the data give it); list it as an input without `heated`, or drop it"
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The zone's heating into `node`, as [`Heating`] says.
+fn heat(net: RcNetwork, node: &str, heating: Heating) -> RcNetwork {
+    match heating {
+        Heating::Power => net.heat(node, "Q", Gain::Fixed(1.0)),
+        Heating::Medium => net.boundary(node, "Thm", "Rhm"),
+        Heating::Gain => net.heat(node, "U", Gain::Param("Gh".into())),
+    }
 }
 
 /// Every node reached from the measured one through resistances: a node that
@@ -383,7 +468,7 @@ fn build(raw: &Raw, measured: &str) -> RcNetwork {
             _ => net.boundary(b, a, &r.name),
         };
     }
-    for i in &raw.input {
+    for i in raw.input.iter().filter(|i| !i.optional) {
         let gain = match (&i.gain, &i.aperture) {
             (Some(RawGain::Fixed(g)), _) => Gain::Fixed(*g),
             (Some(RawGain::Param(g)), _) => Gain::Param(g.clone()),
@@ -489,12 +574,57 @@ aperture = "Aw"
                 TITE.replace("capacity = \"Ce\"", "capacity = \"Ce\"\nsize = 3"),
                 "unknown field `size`",
             ),
+            (
+                TITE.replace("measured = \"Ti\"", "measured = \"Ti\"\nheated = \"Th\""),
+                "heated = \"Th\": no such node",
+            ),
+            (
+                TITE.replace("measured = \"Ti\"", "measured = \"Ti\"\nheated = \"Ti\""),
+                "input `Q`: heated = \"Ti\" draws the heating",
+            ),
+            (
+                TITE.replace(
+                    "name = \"Q\"\nnode = \"Ti\"",
+                    "name = \"Q\"\nnode = \"Ti\"\noptional = true",
+                ),
+                "input `Q`: optional = true is for a solar aperture",
+            ),
         ];
         for (text, expected) in cases {
             let e = error(&text);
             assert!(e.contains(expected), "`{e}` should say `{expected}`");
             assert!(!e.contains('\n'), "`{e}`: one line");
         }
+    }
+
+    /// A network with `heated` takes the zone's heating as the data give it,
+    /// and its optional aperture under `--envelope-aperture`, as the built-ins do.
+    #[test]
+    fn heated_and_optional_follow_the_options() {
+        let text = TITE
+            .replace("measured = \"Ti\"", "measured = \"Ti\"\nheated = \"Ti\"")
+            .replace(
+                "name = \"Q\"\nnode = \"Ti\"",
+                "name = \"Isol\"\nnode = \"Te\"\naperture = \"Ae\"\noptional = true",
+            );
+        let s = parse(&text).unwrap();
+        let plain = s.network(Options::default());
+        assert_eq!(plain.inputs(), ["Ta", "Isol", "Q"]);
+        assert_eq!(plain.parameters(), ["Ci", "Ce", "Rie", "Rea", "Aw"]);
+        let medium = s.network(Options {
+            heating: Heating::Medium,
+            envelope_aperture: true,
+        });
+        assert_eq!(medium.inputs(), ["Ta", "Isol", "Thm"]);
+        assert_eq!(
+            medium.parameters(),
+            ["Ci", "Ce", "Rie", "Rea", "Aw", "Ae", "Rhm"]
+        );
+        let gain = s.network(Options {
+            heating: Heating::Gain,
+            envelope_aperture: false,
+        });
+        assert_eq!(gain.parameters(), ["Ci", "Ce", "Rie", "Rea", "Aw", "Gh"]);
     }
 
     #[test]
