@@ -27,6 +27,7 @@ use crate::modelfile::{write_atomic, Aggregate};
 use crate::report::deploy::{ClosedLoop, Inputs};
 use crate::table::{ReadOptions, Table};
 
+#[derive(Clone)]
 pub struct DeployArgs {
     pub model: PathBuf,
     pub plant: String,
@@ -114,63 +115,49 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
     let week = report_week(&args)?;
     let setup = Setup::new(&args)?;
     // The plant is first built here (warmed up); a plant that cannot start leaves no folder behind.
-    let mut sim = setup.mpc_simulation(&args)?;
+    let sim = setup.mpc_simulation(&args)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
-    let steps = (args.days * 86_400.0 / args.mpc.step).round() as usize;
-    let bar = crate::progress::bar(steps, "MPC", args.quiet);
-    let outcome = sim.run(&mut || bar.inc(1));
+    let bar = crate::progress::bar(setup.steps(&args), "MPC", args.quiet);
+    let looped = close_loop(sim, &mut || bar.inc(1));
     bar.finish_and_clear();
     let baseline = if args.baseline {
         let bar = crate::progress::bar((args.days * 1440.0) as usize, "baseline", args.quiet);
-        let mut b = setup.baseline_simulation(&args)?;
-        let out = b.run(&mut || bar.inc(1));
+        let b = setup.run_baseline(&args, &mut || bar.inc(1))?;
         bar.finish_and_clear();
-        check_stop(&out, "the baseline")?;
-        Some((out.record, out.kpis))
+        Some(b)
     } else {
         None
     };
-    let baseline_kpis = baseline.as_ref().map(|(_, k)| k.clone());
+    let mut deployed = setup.finish(&args, looped, baseline, week)?;
+    deployed.seconds = clock.elapsed().as_secs_f64();
+    Ok(deployed)
+}
+
+/// An MPC's closed loop, run and not yet written.
+pub(crate) struct Looped {
+    outcome: Outcome,
+    /// The plant's own KPIs (a BOPTEST test case's).
+    own: Option<serde_json::Value>,
+}
+
+/// Runs the MPC's loop to the end (or its failure) and asks the plant for its own KPIs.
+pub(crate) fn close_loop(
+    mut sim: Simulation<Box<dyn Plant>, Mpc>,
+    on_step: &mut dyn FnMut(),
+) -> Looped {
+    let outcome = sim.run(on_step);
     // A plant that failed may have ended its test: what fsid has is still written.
     let own = sim.plant.own_kpis().unwrap_or_else(|e| {
         tracing::warn!(%e, "the plant's own KPIs could not be fetched");
         None
     });
-    write_outputs(&args, &setup, &outcome, &baseline_kpis, own)?;
-    let stopped = check_stop(&outcome, "the MPC");
-    let settings = setup.echo(&args).pairs();
-    let mpc = outcome.kpis.clone();
-    let report = ClosedLoop::new(Inputs {
-        zones: &setup.zones,
-        states: &setup.aggregate.state_space.states,
-        comfort: &setup.comfort,
-        utc_offset: setup.weather.location.time_zone,
-        record: outcome.record,
-        kpis: outcome.kpis,
-        baseline,
-        week,
-        settings,
-    });
-    report.figures(&args.out)?;
-    stopped?;
-    if report.mpc.time.len() >= 2 {
-        let mut html =
-            crate::report::Html::new(&format!("fsid deploy-mpc: {}", args.model.display()));
-        report.section(&mut html, &args.out)?;
-        html.write(&args.out.join("report.html"))?;
-    }
-    Ok(Deployed {
-        mpc,
-        baseline: baseline_kpis,
-        seconds: clock.elapsed().as_secs_f64(),
-        report,
-    })
+    Looped { outcome, own }
 }
 
 /// `--report-week` as a time of the run, which may run past 31 December
 /// into the next year; it must start inside the run.
-fn report_week(args: &DeployArgs) -> Result<Option<f64>> {
+pub(crate) fn report_week(args: &DeployArgs) -> Result<Option<f64>> {
     const YEAR: f64 = 365.0 * 86_400.0;
     let Some(day) = args.report_week else {
         return Ok(None);
@@ -198,23 +185,7 @@ pub const MEMORY_LIMIT: f64 = 4.0 * (1u64 << 30) as f64;
 /// costed as the solver holds it (about six copies of its nonzeros: matrix,
 /// KKT system and factor), the record as one row of numbers per step.
 fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
-    let rows = (args.mpc.horizon * args.mpc.checkpoints) as f64;
-    let nonzeros = match args.mpc.formulation {
-        // Every input's effect on every checkpoint of the horizon before it.
-        Formulation::Condensed => rows * args.mpc.horizon as f64 * m as f64,
-        Formulation::Sparse => rows * (n * n + n * m + p * n + m) as f64,
-        // The dense tableau of the largest block, at worst the whole model:
-        // a row per output and checkpoint (two with several), a column per
-        // heat, slack and row, 8 bytes each (1/12 of the 96 bytes above).
-        Formulation::Simplex => {
-            let rows = 2.0 * rows * p as f64;
-            let columns = rows + (args.mpc.horizon * (m + 2 * p)) as f64;
-            rows * columns / 12.0
-        }
-    };
-    let lp = 6.0 * 16.0 * nonzeros;
-    let steps = args.days * 86_400.0 / args.mpc.step;
-    let record = 8.0 * steps * (3 * n + 2 * m + 8) as f64;
+    let (lp, record) = memory_needed(args, n, m, p);
     let gib = |b: f64| b / (1u64 << 30) as f64;
     if lp > MEMORY_LIMIT {
         bail!(
@@ -236,6 +207,28 @@ fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
     Ok(())
 }
 
+/// The bytes of the LP and of the record of a run, (lp, record).
+fn memory_needed(args: &DeployArgs, n: usize, m: usize, p: usize) -> (f64, f64) {
+    let rows = (args.mpc.horizon * args.mpc.checkpoints) as f64;
+    let nonzeros = match args.mpc.formulation {
+        // Every input's effect on every checkpoint of the horizon before it.
+        Formulation::Condensed => rows * args.mpc.horizon as f64 * m as f64,
+        Formulation::Sparse => rows * (n * n + n * m + p * n + m) as f64,
+        // The dense tableau of the largest block, at worst the whole model:
+        // a row per output and checkpoint (two with several), a column per
+        // heat, slack and row, 8 bytes each (1/12 of the 96 bytes above).
+        Formulation::Simplex => {
+            let rows = 2.0 * rows * p as f64;
+            let columns = rows + (args.mpc.horizon * (m + 2 * p)) as f64;
+            rows * columns / 12.0
+        }
+    };
+    let lp = 6.0 * 16.0 * nonzeros;
+    let steps = args.days * 86_400.0 / args.mpc.step;
+    let record = 8.0 * steps * (3 * n + 2 * m + 8) as f64;
+    (lp, record)
+}
+
 fn check_stop(o: &Outcome, who: &str) -> Result<()> {
     match &o.stop {
         Stop::Finished => Ok(()),
@@ -247,7 +240,7 @@ fn check_stop(o: &Outcome, who: &str) -> Result<()> {
 }
 
 /// Everything read and checked before the loop.
-struct Setup {
+pub(crate) struct Setup {
     aggregate: Aggregate,
     plant: PlantKind,
     weather: weather::Weather,
@@ -259,7 +252,7 @@ struct Setup {
 }
 
 impl Setup {
-    fn new(args: &DeployArgs) -> Result<Self> {
+    pub(crate) fn new(args: &DeployArgs) -> Result<Self> {
         if !(args.mpc.step > 0.0
             && args.days > 0.0
             && args.mpc.horizon > 0
@@ -406,7 +399,80 @@ impl Setup {
         }
     }
 
-    fn mpc_simulation(&self, args: &DeployArgs) -> Result<Simulation<Box<dyn Plant>, Mpc>> {
+    /// The MPC's control steps in the run.
+    pub(crate) fn steps(&self, args: &DeployArgs) -> usize {
+        (args.days * 86_400.0 / args.mpc.step).round() as usize
+    }
+
+    /// The plant is in process (fsid's emulator): runs of it may go side by side.
+    pub(crate) fn in_process(&self) -> bool {
+        matches!(self.plant, PlantKind::Emulator(_))
+    }
+
+    /// Bytes one MPC run plans to take (its LP and its record), as [`check_memory`] costs them.
+    pub(crate) fn memory(&self, args: &DeployArgs) -> f64 {
+        let ss = &self.aggregate.state_space;
+        let (lp, record) = memory_needed(args, ss.n_states(), ss.n_inputs(), ss.n_outputs());
+        lp + record
+    }
+
+    /// The thermostat baseline's loop, warmed up as the MPC's was.
+    pub(crate) fn run_baseline(
+        &self,
+        args: &DeployArgs,
+        on_step: &mut dyn FnMut(),
+    ) -> Result<(Record, Kpis)> {
+        let mut b = self.baseline_simulation(args)?;
+        let out = b.run(on_step);
+        check_stop(&out, "the baseline")?;
+        Ok((out.record, out.kpis))
+    }
+
+    /// Writes a run's record, `kpis.json`, figures and report into `args.out`.
+    pub(crate) fn finish(
+        &self,
+        args: &DeployArgs,
+        looped: Looped,
+        baseline: Option<(Record, Kpis)>,
+        week: Option<f64>,
+    ) -> Result<Deployed> {
+        let clock = Instant::now();
+        let Looped { outcome, own } = looped;
+        let baseline_kpis = baseline.as_ref().map(|(_, k)| k.clone());
+        write_outputs(args, self, &outcome, &baseline_kpis, own)?;
+        let stopped = check_stop(&outcome, "the MPC");
+        let mpc = outcome.kpis.clone();
+        let report = ClosedLoop::new(Inputs {
+            zones: &self.zones,
+            states: &self.aggregate.state_space.states,
+            comfort: &self.comfort,
+            utc_offset: self.weather.location.time_zone,
+            record: outcome.record,
+            kpis: outcome.kpis,
+            baseline,
+            week,
+            settings: self.echo(args).pairs(),
+        });
+        report.figures(&args.out)?;
+        stopped?;
+        if report.mpc.time.len() >= 2 {
+            let mut html =
+                crate::report::Html::new(&format!("fsid deploy-mpc: {}", args.model.display()));
+            report.section(&mut html, &args.out)?;
+            html.write(&args.out.join("report.html"))?;
+        }
+        Ok(Deployed {
+            mpc,
+            baseline: baseline_kpis,
+            seconds: clock.elapsed().as_secs_f64(),
+            report,
+        })
+    }
+
+    pub(crate) fn mpc_simulation(
+        &self,
+        args: &DeployArgs,
+    ) -> Result<Simulation<Box<dyn Plant>, Mpc>> {
         let plant = self.warmed_up(args)?;
         let controller = self.controller(args, plant.as_ref())?;
         Ok(Simulation::new(

@@ -23,6 +23,7 @@ mod plots;
 mod progress;
 mod report;
 mod serve;
+mod sweep;
 mod table;
 mod validate;
 
@@ -245,9 +246,9 @@ struct DeployCli {
     /// Process noise added to every observer state, K per step (standard deviation).
     #[arg(long, default_value_t = MpcSettings::default().observer_noise, value_parser = args::non_negative)]
     observer_noise: f64,
-    /// The probability each comfort bound holds under the observer's uncertainty (chance constraints), in (0.5, 1).
-    #[arg(long, default_value_t = MpcSettings::default().comfort_probability, value_parser = parse_probability)]
-    comfort_probability: f64,
+    /// The probability each comfort bound holds under the observer's uncertainty (chance constraints), in (0.5, 1); several, comma-separated (0.6,0.9,0.99): one run per probability and the trade-off (tradeoff.csv, the report's figure).
+    #[arg(long, value_name = "P[,P...]", value_delimiter = ',', default_values_t = [MpcSettings::default().comfort_probability], value_parser = parse_probability)]
+    comfort_probability: Vec<f64>,
     /// A fixed distance inside the comfort bounds instead of chance constraints, K.
     #[arg(long, conflicts_with = "comfort_probability", value_parser = args::non_negative)]
     margin: Option<f64>,
@@ -812,6 +813,17 @@ fn run(cli: Cli) -> Result<()> {
             out: d.out,
             quiet: cli.quiet,
         }),
+        Command::DeployMpc(d) if d.comfort_probability.len() > 1 => {
+            let (quiet, out) = (cli.quiet, d.out.clone());
+            let mut probabilities = d.comfort_probability.clone();
+            probabilities.sort_by(f64::total_cmp);
+            let swept = sweep_staged(deploy_args(d, quiet)?, &probabilities)?;
+            if !quiet {
+                print!("{}", sweep::summary(&swept));
+                println!("wrote {} ({:.1} s)", out.display(), swept.seconds);
+            }
+            Ok(())
+        }
         Command::DeployMpc(d) => {
             let quiet = cli.quiet;
             let out = d.out.clone();
@@ -829,7 +841,10 @@ fn run(cli: Cli) -> Result<()> {
 fn check_values(command: &Command) -> Result<()> {
     match command {
         Command::Excite(x) => args::check_steps(x.days, x.step)?,
-        Command::DeployMpc(d) => args::check_steps(d.days, d.step)?,
+        Command::DeployMpc(d) => {
+            args::check_steps(d.days, d.step)?;
+            args::check_distinct("--comfort-probability", &d.comfort_probability)?;
+        }
         Command::Fleet(FleetCli::Excite(f)) => args::check_steps(f.days, f.step)?,
         _ => {}
     }
@@ -906,6 +921,18 @@ fn deploy_staged(mut args: deploy::DeployArgs) -> Result<deploy::Deployed> {
     result
 }
 
+/// The probability sweep staged as a single run is; put in place when it
+/// finished or wrote its table.
+fn sweep_staged(mut args: deploy::DeployArgs, probabilities: &[f64]) -> Result<sweep::Swept> {
+    let staged = outputs::OutDir::begin(&args.out)?;
+    args.out = staged.path().to_path_buf();
+    let result = sweep::run(args, probabilities);
+    if result.is_ok() || staged.path().join("tradeoff.csv").is_file() {
+        staged.finish()?;
+    }
+    result
+}
+
 /// `fsid fit`'s command line as the fit takes it.
 fn fit(f: FitCli, quiet: bool) -> Result<()> {
     fit::run(fit_args(f.data, f.options, f.output, quiet))
@@ -955,7 +982,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         weight: d.weight,
         formulation: d.formulation,
         margin: d.margin,
-        comfort_probability: d.comfort_probability,
+        comfort_probability: d.comfort_probability[0],
         observe_every: d.observe_every,
         observer_noise: d.observer_noise,
         p0: d.p0,

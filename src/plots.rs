@@ -17,7 +17,7 @@ use crate::calendar::Clock;
 use crate::modelfile::write_file_atomic;
 
 mod closed_loop;
-pub use closed_loop::{boxes, day_bars, scatter, small_multiples, Boxes};
+pub use closed_loop::{boxes, day_bars, scatter, small_multiples, tradeoff, Boxes};
 
 const SIZE: (u32, u32) = (900, 420);
 

@@ -523,3 +523,139 @@ fn an_fmu_plant_closes_the_same_loop() {
         "this plant needs --plant-map",
     );
 }
+
+/// `--comfort-probability` with several values: one closed loop per
+/// probability over two weeks of January and the thermostat once. The
+/// curve goes the way the chance constraints push it: a higher probability
+/// widens every margin (z_alpha sigma, with the same sigma: the filter's
+/// covariance does not depend on the readings), so the plan keeps the zones
+/// warmer, with less or equal discomfort for more or equal heat. The runs
+/// are separate closed loops (each its own states and plans under the same
+/// noise), so neighbours may cross by a little: up to 0.1 K h of discomfort
+/// (under a third of a percent of the thermostat's 29.6 K h, a single
+/// zone's dip of an hour) and 0.1 % of the heat. `tradeoff.csv` holds each
+/// run's own KPIs, and the sweep's run at the default 0.9 is the single
+/// run's, digit for digit (the runs side by side share nothing).
+#[test]
+fn the_probability_sweep_trades_discomfort_for_heat_one_run_per_probability() {
+    let dir = model();
+    let two_weeks = ["--start", "01-08", "--days", "14", "--baseline"];
+    let sweep = [
+        &["-q", "deploy-mpc", "model.json"][..],
+        &two_weeks,
+        &["--comfort-probability", "0.99,0.6,0.9", "--out", "sweep"],
+    ]
+    .concat();
+    common::succeed(&sweep, dir);
+    let single = [
+        &["-q", "deploy-mpc", "model.json"][..],
+        &two_weeks,
+        &["--out", "sweep-single"],
+    ]
+    .concat();
+    common::succeed(&single, dir);
+
+    let text = std::fs::read_to_string(dir.join("sweep/tradeoff.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let num = |r: &[&str], name: &str| r[col(name)].parse::<f64>().unwrap();
+    let names: Vec<(&str, &str)> = rows
+        .iter()
+        .map(|r| (r[col("controller")], r[col("comfort_probability")]))
+        .collect();
+    assert_eq!(
+        names,
+        [
+            ("MPC", "0.6"),
+            ("MPC", "0.9"),
+            ("MPC", "0.99"),
+            ("thermostat", "")
+        ]
+    );
+    // Each row is its run's kpis.json; the thermostat's is every run's baseline.
+    let keys = [
+        "discomfort_kelvin_hours",
+        "energy_kwh",
+        "tdis_tot",
+        "ener_tot",
+        "cost",
+        "cost_tot",
+    ];
+    for r in &rows[..3] {
+        let k = json(&dir.join("sweep").join(r[col("folder")]).join("kpis.json"));
+        let p: f64 = r[col("comfort_probability")].parse().unwrap();
+        assert_eq!(k["settings"]["comfort_probability"].as_f64(), Some(p));
+        for key in keys {
+            assert_eq!(num(r, key), k["mpc"][key].as_f64().unwrap(), "{key} {r:?}");
+            assert_eq!(
+                num(&rows[3], key),
+                k["baseline"][key].as_f64().unwrap(),
+                "{key}"
+            );
+        }
+        assert_eq!(num(r, "fallbacks"), 0.0);
+    }
+    // All but time_rat, the wall time.
+    let kpis = |p: &str| {
+        let mut k = json(&dir.join(p));
+        for who in ["mpc", "baseline"] {
+            k[who].as_object_mut().unwrap().remove("time_rat");
+        }
+        k
+    };
+    let (one, at_09) = (kpis("sweep-single/kpis.json"), kpis("sweep/p0.9/kpis.json"));
+    assert_eq!(
+        one["mpc"], at_09["mpc"],
+        "the sweep's 0.9 is the single run"
+    );
+    assert_eq!(one["baseline"], at_09["baseline"]);
+
+    let (discomfort, heat): (Vec<f64>, Vec<f64>) = rows[..3]
+        .iter()
+        .map(|r| (num(r, "discomfort_kelvin_hours"), num(r, "energy_kwh")))
+        .unzip();
+    for i in 0..2 {
+        assert!(
+            discomfort[i + 1] <= discomfort[i] + 0.1,
+            "discomfort {discomfort:?}"
+        );
+        assert!(heat[i + 1] >= heat[i] * (1.0 - 1e-3), "heat {heat:?}");
+    }
+    // The ends of the curve differ plainly: the sweep measures something.
+    assert!(discomfort[0] > discomfort[2] + 1.0, "{discomfort:?}");
+    assert!(heat[2] > heat[0] * 1.005, "{heat:?}");
+    // Below the thermostat on both at the default.
+    assert!(discomfort[1] < num(&rows[3], "discomfort_kelvin_hours"));
+    assert!(heat[1] < num(&rows[3], "energy_kwh"));
+
+    let report = std::fs::read_to_string(dir.join("sweep/report.html")).unwrap();
+    assert!(report.contains("Discomfort against heat, one MPC run per comfort probability"));
+    assert!(report.contains("P = 0.99") && report.contains("thermostat: "));
+    assert!(
+        report.contains("p0.6/report.html"),
+        "links each run's report"
+    );
+    assert!(dir.join("sweep/p0.6/report.html").is_file());
+    assert!(dir.join("sweep/tradeoff.svg").is_file());
+
+    // A probability outside (0.5, 1), or one given twice: command-line mistakes.
+    fails_with_code(
+        &["deploy-mpc", "model.json", "--comfort-probability", "0.6,1"],
+        dir,
+        "expected a probability in (0.5, 1)",
+        2,
+    );
+    fails_with_code(
+        &[
+            "deploy-mpc",
+            "model.json",
+            "--comfort-probability",
+            "0.9,0.6,0.9",
+        ],
+        dir,
+        "--comfort-probability: 0.9 is given twice",
+        2,
+    );
+}

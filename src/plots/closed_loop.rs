@@ -6,6 +6,7 @@ use std::path::Path;
 
 use anyhow::Result;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{axis, days, draw_panel, panel_range, plot_error, svg_sized, NothingToDraw, Panel};
 use crate::calendar::Clock;
@@ -133,6 +134,83 @@ pub fn scatter(
                     format!("  {name}: {x:.0} kWh, {y:.1} K h"),
                     (*x, *y + ymax * 0.03),
                     ("sans-serif", 14).into_font().color(c),
+                )))
+                .map_err(plot_error)?;
+        }
+        Ok(())
+    })
+}
+
+/// The trade-off of one controller over a setting: its points (name,
+/// x, y) joined in order and each named, and a reference point (the
+/// thermostat) as a distinct marker. The heat axis spans the points, not
+/// zero: the runs differ by a few per cent of their heat.
+pub fn tradeoff(
+    path: &Path,
+    title: &str,
+    (x_desc, y_desc): (&str, &str),
+    curve: (&[(String, f64, f64)], RGBColor),
+    reference: Option<(&str, f64, f64, RGBColor)>,
+) -> Result<()> {
+    svg_sized(path, (760, 480), |root| {
+        let (points, colour) = curve;
+        let finite: Vec<_> = points
+            .iter()
+            .filter(|p| p.1.is_finite() && p.2.is_finite())
+            .collect();
+        if finite.is_empty() {
+            return Err(NothingToDraw.into());
+        }
+        let reference = reference.filter(|r| r.1.is_finite() && r.2.is_finite());
+        let xs = finite.iter().map(|p| p.1).chain(reference.map(|r| r.1));
+        let (xlo, xhi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        // Room on the right for the names; at least 1 % of the heat wide.
+        let span = (xhi - xlo).max(0.01 * xhi.abs()).max(1e-3);
+        let ys = finite.iter().map(|p| p.2).chain(reference.map(|r| r.2));
+        let ymax = ys.fold(0.0, f64::max).max(1e-3) * 1.15;
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, ("sans-serif", 18))
+            .margin(14)
+            .x_label_area_size(40)
+            .y_label_area_size(64)
+            .build_cartesian_2d(axis(xlo - 0.08 * span, xhi + 0.3 * span)?, axis(0.0, ymax)?)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc(y_desc)
+            .draw()
+            .map_err(plot_error)?;
+        let font = |c: RGBColor| ("sans-serif", 14).into_font().color(&c);
+        chart
+            .draw_series(LineSeries::new(
+                finite.iter().map(|p| (p.1, p.2)),
+                colour.stroke_width(2),
+            ))
+            .map_err(plot_error)?;
+        for (name, x, y) in &finite {
+            chart
+                .draw_series(std::iter::once(Circle::new((*x, *y), 6, colour.filled())))
+                .map_err(plot_error)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    name.clone(),
+                    (*x + 0.01 * span, *y + ymax * 0.015),
+                    font(colour).pos(Pos::new(HPos::Left, VPos::Bottom)),
+                )))
+                .map_err(plot_error)?;
+        }
+        if let Some((name, x, y, c)) = reference {
+            chart
+                .draw_series(std::iter::once(TriangleMarker::new((x, y), 9, c.filled())))
+                .map_err(plot_error)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{name}: {x:.0} kWh, {y:.1} K h"),
+                    (x - 0.025 * span, y),
+                    font(c).pos(Pos::new(HPos::Right, VPos::Center)),
                 )))
                 .map_err(plot_error)?;
         }
