@@ -357,9 +357,16 @@ fn deploy_mpc_on_a_boptest_plant_equals_the_emulator_in_process() {
 
 /// `--mpc-output setpoint` on a test case that takes air temperature
 /// setpoints (the served house's `oveTSetZon_<zone>_u`): the MPC hands it
-/// the temperatures it plans for the end of each step, the zones follow
-/// them, and fsid's KPIs (counted on the heat the test case reports
-/// delivered) equal BOPTEST's own.
+/// the temperatures it plans for the end of each step where it heats (the
+/// bound where it lets a zone float), the zones follow them, fsid's KPIs
+/// (counted on the heat the test case reports delivered) equal BOPTEST's
+/// own, and a week costs what heat mode costs on the same test case: the
+/// observer is told the heat the plant reports (told the planned heat, it
+/// took the local controller's extra heat for warmer walls and the week
+/// cost 47 % more heat with 350 K h of discomfort). Within 3 % of the heat:
+/// the local on/off controller at full power reaches the planned
+/// temperature early in the step and holds it (1.2 % more over this week);
+/// and within 0.5 K h of the discomfort, which it holds at or below.
 #[test]
 fn deploy_mpc_hands_setpoints_to_a_test_case_that_takes_them() {
     let server = Server::start();
@@ -396,31 +403,36 @@ fn deploy_mpc_hands_setpoints_to_a_test_case_that_takes_them() {
         format!("floor_area = 140.0\n{outputs}{inputs}"),
     )
     .unwrap();
+    let heat_inputs = table("inputs", &|z| format!("oveHeaZon_{z}_u"), "Q");
+    std::fs::write(
+        d.join("heat.toml"),
+        format!("floor_area = 140.0\n{outputs}{heat_inputs}"),
+    )
+    .unwrap();
     let plant = format!("boptest:{}/fsid_house", server.url);
-    let run = |map: &str, out: &str| {
+    let week = |map: &str, output: &str, out: &str| {
         common::fsid(
             &[
                 "-q",
                 "deploy-mpc",
                 "model.json",
                 "--start",
-                "01-20",
+                "01-08",
                 "--days",
-                "1",
-                "--noise",
-                "0",
+                "7",
                 "--plant",
                 &plant,
                 "--plant-map",
                 map,
                 "--mpc-output",
-                "setpoint",
+                output,
                 "--out",
                 out,
             ],
             d,
         )
     };
+    let run = |map: &str, out: &str| week(map, "setpoint", out);
     let out = run("sp.toml", "sp");
     assert!(
         out.status.success(),
@@ -440,17 +452,45 @@ fn deploy_mpc_hands_setpoints_to_a_test_case_that_takes_them() {
         );
     }
     assert!(k["mpc"]["ener_tot"].as_f64().unwrap() > 0.0);
-    // Each step's setpoint (the Q_ column, degC) is where the zone ends the step, within the on/off's swing.
+    // Each heated step's setpoint (the Q_ column, degC, above the bound) is
+    // where the zone ends the step, within the on/off's swing.
     let (header, rows) = common::csv(&d.join("sp/closed_loop.csv"));
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();
-    let (t, q) = (col("T_living"), col("Q_living"));
-    let misses: Vec<f64> = rows.windows(2).map(|w| (w[1][t] - w[0][q]).abs()).collect();
+    let (t, q, low) = (col("T_living"), col("Q_living"), col("T_low"));
+    let misses: Vec<f64> = rows
+        .windows(2)
+        .filter(|w| w[0][q] > w[0][low] + 1e-9)
+        .map(|w| (w[1][t] - w[0][q]).abs())
+        .collect();
+    assert!(misses.len() > 24, "{} heated steps", misses.len());
     let mean = misses.iter().sum::<f64>() / misses.len() as f64;
     assert!(
         mean < 0.5,
         "the living room misses its setpoints by {mean} K on average"
     );
     assert!(rows.iter().all(|r| (5.0..=35.0).contains(&r[q])));
+    // The same week in heat mode on the same test case.
+    let out = week("heat.toml", "heat", "heat");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let h: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("heat/kpis.json")).unwrap()).unwrap();
+    let f = |v: &Value, key: &str| v["mpc"][key].as_f64().unwrap();
+    let ratio = f(&k, "energy_kwh") / f(&h, "energy_kwh");
+    assert!(
+        (0.97..=1.03).contains(&ratio),
+        "setpoints {} kWh, heat {} kWh",
+        f(&k, "energy_kwh"),
+        f(&h, "energy_kwh")
+    );
+    let (ks, kh) = (
+        f(&k, "discomfort_kelvin_hours"),
+        f(&h, "discomfort_kelvin_hours"),
+    );
+    assert!(ks <= kh + 0.5, "setpoints {ks} K h, heat {kh} K h");
 
     let out = run("no_heat.toml", "x");
     assert_eq!(out.status.code(), Some(1));

@@ -23,4 +23,9 @@ pub trait Controller {
     /// A reading between decisions (the plant's outputs at `t`), for a
     /// controller that listens more often than it acts.
     fn measure(&mut self, _t: f64, _measured: &[f64]) {}
+    /// What the plant applied per input over the interval that ends at the
+    /// next reading or decision (its mean), where the plant reports it and it
+    /// is not what the controller handed it (heat under a setpoint); the
+    /// loop tells it before that reading.
+    fn applied(&mut self, _inputs: &[f64]) {}
 }

@@ -218,16 +218,26 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         let n = (self.settings.step / self.settings.substep).ceil().max(1.0) as usize;
         let dt = self.settings.step / n as f64;
         let every = (self.settings.reading / dt).round().max(1.0) as usize;
+        let mut applied = Applied::default();
         for i in 0..n {
             self.plant.advance(dt, u)?;
             let y1 = self.plant.read()?;
             let t0 = t + i as f64 * dt;
             match self.plant.delivered() {
-                Some(heat) => self.kpis.add(t0, &y0, t0 + dt, &y1, &heat),
+                Some(heat) => {
+                    self.kpis.add(t0, &y0, t0 + dt, &y1, &heat);
+                    applied.add(&heat);
+                }
                 None => self.kpis.add(t0, &y0, t0 + dt, &y1, u),
             }
             // The reading at the step's end is the next step's, in control().
-            if (i + 1) % every == 0 && i + 1 < n {
+            let reading = (i + 1) % every == 0;
+            if reading || i + 1 == n {
+                if let Some(mean) = applied.take() {
+                    self.controller.applied(&mean);
+                }
+            }
+            if reading && i + 1 < n {
                 let measured: Vec<f64> = y1.iter().map(|y| y + noise.sample(rng)).collect();
                 let clock = Instant::now();
                 self.controller.measure(t0 + dt, &measured);
@@ -236,5 +246,131 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
             y0 = y1;
         }
         Ok(())
+    }
+}
+
+/// The plant's delivered inputs summed over the substeps since the last
+/// reading (all of equal length), for their mean.
+#[derive(Default)]
+struct Applied {
+    sum: Vec<f64>,
+    substeps: usize,
+}
+
+impl Applied {
+    fn add(&mut self, heat: &[f64]) {
+        if self.sum.len() != heat.len() {
+            self.sum = vec![0.0; heat.len()];
+        }
+        for (s, h) in self.sum.iter_mut().zip(heat) {
+            *s += h;
+        }
+        self.substeps += 1;
+    }
+
+    /// The mean since the last take, if the plant reported any.
+    fn take(&mut self) -> Option<Vec<f64>> {
+        if self.substeps == 0 {
+            return None;
+        }
+        let n = self.substeps as f64;
+        let mean = self.sum.iter().map(|s| s / n).collect();
+        *self = Self::default();
+        Some(mean)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::comfort::ComfortSchedule;
+    use crate::price::Price;
+
+    /// A plant that takes a setpoint and delivers heat of its own: 100 W in
+    /// the first minute of every ten, none in the others.
+    struct Local {
+        time: f64,
+        names: (Vec<String>, Vec<String>),
+    }
+
+    impl Plant for Local {
+        fn outputs(&self) -> &[String] {
+            &self.names.0
+        }
+        fn inputs(&self) -> &[String] {
+            &self.names.1
+        }
+        fn time(&self) -> f64 {
+            self.time
+        }
+        fn read(&mut self) -> Result<Vec<f64>, PlantError> {
+            Ok(vec![20.0])
+        }
+        fn advance(&mut self, interval: f64, _inputs: &[f64]) -> Result<(), PlantError> {
+            self.time += interval;
+            Ok(())
+        }
+        fn delivered(&self) -> Option<Vec<f64>> {
+            let minute = (self.time / 60.0).round() as i64;
+            Some(vec![if minute % 10 == 1 { 100.0 } else { 0.0 }])
+        }
+    }
+
+    /// Writes down what it is told, in order.
+    #[derive(Default)]
+    struct Listener {
+        heard: Vec<String>,
+    }
+
+    impl Controller for Listener {
+        fn control(&mut self, t: f64, _: &[f64]) -> Result<Vec<f64>, ControllerError> {
+            self.heard.push(format!("control {t}"));
+            Ok(vec![21.0])
+        }
+        fn measure(&mut self, t: f64, _: &[f64]) {
+            self.heard.push(format!("measure {t}"));
+        }
+        fn applied(&mut self, inputs: &[f64]) {
+            self.heard.push(format!("applied {}", inputs[0]));
+        }
+    }
+
+    /// The heat a plant reports is handed on as its mean over each interval
+    /// between readings, before the reading it ends at (and before the next
+    /// decision): 100 W for one minute in ten is 10 W.
+    #[test]
+    fn the_delivered_heat_reaches_the_controller_before_each_reading() {
+        let names = (vec!["T_a".to_string()], vec!["Q_a".to_string()]);
+        let plant = Local { time: 0.0, names };
+        let settings = SimulationSettings {
+            end: 2.0 * 1200.0,
+            step: 1200.0,
+            reading: 600.0,
+            noise: 0.0,
+            ..Default::default()
+        };
+        let kpis = KpiCalculator::new(
+            ComfortSchedule::default(),
+            Price::default(),
+            1.0,
+            vec!["a".into()],
+            1200.0,
+        );
+        let mut sim = Simulation::new(plant, Listener::default(), settings, kpis);
+        let out = sim.run(&mut || {});
+        assert_eq!(out.stop, Stop::Finished);
+        let expected = [
+            "control 0",
+            "applied 10",
+            "measure 600",
+            "applied 10",
+            "control 1200",
+            "applied 10",
+            "measure 1800",
+            "applied 10",
+        ];
+        assert_eq!(sim.controller.heard, expected);
+        // The KPIs count the delivered heat: 10 W over 40 minutes.
+        assert!((out.kpis.energy_kwh - 10.0 * 2400.0 / 3.6e6).abs() < 1e-12);
     }
 }

@@ -118,6 +118,10 @@ pub enum Output {
     Setpoint,
 }
 
+/// Planned heat above which a zone counts as heated over a step, W (half a
+/// watt: what the formulations agree on, `tests/formulations.rs`).
+const HEATING: f64 = 0.5;
+
 /// The model predictive controller: forecast, observe, plan, apply the first step; the thermostat when the LP fails.
 pub struct Mpc {
     /// Heat or setpoints; setpoints name, for each plant input, its zone's model output.
@@ -255,15 +259,22 @@ impl Mpc {
         Ok(())
     }
 
-    /// The setpoints of this step: the plan's temperatures at its end, or
-    /// (when the LP failed) the comfort's lower bound over the step.
+    /// The setpoints of this step: where the plan heats a zone, the
+    /// temperature it plans for the step's end; where it gives the zone no
+    /// heat (or the LP failed), the comfort's lower bound over the step, so
+    /// that the zone floats as planned and the plant's local controller
+    /// heats only to keep the bound. A setpoint on the plan's free-floating
+    /// temperature would have the plant heat wherever the model cools a
+    /// little slower than the house.
     fn setpoints(&self, t: f64, fell_back: bool) -> Vec<f64> {
         let planned = self.plan.as_ref().filter(|_| !fell_back);
+        let bound = self.comfort.strictest(t, t + self.step).0;
         self.setpoint_rows
             .iter()
-            .map(|&o| match planned {
-                Some((plan, _)) => plan.outputs[(o, 0)],
-                None => self.comfort.strictest(t, t + self.step).0,
+            .enumerate()
+            .map(|(p, &o)| match planned {
+                Some((plan, _)) if plan.u[(p, 0)] > HEATING => plan.outputs[(o, 0)],
+                _ => bound,
             })
             .collect()
     }
@@ -490,6 +501,18 @@ impl Controller for Mpc {
     fn measure(&mut self, _t: f64, measured: &[f64]) {
         let y = self.outputs(measured);
         self.observer.assimilate(&y, self.previous.as_ref());
+    }
+
+    /// The heat the plant delivered (under setpoints) replaces the planned
+    /// heat as the observer's input over the interval just ended.
+    fn applied(&mut self, inputs: &[f64]) {
+        if let Some(previous) = &mut self.previous {
+            for (p, &m) in self.wiring.controls.iter().enumerate() {
+                if let Some(q) = inputs.get(p) {
+                    previous[m] = *q;
+                }
+            }
+        }
     }
 }
 
