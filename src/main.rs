@@ -105,7 +105,8 @@ Price file: CSV with columns time (s) and price (per kWh), a staircase.
 Examples:
   fsid deploy-mpc model.json --baseline
   fsid deploy-mpc model.json --start 01-08 --days 14 --out jan/
-  fsid deploy-mpc model.json --comfort office.toml --price tariff.csv --horizon 48";
+  fsid deploy-mpc model.json --comfort office.toml --price tariff.csv --horizon 48
+  fsid deploy-mpc model.json --baseline --comfort-probability 0.6,0.75,0.9,0.95,0.99   # the trade-off";
 
 const SERVE_EXAMPLES: &str = "\
 The built-in test case `fsid_house` is the nine-zone house on the Uccle TMY:
