@@ -54,7 +54,9 @@ impl FitError {
 pub trait Columns: Sync {
     /// Seconds of every row, increasing (since the Unix epoch for timestamps).
     fn time(&self) -> &[f64];
+    /// The names of every column beside time, in file order.
     fn names(&self) -> Vec<String>;
+    /// Whether a column `name` exists (not whether it parses).
     fn has(&self, name: &str) -> bool {
         self.names().iter().any(|n| n == name)
     }
@@ -65,7 +67,10 @@ pub trait Columns: Sync {
 /// A building's data as plain vectors: time in seconds and named columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BuildingData {
+    /// Seconds of every row, strictly increasing.
     pub time: Vec<f64>,
+    /// Named columns in fsid's convention (`T_<zone>`, `Q_<zone>`, `Ta`,
+    /// `Isol`, ...), each as long as `time`, NaN where missing.
     pub columns: Vec<(String, Vec<f64>)>,
 }
 
@@ -151,8 +156,10 @@ pub enum Select {
 }
 
 impl Select {
+    /// The rules' names as `--select` takes them.
     pub const NAMES: [&'static str; 3] = ["cv", "lr", "bic"];
 
+    /// The rule named `s` (one of [`Select::NAMES`]).
     pub fn parse(s: &str) -> Option<Select> {
         match s {
             "cv" => Some(Select::Cv),
@@ -178,6 +185,7 @@ impl Select {
 /// The rows fitted and the rows scored.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Windows {
+    /// The rows the estimator fits.
     pub train: Range<usize>,
     /// `None`: a fit on the whole record (or the training rows alone), scored in-sample.
     pub validate: Option<Range<usize>>,
@@ -253,42 +261,52 @@ impl Default for FitOptions {
 }
 
 impl FitOptions {
+    /// Fit only these zones (by `T_<zone>`'s name).
     pub fn zones(mut self, zones: Vec<String>) -> Self {
         self.zones = zones;
         self
     }
+    /// Try these structures, by name.
     pub fn structures(mut self, structures: Vec<String>) -> Self {
         self.structures = structures;
         self
     }
+    /// Fit these user RC networks as well.
     pub fn networks(mut self, networks: Vec<NetworkStructure>) -> Self {
         self.networks = networks;
         self
     }
+    /// Latin-hypercube initial guesses per structure.
     pub fn starts(mut self, n: usize) -> Self {
         self.settings = self.settings.starts(n);
         self
     }
+    /// Seed of the initial guesses.
     pub fn seed(mut self, seed: u64) -> Self {
         self.settings = self.settings.seed(seed);
         self
     }
+    /// The selection rule (`None`: the default for the windows).
     pub fn select(mut self, select: Option<Select>) -> Self {
         self.select = select;
         self
     }
+    /// Level of the likelihood-ratio tests of `--select lr`.
     pub fn alpha(mut self, alpha: f64) -> Self {
         self.alpha = alpha;
         self
     }
+    /// Standard deviation of the measured state's initial value, K.
     pub fn x0_sigma(mut self, sigma: f64) -> Self {
         self.x0_sigma = sigma;
         self
     }
+    /// How inputs are held between samples, every input or one by name.
     pub fn holds(mut self, holds: Vec<(Option<String>, Hold)>) -> Self {
         self.holds = holds;
         self
     }
+    /// Whether the zones are fitted in parallel.
     pub fn parallel(mut self, parallel: bool) -> Self {
         self.parallel = parallel;
         self
@@ -314,6 +332,7 @@ impl Observer for Silent {}
 /// A fitted building: its model and what the caller should warn about.
 #[derive(Debug, Clone)]
 pub struct Fitted {
+    /// The model file's content: every zone's attempts, the choice, the aggregate.
     pub model: ControllerModel,
     /// One line each (no file name), e.g. an input that never changes.
     pub warnings: Vec<String>,

@@ -24,21 +24,27 @@ fn format_one() -> u32 {
     1
 }
 
+/// A model.json: how the data was fitted, every zone's attempts and choice,
+/// and the chosen models aggregated into the MPC's controller model.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ControllerModel {
     /// The layout of this file: 1 before the field existed, [`FORMAT`] now.
     #[serde(default = "format_one")]
     pub format: u32,
+    /// The fsid that wrote the file (`CARGO_PKG_VERSION`), for a report.
     pub fsid_version: String,
+    /// The data file the models were fitted on.
     pub data: DataSource,
     /// Seconds between samples.
     pub sampling_time: f64,
+    /// The rows fitted (the estimator's training window).
     pub train: Window,
     /// `null` for a fit on the whole record (`--validate none`).
     pub validate: Option<Window>,
     /// What the reported `log_likelihood`s mean: the initial state's prior.
     #[serde(default)]
     pub log_likelihood: LikelihoodConvention,
+    /// Every fitted zone by name (`living` for `T_living`).
     pub zones: BTreeMap<String, Zone>,
     /// The chosen zone models as one controller model.
     pub aggregate: Option<Aggregate>,
@@ -58,6 +64,8 @@ pub struct LikelihoodConvention {
 }
 
 impl LikelihoodConvention {
+    /// fsid's convention for `--x0-sigma` (K): the unmeasured states at
+    /// `sqrt(P0)` = 1 K, the 2 pi constant included.
     pub fn of(x0_sigma: f64) -> Self {
         Self {
             x0_sigma,
@@ -73,20 +81,28 @@ impl Default for LikelihoodConvention {
     }
 }
 
+/// The data file behind a model: validate refuses to score the model on
+/// other data unless asked (`rows` and `sha256` must match).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct DataSource {
+    /// Its path as given to `fsid fit`.
     pub file: String,
+    /// SHA-256 of the file's bytes, hex.
     pub sha256: String,
+    /// Its number of samples (rows after the header).
     pub rows: usize,
 }
 
 /// A time window in the data file's own time (seconds; since the Unix epoch for timestamps).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct Window {
+    /// First time of the window, s.
     pub from: f64,
+    /// End of the window (exclusive), s.
     pub to: f64,
 }
 
+/// One zone's fit: every structure attempted and the one chosen.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Zone {
     /// The structure chosen for this zone.
@@ -107,6 +123,7 @@ pub struct Zone {
     /// without a validation window) worse than their mean predicts them.
     #[serde(default)]
     pub worse_than_mean: bool,
+    /// Every structure fitted, in nesting order.
     pub attempts: Vec<Attempt>,
 }
 
@@ -114,24 +131,36 @@ fn yes() -> bool {
     true
 }
 
+/// One structure fitted to one zone: the best of its starts, its
+/// likelihood, information criteria, scores and the identified model.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Attempt {
+    /// The structure's name (`Ti`, `TiTe`, ... or a user network's).
     pub structure: String,
+    /// Its number of states (thermal capacities).
     pub n_states: usize,
     /// ln L including the 2 pi constant, comparable with CTSM-R and pySIP.
     pub log_likelihood: f64,
     /// Estimated parameters (fixed ones not counted).
     pub n_parameters: usize,
+    /// Akaike's criterion `2k - 2 ln L`, `k` the estimated parameters.
     pub aic: f64,
+    /// The Bayesian criterion `k ln n - 2 ln L`, `n` the measured samples.
     pub bic: f64,
     /// RMS of the one-step-ahead prediction errors on the training data, K.
     pub one_step_rmse: f64,
     /// The paper's figure 4 (simulation on training and validation, one-step and Kalman-updated on validation), K.
     pub scores: Scores,
+    /// Wall time of the fit, all starts, s.
     pub seconds: f64,
+    /// Every parameter by name (`Ria`, `Ci`, `sigma_i`, `x0_Ti`, ...):
+    /// value in SI units, standard error, bounds, whether fixed.
     pub parameters: BTreeMap<String, Parameter>,
+    /// The estimated parameters' correlation; `None` if the Hessian was singular.
     pub correlation: Option<Correlation>,
+    /// What makes the estimate doubtful (not converged, at a bound, a ridge, ...).
     pub flags: Vec<Flag>,
+    /// Each initial guess's outcome: `-ln L`, iterations, convergence.
     pub starts: Vec<Start>,
     /// Continuous-time model, states `Ti_<zone>`..., inputs as the data columns, output `T_<zone>`.
     pub state_space: StateSpace,
@@ -139,16 +168,24 @@ pub struct Attempt {
     /// an input not listed (or a file without the field) is `zoh`.
     #[serde(default)]
     pub hold: BTreeMap<String, Hold>,
+    /// The identified noise and initial state of the Kalman filter.
     pub noise: Noise,
 }
 
+/// The correlation matrix of the estimated parameters not at a bound
+/// (from the inverse Hessian of `-ln L`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Correlation {
+    /// The parameters of the rows and columns, in order.
     pub names: Vec<String>,
+    /// Correlations, symmetric with a unit diagonal.
     #[serde(with = "crate::rows")]
     pub matrix: DMatrix<f64>,
 }
 
+/// An attempt's stochastic part as model.json stores it: the Kalman filter's
+/// process and measurement noise and initial state (the estimator's
+/// [`crate::model::FilterNoise`] under model.json's field names).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Noise {
     /// Continuous process-noise covariance, K^2/s.
@@ -166,6 +203,7 @@ pub struct Noise {
 /// The controller model: the chosen zone models side by side.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Aggregate {
+    /// The total number of states, every zone's.
     pub n_states: usize,
     /// `(zone, structure)` in state order.
     pub zones: Vec<(String, String)>,
@@ -179,18 +217,25 @@ pub struct Aggregate {
     /// Measurement-noise covariance of the outputs, K^2.
     #[serde(with = "crate::rows")]
     pub measurement_covariance: DMatrix<f64>,
-    /// Initial state (degC) and its covariance (K^2), for the observer.
+    /// Initial state, degC, for the observer (every zone's estimated `x0`).
     pub x0: Vec<f64>,
+    /// Its covariance, K^2 (block diagonal, the zones' `P0`).
     #[serde(with = "crate::rows")]
     pub p0: DMatrix<f64>,
+    /// The PBH test of `(A, B)`: whether the heat inputs reach every state.
     pub controllability: Controllability,
 }
 
+/// The aggregate discretized for one sampling time, zero-order hold:
+/// `x[k+1] = A x[k] + B u[k]` with process noise of covariance `Qd`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Discrete {
+    /// The sampling time, s.
     pub ts: f64,
+    /// `Ad = exp(A ts)`.
     #[serde(with = "crate::rows")]
     pub a: DMatrix<f64>,
+    /// `Bd`, the zero-order-hold input matrix.
     #[serde(with = "crate::rows")]
     pub b: DMatrix<f64>,
     /// Discrete process-noise covariance `Qd`, K^2.
@@ -249,6 +294,7 @@ impl Attempt {
 }
 
 impl Zone {
+    /// The attempt of the chosen structure (the check on load guarantees it).
     pub fn chosen_attempt(&self) -> &Attempt {
         self.attempts
             .iter()

@@ -6,22 +6,37 @@ use nalgebra::DMatrix;
 /// What makes data unusable for a model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DataError {
+    /// The model takes an input (`Ta`, `Isol`, `Q`, ...) the data lacks.
     #[error("input `{0}` is missing: the model needs it")]
     MissingInput(String),
+    /// An input is NaN or infinite at one sample: only the measured
+    /// temperature may have gaps (skipped Kalman updates).
     #[error("input `{name}` is not a number at sample {index}: inputs must be complete (only measurements may have gaps)")]
-    InputGap { name: String, index: usize },
+    InputGap {
+        /// The input's name in the model (`Ta`, `Q`, ...).
+        name: String,
+        /// The sample, counted from 0 in the zone's data.
+        index: usize,
+    },
+    /// Fewer measured samples than `2 k + 2` for `k` estimated parameters.
     #[error(
         "only {got} measured samples; at least {needed} are needed to estimate {params} parameters"
     )]
     TooShort {
+        /// Measured (finite) samples in the data.
         got: usize,
+        /// The least the estimator accepts.
         needed: usize,
+        /// Parameters to estimate.
         params: usize,
     },
+    /// The Kalman filter could not run (a singular innovation covariance).
     #[error("the Kalman filter failed: {0}")]
     Filter(#[from] crate::kalman::KalmanError),
 }
 
+/// The samples of one zone, as the estimator takes them: one measured
+/// temperature and its inputs on a regular grid of `ts` seconds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ZoneData {
     /// Sampling time, s.
@@ -33,6 +48,7 @@ pub struct ZoneData {
 }
 
 impl ZoneData {
+    /// The input `name`'s samples, if the data has it.
     pub fn input(&self, name: &str) -> Option<&[f64]> {
         self.inputs
             .iter()
@@ -58,10 +74,12 @@ impl ZoneData {
         Ok(u)
     }
 
+    /// The number of samples, measured or not.
     pub fn len(&self) -> usize {
         self.y.len()
     }
 
+    /// Whether there are no samples at all.
     pub fn is_empty(&self) -> bool {
         self.y.is_empty()
     }

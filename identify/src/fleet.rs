@@ -20,14 +20,18 @@ use crate::validation;
 pub struct Loaded<C> {
     /// Named before a data error (its file).
     pub source: String,
+    /// Its columns (time and the zones' data).
     pub data: C,
+    /// Its sampling time, s.
     pub ts: f64,
+    /// The rows fitted and scored.
     pub windows: Windows,
 }
 
 /// What became of one building.
 #[derive(Debug, Clone)]
 pub struct BuildingResult {
+    /// The building's name (its file's stem, or its key in a long table).
     pub building: String,
     /// Loading and fitting, s.
     pub seconds: f64,
@@ -37,6 +41,7 @@ pub struct BuildingResult {
 
 /// Told as buildings finish, for a progress bar (from any thread).
 pub trait FleetObserver: Sync {
+    /// A building was fitted or failed.
     fn finished(&self, _result: &BuildingResult) {}
 }
 
@@ -152,16 +157,24 @@ fn residuals(
 /// One row of a fleet's table: a building's zone, or a building that failed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
+    /// The building's name.
     pub building: String,
     /// Empty for a building that failed.
     pub zone: String,
+    /// The zone's chosen structure (empty for a failed building).
     pub structure: String,
+    /// Its `ln L`, the 2 pi constant included.
     pub log_likelihood: f64,
+    /// Its AIC, `2k - 2 ln L`.
     pub aic: f64,
+    /// Its BIC, `k ln n - 2 ln L`.
     pub bic: f64,
     /// RMSE of a pure simulation of the validation window (in-sample without one), K.
     pub rmse_sim_validation: f64,
+    /// RMSE of the one-step-ahead predictions of the scored rows, K.
     pub rmse_one_step: f64,
+    /// The normalised cumulated periodogram's largest excursion beyond the
+    /// 95 % band of its one-step residuals (0: white).
     pub ncpbes: f64,
     /// The chosen attempt's flags, `; `-separated (`at_bound:Rea`, ...).
     pub flags: String,

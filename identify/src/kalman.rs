@@ -17,8 +17,11 @@ use crate::statespace::DiscreteStateSpace;
 /// outputs (NaN where an output was missing), and the gain it applied.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Innovation {
+    /// The innovation `e = y - C x[k|k-1] - D u`, K, per measured output.
     pub e: DVector<f64>,
+    /// Its covariance `S = C P C' + R`, K^2.
     pub s: DMatrix<f64>,
+    /// The Kalman gain `K = P C' S^-1` applied.
     pub gain: DMatrix<f64>,
     /// The term `ln det S + e' S^-1 e + n ln 2 pi` of `-2 ln L`; 0 when nothing was measured.
     pub neg2_log_likelihood: f64,
@@ -39,16 +42,22 @@ pub enum KalmanError {
 /// history of gains and covariances.
 #[derive(Debug, Clone)]
 pub struct KalmanFilter {
+    /// The discrete model the filter predicts with.
     pub model: DiscreteStateSpace,
+    /// Discrete process-noise covariance `Qd`, K^2 per step.
     pub q: DMatrix<f64>,
+    /// Measurement-noise covariance `R`, K^2.
     pub r: DMatrix<f64>,
+    /// The state estimate, degC.
     pub x: DVector<f64>,
+    /// Its covariance, K^2.
     pub p: DMatrix<f64>,
     /// `(K, P)` after every update, kept when [`KalmanFilter::keep_history`] was called.
     pub history: Option<Vec<(DMatrix<f64>, DMatrix<f64>)>>,
 }
 
 impl KalmanFilter {
+    /// A filter at `x0` with covariance `p0`, no history kept.
     pub fn new(
         model: DiscreteStateSpace,
         q: DMatrix<f64>,
@@ -160,6 +169,7 @@ pub struct FilterRun {
     pub innovations: DMatrix<f64>,
     /// The innovation variance of every output at every sample.
     pub variances: DMatrix<f64>,
+    /// `-ln L` of the whole run, the 2 pi constant included.
     pub neg_log_likelihood: f64,
 }
 

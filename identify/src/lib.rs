@@ -14,6 +14,8 @@
 //!
 //! This crate knows nothing of files or of the MPC: it takes plain vectors.
 
+#![warn(missing_docs)]
+
 pub mod building;
 pub mod controller_model;
 pub mod data;

@@ -23,10 +23,17 @@ use crate::structures::{Options, Structure};
 /// convention: the measured state's can be set ([`ZoneModel::x0_sigma`]).
 pub const P0: f64 = 1.0;
 
+/// One zone's grey-box model: an RC network and its noise under one
+/// parameter vector `theta` (the network's parameters, then one process-noise
+/// standard deviation per state, the measurement's, and the initial states),
+/// with each parameter's bounds and transform.
 #[derive(Debug, Clone)]
 pub struct ZoneModel {
+    /// The structure's name (`TiTeTh`, or a user network's).
     pub structure: String,
+    /// The thermal network: nodes, capacities, resistances, inputs.
     pub network: RcNetwork,
+    /// Every parameter of `theta`, in order: name, bounds, transform, start range.
     pub specs: Vec<ParamSpec>,
     n_network: usize,
     /// Initial variance of the measured state, K^2. Default [`P0`].
@@ -52,7 +59,9 @@ pub struct Noise {
     pub qc: DMatrix<f64>,
     /// Measurement-noise variance (K^2).
     pub r: f64,
+    /// Initial state, degC.
     pub x0: Vec<f64>,
+    /// Initial state covariance, K^2.
     pub p0: DMatrix<f64>,
 }
 
@@ -124,6 +133,7 @@ impl ZoneModel {
         self
     }
 
+    /// How each network input is held between samples, in input order.
     pub fn holds(&self) -> &[Hold] {
         &self.holds
     }
@@ -141,18 +151,23 @@ impl ZoneModel {
         self
     }
 
+    /// The number of states (thermal capacities).
     pub fn n_states(&self) -> usize {
         self.network.states().len()
     }
 
+    /// The names of `theta`'s entries, in order.
     pub fn names(&self) -> Vec<String> {
         self.specs.iter().map(|s| s.name.clone()).collect()
     }
 
+    /// The continuous state space of the network's part of `theta`.
     pub fn state_space(&self, theta: &[f64]) -> StateSpace {
         self.network.state_space(&theta[..self.n_network])
     }
 
+    /// The noise part of `theta`: diagonal `Qc` from the states' sigmas,
+    /// `R` from the measurement's, `x0` and the convention's `P0`.
     pub fn noise(&self, theta: &[f64]) -> Noise {
         let n = self.n_states();
         let sig = &theta[self.n_network..self.n_network + n];

@@ -21,9 +21,13 @@ pub enum Transform {
 /// drawn from, and whether it is held fixed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ParamSpec {
+    /// Its name in model.json and reports (`Ria`, `Ci`, `sigma_i`, `x0_Ti`).
     pub name: String,
+    /// Lower bound, SI units (K/W, J/K, m2, K/sqrt(s), degC).
     pub lower: f64,
+    /// Upper bound, same units.
     pub upper: f64,
+    /// How the estimator's free coordinate maps onto the bounded value.
     pub transform: Transform,
     /// Initial guesses are drawn between these two values (log-uniformly for `Log`).
     pub start_range: (f64, f64),
@@ -35,6 +39,7 @@ pub struct ParamSpec {
 const AT_BOUND: f64 = 1e-3;
 
 impl ParamSpec {
+    /// The free coordinate `eta` of `value` (the inverse of [`ParamSpec::from_free`]).
     pub fn to_free(&self, value: f64) -> f64 {
         match self.transform {
             Transform::Log => value.ln(),
@@ -47,6 +52,7 @@ impl ParamSpec {
         }
     }
 
+    /// The parameter's value at free coordinate `eta`, inside the bounds.
     pub fn from_free(&self, eta: f64) -> f64 {
         match self.transform {
             Transform::Log => eta.exp(),

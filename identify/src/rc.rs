@@ -62,6 +62,7 @@ pub struct RcNetwork {
 }
 
 impl RcNetwork {
+    /// An empty network, to be built node by node.
     pub fn new() -> Self {
         Self::default()
     }
@@ -112,12 +113,16 @@ impl RcNetwork {
         self
     }
 
+    /// The network's parameter names (resistances, capacities, apertures,
+    /// gains), in the order `state_space` takes their values.
     pub fn parameters(&self) -> &[String] {
         &self.parameters
     }
+    /// The state nodes' names (`Ti`, `Te`, ...), the states' order.
     pub fn states(&self) -> &[String] {
         &self.nodes
     }
+    /// The boundary inputs' names (`Ta`, `Isol`, `Q`, ...), the inputs' order.
     pub fn inputs(&self) -> &[String] {
         &self.inputs
     }

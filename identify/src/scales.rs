@@ -15,8 +15,11 @@ const DEFAULT_C: f64 = 1e7; // J/K
 const DEFAULT_AW: f64 = 5.0; // m2
 const DEFAULT_GAIN: f64 = 100.0; // W per unit of a heating signal
 
+/// The building's orders of magnitude, from its data: what the parameters'
+/// bounds and start ranges are scaled by.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scales {
+    /// Sampling time, s.
     pub ts: f64,
     /// `1/H`, K/W.
     pub resistance: f64,
@@ -31,6 +34,8 @@ pub struct Scales {
 }
 
 impl Scales {
+    /// The scales of one zone's data (defaults where the regressions are
+    /// not physical: no heat input, a negative slope).
     pub fn from_data(data: &ZoneData) -> Scales {
         let y0 = data
             .y

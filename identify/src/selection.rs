@@ -7,14 +7,17 @@ use crate::diagnostics::chi_square_survival;
 /// What the selection needs of one fitted structure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Candidate {
+    /// The structure's name.
     pub structure: String,
     /// The states, by which nesting is decided.
     pub states: Vec<String>,
     /// The network parameters, which decide it between structures of the same states.
     pub parameters: Vec<String>,
+    /// Its maximised `ln L`.
     pub log_likelihood: f64,
     /// Estimated parameters.
     pub n_free: usize,
+    /// Its BIC, `k ln n - 2 ln L`.
     pub bic: f64,
     /// The estimation failed: not a candidate.
     pub failed: bool,
@@ -35,12 +38,17 @@ impl Candidate {
 /// One step of the forward selection, for the report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Step {
+    /// The current structure, tested.
     pub from: String,
+    /// The larger structure it is tested against.
     pub to: String,
     /// `2 (ln L_to - ln L_from)`.
     pub statistic: f64,
+    /// Degrees of freedom of the chi-squared test: the extra parameters.
     pub df: usize,
+    /// The test's p-value.
     pub p_value: f64,
+    /// Whether `to` replaced `from` (p-value below `alpha`).
     pub accepted: bool,
 }
 

@@ -12,16 +12,23 @@ use crate::discretize;
 /// states, inputs and outputs (`T_living`, `Q_living`, ...).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StateSpace {
+    /// State matrix `A`, 1/s.
     #[serde(with = "crate::rows")]
     pub a: DMatrix<f64>,
+    /// Input matrix `B` (K/s per unit of each input: per W for heat).
     #[serde(with = "crate::rows")]
     pub b: DMatrix<f64>,
+    /// Output matrix `C`.
     #[serde(with = "crate::rows")]
     pub c: DMatrix<f64>,
+    /// Feedthrough `D`.
     #[serde(with = "crate::rows")]
     pub d: DMatrix<f64>,
+    /// State names (`Ti_living`, ...), the rows of `A`.
     pub states: Vec<String>,
+    /// Input names (`Q_living`, `Ta`, `Isol`), the columns of `B`.
     pub inputs: Vec<String>,
+    /// Output names (`T_living`), the rows of `C`.
     pub outputs: Vec<String>,
 }
 
@@ -29,35 +36,53 @@ pub struct StateSpace {
 /// zero-order hold over `ts` seconds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DiscreteStateSpace {
+    /// `Ad = exp(A ts)`.
     #[serde(with = "crate::rows")]
     pub a: DMatrix<f64>,
+    /// `Bd`, the zero-order-hold input matrix.
     #[serde(with = "crate::rows")]
     pub b: DMatrix<f64>,
+    /// Output matrix `C`, as the continuous model's.
     #[serde(with = "crate::rows")]
     pub c: DMatrix<f64>,
+    /// Feedthrough `D`, as the continuous model's.
     #[serde(with = "crate::rows")]
     pub d: DMatrix<f64>,
+    /// The sampling time, s.
     pub ts: f64,
+    /// State names, as the continuous model's.
     pub states: Vec<String>,
+    /// Input names, as the continuous model's.
     pub inputs: Vec<String>,
+    /// Output names, as the continuous model's.
     pub outputs: Vec<String>,
 }
 
 /// What is wrong with matrices given directly.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ShapeError {
+    /// A matrix of the wrong shape for the others.
     #[error("matrix {matrix} is {got_rows}x{got_cols}, expected {rows}x{cols}")]
     Mismatch {
+        /// Which matrix (`A`, `B`, `C`, `D`).
         matrix: &'static str,
+        /// Its rows.
         got_rows: usize,
+        /// Its columns.
         got_cols: usize,
+        /// The rows the other matrices ask for.
         rows: usize,
+        /// The columns they ask for.
         cols: usize,
     },
+    /// A list of names not as long as its matrix dimension.
     #[error("{what} has {got} names for {expected} entries")]
     Names {
+        /// Which names (`states`, `inputs`, `outputs`).
         what: &'static str,
+        /// How many were given.
         got: usize,
+        /// How many the matrices have.
         expected: usize,
     },
 }
@@ -121,12 +146,15 @@ impl StateSpace {
         })
     }
 
+    /// The number of states.
     pub fn n_states(&self) -> usize {
         self.a.nrows()
     }
+    /// The number of inputs.
     pub fn n_inputs(&self) -> usize {
         self.b.ncols()
     }
+    /// The number of outputs.
     pub fn n_outputs(&self) -> usize {
         self.c.nrows()
     }

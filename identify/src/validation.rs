@@ -28,6 +28,7 @@ pub struct Scores {
 /// The scores with the series behind them, for diagnostics and plots.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Validation {
+    /// The RMSEs of the paper's figure 4.
     pub scores: Scores,
     /// `y - C x[k|k-1]` over the validation window.
     pub one_step_residuals: Vec<f64>,
@@ -128,6 +129,8 @@ pub fn rms(e: &[f64]) -> f64 {
 /// The controller model: the zone models side by side.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Aggregate {
+    /// The zones' continuous models block-diagonal, couplings between
+    /// zones closed through the states.
     pub state_space: StateSpace,
     /// Continuous process-noise covariance, K^2/s.
     #[serde(with = "crate::rows")]
@@ -135,7 +138,9 @@ pub struct Aggregate {
     /// Measurement-noise covariance of the outputs, K^2.
     #[serde(with = "crate::rows")]
     pub measurement_covariance: DMatrix<f64>,
+    /// Every zone's initial state, degC, in state order.
     pub x0: Vec<f64>,
+    /// Their covariance, K^2, block diagonal.
     #[serde(with = "crate::rows")]
     pub p0: DMatrix<f64>,
 }
@@ -237,10 +242,12 @@ fn side_by_side(zones: &[(&StateSpace, &Noise)]) -> Aggregate {
 /// `[A - lambda I, B]` has full row rank for every eigenvalue `lambda` of `A`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Controllability {
+    /// Whether `margin` is above `tolerance`: the heat reaches every mode.
     pub controllable: bool,
     /// The smallest over all eigenvalues of `sigma_min / sigma_max` of
     /// `[A - lambda I, B]`, with `A` scaled to unit norm and every column of `B` too.
     pub margin: f64,
+    /// The margin below which a mode counts as unreachable ([`CONTROLLABILITY_TOLERANCE`]).
     pub tolerance: f64,
     /// The eigenvalue (1/s, real part) whose mode is hardest to reach.
     pub weakest_mode: f64,
@@ -249,6 +256,7 @@ pub struct Controllability {
 /// Below this relative singular value a mode counts as unreachable.
 pub const CONTROLLABILITY_TOLERANCE: f64 = 1e-8;
 
+/// The PBH test of `(A, B)`, on `A` and `B`'s columns scaled to unit norm.
 pub fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Controllability {
     let n = a.nrows();
     let scale = a.norm().max(f64::MIN_POSITIVE);
