@@ -250,7 +250,7 @@ impl Aggregate {
             .iter()
             .map(|(name, z)| (name, z.chosen_attempt()))
             .collect();
-        let noises: Vec<crate::model::Noise> =
+        let noises: Vec<crate::model::FilterNoise> =
             chosen.iter().map(|(_, a)| a.noise.identified()).collect();
         let parts: Vec<_> = chosen
             .iter()
@@ -305,8 +305,8 @@ impl Zone {
 
 impl Noise {
     /// As the `identify` crate takes it.
-    pub fn identified(&self) -> crate::model::Noise {
-        crate::model::Noise {
+    pub fn identified(&self) -> crate::model::FilterNoise {
+        crate::model::FilterNoise {
             qc: self.process_covariance.clone(),
             r: self.measurement_variance,
             x0: self.x0.clone(),

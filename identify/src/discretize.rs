@@ -42,7 +42,7 @@ impl Hold {
 
 /// The discrete matrices of one model for one sampling time.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Discrete {
+pub struct Discretized {
     pub ad: DMatrix<f64>,
     pub bd: DMatrix<f64>,
     pub qd: DMatrix<f64>,
@@ -167,9 +167,9 @@ fn short_step(a: &DMatrix<f64>, ts: f64) -> (u32, f64) {
 }
 
 /// `Ad`, `Bd` and `Qd` together.
-pub fn discretize(a: &DMatrix<f64>, b: &DMatrix<f64>, qc: &DMatrix<f64>, ts: f64) -> Discrete {
+pub fn discretize(a: &DMatrix<f64>, b: &DMatrix<f64>, qc: &DMatrix<f64>, ts: f64) -> Discretized {
     let (ad, bd) = zoh(a, b, ts);
-    Discrete {
+    Discretized {
         ad,
         bd,
         qd: process_noise(a, qc, ts),
@@ -185,7 +185,7 @@ pub fn discretize_held(
     qc: &DMatrix<f64>,
     ts: f64,
     holds: &[Hold],
-) -> Discrete {
+) -> Discretized {
     let mut d = discretize(a, b, qc, ts);
     if holds.contains(&Hold::Foh) {
         let (_, bd0, bd1) = foh(a, b, ts);
@@ -250,8 +250,8 @@ pub fn derivative(
     da: &DMatrix<f64>,
     db: &DMatrix<f64>,
     dqc: &DMatrix<f64>,
-) -> Discrete {
-    Discrete {
+) -> Discretized {
+    Discretized {
         qd: process_noise_derivative(a, qc, ts, da, dqc),
         ..input_derivative_zoh(a, b, ts, da, db)
     }
@@ -265,10 +265,10 @@ pub fn input_derivative_zoh(
     ts: f64,
     da: &DMatrix<f64>,
     db: &DMatrix<f64>,
-) -> Discrete {
+) -> Discretized {
     let (n, m) = (a.nrows(), b.ncols());
     let l = input_derivative(a, b, ts, da, db, false);
-    Discrete {
+    Discretized {
         ad: l.view((0, 0), (n, n)).into_owned(),
         bd: l.view((0, n), (n, m)).into_owned(),
         qd: DMatrix::zeros(0, 0),

@@ -12,7 +12,7 @@
 
 use nalgebra::{DMatrix, SMatrix, SVector};
 
-use crate::discretize::Discrete;
+use crate::discretize::Discretized;
 
 /// The largest state dimension the fast path is compiled for.
 pub const MAX_STATES: usize = 4;
@@ -23,7 +23,7 @@ const LN_2PI: f64 = 1.837_877_066_409_345_5;
 /// `y = c x + v`, `w ~ N(0, Qd)`, `v ~ N(0, r)`, `x_0 ~ N(x0, P0)`.
 #[derive(Debug, Clone)]
 pub struct Model<'a> {
-    pub discrete: &'a Discrete,
+    pub discrete: &'a Discretized,
     pub c: &'a [f64],
     pub r: f64,
     pub x0: &'a [f64],

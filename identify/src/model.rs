@@ -52,9 +52,12 @@ fn scale_capacity(network: &RcNetwork) -> String {
     network.capacity(measured).to_string()
 }
 
-/// The noise part of a parameter vector.
+/// The noise part of a parameter vector, as the Kalman filter takes it:
+/// process and measurement noise and the initial state with its covariance.
+/// (model.json stores the same under its own field names:
+/// [`crate::controller_model::Noise`].)
 #[derive(Debug, Clone, PartialEq)]
-pub struct Noise {
+pub struct FilterNoise {
     /// Continuous process-noise covariance `sigma sigma'` (K^2/s), diagonal.
     pub qc: DMatrix<f64>,
     /// Measurement-noise variance (K^2).
@@ -168,11 +171,11 @@ impl ZoneModel {
 
     /// The noise part of `theta`: diagonal `Qc` from the states' sigmas,
     /// `R` from the measurement's, `x0` and the convention's `P0`.
-    pub fn noise(&self, theta: &[f64]) -> Noise {
+    pub fn noise(&self, theta: &[f64]) -> FilterNoise {
         let n = self.n_states();
         let sig = &theta[self.n_network..self.n_network + n];
         let sy = theta[self.n_network + n];
-        Noise {
+        FilterNoise {
             qc: DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
                 n,
                 sig.iter().map(|s| s * s),
@@ -245,8 +248,8 @@ impl ZoneModel {
         &self,
         theta: &[f64],
         ss: &StateSpace,
-        noise: &Noise,
-        discrete: &discretize::Discrete,
+        noise: &FilterNoise,
+        discrete: &discretize::Discretized,
         ts: f64,
     ) -> Vec<Sensitivity> {
         let n = self.n_states();

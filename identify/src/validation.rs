@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::discretize::{held_inputs, Hold};
 use crate::kalman::{KalmanError, KalmanFilter};
-use crate::model::Noise;
+use crate::model::FilterNoise;
 use crate::statespace::{DiscreteStateSpace, StateSpace};
 
 /// The paper's figure 4 for one zone, in K.
@@ -46,7 +46,7 @@ const COLD_START_P0: f64 = 10.0;
 #[allow(clippy::too_many_arguments)] // the model, its data and its two windows: one call, no state
 pub fn scores(
     ss: &StateSpace,
-    noise: &Noise,
+    noise: &FilterNoise,
     holds: &[Hold],
     ts: f64,
     u: &DMatrix<f64>,
@@ -90,7 +90,7 @@ pub fn scores(
 
 fn cold_filter(
     model: &(DiscreteStateSpace, DMatrix<f64>),
-    noise: &Noise,
+    noise: &FilterNoise,
     y: &[f64],
 ) -> KalmanFilter {
     let n = model.0.a.nrows();
@@ -126,9 +126,11 @@ pub fn rms(e: &[f64]) -> f64 {
     (finite.iter().map(|v| v * v).sum::<f64>() / finite.len().max(1) as f64).sqrt()
 }
 
-/// The controller model: the zone models side by side.
+/// The zone models side by side in continuous time, with their noise: what
+/// [`crate::controller_model::Aggregate`] (the controller model) is made
+/// from before it is discretized and tested for controllability.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Aggregate {
+pub struct ContinuousAggregate {
     /// The zones' continuous models block-diagonal, couplings between
     /// zones closed through the states.
     pub state_space: StateSpace,
@@ -150,7 +152,7 @@ pub struct Aggregate {
 /// order; then the inputs every zone shares (`Ta`, `Isol`). An input that is
 /// another zone's output (a coupled model's neighbour temperature) is closed
 /// through that zone's states: `B u` becomes part of `A x`.
-pub fn aggregate(zones: &[(&StateSpace, &Noise)]) -> Aggregate {
+pub fn aggregate(zones: &[(&StateSpace, &FilterNoise)]) -> ContinuousAggregate {
     let mut agg = side_by_side(zones);
     close_couplings(&mut agg.state_space);
     agg
@@ -173,7 +175,7 @@ fn close_couplings(ss: &mut StateSpace) {
     }
 }
 
-fn side_by_side(zones: &[(&StateSpace, &Noise)]) -> Aggregate {
+fn side_by_side(zones: &[(&StateSpace, &FilterNoise)]) -> ContinuousAggregate {
     let shared: Vec<String> = zones[0]
         .0
         .inputs
@@ -193,7 +195,7 @@ fn side_by_side(zones: &[(&StateSpace, &Noise)]) -> Aggregate {
     let n: usize = zones.iter().map(|(ss, _)| ss.n_states()).sum();
     let p: usize = zones.iter().map(|(ss, _)| ss.n_outputs()).sum();
     let m = inputs.len();
-    let mut agg = Aggregate {
+    let mut agg = ContinuousAggregate {
         state_space: StateSpace {
             a: DMatrix::zeros(n, n),
             b: DMatrix::zeros(n, m),
@@ -314,7 +316,7 @@ mod tests {
             ss
         };
         let (a, b) = (zone("a", "b", 2e6, 4e-3), zone("b", "a", 3e6, 5e-3));
-        let noise = Noise {
+        let noise = FilterNoise {
             qc: DMatrix::zeros(1, 1),
             r: 0.01,
             x0: vec![20.0],

@@ -8,7 +8,7 @@ use identify::StateSpace;
 use nalgebra::DMatrix;
 
 /// A zone model with its inputs named for zone `zone`.
-fn zone(structure: &str, zone: &str, seed: u64) -> (StateSpace, identify::model::Noise) {
+fn zone(structure: &str, zone: &str, seed: u64) -> (StateSpace, identify::model::FilterNoise) {
     let (model, theta, _) = common::synthetic(structure, 10, seed);
     let mut ss = model.state_space(&theta);
     ss.states = ss.states.iter().map(|s| format!("{s}_{zone}")).collect();
