@@ -29,8 +29,10 @@ pub enum Hold {
 }
 
 impl Hold {
+    /// The holds' names as `--hold` and model.json write them.
     pub const NAMES: [&'static str; 2] = ["zoh", "foh"];
 
+    /// The hold named `s` (one of [`Hold::NAMES`]).
     pub fn parse(s: &str) -> Option<Hold> {
         match s {
             "zoh" => Some(Hold::Zoh),
@@ -43,8 +45,12 @@ impl Hold {
 /// The discrete matrices of one model for one sampling time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Discretized {
+    /// `Ad = exp(A ts)`.
     pub ad: DMatrix<f64>,
+    /// `Bd`: one column per input for `u[k]`, then one per first-order-held
+    /// input for `u[k+1]` ([`discretize_held`]'s layout).
     pub bd: DMatrix<f64>,
+    /// `Qd`, the process noise accumulated over one step (Van Loan), K^2.
     pub qd: DMatrix<f64>,
 }
 

@@ -67,10 +67,12 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// Latin-hypercube initial guesses (at least 1).
     pub fn starts(mut self, n: usize) -> Self {
         self.starts = n.max(1);
         self
     }
+    /// Seed of the initial guesses.
     pub fn seed(mut self, s: u64) -> Self {
         self.seed = s;
         self
@@ -98,6 +100,8 @@ pub struct Likelihood<'a> {
 }
 
 impl<'a> Likelihood<'a> {
+    /// `-ln L` of `model` on `data`; fails if an input the model takes is
+    /// missing or has a gap.
     pub fn new(model: &'a ZoneModel, data: &'a ZoneData) -> Result<Self, DataError> {
         let u = model.input_matrix(data)?;
         let free: Vec<usize> = (0..model.specs.len())
@@ -118,6 +122,7 @@ impl<'a> Likelihood<'a> {
         })
     }
 
+    /// The number of estimated (not fixed) parameters.
     pub fn n_free(&self) -> usize {
         self.free.len()
     }
@@ -275,6 +280,7 @@ struct Stopping<S> {
 
 /// Improvement of `-ln L` (whole record) over [`COST_WINDOW`] iterations below which a start has converged.
 pub const COST_TOLERANCE: f64 = 1e-3;
+/// Iterations over which [`COST_TOLERANCE`] is measured.
 pub const COST_WINDOW: usize = 10;
 
 impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
@@ -313,21 +319,31 @@ impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
 /// Why one start stopped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Start {
+    /// `-ln L` where the start stopped (the 2 pi constant included).
     pub negative_log_likelihood: f64,
+    /// Trust-region iterations it took.
     pub iterations: u64,
+    /// Whether it stopped on a small gradient or a stalled cost, not on the
+    /// iteration limit or a failure.
     pub converged: bool,
+    /// Why it stopped, in argmin's or the stopping rule's words.
     pub reason: String,
 }
 
 /// One estimated parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Parameter {
+    /// The estimate, SI units.
     pub value: f64,
     /// Standard error from the Hessian; `null` when fixed or not computable.
     pub std_err: Option<f64>,
+    /// Its lower bound.
     pub lower: f64,
+    /// Its upper bound.
     pub upper: f64,
+    /// Whether it ended within 0.1 % of the range (or log range) of a bound.
     pub at_bound: bool,
+    /// Whether it was held at its value, not estimated.
     pub fixed: bool,
 }
 
@@ -337,26 +353,34 @@ pub struct Parameter {
 pub enum Flag {
     /// No start converged: the best one stopped for another reason.
     NotConverged {
+        /// The best start's reason for stopping.
         reason: String,
     },
     /// The Hessian is not positive definite: some direction is flat or the point is not a minimum.
     SingularHessian,
+    /// A parameter ended at one of its bounds: the data push it beyond.
     AtBound {
+        /// The parameter's name.
         parameter: String,
     },
     /// Two parameters are nearly collinear: only a combination of them is identified.
     Ridge {
+        /// The two parameters' names.
         parameters: [String; 2],
+        /// Their correlation (|correlation| > 0.99).
         correlation: f64,
     },
     /// The standard error is larger than the value itself.
     LargeStdErr {
+        /// The parameter's name.
         parameter: String,
     },
     /// A structure that this one nests reached a higher `ln L` (by `deficit`)
     /// than every start here, the extra searches included: this is a local optimum.
     BelowNested {
+        /// The nested structure that did better.
         nested: String,
+        /// By how much this one's `ln L` falls below it.
         deficit: f64,
     },
 }
@@ -371,21 +395,33 @@ impl Flag {
 /// The estimate of one structure: the best of its starts.
 #[derive(Debug, Clone)]
 pub struct Estimate {
+    /// The structure's name.
     pub structure: String,
+    /// Every parameter's name, in `theta`'s order.
     pub names: Vec<String>,
+    /// The maximum-likelihood parameter vector (fixed entries included).
     pub theta: Vec<f64>,
+    /// Every parameter's value, standard error and bounds, in `theta`'s order.
     pub parameters: Vec<Parameter>,
     /// Correlations between the free parameters not at a bound, in the order of `free_names`.
     pub correlation: Option<DMatrix<f64>>,
+    /// The estimated parameters not at a bound, the rows of `correlation`.
     pub free_names: Vec<String>,
     /// `ln L` including the `2 pi` constant, comparable with CTSM-R and pySIP.
     pub log_likelihood: f64,
+    /// The number of estimated parameters `k`.
     pub n_free: usize,
+    /// The number of measured samples `n`.
     pub n_measured: usize,
+    /// AIC, `2k - 2 ln L`.
     pub aic: f64,
+    /// BIC, `k ln n - 2 ln L`.
     pub bic: f64,
+    /// What to distrust about the estimate.
     pub flags: Vec<Flag>,
+    /// Each start's outcome, the Latin-hypercube ones then the warm ones.
     pub starts: Vec<Start>,
+    /// Wall time of the fit, all starts, s.
     pub seconds: f64,
 }
 

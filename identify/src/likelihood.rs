@@ -23,10 +23,15 @@ const LN_2PI: f64 = 1.837_877_066_409_345_5;
 /// `y = c x + v`, `w ~ N(0, Qd)`, `v ~ N(0, r)`, `x_0 ~ N(x0, P0)`.
 #[derive(Debug, Clone)]
 pub struct Model<'a> {
+    /// `Ad`, `Bd` and `Qd` for the sampling time.
     pub discrete: &'a Discretized,
+    /// The output row `c`: which combination of states is measured.
     pub c: &'a [f64],
+    /// Measurement-noise variance `r`, K^2.
     pub r: f64,
+    /// Initial state mean, degC.
     pub x0: &'a [f64],
+    /// Initial state covariance `P0`, K^2.
     pub p0: &'a DMatrix<f64>,
 }
 
@@ -34,17 +39,24 @@ pub struct Model<'a> {
 /// zero are `None`, which spares their work.
 #[derive(Debug, Clone, Default)]
 pub struct Sensitivity {
+    /// `dAd/dp`.
     pub ad: Option<DMatrix<f64>>,
+    /// `dBd/dp`.
     pub bd: Option<DMatrix<f64>>,
+    /// `dQd/dp`.
     pub qd: Option<DMatrix<f64>>,
+    /// `dr/dp` (0 unless `p` is the measurement noise).
     pub r: f64,
+    /// `dx0/dp` (a unit vector for an initial-state parameter).
     pub x0: Option<Vec<f64>>,
 }
 
 /// Measurements `y` (NaN: missing) and inputs `u` (inputs x samples).
 #[derive(Debug, Clone, Copy)]
 pub struct Observations<'a> {
+    /// The measured temperature at every sample, degC; NaN where missing.
     pub y: &'a [f64],
+    /// The inputs, one row per input, one column per sample.
     pub u: &'a DMatrix<f64>,
 }
 

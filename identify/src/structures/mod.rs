@@ -43,6 +43,8 @@ pub enum Heating {
 /// The choices that change a structure's network beyond its name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Options {
+    /// What the zone's heating column is: a heat flow, a medium temperature
+    /// behind `Rhm`, or a signal of unknown gain.
     pub heating: Heating,
     /// A second solar aperture `Ae` onto the envelope node `Te`, where there is one.
     pub envelope_aperture: bool,
@@ -52,6 +54,7 @@ pub struct Options {
 pub trait Structure: Send + Sync {
     /// The Bacher & Madsen name, such as `TiTeTh`.
     fn name(&self) -> &str;
+    /// Its RC network under `options`.
     fn network(&self, options: Options) -> RcNetwork;
     /// Network parameters held at a value (K/W, J/K, ...) rather than estimated.
     fn fixed(&self) -> Vec<(String, f64)> {
