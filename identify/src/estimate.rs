@@ -103,7 +103,12 @@ impl<'a> Likelihood<'a> {
     /// `-ln L` of `model` on `data`; fails if an input the model takes is
     /// missing or has a gap.
     pub fn new(model: &'a ZoneModel, data: &'a ZoneData) -> Result<Self, DataError> {
-        let u = model.input_matrix(data)?;
+        Ok(Self::with_inputs(model, data, model.input_matrix(data)?))
+    }
+
+    /// [`Likelihood::new`] on the input matrix another one built and checked
+    /// (one scan for gaps per search, not one per start).
+    fn with_inputs(model: &'a ZoneModel, data: &'a ZoneData, u: DMatrix<f64>) -> Self {
         let free: Vec<usize> = (0..model.specs.len())
             .filter(|&i| model.is_free(i))
             .collect();
@@ -112,14 +117,14 @@ impl<'a> Likelihood<'a> {
             .iter()
             .map(|s| s.fixed.unwrap_or(f64::NAN))
             .collect();
-        Ok(Self {
+        Self {
             model,
             data,
             u,
             free,
             base,
             cache: RefCell::new(None),
-        })
+        }
     }
 
     /// The number of estimated (not fixed) parameters.
@@ -509,10 +514,10 @@ pub fn search(
     let screen = settings.screen_iters.min(settings.max_iters);
     let mut runs: Vec<(DVector<f64>, Start)> = starts
         .into_par_iter()
-        .map(|eta0| minimise(model, data, eta0, screen, settings))
+        .map(|eta0| minimise(model, data, &problem.u, eta0, screen, settings))
         .collect();
     let always: Vec<usize> = (n_cold..runs.len()).collect();
-    finals(model, data, &mut runs, settings, &always);
+    finals(model, data, &problem.u, &mut runs, settings, &always);
     let mut found = Search {
         runs,
         log_likelihood: f64::NEG_INFINITY,
@@ -550,6 +555,7 @@ pub fn conclude(
 fn finals(
     model: &ZoneModel,
     data: &ZoneData,
+    u: &DMatrix<f64>,
     runs: &mut [(DVector<f64>, Start)],
     settings: &Settings,
     always: &[usize],
@@ -577,7 +583,7 @@ fn finals(
         .par_iter()
         .filter(|&&i| !runs[i].1.converged && rest > 0)
         .map(|&i| {
-            let (eta, mut start) = minimise(model, data, runs[i].0.clone(), rest, settings);
+            let (eta, mut start) = minimise(model, data, u, runs[i].0.clone(), rest, settings);
             start.iterations += runs[i].1.iterations;
             (i, (eta, start))
         })
@@ -625,11 +631,12 @@ fn latin_hypercube(
 fn minimise(
     model: &ZoneModel,
     data: &ZoneData,
+    u: &DMatrix<f64>,
     eta0: DVector<f64>,
     max_iters: u64,
     settings: &Settings,
 ) -> (DVector<f64>, Start) {
-    let problem = Likelihood::new(model, data).expect("checked by fit");
+    let problem = Likelihood::with_inputs(model, data, u.clone());
     let failed = |eta: DVector<f64>, reason: String| {
         (
             eta,
