@@ -342,12 +342,15 @@ impl BlockLp {
     }
 }
 
-/// Above this many tableau entries a block is solved by Clarabel, sparse:
-/// the dense tableau's pivots cost rows x columns each and their number
-/// grows with the rows, so the simplex's step grows as N^3, the sparse
-/// interior point's more slowly (BENCHMARKS.md: on the coupled house the
-/// simplex is still the faster at N = 48, 746 496 entries).
-pub const LARGEST_TABLEAU: usize = 1_000_000;
+/// Above this many tableau entries a block is solved by the Riccati
+/// interior point: the dense tableau's pivots cost rows x columns each and
+/// their number grows with the rows, so the simplex's step grows as N^3,
+/// the interior point's linearly. Measured (BENCHMARKS.md, CPU per step of
+/// the bench's loop): a decoupled zone's block at N = 48 (9 216 entries),
+/// simplex 0.96 ms against 3.2 ms for the nine; at N = 96 (36 864), 7.0
+/// against 5.3 ms; the coupled house's one block at N = 24 (186 624), 7.2
+/// against 4.9 ms. The limit lies between the first two.
+pub const LARGEST_TABLEAU: usize = 20_000;
 
 /// Entries of the dense tableau of a block's condensed LP.
 fn tableau_size(block: &Block, n: usize, m: usize) -> usize {

@@ -145,7 +145,8 @@ fn every_formulation_solves_the_decoupled_bench_alike() {
     }
 }
 
-/// The coupled house is one block: the simplex takes all nine zones at once.
+/// The coupled house is one block, past the dense tableau's limit: the
+/// simplex formulation hands it to the interior point.
 #[test]
 fn every_formulation_solves_the_coupled_bench_alike() {
     let ss = house::coupled(50.0);
