@@ -40,6 +40,18 @@ impl std::fmt::Display for Usage {
 
 impl std::error::Error for Usage {}
 
+/// A list of values that each name one run: no value twice.
+pub fn check_distinct(option: &str, values: &[f64]) -> Result<(), Usage> {
+    for (i, v) in values.iter().enumerate() {
+        if values[..i].contains(v) {
+            return Err(Usage(format!(
+                "{option}: {v} is given twice; each value names one run"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// At least one step of `step` seconds in `days`.
 pub fn check_steps(days: f64, step: f64) -> Result<(), Usage> {
     if (days * 86_400.0 / step).round() < 1.0 {
@@ -227,18 +239,6 @@ pub fn forecast(s: &str) -> Result<String, String> {
         _ if s.strip_prefix("csv:").is_some_and(|p| !p.is_empty()) => Ok(s.to_string()),
         _ => Err("expected `perfect` or `csv:FILE`".to_string()),
     }
-}
-
-/// How the LP is written.
-pub fn formulation(s: &str) -> Result<mpc::optimizer::Formulation, String> {
-    use mpc::optimizer::Formulation;
-    Formulation::ALL
-        .into_iter()
-        .find(|f| f.name() == s)
-        .ok_or_else(|| {
-            let names: Vec<&str> = Formulation::ALL.iter().map(|f| f.name()).collect();
-            format!("expected one of {}", names.join(", "))
-        })
 }
 
 #[cfg(test)]
