@@ -11,7 +11,9 @@
 //! checkpoints inside each step (`--checkpoints`), each with the bound in
 //! force over its own part of the step.
 //!
-//! Two formulations of the same program:
+//! Two Clarabel formulations of the same program (the other two,
+//! [`Formulation::Simplex`] and [`Formulation::Riccati`], live in
+//! `crate::zones` and `crate::riccati`):
 //! `Sparse` keeps the states as variables tied by equality rows; `Condensed`
 //! eliminates them (y = F x0 + Gu U + Gd D), leaving only heat and slack as
 //! variables. Both keep the constraint matrix fixed between steps: only `b`

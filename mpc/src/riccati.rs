@@ -37,8 +37,13 @@
 //! is Rao, Wright and Rawlings, "Application of interior-point methods to
 //! model predictive control" (JOTA 99, 1998), the idea that HPIPM (Frison
 //! and Diehl, 2020) implements with its own dense kernels; written here
-//! for fsid's LP with nalgebra's. Every buffer is allocated when the
-//! optimizer is built: a step allocates only its returned [`Plan`].
+//! for fsid's LP with nalgebra's. A step after the first starts from the
+//! last optimum shifted a stage (its slacks and multipliers pushed off the
+//! boundary), and from a cold start if that fails. Every buffer is
+//! allocated when the optimizer is built: a step allocates only its
+//! returned [`Plan`] and, inside nalgebra's `gemm`, matrixmultiply's packing
+//! buffer per product (an allocation-free product was 1.6 times slower:
+//! BENCHMARKS.md).
 
 use nalgebra::{DMatrix, DVector};
 
