@@ -923,12 +923,19 @@ fn deploy_staged(mut args: deploy::DeployArgs) -> Result<deploy::Deployed> {
 }
 
 /// The probability sweep staged as a single run is; put in place when it
-/// finished or wrote its table.
+/// finished or a run that stopped early wrote what it had.
 fn sweep_staged(mut args: deploy::DeployArgs, probabilities: &[f64]) -> Result<sweep::Swept> {
     let staged = outputs::OutDir::begin(&args.out)?;
     args.out = staged.path().to_path_buf();
     let result = sweep::run(args, probabilities);
-    if result.is_ok() || staged.path().join("tradeoff.csv").is_file() {
+    let wrote = probabilities.iter().any(|p| {
+        staged
+            .path()
+            .join(sweep::folder(*p))
+            .join("kpis.json")
+            .is_file()
+    });
+    if result.is_ok() || wrote {
         staged.finish()?;
     }
     result

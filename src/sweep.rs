@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context, Result};
 use mpc::kpi::Kpis;
 use mpc::settings::MpcSettings;
 use mpc::simulation::Record;
@@ -82,7 +82,8 @@ pub fn run(args: DeployArgs, probabilities: &[f64]) -> Result<Swept> {
             Done::Baseline(b) => baseline = Some(*b),
         }
     }
-    std::fs::create_dir_all(&args.out)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
     let featured = featured(probabilities);
     let mut runs = Vec::new();
     let mut shown = None;
@@ -91,8 +92,11 @@ pub fn run(args: DeployArgs, probabilities: &[f64]) -> Result<Swept> {
             out: args.out.join(folder(p)),
             ..with_probability(&args, p)
         };
-        std::fs::create_dir_all(&a.out)?;
-        let d = setup.finish(&a, l, baseline.clone(), week)?;
+        std::fs::create_dir_all(&a.out)
+            .with_context(|| format!("{}: cannot create the folder", a.out.display()))?;
+        let d = setup
+            .finish(&a, l, baseline.clone(), week)
+            .with_context(|| format!("--comfort-probability {p}"))?;
         runs.push((p, d.mpc.clone()));
         if p == featured {
             shown = Some(d.report);
