@@ -66,9 +66,11 @@ fn check(case: &Case, out: &Output, before: &[String], after: &[String]) -> Opti
         .filter(|l| !l.starts_with("warning:"))
         .collect();
     let first = lines.first().copied().unwrap_or_default();
+    // clap lists a value enum's possible values on the line after its first.
+    let listed = case.exit == 2 && lines.get(1).is_some_and(|l| l.contains(&case.expect));
     let problem = if out.status.code() != Some(case.exit) {
         format!("exit {:?}, expected {}", out.status.code(), case.exit)
-    } else if !first.contains(&case.expect) {
+    } else if !first.contains(&case.expect) && !listed {
         "does not say it".to_string()
     } else if case.exit == 1 && lines.len() != 1 {
         format!("{} lines", lines.len())
