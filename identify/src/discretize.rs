@@ -51,7 +51,7 @@ pub struct Discrete {
 /// `(Ad, Bd)` for a zero-order hold over `ts` seconds.
 pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, ts: f64) -> (DMatrix<f64>, DMatrix<f64>) {
     let (n, m) = (a.nrows(), b.ncols());
-    let e = augmented_zoh(a, b, ts).exp();
+    let e = expm(&augmented_zoh(a, b, ts));
     (
         e.view((0, 0), (n, n)).into_owned(),
         e.view((0, n), (n, m)).into_owned(),
@@ -69,7 +69,7 @@ pub fn foh(
     ts: f64,
 ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
     let (n, m) = (a.nrows(), b.ncols());
-    let e = augmented_foh(a, b, ts, true).exp();
+    let e = expm(&augmented_foh(a, b, ts, true));
     let e12 = e.view((0, n), (n, m)).into_owned();
     let e13 = e.view((0, n + m), (n, m)).into_owned();
     (e.view((0, 0), (n, n)).into_owned(), &e12 - &e13, e13)
@@ -120,7 +120,7 @@ fn input_derivative(
     if ramp {
         z.view_mut((2 * n, 2 * n + m), (m, m)).fill_with_identity();
     }
-    z.exp().view((0, n), (n, n + w)).into_owned()
+    expm(&z).view((0, n), (n, n + w)).into_owned()
 }
 
 /// `[[A ts, B ts, 0], [0, 0, I], [0, 0, 0]]`, the identity block only if `ramp`
@@ -140,7 +140,7 @@ fn augmented_foh(a: &DMatrix<f64>, b: &DMatrix<f64>, ts: f64, ramp: bool) -> DMa
 pub fn process_noise(a: &DMatrix<f64>, qc: &DMatrix<f64>, ts: f64) -> DMatrix<f64> {
     let n = a.nrows();
     let (halvings, t0) = short_step(a, ts);
-    let g = van_loan_matrix(a, qc, t0).exp();
+    let g = expm(&van_loan_matrix(a, qc, t0));
     let mut ad = g.view((n, n), (n, n)).transpose();
     let mut qd = g.view((n, n), (n, n)).transpose() * g.view((0, n), (n, n));
     for _ in 0..halvings {
@@ -395,11 +395,139 @@ pub fn exp_and_frechet(x: &DMatrix<f64>, e: &DMatrix<f64>) -> (DMatrix<f64>, DMa
     big.view_mut((0, 0), (n, n)).copy_from(x);
     big.view_mut((0, n), (n, n)).copy_from(e);
     big.view_mut((n, n), (n, n)).copy_from(x);
-    let eb = big.exp();
+    let eb = expm(&big);
     (
         eb.view((0, 0), (n, n)).into_owned(),
         eb.view((0, n), (n, n)).into_owned(),
     )
+}
+
+/// `e^X` by scaling and squaring with a diagonal Pade approximant of degree
+/// 3, 5, 7, 9 or 13 chosen by the 1-norm (Higham 2005, the algorithm of
+/// MATLAB's `expm` and of SciPy's before 2019). nalgebra's `exp` (Al-Mohy and
+/// Higham 2009) estimates norms of matrix powers to pick the degree, which on
+/// these small matrices (at most about 14 rows) cost more than the
+/// approximant itself: a fifth of a likelihood evaluation.
+pub fn expm(x: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = x.nrows();
+    let norm = x
+        .column_iter()
+        .map(|c| c.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max);
+    if !norm.is_finite() {
+        return DMatrix::from_element(n, n, f64::NAN);
+    }
+    let eye = DMatrix::<f64>::identity(n, n);
+    for (b, theta) in PADE_LOW.iter().zip(THETA_LOW) {
+        if norm <= theta {
+            let (u, v) = pade_low(x, b, &eye);
+            return pade_quotient(&u, &v);
+        }
+    }
+    let squarings = if norm > THETA_13 {
+        ((norm / THETA_13).log2().ceil() as i32).min(MAX_HALVINGS as i32)
+    } else {
+        0
+    };
+    let scaled = x / 2f64.powi(squarings);
+    let (u, v) = pade_13(&scaled, &eye);
+    let mut e = pade_quotient(&u, &v);
+    for _ in 0..squarings {
+        e = &e * &e;
+    }
+    e
+}
+
+/// 1-norms up to which the Pade approximants of degree 3, 5, 7, 9 are accurate to unit roundoff.
+const THETA_LOW: [f64; 4] = [
+    1.495_585_217_958_292e-2,
+    2.539_398_330_063_23e-1,
+    9.504_178_996_162_932e-1,
+    2.097_847_961_257_068,
+];
+const THETA_13: f64 = 5.371_920_351_148_152;
+
+/// The Pade coefficients `b_0..b_m` of degree 3, 5, 7 and 9.
+const PADE_LOW: [&[f64]; 4] = [
+    &[120.0, 60.0, 12.0, 1.0],
+    &[30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0],
+    &[
+        17_297_280.0,
+        8_648_640.0,
+        1_995_840.0,
+        277_200.0,
+        25_200.0,
+        1_512.0,
+        56.0,
+        1.0,
+    ],
+    &[
+        17_643_225_600.0,
+        8_821_612_800.0,
+        2_075_673_600.0,
+        302_702_400.0,
+        30_270_240.0,
+        2_162_160.0,
+        110_880.0,
+        3_960.0,
+        90.0,
+        1.0,
+    ],
+];
+
+const PADE_13: [f64; 14] = [
+    64_764_752_532_480_000.0,
+    32_382_376_266_240_000.0,
+    7_771_770_303_897_600.0,
+    1_187_353_796_428_800.0,
+    129_060_195_264_000.0,
+    10_559_470_521_600.0,
+    670_442_572_800.0,
+    33_522_128_640.0,
+    1_323_241_920.0,
+    40_840_800.0,
+    960_960.0,
+    16_380.0,
+    182.0,
+    1.0,
+];
+
+/// The odd part `U` and the even part `V` of a low-degree approximant with coefficients `b`.
+fn pade_low(x: &DMatrix<f64>, b: &[f64], eye: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+    let x2 = x * x;
+    let mut power = eye.clone();
+    let mut odd = eye * b[1];
+    let mut even = eye * b[0];
+    for k in (2..b.len()).step_by(2) {
+        power = &power * &x2;
+        even += &power * b[k];
+        if k + 1 < b.len() {
+            odd += &power * b[k + 1];
+        }
+    }
+    (x * odd, even)
+}
+
+/// `U` and `V` of the degree-13 approximant, with six products.
+fn pade_13(x: &DMatrix<f64>, eye: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
+    let b = &PADE_13;
+    let x2 = x * x;
+    let x4 = &x2 * &x2;
+    let x6 = &x4 * &x2;
+    let inner_u = &x6 * b[13] + &x4 * b[11] + &x2 * b[9];
+    let odd = &x6 * inner_u + &x6 * b[7] + &x4 * b[5] + &x2 * b[3] + eye * b[1];
+    let inner_v = &x6 * b[12] + &x4 * b[10] + &x2 * b[8];
+    let even = &x6 * inner_v + &x6 * b[6] + &x4 * b[4] + &x2 * b[2] + eye * b[0];
+    (x * odd, even)
+}
+
+/// `(V - U)^-1 (V + U)`.
+fn pade_quotient(u: &DMatrix<f64>, v: &DMatrix<f64>) -> DMatrix<f64> {
+    let n = u.nrows();
+    (v - u)
+        .lu()
+        .solve(&(v + u))
+        .unwrap_or_else(|| DMatrix::from_element(n, n, f64::NAN))
 }
 
 fn symmetric(m: &DMatrix<f64>) -> DMatrix<f64> {
@@ -594,6 +722,30 @@ mod tests {
         assert!(NoiseDerivative::new(&slow, &qc, ts, &d.ad, &d.qd)
             .lyapunov
             .is_none());
+    }
+
+    /// `expm` against nalgebra's `exp` at 1-norms that pick every Pade degree
+    /// and the squarings, on a non-normal matrix with a zero block (as the
+    /// augmented ones).
+    #[test]
+    fn expm_matches_nalgebra_at_every_degree() {
+        let base = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                -1.0, 0.5, 0.0, 2.0, 0.3, -2.0, 1.0, 0.0, 0.0, 0.7, -0.4, 1.0, 0.0, 0.0, 0.0, 0.0,
+            ],
+        );
+        let norm = base
+            .column_iter()
+            .map(|c| c.abs().sum())
+            .fold(0.0, f64::max);
+        for target in [0.01, 0.2, 0.9, 2.0, 5.0, 60.0, 4000.0] {
+            let x = &base * (target / norm);
+            let (ours, theirs) = (expm(&x), x.clone().exp());
+            let scale = theirs.amax();
+            assert!((ours - theirs).amax() <= 1e-13 * scale, "at norm {target}");
+        }
     }
 
     /// An absurd entry (a damaged model file) costs a bounded number of
