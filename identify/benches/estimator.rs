@@ -11,7 +11,7 @@ mod common;
 
 use std::time::{Duration, Instant};
 
-use identify::estimate::fit_with;
+use identify::estimate::{conclude, fit_with, search};
 use identify::scales::Scales;
 use identify::structures::{self, Options};
 use identify::{fit, nesting, Settings, ZoneModel};
@@ -105,19 +105,29 @@ fn warm_started_titeth() {
     };
     let settings = Settings::default();
     let big = model("TiTeTh");
+    let mut needed = f64::NEG_INFINITY;
     let warm: Vec<Vec<f64>> = ["Ti", "TiTe", "TiTh"]
         .iter()
         .map(|n| {
             let small = model(n);
             let est = fit(&small, &data, &settings).expect("valid data");
+            needed = needed.max(est.log_likelihood - nesting::TOLERANCE);
             nesting::embed(&small, &est.theta, &big, &data)
         })
         .collect();
     if wanted("warm") {
+        // As `fit_nested` runs it: the warm starts on after the screen only
+        // where the finalists fall short of the nested optima.
+        let t = median(7, || {
+            let clock = std::time::Instant::now();
+            let found = search(&big, &data, &settings, &warm, Some(needed)).expect("valid data");
+            std::hint::black_box(conclude(&big, &data, &settings, found, clock));
+        });
+        row("TiTeTh: fit, 8 starts + 3 warm starts", t);
         let t = median(7, || {
             std::hint::black_box(fit_with(&big, &data, &settings, &warm).expect("valid data"));
         });
-        row("TiTeTh: fit, 8 starts + 3 warm starts", t);
+        row("TiTeTh: the same, every warm start to the end", t);
     }
     if !wanted("nested") {
         return;

@@ -404,7 +404,7 @@ pub fn fit_with(
     warm: &[Vec<f64>],
 ) -> Result<Estimate, DataError> {
     let clock = Instant::now();
-    let found = search(model, data, settings, warm)?;
+    let found = search(model, data, settings, warm, None)?;
     Ok(conclude(model, data, settings, found, clock))
 }
 
@@ -445,12 +445,17 @@ impl Search {
     }
 }
 
-/// Every start of [`fit_with`], without the statistics.
+/// Every start of [`fit_with`], without the statistics. With `needed`, the
+/// warm starts go on after the screen only if the finalists fall short of
+/// that `ln L` (the nested structures' best, which the warm starts embed):
+/// when the finalists already reach it, a warm start that the screen put
+/// behind them secures nothing, and it was a third of a 3-state fit's work.
 pub fn search(
     model: &ZoneModel,
     data: &ZoneData,
     settings: &Settings,
     warm: &[Vec<f64>],
+    needed: Option<f64>,
 ) -> Result<Search, DataError> {
     let problem = Likelihood::new(model, data)?;
     let n_free = problem.n_free();
@@ -476,7 +481,7 @@ pub fn search(
         .map(|eta0| minimise(model, data, eta0, screen, settings))
         .collect();
     let always: Vec<usize> = (n_cold..runs.len()).collect();
-    finals(model, data, &mut runs, settings, &always);
+    finals(model, data, &mut runs, settings, &always, needed);
     let mut found = Search {
         runs,
         log_likelihood: f64::NEG_INFINITY,
@@ -509,14 +514,17 @@ pub fn conclude(
     estimate
 }
 
-/// The screen's best starts, and those in `always`, go on to `max_iters` if
-/// they have not converged; the others keep their screened result.
+/// The screen's best starts go on to `max_iters` if they have not converged;
+/// then those in `always` (the warm starts) too, unless the best start already
+/// reached `needed` (the `ln L` they are there to secure); the others keep
+/// their screened result.
 fn finals(
     model: &ZoneModel,
     data: &ZoneData,
     runs: &mut [(DVector<f64>, Start)],
     settings: &Settings,
     always: &[usize],
+    needed: Option<f64>,
 ) {
     let mut order: Vec<usize> = (0..runs.len()).collect();
     order.sort_by(|&a, &b| {
@@ -526,18 +534,52 @@ fn finals(
             .total_cmp(&runs[b].1.negative_log_likelihood)
     });
     let (best, rest) = order.split_at(settings.finalists.min(order.len()));
-    let go_on: Vec<usize> = best
+    let warm: Vec<usize> = rest
         .iter()
-        .chain(rest.iter().filter(|i| always.contains(i)))
+        .filter(|i| always.contains(i))
         .copied()
         .collect();
-    let screened_out: Vec<usize> = rest
+    let mut screened_out: Vec<usize> = rest
         .iter()
         .filter(|i| !always.contains(i))
         .copied()
         .collect();
+    match needed {
+        // Every warm start to the end, beside the finalists.
+        None => continue_runs(model, data, runs, settings, &[best, &warm].concat()),
+        Some(ll) => {
+            continue_runs(model, data, runs, settings, best);
+            let reached = runs
+                .iter()
+                .map(|r| -r.1.negative_log_likelihood)
+                .fold(f64::NEG_INFINITY, f64::max);
+            if reached >= ll {
+                screened_out.extend(&warm);
+            } else {
+                continue_runs(model, data, runs, settings, &warm);
+            }
+        }
+    }
+    for &i in &screened_out {
+        if !runs[i].1.converged {
+            runs[i].1.reason = format!(
+                "screened out after {} iterations, behind the best {} starts",
+                runs[i].1.iterations, settings.finalists
+            );
+        }
+    }
+}
+
+/// The runs `which` on to `max_iters`, those not converged, in parallel.
+fn continue_runs(
+    model: &ZoneModel,
+    data: &ZoneData,
+    runs: &mut [(DVector<f64>, Start)],
+    settings: &Settings,
+    which: &[usize],
+) {
     let rest = settings.max_iters.saturating_sub(settings.screen_iters);
-    let continued: Vec<(usize, (DVector<f64>, Start))> = go_on
+    let continued: Vec<(usize, (DVector<f64>, Start))> = which
         .par_iter()
         .filter(|&&i| !runs[i].1.converged && rest > 0)
         .map(|&i| {
@@ -549,14 +591,6 @@ fn finals(
     for (i, run) in continued {
         if run.1.negative_log_likelihood <= runs[i].1.negative_log_likelihood {
             runs[i] = run;
-        }
-    }
-    for &i in &screened_out {
-        if !runs[i].1.converged {
-            runs[i].1.reason = format!(
-                "screened out after {} iterations, behind the best {} starts",
-                runs[i].1.iterations, settings.finalists
-            );
         }
     }
 }

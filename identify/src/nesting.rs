@@ -312,13 +312,19 @@ fn fit_one(
         .map(|(j, e)| embed(&models[*j], &e.theta, model, data))
         .collect();
     let clock = std::time::Instant::now();
-    let mut found = search(model, data, settings, &warm)?;
+    // The warm starts secure the nesting guarantee: they need not go on once
+    // the Latin-hypercube finalists reach every nested optimum.
+    let needed = below
+        .iter()
+        .map(|(_, e)| e.log_likelihood - TOLERANCE)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut found = search(model, data, settings, &warm, Some(needed))?;
     let other = alternatives(model, &found.theta(model, data)?, data.ts);
     let only_these = Settings {
         starts: 0,
         ..settings.clone()
     };
-    found.merge(search(model, data, &only_these, &other)?);
+    found.merge(search(model, data, &only_these, &other, None)?);
     let worst_deficit = |ll: f64| {
         below
             .iter()
@@ -332,7 +338,7 @@ fn fit_one(
         let more = settings
             .clone()
             .seed(settings.seed.wrapping_add(round * 7919));
-        let again = search(model, data, &more, &[found.theta(model, data)?])?;
+        let again = search(model, data, &more, &[found.theta(model, data)?], None)?;
         found.merge(again);
     }
     let mut best = conclude(model, data, settings, found, clock);
