@@ -356,6 +356,7 @@ fn flag_summary(flags: &[Flag]) -> String {
         .map(|f| match f {
             Flag::NotConverged { .. } => "not converged".to_string(),
             Flag::SingularHessian => "singular Hessian".to_string(),
+            Flag::Unidentifiable { parameter } => format!("{parameter} unidentified"),
             Flag::AtBound { parameter } => format!("{parameter} at bound"),
             Flag::Ridge { parameters, .. } => format!("ridge {}~{}", parameters[0], parameters[1]),
             Flag::LargeStdErr { parameter } => format!("{parameter} se>value"),

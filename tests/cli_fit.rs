@@ -703,6 +703,35 @@ fn whole_record_fit_selects_by_likelihood_ratio_and_validates_in_sample() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("in-sample"));
 }
 
+/// On `blg_1` (default halves) TiTeThTsAe's Hessian is singular (its heater
+/// node is not identified), yet its lnL is 146 above Ti's and its validation
+/// simulation 25 % better: cross-validation must choose it, and flag the
+/// unidentified parameters, not fall back on Ti.
+#[test]
+fn a_singular_hessian_flags_parameters_and_does_not_lose_the_selection() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = third_party("measured/dutch_house_blg1/blg_1.csv");
+    let mut args = dutch_house_args(&data, "U_house");
+    args.extend(["--structure", "Ti,TiTeThTsAe", "--select", "cv", "-q"].map(String::from));
+    let out = run(&args, dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let zone = &read_json(&dir.path().join("model.json"))["zones"]["house"];
+    let attempts = zone["attempts"].as_array().unwrap();
+    let (ti, big) = (&attempts[0], &attempts[1]);
+    let kinds: Vec<&str> = big["flags"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["kind"].as_str().unwrap())
+        .collect();
+    // The case this test is for: without the singular Hessian it proves nothing.
+    assert!(kinds.contains(&"singular_hessian"), "{kinds:?}");
+    assert!(kinds.contains(&"unidentifiable"), "{kinds:?}");
+    let sim = |a: &Value| a["scores"]["rmse_sim_validation"].as_f64().unwrap();
+    assert!(sim(big) < 0.9 * sim(ti), "{} against {}", sim(big), sim(ti));
+    assert_eq!(zone["chosen"], "TiTeThTsAe");
+}
+
 #[test]
 fn select_hold_and_alpha_mistakes_are_command_line_errors() {
     let dir = tempfile::tempdir().unwrap();

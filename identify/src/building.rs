@@ -875,10 +875,12 @@ fn candidates(attempts: &[Attempt]) -> Vec<selection::Candidate> {
 }
 
 /// The cross-validated choice: among attempts whose estimation did not fail
-/// (among all, if every one did), the simplest one (fewest states, then fewest
+/// (some start converged; among all, if none did), the simplest one (fewest states, then fewest
 /// parameters) whose validation simulation RMSE is within 2 % of the best. A
 /// structure that nests the truth fits as well to the last decimal; this keeps
-/// the choice from turning on noise.
+/// the choice from turning on noise. A singular Hessian does not exclude an
+/// attempt: it flags an unidentified parameter, while the attempt's
+/// likelihood and validation stand; the validation decides.
 pub fn choose_cv(attempts: &[Attempt]) -> String {
     let ok = |a: &&Attempt| !a.flags.iter().any(Flag::is_failure);
     let pool: Vec<&Attempt> = if attempts.iter().any(|a| ok(&a)) {

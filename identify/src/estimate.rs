@@ -323,8 +323,16 @@ pub enum Flag {
     NotConverged {
         reason: String,
     },
-    /// The Hessian is not positive definite: some direction is flat or the point is not a minimum.
+    /// The Hessian is not positive definite: some direction is flat or the
+    /// point is not a minimum. The fit stands (its likelihood and validation
+    /// are what they are); the parameters along the flat directions are
+    /// flagged [`Flag::Unidentifiable`] and have no standard errors.
     SingularHessian,
+    /// The parameter that dominates a flat direction of a singular Hessian:
+    /// the data do not determine it (or only in combination with others).
+    Unidentifiable {
+        parameter: String,
+    },
     AtBound {
         parameter: String,
     },
@@ -346,9 +354,11 @@ pub enum Flag {
 }
 
 impl Flag {
-    /// Whether the flag says the estimation itself failed (rather than that a parameter is weak).
+    /// Whether the flag says the estimation itself failed (rather than that a
+    /// parameter is weak): no start converged. A singular Hessian is no
+    /// failure: the optimum is found, some parameter is not identified.
     pub fn is_failure(&self) -> bool {
-        matches!(self, Flag::NotConverged { .. } | Flag::SingularHessian)
+        matches!(self, Flag::NotConverged { .. })
     }
 }
 
@@ -617,11 +627,13 @@ fn statistics(
         .iter()
         .map(|&k| names[problem.free[k]].clone())
         .collect();
-    let covariance = hessian(problem, eta, &interior)
-        .cholesky()
-        .map(|c| c.inverse());
+    let information = hessian(problem, eta, &interior);
+    let covariance = information.clone().cholesky().map(|c| c.inverse());
     if covariance.is_none() {
         flags.push(Flag::SingularHessian);
+        for parameter in unidentified(information, &free_names) {
+            flags.push(Flag::Unidentifiable { parameter });
+        }
     }
     let n_interior = interior.len();
     let correlation = covariance.as_ref().map(|cov| {
@@ -673,6 +685,38 @@ fn statistics(
 
 /// The Hessian of `-ln L` over the free coordinates `which`, by central
 /// differences of the exact gradient.
+/// Eigenvalues of the Hessian below this share of its largest count as flat.
+const FLAT: f64 = 1e-9;
+
+/// The parameters (of `names`, the Hessian's order) that dominate its flat or
+/// negative directions: each such eigenvector's largest component. Where
+/// Cholesky failed but no eigenvalue is that small, the weakest direction's.
+fn unidentified(hessian: DMatrix<f64>, names: &[String]) -> Vec<String> {
+    if names.is_empty() {
+        return Vec::new();
+    }
+    let eigen = hessian.symmetric_eigen();
+    let largest = eigen
+        .eigenvalues
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    let mut flat: Vec<usize> = (0..names.len())
+        .filter(|&k| eigen.eigenvalues[k] <= FLAT * largest)
+        .collect();
+    if flat.is_empty() {
+        flat.push(eigen.eigenvalues.imin());
+    }
+    let mut out: Vec<String> = Vec::new();
+    for k in flat {
+        let v = eigen.eigenvectors.column(k);
+        let name = &names[v.iamax()];
+        if !out.contains(name) {
+            out.push(name.clone());
+        }
+    }
+    out
+}
+
 fn hessian(problem: &Likelihood, eta: &DVector<f64>, which: &[usize]) -> DMatrix<f64> {
     let n = which.len();
     let h = 1e-4;
@@ -687,4 +731,26 @@ fn hessian(problem: &Likelihood, eta: &DVector<f64>, which: &[usize]) -> DMatrix
         }
     }
     (&hess + hess.transpose()) * 0.5
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(n: &[&str]) -> Vec<String> {
+        n.iter().map(|s| s.to_string()).collect()
+    }
+
+    /// A flat direction along `Ch` alone, and one along `Rih - Ch` where `Rih` dominates.
+    #[test]
+    fn the_flat_directions_name_their_dominant_parameters() {
+        let h = DMatrix::from_row_slice(3, 3, &[4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0]);
+        assert_eq!(unidentified(h, &names(&["Ci", "Ch", "Rih"])), ["Ch"]);
+        // Rank one: (1, 3) carries all the curvature, the direction (3, -1) none.
+        let h = DMatrix::from_row_slice(2, 2, &[1.0, 3.0, 3.0, 9.0]);
+        assert_eq!(unidentified(h, &names(&["Ch", "Rih"])), ["Ch"]);
+        // Indefinite: the negative direction is named too.
+        let h = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1e-3]);
+        assert_eq!(unidentified(h, &names(&["Ci", "Rea"])), ["Rea"]);
+    }
 }

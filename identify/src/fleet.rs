@@ -240,6 +240,7 @@ pub fn flag_names(flags: &[Flag]) -> String {
         .map(|f| match f {
             Flag::NotConverged { .. } => "not_converged".to_string(),
             Flag::SingularHessian => "singular_hessian".to_string(),
+            Flag::Unidentifiable { parameter } => format!("unidentifiable:{parameter}"),
             Flag::AtBound { parameter } => format!("at_bound:{parameter}"),
             Flag::Ridge { parameters, .. } => {
                 format!("ridge:{}~{}", parameters[0], parameters[1])

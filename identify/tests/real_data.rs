@@ -100,7 +100,11 @@ fn twin_house_every_structure_fits_without_failing() {
     for s in structures::all() {
         let model = ZoneModel::new(s, Options::default(), &Scales::from_data(&data));
         let est = fit(&model, &data, &Settings::default()).unwrap();
-        let failed: Vec<_> = est.flags.iter().filter(|f| f.is_failure()).collect();
+        let failed: Vec<_> = est
+            .flags
+            .iter()
+            .filter(|f| f.is_failure() || matches!(f, Flag::SingularHessian))
+            .collect();
         assert!(failed.is_empty(), "{}: {failed:?}", s.name());
         assert!(est.log_likelihood.is_finite());
     }
