@@ -29,8 +29,10 @@ pub enum Hold {
 }
 
 impl Hold {
+    /// The holds' names as `--hold` and model.json write them.
     pub const NAMES: [&'static str; 2] = ["zoh", "foh"];
 
+    /// The hold named `s` (one of [`Hold::NAMES`]).
     pub fn parse(s: &str) -> Option<Hold> {
         match s {
             "zoh" => Some(Hold::Zoh),
@@ -42,9 +44,13 @@ impl Hold {
 
 /// The discrete matrices of one model for one sampling time.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Discrete {
+pub struct Discretized {
+    /// `Ad = exp(A ts)`.
     pub ad: DMatrix<f64>,
+    /// `Bd`: one column per input for `u[k]`, then one per first-order-held
+    /// input for `u[k+1]` ([`discretize_held`]'s layout).
     pub bd: DMatrix<f64>,
+    /// `Qd`, the process noise accumulated over one step (Van Loan), K^2.
     pub qd: DMatrix<f64>,
 }
 
@@ -167,9 +173,9 @@ fn short_step(a: &DMatrix<f64>, ts: f64) -> (u32, f64) {
 }
 
 /// `Ad`, `Bd` and `Qd` together.
-pub fn discretize(a: &DMatrix<f64>, b: &DMatrix<f64>, qc: &DMatrix<f64>, ts: f64) -> Discrete {
+pub fn discretize(a: &DMatrix<f64>, b: &DMatrix<f64>, qc: &DMatrix<f64>, ts: f64) -> Discretized {
     let (ad, bd) = zoh(a, b, ts);
-    Discrete {
+    Discretized {
         ad,
         bd,
         qd: process_noise(a, qc, ts),
@@ -185,7 +191,7 @@ pub fn discretize_held(
     qc: &DMatrix<f64>,
     ts: f64,
     holds: &[Hold],
-) -> Discrete {
+) -> Discretized {
     let mut d = discretize(a, b, qc, ts);
     if holds.contains(&Hold::Foh) {
         let (_, bd0, bd1) = foh(a, b, ts);
@@ -250,8 +256,8 @@ pub fn derivative(
     da: &DMatrix<f64>,
     db: &DMatrix<f64>,
     dqc: &DMatrix<f64>,
-) -> Discrete {
-    Discrete {
+) -> Discretized {
+    Discretized {
         qd: process_noise_derivative(a, qc, ts, da, dqc),
         ..input_derivative_zoh(a, b, ts, da, db)
     }
@@ -265,10 +271,10 @@ pub fn input_derivative_zoh(
     ts: f64,
     da: &DMatrix<f64>,
     db: &DMatrix<f64>,
-) -> Discrete {
+) -> Discretized {
     let (n, m) = (a.nrows(), b.ncols());
     let l = input_derivative(a, b, ts, da, db, false);
-    Discrete {
+    Discretized {
         ad: l.view((0, 0), (n, n)).into_owned(),
         bd: l.view((0, n), (n, m)).into_owned(),
         qd: DMatrix::zeros(0, 0),

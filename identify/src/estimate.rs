@@ -67,10 +67,12 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// Latin-hypercube initial guesses (at least 1).
     pub fn starts(mut self, n: usize) -> Self {
         self.starts = n.max(1);
         self
     }
+    /// Seed of the initial guesses.
     pub fn seed(mut self, s: u64) -> Self {
         self.seed = s;
         self
@@ -98,8 +100,15 @@ pub struct Likelihood<'a> {
 }
 
 impl<'a> Likelihood<'a> {
+    /// `-ln L` of `model` on `data`; fails if an input the model takes is
+    /// missing or has a gap.
     pub fn new(model: &'a ZoneModel, data: &'a ZoneData) -> Result<Self, DataError> {
-        let u = model.input_matrix(data)?;
+        Ok(Self::with_inputs(model, data, model.input_matrix(data)?))
+    }
+
+    /// [`Likelihood::new`] on the input matrix another one built and checked
+    /// (one scan for gaps per search, not one per start).
+    fn with_inputs(model: &'a ZoneModel, data: &'a ZoneData, u: DMatrix<f64>) -> Self {
         let free: Vec<usize> = (0..model.specs.len())
             .filter(|&i| model.is_free(i))
             .collect();
@@ -108,16 +117,17 @@ impl<'a> Likelihood<'a> {
             .iter()
             .map(|s| s.fixed.unwrap_or(f64::NAN))
             .collect();
-        Ok(Self {
+        Self {
             model,
             data,
             u,
             free,
             base,
             cache: RefCell::new(None),
-        })
+        }
     }
 
+    /// The number of estimated (not fixed) parameters.
     pub fn n_free(&self) -> usize {
         self.free.len()
     }
@@ -275,6 +285,7 @@ struct Stopping<S> {
 
 /// Improvement of `-ln L` (whole record) over [`COST_WINDOW`] iterations below which a start has converged.
 pub const COST_TOLERANCE: f64 = 1e-3;
+/// Iterations over which [`COST_TOLERANCE`] is measured.
 pub const COST_WINDOW: usize = 10;
 
 impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
@@ -313,21 +324,31 @@ impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
 /// Why one start stopped.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Start {
+    /// `-ln L` where the start stopped (the 2 pi constant included).
     pub negative_log_likelihood: f64,
+    /// Trust-region iterations it took.
     pub iterations: u64,
+    /// Whether it stopped on a small gradient or a stalled cost, not on the
+    /// iteration limit or a failure.
     pub converged: bool,
+    /// Why it stopped, in argmin's or the stopping rule's words.
     pub reason: String,
 }
 
 /// One estimated parameter.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Parameter {
+    /// The estimate, SI units.
     pub value: f64,
     /// Standard error from the Hessian; `null` when fixed or not computable.
     pub std_err: Option<f64>,
+    /// Its lower bound.
     pub lower: f64,
+    /// Its upper bound.
     pub upper: f64,
+    /// Whether it ended within 0.1 % of the range (or log range) of a bound.
     pub at_bound: bool,
+    /// Whether it was held at its value, not estimated.
     pub fixed: bool,
 }
 
@@ -337,6 +358,7 @@ pub struct Parameter {
 pub enum Flag {
     /// No start converged: the best one stopped for another reason.
     NotConverged {
+        /// The best start's reason for stopping.
         reason: String,
     },
     /// The Hessian is not positive definite: some direction is flat or the
@@ -347,24 +369,32 @@ pub enum Flag {
     /// The parameter that dominates a flat direction of a singular Hessian:
     /// the data do not determine it (or only in combination with others).
     Unidentifiable {
+        /// The parameter's name.
         parameter: String,
     },
+    /// A parameter ended at one of its bounds: the data push it beyond.
     AtBound {
+        /// The parameter's name.
         parameter: String,
     },
     /// Two parameters are nearly collinear: only a combination of them is identified.
     Ridge {
+        /// The two parameters' names.
         parameters: [String; 2],
+        /// Their correlation (|correlation| > 0.99).
         correlation: f64,
     },
     /// The standard error is larger than the value itself.
     LargeStdErr {
+        /// The parameter's name.
         parameter: String,
     },
     /// A structure that this one nests reached a higher `ln L` (by `deficit`)
     /// than every start here, the extra searches included: this is a local optimum.
     BelowNested {
+        /// The nested structure that did better.
         nested: String,
+        /// By how much this one's `ln L` falls below it.
         deficit: f64,
     },
 }
@@ -381,21 +411,33 @@ impl Flag {
 /// The estimate of one structure: the best of its starts.
 #[derive(Debug, Clone)]
 pub struct Estimate {
+    /// The structure's name.
     pub structure: String,
+    /// Every parameter's name, in `theta`'s order.
     pub names: Vec<String>,
+    /// The maximum-likelihood parameter vector (fixed entries included).
     pub theta: Vec<f64>,
+    /// Every parameter's value, standard error and bounds, in `theta`'s order.
     pub parameters: Vec<Parameter>,
     /// Correlations between the free parameters not at a bound, in the order of `free_names`.
     pub correlation: Option<DMatrix<f64>>,
+    /// The estimated parameters not at a bound, the rows of `correlation`.
     pub free_names: Vec<String>,
     /// `ln L` including the `2 pi` constant, comparable with CTSM-R and pySIP.
     pub log_likelihood: f64,
+    /// The number of estimated parameters `k`.
     pub n_free: usize,
+    /// The number of measured samples `n`.
     pub n_measured: usize,
+    /// AIC, `2k - 2 ln L`.
     pub aic: f64,
+    /// BIC, `k ln n - 2 ln L`.
     pub bic: f64,
+    /// What to distrust about the estimate.
     pub flags: Vec<Flag>,
+    /// Each start's outcome, the Latin-hypercube ones then the warm ones.
     pub starts: Vec<Start>,
+    /// Wall time of the fit, all starts, s.
     pub seconds: f64,
 }
 
@@ -488,10 +530,12 @@ pub fn search(
     let screen = settings.screen_iters.min(settings.max_iters);
     let mut runs: Vec<(DVector<f64>, Start)> = starts
         .into_par_iter()
-        .map(|eta0| minimise(model, data, eta0, screen, settings))
+        .map(|eta0| minimise(model, data, &problem.u, eta0, screen, settings))
         .collect();
     let always: Vec<usize> = (n_cold..runs.len()).collect();
-    finals(model, data, &mut runs, settings, &always, needed);
+    finals(
+        model, data, &problem.u, &mut runs, settings, &always, needed,
+    );
     let mut found = Search {
         runs,
         log_likelihood: f64::NEG_INFINITY,
@@ -531,6 +575,7 @@ pub fn conclude(
 fn finals(
     model: &ZoneModel,
     data: &ZoneData,
+    u: &DMatrix<f64>,
     runs: &mut [(DVector<f64>, Start)],
     settings: &Settings,
     always: &[usize],
@@ -556,9 +601,9 @@ fn finals(
         .collect();
     match needed {
         // Every warm start to the end, beside the finalists.
-        None => continue_runs(model, data, runs, settings, &[best, &warm].concat()),
+        None => continue_runs(model, data, u, runs, settings, &[best, &warm].concat()),
         Some(ll) => {
-            continue_runs(model, data, runs, settings, best);
+            continue_runs(model, data, u, runs, settings, best);
             let reached = runs
                 .iter()
                 .map(|r| -r.1.negative_log_likelihood)
@@ -566,7 +611,7 @@ fn finals(
             if reached >= ll {
                 screened_out.extend(&warm);
             } else {
-                continue_runs(model, data, runs, settings, &warm);
+                continue_runs(model, data, u, runs, settings, &warm);
             }
         }
     }
@@ -584,6 +629,7 @@ fn finals(
 fn continue_runs(
     model: &ZoneModel,
     data: &ZoneData,
+    u: &DMatrix<f64>,
     runs: &mut [(DVector<f64>, Start)],
     settings: &Settings,
     which: &[usize],
@@ -593,7 +639,7 @@ fn continue_runs(
         .par_iter()
         .filter(|&&i| !runs[i].1.converged && rest > 0)
         .map(|&i| {
-            let (eta, mut start) = minimise(model, data, runs[i].0.clone(), rest, settings);
+            let (eta, mut start) = minimise(model, data, u, runs[i].0.clone(), rest, settings);
             start.iterations += runs[i].1.iterations;
             (i, (eta, start))
         })
@@ -633,11 +679,12 @@ fn latin_hypercube(
 fn minimise(
     model: &ZoneModel,
     data: &ZoneData,
+    u: &DMatrix<f64>,
     eta0: DVector<f64>,
     max_iters: u64,
     settings: &Settings,
 ) -> (DVector<f64>, Start) {
-    let problem = Likelihood::new(model, data).expect("checked by fit");
+    let problem = Likelihood::with_inputs(model, data, u.clone());
     let failed = |eta: DVector<f64>, reason: String| {
         (
             eta,
