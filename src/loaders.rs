@@ -9,30 +9,15 @@ use anyhow::{bail, Result};
 use emulator::Building;
 use weather::Weather;
 
-/// The shipped defaults, built in so that `fsid excite` works from any folder.
-pub const DEFAULT_BUILDING: &str = include_str!("../datasets/house.toml");
-pub const DEFAULT_WEATHER: &str = include_str!("../datasets/weather/Uccle.TMY");
+/// The shipped defaults live in `plants::defaults` (the Python package loads them too).
+pub use plants::defaults::{DEFAULT_BUILDING, DEFAULT_WEATHER};
 
 pub fn load_building(path: &Option<PathBuf>) -> Result<Building> {
-    Ok(match path {
-        Some(p) => Building::read(p)?,
-        None => Building::parse("datasets/house.toml (built in)", DEFAULT_BUILDING)?,
-    })
+    Ok(plants::defaults::load_building(path.as_deref())?)
 }
 
 pub fn load_weather(path: &Option<PathBuf>) -> Result<Weather> {
-    let w = match path {
-        Some(p) => Weather::read(p)?,
-        None => Weather::parse(
-            "datasets/weather/Uccle.TMY (built in)",
-            "tmy",
-            DEFAULT_WEATHER,
-        )?,
-    };
-    if !(w.location.latitude.is_finite() && w.location.longitude.is_finite()) {
-        bail!("the weather file has no location (a #LOCATION line): the sun cannot be placed");
-    }
-    Ok(w)
+    Ok(plants::defaults::load_weather(path.as_deref())?)
 }
 
 /// Refuse a weather file that stops before the run does: holding its last

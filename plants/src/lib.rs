@@ -4,9 +4,14 @@
 //! ([`dymola`], the same map plus a `[dymola]` table). It depends on `mpc`,
 //! never the other way round: the MPC core knows only the trait. The
 //! BOPTEST plant (a test case over HTTP) lives in the `boptest` crate.
+//! Besides the plants: the shipped house and weather ([`defaults`]) and the
+//! identification data made on a plant ([`excite`]), which `fsid excite` and
+//! the Python package share.
 
 #![warn(missing_docs)]
 
+pub mod defaults;
 pub mod dymola;
 pub mod emulator;
+pub mod excite;
 pub mod fmu;

@@ -1,0 +1,294 @@
+//! Identification data from a plant, as `fsid excite` and `fsid.excite`
+//! make it (moved here from the binary's `src/excite.rs`, which keeps the
+//! command line, the plant choice and the file writing). The house runs on
+//! its weather under the paper's hysteresis controller (on below the band's
+//! low end in the sensor's zone, off above its high end, the power split by
+//! floor area) after a day of warm-up, in `mpc`'s closed loop with the
+//! identification thermostat as its controller. The thermostat acts at every
+//! internal step of the emulator (a minute), as a real one would between the
+//! logger's samples; each sample holds every zone temperature with seeded
+//! white noise and the mean heating power of the interval that follows it
+//! (what an energy meter logs), in fsid's column convention.
+
+use mpc::comfort::ComfortSchedule;
+use mpc::controllers::thermostat::Thermostat;
+use mpc::kpi::KpiCalculator;
+use mpc::plant::Plant;
+use mpc::price::Price;
+use mpc::simulation::{LoopError, Record, Simulation, SimulationSettings, Stop};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use weather::Weather;
+
+/// Warm-up before the first sample, s: the paper's one day.
+pub const WARM_UP: f64 = 86_400.0;
+
+/// How the data are made (`fsid excite`'s options, in SI units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExciteSettings {
+    /// Day of the year the data start (1 = 1 January).
+    pub start_day: f64,
+    /// Days of data.
+    pub days: f64,
+    /// Between samples, s.
+    pub step: f64,
+    /// The seed of the measurement noise.
+    pub seed: u64,
+    /// Measurement noise on every temperature, degC (standard deviation).
+    pub noise: f64,
+    /// The thermostat's band, degC.
+    pub band: (f64, f64),
+    /// Its total power when on, W.
+    pub power: f64,
+}
+
+impl Default for ExciteSettings {
+    /// `fsid excite`'s defaults.
+    fn default() -> Self {
+        Self {
+            start_day: 1.0,
+            days: 31.0,
+            step: 3600.0,
+            seed: 0,
+            noise: 0.3,
+            band: (21.0, 23.0),
+            power: 3000.0,
+        }
+    }
+}
+
+impl ExciteSettings {
+    /// The first sample's time, s of the weather's year.
+    pub fn start(&self) -> f64 {
+        (self.start_day - 1.0) * 86_400.0
+    }
+
+    /// The times the plant runs (warm-up included), s: what the weather must cover.
+    pub fn span(&self) -> (f64, f64) {
+        (self.start() - WARM_UP, self.start() + self.days * 86_400.0)
+    }
+
+    /// Samples made, the warm-up's (not kept) included: a progress bar's length.
+    pub fn samples_made(&self) -> usize {
+        let s = Sampling::new(self);
+        s.warm_up + s.samples
+    }
+
+    /// Refuse settings that make no data.
+    pub fn check(&self) -> Result<(), ExciteError> {
+        if !(self.step > 0.0 && self.days > 0.0 && self.noise >= 0.0 && self.power >= 0.0) {
+            return Err(ExciteError::Settings(
+                "--step and --days must be positive, --noise and --power not negative".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What stops an excitation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExciteError {
+    /// Settings that make no data.
+    #[error("{0}")]
+    Settings(String),
+    /// The plant or the thermostat failed in the loop.
+    #[error(transparent)]
+    Loop(#[from] LoopError),
+}
+
+/// The samples: `time`, `Ta`, `Isol`, then `T_<zone>` (measured), `Q_<zone>`
+/// (the interval's mean heat), `Ttrue_<zone>` (noise-free), one row each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excitation {
+    /// The column names.
+    pub columns: Vec<String>,
+    /// One row per sample, in the columns' order, as computed.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Excitation {
+    /// The rows rounded as fsid has always written its CSV: Ta to 1 mK, Isol
+    /// to 0.01 W/m2, temperatures to 0.1 mK, heat to 0.01 W (far below the
+    /// sensors' noise).
+    pub fn rounded(&self) -> Vec<Vec<f64>> {
+        let decimals = |name: &str| match name {
+            "time" => None,
+            "Ta" => Some(3),
+            "Isol" => Some(2),
+            n if n.starts_with("Q_") => Some(2),
+            _ => Some(4),
+        };
+        let places: Vec<Option<usize>> = self.columns.iter().map(|c| decimals(c)).collect();
+        self.rows
+            .iter()
+            .map(|r| {
+                r.iter()
+                    .zip(&places)
+                    .map(|(&v, d)| d.map_or(v, |d| round(v, d)))
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// `v` to `decimals` places, as the decimal text says (`{:.4}` and parsed back).
+fn round(v: f64, decimals: usize) -> f64 {
+    format!("{v:.decimals$}").parse().unwrap_or(v)
+}
+
+/// The house it runs, as the thermostat and the samples need it.
+pub struct House<'a> {
+    /// The plant at [`ExciteSettings::span`]'s start.
+    pub plant: Box<dyn Plant>,
+    /// The zones, in the plant's output order.
+    pub zones: &'a [String],
+    /// Each zone's floor area, m2 (the thermostat splits its power by them).
+    pub floor_areas: &'a [f64],
+    /// The zone whose temperature the thermostat reads.
+    pub sensor: usize,
+    /// The weather it runs on (for the `Ta` and `Isol` columns).
+    pub weather: &'a Weather,
+}
+
+/// Excite `house` as `settings` say; `on_sample` is called once per sample
+/// made (the warm-up's included).
+pub fn excite(
+    house: House,
+    settings: &ExciteSettings,
+    on_sample: &mut dyn FnMut(),
+) -> Result<Excitation, ExciteError> {
+    settings.check()?;
+    let thermostat = Thermostat::identification(house.floor_areas, house.sensor)
+        .band(settings.band.0, settings.band.1)
+        .power(settings.power);
+    let floor_area = house.floor_areas.iter().sum();
+    let sampling = Sampling::new(settings);
+    let record = simulate(house.plant, thermostat, floor_area, &sampling, on_sample)?;
+    let rows = sampling.samples(
+        &record,
+        house.weather,
+        house.zones.len(),
+        settings.noise,
+        settings.seed,
+    );
+    let mut columns = vec!["time".to_string(), "Ta".into(), "Isol".into()];
+    for prefix in ["T", "Q", "Ttrue"] {
+        columns.extend(house.zones.iter().map(|z| format!("{prefix}_{z}")));
+    }
+    Ok(Excitation { columns, rows })
+}
+
+/// The logger against the thermostat: a sample every `step`, the thermostat
+/// every `substeps`-th of it (the emulator's internal step at most).
+struct Sampling {
+    /// Samples in the warm-up, not written.
+    warm_up: usize,
+    /// Samples written.
+    samples: usize,
+    /// Thermostat decisions per sample.
+    substeps: usize,
+    /// Between decisions, s.
+    dt: f64,
+}
+
+impl Sampling {
+    fn new(s: &ExciteSettings) -> Self {
+        let substeps = (s.step / emulator::simulation::MAX_STEP).ceil() as usize;
+        Self {
+            warm_up: (WARM_UP / s.step).round() as usize,
+            samples: (s.days * 86_400.0 / s.step).round() as usize,
+            substeps,
+            dt: s.step / substeps as f64,
+        }
+    }
+
+    /// The thermostat's decisions from the warm-up's start to the end.
+    fn decisions(&self) -> usize {
+        (self.warm_up + self.samples) * self.substeps
+    }
+
+    /// The logger's rows from the loop's (one per decision, noise-free):
+    /// time, Ta, Isol, each zone measured (seeded white noise, drawn for the
+    /// warm-up's samples too), the mean heat of the interval, the truth.
+    fn samples(
+        &self,
+        record: &Record,
+        weather: &Weather,
+        zones: usize,
+        noise: f64,
+        seed: u64,
+    ) -> Vec<Vec<f64>> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let noise = Normal::new(0.0, noise).expect("a non-negative sigma");
+        // The record's columns: time, the truth, its (noise-free) measurement, the heat.
+        let (truth, heat) = (1..1 + zones, 1 + 2 * zones..1 + 3 * zones);
+        let mut rows = Vec::with_capacity(self.samples);
+        for (k, interval) in record.rows.chunks(self.substeps).enumerate() {
+            let (t0, truth) = (interval[0][0], &interval[0][truth.clone()]);
+            let measured: Vec<f64> = truth.iter().map(|t| t + noise.sample(&mut rng)).collect();
+            if k < self.warm_up {
+                continue;
+            }
+            let mut mean_heat = vec![0.0; zones];
+            for row in interval {
+                for (m, h) in mean_heat.iter_mut().zip(&row[heat.clone()]) {
+                    *m += h / self.substeps as f64;
+                }
+            }
+            let w = weather.at(t0);
+            let values = [t0, w.dry_bulb, w.ghi].into_iter();
+            rows.push(
+                values
+                    .chain(measured)
+                    .chain(mean_heat)
+                    .chain(truth.iter().copied())
+                    .collect(),
+            );
+        }
+        rows
+    }
+}
+
+/// The closed loop of `mpc::Simulation` with the thermostat deciding at every
+/// substep on the noise-free sensor (the logger adds its noise to its samples).
+fn simulate(
+    plant: Box<dyn Plant>,
+    thermostat: Thermostat,
+    floor_area: f64,
+    sampling: &Sampling,
+    on_sample: &mut dyn FnMut(),
+) -> Result<Record, ExciteError> {
+    let zones = plant
+        .outputs()
+        .iter()
+        .map(|o| o.trim_start_matches("T_").to_string())
+        .collect();
+    let kpis = KpiCalculator::new(
+        ComfortSchedule::default(),
+        Price::default(),
+        floor_area,
+        zones,
+        sampling.dt,
+    );
+    let settings = SimulationSettings {
+        end: plant.time() + sampling.decisions() as f64 * sampling.dt,
+        step: sampling.dt,
+        substep: sampling.dt,
+        noise: 0.0,
+        reading: sampling.dt,
+        seed: 0,
+    };
+    let mut sim = Simulation::new(plant, thermostat, settings, kpis);
+    let mut decisions = 0;
+    let outcome = sim.run(&mut || {
+        decisions += 1;
+        if decisions % sampling.substeps == 0 {
+            on_sample();
+        }
+    });
+    if let Stop::Failed { error, .. } = outcome.stop {
+        return Err(error.into());
+    }
+    Ok(outcome.record)
+}
