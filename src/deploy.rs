@@ -11,16 +11,14 @@ use std::time::Instant;
 use crate::plant::PlantKind;
 use anyhow::{anyhow, bail, Context, Result};
 use mpc::comfort::ComfortSchedule;
-use mpc::controllers::from_model::Identified;
-use mpc::controllers::mpc::{Mpc, Wiring};
-use mpc::controllers::thermostat::Thermostat;
-use mpc::kpi::{KpiCalculator, Kpis};
+use mpc::controllers::mpc::Wiring;
+use mpc::deploy::{Deployment, Forecast, WARM_UP};
+use mpc::kpi::Kpis;
 use mpc::optimizer::Formulation;
-use mpc::plant::Plant;
-use mpc::predictor::{PerfectForecast, Predictor, Tabulated};
+use mpc::predictor::Tabulated;
 use mpc::price::Price;
 use mpc::settings::MpcSettings;
-use mpc::simulation::{Outcome, Record, Simulation, SimulationSettings, Stop};
+use mpc::simulation::{Outcome, Record};
 use serde::Serialize;
 
 use crate::modelfile::{write_atomic, Aggregate};
@@ -55,10 +53,7 @@ pub struct DeployArgs {
     pub quiet: bool,
 }
 
-/// Warm-up before the start, s: the paper's one day, under the thermostat.
-const WARM_UP: f64 = 86_400.0;
-/// The observer's unmeasured states at the first step, degC (the paper's).
-const INITIAL_STATE: f64 = 20.0;
+// The warm-up and the loops themselves: `mpc::deploy` (shared with the Python package).
 
 #[derive(Serialize)]
 struct KpiFile {
@@ -114,19 +109,19 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
     let week = report_week(&args)?;
     let setup = Setup::new(&args)?;
     // The plant is first built here (warmed up); a plant that cannot start leaves no folder behind.
-    let mut sim = setup.mpc_simulation(&args)?;
+    let deployment = setup.deployment(&args);
+    let source = setup.source();
+    let mut sim = deployment.mpc_simulation(&source)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
-    let steps = (args.days * 86_400.0 / args.mpc.step).round() as usize;
-    let bar = crate::progress::bar(steps, "MPC", args.quiet);
+    let bar = crate::progress::bar(deployment.steps(), "MPC", args.quiet);
     let outcome = sim.run(&mut || bar.inc(1));
     bar.finish_and_clear();
     let baseline = if args.baseline {
-        let bar = crate::progress::bar((args.days * 1440.0) as usize, "baseline", args.quiet);
-        let mut b = setup.baseline_simulation(&args)?;
-        let out = b.run(&mut || bar.inc(1));
+        let bar = crate::progress::bar(deployment.baseline_steps(), "baseline", args.quiet);
+        let out = deployment.baseline(&source, &mut || bar.inc(1));
         bar.finish_and_clear();
-        check_stop(&out, "the baseline")?;
+        let out = out?;
         Some((out.record, out.kpis))
     } else {
         None
@@ -236,14 +231,8 @@ fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
     Ok(())
 }
 
-fn check_stop(o: &Outcome, who: &str) -> Result<()> {
-    match &o.stop {
-        Stop::Finished => Ok(()),
-        Stop::Failed { time, error } => Err(anyhow!(
-            "{who} stopped at t = {time} s after {} steps: {error} (what it had is written)",
-            o.kpis.steps
-        )),
-    }
+fn check_stop(o: &Outcome, who: &'static str) -> Result<()> {
+    Ok(mpc::deploy::finished(o, who)?)
 }
 
 /// Everything read and checked before the loop.
@@ -317,20 +306,24 @@ impl Setup {
         if ss.d.iter().any(|v| *v != 0.0) {
             bail!("{name}: the aggregate has a direct feedthrough (D != 0); the MPC needs a strictly proper model");
         }
-        let end = args.start + args.days * 86_400.0 + args.mpc.horizon as f64 * args.mpc.step;
+        let deployment = self.deployment(args);
+        let end = deployment.end_with_horizon();
         if let PriceSpec::File(path) = &args.price {
             price_covers(path, &self.price, args.start, end - args.mpc.step)?;
         }
-        self.predictor().covers(args.start, end).map_err(|e| {
-            let source = match &args.forecast[..] {
-                "perfect" => args
-                    .weather
-                    .as_ref()
-                    .map_or("the weather".into(), |p| p.display().to_string()),
-                f => f.to_string(),
-            };
-            anyhow!("{source}: {e}")
-        })?;
+        deployment
+            .predictor()
+            .covers(args.start, end)
+            .map_err(|e| {
+                let source = match &args.forecast[..] {
+                    "perfect" => args
+                        .weather
+                        .as_ref()
+                        .map_or("the weather".into(), |p| p.display().to_string()),
+                    f => f.to_string(),
+                };
+                anyhow!("{source}: {e}")
+            })?;
         crate::loaders::check_covers(
             &self.weather,
             &args.weather,
@@ -340,119 +333,35 @@ impl Setup {
         check_memory(args, ss.n_states(), ss.n_inputs(), ss.n_outputs())
     }
 
-    fn plant(&self, start: f64) -> Result<Box<dyn Plant>> {
-        self.plant.make(&self.weather, start, INITIAL_STATE)
-    }
-
-    fn predictor(&self) -> Box<dyn Predictor> {
-        match &self.forecast {
-            Some(t) => Box::new(t.clone()),
-            None => Box::new(PerfectForecast {
-                weather: self.weather.clone(),
-            }),
-        }
-    }
-
-    fn kpis(&self, step: f64) -> KpiCalculator {
-        KpiCalculator::new(
-            self.comfort.clone(),
-            self.price.clone(),
-            self.floor_area,
-            self.zones.clone(),
-            step,
-        )
-    }
-
-    /// The baseline's controller, which also warms the plant up.
-    fn thermostat(&self, args: &DeployArgs) -> Thermostat {
-        Thermostat::new(self.comfort.clone(), self.zones.len(), args.mpc.u_max)
-    }
-
-    /// The plant after the day of warm-up under the thermostat, at `start`.
-    fn warmed_up(&self, args: &DeployArgs) -> Result<Box<dyn Plant>> {
-        if let Some(plant) = self.plant.warmed_up_by_itself(args.start, WARM_UP)? {
-            return Ok(plant);
-        }
-        let thermostat = self.thermostat(args);
-        let settings = SimulationSettings {
-            end: args.start,
-            step: 60.0,
-            noise: 0.0,
-            ..Default::default()
-        };
-        let mut sim = Simulation::new(
-            self.plant(args.start - WARM_UP)?,
-            thermostat,
-            settings,
-            self.kpis(60.0),
-        );
-        let out = sim.run(&mut || {});
-        check_stop(&out, "the warm-up")?;
-        Ok(sim.plant)
-    }
-
-    fn settings(&self, args: &DeployArgs, step: f64) -> SimulationSettings {
-        SimulationSettings {
-            end: args.start + args.days * 86_400.0,
-            step,
-            substep: 60.0_f64.min(step),
-            noise: args.noise,
-            reading: if step == args.mpc.step {
-                args.mpc.observe_every
-            } else {
-                step
+    /// The run as `mpc::deploy` takes it.
+    fn deployment(&self, args: &DeployArgs) -> Deployment<'_> {
+        Deployment {
+            aggregate: &self.aggregate,
+            mpc: MpcSettings {
+                comfort: self.comfort.clone(),
+                price: self.price.clone(),
+                ..args.mpc.clone()
             },
+            start: args.start,
+            days: args.days,
+            noise: args.noise,
             seed: args.seed,
+            zones: self.zones.clone(),
+            floor_area: self.floor_area,
+            forecast: match &self.forecast {
+                Some(t) => Forecast::Tabulated(t.clone()),
+                None => Forecast::Perfect(self.weather.clone()),
+            },
+            setpoints: args.mpc_output == mpc::controllers::mpc::Output::Setpoint,
         }
     }
 
-    fn mpc_simulation(&self, args: &DeployArgs) -> Result<Simulation<Box<dyn Plant>, Mpc>> {
-        let plant = self.warmed_up(args)?;
-        let controller = self.controller(args, plant.as_ref())?;
-        Ok(Simulation::new(
-            plant,
-            controller,
-            self.settings(args, args.mpc.step),
-            self.kpis(args.mpc.step),
-        ))
-    }
-
-    /// The thermostat in every zone at the comfort schedule's lower bound,
-    /// acting every minute as a real one would.
-    fn baseline_simulation(
-        &self,
-        args: &DeployArgs,
-    ) -> Result<Simulation<Box<dyn Plant>, Thermostat>> {
-        let plant = self.warmed_up(args)?;
-        let thermostat = self.thermostat(args);
-        Ok(Simulation::new(
-            plant,
-            thermostat,
-            self.settings(args, 60.0),
-            self.kpis(60.0),
-        ))
-    }
-
-    fn controller(&self, args: &DeployArgs, plant: &dyn Plant) -> Result<Mpc> {
-        let model = Identified::from(&self.aggregate);
-        let settings = MpcSettings {
-            comfort: self.comfort.clone(),
-            price: self.price.clone(),
-            initial_state: INITIAL_STATE,
-            ..args.mpc.clone()
-        };
-        let mut mpc = Mpc::from_model(
-            model,
-            plant.inputs(),
-            plant.outputs(),
-            self.predictor(),
-            settings,
-        )?;
-        if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
-            mpc.output_setpoints(plant.inputs())
-                .map_err(|e| anyhow!(e))?;
+    /// The plants of both loops.
+    fn source(&self) -> crate::plant::Source<'_> {
+        crate::plant::Source {
+            kind: &self.plant,
+            weather: &self.weather,
         }
-        Ok(mpc)
     }
 
     fn echo(&self, args: &DeployArgs) -> SettingsEcho {

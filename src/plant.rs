@@ -242,3 +242,27 @@ pub fn isolation(in_process: bool) -> Result<fmi::Isolation> {
         args: vec!["fmu-worker".into()],
     })
 }
+
+/// A plant kind on its weather: where `mpc::deploy` gets its plants.
+pub struct Source<'a> {
+    pub kind: &'a PlantKind,
+    pub weather: &'a Weather,
+}
+
+impl mpc::deploy::PlantSource for Source<'_> {
+    fn make(&self, start: f64, initial: f64) -> Result<Box<dyn Plant>, mpc::deploy::PlantFailure> {
+        self.kind
+            .make(self.weather, start, initial)
+            .map_err(|e| format!("{e:#}").into())
+    }
+
+    fn warmed_up_by_itself(
+        &self,
+        start: f64,
+        warm_up: f64,
+    ) -> Result<Option<Box<dyn Plant>>, mpc::deploy::PlantFailure> {
+        self.kind
+            .warmed_up_by_itself(start, warm_up)
+            .map_err(|e| format!("{e:#}").into())
+    }
+}

@@ -3,7 +3,9 @@
 //! model predictive controller ([`controllers::mpc::Mpc`]) is a
 //! [`predictor::Predictor`], an [`observer::Observer`] (the Kalman filter of
 //! `identify`) and an [`optimizer::Optimizer`] (the paper's LP, by Clarabel).
-//! KPIs follow BOPTEST ([`kpi`]). It depends on `identify`, never the other
+//! KPIs follow BOPTEST ([`kpi`]). A [`deploy::Deployment`] is the MPC and
+//! the thermostat's baseline run against a plant over a period, as
+//! `deploy-mpc` and the Python package run them. It depends on `identify`, never the other
 //! way round; the plants themselves (emulator, FMU, Dymola) live in the
 //! `plants` crate, which depends on this one.
 
@@ -12,6 +14,7 @@
 pub mod comfort;
 pub mod controller;
 pub mod controllers;
+pub mod deploy;
 pub mod kpi;
 pub mod margin;
 pub mod observer;

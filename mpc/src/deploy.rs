@@ -1,0 +1,282 @@
+//! A deployment: the identified aggregate model (model.json's) as an MPC
+//! against a plant over a period, and the thermostat's baseline over the
+//! same period; what `fsid deploy-mpc` and the Python package's
+//! `fsid.deploy_mpc` both run (moved here from the binary's `src/deploy.rs`,
+//! which keeps reading and checking the files, writing the outputs and the
+//! report). The plant is warmed up for a day under the thermostat first (or
+//! by itself, where it can: a BOPTEST test case), and both loops start from
+//! the same warmed-up state.
+
+use std::error::Error;
+
+use identify::controller_model::Aggregate;
+
+use crate::comfort::ComfortSchedule;
+use crate::controllers::from_model::{BuildError, Identified};
+use crate::controllers::mpc::Mpc;
+use crate::controllers::thermostat::Thermostat;
+use crate::kpi::KpiCalculator;
+use crate::plant::Plant;
+use crate::predictor::{PerfectForecast, Predictor, Tabulated};
+use crate::settings::MpcSettings;
+use crate::simulation::{LoopError, Outcome, Simulation, SimulationSettings, Stop};
+
+/// Warm-up before the start, s: the paper's one day, under the thermostat.
+pub const WARM_UP: f64 = 86_400.0;
+/// The observer's unmeasured states and the plant's nodes at the warm-up's
+/// start, degC (the paper's).
+pub const INITIAL_STATE: f64 = 20.0;
+
+/// Why a plant could not be made (the caller's own error, kept as it said it).
+pub type PlantFailure = Box<dyn Error + Send + Sync>;
+
+/// Where the plants of a deployment come from: one for each loop.
+pub trait PlantSource {
+    /// The plant at `start` (s), its states at `initial` degC where it has such.
+    fn make(&self, start: f64, initial: f64) -> Result<Box<dyn Plant>, PlantFailure>;
+
+    /// The plant at `start` already warmed up over `warm_up` s by itself
+    /// (a BOPTEST test case under its own baseline); `None`: warm it up
+    /// under the thermostat.
+    fn warmed_up_by_itself(
+        &self,
+        _start: f64,
+        _warm_up: f64,
+    ) -> Result<Option<Box<dyn Plant>>, PlantFailure> {
+        Ok(None)
+    }
+}
+
+/// What stops a deployment.
+#[derive(Debug, thiserror::Error)]
+pub enum DeployError {
+    /// The plant could not be made.
+    #[error("{0}")]
+    Plant(PlantFailure),
+    /// The model and settings make no controller.
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// The MPC cannot give setpoints for this plant.
+    #[error("{0}")]
+    Setpoints(String),
+    /// A loop stopped before its end.
+    #[error("{who} stopped at t = {time} s after {steps} steps: {error} (what it had is written)")]
+    Stopped {
+        /// Which loop: "the MPC", "the baseline", "the warm-up".
+        who: &'static str,
+        /// When, on the plant's clock, s.
+        time: f64,
+        /// Steps it had run.
+        steps: usize,
+        /// What failed.
+        error: LoopError,
+    },
+}
+
+/// The forecast the MPC plans with.
+#[derive(Clone)]
+pub enum Forecast {
+    /// The plant's own weather (the paper's perfect forecast).
+    Perfect(weather::Weather),
+    /// A table of Ta and Isol.
+    Tabulated(Tabulated),
+}
+
+/// One deployment: the model, the controller's settings and the period.
+pub struct Deployment<'a> {
+    /// model.json's aggregate.
+    pub aggregate: &'a Aggregate,
+    /// The controller's settings, its comfort and price the run's.
+    pub mpc: MpcSettings,
+    /// The first step, s of the weather's year.
+    pub start: f64,
+    /// Days run.
+    pub days: f64,
+    /// Measurement noise on every output, degC.
+    pub noise: f64,
+    /// The seed of the measurement noise.
+    pub seed: u64,
+    /// The plant's zones (for the KPIs and the thermostat).
+    pub zones: Vec<String>,
+    /// The plant's floor area, m2 (the KPIs per m2).
+    pub floor_area: f64,
+    /// What the MPC plans with.
+    pub forecast: Forecast,
+    /// The MPC gives the planned air temperatures as setpoints, not heat.
+    pub setpoints: bool,
+}
+
+/// Both loops' outcomes.
+pub struct Ran {
+    /// The MPC's (it may have stopped early: see its `stop`).
+    pub mpc: Outcome,
+    /// The thermostat's, if asked for.
+    pub baseline: Option<Outcome>,
+}
+
+impl Deployment<'_> {
+    /// The MPC's steps: a progress bar's length.
+    pub fn steps(&self) -> usize {
+        (self.days * 86_400.0 / self.mpc.step).round() as usize
+    }
+
+    /// The baseline's steps (a minute each).
+    pub fn baseline_steps(&self) -> usize {
+        (self.days * 1440.0) as usize
+    }
+
+    /// The first time past the run the forecast must hold (its last horizon), s.
+    pub fn end_with_horizon(&self) -> f64 {
+        self.start + self.days * 86_400.0 + self.mpc.horizon as f64 * self.mpc.step
+    }
+
+    /// A fresh predictor of the run's forecast.
+    pub fn predictor(&self) -> Box<dyn Predictor> {
+        match &self.forecast {
+            Forecast::Tabulated(t) => Box::new(t.clone()),
+            Forecast::Perfect(w) => Box::new(PerfectForecast { weather: w.clone() }),
+        }
+    }
+
+    fn comfort(&self) -> &ComfortSchedule {
+        &self.mpc.comfort
+    }
+
+    fn kpis(&self, step: f64) -> KpiCalculator {
+        KpiCalculator::new(
+            self.comfort().clone(),
+            self.mpc.price.clone(),
+            self.floor_area,
+            self.zones.clone(),
+            step,
+        )
+    }
+
+    /// The baseline's controller, which also warms the plant up.
+    fn thermostat(&self) -> Thermostat {
+        Thermostat::new(self.comfort().clone(), self.zones.len(), self.mpc.u_max)
+    }
+
+    /// The plant after the day of warm-up, at `start`.
+    pub fn warmed_up(&self, source: &dyn PlantSource) -> Result<Box<dyn Plant>, DeployError> {
+        if let Some(plant) = source
+            .warmed_up_by_itself(self.start, WARM_UP)
+            .map_err(DeployError::Plant)?
+        {
+            return Ok(plant);
+        }
+        let settings = SimulationSettings {
+            end: self.start,
+            step: 60.0,
+            noise: 0.0,
+            ..Default::default()
+        };
+        let plant = source
+            .make(self.start - WARM_UP, INITIAL_STATE)
+            .map_err(DeployError::Plant)?;
+        let mut sim = Simulation::new(plant, self.thermostat(), settings, self.kpis(60.0));
+        let out = sim.run(&mut || {});
+        finished(&out, "the warm-up")?;
+        Ok(sim.plant)
+    }
+
+    fn settings(&self, step: f64) -> SimulationSettings {
+        SimulationSettings {
+            end: self.start + self.days * 86_400.0,
+            step,
+            substep: 60.0_f64.min(step),
+            noise: self.noise,
+            reading: if step == self.mpc.step {
+                self.mpc.observe_every
+            } else {
+                step
+            },
+            seed: self.seed,
+        }
+    }
+
+    /// The MPC on `plant`'s signals.
+    pub fn controller(&self, plant: &dyn Plant) -> Result<Mpc, DeployError> {
+        let settings = MpcSettings {
+            initial_state: INITIAL_STATE,
+            ..self.mpc.clone()
+        };
+        let mut mpc = Mpc::from_model(
+            Identified::from(self.aggregate),
+            plant.inputs(),
+            plant.outputs(),
+            self.predictor(),
+            settings,
+        )?;
+        if self.setpoints {
+            mpc.output_setpoints(plant.inputs())
+                .map_err(DeployError::Setpoints)?;
+        }
+        Ok(mpc)
+    }
+
+    /// The MPC's loop on the warmed-up plant, ready to run.
+    pub fn mpc_simulation(
+        &self,
+        source: &dyn PlantSource,
+    ) -> Result<Simulation<Box<dyn Plant>, Mpc>, DeployError> {
+        let plant = self.warmed_up(source)?;
+        let controller = self.controller(plant.as_ref())?;
+        Ok(Simulation::new(
+            plant,
+            controller,
+            self.settings(self.mpc.step),
+            self.kpis(self.mpc.step),
+        ))
+    }
+
+    /// The thermostat in every zone at the comfort schedule's lower bound,
+    /// acting every minute as a real one would, run to the end.
+    pub fn baseline(
+        &self,
+        source: &dyn PlantSource,
+        on_step: &mut dyn FnMut(),
+    ) -> Result<Outcome, DeployError> {
+        let plant = self.warmed_up(source)?;
+        let mut sim = Simulation::new(
+            plant,
+            self.thermostat(),
+            self.settings(60.0),
+            self.kpis(60.0),
+        );
+        let out = sim.run(on_step);
+        finished(&out, "the baseline")?;
+        Ok(out)
+    }
+
+    /// Both loops, for a caller with nothing to do between them (the
+    /// binary creates its output folder once the plant has started).
+    pub fn run(
+        &self,
+        source: &dyn PlantSource,
+        baseline: bool,
+        on_step: &mut dyn FnMut(),
+    ) -> Result<Ran, DeployError> {
+        let mut sim = self.mpc_simulation(source)?;
+        let mpc = sim.run(on_step);
+        let baseline = if baseline {
+            Some(self.baseline(source, on_step)?)
+        } else {
+            None
+        };
+        Ok(Ran { mpc, baseline })
+    }
+}
+
+/// A loop that ran to its end, or the error saying where `who` stopped.
+pub fn finished(o: &Outcome, who: &'static str) -> Result<(), DeployError> {
+    match &o.stop {
+        Stop::Finished => Ok(()),
+        Stop::Failed { time, error } => Err(DeployError::Stopped {
+            who,
+            time: *time,
+            steps: o.kpis.steps,
+            error: error.clone(),
+        }),
+    }
+}
