@@ -262,10 +262,7 @@ impl Setup {
         check_readings(args.mpc.observe_every, args.mpc.step)?;
         let model = crate::validate::read_model(&args.model)?;
         let name = args.model.display();
-        refuse_first_order_hold(&model, &name.to_string())?;
-        let aggregate = model.aggregate.ok_or_else(|| {
-            anyhow!("{name}: the model has no aggregate; fit it again with `fsid fit`")
-        })?;
+        let aggregate = mpc::deploy::controllable(&model, &name.to_string())?.clone();
         let mut plant = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
         if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
             if args.baseline {
@@ -378,24 +375,7 @@ impl Setup {
     }
 }
 
-/// The aggregate is discretized with a zero-order hold (the planned heat and
-/// the forecast held over each step): a zone fitted with a first-order hold
-/// on an input would be predicted under a hold it was not fitted with.
-fn refuse_first_order_hold(model: &crate::modelfile::ModelFile, name: &str) -> Result<()> {
-    for (zone, z) in &model.zones {
-        let hold = &z.chosen_attempt().hold;
-        if let Some((input, _)) = hold
-            .iter()
-            .find(|(_, h)| **h == identify::discretize::Hold::Foh)
-        {
-            bail!(
-                "{name}: zone `{zone}` was fitted with a first-order hold on `{input}`, but deploy-mpc \
-                 holds every input over a step: fit it again without --hold foh to control with it"
-            );
-        }
-    }
-    Ok(())
-}
+// The model's fitness to control (its aggregate, no first-order hold): `mpc::deploy::controllable`.
 
 /// `perfect` (the plant's weather) or `csv:FILE` (columns time, Ta, Isol).
 fn forecast(spec: &str) -> Result<Option<Tabulated>> {

@@ -9,7 +9,8 @@
 
 use std::error::Error;
 
-use identify::controller_model::Aggregate;
+use identify::controller_model::{Aggregate, ControllerModel};
+use identify::discretize::Hold;
 
 use crate::comfort::ComfortSchedule;
 use crate::controllers::from_model::{BuildError, Identified};
@@ -56,6 +57,9 @@ pub enum DeployError {
     /// The model and settings make no controller.
     #[error(transparent)]
     Build(#[from] BuildError),
+    /// The model cannot control (no aggregate, or fitted under a first-order hold).
+    #[error("{0}")]
+    Model(String),
     /// The MPC cannot give setpoints for this plant.
     #[error("{0}")]
     Setpoints(String),
@@ -279,4 +283,27 @@ pub fn finished(o: &Outcome, who: &'static str) -> Result<(), DeployError> {
             error: error.clone(),
         }),
     }
+}
+
+/// model.json's aggregate, if the model can control: it has one, and no
+/// zone was fitted with a first-order hold. The aggregate is discretized
+/// with a zero-order hold (the planned heat and the forecast held over each
+/// step): a zone fitted with a first-order hold on an input would be
+/// predicted under a hold it was not fitted with. `name` names the model in
+/// the message.
+pub fn controllable<'a>(model: &'a ControllerModel, name: &str) -> Result<&'a Aggregate, DeployError> {
+    for (zone, z) in &model.zones {
+        let hold = &z.chosen_attempt().hold;
+        if let Some((input, _)) = hold.iter().find(|(_, h)| **h == Hold::Foh) {
+            return Err(DeployError::Model(format!(
+                "{name}: zone `{zone}` was fitted with a first-order hold on `{input}`, but deploy-mpc \
+                 holds every input over a step: fit it again without --hold foh to control with it"
+            )));
+        }
+    }
+    model.aggregate.as_ref().ok_or_else(|| {
+        DeployError::Model(format!(
+            "{name}: the model has no aggregate; fit it again with `fsid fit`"
+        ))
+    })
 }

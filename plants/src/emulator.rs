@@ -57,3 +57,22 @@ impl Plant for EmulatorPlant {
             .map_err(|e| PlantError(e.to_string()))
     }
 }
+
+/// The emulator's house on its weather: where `mpc::deploy` gets its plants.
+pub struct EmulatorSource {
+    /// The house.
+    pub building: Building,
+    /// The weather it runs on.
+    pub weather: Weather,
+}
+
+impl mpc::deploy::PlantSource for EmulatorSource {
+    fn make(&self, start: f64, initial: f64) -> Result<Box<dyn Plant>, mpc::deploy::PlantFailure> {
+        Ok(Box::new(EmulatorPlant::new(
+            self.building.clone(),
+            self.weather.clone(),
+            start,
+            initial,
+        )))
+    }
+}

@@ -1,10 +1,13 @@
 """Python overhead against the CLI for one fit: `fsid fit` on the Dutch house
 blg_1 (read, fit, write model.json) against `fsid.fit` from a notebook
-(pandas read, fit, to_json written), alternated, medians of N runs.
+(pandas read, fit, to_json written), alternated, medians of N runs, wall
+time and CPU time (the CLI's from its rusage, Python's from the process's,
+every thread counted), then where Python's time goes (medians per stage).
 
     python python/benchmarks/overhead.py target/debug/fsid [N]
 """
 
+import resource
 import statistics
 import subprocess
 import sys
@@ -15,43 +18,79 @@ from pathlib import Path
 import pandas as pd
 
 import fsid
+from fsid import _Frame, _fsid
 
 REPO = Path(__file__).resolve().parents[2]
 BLG1 = REPO / "tests/data/measured/dutch_house_blg1/blg_1.csv"
 STRUCTURES = ["Ti", "TiTe", "TiTeTh"]
 
 
-def cli(binary: str, out: Path) -> float:
-    t = time.perf_counter()
+def children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def cli(binary: str, out: Path):
+    t, c = time.perf_counter(), children_cpu()
     subprocess.run(
         [binary, "fit", str(BLG1), "--delimiter", ";", "--time", "t", "--rename", "yTi=T_house",
          "--rename", "Thm=Thm_house", "--rename", "Ps=Isol", "--scale", "Isol=1000",
          "--structure", ",".join(STRUCTURES), "-q", "-o", str(out)],
         check=True,
     )
-    return time.perf_counter() - t
+    return time.perf_counter() - t, children_cpu() - c
 
 
-def python(out: Path) -> float:
-    t = time.perf_counter()
+def read() -> pd.DataFrame:
     df = pd.read_csv(BLG1, sep=";", float_precision="round_trip")
     df = df.rename(columns={"t": "time", "yTi": "T_house", "Thm": "Thm_house", "Ps": "Isol"})
     df["Isol"] = df["Isol"] * 1000
-    out.write_text(fsid.fit(df, structures=STRUCTURES).to_json())
-    return time.perf_counter() - t
+    return df
+
+
+def python(out: Path):
+    t, c = time.perf_counter(), time.process_time()
+    out.write_text(fsid.fit(read(), structures=STRUCTURES).to_json())
+    return time.perf_counter() - t, time.process_time() - c
+
+
+def stages(out: Path) -> dict:
+    """One notebook fit cut at its stages (wall s)."""
+    s = {}
+    t = time.perf_counter()
+    df = read()
+    s["read_csv"], t = time.perf_counter() - t, time.perf_counter()
+    frame = _Frame(df)
+    s["to numpy"], t = time.perf_counter() - t, time.perf_counter()
+    text = _fsid.fit(frame.time, frame.names, frame.columns, None, None, False, [], STRUCTURES,
+                     8, 0, None, 0.05, 1.0, [], [])
+    s["Rust fit"], t = time.perf_counter() - t, time.perf_counter()
+    model = fsid.Model(text, _checked=True)
+    s["Model (json.loads)"], t = time.perf_counter() - t, time.perf_counter()
+    out.write_text(model.to_json())
+    s["write"] = time.perf_counter() - t
+    return s
 
 
 def main() -> None:
     binary, n = sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 7
     with tempfile.TemporaryDirectory() as d:
-        a, b = [], []
+        a, b, parts = [], [], []
         for _ in range(n):
             a.append(cli(binary, Path(d) / "cli.json"))
             b.append(python(Path(d) / "py.json"))
-    ca, pb = statistics.median(a), statistics.median(b)
-    print(f"CLI fit     median {ca:.3f} s of {n} (min {min(a):.3f})")
-    print(f"Python fit  median {pb:.3f} s of {n} (min {min(b):.3f})")
-    print(f"overhead    {100 * (pb / ca - 1):+.1f} % (medians), {100 * (min(b) / min(a) - 1):+.1f} % (minima)")
+            parts.append(stages(Path(d) / "st.json"))
+    for what, runs in [("CLI fit   ", a), ("Python fit", b)]:
+        wall, cpu = [r[0] for r in runs], [r[1] for r in runs]
+        print(f"{what}  wall median {statistics.median(wall):.3f} s (min {min(wall):.3f}), "
+              f"CPU median {statistics.median(cpu):.3f} s (min {min(cpu):.3f}), {n} runs")
+    med = lambda runs, i: statistics.median(r[i] for r in runs)  # noqa: E731
+    for i, what in [(0, "wall"), (1, "CPU ")]:
+        print(f"overhead {what}  {100 * (med(b, i) / med(a, i) - 1):+.1f} % (medians), "
+              f"{100 * (min(r[i] for r in b) / min(r[i] for r in a) - 1):+.1f} % (minima)")
+    print("Python's stages (wall medians):")
+    for k in parts[0]:
+        print(f"  {k:<20} {statistics.median(p[k] for p in parts) * 1e3:8.2f} ms")
 
 
 if __name__ == "__main__":

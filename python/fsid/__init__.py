@@ -6,10 +6,9 @@ timestamps) or a DatetimeIndex, ``T_<zone>`` measured temperatures (degC,
 gaps allowed), ``Q_<zone>`` heat (W) or ``Thm_<zone>`` medium temperature or
 ``U_<zone>`` a heating signal, ``Ta`` ambient (degC), ``Isol`` irradiance
 (W/m2). The numbers go to Rust as float64 arrays and every computation runs
-with the GIL released. ``fit`` writes the same model.json as ``fsid fit``.
-
-Not bound (they live in the ``fsid`` binary, not a library): ``excite`` and
-``deploy-mpc``; run the CLI for those.
+with the GIL released. ``fit`` writes the same model.json as ``fsid fit``; ``excite`` makes the
+data ``fsid excite`` makes and ``deploy_mpc`` runs ``fsid deploy-mpc``'s
+loops (the same Rust code, on the emulator's house).
 """
 
 from __future__ import annotations
@@ -23,7 +22,7 @@ import pandas as pd
 from . import _fsid
 from ._fsid import InputError
 
-__all__ = ["fit", "Model", "InputError", "structures", "FORMAT", "fleet"]
+__all__ = ["fit", "excite", "deploy_mpc", "Model", "InputError", "structures", "FORMAT", "fleet"]
 
 FORMAT: int = _fsid.FORMAT
 
@@ -368,6 +367,109 @@ class Model:
     def __repr__(self) -> str:
         chosen = ", ".join(f"{z}: {s}" for z, s in self.structures.items())
         return f"<fsid.Model {chosen}>"
+
+
+def _frame(names: List[str], arrays: List[np.ndarray]) -> pd.DataFrame:
+    """Columns made in Rust as a DataFrame, without copying them again."""
+    return pd.DataFrame(dict(zip(names, arrays)), copy=False)
+
+
+def excite(
+    days: float = 31.0,
+    step: float = 3600.0,
+    building: Optional[str] = None,
+    weather: Optional[str] = None,
+    seed: int = 0,
+    start_day: float = 1.0,
+    noise: float = 0.3,
+    sensor: str = "living",
+    band: Tuple[float, float] = (21.0, 23.0),
+    power: float = 3000.0,
+) -> pd.DataFrame:
+    """Identification data from fsid's emulator, as ``fsid excite`` makes them.
+
+    ``days`` of samples every ``step`` s from day ``start_day`` of the
+    weather's year, after a day of warm-up, under the identification
+    thermostat (``power`` W on below ``band[0]`` degC in ``sensor``'s zone,
+    off above ``band[1]``). ``building``: a house TOML (default the shipped
+    house), ``weather``: an EPW/TMY file (default Uccle). Columns ``time``
+    (s), ``Ta``, ``Isol``, ``T_<zone>`` (with seeded noise of ``noise``
+    degC), ``Q_<zone>`` (mean W over the next step), ``Ttrue_<zone>``; the
+    values as computed (``fsid excite``'s CSV rounds them to 0.1 mK, 1 mK
+    for Ta, 0.01 for Isol and Q; its Parquet does not).
+    """
+    if not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed {seed!r}: a whole number >= 0")
+    lo, hi = band
+    names, arrays = _fsid.excite(
+        float(days), float(step), _path(building), _path(weather), int(seed),
+        float(start_day), float(noise), str(sensor), (float(lo), float(hi)), float(power),
+    )
+    return _frame(names, arrays)
+
+
+def _path(p: Any) -> Optional[str]:
+    return None if p is None else str(p)
+
+
+_MONTH_DAYS = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31]
+
+
+def _start_seconds(start: Any) -> float:
+    """``MM-DD`` or a day of the year (1 to 365), as ``fsid deploy-mpc --start``: s of the year."""
+    bad = ValueError(f"start {start!r}: expected MM-DD (such as 12-01) or a day of the year (1 to 365)")
+    if isinstance(start, str) and "-" in start:
+        try:
+            m, d = (int(x) for x in start.split("-"))
+        except ValueError:
+            raise bad from None
+        if not (1 <= m <= 12 and 1 <= d <= _MONTH_DAYS[m - 1]):
+            raise bad
+        day = sum(_MONTH_DAYS[: m - 1]) + d
+    else:
+        try:
+            day = float(start)
+        except (TypeError, ValueError):
+            raise bad from None
+        if not 1 <= day < 366:
+            raise bad
+    return (day - 1) * 86400.0
+
+
+def deploy_mpc(
+    model: Any,
+    start: Any = "12-01",
+    days: float = 121.0,
+    building: Optional[str] = None,
+    weather: Optional[str] = None,
+    baseline: bool = False,
+    noise: float = 0.3,
+    seed: int = 1,
+    **mpc: Any,
+) -> Tuple[Dict[str, Any], pd.DataFrame]:
+    """The model's aggregate as an MPC against fsid's emulator, as ``fsid deploy-mpc``.
+
+    ``model``: a ``Model`` or model.json text; ``start``: ``"MM-DD"`` or a
+    day of the year; ``baseline=True`` also runs the thermostat over the same
+    period. ``mpc``: the controller's settings by ``deploy-mpc``'s option
+    names (``step``, ``horizon``, ``checkpoints``, ``u_max``, ``weight``,
+    ``formulation``, ``margin``, ``comfort_probability``, ``observe_every``,
+    ``observer_noise``, ``p0``). Comfort and price are the paper's defaults.
+
+    Returns ``(kpis, closed_loop)``: ``kpis`` as kpis.json's ``mpc`` (and
+    ``baseline``) entries, ``closed_loop`` the MPC's record, one row per step.
+    """
+    text = model.to_json() if isinstance(model, Model) else str(model)
+    if not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed {seed!r}: a whole number >= 0")
+    kpis, names, arrays = _fsid.deploy_mpc(
+        text, _start_seconds(start), float(days), _path(building), _path(weather),
+        bool(baseline), float(noise), int(seed), mpc,
+    )
+    k = json.loads(kpis)
+    if k.get("baseline") is None:
+        k.pop("baseline", None)
+    return k, _frame(names, arrays)
 
 
 from . import fleet  # noqa: E402  (fleet uses the helpers above)

@@ -52,7 +52,7 @@ def simulate(
     time: npt.NDArray[np.float64],
     names: List[str],
     columns: List[Column],
-) -> Dict[str, Tuple[List[float], List[float], List[float]]]:
+) -> Dict[str, Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]]:
     """Per zone: (pure simulation, one-step predictions, updated outputs)."""
 
 def fleet_fit(
@@ -71,5 +71,33 @@ def fleet_fit(
     holds: List[Hold],
     gain: List[str],
     whole: bool,
+    threads: Optional[int] = None,
 ) -> Dict[str, list]:
     """A long-format fleet fitted in one call: the fleet table's columns."""
+
+def excite(
+    days: float,
+    step: float,
+    building: Optional[str],
+    weather: Optional[str],
+    seed: int,
+    start_day: float,
+    noise: float,
+    sensor: str,
+    band: Tuple[float, float],
+    power: float,
+) -> Tuple[List[str], List[npt.NDArray[np.float64]]]:
+    """`fsid excite` on the emulator: column names and float64 columns."""
+
+def deploy_mpc(
+    model: str,
+    start: float,
+    days: float,
+    building: Optional[str],
+    weather: Optional[str],
+    baseline: bool,
+    noise: float,
+    seed: int,
+    mpc: Dict[str, object],
+) -> Tuple[str, List[str], List[npt.NDArray[np.float64]]]:
+    """`fsid deploy-mpc` on the emulator: kpis JSON text, the record's names and columns."""

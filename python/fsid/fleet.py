@@ -7,8 +7,10 @@ rmse_sim_validation, rmse_one_step, ncpbes, seconds`` and ``<parameter>`` /
 ``<parameter>_se`` for every parameter. A building that fails has its error
 in ``error`` and never stops the others.
 
-``fit_ray`` is not provided: Ray did not install within this project's CI
-budget, and an untested stub would be worse than none.
+``fit_dask`` and ``fit_ray`` partition the buildings over a cluster's
+workers; each task fits its share in one Rust call (no Python loop per
+building). Ray is optional (``pip install 'fsid[ray]'``); ``fit_ray`` says
+so when it is missing.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import pandas as pd
 
 from . import _Frame, _fsid, _holds, _names, _numbers
 
-__all__ = ["fit", "fit_files", "fit_dask"]
+__all__ = ["fit", "fit_files", "fit_dask", "fit_ray"]
 
 
 def _options(
@@ -51,9 +53,11 @@ def _options(
     )
 
 
-def fit(df: Any, building: str = "building", **options: Any) -> pd.DataFrame:
+def fit(df: Any, building: str = "building", threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
     """Fit every building of a long-format DataFrame (a ``building`` column,
     each building's rows in time order) in one Rust call; the fleet table.
+    ``threads``: buildings fitted at once (default rayon's: $RAYON_NUM_THREADS
+    or every core).
 
     ``options``: ``fsid.fit``'s (``zone``, ``structures``, ``starts``,
     ``seed``, ``select``, ``alpha``, ``x0_sigma``, ``hold``, ``gain``), and
@@ -86,6 +90,7 @@ def fit(df: Any, building: str = "building", **options: Any) -> pd.DataFrame:
         opts["holds"],
         opts["gain"],
         opts["whole"],
+        None if threads is None else int(threads),
     )
     return pd.DataFrame(table)
 
@@ -106,7 +111,7 @@ def _stem(path: str) -> str:
     return name.rsplit(".", 1)[0]
 
 
-def fit_files(paths: Iterable[str], **options: Any) -> pd.DataFrame:
+def fit_files(paths: Iterable[str], threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
     """Fit buildings, one CSV or Parquet file each (named by the file's stem):
     the files are read with pandas, then all fitted in one Rust call. A file
     that cannot be read is an error row."""
@@ -123,7 +128,11 @@ def fit_files(paths: Iterable[str], **options: Any) -> pd.DataFrame:
             continue
         f.insert(0, "__building", _stem(p))
         frames.append(f)
-    table = fit(pd.concat(frames, ignore_index=True), building="__building", **options) if frames else pd.DataFrame()
+    table = (
+        fit(pd.concat(frames, ignore_index=True), building="__building", threads=threads, **options)
+        if frames
+        else pd.DataFrame()
+    )
     if errors:
         table = pd.concat([table, pd.DataFrame(errors)], ignore_index=True)
     return table.sort_values(["building", "zone"], na_position="first", ignore_index=True) if len(table) else table
@@ -196,3 +205,52 @@ def _fit_partition(df: pd.DataFrame, building: str, options: dict) -> pd.DataFra
     if len(df) == 0:
         return pd.DataFrame()
     return fit(df.sort_values([building, "time"]), building=building, **options)
+
+
+def _ray():
+    try:
+        import ray
+    except ImportError:
+        raise ImportError(
+            "fsid.fleet.fit_ray needs Ray, which is not installed: pip install 'fsid[ray]' (or ray>=2.9)"
+        ) from None
+    return ray
+
+
+def fit_ray(
+    paths: Iterable[str],
+    partitions: Optional[int] = None,
+    cpus_per_task: int = 1,
+    **options: Any,
+) -> pd.DataFrame:
+    """Fit a fleet of files (one CSV or Parquet per building) on a Ray
+    cluster: the paths cut into ``partitions`` shares (default one per CPU
+    the cluster has, over ``cpus_per_task``), each share a Ray task that
+    calls ``fit_files`` (one Rust call), the tables gathered. Ray reruns the
+    task of a worker that dies (``max_retries``), and each share's table is
+    taken once, so no building is lost or counted twice. Uses the running
+    Ray (``ray.init(address=...)`` first to join a cluster; without one, a
+    local Ray is started). Each task's fit runs on ``cpus_per_task`` rayon
+    threads, as many as Ray reserved for it.
+    """
+    ray = _ray()
+    _options(**options)  # bad options fail here, not on a worker
+    paths = [str(p) for p in paths]
+    if not paths:
+        return pd.DataFrame()
+    if not ray.is_initialized():
+        ray.init(include_dashboard=False)
+    cpus = int(ray.cluster_resources().get("CPU", 1))
+    chunks = _chunks(paths, partitions or max(1, cpus // cpus_per_task))
+    task = ray.remote(_fit_files_on).options(num_cpus=cpus_per_task, max_retries=3)
+    parts = ray.get([task.remote(c, cpus_per_task, options) for c in chunks])
+    parts = [p for p in parts if len(p)]
+    if not parts:
+        return pd.DataFrame()
+    table = pd.concat(parts, ignore_index=True)
+    return table.sort_values(["building", "zone"], na_position="first", ignore_index=True)
+
+
+def _fit_files_on(paths: List[str], threads: int, options: dict) -> pd.DataFrame:
+    """``fit_files`` on ``threads`` threads (a Ray task's CPUs), not the machine's."""
+    return fit_files(paths, threads=threads, **options)

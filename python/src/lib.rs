@@ -13,9 +13,13 @@ use identify::discretize::Hold;
 use identify::fleet::{self, Loaded};
 use identify::{diagnostics, validation};
 use nalgebra::DMatrix;
-use numpy::PyReadonlyArray1;
+use mpc::deploy::{DeployError, Deployment, Forecast, PlantSource};
+use mpc::settings::MpcSettings;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyUntypedArrayMethods};
+use plants::emulator::{EmulatorPlant, EmulatorSource};
+use plants::excite::{ExciteSettings, House};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -58,6 +62,11 @@ enum PyColumn<'py> {
     Bad(String),
 }
 
+/// The frame's columns, each copied once out of numpy: the computation runs
+/// with the GIL released, when Python code on another thread could write to
+/// an array it borrowed; one memcpy (about 10 us for blg_1's 4,181 rows
+/// and five columns, BENCHMARKS.md) is the price of that safety. The time
+/// column is checked as the CLI checks it.
 fn frame(
     time: PyReadonlyArray1<f64>,
     names: Vec<String>,
@@ -66,28 +75,29 @@ fn frame(
     if names.len() != columns.len() {
         return Err(PyValueError::new_err("as many names as columns"));
     }
+    let rows = time.len();
     let columns = names
         .into_iter()
         .zip(columns)
         .map(|(n, c)| {
             let v = match c {
-                PyColumn::Numbers(a) => Ok(a.as_array().to_vec()),
+                PyColumn::Numbers(a) => {
+                    if a.len() != rows {
+                        return Err(InputError::new_err(format!(
+                            "column `{n}` has {} rows, the time column {rows}",
+                            a.len()
+                        )));
+                    }
+                    Ok(a.as_array().to_vec())
+                }
                 PyColumn::Bad(e) => Err(e),
             };
-            (n, v)
+            Ok((n, v))
         })
-        .collect::<Vec<_>>();
-    let time = time.as_array().to_vec();
-    let lengths: Vec<(String, Vec<f64>)> = columns
-        .iter()
-        .map(|(n, c)| {
-            (
-                n.clone(),
-                c.as_ref().map_or(vec![0.0; time.len()], |v| v.clone()),
-            )
-        })
-        .collect();
-    building::BuildingData::new(time.clone(), lengths).map_err(to_py)?;
+        .collect::<PyResult<Vec<_>>>()?;
+    let time = building::BuildingData::new(time.as_array().to_vec(), Vec::new())
+        .map_err(to_py)?
+        .time;
     Ok(Frame { time, columns })
 }
 
@@ -298,6 +308,8 @@ fn validate(
 
 /// Per zone: (simulated, one-step predicted, updated) outputs.
 type Runs = BTreeMap<String, (Vec<f64>, Vec<f64>, Vec<f64>)>;
+/// [`Runs`] as numpy arrays, moved into Python without a copy.
+type PyRuns = BTreeMap<String, (Py<PyArray1<f64>>, Py<PyArray1<f64>>, Py<PyArray1<f64>>)>;
 
 /// Per zone: the pure simulation from the estimated initial state at the
 /// first row, and the Kalman filter's one-step predictions and updated
@@ -309,9 +321,9 @@ fn simulate(
     time: PyReadonlyArray1<f64>,
     names: Vec<String>,
     columns: Vec<PyColumn>,
-) -> PyResult<Runs> {
+) -> PyResult<PyRuns> {
     let data = frame(time, names, columns)?;
-    py.allow_threads(|| {
+    let runs = py.allow_threads(|| -> PyResult<Runs> {
         let m = read_model(&model)?;
         let mut out = BTreeMap::new();
         for (zone, z) in &m.zones {
@@ -342,14 +354,19 @@ fn simulate(
             );
         }
         Ok(out)
-    })
+    })?;
+    let array = |v: Vec<f64>| v.into_pyarray(py).unbind();
+    Ok(runs
+        .into_iter()
+        .map(|(z, (s, p, u))| (z, (array(s), array(p), array(u))))
+        .collect())
 }
 
 /// Fit a fleet in long format: `building` holds each row's building index
 /// into `ids`; the rows of one building must be in time order. Returns the
 /// fleet table's columns `{name: list}`.
 #[pyfunction]
-#[pyo3(signature = (ids, building, time, names, columns, zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain, whole))]
+#[pyo3(signature = (ids, building, time, names, columns, zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain, whole, threads=None))]
 #[allow(clippy::too_many_arguments)] // one per keyword of fsid.fleet
 fn fleet_fit(
     py: Python<'_>,
@@ -368,7 +385,18 @@ fn fleet_fit(
     holds: Vec<(Option<String>, String)>,
     gain: Vec<String>,
     whole: bool,
+    threads: Option<usize>,
 ) -> PyResult<Py<PyDict>> {
+    let pool = match threads {
+        Some(0) => return Err(PyValueError::new_err("threads: at least 1")),
+        Some(n) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+        ),
+        None => None,
+    };
     let opts = options(
         zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain,
     )?;
@@ -420,7 +448,11 @@ fn fleet_fit(
                 windows,
             })
         };
-        let results = fleet::fit_fleet(&ids, load, &opts, &Silent);
+        // fit_fleet spreads the buildings over the pool it runs in.
+        let results = match &pool {
+            Some(p) => p.install(|| fleet::fit_fleet(&ids, load, &opts, &Silent)),
+            None => fleet::fit_fleet(&ids, load, &opts, &Silent),
+        };
         results.iter().flat_map(fleet::rows).collect::<Vec<_>>()
     });
     table(py, &rows)
@@ -459,6 +491,206 @@ fn table(py: Python<'_>, rows: &[fleet::Row]) -> PyResult<Py<PyDict>> {
     Ok(d.unbind())
 }
 
+/// Columns as float64 numpy arrays, each handed over without a copy.
+type Arrays = Vec<Py<PyArray1<f64>>>;
+
+/// Rows made in Rust as numpy columns (the transposition is the one copy).
+fn columns(py: Python<'_>, width: usize, rows: &[Vec<f64>]) -> Arrays {
+    (0..width)
+        .map(|j| {
+            let c: Vec<f64> = rows.iter().map(|r| r[j]).collect();
+            c.into_pyarray(py).unbind()
+        })
+        .collect()
+}
+
+fn load_error(e: plants::defaults::LoadError) -> PyErr {
+    InputError::new_err(e.to_string())
+}
+
+/// The weather must cover `(from, to)`, as `fsid`'s check without `--weather-hold`.
+fn covers(w: &weather::Weather, (from, to): (f64, f64)) -> PyResult<()> {
+    match w.first_uncovered(from, to) {
+        None => Ok(()),
+        Some(t) => Err(InputError::new_err(format!(
+            "the weather does not cover the run: no weather at t = {t} s (day {:.2}); the run (warm-up included) goes from {from} s to {to} s",
+            t / 86_400.0 + 1.0
+        ))),
+    }
+}
+
+/// `fsid excite` on the emulator: the columns' names and values, as computed
+/// (the CSV rounds them, the Parquet does not).
+#[pyfunction]
+#[pyo3(signature = (days, step, building, weather, seed, start_day, noise, sensor, band, power))]
+#[allow(clippy::too_many_arguments)] // one per keyword of fsid.excite
+fn excite(
+    py: Python<'_>,
+    days: f64,
+    step: f64,
+    building: Option<std::path::PathBuf>,
+    weather: Option<std::path::PathBuf>,
+    seed: u64,
+    start_day: f64,
+    noise: f64,
+    sensor: String,
+    band: (f64, f64),
+    power: f64,
+) -> PyResult<(Vec<String>, Arrays)> {
+    let settings = ExciteSettings {
+        start_day,
+        days,
+        step,
+        seed,
+        noise,
+        band,
+        power,
+    };
+    settings
+        .check()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    if !(band.0 < band.1) {
+        return Err(PyValueError::new_err("band: (low, high) with low below high"));
+    }
+    let made = py.allow_threads(|| -> PyResult<_> {
+        let b = plants::defaults::load_building(building.as_deref()).map_err(load_error)?;
+        let w = plants::defaults::load_weather(weather.as_deref()).map_err(load_error)?;
+        let zones: Vec<String> = b.zones.iter().map(|z| z.name.clone()).collect();
+        let areas: Vec<f64> = b.zones.iter().map(|z| z.floor_area).collect();
+        let sensor = zones.iter().position(|z| *z == sensor).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "sensor {sensor}: no such zone (zones: {})",
+                zones.join(", ")
+            ))
+        })?;
+        let span = settings.span();
+        covers(&w, span)?;
+        let house = House {
+            plant: Box::new(EmulatorPlant::new(b.clone(), w.clone(), span.0, 20.0)),
+            zones: &zones,
+            floor_areas: &areas,
+            sensor,
+            weather: &w,
+        };
+        plants::excite::excite(house, &settings, &mut || {})
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    })?;
+    let arrays = columns(py, made.columns.len(), &made.rows);
+    Ok((made.columns, arrays))
+}
+
+fn deploy_error(e: DeployError) -> PyErr {
+    match e {
+        DeployError::Build(mpc::controllers::from_model::BuildError::Settings(s)) => {
+            PyValueError::new_err(s.to_string())
+        }
+        DeployError::Stopped { .. } => PyRuntimeError::new_err(e.to_string()),
+        e => InputError::new_err(e.to_string()),
+    }
+}
+
+/// `fsid deploy-mpc` on the emulator: kpis.json's `mpc` and `baseline` as
+/// JSON text, and the MPC's closed-loop record (names, columns).
+#[pyfunction]
+#[pyo3(signature = (model, start, days, building, weather, baseline, noise, seed, mpc))]
+#[allow(clippy::too_many_arguments)] // one per keyword of fsid.deploy_mpc
+fn deploy_mpc(
+    py: Python<'_>,
+    model: String,
+    start: f64,
+    days: f64,
+    building: Option<std::path::PathBuf>,
+    weather: Option<std::path::PathBuf>,
+    baseline: bool,
+    noise: f64,
+    seed: u64,
+    mpc: &Bound<'_, PyDict>,
+) -> PyResult<(String, Vec<String>, Arrays)> {
+    if !(days > 0.0 && days.is_finite() && noise >= 0.0) {
+        return Err(PyValueError::new_err("days must be positive, noise not negative"));
+    }
+    let settings = mpc_settings(mpc)?;
+    let ran = py.allow_threads(|| -> PyResult<_> {
+        let m = read_model(&model)?;
+        let aggregate = mpc::deploy::controllable(&m, "the model").map_err(deploy_error)?;
+        let source = EmulatorSource {
+            building: plants::defaults::load_building(building.as_deref()).map_err(load_error)?,
+            weather: plants::defaults::load_weather(weather.as_deref()).map_err(load_error)?,
+        };
+        let deployment = Deployment {
+            aggregate,
+            mpc: settings,
+            start,
+            days,
+            noise,
+            seed,
+            zones: source.building.zones.iter().map(|z| z.name.clone()).collect(),
+            floor_area: source.building.floor_area(),
+            forecast: Forecast::Perfect(source.weather.clone()),
+            setpoints: false,
+        };
+        covers(
+            &source.weather,
+            (start - mpc::deploy::WARM_UP, deployment.end_with_horizon()),
+        )?;
+        let ran = deployment
+            .run(&source as &dyn PlantSource, baseline, &mut || {})
+            .map_err(deploy_error)?;
+        mpc::deploy::finished(&ran.mpc, "the MPC").map_err(deploy_error)?;
+        let kpis = serde_json::json!({
+            "mpc": ran.mpc.kpis,
+            "baseline": ran.baseline.as_ref().map(|b| &b.kpis),
+        });
+        Ok((kpis.to_string(), ran.mpc.record))
+    })?;
+    let (kpis, record) = ran;
+    let arrays = columns(py, record.columns.len(), &record.rows);
+    Ok((kpis, record.columns, arrays))
+}
+
+/// The controller's settings from `fsid.deploy_mpc`'s keywords (the rest default).
+fn mpc_settings(d: &Bound<'_, PyDict>) -> PyResult<MpcSettings> {
+    let mut s = MpcSettings::default();
+    for (k, v) in d.iter() {
+        let k: String = k.extract()?;
+        match k.as_str() {
+            "step" => s.step = v.extract()?,
+            "horizon" => s.horizon = v.extract()?,
+            "checkpoints" => s.checkpoints = v.extract()?,
+            "u_max" => s.u_max = v.extract()?,
+            "weight" => s.weight = v.extract()?,
+            "margin" => s.margin = v.extract()?,
+            "comfort_probability" => s.comfort_probability = v.extract()?,
+            "observe_every" => s.observe_every = v.extract()?,
+            "observer_noise" => s.observer_noise = v.extract()?,
+            "p0" => s.p0 = v.extract()?,
+            "formulation" => {
+                let name: String = v.extract()?;
+                s.formulation = mpc::optimizer::Formulation::ALL
+                    .into_iter()
+                    .find(|f| f.name() == name)
+                    .ok_or_else(|| {
+                        let names: Vec<&str> =
+                            mpc::optimizer::Formulation::ALL.iter().map(|f| f.name()).collect();
+                        PyValueError::new_err(format!(
+                            "formulation `{name}`: expected one of {}",
+                            names.join(", ")
+                        ))
+                    })?;
+            }
+            other => return Err(PyValueError::new_err(format!("unknown MPC setting `{other}`"))),
+        }
+    }
+    if !(s.comfort_probability > 0.5 && s.comfort_probability < 1.0) {
+        return Err(PyValueError::new_err(format!(
+            "comfort_probability {}: expected a probability in (0.5, 1)",
+            s.comfort_probability
+        )));
+    }
+    s.check().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(s)
+}
+
 /// The structures fsid knows, by name.
 #[pyfunction]
 fn structures() -> Vec<String> {
@@ -477,6 +709,8 @@ fn _fsid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fleet_fit, m)?)?;
     m.add_function(wrap_pyfunction!(structures, m)?)?;
+    m.add_function(wrap_pyfunction!(excite, m)?)?;
+    m.add_function(wrap_pyfunction!(deploy_mpc, m)?)?;
     m.add("FORMAT", identify::controller_model::FORMAT)?;
     Ok(())
 }

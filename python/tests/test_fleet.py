@@ -93,3 +93,29 @@ def test_dask_on_a_long_dataframe(folder, local, client):
     assert list(table.building) == ["house1", "house2", "house3", "house4"]
     want = local[local.building != "broken"].reset_index(drop=True)
     np.testing.assert_allclose(table.log_likelihood, want.log_likelihood, rtol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def ray_local():
+    """A Ray head of 2 CPUs on loopback, no dashboard, no usage report (nothing leaves the machine)."""
+    import os
+
+    os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
+    ray = pytest.importorskip("ray") if os.environ.get("FSID_RAY") != "required" else __import__("ray")
+    ray.init(num_cpus=2, include_dashboard=False, _node_ip_address="127.0.0.1", log_to_driver=False)
+    yield ray
+    ray.shutdown()
+
+
+def test_ray_on_two_cpus_gives_the_same_table(folder, local, ray_local):
+    table = fsid.fleet.fit_ray(files(folder), **OPTS)
+    assert list(table.building) == list(local.building)
+    assert table.error[0] == local.error[0]
+    good = local.error == ""
+    for c in NUMBERS:
+        np.testing.assert_allclose(table[c][good], local[c][good], rtol=1e-12, err_msg=c)
+
+
+def test_ray_refuses_bad_options_before_any_task(folder, ray_local):
+    with pytest.raises(ValueError, match="validate: a fleet takes"):
+        fsid.fleet.fit_ray(files(folder), validate=("a", "b"))
