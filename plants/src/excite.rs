@@ -82,6 +82,12 @@ impl ExciteSettings {
                 "--step and --days must be positive, --noise and --power not negative".into(),
             ));
         }
+        let (low, high) = self.band;
+        if !(low.is_finite() && high.is_finite() && low < high) {
+            return Err(ExciteError::Settings(format!(
+                "band {low}..{high}: expected LOW..HIGH in degC with LOW below HIGH"
+            )));
+        }
         Ok(())
     }
 }
@@ -291,4 +297,91 @@ fn simulate(
         return Err(error.into());
     }
     Ok(outcome.record)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::defaults::{load_building, load_weather};
+    use crate::emulator::EmulatorPlant;
+
+    fn day(seed: u64) -> Excitation {
+        let b = load_building(None).unwrap();
+        let w = load_weather(None).unwrap();
+        let zones: Vec<String> = b.zones.iter().map(|z| z.name.clone()).collect();
+        let areas: Vec<f64> = b.zones.iter().map(|z| z.floor_area).collect();
+        let s = ExciteSettings {
+            start_day: 10.0,
+            days: 1.0,
+            step: 900.0,
+            seed,
+            ..Default::default()
+        };
+        let house = House {
+            plant: Box::new(EmulatorPlant::new(b.clone(), w.clone(), s.span().0, 20.0)),
+            zones: &zones,
+            floor_areas: &areas,
+            sensor: 0,
+            weather: &w,
+        };
+        let mut samples = 0;
+        let made = excite(house, &s, &mut || samples += 1).unwrap();
+        assert_eq!(samples, s.samples_made());
+        made
+    }
+
+    #[test]
+    fn a_day_of_samples_after_the_warm_up_with_seeded_noise() {
+        let (a, b) = (day(1), day(2));
+        assert_eq!(a.rows.len(), 96);
+        assert_eq!(a.rows[0][0], 9.0 * 86_400.0);
+        let col = |e: &Excitation, name: &str| {
+            let j = e.columns.iter().position(|c| c == name).unwrap();
+            e.rows.iter().map(|r| r[j]).collect::<Vec<f64>>()
+        };
+        // The same house and heat, other noise; the noise's sigma near 0.3 K.
+        assert_eq!(col(&a, "Ttrue_living"), col(&b, "Ttrue_living"));
+        let noise: Vec<f64> = col(&a, "T_living")
+            .iter()
+            .zip(col(&a, "Ttrue_living"))
+            .map(|(m, t)| m - t)
+            .collect();
+        let sigma = (noise.iter().map(|e| e * e).sum::<f64>() / noise.len() as f64).sqrt();
+        assert!((0.2..0.4).contains(&sigma), "{sigma}");
+        assert_ne!(col(&a, "T_living"), col(&b, "T_living"));
+    }
+
+    #[test]
+    fn the_csv_rounding_is_per_column() {
+        let e = Excitation {
+            columns: ["time", "Ta", "Isol", "T_a", "Q_a", "Ttrue_a"]
+                .map(String::from)
+                .to_vec(),
+            rows: vec![vec![1.23456789; 6]],
+        };
+        assert_eq!(
+            e.rounded()[0],
+            [1.23456789, 1.235, 1.23, 1.2346, 1.23, 1.2346]
+        );
+    }
+
+    #[test]
+    fn settings_that_make_no_data_are_refused() {
+        for s in [
+            ExciteSettings {
+                step: 0.0,
+                ..Default::default()
+            },
+            ExciteSettings {
+                band: (23.0, 21.0),
+                ..Default::default()
+            },
+            ExciteSettings {
+                noise: -1.0,
+                ..Default::default()
+            },
+        ] {
+            assert!(matches!(s.check(), Err(ExciteError::Settings(_))), "{s:?}");
+        }
+    }
 }

@@ -12,9 +12,9 @@ use identify::controller_model::ControllerModel;
 use identify::discretize::Hold;
 use identify::fleet::{self, Loaded};
 use identify::{diagnostics, validation};
-use nalgebra::DMatrix;
 use mpc::deploy::{DeployError, Deployment, Forecast, PlantSource};
 use mpc::settings::MpcSettings;
+use nalgebra::DMatrix;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyUntypedArrayMethods};
 use plants::emulator::{EmulatorPlant, EmulatorSource};
 use plants::excite::{ExciteSettings, House};
@@ -549,9 +549,6 @@ fn excite(
     settings
         .check()
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    if !(band.0 < band.1) {
-        return Err(PyValueError::new_err("band: (low, high) with low below high"));
-    }
     let made = py.allow_threads(|| -> PyResult<_> {
         let b = plants::defaults::load_building(building.as_deref()).map_err(load_error)?;
         let w = plants::defaults::load_weather(weather.as_deref()).map_err(load_error)?;
@@ -607,7 +604,9 @@ fn deploy_mpc(
     mpc: &Bound<'_, PyDict>,
 ) -> PyResult<(String, Vec<String>, Arrays)> {
     if !(days > 0.0 && days.is_finite() && noise >= 0.0) {
-        return Err(PyValueError::new_err("days must be positive, noise not negative"));
+        return Err(PyValueError::new_err(
+            "days must be positive, noise not negative",
+        ));
     }
     let settings = mpc_settings(mpc)?;
     let ran = py.allow_threads(|| -> PyResult<_> {
@@ -624,7 +623,12 @@ fn deploy_mpc(
             days,
             noise,
             seed,
-            zones: source.building.zones.iter().map(|z| z.name.clone()).collect(),
+            zones: source
+                .building
+                .zones
+                .iter()
+                .map(|z| z.name.clone())
+                .collect(),
             floor_area: source.building.floor_area(),
             forecast: Forecast::Perfect(source.weather.clone()),
             setpoints: false,
@@ -670,15 +674,21 @@ fn mpc_settings(d: &Bound<'_, PyDict>) -> PyResult<MpcSettings> {
                     .into_iter()
                     .find(|f| f.name() == name)
                     .ok_or_else(|| {
-                        let names: Vec<&str> =
-                            mpc::optimizer::Formulation::ALL.iter().map(|f| f.name()).collect();
+                        let names: Vec<&str> = mpc::optimizer::Formulation::ALL
+                            .iter()
+                            .map(|f| f.name())
+                            .collect();
                         PyValueError::new_err(format!(
                             "formulation `{name}`: expected one of {}",
                             names.join(", ")
                         ))
                     })?;
             }
-            other => return Err(PyValueError::new_err(format!("unknown MPC setting `{other}`"))),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "unknown MPC setting `{other}`"
+                )))
+            }
         }
     }
     if !(s.comfort_probability > 0.5 && s.comfort_probability < 1.0) {
@@ -687,7 +697,8 @@ fn mpc_settings(d: &Bound<'_, PyDict>) -> PyResult<MpcSettings> {
             s.comfort_probability
         )));
     }
-    s.check().map_err(|e| PyValueError::new_err(e.to_string()))?;
+    s.check()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(s)
 }
 
