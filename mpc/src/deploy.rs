@@ -291,7 +291,10 @@ pub fn finished(o: &Outcome, who: &'static str) -> Result<(), DeployError> {
 /// step): a zone fitted with a first-order hold on an input would be
 /// predicted under a hold it was not fitted with. `name` names the model in
 /// the message.
-pub fn controllable<'a>(model: &'a ControllerModel, name: &str) -> Result<&'a Aggregate, DeployError> {
+pub fn controllable<'a>(
+    model: &'a ControllerModel,
+    name: &str,
+) -> Result<&'a Aggregate, DeployError> {
     for (zone, z) in &model.zones {
         let hold = &z.chosen_attempt().hold;
         if let Some((input, _)) = hold.iter().find(|(_, h)| **h == Hold::Foh) {

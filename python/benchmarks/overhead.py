@@ -55,20 +55,22 @@ def python(out: Path):
 
 
 def stages(out: Path) -> dict:
-    """One notebook fit cut at its stages (wall s)."""
+    """One notebook fit cut at its stages: (wall s, CPU s) each."""
     s = {}
-    t = time.perf_counter()
+    clock = lambda: (time.perf_counter(), time.process_time())  # noqa: E731
+    since = lambda c: tuple(b - a for a, b in zip(c, clock()))  # noqa: E731
+    c = clock()
     df = read()
-    s["read_csv"], t = time.perf_counter() - t, time.perf_counter()
+    s["read_csv"], c = since(c), clock()
     frame = _Frame(df)
-    s["to numpy"], t = time.perf_counter() - t, time.perf_counter()
+    s["to numpy"], c = since(c), clock()
     text = _fsid.fit(frame.time, frame.names, frame.columns, None, None, False, [], STRUCTURES,
                      8, 0, None, 0.05, 1.0, [], [])
-    s["Rust fit"], t = time.perf_counter() - t, time.perf_counter()
+    s["Rust fit"], c = since(c), clock()
     model = fsid.Model(text, _checked=True)
-    s["Model (json.loads)"], t = time.perf_counter() - t, time.perf_counter()
+    s["Model (json.loads)"], c = since(c), clock()
     out.write_text(model.to_json())
-    s["write"] = time.perf_counter() - t
+    s["write"] = since(c)
     return s
 
 
@@ -88,9 +90,10 @@ def main() -> None:
     for i, what in [(0, "wall"), (1, "CPU ")]:
         print(f"overhead {what}  {100 * (med(b, i) / med(a, i) - 1):+.1f} % (medians), "
               f"{100 * (min(r[i] for r in b) / min(r[i] for r in a) - 1):+.1f} % (minima)")
-    print("Python's stages (wall medians):")
+    print("Python's stages (medians):")
     for k in parts[0]:
-        print(f"  {k:<20} {statistics.median(p[k] for p in parts) * 1e3:8.2f} ms")
+        wall, cpu = (statistics.median(p[k][i] for p in parts) * 1e3 for i in (0, 1))
+        print(f"  {k:<20} wall {wall:8.2f} ms  CPU {cpu:8.2f} ms")
 
 
 if __name__ == "__main__":

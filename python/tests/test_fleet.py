@@ -97,12 +97,17 @@ def test_dask_on_a_long_dataframe(folder, local, client):
 
 @pytest.fixture(scope="module")
 def ray_local():
-    """A Ray head of 2 CPUs on loopback, no dashboard, no usage report (nothing leaves the machine)."""
+    """A Ray head of 2 CPUs on loopback, no dashboard, no usage report (nothing
+    leaves the machine). Ray's single-machine mode (RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0)
+    puts every server on 127.0.0.1: Linux's default is the machine's address,
+    and `_node_ip_address="127.0.0.1"` is turned back into it."""
     import os
 
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
+    os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
     ray = pytest.importorskip("ray") if os.environ.get("FSID_RAY") != "required" else __import__("ray")
-    ray.init(num_cpus=2, include_dashboard=False, _node_ip_address="127.0.0.1", log_to_driver=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    assert ray.util.get_node_ip_address() == "127.0.0.1"
     yield ray
     ray.shutdown()
 
