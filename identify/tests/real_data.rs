@@ -100,12 +100,20 @@ fn twin_house_every_structure_fits_without_failing() {
     for s in structures::all() {
         let model = ZoneModel::new(s, Options::default(), &Scales::from_data(&data));
         let est = fit(&model, &data, &Settings::default()).unwrap();
-        let failed: Vec<_> = est
-            .flags
-            .iter()
-            .filter(|f| f.is_failure() || matches!(f, Flag::SingularHessian))
-            .collect();
+        let failed: Vec<_> = est.flags.iter().filter(|f| f.is_failure()).collect();
         assert!(failed.is_empty(), "{}: {failed:?}", s.name());
+        // A singular Hessian (TiTh's here: its heater node) is no failure, but
+        // it must say which parameter the data leave undetermined.
+        if est.flags.contains(&Flag::SingularHessian) {
+            assert!(
+                est.flags
+                    .iter()
+                    .any(|f| matches!(f, Flag::Unidentifiable { .. })),
+                "{}: {:?}",
+                s.name(),
+                est.flags
+            );
+        }
         assert!(est.log_likelihood.is_finite());
     }
 }
