@@ -23,6 +23,7 @@ mod plots;
 mod progress;
 mod report;
 mod serve;
+mod sweep;
 mod table;
 mod validate;
 
@@ -57,7 +58,7 @@ struct Cli {
 enum Command {
     /// Make identification data: the emulator under the hysteresis controller, with noisy sensors.
     #[command(after_help = EXCITE_EXAMPLES)]
-    Excite(ExciteCli),
+    Excite(excite::ExciteArgs),
     /// FMI 2.0 FMUs: `info`, `simulate`, and the emulator exported as one.
     #[command(subcommand)]
     Fmu(FmuCli),
@@ -104,7 +105,8 @@ Price file: CSV with columns time (s) and price (per kWh), a staircase.
 Examples:
   fsid deploy-mpc model.json --baseline
   fsid deploy-mpc model.json --start 01-08 --days 14 --out jan/
-  fsid deploy-mpc model.json --comfort office.toml --price tariff.csv --horizon 48";
+  fsid deploy-mpc model.json --comfort office.toml --price tariff.csv --horizon 48
+  fsid deploy-mpc model.json --baseline --comfort-probability 0.6,0.75,0.9,0.95,0.99   # the trade-off";
 
 const SERVE_EXAMPLES: &str = "\
 The built-in test case `fsid_house` is the nine-zone house on the Uccle TMY:
@@ -231,7 +233,7 @@ struct DeployCli {
     #[arg(long)]
     baseline: bool,
     /// How the LP is solved: simplex (one LP per independent zone, a dense dual simplex), Clarabel on the whole LP, condensed (states eliminated) or sparse (states as variables), or riccati (an interior point on the whole LP, its Newton step a Riccati recursion: cost linear in the horizon).
-    #[arg(long, value_enum, default_value_t = MpcSettings::default().formulation)]
+    #[arg(long, value_enum, default_value_t = MpcSettings::default().formulation, value_parser = args::one_of::<mpc::optimizer::Formulation>)]
     formulation: mpc::optimizer::Formulation,
     /// Weight of a kelvin hour of discomfort, in price units.
     #[arg(long, default_value_t = MpcSettings::default().weight, value_parser = args::positive)]
@@ -245,9 +247,9 @@ struct DeployCli {
     /// Process noise added to every observer state, K per step (standard deviation).
     #[arg(long, default_value_t = MpcSettings::default().observer_noise, value_parser = args::non_negative)]
     observer_noise: f64,
-    /// The probability each comfort bound holds under the observer's uncertainty (chance constraints), in (0.5, 1).
-    #[arg(long, default_value_t = MpcSettings::default().comfort_probability, value_parser = parse_probability)]
-    comfort_probability: f64,
+    /// The probability each comfort bound holds under the observer's uncertainty (chance constraints), in (0.5, 1); several, comma-separated (0.6,0.9,0.99): one run per probability and the trade-off (tradeoff.csv, the report's figure).
+    #[arg(long, value_name = "P[,P...]", value_delimiter = ',', default_values_t = [MpcSettings::default().comfort_probability], value_parser = parse_probability)]
+    comfort_probability: Vec<f64>,
     /// A fixed distance inside the comfort bounds instead of chance constraints, K.
     #[arg(long, conflicts_with = "comfort_probability", value_parser = args::non_negative)]
     margin: Option<f64>,
@@ -323,51 +325,6 @@ Examples:
   fsid excite -o data.csv
   fsid excite --days 28 --step 900 --seed 7 -o january.csv
   fsid excite --building my-house.toml --weather site.epw --sensor kitchen";
-
-#[derive(Args)]
-struct ExciteCli {
-    /// Day of the year of the first sample (1 = 1 January).
-    #[arg(long, default_value_t = 1.0, value_parser = args::day_of_year)]
-    start: f64,
-    /// Days of data.
-    #[arg(long, default_value_t = 31.0, value_parser = args::positive)]
-    days: f64,
-    /// Seconds between samples.
-    #[arg(long, default_value_t = MpcSettings::default().step, value_parser = args::positive)]
-    step: f64,
-    /// Seed of the measurement noise.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Standard deviation of the measurement noise, degC.
-    #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
-    noise: f64,
-    /// Building file (TOML; default: the built-in nine-zone house).
-    #[arg(long, value_name = "FILE")]
-    building: Option<PathBuf>,
-    /// The plant: `emulator`, `fmu:PATH.fmu`, `dymola` or `boptest:http://HOST:PORT/TESTCASE`, the last three with --plant-map (the heat split by its zone_areas, else equally).
-    #[arg(long, default_value = "emulator", value_parser = args::plant)]
-    plant: String,
-    /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone> (TOML, as for deploy-mpc).
-    #[arg(long, value_name = "MAP.toml")]
-    plant_map: Option<PathBuf>,
-    /// Weather file: .mos, .TMY, .epw, TMY3 .csv or plain .csv (default: the built-in Uccle TMY).
-    #[arg(long, value_name = "FILE")]
-    weather: Option<PathBuf>,
-    /// Run on when the weather file ends before the run does, holding its last values (refused otherwise).
-    #[arg(long)]
-    weather_hold: bool,
-    /// The zone whose temperature the thermostat reads.
-    #[arg(long, default_value = "living")]
-    sensor: String,
-    /// The thermostat's band LOW..HIGH, degC: on below LOW, off above HIGH.
-    #[arg(long, default_value = "21..23", value_name = "LOW..HIGH", value_parser = args::band)]
-    band: (f64, f64),
-    /// The thermostat's total heating power when on, W (split by floor area).
-    #[arg(long, default_value_t = 3000.0, value_parser = args::non_negative)]
-    power: f64,
-    #[arg(short, long, default_value = "data.csv")]
-    output: PathBuf,
-}
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum MpcOutput {
@@ -551,8 +508,8 @@ struct FitOptionsCli {
     #[arg(long, value_name = "FROM..TO|none", value_parser = args::window)]
     validate: Option<String>,
     /// How each zone's structure is chosen: cv (the simplest within 2 % of the best validation simulation; the default with a validation window), lr (forward selection by likelihood-ratio tests from Ti; the default with --validate none) or bic.
-    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(fit::Select::NAMES))]
-    select: Option<String>,
+    #[arg(long, value_enum, value_parser = args::one_of::<fit::Select>)]
+    select: Option<fit::Select>,
     /// Level of the likelihood-ratio tests of --select lr.
     #[arg(long, default_value_t = 0.05, value_parser = parse_alpha)]
     alpha: f64,
@@ -565,6 +522,22 @@ struct FitOptionsCli {
     /// How inputs are held between samples: zoh (constant, the default) or foh (linear), for every input, or INPUT=zoh|foh for one, by input or column name, e.g. --hold Ta=foh (repeatable; the later wins).
     #[arg(long = "hold", value_name = "[INPUT=]zoh|foh", value_parser = parse_hold)]
     holds: Vec<(Option<String>, identify::discretize::Hold)>,
+}
+
+impl FitOptionsCli {
+    /// `--select cv` with `--validate none` is a command-line conflict: clap's
+    /// error and exit 2, before the data is read (identify's `Select::resolve`
+    /// says the same to a caller of the library).
+    fn check_select(&self) {
+        if self.validate.as_deref() == Some("none") && self.select == Some(fit::Select::Cv) {
+            Cli::command()
+                .error(
+                    clap::error::ErrorKind::ArgumentConflict,
+                    "--select cv needs a validation window: with --validate none choose --select lr or bic",
+                )
+                .exit();
+        }
+    }
 }
 
 // Parsed once per run: the size of the fit's options does not matter.
@@ -613,17 +586,25 @@ struct ReadCli {
     #[arg(long = "scale", value_name = "NAME=FACTOR", value_parser = args::name_number)]
     scales: Vec<(String, f64)>,
     /// The unit of a numeric time column: s, min or h (windows such as --train are then still given in seconds).
-    #[arg(long, default_value = "s", value_parser = clap::builder::PossibleValuesParser::new(["s", "min", "h"]))]
-    time_unit: String,
+    #[arg(long, value_enum, default_value_t = TimeUnit::S, value_parser = args::one_of::<TimeUnit>)]
+    time_unit: TimeUnit,
+}
+
+/// `--time-unit`: the unit of a numeric time column.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum TimeUnit {
+    S,
+    Min,
+    H,
 }
 
 impl ReadCli {
     /// Seconds per unit of the time column.
     fn seconds_per_time_unit(&self) -> f64 {
-        match self.time_unit.as_str() {
-            "min" => 60.0,
-            "h" => 3600.0,
-            _ => 1.0,
+        match self.time_unit {
+            TimeUnit::S => 1.0,
+            TimeUnit::Min => 60.0,
+            TimeUnit::H => 3600.0,
         }
     }
 
@@ -702,48 +683,17 @@ fn run(cli: Cli) -> Result<()> {
     check_outputs(&cli.command)?;
     match cli.command {
         Command::Fit(f) => {
-            if f.options.validate.as_deref() == Some("none")
-                && f.options.select.as_deref() == Some("cv")
-            {
-                Cli::command()
-                    .error(
-                        clap::error::ErrorKind::ArgumentConflict,
-                        "--select cv needs a validation window: with --validate none choose --select lr or bic",
-                    )
-                    .exit();
-            }
+            f.options.check_select();
             fit(f, cli.quiet)
         }
         Command::Fleet(FleetCli::Fit(f)) => {
-            if f.options.validate.as_deref() == Some("none")
-                && f.options.select.as_deref() == Some("cv")
-            {
-                Cli::command()
-                    .error(
-                        clap::error::ErrorKind::ArgumentConflict,
-                        "--select cv needs a validation window: with --validate none choose --select lr or bic",
-                    )
-                    .exit();
-            }
+            f.options.check_select();
             fleet_fit(f, cli.quiet)
         }
-        Command::Excite(x) => excite::run(excite::ExciteArgs {
-            start_day: x.start,
-            days: x.days,
-            step: x.step,
-            seed: x.seed,
-            noise: x.noise,
-            building: x.building,
-            plant: x.plant,
-            plant_map: x.plant_map,
-            weather: x.weather,
-            weather_hold: x.weather_hold,
-            sensor: x.sensor,
-            band: x.band,
-            power: x.power,
-            output: x.output,
-            quiet: cli.quiet,
-        }),
+        Command::Excite(mut x) => {
+            x.quiet = cli.quiet;
+            excite::run(x)
+        }
         Command::Fleet(FleetCli::Excite(f)) => fleet_excite::run(fleet_excite::FleetArgs {
             count: f.count as usize,
             out: f.out,
@@ -812,6 +762,17 @@ fn run(cli: Cli) -> Result<()> {
             out: d.out,
             quiet: cli.quiet,
         }),
+        Command::DeployMpc(d) if d.comfort_probability.len() > 1 => {
+            let (quiet, out) = (cli.quiet, d.out.clone());
+            let mut probabilities = d.comfort_probability.clone();
+            probabilities.sort_by(f64::total_cmp);
+            let swept = sweep_staged(deploy_args(d, quiet)?, &probabilities)?;
+            if !quiet {
+                print!("{}", sweep::summary(&swept));
+                println!("wrote {} ({:.1} s)", out.display(), swept.seconds);
+            }
+            Ok(())
+        }
         Command::DeployMpc(d) => {
             let quiet = cli.quiet;
             let out = d.out.clone();
@@ -829,7 +790,10 @@ fn run(cli: Cli) -> Result<()> {
 fn check_values(command: &Command) -> Result<()> {
     match command {
         Command::Excite(x) => args::check_steps(x.days, x.step)?,
-        Command::DeployMpc(d) => args::check_steps(d.days, d.step)?,
+        Command::DeployMpc(d) => {
+            args::check_steps(d.days, d.step)?;
+            args::check_distinct("--comfort-probability", &d.comfort_probability)?;
+        }
         Command::Fleet(FleetCli::Excite(f)) => args::check_steps(f.days, f.step)?,
         _ => {}
     }
@@ -906,6 +870,25 @@ fn deploy_staged(mut args: deploy::DeployArgs) -> Result<deploy::Deployed> {
     result
 }
 
+/// The probability sweep staged as a single run is; put in place when it
+/// finished or a run that stopped early wrote what it had.
+fn sweep_staged(mut args: deploy::DeployArgs, probabilities: &[f64]) -> Result<sweep::Swept> {
+    let staged = outputs::OutDir::begin(&args.out)?;
+    args.out = staged.path().to_path_buf();
+    let result = sweep::run(args, probabilities);
+    let wrote = probabilities.iter().any(|p| {
+        staged
+            .path()
+            .join(sweep::folder(*p))
+            .join("kpis.json")
+            .is_file()
+    });
+    if result.is_ok() || wrote {
+        staged.finish()?;
+    }
+    result
+}
+
 /// `fsid fit`'s command line as the fit takes it.
 fn fit(f: FitCli, quiet: bool) -> Result<()> {
     fit::run(fit_args(f.data, f.options, f.output, quiet))
@@ -934,7 +917,7 @@ fn fit_args(data: PathBuf, f: FitOptionsCli, output: PathBuf, quiet: bool) -> fi
         settings: Settings::default().starts(f.starts).seed(f.seed),
         train: f.train,
         validate: f.validate,
-        select: f.select.as_deref().and_then(fit::Select::parse),
+        select: f.select,
         alpha: f.alpha,
         gain_columns: f.gain,
         x0_sigma: f.x0_sigma,
@@ -955,7 +938,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         weight: d.weight,
         formulation: d.formulation,
         margin: d.margin,
-        comfort_probability: d.comfort_probability,
+        comfort_probability: d.comfort_probability[0],
         observe_every: d.observe_every,
         observer_noise: d.observer_noise,
         p0: d.p0,
