@@ -24,7 +24,7 @@ fn main() {
         common::TS,
         rayon::current_num_threads()
     );
-    println!("{:<44} {:>10}", "what", "median");
+    println!("{:<44} {:>10} {:>10}", "what", "wall", "CPU");
     if wanted("lnl") {
         likelihoods();
     }
@@ -139,25 +139,56 @@ fn warm_started_titeth() {
     row("all six structures in nesting order", t);
 }
 
-fn row(what: &str, d: Duration) {
-    let s = d.as_secs_f64();
-    let shown = if s < 1e-3 {
-        format!("{:.1} us", s * 1e6)
-    } else {
-        format!("{:.1} ms", s * 1e3)
+fn row(what: &str, (wall, cpu): (Duration, Duration)) {
+    let shown = |d: Duration| {
+        let s = d.as_secs_f64();
+        if s < 1e-3 {
+            format!("{:.1} us", s * 1e6)
+        } else {
+            format!("{:.1} ms", s * 1e3)
+        }
     };
-    println!("{what:<44} {shown:>10}");
+    println!("{what:<44} {:>10} {:>10}", shown(wall), shown(cpu));
 }
 
-fn median(n: usize, mut f: impl FnMut()) -> Duration {
+/// The medians of `n` runs of `f` (after one unmeasured): wall time, and the
+/// CPU time of the process (every thread, user and system), which a loaded
+/// machine distorts far less.
+fn median(n: usize, mut f: impl FnMut()) -> (Duration, Duration) {
     f();
-    let mut t: Vec<Duration> = (0..n)
+    let (mut wall, mut cpu): (Vec<Duration>, Vec<Duration>) = (0..n)
         .map(|_| {
-            let start = Instant::now();
+            let (start, used) = (Instant::now(), cpu_time());
             f();
-            start.elapsed()
+            (start.elapsed(), cpu_time().saturating_sub(used))
         })
-        .collect();
-    t.sort();
-    t[n / 2]
+        .unzip();
+    wall.sort();
+    cpu.sort();
+    (wall[n / 2], cpu[n / 2])
+}
+
+#[repr(C)]
+struct Rusage {
+    utime: [i64; 2],
+    stime: [i64; 2],
+    rest: [i64; 14],
+}
+
+extern "C" {
+    fn getrusage(who: i32, usage: *mut Rusage) -> i32;
+}
+
+/// User plus system time of this process so far.
+fn cpu_time() -> Duration {
+    let mut r = Rusage {
+        utime: [0; 2],
+        stime: [0; 2],
+        rest: [0; 14],
+    };
+    // SAFETY: getrusage(RUSAGE_SELF = 0) fills the struct it is given, which
+    // has the layout of Linux's `struct rusage` on 64-bit targets.
+    unsafe { getrusage(0, &mut r) };
+    let t = |tv: [i64; 2]| Duration::new(tv[0] as u64, tv[1] as u32 * 1000);
+    t(r.utime) + t(r.stime)
 }
