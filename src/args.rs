@@ -40,6 +40,18 @@ impl std::fmt::Display for Usage {
 
 impl std::error::Error for Usage {}
 
+/// A list of values that each name one run: no value twice.
+pub fn check_distinct(option: &str, values: &[f64]) -> Result<(), Usage> {
+    for (i, v) in values.iter().enumerate() {
+        if values[..i].contains(v) {
+            return Err(Usage(format!(
+                "{option}: {v} is given twice; each value names one run"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// At least one step of `step` seconds in `days`.
 pub fn check_steps(days: f64, step: f64) -> Result<(), Usage> {
     if (days * 86_400.0 / step).round() < 1.0 {
@@ -229,16 +241,18 @@ pub fn forecast(s: &str) -> Result<String, String> {
     }
 }
 
-/// How the LP is written.
-pub fn formulation(s: &str) -> Result<mpc::optimizer::Formulation, String> {
-    use mpc::optimizer::Formulation;
-    Formulation::ALL
-        .into_iter()
-        .find(|f| f.name() == s)
-        .ok_or_else(|| {
-            let names: Vec<&str> = Formulation::ALL.iter().map(|f| f.name()).collect();
-            format!("expected one of {}", names.join(", "))
-        })
+/// A value of a closed set (a `clap::ValueEnum`), its mistake answered on
+/// the error's first line with every valid value, as the other parsers here
+/// say what they expected (clap's own list comes on a later line).
+pub fn one_of<E: clap::ValueEnum>(s: &str) -> Result<E, String> {
+    E::from_str(s.trim(), false).map_err(|_| {
+        let names: Vec<String> = E::value_variants()
+            .iter()
+            .filter_map(|v| v.to_possible_value())
+            .map(|p| p.get_name().to_string())
+            .collect();
+        format!("expected one of {}", names.join(", "))
+    })
 }
 
 #[cfg(test)]

@@ -11,22 +11,23 @@ use std::time::Instant;
 use crate::plant::PlantKind;
 use anyhow::{anyhow, bail, Context, Result};
 use mpc::comfort::ComfortSchedule;
-use mpc::controllers::from_model::Identified;
-use mpc::controllers::mpc::{Mpc, Wiring};
-use mpc::controllers::thermostat::Thermostat;
-use mpc::kpi::{KpiCalculator, Kpis};
+use mpc::controllers::mpc::Mpc;
+use mpc::controllers::mpc::Wiring;
+use mpc::deploy::{Deployment, Forecast, WARM_UP};
+use mpc::kpi::Kpis;
 use mpc::optimizer::Formulation;
 use mpc::plant::Plant;
-use mpc::predictor::{PerfectForecast, Predictor, Tabulated};
+use mpc::predictor::Tabulated;
 use mpc::price::Price;
 use mpc::settings::MpcSettings;
-use mpc::simulation::{Outcome, Record, Simulation, SimulationSettings, Stop};
+use mpc::simulation::{Outcome, Record, Simulation};
 use serde::Serialize;
 
 use crate::modelfile::{write_atomic, Aggregate};
 use crate::report::deploy::{ClosedLoop, Inputs};
 use crate::table::{ReadOptions, Table};
 
+#[derive(Clone)]
 pub struct DeployArgs {
     pub model: PathBuf,
     pub plant: String,
@@ -55,10 +56,7 @@ pub struct DeployArgs {
     pub quiet: bool,
 }
 
-/// Warm-up before the start, s: the paper's one day, under the thermostat.
-const WARM_UP: f64 = 86_400.0;
-/// The observer's unmeasured states at the first step, degC (the paper's).
-const INITIAL_STATE: f64 = 20.0;
+// The warm-up and the loops themselves: `mpc::deploy` (shared with the Python package).
 
 #[derive(Serialize)]
 struct KpiFile {
@@ -114,63 +112,49 @@ pub fn run(args: DeployArgs) -> Result<Deployed> {
     let week = report_week(&args)?;
     let setup = Setup::new(&args)?;
     // The plant is first built here (warmed up); a plant that cannot start leaves no folder behind.
-    let mut sim = setup.mpc_simulation(&args)?;
+    let sim = setup.mpc_simulation(&args)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
-    let steps = (args.days * 86_400.0 / args.mpc.step).round() as usize;
-    let bar = crate::progress::bar(steps, "MPC", args.quiet);
-    let outcome = sim.run(&mut || bar.inc(1));
+    let bar = crate::progress::bar(setup.steps(&args), "MPC", args.quiet);
+    let looped = close_loop(sim, &mut || bar.inc(1));
     bar.finish_and_clear();
     let baseline = if args.baseline {
         let bar = crate::progress::bar((args.days * 1440.0) as usize, "baseline", args.quiet);
-        let mut b = setup.baseline_simulation(&args)?;
-        let out = b.run(&mut || bar.inc(1));
+        let b = setup.run_baseline(&args, &mut || bar.inc(1))?;
         bar.finish_and_clear();
-        check_stop(&out, "the baseline")?;
-        Some((out.record, out.kpis))
+        Some(b)
     } else {
         None
     };
-    let baseline_kpis = baseline.as_ref().map(|(_, k)| k.clone());
+    let mut deployed = setup.finish(&args, looped, baseline, week)?;
+    deployed.seconds = clock.elapsed().as_secs_f64();
+    Ok(deployed)
+}
+
+/// An MPC's closed loop, run and not yet written.
+pub(crate) struct Looped {
+    outcome: Outcome,
+    /// The plant's own KPIs (a BOPTEST test case's).
+    own: Option<serde_json::Value>,
+}
+
+/// Runs the MPC's loop to the end (or its failure) and asks the plant for its own KPIs.
+pub(crate) fn close_loop(
+    mut sim: Simulation<Box<dyn Plant>, Mpc>,
+    on_step: &mut dyn FnMut(),
+) -> Looped {
+    let outcome = sim.run(on_step);
     // A plant that failed may have ended its test: what fsid has is still written.
     let own = sim.plant.own_kpis().unwrap_or_else(|e| {
         tracing::warn!(%e, "the plant's own KPIs could not be fetched");
         None
     });
-    write_outputs(&args, &setup, &outcome, &baseline_kpis, own)?;
-    let stopped = check_stop(&outcome, "the MPC");
-    let settings = setup.echo(&args).pairs();
-    let mpc = outcome.kpis.clone();
-    let report = ClosedLoop::new(Inputs {
-        zones: &setup.zones,
-        states: &setup.aggregate.state_space.states,
-        comfort: &setup.comfort,
-        utc_offset: setup.weather.location.time_zone,
-        record: outcome.record,
-        kpis: outcome.kpis,
-        baseline,
-        week,
-        settings,
-    });
-    report.figures(&args.out)?;
-    stopped?;
-    if report.mpc.time.len() >= 2 {
-        let mut html =
-            crate::report::Html::new(&format!("fsid deploy-mpc: {}", args.model.display()));
-        report.section(&mut html, &args.out)?;
-        html.write(&args.out.join("report.html"))?;
-    }
-    Ok(Deployed {
-        mpc,
-        baseline: baseline_kpis,
-        seconds: clock.elapsed().as_secs_f64(),
-        report,
-    })
+    Looped { outcome, own }
 }
 
 /// `--report-week` as a time of the run, which may run past 31 December
 /// into the next year; it must start inside the run.
-fn report_week(args: &DeployArgs) -> Result<Option<f64>> {
+pub(crate) fn report_week(args: &DeployArgs) -> Result<Option<f64>> {
     const YEAR: f64 = 365.0 * 86_400.0;
     let Some(day) = args.report_week else {
         return Ok(None);
@@ -198,23 +182,7 @@ pub const MEMORY_LIMIT: f64 = 4.0 * (1u64 << 30) as f64;
 /// costed as the solver holds it (about six copies of its nonzeros: matrix,
 /// KKT system and factor), the record as one row of numbers per step.
 fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
-    let rows = (args.mpc.horizon * args.mpc.checkpoints) as f64;
-    let nonzeros = match args.mpc.formulation {
-        // Every input's effect on every checkpoint of the horizon before it.
-        Formulation::Condensed => rows * args.mpc.horizon as f64 * m as f64,
-        Formulation::Sparse => rows * (n * n + n * m + p * n + m) as f64,
-        // The dense tableau of the largest block, at worst the whole model:
-        // a row per output and checkpoint (two with several), a column per
-        // heat, slack and row, 8 bytes each (1/12 of the 96 bytes above).
-        Formulation::Simplex => {
-            let rows = 2.0 * rows * p as f64;
-            let columns = rows + (args.mpc.horizon * (m + 2 * p)) as f64;
-            rows * columns / 12.0
-        }
-    };
-    let lp = 6.0 * 16.0 * nonzeros;
-    let steps = args.days * 86_400.0 / args.mpc.step;
-    let record = 8.0 * steps * (3 * n + 2 * m + 8) as f64;
+    let (lp, record) = memory_needed(args, n, m, p);
     let gib = |b: f64| b / (1u64 << 30) as f64;
     if lp > MEMORY_LIMIT {
         bail!(
@@ -236,18 +204,38 @@ fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
     Ok(())
 }
 
-fn check_stop(o: &Outcome, who: &str) -> Result<()> {
-    match &o.stop {
-        Stop::Finished => Ok(()),
-        Stop::Failed { time, error } => Err(anyhow!(
-            "{who} stopped at t = {time} s after {} steps: {error} (what it had is written)",
-            o.kpis.steps
-        )),
-    }
+/// The bytes of the LP and of the record of a run, (lp, record).
+fn memory_needed(args: &DeployArgs, n: usize, m: usize, p: usize) -> (f64, f64) {
+    let rows = (args.mpc.horizon * args.mpc.checkpoints) as f64;
+    let nonzeros = match args.mpc.formulation {
+        // Every input's effect on every checkpoint of the horizon before it.
+        Formulation::Condensed => rows * args.mpc.horizon as f64 * m as f64,
+        Formulation::Sparse => rows * (n * n + n * m + p * n + m) as f64,
+        // The dense tableau of the largest block, at worst the whole model:
+        // a row per output and checkpoint (two with several), a column per
+        // heat, slack and row, 8 bytes each (1/12 of the 96 bytes above).
+        Formulation::Simplex => {
+            let rows = 2.0 * rows * p as f64;
+            let columns = rows + (args.mpc.horizon * (m + 2 * p)) as f64;
+            rows * columns / 12.0
+        }
+        // Per stage P, K~, L and the slacks' coupling, 8 bytes each.
+        Formulation::Riccati => {
+            (args.mpc.horizon * (n * n + n * m + m * m + p * (n + m))) as f64 / 12.0
+        }
+    };
+    let lp = 6.0 * 16.0 * nonzeros;
+    let steps = args.days * 86_400.0 / args.mpc.step;
+    let record = 8.0 * steps * (3 * n + 2 * m + 8) as f64;
+    (lp, record)
+}
+
+fn check_stop(o: &Outcome, who: &'static str) -> Result<()> {
+    Ok(mpc::deploy::finished(o, who)?)
 }
 
 /// Everything read and checked before the loop.
-struct Setup {
+pub(crate) struct Setup {
     aggregate: Aggregate,
     plant: PlantKind,
     weather: weather::Weather,
@@ -259,7 +247,7 @@ struct Setup {
 }
 
 impl Setup {
-    fn new(args: &DeployArgs) -> Result<Self> {
+    pub(crate) fn new(args: &DeployArgs) -> Result<Self> {
         if !(args.mpc.step > 0.0
             && args.days > 0.0
             && args.mpc.horizon > 0
@@ -273,10 +261,7 @@ impl Setup {
         check_readings(args.mpc.observe_every, args.mpc.step)?;
         let model = crate::validate::read_model(&args.model)?;
         let name = args.model.display();
-        refuse_first_order_hold(&model, &name.to_string())?;
-        let aggregate = model.aggregate.ok_or_else(|| {
-            anyhow!("{name}: the model has no aggregate; fit it again with `fsid fit`")
-        })?;
+        let aggregate = mpc::deploy::controllable(&model, &name.to_string())?.clone();
         let mut plant = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
         if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
             if args.baseline {
@@ -317,20 +302,24 @@ impl Setup {
         if ss.d.iter().any(|v| *v != 0.0) {
             bail!("{name}: the aggregate has a direct feedthrough (D != 0); the MPC needs a strictly proper model");
         }
-        let end = args.start + args.days * 86_400.0 + args.mpc.horizon as f64 * args.mpc.step;
+        let deployment = self.deployment(args);
+        let end = deployment.end_with_horizon();
         if let PriceSpec::File(path) = &args.price {
             price_covers(path, &self.price, args.start, end - args.mpc.step)?;
         }
-        self.predictor().covers(args.start, end).map_err(|e| {
-            let source = match &args.forecast[..] {
-                "perfect" => args
-                    .weather
-                    .as_ref()
-                    .map_or("the weather".into(), |p| p.display().to_string()),
-                f => f.to_string(),
-            };
-            anyhow!("{source}: {e}")
-        })?;
+        deployment
+            .predictor()
+            .covers(args.start, end)
+            .map_err(|e| {
+                let source = match &args.forecast[..] {
+                    "perfect" => args
+                        .weather
+                        .as_ref()
+                        .map_or("the weather".into(), |p| p.display().to_string()),
+                    f => f.to_string(),
+                };
+                anyhow!("{source}: {e}")
+            })?;
         crate::loaders::check_covers(
             &self.weather,
             &args.weather,
@@ -340,119 +329,111 @@ impl Setup {
         check_memory(args, ss.n_states(), ss.n_inputs(), ss.n_outputs())
     }
 
-    fn plant(&self, start: f64) -> Result<Box<dyn Plant>> {
-        self.plant.make(&self.weather, start, INITIAL_STATE)
-    }
-
-    fn predictor(&self) -> Box<dyn Predictor> {
-        match &self.forecast {
-            Some(t) => Box::new(t.clone()),
-            None => Box::new(PerfectForecast {
-                weather: self.weather.clone(),
-            }),
-        }
-    }
-
-    fn kpis(&self, step: f64) -> KpiCalculator {
-        KpiCalculator::new(
-            self.comfort.clone(),
-            self.price.clone(),
-            self.floor_area,
-            self.zones.clone(),
-            step,
-        )
-    }
-
-    /// The baseline's controller, which also warms the plant up.
-    fn thermostat(&self, args: &DeployArgs) -> Thermostat {
-        Thermostat::new(self.comfort.clone(), self.zones.len(), args.mpc.u_max)
-    }
-
-    /// The plant after the day of warm-up under the thermostat, at `start`.
-    fn warmed_up(&self, args: &DeployArgs) -> Result<Box<dyn Plant>> {
-        if let Some(plant) = self.plant.warmed_up_by_itself(args.start, WARM_UP)? {
-            return Ok(plant);
-        }
-        let thermostat = self.thermostat(args);
-        let settings = SimulationSettings {
-            end: args.start,
-            step: 60.0,
-            noise: 0.0,
-            ..Default::default()
-        };
-        let mut sim = Simulation::new(
-            self.plant(args.start - WARM_UP)?,
-            thermostat,
-            settings,
-            self.kpis(60.0),
-        );
-        let out = sim.run(&mut || {});
-        check_stop(&out, "the warm-up")?;
-        Ok(sim.plant)
-    }
-
-    fn settings(&self, args: &DeployArgs, step: f64) -> SimulationSettings {
-        SimulationSettings {
-            end: args.start + args.days * 86_400.0,
-            step,
-            substep: 60.0_f64.min(step),
-            noise: args.noise,
-            reading: if step == args.mpc.step {
-                args.mpc.observe_every
-            } else {
-                step
+    /// The run as `mpc::deploy` takes it.
+    fn deployment(&self, args: &DeployArgs) -> Deployment<'_> {
+        Deployment {
+            aggregate: &self.aggregate,
+            mpc: MpcSettings {
+                comfort: self.comfort.clone(),
+                price: self.price.clone(),
+                ..args.mpc.clone()
             },
+            start: args.start,
+            days: args.days,
+            noise: args.noise,
             seed: args.seed,
+            zones: self.zones.clone(),
+            floor_area: self.floor_area,
+            forecast: match &self.forecast {
+                Some(t) => Forecast::Tabulated(t.clone()),
+                None => Forecast::Perfect(self.weather.clone()),
+            },
+            setpoints: args.mpc_output == mpc::controllers::mpc::Output::Setpoint,
         }
     }
 
-    fn mpc_simulation(&self, args: &DeployArgs) -> Result<Simulation<Box<dyn Plant>, Mpc>> {
-        let plant = self.warmed_up(args)?;
-        let controller = self.controller(args, plant.as_ref())?;
-        Ok(Simulation::new(
-            plant,
-            controller,
-            self.settings(args, args.mpc.step),
-            self.kpis(args.mpc.step),
-        ))
+    /// The plants of both loops.
+    fn source(&self) -> crate::plant::Source<'_> {
+        crate::plant::Source {
+            kind: &self.plant,
+            weather: &self.weather,
+        }
     }
 
-    /// The thermostat in every zone at the comfort schedule's lower bound,
-    /// acting every minute as a real one would.
-    fn baseline_simulation(
+    /// The MPC's control steps in the run.
+    pub(crate) fn steps(&self, args: &DeployArgs) -> usize {
+        self.deployment(args).steps()
+    }
+
+    /// The plant is in process (fsid's emulator): runs of it may go side by side.
+    pub(crate) fn in_process(&self) -> bool {
+        matches!(self.plant, PlantKind::Emulator(_))
+    }
+
+    /// Bytes one MPC run plans to take (its LP and its record), as [`check_memory`] costs them.
+    pub(crate) fn memory(&self, args: &DeployArgs) -> f64 {
+        let ss = &self.aggregate.state_space;
+        let (lp, record) = memory_needed(args, ss.n_states(), ss.n_inputs(), ss.n_outputs());
+        lp + record
+    }
+
+    /// The thermostat baseline's loop, warmed up as the MPC's was.
+    pub(crate) fn run_baseline(
         &self,
         args: &DeployArgs,
-    ) -> Result<Simulation<Box<dyn Plant>, Thermostat>> {
-        let plant = self.warmed_up(args)?;
-        let thermostat = self.thermostat(args);
-        Ok(Simulation::new(
-            plant,
-            thermostat,
-            self.settings(args, 60.0),
-            self.kpis(60.0),
-        ))
+        on_step: &mut dyn FnMut(),
+    ) -> Result<(Record, Kpis)> {
+        let out = self.deployment(args).baseline(&self.source(), on_step)?;
+        Ok((out.record, out.kpis))
     }
 
-    fn controller(&self, args: &DeployArgs, plant: &dyn Plant) -> Result<Mpc> {
-        let model = Identified::from(&self.aggregate);
-        let settings = MpcSettings {
-            comfort: self.comfort.clone(),
-            price: self.price.clone(),
-            initial_state: INITIAL_STATE,
-            ..args.mpc.clone()
-        };
-        let mut mpc = Mpc::from_model(
-            model,
-            plant.inputs(),
-            plant.outputs(),
-            self.predictor(),
-            settings,
-        )?;
-        if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
-            mpc.output_setpoints(plant.inputs())
-                .map_err(|e| anyhow!(e))?;
+    /// Writes a run's record, `kpis.json`, figures and report into `args.out`.
+    pub(crate) fn finish(
+        &self,
+        args: &DeployArgs,
+        looped: Looped,
+        baseline: Option<(Record, Kpis)>,
+        week: Option<f64>,
+    ) -> Result<Deployed> {
+        let clock = Instant::now();
+        let Looped { outcome, own } = looped;
+        let baseline_kpis = baseline.as_ref().map(|(_, k)| k.clone());
+        write_outputs(args, self, &outcome, &baseline_kpis, own)?;
+        let stopped = check_stop(&outcome, "the MPC");
+        let mpc = outcome.kpis.clone();
+        let report = ClosedLoop::new(Inputs {
+            zones: &self.zones,
+            states: &self.aggregate.state_space.states,
+            comfort: &self.comfort,
+            utc_offset: self.weather.location.time_zone,
+            record: outcome.record,
+            kpis: outcome.kpis,
+            baseline,
+            week,
+            settings: self.echo(args).pairs(),
+        });
+        report.figures(&args.out)?;
+        stopped?;
+        if report.mpc.time.len() >= 2 {
+            let mut html =
+                crate::report::Html::new(&format!("fsid deploy-mpc: {}", args.model.display()));
+            report.section(&mut html, &args.out)?;
+            html.write(&args.out.join("report.html"))?;
         }
-        Ok(mpc)
+        Ok(Deployed {
+            mpc,
+            baseline: baseline_kpis,
+            seconds: clock.elapsed().as_secs_f64(),
+            report,
+        })
+    }
+
+    /// The MPC's loop on the plant warmed up (`mpc::deploy`), ready to run.
+    pub(crate) fn mpc_simulation(
+        &self,
+        args: &DeployArgs,
+    ) -> Result<Simulation<Box<dyn Plant>, Mpc>> {
+        Ok(self.deployment(args).mpc_simulation(&self.source())?)
     }
 
     fn echo(&self, args: &DeployArgs) -> SettingsEcho {
@@ -469,24 +450,7 @@ impl Setup {
     }
 }
 
-/// The aggregate is discretized with a zero-order hold (the planned heat and
-/// the forecast held over each step): a zone fitted with a first-order hold
-/// on an input would be predicted under a hold it was not fitted with.
-fn refuse_first_order_hold(model: &crate::modelfile::ModelFile, name: &str) -> Result<()> {
-    for (zone, z) in &model.zones {
-        let hold = &z.chosen_attempt().hold;
-        if let Some((input, _)) = hold
-            .iter()
-            .find(|(_, h)| **h == identify::discretize::Hold::Foh)
-        {
-            bail!(
-                "{name}: zone `{zone}` was fitted with a first-order hold on `{input}`, but deploy-mpc \
-                 holds every input over a step: fit it again without --hold foh to control with it"
-            );
-        }
-    }
-    Ok(())
-}
+// The model's fitness to control (its aggregate, no first-order hold): `mpc::deploy::controllable`.
 
 /// `perfect` (the plant's weather) or `csv:FILE` (columns time, Ta, Isol).
 fn forecast(spec: &str) -> Result<Option<Tabulated>> {
