@@ -312,13 +312,11 @@ fn fit_one(
         .map(|(j, e)| embed(&models[*j], &e.theta, model, data))
         .collect();
     let clock = std::time::Instant::now();
-    // The warm starts secure the nesting guarantee: they need not go on once
-    // the Latin-hypercube finalists reach every nested optimum.
-    let needed = below
-        .iter()
-        .map(|(_, e)| e.log_likelihood - TOLERANCE)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let mut found = search(model, data, settings, &warm, Some(needed))?;
+    // Every warm start to the end (`None`): letting them stop after the screen
+    // once the finalists reach the nested optima (`Some(best nested lnL)`) saved
+    // a quarter of a zone's fit but lost 1.44 in lnL on one of the 54 fits of
+    // the emulator's January (bed2's TiTmTe), whose best optimum a warm start held.
+    let mut found = search(model, data, settings, &warm, None)?;
     let other = alternatives(model, &found.theta(model, data)?, data.ts);
     let only_these = Settings {
         starts: 0,
