@@ -3,7 +3,10 @@
 //! inputs (model against plant, comfort file, weather coverage) is checked
 //! before the loop starts; the loop then runs to the end or stops with what
 //! it had. Writes the recorded table (CSV and Parquet), `kpis.json`, and
-//! hands the records to `report::deploy` for the figures and the page.
+//! hands the records to `report::deploy` for the figures and the page. The
+//! warm-up, the controller and both loops are `mpc::deploy`'s (the Python
+//! package's `fsid.deploy_mpc` runs the same); this file reads, checks and
+//! writes around them.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -99,3 +99,25 @@ def test_deploy_mpc_refuses_bad_settings(cli_run):
 def test_excite_refuses_an_unknown_sensor():
     with pytest.raises(ValueError, match="sensor attic: no such zone"):
         fsid.excite(days=1, sensor="attic")
+
+
+def test_excite_and_deploy_release_the_gil(cli_run):
+    """While Rust runs, this thread keeps running Python: the GIL is released."""
+    import threading
+    import time
+
+    model = fsid.Model.load(str(cli_run / "model.json"))
+    for work in [lambda: fsid.excite(days=DAYS, step=STEP),
+                 lambda: fsid.deploy_mpc(model, start="01-10", days=1, horizon=12)]:
+        done = threading.Event()
+        worker = threading.Thread(target=lambda: (work(), done.set()))
+        ticks, t0 = 0, time.perf_counter()
+        worker.start()
+        while not done.is_set():
+            ticks += 1
+            time.sleep(0.002)
+        worker.join()
+        seconds = time.perf_counter() - t0
+        # A held GIL would let this loop tick once or twice (it waits for the
+        # whole call); a free one every 2 ms or so, slower on a loaded machine.
+        assert ticks >= 5, (ticks, seconds)
