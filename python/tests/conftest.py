@@ -19,5 +19,5 @@ def fsid_bin():
     candidates.append(shutil.which("fsid"))
     for c in candidates:
         if c and os.path.isfile(c):
-            return c
+            return os.path.abspath(c)  # tests run it from their own folders
     pytest.fail("no fsid binary: build it (cargo build) or set FSID_BIN")
