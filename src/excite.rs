@@ -86,6 +86,26 @@ pub fn run(args: ExciteArgs) -> Result<()> {
 
 /// `run` on weather already read (`args.weather` names it in messages).
 pub fn run_on(args: ExciteArgs, weather: Weather) -> Result<()> {
+    let made = make(&args, weather)?;
+    write(&args.output, &made)?;
+    if !args.quiet {
+        println!(
+            "wrote {}: {} samples every {} s from day {}, {} zones, noise sigma {} degC (seed {})",
+            args.output.display(),
+            made.rows.len(),
+            args.step,
+            args.start_day,
+            made.columns.iter().filter(|c| c.starts_with("T_")).count(),
+            args.noise,
+            args.seed
+        );
+    }
+    Ok(())
+}
+
+/// The samples `args` ask for, on `weather`, with the emulator's internal
+/// gains as `Qg_<zone>` where the plant is the emulator.
+pub fn make(args: &ExciteArgs, weather: Weather) -> Result<Excitation> {
     let settings = args.settings();
     settings.check()?;
     let kind = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
@@ -112,26 +132,16 @@ pub fn run_on(args: ExciteArgs, weather: Weather) -> Result<()> {
     let bar = crate::progress::bar(settings.samples_made(), "simulating", args.quiet);
     let made = excite(house, &settings, &mut || bar.inc(1));
     bar.finish_and_clear();
-    let made = made?;
-    write(&args.output, &made)?;
-    if !args.quiet {
-        println!(
-            "wrote {}: {} samples every {} s from day {}, {} zones, noise sigma {} degC (seed {})",
-            args.output.display(),
-            made.rows.len(),
-            args.step,
-            args.start_day,
-            names.len(),
-            args.noise,
-            args.seed
-        );
+    let mut made = made?;
+    if let Some(building) = kind.building() {
+        made.add_internal_gains(building, &names, args.step)?;
     }
-    Ok(())
+    Ok(made)
 }
 
 /// The samples as Parquet (as computed) or CSV (rounded as fsid has always
 /// written it: `Excitation::rounded`).
-fn write(path: &Path, made: &Excitation) -> Result<()> {
+pub fn write(path: &Path, made: &Excitation) -> Result<()> {
     if crate::table::is_parquet(path) {
         return crate::table::write_numbers(path, &made.columns, &made.rows);
     }

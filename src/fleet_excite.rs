@@ -8,7 +8,10 @@
 //! (`house_0001.toml`, for `fsid excite --building`) and its truth
 //! (`house_0001.truth.json`: what was drawn and the heat-loss coefficients
 //! computed from the building description by the emulator's network, ISO
-//! 6946); `fleet_truth.json` holds every house's truth. House `i` depends on
+//! 6946); `fleet_truth.json` holds every house's truth. The data hold the
+//! internal gains the house's schedule put in (`Qg_house`, W: known heat
+//! that `fsid fit` takes into the air node) and begin after a settling week
+//! ([`settling_days`]). House `i` depends on
 //! the seed and `i` only (its own random stream), not on N.
 
 use std::path::{Path, PathBuf};
@@ -335,9 +338,10 @@ fn house(args: &FleetArgs, dir: &Path, weathers: &[(String, Weather)], i: usize)
         &dir.join(format!("{name}.truth.json")),
         &serde_json::to_vec_pretty(&truth)?,
     )?;
+    let settle = settling_days(args.start_day);
     let excite = ExciteArgs {
-        start_day: args.start_day,
-        days: args.days,
+        start_day: args.start_day - settle,
+        days: args.days + settle,
         step: args.step,
         seed: args.seed.wrapping_mul(1_000_003).wrapping_add(i as u64),
         noise: args.noise,
@@ -352,9 +356,26 @@ fn house(args: &FleetArgs, dir: &Path, weathers: &[(String, Weather)], i: usize)
         output: dir.join(format!("{name}.csv")),
         quiet: true,
     };
-    excite::run_on(excite, weather)?;
+    let mut made = excite::make(&excite, weather)?;
+    let start = (args.start_day - 1.0) * 86_400.0;
+    made.rows.retain(|r| r[0] >= start - 1e-6);
+    excite::write(&excite.output, &made)?;
     Ok(truth)
 }
+
+/// Days a house runs before its data begin, beside `fsid excite`'s one day
+/// of warm-up: every node starts at 20 degC, and the walls and the soil
+/// under the slab take about a week to settle to the cold outside and the
+/// 10 degC ground. Data from the first week read the heat they give off as
+/// a heat-loss coefficient a few per cent too small (BENCHMARKS.md, "A
+/// synthetic fleet"). At most [`SETTLING`] days, fewer where the year's
+/// weather (from day 1, its warm-up day included) begins too late.
+fn settling_days(start_day: f64) -> f64 {
+    (start_day - 2.0).clamp(0.0, SETTLING)
+}
+
+/// The settling run before a house's data, days.
+const SETTLING: f64 = 7.0;
 
 #[cfg(test)]
 mod tests {

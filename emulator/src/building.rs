@@ -428,6 +428,34 @@ impl Building {
     pub fn floor_area(&self) -> f64 {
         self.zones.iter().map(|z| z.floor_area).sum()
     }
+
+    /// Zone `zone`'s internal gains at time `t` (s of the year), W: its
+    /// schedule's value for the hour of the day times its floor area, 0
+    /// without a schedule. The simulation puts `gains_convective` of it into
+    /// the air and the rest onto the surfaces.
+    pub fn internal_gains(&self, zone: usize, t: f64) -> f64 {
+        let z = &self.zones[zone];
+        let hour = ((t / 3600.0).floor() as i64).rem_euclid(24) as usize;
+        z.gains
+            .as_ref()
+            .map_or(0.0, |s| self.schedules[s].watts_per_m2[hour] * z.floor_area)
+    }
+
+    /// The mean of [`Self::internal_gains`] over `from..to`, W: the hourly
+    /// schedule integrated piece by piece.
+    pub fn mean_internal_gains(&self, zone: usize, from: f64, to: f64) -> f64 {
+        if to <= from {
+            return self.internal_gains(zone, from);
+        }
+        let mut energy = 0.0;
+        let mut t = from;
+        while t < to {
+            let next = (((t / 3600.0).floor() + 1.0) * 3600.0).min(to);
+            energy += self.internal_gains(zone, t) * (next - t);
+            t = next;
+        }
+        energy / (to - from)
+    }
 }
 
 /// A finite value, zero or above.

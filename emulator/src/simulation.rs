@@ -187,13 +187,12 @@ impl Emulator {
         let b = &self.building;
         let net = &self.network;
         q.clear();
-        let hour = ((t / 3600.0).floor() as i64).rem_euclid(24) as usize;
-        for ((zone, nodes), &p) in b.zones.iter().zip(&net.zones).zip(heat) {
+        for (i, (zone, (nodes, &p))) in b.zones.iter().zip(net.zones.iter().zip(heat)).enumerate() {
             let conv = b.defaults.heater_convective;
             q.push((nodes.air, conv * p));
             q.push((nodes.star, (1.0 - conv) * p));
-            if let Some(s) = &zone.gains {
-                let g = b.schedules[s].watts_per_m2[hour] * zone.floor_area;
+            if zone.gains.is_some() {
+                let g = b.internal_gains(i, t);
                 q.push((nodes.air, b.defaults.gains_convective * g));
                 q.push((nodes.star, (1.0 - b.defaults.gains_convective) * g));
             }

@@ -664,6 +664,11 @@ fn zone_job(
     for n in &neighbours {
         columns.insert(n.clone(), n.clone());
     }
+    let gains = format!("Qg_{zone}");
+    let internal_gains = data.has(&gains);
+    if internal_gains {
+        columns.insert("Qg".to_string(), gains);
+    }
     let y = data
         .column(&format!("T_{zone}"))
         .map_err(FitError::Column)?;
@@ -684,6 +689,7 @@ fn zone_job(
         options: Options {
             heating,
             envelope_aperture: options.envelope_aperture,
+            internal_gains,
         },
         neighbours,
         columns,
@@ -744,6 +750,8 @@ fn constant_inputs(job: &ZoneJob) -> Vec<String> {
     job.data
         .constant_inputs()
         .into_iter()
+        // Known internal gains carry no parameter: constant, they are still known heat.
+        .filter(|input| input != "Qg")
         .map(|input| {
             let what = match input.as_str() {
                 "Isol" => "the solar aperture Aw",

@@ -122,7 +122,7 @@ impl Excitation {
             "time" => None,
             "Ta" => Some(3),
             "Isol" => Some(2),
-            n if n.starts_with("Q_") => Some(2),
+            n if n.starts_with("Q_") || n.starts_with("Qg_") => Some(2),
             _ => Some(4),
         };
         let places: Vec<Option<usize>> = self.columns.iter().map(|c| decimals(c)).collect();
@@ -135,6 +135,47 @@ impl Excitation {
                     .collect()
             })
             .collect()
+    }
+}
+
+impl Excitation {
+    /// Append each zone's internal gains from `building`'s schedules as
+    /// `Qg_<zone>` (W): the mean over the interval that follows each sample
+    /// (`step` s), as `Q_<zone>` is. They are the known heat beside the
+    /// heating that `fsid fit` takes into the air node; without them a fit
+    /// reads the gains as a smaller heat-loss coefficient. A zone without a
+    /// gains schedule gets no column; one the building does not have is an error.
+    pub fn add_internal_gains(
+        &mut self,
+        building: &emulator::Building,
+        zones: &[String],
+        step: f64,
+    ) -> Result<(), ExciteError> {
+        let mut index = Vec::new();
+        for z in zones {
+            let i = building
+                .zones
+                .iter()
+                .position(|b| b.name == *z)
+                .ok_or_else(|| ExciteError::Settings(format!("zone `{z}`: not in the building")))?;
+            if building.zones[i].gains.is_some() {
+                index.push(i);
+            }
+        }
+        for row in &mut self.rows {
+            let t0 = row[0];
+            row.extend(
+                index
+                    .iter()
+                    .map(|&i| building.mean_internal_gains(i, t0, t0 + step)),
+            );
+        }
+        self.columns.extend(
+            index
+                .iter()
+                .map(|&i| format!("Qg_{}", building.zones[i].name)),
+        );
+        Ok(())
     }
 }
 
@@ -349,6 +390,35 @@ mod tests {
         let sigma = (noise.iter().map(|e| e * e).sum::<f64>() / noise.len() as f64).sqrt();
         assert!((0.2..0.4).contains(&sigma), "{sigma}");
         assert_ne!(col(&a, "T_living"), col(&b, "T_living"));
+    }
+
+    /// The residential schedule's hours, integrated: a 900 s sample inside an
+    /// hour holds that hour's value, a two-hour one the mean of its two.
+    #[test]
+    fn the_internal_gains_are_the_schedule_over_each_interval() {
+        let b = load_building(None).unwrap();
+        let zones: Vec<String> = b.zones.iter().map(|z| z.name.clone()).collect();
+        let (z, schedule) = b
+            .zones
+            .iter()
+            .enumerate()
+            .find_map(|(i, z)| z.gains.as_ref().map(|s| (i, &b.schedules[s])))
+            .expect("the default house has gains");
+        let area = b.zones[z].floor_area;
+        let w = &schedule.watts_per_m2;
+        let mut e = Excitation {
+            columns: vec!["time".into()],
+            rows: vec![vec![7.0 * 3600.0 + 900.0], vec![86_400.0 + 7.0 * 3600.0]],
+        };
+        let mut two_hours = e.clone();
+        e.add_internal_gains(&b, &zones, 900.0).unwrap();
+        two_hours.add_internal_gains(&b, &zones, 7200.0).unwrap();
+        let j = 1 + (0..z).filter(|&i| b.zones[i].gains.is_some()).count();
+        assert_eq!(e.columns[j], format!("Qg_{}", zones[z]));
+        assert!((e.rows[0][j] - w[7] * area).abs() < 1e-9);
+        assert!((two_hours.rows[1][j] - (w[7] + w[8]) / 2.0 * area).abs() < 1e-9);
+        let unknown = ["attic".to_string()];
+        assert!(e.add_internal_gains(&b, &unknown, 900.0).is_err());
     }
 
     #[test]

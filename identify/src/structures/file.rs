@@ -134,13 +134,17 @@ impl Structure for NetworkStructure {
         &self.name
     }
     /// The network as written, with its optional inputs if `options` ask for
-    /// the envelope aperture and the zone's heating at the `heated` node.
+    /// the envelope aperture, the internal gains into the air node `Ti` (where
+    /// the network has one) and the zone's heating at the `heated` node.
     fn network(&self, options: Options) -> RcNetwork {
         let mut net = self.network.clone();
         if options.envelope_aperture {
             for (node, input, aperture) in &self.optional {
                 net = net.heat(node, input, Gain::Param(aperture.clone()));
             }
+        }
+        if options.internal_gains && net.states().iter().any(|s| s == "Ti") {
+            net = net.heat("Ti", "Qg", Gain::Fixed(1.0));
         }
         match &self.heated {
             Some(node) => heat(net, node, options.heating),
@@ -614,6 +618,7 @@ aperture = "Aw"
         let medium = s.network(Options {
             heating: Heating::Medium,
             envelope_aperture: true,
+            internal_gains: false,
         });
         assert_eq!(medium.inputs(), ["Ta", "Isol", "Thm"]);
         assert_eq!(
@@ -623,6 +628,7 @@ aperture = "Aw"
         let gain = s.network(Options {
             heating: Heating::Gain,
             envelope_aperture: false,
+            internal_gains: false,
         });
         assert_eq!(gain.parameters(), ["Ci", "Ce", "Rie", "Rea", "Aw", "Gh"]);
     }

@@ -15,7 +15,8 @@
 //! Inputs: `Ta` ambient temperature (degC), `Isol` global horizontal
 //! irradiance (W/m2) and the zone's heating: a heat flow `Q` (W), a heating
 //! medium temperature `Thm` (degC) behind a resistance `Rhm`, or a heating
-//! signal `U` of unknown scale behind an estimated gain `Gh`.
+//! signal `U` of unknown scale behind an estimated gain `Gh`; optionally
+//! the known internal gains `Qg` (W) into the air node `Ti`.
 
 pub mod file;
 
@@ -48,6 +49,10 @@ pub struct Options {
     pub heating: Heating,
     /// A second solar aperture `Ae` onto the envelope node `Te`, where there is one.
     pub envelope_aperture: bool,
+    /// A known heat input `Qg` (W: internal gains from people, appliances,
+    /// lighting) into the air node `Ti`, beside the heating: the data's
+    /// `Qg_<zone>` column, where it has one.
+    pub internal_gains: bool,
 }
 
 /// A zone structure: a name and the network it draws.
@@ -160,11 +165,29 @@ mod tests {
         let net = by_name("titeth").unwrap().network(Options {
             heating: Heating::Medium,
             envelope_aperture: true,
+            internal_gains: false,
         });
         assert!(net.inputs().contains(&"Thm".to_string()));
         assert!(!net.inputs().contains(&"Q".to_string()));
         assert!(net.parameters().contains(&"Rhm".to_string()));
         assert!(net.parameters().contains(&"Ae".to_string()));
+    }
+
+    /// The internal gains enter the air node of every structure at a gain of
+    /// one, beside the heating (which goes to `Th` where there is one).
+    #[test]
+    fn internal_gains_enter_the_air_node() {
+        let o = Options {
+            internal_gains: true,
+            ..Options::default()
+        };
+        for s in library() {
+            let net = s.network(o);
+            let plain = s.network(Options::default());
+            assert_eq!(net.inputs().len(), plain.inputs().len() + 1, "{}", s.name());
+            assert!(net.inputs().contains(&"Qg".to_string()), "{}", s.name());
+            assert_eq!(net.parameters(), plain.parameters(), "{}", s.name());
+        }
     }
 
     #[test]
@@ -292,6 +315,7 @@ mod tests {
                 out.push(Options {
                     heating,
                     envelope_aperture,
+                    internal_gains: false,
                 });
             }
         }
