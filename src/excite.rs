@@ -103,8 +103,9 @@ pub fn run_on(args: ExciteArgs, weather: Weather) -> Result<()> {
     Ok(())
 }
 
-/// The samples `args` ask for, on `weather`, with the emulator's internal
-/// gains as `Qg_<zone>` where the plant is the emulator.
+/// The samples `args` ask for, on `weather`. (No `Qg_<zone>` column here:
+/// a model fitted with one takes the gains as an input that deploy-mpc has
+/// no forecast of; `fleet excite` adds them for identification alone.)
 pub fn make(args: &ExciteArgs, weather: Weather) -> Result<Excitation> {
     let settings = args.settings();
     settings.check()?;
@@ -132,11 +133,7 @@ pub fn make(args: &ExciteArgs, weather: Weather) -> Result<Excitation> {
     let bar = crate::progress::bar(settings.samples_made(), "simulating", args.quiet);
     let made = excite(house, &settings, &mut || bar.inc(1));
     bar.finish_and_clear();
-    let mut made = made?;
-    if let Some(building) = kind.building() {
-        made.add_internal_gains(building, &names, args.step)?;
-    }
-    Ok(made)
+    Ok(made?)
 }
 
 /// The samples as Parquet (as computed) or CSV (rounded as fsid has always

@@ -357,6 +357,7 @@ fn house(args: &FleetArgs, dir: &Path, weathers: &[(String, Weather)], i: usize)
         quiet: true,
     };
     let mut made = excite::make(&excite, weather)?;
+    made.add_internal_gains(&b, &["house".to_string()], excite.step)?;
     let start = (args.start_day - 1.0) * 86_400.0;
     made.rows.retain(|r| r[0] >= start - 1e-6);
     excite::write(&excite.output, &made)?;

@@ -126,15 +126,6 @@ impl PlantKind {
 
     /// Floor areas per zone, for splitting a total heat (for an FMU or
     /// Dymola: the map's `zone_areas`, else equal shares).
-    /// The emulator's building, for what the file says beyond the plant's
-    /// outputs (its internal gains); none for an external plant.
-    pub fn building(&self) -> Option<&emulator::Building> {
-        match self {
-            PlantKind::Emulator(b) => Some(b),
-            _ => None,
-        }
-    }
-
     pub fn floor_areas(&self) -> Result<Vec<f64>> {
         Ok(match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).collect(),

@@ -36,9 +36,30 @@ fn a_fleet_holds_its_houses_data_buildings_and_truth() {
         let (header, rows) = common::csv(&d.join("a").join(format!("{name}.csv")));
         assert_eq!(
             header,
-            ["time", "Ta", "Isol", "T_house", "Q_house", "Ttrue_house"]
+            [
+                "time",
+                "Ta",
+                "Isol",
+                "T_house",
+                "Q_house",
+                "Ttrue_house",
+                "Qg_house"
+            ]
         );
         assert_eq!(rows.len(), 2 * 48);
+        assert_eq!(
+            rows[0][0],
+            7.0 * 86_400.0,
+            "the data begin on day 8, settled before"
+        );
+        // The residential schedule: 1 to 5 W/m2 of floor, by hour.
+        let area = h["floor_area"].as_f64().unwrap();
+        let gains: Vec<f64> = rows.iter().map(|r| r[6] / area).collect();
+        assert!(
+            gains.iter().all(|g| (0.999..=5.001).contains(g)),
+            "{gains:?}"
+        );
+        assert!((gains[0] - 1.0).abs() < 1e-3 && (gains[36] - 5.0).abs() < 1e-3);
         let q: Vec<f64> = rows.iter().map(|r| r[4]).collect();
         let power = h["heater_power"].as_f64().unwrap();
         assert!(q.iter().all(|&q| (0.0..=power + 1e-6).contains(&q)));
@@ -79,6 +100,63 @@ fn a_fleet_holds_its_houses_data_buildings_and_truth() {
         houses[0]["ua"],
         "another seed, other houses"
     );
+}
+
+/// Each house fitted as TiTe: its `1/(Rie+Rea)` over the truth's loss to the
+/// outside air, the median of three.
+fn median_identified_over_true(dir: &std::path::Path, extra: &[&str]) -> f64 {
+    let mut ratios: Vec<f64> = truth(&dir.join("f"))
+        .iter()
+        .map(|h| {
+            let name = h["building"].as_str().unwrap();
+            let data = format!("f/{name}.csv");
+            let model = format!("{name}.json");
+            let fit = [
+                "-q",
+                "fit",
+                &data,
+                "--zone",
+                "house",
+                "--structure",
+                "TiTe",
+                "--starts",
+                "2",
+                "-o",
+                &model,
+            ];
+            succeed(&[&fit[..], extra].concat(), dir);
+            let m: Value =
+                serde_json::from_str(&std::fs::read_to_string(dir.join(&model)).unwrap()).unwrap();
+            let p = &m["zones"]["house"]["attempts"][0]["parameters"];
+            let ua =
+                1.0 / (p["Rie"]["value"].as_f64().unwrap() + p["Rea"]["value"].as_f64().unwrap());
+            ua / h["ua_ambient"].as_f64().unwrap()
+        })
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    ratios[ratios.len() / 2]
+}
+
+/// TiTe identifies the house's loss to the outside air from the fleet's two
+/// weeks: the median of three houses within 5 % of the truth. The band: over
+/// the 20 houses of BENCHMARKS.md ("A synthetic fleet") the median is 0.99
+/// and single houses range 0.94 to 1.09 (the slab's loss to the 10 degC
+/// ground and the façades' sun, which TiTe has no inputs for); these three
+/// are 0.97 to 1.01. With the internal gains hidden from the fit (as before
+/// `Qg_house` was written) the median falls to 0.93, below the band: the
+/// fit reads the unmeasured gains as a smaller loss.
+#[test]
+fn tite_identifies_the_true_loss_to_the_outside_air() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    succeed(
+        &["-q", "fleet", "excite", "3", "--seed", "1", "--out", "f"],
+        d,
+    );
+    let known = median_identified_over_true(d, &[]);
+    assert!((0.95..=1.05).contains(&known), "with Qg_house: {known}");
+    let hidden = median_identified_over_true(d, &["--rename", "Qg_house=gains_house"]);
+    assert!(hidden < 0.95, "gains hidden: {hidden}");
 }
 
 #[test]
