@@ -3,7 +3,10 @@
 //! inputs (model against plant, comfort file, weather coverage) is checked
 //! before the loop starts; the loop then runs to the end or stops with what
 //! it had. Writes the recorded table (CSV and Parquet), `kpis.json`, and
-//! hands the records to `report::deploy` for the figures and the page.
+//! hands the records to `report::deploy` for the figures and the page. The
+//! warm-up, the controller and both loops are `mpc::deploy`'s (the Python
+//! package's `fsid.deploy_mpc` runs the same); this file reads, checks and
+//! writes around them.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -11,16 +14,16 @@ use std::time::Instant;
 use crate::plant::PlantKind;
 use anyhow::{anyhow, bail, Context, Result};
 use mpc::comfort::ComfortSchedule;
-use mpc::controllers::from_model::Identified;
-use mpc::controllers::mpc::{Mpc, Wiring};
-use mpc::controllers::thermostat::Thermostat;
-use mpc::kpi::{KpiCalculator, Kpis};
+use mpc::controllers::mpc::Mpc;
+use mpc::controllers::mpc::Wiring;
+use mpc::deploy::{Deployment, Forecast, WARM_UP};
+use mpc::kpi::Kpis;
 use mpc::optimizer::Formulation;
 use mpc::plant::Plant;
-use mpc::predictor::{PerfectForecast, Predictor, Tabulated};
+use mpc::predictor::Tabulated;
 use mpc::price::Price;
 use mpc::settings::MpcSettings;
-use mpc::simulation::{Outcome, Record, Simulation, SimulationSettings, Stop};
+use mpc::simulation::{Outcome, Record, Simulation};
 use serde::Serialize;
 
 use crate::modelfile::{write_atomic, Aggregate};
@@ -56,10 +59,7 @@ pub struct DeployArgs {
     pub quiet: bool,
 }
 
-/// Warm-up before the start, s: the paper's one day, under the thermostat.
-const WARM_UP: f64 = 86_400.0;
-/// The observer's unmeasured states at the first step, degC (the paper's).
-const INITIAL_STATE: f64 = 20.0;
+// The warm-up and the loops themselves: `mpc::deploy` (shared with the Python package).
 
 #[derive(Serialize)]
 struct KpiFile {
@@ -233,14 +233,8 @@ fn memory_needed(args: &DeployArgs, n: usize, m: usize, p: usize) -> (f64, f64) 
     (lp, record)
 }
 
-fn check_stop(o: &Outcome, who: &str) -> Result<()> {
-    match &o.stop {
-        Stop::Finished => Ok(()),
-        Stop::Failed { time, error } => Err(anyhow!(
-            "{who} stopped at t = {time} s after {} steps: {error} (what it had is written)",
-            o.kpis.steps
-        )),
-    }
+fn check_stop(o: &Outcome, who: &'static str) -> Result<()> {
+    Ok(mpc::deploy::finished(o, who)?)
 }
 
 /// Everything read and checked before the loop.
@@ -270,10 +264,7 @@ impl Setup {
         check_readings(args.mpc.observe_every, args.mpc.step)?;
         let model = crate::validate::read_model(&args.model)?;
         let name = args.model.display();
-        refuse_first_order_hold(&model, &name.to_string())?;
-        let aggregate = model.aggregate.ok_or_else(|| {
-            anyhow!("{name}: the model has no aggregate; fit it again with `fsid fit`")
-        })?;
+        let aggregate = mpc::deploy::controllable(&model, &name.to_string())?.clone();
         let mut plant = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
         if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
             if args.baseline {
@@ -314,20 +305,24 @@ impl Setup {
         if ss.d.iter().any(|v| *v != 0.0) {
             bail!("{name}: the aggregate has a direct feedthrough (D != 0); the MPC needs a strictly proper model");
         }
-        let end = args.start + args.days * 86_400.0 + args.mpc.horizon as f64 * args.mpc.step;
+        let deployment = self.deployment(args);
+        let end = deployment.end_with_horizon();
         if let PriceSpec::File(path) = &args.price {
             price_covers(path, &self.price, args.start, end - args.mpc.step)?;
         }
-        self.predictor().covers(args.start, end).map_err(|e| {
-            let source = match &args.forecast[..] {
-                "perfect" => args
-                    .weather
-                    .as_ref()
-                    .map_or("the weather".into(), |p| p.display().to_string()),
-                f => f.to_string(),
-            };
-            anyhow!("{source}: {e}")
-        })?;
+        deployment
+            .predictor()
+            .covers(args.start, end)
+            .map_err(|e| {
+                let source = match &args.forecast[..] {
+                    "perfect" => args
+                        .weather
+                        .as_ref()
+                        .map_or("the weather".into(), |p| p.display().to_string()),
+                    f => f.to_string(),
+                };
+                anyhow!("{source}: {e}")
+            })?;
         crate::loaders::check_covers(
             &self.weather,
             &args.weather,
@@ -337,75 +332,40 @@ impl Setup {
         check_memory(args, ss.n_states(), ss.n_inputs(), ss.n_outputs())
     }
 
-    fn plant(&self, start: f64) -> Result<Box<dyn Plant>> {
-        self.plant.make(&self.weather, start, INITIAL_STATE)
-    }
-
-    fn predictor(&self) -> Box<dyn Predictor> {
-        match &self.forecast {
-            Some(t) => Box::new(t.clone()),
-            None => Box::new(PerfectForecast {
-                weather: self.weather.clone(),
-            }),
-        }
-    }
-
-    fn kpis(&self, step: f64) -> KpiCalculator {
-        KpiCalculator::new(
-            self.comfort.clone(),
-            self.price.clone(),
-            self.floor_area,
-            self.zones.clone(),
-            step,
-        )
-    }
-
-    /// The baseline's controller, which also warms the plant up.
-    fn thermostat(&self, args: &DeployArgs) -> Thermostat {
-        Thermostat::new(self.comfort.clone(), self.zones.len(), args.mpc.u_max)
-    }
-
-    /// The plant after the day of warm-up under the thermostat, at `start`.
-    fn warmed_up(&self, args: &DeployArgs) -> Result<Box<dyn Plant>> {
-        if let Some(plant) = self.plant.warmed_up_by_itself(args.start, WARM_UP)? {
-            return Ok(plant);
-        }
-        let thermostat = self.thermostat(args);
-        let settings = SimulationSettings {
-            end: args.start,
-            step: 60.0,
-            noise: 0.0,
-            ..Default::default()
-        };
-        let mut sim = Simulation::new(
-            self.plant(args.start - WARM_UP)?,
-            thermostat,
-            settings,
-            self.kpis(60.0),
-        );
-        let out = sim.run(&mut || {});
-        check_stop(&out, "the warm-up")?;
-        Ok(sim.plant)
-    }
-
-    fn settings(&self, args: &DeployArgs, step: f64) -> SimulationSettings {
-        SimulationSettings {
-            end: args.start + args.days * 86_400.0,
-            step,
-            substep: 60.0_f64.min(step),
-            noise: args.noise,
-            reading: if step == args.mpc.step {
-                args.mpc.observe_every
-            } else {
-                step
+    /// The run as `mpc::deploy` takes it.
+    fn deployment(&self, args: &DeployArgs) -> Deployment<'_> {
+        Deployment {
+            aggregate: &self.aggregate,
+            mpc: MpcSettings {
+                comfort: self.comfort.clone(),
+                price: self.price.clone(),
+                ..args.mpc.clone()
             },
+            start: args.start,
+            days: args.days,
+            noise: args.noise,
             seed: args.seed,
+            zones: self.zones.clone(),
+            floor_area: self.floor_area,
+            forecast: match &self.forecast {
+                Some(t) => Forecast::Tabulated(t.clone()),
+                None => Forecast::Perfect(self.weather.clone()),
+            },
+            setpoints: args.mpc_output == mpc::controllers::mpc::Output::Setpoint,
+        }
+    }
+
+    /// The plants of both loops.
+    fn source(&self) -> crate::plant::Source<'_> {
+        crate::plant::Source {
+            kind: &self.plant,
+            weather: &self.weather,
         }
     }
 
     /// The MPC's control steps in the run.
     pub(crate) fn steps(&self, args: &DeployArgs) -> usize {
-        (args.days * 86_400.0 / args.mpc.step).round() as usize
+        self.deployment(args).steps()
     }
 
     /// The plant is in process (fsid's emulator): runs of it may go side by side.
@@ -426,9 +386,7 @@ impl Setup {
         args: &DeployArgs,
         on_step: &mut dyn FnMut(),
     ) -> Result<(Record, Kpis)> {
-        let mut b = self.baseline_simulation(args)?;
-        let out = b.run(on_step);
-        check_stop(&out, "the baseline")?;
+        let out = self.deployment(args).baseline(&self.source(), on_step)?;
         Ok((out.record, out.kpis))
     }
 
@@ -473,56 +431,12 @@ impl Setup {
         })
     }
 
+    /// The MPC's loop on the plant warmed up (`mpc::deploy`), ready to run.
     pub(crate) fn mpc_simulation(
         &self,
         args: &DeployArgs,
     ) -> Result<Simulation<Box<dyn Plant>, Mpc>> {
-        let plant = self.warmed_up(args)?;
-        let controller = self.controller(args, plant.as_ref())?;
-        Ok(Simulation::new(
-            plant,
-            controller,
-            self.settings(args, args.mpc.step),
-            self.kpis(args.mpc.step),
-        ))
-    }
-
-    /// The thermostat in every zone at the comfort schedule's lower bound,
-    /// acting every minute as a real one would.
-    fn baseline_simulation(
-        &self,
-        args: &DeployArgs,
-    ) -> Result<Simulation<Box<dyn Plant>, Thermostat>> {
-        let plant = self.warmed_up(args)?;
-        let thermostat = self.thermostat(args);
-        Ok(Simulation::new(
-            plant,
-            thermostat,
-            self.settings(args, 60.0),
-            self.kpis(60.0),
-        ))
-    }
-
-    fn controller(&self, args: &DeployArgs, plant: &dyn Plant) -> Result<Mpc> {
-        let model = Identified::from(&self.aggregate);
-        let settings = MpcSettings {
-            comfort: self.comfort.clone(),
-            price: self.price.clone(),
-            initial_state: INITIAL_STATE,
-            ..args.mpc.clone()
-        };
-        let mut mpc = Mpc::from_model(
-            model,
-            plant.inputs(),
-            plant.outputs(),
-            self.predictor(),
-            settings,
-        )?;
-        if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
-            mpc.output_setpoints(plant.inputs())
-                .map_err(|e| anyhow!(e))?;
-        }
-        Ok(mpc)
+        Ok(self.deployment(args).mpc_simulation(&self.source())?)
     }
 
     fn echo(&self, args: &DeployArgs) -> SettingsEcho {
@@ -539,24 +453,7 @@ impl Setup {
     }
 }
 
-/// The aggregate is discretized with a zero-order hold (the planned heat and
-/// the forecast held over each step): a zone fitted with a first-order hold
-/// on an input would be predicted under a hold it was not fitted with.
-fn refuse_first_order_hold(model: &crate::modelfile::ModelFile, name: &str) -> Result<()> {
-    for (zone, z) in &model.zones {
-        let hold = &z.chosen_attempt().hold;
-        if let Some((input, _)) = hold
-            .iter()
-            .find(|(_, h)| **h == identify::discretize::Hold::Foh)
-        {
-            bail!(
-                "{name}: zone `{zone}` was fitted with a first-order hold on `{input}`, but deploy-mpc \
-                 holds every input over a step: fit it again without --hold foh to control with it"
-            );
-        }
-    }
-    Ok(())
-}
+// The model's fitness to control (its aggregate, no first-order hold): `mpc::deploy::controllable`.
 
 /// `perfect` (the plant's weather) or `csv:FILE` (columns time, Ta, Isol).
 fn forecast(spec: &str) -> Result<Option<Tabulated>> {

@@ -664,6 +664,11 @@ fn zone_job(
     for n in &neighbours {
         columns.insert(n.clone(), n.clone());
     }
+    let gains = format!("Qg_{zone}");
+    let internal_gains = data.has(&gains);
+    if internal_gains {
+        columns.insert("Qg".to_string(), gains);
+    }
     let y = data
         .column(&format!("T_{zone}"))
         .map_err(FitError::Column)?;
@@ -684,6 +689,7 @@ fn zone_job(
         options: Options {
             heating,
             envelope_aperture: options.envelope_aperture,
+            internal_gains,
         },
         neighbours,
         columns,
@@ -744,6 +750,8 @@ fn constant_inputs(job: &ZoneJob) -> Vec<String> {
     job.data
         .constant_inputs()
         .into_iter()
+        // Known internal gains carry no parameter: constant, they are still known heat.
+        .filter(|input| input != "Qg")
         .map(|input| {
             let what = match input.as_str() {
                 "Isol" => "the solar aperture Aw",
@@ -896,10 +904,12 @@ fn candidates(attempts: &[Attempt]) -> Vec<selection::Candidate> {
 }
 
 /// The cross-validated choice: among attempts whose estimation did not fail
-/// (among all, if every one did), the simplest one (fewest states, then fewest
+/// (some start converged; among all, if none did), the simplest one (fewest states, then fewest
 /// parameters) whose validation simulation RMSE is within 2 % of the best. A
 /// structure that nests the truth fits as well to the last decimal; this keeps
-/// the choice from turning on noise.
+/// the choice from turning on noise. A singular Hessian does not exclude an
+/// attempt: it flags an unidentified parameter, while the attempt's
+/// likelihood and validation stand; the validation decides.
 pub fn choose_cv(attempts: &[Attempt]) -> String {
     let ok = |a: &&Attempt| !a.flags.iter().any(Flag::is_failure);
     let pool: Vec<&Attempt> = if attempts.iter().any(|a| ok(&a)) {

@@ -361,8 +361,17 @@ pub enum Flag {
         /// The best start's reason for stopping.
         reason: String,
     },
-    /// The Hessian is not positive definite: some direction is flat or the point is not a minimum.
+    /// The Hessian is not positive definite: some direction is flat or the
+    /// point is not a minimum. The fit stands (its likelihood and validation
+    /// are what they are); the parameters along the flat directions are
+    /// flagged [`Flag::Unidentifiable`] and have no standard errors.
     SingularHessian,
+    /// The parameter that dominates a flat direction of a singular Hessian:
+    /// the data do not determine it (or only in combination with others).
+    Unidentifiable {
+        /// The parameter's name.
+        parameter: String,
+    },
     /// A parameter ended at one of its bounds: the data push it beyond.
     AtBound {
         /// The parameter's name.
@@ -391,9 +400,11 @@ pub enum Flag {
 }
 
 impl Flag {
-    /// Whether the flag says the estimation itself failed (rather than that a parameter is weak).
+    /// Whether the flag says the estimation itself failed (rather than that a
+    /// parameter is weak): no start converged. A singular Hessian is no
+    /// failure: the optimum is found, some parameter is not identified.
     pub fn is_failure(&self) -> bool {
-        matches!(self, Flag::NotConverged { .. } | Flag::SingularHessian)
+        matches!(self, Flag::NotConverged { .. })
     }
 }
 
@@ -445,7 +456,7 @@ pub fn fit_with(
     warm: &[Vec<f64>],
 ) -> Result<Estimate, DataError> {
     let clock = Instant::now();
-    let found = search(model, data, settings, warm)?;
+    let found = search(model, data, settings, warm, None)?;
     Ok(conclude(model, data, settings, found, clock))
 }
 
@@ -486,12 +497,17 @@ impl Search {
     }
 }
 
-/// Every start of [`fit_with`], without the statistics.
+/// Every start of [`fit_with`], without the statistics. With `needed`, the
+/// warm starts go on after the screen only if the finalists fall short of
+/// that `ln L` (the nested structures' best, which the warm starts embed):
+/// when the finalists already reach it, a warm start that the screen put
+/// behind them secures nothing, and it was a third of a 3-state fit's work.
 pub fn search(
     model: &ZoneModel,
     data: &ZoneData,
     settings: &Settings,
     warm: &[Vec<f64>],
+    needed: Option<f64>,
 ) -> Result<Search, DataError> {
     let problem = Likelihood::new(model, data)?;
     let n_free = problem.n_free();
@@ -517,7 +533,9 @@ pub fn search(
         .map(|eta0| minimise(model, data, &problem.u, eta0, screen, settings))
         .collect();
     let always: Vec<usize> = (n_cold..runs.len()).collect();
-    finals(model, data, &problem.u, &mut runs, settings, &always);
+    finals(
+        model, data, &problem.u, &mut runs, settings, &always, needed,
+    );
     let mut found = Search {
         runs,
         log_likelihood: f64::NEG_INFINITY,
@@ -550,8 +568,10 @@ pub fn conclude(
     estimate
 }
 
-/// The screen's best starts, and those in `always`, go on to `max_iters` if
-/// they have not converged; the others keep their screened result.
+/// The screen's best starts go on to `max_iters` if they have not converged;
+/// then those in `always` (the warm starts) too, unless the best start already
+/// reached `needed` (the `ln L` they are there to secure); the others keep
+/// their screened result.
 fn finals(
     model: &ZoneModel,
     data: &ZoneData,
@@ -559,6 +579,7 @@ fn finals(
     runs: &mut [(DVector<f64>, Start)],
     settings: &Settings,
     always: &[usize],
+    needed: Option<f64>,
 ) {
     let mut order: Vec<usize> = (0..runs.len()).collect();
     order.sort_by(|&a, &b| {
@@ -568,18 +589,53 @@ fn finals(
             .total_cmp(&runs[b].1.negative_log_likelihood)
     });
     let (best, rest) = order.split_at(settings.finalists.min(order.len()));
-    let go_on: Vec<usize> = best
+    let warm: Vec<usize> = rest
         .iter()
-        .chain(rest.iter().filter(|i| always.contains(i)))
+        .filter(|i| always.contains(i))
         .copied()
         .collect();
-    let screened_out: Vec<usize> = rest
+    let mut screened_out: Vec<usize> = rest
         .iter()
         .filter(|i| !always.contains(i))
         .copied()
         .collect();
+    match needed {
+        // Every warm start to the end, beside the finalists.
+        None => continue_runs(model, data, u, runs, settings, &[best, &warm].concat()),
+        Some(ll) => {
+            continue_runs(model, data, u, runs, settings, best);
+            let reached = runs
+                .iter()
+                .map(|r| -r.1.negative_log_likelihood)
+                .fold(f64::NEG_INFINITY, f64::max);
+            if reached >= ll {
+                screened_out.extend(&warm);
+            } else {
+                continue_runs(model, data, u, runs, settings, &warm);
+            }
+        }
+    }
+    for &i in &screened_out {
+        if !runs[i].1.converged {
+            runs[i].1.reason = format!(
+                "screened out after {} iterations, behind the best {} starts",
+                runs[i].1.iterations, settings.finalists
+            );
+        }
+    }
+}
+
+/// The runs `which` on to `max_iters`, those not converged, in parallel.
+fn continue_runs(
+    model: &ZoneModel,
+    data: &ZoneData,
+    u: &DMatrix<f64>,
+    runs: &mut [(DVector<f64>, Start)],
+    settings: &Settings,
+    which: &[usize],
+) {
     let rest = settings.max_iters.saturating_sub(settings.screen_iters);
-    let continued: Vec<(usize, (DVector<f64>, Start))> = go_on
+    let continued: Vec<(usize, (DVector<f64>, Start))> = which
         .par_iter()
         .filter(|&&i| !runs[i].1.converged && rest > 0)
         .map(|&i| {
@@ -591,14 +647,6 @@ fn finals(
     for (i, run) in continued {
         if run.1.negative_log_likelihood <= runs[i].1.negative_log_likelihood {
             runs[i] = run;
-        }
-    }
-    for &i in &screened_out {
-        if !runs[i].1.converged {
-            runs[i].1.reason = format!(
-                "screened out after {} iterations, behind the best {} starts",
-                runs[i].1.iterations, settings.finalists
-            );
         }
     }
 }
@@ -734,11 +782,13 @@ fn statistics(
         .iter()
         .map(|&k| names[problem.free[k]].clone())
         .collect();
-    let covariance = hessian(problem, eta, &interior)
-        .cholesky()
-        .map(|c| c.inverse());
+    let information = hessian(problem, eta, &interior);
+    let covariance = information.clone().cholesky().map(|c| c.inverse());
     if covariance.is_none() {
         flags.push(Flag::SingularHessian);
+        for parameter in unidentified(information, &free_names) {
+            flags.push(Flag::Unidentifiable { parameter });
+        }
     }
     let n_interior = interior.len();
     let correlation = covariance.as_ref().map(|cov| {
@@ -788,6 +838,38 @@ fn statistics(
     }
 }
 
+/// Eigenvalues of the Hessian below this share of its largest count as flat.
+const FLAT: f64 = 1e-9;
+
+/// The parameters (of `names`, the Hessian's order) that dominate its flat or
+/// negative directions: each such eigenvector's largest component. Where
+/// Cholesky failed but no eigenvalue is that small, the weakest direction's.
+fn unidentified(hessian: DMatrix<f64>, names: &[String]) -> Vec<String> {
+    if names.is_empty() {
+        return Vec::new();
+    }
+    let eigen = hessian.symmetric_eigen();
+    let largest = eigen
+        .eigenvalues
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    let mut flat: Vec<usize> = (0..names.len())
+        .filter(|&k| eigen.eigenvalues[k] <= FLAT * largest)
+        .collect();
+    if flat.is_empty() {
+        flat.push(eigen.eigenvalues.imin());
+    }
+    let mut out: Vec<String> = Vec::new();
+    for k in flat {
+        let v = eigen.eigenvectors.column(k);
+        let name = &names[v.iamax()];
+        if !out.contains(name) {
+            out.push(name.clone());
+        }
+    }
+    out
+}
+
 /// The Hessian of `-ln L` over the free coordinates `which`, by central
 /// differences of the exact gradient (without the information, which it does
 /// not need), the directions in parallel.
@@ -812,4 +894,26 @@ fn hessian(problem: &Likelihood, eta: &DVector<f64>, which: &[usize]) -> DMatrix
         }
     }
     (&hess + hess.transpose()) * 0.5
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(n: &[&str]) -> Vec<String> {
+        n.iter().map(|s| s.to_string()).collect()
+    }
+
+    /// A flat direction along `Ch` alone, and one along `Rih - Ch` where `Rih` dominates.
+    #[test]
+    fn the_flat_directions_name_their_dominant_parameters() {
+        let h = DMatrix::from_row_slice(3, 3, &[4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0]);
+        assert_eq!(unidentified(h, &names(&["Ci", "Ch", "Rih"])), ["Ch"]);
+        // Rank one: (1, 3) carries all the curvature, the direction (3, -1) none.
+        let h = DMatrix::from_row_slice(2, 2, &[1.0, 3.0, 3.0, 9.0]);
+        assert_eq!(unidentified(h, &names(&["Ch", "Rih"])), ["Ch"]);
+        // Indefinite: the negative direction is named too.
+        let h = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -1e-3]);
+        assert_eq!(unidentified(h, &names(&["Ci", "Rea"])), ["Rea"]);
+    }
 }

@@ -312,13 +312,17 @@ fn fit_one(
         .map(|(j, e)| embed(&models[*j], &e.theta, model, data))
         .collect();
     let clock = std::time::Instant::now();
-    let mut found = search(model, data, settings, &warm)?;
+    // Every warm start to the end (`None`): letting them stop after the screen
+    // once the finalists reach the nested optima (`Some(best nested lnL)`) saved
+    // a quarter of a zone's fit but lost 1.44 in lnL on one of the 54 fits of
+    // the emulator's January (bed2's TiTmTe), whose best optimum a warm start held.
+    let mut found = search(model, data, settings, &warm, None)?;
     let other = alternatives(model, &found.theta(model, data)?, data.ts);
     let only_these = Settings {
         starts: 0,
         ..settings.clone()
     };
-    found.merge(search(model, data, &only_these, &other)?);
+    found.merge(search(model, data, &only_these, &other, None)?);
     let worst_deficit = |ll: f64| {
         below
             .iter()
@@ -332,7 +336,7 @@ fn fit_one(
         let more = settings
             .clone()
             .seed(settings.seed.wrapping_add(round * 7919));
-        let again = search(model, data, &more, &[found.theta(model, data)?])?;
+        let again = search(model, data, &more, &[found.theta(model, data)?], None)?;
         found.merge(again);
     }
     let mut best = conclude(model, data, settings, found, clock);
