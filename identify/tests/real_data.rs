@@ -40,6 +40,7 @@ fn dutch_house_likelihood_rises_and_residuals_whiten_from_ti_to_titeth() {
     let options = Options {
         heating: Heating::Medium,
         envelope_aperture: false,
+        internal_gains: false,
     };
     let mut last: Option<(f64, f64)> = None;
     for name in ["Ti", "TiTe", "TiTeTh"] {
@@ -189,6 +190,7 @@ fn dutch_house_gain() -> ZoneData {
 const GAIN: Options = Options {
     heating: Heating::Gain,
     envelope_aperture: false,
+    internal_gains: false,
 };
 
 #[test]
