@@ -205,6 +205,10 @@ impl Plant for BoptestPlant {
         self.delivered.clone()
     }
 
+    fn takes_setpoints(&self) -> bool {
+        self.heat_points.is_some()
+    }
+
     /// The test's KPIs as BOPTEST computes them, since initialize.
     fn own_kpis(&self) -> Result<Option<Value>, PlantError> {
         self.call("GET", &format!("/kpi/{}", self.testid), None)

@@ -29,6 +29,13 @@ pub trait Plant {
     fn delivered(&self) -> Option<Vec<f64>> {
         None
     }
+    /// Whether the inputs are air temperature setpoints, degC, the plant's
+    /// own controller delivering the heat ([`Plant::delivered`]) rather than
+    /// heat, W. The record then names them `Tset_<zone>` and keeps the
+    /// delivered heat as `Q_<zone>`.
+    fn takes_setpoints(&self) -> bool {
+        false
+    }
 }
 
 /// A plant chosen at run time.
@@ -53,5 +60,8 @@ impl Plant for Box<dyn Plant> {
     }
     fn delivered(&self) -> Option<Vec<f64>> {
         (**self).delivered()
+    }
+    fn takes_setpoints(&self) -> bool {
+        (**self).takes_setpoints()
     }
 }

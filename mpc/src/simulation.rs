@@ -141,13 +141,24 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
             .max(0.0) as usize
     }
 
+    /// The record's columns. A plant that takes setpoints gets them as
+    /// `Tset_<zone>` (degC) and the heat it delivered over each step as its
+    /// inputs' own names (`Q_<zone>`, W), at the end of the row: a column
+    /// called Q is heat.
     fn columns(&self) -> Vec<String> {
         let mut c = vec!["time".to_string()];
         c.extend(self.plant.outputs().iter().cloned());
         c.extend(self.plant.outputs().iter().map(|o| format!("{o}_measured")));
-        c.extend(self.plant.inputs().iter().cloned());
+        if self.plant.takes_setpoints() {
+            c.extend(self.plant.inputs().iter().map(|i| setpoint_name(i)));
+        } else {
+            c.extend(self.plant.inputs().iter().cloned());
+        }
         c.push("controller_seconds".into());
         c.extend(self.controller.signal_names());
+        if self.plant.takes_setpoints() {
+            c.extend(self.plant.inputs().iter().cloned());
+        }
         c
     }
 
@@ -202,11 +213,23 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         row.extend(&u);
         row.push(seconds);
         self.controller.signals(&mut row);
+        let delivered = self.advance(t, truth, &u, rng, noise);
+        if self.plant.takes_setpoints() {
+            let none = vec![f64::NAN; u.len()];
+            row.extend(
+                delivered
+                    .as_ref()
+                    .ok()
+                    .and_then(Option::as_ref)
+                    .unwrap_or(&none),
+            );
+        }
         record.rows.push(row);
-        self.advance(t, truth, &u, rng, noise)
+        delivered.map(|_| ())
     }
 
-    /// The plant over one step, in substeps, with the readings in between.
+    /// The plant over one step, in substeps, with the readings in between;
+    /// the mean heat the plant delivered over the step, where it says.
     fn advance(
         &mut self,
         t: f64,
@@ -214,11 +237,12 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         u: &[f64],
         rng: &mut ChaCha8Rng,
         noise: &Normal<f64>,
-    ) -> Result<(), LoopError> {
+    ) -> Result<Option<Vec<f64>>, LoopError> {
         let n = (self.settings.step / self.settings.substep).ceil().max(1.0) as usize;
         let dt = self.settings.step / n as f64;
         let every = (self.settings.reading / dt).round().max(1.0) as usize;
         let mut applied = Applied::default();
+        let mut over_step = Applied::default();
         for i in 0..n {
             self.plant.advance(dt, u)?;
             let y1 = self.plant.read()?;
@@ -227,6 +251,7 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
                 Some(heat) => {
                     self.kpis.add(t0, &y0, t0 + dt, &y1, &heat);
                     applied.add(&heat);
+                    over_step.add(&heat);
                 }
                 None => self.kpis.add(t0, &y0, t0 + dt, &y1, u),
             }
@@ -245,7 +270,15 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
             }
             y0 = y1;
         }
-        Ok(())
+        Ok(over_step.take())
+    }
+}
+
+/// A setpoint input's column: `Q_<zone>` becomes `Tset_<zone>`.
+fn setpoint_name(input: &str) -> String {
+    match input.strip_prefix("Q_") {
+        Some(zone) => format!("Tset_{zone}"),
+        None => format!("{input}_setpoint"),
     }
 }
 

@@ -452,11 +452,34 @@ fn deploy_mpc_hands_setpoints_to_a_test_case_that_takes_them() {
         );
     }
     assert!(k["mpc"]["ener_tot"].as_f64().unwrap() > 0.0);
-    // Each heated step's setpoint (the Q_ column, degC, above the bound) is
-    // where the zone ends the step, within the on/off's swing.
+    // The record names the setpoints Tset_ (degC) and keeps Q_ for the heat
+    // the test case delivered (W): over every zone and step, BOPTEST's energy.
     let (header, rows) = common::csv(&d.join("sp/closed_loop.csv"));
     let col = |n: &str| header.iter().position(|h| h == n).unwrap();
-    let (t, q, low) = (col("T_living"), col("Q_living"), col("T_low"));
+    let heat_columns: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.starts_with("Q_"))
+        .map(|(i, _)| i)
+        .collect();
+    assert_eq!(
+        heat_columns.len(),
+        header.iter().filter(|h| h.starts_with("Tset_")).count()
+    );
+    let step = rows[1][col("time")] - rows[0][col("time")];
+    let joules: f64 = rows
+        .iter()
+        .map(|r| heat_columns.iter().map(|&i| r[i]).sum::<f64>() * step)
+        .sum();
+    let ener_tot = k["mpc"]["ener_tot"].as_f64().unwrap();
+    let recorded = joules / 3.6e6 / 140.0;
+    assert!(
+        (recorded - ener_tot).abs() <= 1e-4 * ener_tot,
+        "the Q_ columns give {recorded} kWh/m2, the KPI {ener_tot}"
+    );
+    // Each heated step's setpoint (above the bound) is where the zone ends
+    // the step, within the on/off's swing.
+    let (t, q, low) = (col("T_living"), col("Tset_living"), col("T_low"));
     let misses: Vec<f64> = rows
         .windows(2)
         .filter(|w| w[0][q] > w[0][low] + 1e-9)
