@@ -116,18 +116,19 @@ fn warm_started_titeth() {
         })
         .collect();
     if wanted("warm") {
-        // As `fit_nested` runs it: the warm starts on after the screen only
-        // where the finalists fall short of the nested optima.
+        // As `fit_nested` runs it: every warm start to the end.
+        let t = median(7, || {
+            std::hint::black_box(fit_with(&big, &data, &settings, &warm).expect("valid data"));
+        });
+        row("TiTeTh: fit, 8 starts + 3 warm starts", t);
+        // The variant tried and dropped (BENCHMARKS.md): the warm starts stop
+        // after the screen once the finalists reach the nested optima.
         let t = median(7, || {
             let clock = std::time::Instant::now();
             let found = search(&big, &data, &settings, &warm, Some(needed)).expect("valid data");
             std::hint::black_box(conclude(&big, &data, &settings, found, clock));
         });
-        row("TiTeTh: fit, 8 starts + 3 warm starts", t);
-        let t = median(7, || {
-            std::hint::black_box(fit_with(&big, &data, &settings, &warm).expect("valid data"));
-        });
-        row("TiTeTh: the same, every warm start to the end", t);
+        row("TiTeTh: the same, warm starts screened", t);
     }
     if !wanted("nested") {
         return;
