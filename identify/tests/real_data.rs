@@ -40,6 +40,7 @@ fn dutch_house_likelihood_rises_and_residuals_whiten_from_ti_to_titeth() {
     let options = Options {
         heating: Heating::Medium,
         envelope_aperture: false,
+        internal_gains: false,
     };
     let mut last: Option<(f64, f64)> = None;
     for name in ["Ti", "TiTe", "TiTeTh"] {
@@ -100,12 +101,20 @@ fn twin_house_every_structure_fits_without_failing() {
     for s in structures::all() {
         let model = ZoneModel::new(s, Options::default(), &Scales::from_data(&data));
         let est = fit(&model, &data, &Settings::default()).unwrap();
-        let failed: Vec<_> = est
-            .flags
-            .iter()
-            .filter(|f| f.is_failure() || matches!(f, Flag::SingularHessian))
-            .collect();
+        let failed: Vec<_> = est.flags.iter().filter(|f| f.is_failure()).collect();
         assert!(failed.is_empty(), "{}: {failed:?}", s.name());
+        // A singular Hessian (TiTh's here: its heater node) is no failure, but
+        // it must say which parameter the data leave undetermined.
+        if est.flags.contains(&Flag::SingularHessian) {
+            assert!(
+                est.flags
+                    .iter()
+                    .any(|f| matches!(f, Flag::Unidentifiable { .. })),
+                "{}: {:?}",
+                s.name(),
+                est.flags
+            );
+        }
         assert!(est.log_likelihood.is_finite());
     }
 }
@@ -189,6 +198,7 @@ fn dutch_house_gain() -> ZoneData {
 const GAIN: Options = Options {
     heating: Heating::Gain,
     envelope_aperture: false,
+    internal_gains: false,
 };
 
 #[test]
