@@ -9,40 +9,15 @@
 
 use identify::statespace::StateSpace;
 use mpc::controller::Controller;
-use mpc::controllers::from_model::Identified;
-use mpc::controllers::mpc::Mpc;
 use mpc::optimizer::{Formulation, Horizon, Optimizer, OptimizerError, Plan};
-use mpc::predictor::PerfectForecast;
-use mpc::settings::MpcSettings;
 use mpc::zones::blocks;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use weather::Weather;
 
 #[path = "../benches/support/house.rs"]
 mod house;
-
-fn controller(ss: &StateSpace, weather: &Weather, f: Formulation, n: usize) -> Mpc {
-    let nx = ss.n_states();
-    let qc = DMatrix::identity(nx, nx) * 1e-6;
-    let r = DMatrix::identity(9, 9) * 0.09;
-    let model = Identified {
-        state_space: ss,
-        process_covariance: &qc,
-        measurement_covariance: &r,
-    };
-    let settings = MpcSettings::builder()
-        .formulation(f)
-        .horizon(n)
-        .observer_noise(0.0)
-        .build()
-        .unwrap();
-    let forecast = Box::new(PerfectForecast {
-        weather: weather.clone(),
-    });
-    Mpc::from_model(model, &ss.inputs[..9], &ss.outputs, forecast, settings).unwrap()
-}
 
 /// Hands each LP to every formulation and checks that they agree.
 struct Compare {
@@ -92,10 +67,10 @@ fn agree(ss: &StateSpace, n: usize, formulations: &[Formulation]) -> usize {
         "/../datasets/weather/Uccle.TMY"
     )))
     .unwrap();
-    let mut mpc = controller(ss, &weather, Formulation::Simplex, n);
+    let mut mpc = house::controller(ss, &weather, Formulation::Simplex, n);
     let optimizers = formulations
         .iter()
-        .map(|&f| (f, controller(ss, &weather, f, n).optimizer))
+        .map(|&f| (f, house::controller(ss, &weather, f, n).optimizer))
         .collect();
     mpc.optimizer = Box::new(Compare {
         optimizers,

@@ -1,9 +1,39 @@
 //! The bench's house: nine zones, 23 states, a plausible RC chain per zone
 //! (five of three states, four of two), with inputs Q_z for every zone,
-//! then Ta and Isol. Shared by the bench and `tests/formulations.rs`.
+//! then Ta and Isol, and the MPC on it as `deploy-mpc` builds it. Shared by
+//! the bench, `examples/crossover.rs` and `tests/formulations.rs`.
 
 use identify::statespace::StateSpace;
+use mpc::controllers::from_model::Identified;
+use mpc::controllers::mpc::Mpc;
+use mpc::optimizer::Formulation;
+use mpc::predictor::PerfectForecast;
+use mpc::settings::MpcSettings;
 use nalgebra::DMatrix;
+use weather::Weather;
+
+/// The MPC on `ss` with `formulation` and horizon `n`, deploy-mpc's defaults
+/// otherwise, a perfect forecast from `weather`, no observer noise added.
+pub fn controller(ss: &StateSpace, weather: &Weather, formulation: Formulation, n: usize) -> Mpc {
+    let nx = ss.n_states();
+    let qc = DMatrix::identity(nx, nx) * 1e-6;
+    let r = DMatrix::identity(9, 9) * 0.09;
+    let model = Identified {
+        state_space: ss,
+        process_covariance: &qc,
+        measurement_covariance: &r,
+    };
+    let settings = MpcSettings::builder()
+        .formulation(formulation)
+        .horizon(n)
+        .observer_noise(0.0)
+        .build()
+        .unwrap();
+    let forecast = Box::new(PerfectForecast {
+        weather: weather.clone(),
+    });
+    Mpc::from_model(model, &ss.inputs[..9], &ss.outputs, forecast, settings).unwrap()
+}
 
 /// Nine zones: air, mass and (for the first five) envelope, with inputs
 /// Q_z for every zone, then Ta and Isol.
