@@ -24,7 +24,6 @@ pub struct Ldl {
     starts: Vec<usize>,
     rows: Vec<usize>,
     values: Vec<f64>,
-    diagonal: Vec<f64>,
     /// `1 / D`: a product is cheaper than a division in the solve.
     inverse_diagonal: Vec<f64>,
     /// The right-hand side in elimination order.
@@ -32,24 +31,17 @@ pub struct Ldl {
 }
 
 /// Why a matrix has no LDLᵀ here.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LdlError {
     /// An entry names an unknown at or beyond `n`, or is not finite.
+    #[error("entry ({0}, {1}) is out of range or not finite")]
     Entry(usize, usize),
     /// A pivot was not positive: the matrix is not positive definite.
+    #[error("pivot of unknown {0} is not positive")]
     NotPositive(usize),
     /// faer's ordering refused the pattern.
+    #[error("fill-reducing ordering failed: {0}")]
     Ordering(String),
-}
-
-impl std::fmt::Display for LdlError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            LdlError::Entry(i, j) => write!(f, "entry ({i}, {j}) is out of range or not finite"),
-            LdlError::NotPositive(i) => write!(f, "pivot of unknown {i} is not positive"),
-            LdlError::Ordering(e) => write!(f, "fill-reducing ordering failed: {e}"),
-        }
-    }
 }
 
 impl Ldl {
@@ -95,7 +87,6 @@ impl Ldl {
             starts,
             rows: vec![0; nnz],
             values: vec![0.0; nnz],
-            diagonal: vec![0.0; n],
             inverse_diagonal: vec![0.0; n],
             work: vec![0.0; n],
         }
@@ -108,6 +99,7 @@ impl Ldl {
         let mut flag = vec![usize::MAX; n];
         let mut pattern = vec![0usize; n];
         let mut y = vec![0.0; n];
+        let mut diagonal = vec![0.0; n];
         for (k, col) in upper.iter().enumerate() {
             let mut top = n;
             flag[k] = k;
@@ -136,7 +128,7 @@ impl Ldl {
                 for p in start..end {
                     y[self.rows[p]] -= self.values[p] * yi;
                 }
-                let l = yi / self.diagonal[i];
+                let l = yi / diagonal[i];
                 d -= l * yi;
                 self.rows[end] = k;
                 self.values[end] = l;
@@ -145,7 +137,7 @@ impl Ldl {
             if !(d > 0.0 && d.is_finite()) {
                 return Err(LdlError::NotPositive(self.order[k]));
             }
-            self.diagonal[k] = d;
+            diagonal[k] = d;
             self.inverse_diagonal[k] = 1.0 / d;
         }
         Ok(())
@@ -177,11 +169,6 @@ impl Ldl {
         for (xk, &i) in x.iter().zip(&self.order) {
             b[i] = *xk;
         }
-    }
-
-    /// Entries of `L` below the diagonal.
-    pub fn fill(&self) -> usize {
-        self.rows.len()
     }
 }
 
