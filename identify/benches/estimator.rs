@@ -8,6 +8,8 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "support/cpu.rs"]
+mod cpu;
 
 use std::time::{Duration, Instant};
 
@@ -159,37 +161,12 @@ fn median(n: usize, mut f: impl FnMut()) -> (Duration, Duration) {
     f();
     let (mut wall, mut cpu): (Vec<Duration>, Vec<Duration>) = (0..n)
         .map(|_| {
-            let (start, used) = (Instant::now(), cpu_time());
+            let (start, used) = (Instant::now(), cpu::cpu_time());
             f();
-            (start.elapsed(), cpu_time().saturating_sub(used))
+            (start.elapsed(), cpu::cpu_time().saturating_sub(used))
         })
         .unzip();
     wall.sort();
     cpu.sort();
     (wall[n / 2], cpu[n / 2])
-}
-
-#[repr(C)]
-struct Rusage {
-    utime: [i64; 2],
-    stime: [i64; 2],
-    rest: [i64; 14],
-}
-
-extern "C" {
-    fn getrusage(who: i32, usage: *mut Rusage) -> i32;
-}
-
-/// User plus system time of this process so far.
-fn cpu_time() -> Duration {
-    let mut r = Rusage {
-        utime: [0; 2],
-        stime: [0; 2],
-        rest: [0; 14],
-    };
-    // SAFETY: getrusage(RUSAGE_SELF = 0) fills the struct it is given, which
-    // has the layout of Linux's `struct rusage` on 64-bit targets.
-    unsafe { getrusage(0, &mut r) };
-    let t = |tv: [i64; 2]| Duration::new(tv[0] as u64, tv[1] as u32 * 1000);
-    t(r.utime) + t(r.stime)
 }

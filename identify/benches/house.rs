@@ -6,6 +6,8 @@
 
 #[path = "../tests/common/mod.rs"]
 mod common;
+#[path = "support/cpu.rs"]
+mod cpu;
 
 use std::time::Instant;
 
@@ -36,7 +38,7 @@ fn main() {
 fn house(zones: &[ZoneData], settings: &Settings, nested: bool) {
     let (mut times, mut cpu) = (Vec::new(), Vec::new());
     for _ in 0..3 {
-        let (clock, used) = (Instant::now(), cpu_seconds());
+        let (clock, used) = (Instant::now(), cpu::cpu_time().as_secs_f64());
         let scores: Vec<f64> = zones
             .par_iter()
             .flat_map(|record| {
@@ -79,7 +81,7 @@ fn house(zones: &[ZoneData], settings: &Settings, nested: bool) {
             .collect();
         assert!(scores.iter().all(|s| s.is_finite()));
         times.push(clock.elapsed().as_secs_f64());
-        cpu.push(cpu_seconds() - used);
+        cpu.push(cpu::cpu_time().as_secs_f64() - used);
     }
     times.sort_by(f64::total_cmp);
     cpu.sort_by(f64::total_cmp);
@@ -92,29 +94,4 @@ fn house(zones: &[ZoneData], settings: &Settings, nested: bool) {
         times,
         cpu[1]
     );
-}
-
-#[repr(C)]
-struct Rusage {
-    utime: [i64; 2],
-    stime: [i64; 2],
-    rest: [i64; 14],
-}
-
-extern "C" {
-    fn getrusage(who: i32, usage: *mut Rusage) -> i32;
-}
-
-/// User plus system time of this process so far, s: the figure a loaded machine distorts least.
-fn cpu_seconds() -> f64 {
-    let mut r = Rusage {
-        utime: [0; 2],
-        stime: [0; 2],
-        rest: [0; 14],
-    };
-    // SAFETY: getrusage(RUSAGE_SELF = 0) fills the struct it is given, which
-    // has the layout of Linux's `struct rusage` on 64-bit targets.
-    unsafe { getrusage(0, &mut r) };
-    let t = |tv: [i64; 2]| tv[0] as f64 + tv[1] as f64 * 1e-6;
-    t(r.utime) + t(r.stime)
 }
