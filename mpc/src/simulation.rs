@@ -215,14 +215,11 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         self.controller.signals(&mut row);
         let delivered = self.advance(t, truth, &u, rng, noise);
         if self.plant.takes_setpoints() {
-            let none = vec![f64::NAN; u.len()];
-            row.extend(
-                delivered
-                    .as_ref()
-                    .ok()
-                    .and_then(Option::as_ref)
-                    .unwrap_or(&none),
-            );
+            match &delivered {
+                Ok(Some(heat)) => row.extend(heat),
+                // A step that failed (or a plant that said nothing) delivered nothing known.
+                _ => row.extend(std::iter::repeat_n(f64::NAN, u.len())),
+            }
         }
         record.rows.push(row);
         delivered.map(|_| ())
