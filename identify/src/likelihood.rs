@@ -10,7 +10,7 @@
 //! its derivatives) stop changing the filter runs on with the steady gain
 //! until a missing measurement disturbs it.
 
-use nalgebra::{DMatrix, SMatrix, SVector};
+use nalgebra::{DMatrix, DMatrixView, DVectorView, SMatrix, SVector};
 
 use crate::discretize::Discretized;
 
@@ -132,7 +132,11 @@ struct StateDirections<const N: usize> {
     dad: Vec<Option<Matrix<N>>>,
     /// Whether the parameter moves `Bd`.
     moves_bd: Vec<bool>,
-    /// `dBd u_k` of every parameter stacked (`N` rows each), one column per sample.
+    /// Every `dBd` stacked (`N` rows each), so that `dBd u` is one product for all parameters.
+    dbd: DMatrix<f64>,
+    /// `dBd u_k` of the current block of [`BLOCK`] samples, one column per sample:
+    /// a block rather than the whole record keeps it in cache and off the
+    /// allocator's page-faulting path (half a megabyte per evaluation before).
     dbu: DMatrix<f64>,
     /// `dS` and `dK` at the last update; constant once the filter is steady.
     ds: Vec<f64>,
@@ -140,10 +144,8 @@ struct StateDirections<const N: usize> {
 }
 
 impl<const N: usize> StateDirections<N> {
-    fn new(sens: &[Sensitivity], u: &DMatrix<f64>) -> Self {
+    fn new(sens: &[Sensitivity], m: usize) -> Self {
         let np = sens.len();
-        let m = u.nrows();
-        // Every dBd stacked, so that dBd u is one product for all parameters.
         let mut dbd = DMatrix::zeros(N * np, m);
         for (j, s) in sens.iter().enumerate() {
             if let Some(b) = &s.bd {
@@ -163,10 +165,93 @@ impl<const N: usize> StateDirections<N> {
                 .map(|s| s.ad.as_ref().map(square::<N>))
                 .collect(),
             moves_bd: sens.iter().map(|s| s.bd.is_some()).collect(),
-            dbu: dbd * u,
+            dbu: DMatrix::zeros(N * np, BLOCK),
+            dbd,
             ds: vec![0.0; sens.len()],
             dk: vec![Vector::<N>::zeros(); np],
         }
+    }
+
+    /// `dBd u` for the samples `k..k + BLOCK` (fewer at the record's end).
+    fn inputs_from(&mut self, u: &DMatrix<f64>, k: usize) {
+        if self.dx.is_empty() {
+            return;
+        }
+        let len = BLOCK.min(u.ncols() - k);
+        self.dbu
+            .columns_mut(0, len)
+            .gemm(1.0, &self.dbd, &u.columns(k, len), 0.0);
+    }
+}
+
+/// Samples per block of the blocked products ([`StateDirections::dbu`], [`Information`]).
+const BLOCK: usize = 128;
+
+/// The Fisher information `sum_k de_k de_k' / S_k + 0.5 dS_k dS_k' / S_k^2`, summed
+/// as the filter goes. `dS_k` and `S_k` change only until the filter is steady,
+/// so the second half is one rank-1 term per change of `dS` with the weights
+/// `0.5 / S_k^2` of its samples added up; the first is a matrix product
+/// (a blocked gemm) per [`BLOCK`] samples of `de_k / sqrt(S_k)`.
+struct Information {
+    np: usize,
+    sum: DMatrix<f64>,
+    /// `de_k / sqrt(S_k)` of the block's samples, `np` per sample.
+    block: Vec<f64>,
+    filled: usize,
+    /// `0.5 / S_k^2` summed over the samples since `dS` last changed.
+    ds_weight: f64,
+}
+
+impl Information {
+    fn new(np: usize) -> Self {
+        Information {
+            np,
+            sum: DMatrix::zeros(np, np),
+            block: vec![0.0; np * BLOCK],
+            filled: 0,
+            ds_weight: 0.0,
+        }
+    }
+
+    /// One measured sample's innovation sensitivities `de` and variance `s`.
+    fn add(&mut self, de: &[f64], s: f64) {
+        let root_s = s.sqrt();
+        let column = &mut self.block[self.filled * self.np..(self.filled + 1) * self.np];
+        for (c, d) in column.iter_mut().zip(de) {
+            *c = d / root_s;
+        }
+        self.filled += 1;
+        if self.filled == BLOCK {
+            self.flush_innovations();
+        }
+        self.ds_weight += 0.5 / (s * s);
+    }
+
+    /// The block's `de de'` into the sum.
+    fn flush_innovations(&mut self) {
+        let (np, n) = (self.np, self.filled);
+        if n == 0 {
+            return;
+        }
+        let de = DMatrixView::from_slice(&self.block[..np * n], np, n);
+        let de_t = DMatrixView::from_slice_with_strides(&self.block[..np * n], n, np, np, 1);
+        self.sum.gemm(1.0, &de, &de_t, 1.0);
+        self.filled = 0;
+    }
+
+    /// The pending `dS dS'` term, before `ds` (the one it was weighted for) changes.
+    fn flush_variance(&mut self, ds: &[f64]) {
+        if self.ds_weight != 0.0 {
+            let ds = DVectorView::from_slice(ds, self.np);
+            self.sum.ger(self.ds_weight, &ds, &ds, 1.0);
+            self.ds_weight = 0.0;
+        }
+    }
+
+    fn finish(mut self, ds: &[f64]) -> DMatrix<f64> {
+        self.flush_innovations();
+        self.flush_variance(ds);
+        self.sum
     }
 }
 
@@ -196,7 +281,7 @@ fn filter<const N: usize>(
     };
     let mut x = Vector::<N>::from_column_slice(model.x0);
     let mut p = square::<N>(model.p0);
-    let mut state = StateDirections::<N>::new(sens, data.u);
+    let mut state = StateDirections::<N>::new(sens, data.u.nrows());
     let mut cov: Vec<CovarianceDirection<N>> = sens
         .iter()
         .enumerate()
@@ -213,10 +298,7 @@ fn filter<const N: usize>(
     let np = sens.len();
     let mut nll = 0.0;
     let mut grad = vec![0.0; np];
-    // Columns de_k / sqrt(S_k) and dS_k / (sqrt(2) S_k), so that the information is
-    // one matrix product (a blocked gemm) at the end rather than a rank-1 update per sample.
-    let capacity = if info { np * data.y.len() } else { 0 };
-    let (mut de_cols, mut ds_cols) = (Vec::with_capacity(capacity), Vec::with_capacity(capacity));
+    let mut information = info.then(|| Information::new(np));
     let mut steady = false;
     let (mut s, mut gain, mut p_updated) = (0.0, Vector::<N>::zeros(), p);
     // `ln S + ln 2 pi`, taken once per change of `S` (a logarithm per sample was a
@@ -244,6 +326,9 @@ fn filter<const N: usize>(
         }
         if measured {
             if !steady {
+                if let Some(i) = information.as_mut() {
+                    i.flush_variance(&state.ds);
+                }
                 let pc = p * c;
                 s = c.dot(&pc) + r;
                 log_term = s.ln() + LN_2PI;
@@ -272,10 +357,8 @@ fn filter<const N: usize>(
                 state.dx[j] += state.dk[j] * e + gain * dej;
                 de[j] = dej;
             }
-            if info {
-                let (root_s, ds_scale) = (s.sqrt(), std::f64::consts::FRAC_1_SQRT_2 / s);
-                de_cols.extend(de.iter().map(|d| d / root_s));
-                ds_cols.extend(state.ds.iter().map(|d| d * ds_scale));
+            if let Some(i) = information.as_mut() {
+                i.add(&de, s);
             }
             x += gain * e;
         } else {
@@ -285,7 +368,10 @@ fn filter<const N: usize>(
             }
         }
         // Predict. The covariance parts only while the filter is not steady.
-        let dbu = state.dbu.column(k);
+        if k % BLOCK == 0 {
+            state.inputs_from(data.u, k);
+        }
+        let dbu = state.dbu.column(k % BLOCK);
         for j in 0..np {
             let mut dx = ad * state.dx[j];
             if let Some(dad) = &state.dad[j] {
@@ -317,16 +403,10 @@ fn filter<const N: usize>(
             steady = settled;
         }
     }
-    let information = info.then(|| {
-        let samples = de_cols.len() / np.max(1);
-        let de = DMatrix::from_vec(np, samples, de_cols);
-        let ds = DMatrix::from_vec(np, samples, ds_cols);
-        &de * de.transpose() + &ds * ds.transpose()
-    });
     Evaluation {
         value: nll,
         gradient: grad,
-        information,
+        information: information.map(|i| i.finish(&state.ds)),
     }
 }
 
