@@ -132,6 +132,12 @@ struct StateDirections<const N: usize> {
     dad: Vec<Option<Matrix<N>>>,
     /// Whether the parameter moves `Bd`.
     moves_bd: Vec<bool>,
+    /// Whether the parameter is an initial state alone, whose `dx` obeys the
+    /// unforced `dx+ = Ad (I - K c') dx` and decays geometrically: left alone it
+    /// reaches the subnormal numbers, whose arithmetic is a hundred times
+    /// slower (two thirds of a Ti evaluation), so below [`NEGLIGIBLE`] it is
+    /// set to 0, where it stays (no branch in the loops: zeros cost what normal numbers do).
+    unforced: Vec<bool>,
     /// Every `dBd` stacked (`N` rows each), so that `dBd u` is one product for all parameters.
     dbd: DMatrix<f64>,
     /// `dBd u_k` of the current block of [`BLOCK`] samples, one column per sample:
@@ -165,10 +171,23 @@ impl<const N: usize> StateDirections<N> {
                 .map(|s| s.ad.as_ref().map(square::<N>))
                 .collect(),
             moves_bd: sens.iter().map(|s| s.bd.is_some()).collect(),
+            unforced: sens
+                .iter()
+                .map(|s| s.ad.is_none() && s.bd.is_none() && s.qd.is_none() && s.r == 0.0)
+                .collect(),
             dbu: DMatrix::zeros(N * np, BLOCK),
             dbd,
             ds: vec![0.0; sens.len()],
             dk: vec![Vector::<N>::zeros(); np],
+        }
+    }
+
+    /// The unforced directions that have decayed below [`NEGLIGIBLE`] set to 0.
+    fn drop_decayed(&mut self) {
+        for (dx, _) in self.dx.iter_mut().zip(&self.unforced).filter(|(_, &u)| u) {
+            if dx.amax() < NEGLIGIBLE {
+                *dx = Vector::<N>::zeros();
+            }
         }
     }
 
@@ -183,6 +202,10 @@ impl<const N: usize> StateDirections<N> {
             .gemm(1.0, &self.dbd, &u.columns(k, len), 0.0);
     }
 }
+
+/// `|dx/dx0|` below which an initial state's sensitivity is 0: its share of the
+/// gradient and the information is then 1e-100 of the rest, far below rounding.
+const NEGLIGIBLE: f64 = 1e-100;
 
 /// Samples per block of the blocked products ([`StateDirections::dbu`], [`Information`]).
 const BLOCK: usize = 128;
@@ -370,6 +393,7 @@ fn filter<const N: usize>(
         // Predict. The covariance parts only while the filter is not steady.
         if k % BLOCK == 0 {
             state.inputs_from(data.u, k);
+            state.drop_decayed();
         }
         let dbu = state.dbu.column(k % BLOCK);
         for j in 0..np {
