@@ -165,7 +165,9 @@ impl<'a> Likelihood<'a> {
             }
         }
         let theta = self.theta(eta);
-        let e = self.model.evaluate(&theta, self.data, &self.u, true);
+        let e = self
+            .model
+            .evaluate_for(&theta, self.data, &self.u, &self.free, true);
         let slope: Vec<f64> = self
             .free
             .iter()
@@ -173,11 +175,9 @@ impl<'a> Likelihood<'a> {
             .map(|(k, &i)| self.model.specs[i].slope(eta[k]))
             .collect();
         let nf = self.free.len();
-        let gradient = DVector::from_fn(nf, |k, _| e.gradient[self.free[k]] * slope[k]);
+        let gradient = DVector::from_fn(nf, |k, _| e.gradient[k] * slope[k]);
         let info = e.information.expect("asked for");
-        let information = DMatrix::from_fn(nf, nf, |a, b| {
-            info[(self.free[a], self.free[b])] * slope[a] * slope[b]
-        });
+        let information = DMatrix::from_fn(nf, nf, |a, b| info[(a, b)] * slope[a] * slope[b]);
         let finite = e.value.is_finite()
             && gradient.iter().all(|x| x.is_finite())
             && information.iter().all(|x| x.is_finite());
@@ -205,9 +205,9 @@ impl<'a> Likelihood<'a> {
     fn gradient_alone(&self, eta: &DVector<f64>) -> DVector<f64> {
         let e = self
             .model
-            .evaluate(&self.theta(eta), self.data, &self.u, false);
+            .evaluate_for(&self.theta(eta), self.data, &self.u, &self.free, false);
         let gradient = DVector::from_fn(self.free.len(), |k, _| {
-            e.gradient[self.free[k]] * self.model.specs[self.free[k]].slope(eta[k])
+            e.gradient[k] * self.model.specs[self.free[k]].slope(eta[k])
         });
         if e.value.is_finite() && gradient.iter().all(|x| x.is_finite()) {
             gradient

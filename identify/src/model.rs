@@ -229,10 +229,26 @@ impl ZoneModel {
         u: &DMatrix<f64>,
         information: bool,
     ) -> likelihood::Evaluation {
+        let all: Vec<usize> = (0..theta.len()).collect();
+        self.evaluate_for(theta, data, u, &all, information)
+    }
+
+    /// [`ZoneModel::evaluate`] with the gradient and information over the
+    /// entries `which` of `theta` alone (in that order): the estimator asks for
+    /// the free ones, and a fixed parameter's sensitivity (a block exponential,
+    /// a Lyapunov solve and its share of every filter step) is work thrown away.
+    pub fn evaluate_for(
+        &self,
+        theta: &[f64],
+        data: &ZoneData,
+        u: &DMatrix<f64>,
+        which: &[usize],
+        information: bool,
+    ) -> likelihood::Evaluation {
         let ss = self.state_space(theta);
         let noise = self.noise(theta);
         let discrete = discretize::discretize_held(&ss.a, &ss.b, &noise.qc, data.ts, &self.holds);
-        let sens = self.sensitivities(theta, &ss, &noise, &discrete, data.ts);
+        let sens = self.sensitivities(theta, &ss, &noise, &discrete, data.ts, which);
         let model = likelihood::Model {
             discrete: &discrete,
             c: ss.c.as_slice(),
@@ -243,7 +259,7 @@ impl ZoneModel {
         likelihood::evaluate(&model, &sens, Observations { y: &data.y, u }, information)
     }
 
-    /// The derivative of the discrete model with respect to every entry of `theta`.
+    /// The derivative of the discrete model with respect to the entries `which` of `theta`.
     fn sensitivities(
         &self,
         theta: &[f64],
@@ -251,7 +267,27 @@ impl ZoneModel {
         noise: &FilterNoise,
         discrete: &discretize::Discretized,
         ts: f64,
+        which: &[usize],
     ) -> Vec<Sensitivity> {
+        let mut all =
+            self.every_sensitivity(theta, ss, noise, discrete, ts, |i| which.contains(&i));
+        which
+            .iter()
+            .map(|&i| all[i].take().expect("computed for every wanted entry"))
+            .collect()
+    }
+
+    /// The derivative of the discrete model with respect to every entry `i` of
+    /// `theta` for which `wanted(i)`, `None` for the others.
+    fn every_sensitivity(
+        &self,
+        theta: &[f64],
+        ss: &StateSpace,
+        noise: &FilterNoise,
+        discrete: &discretize::Discretized,
+        ts: f64,
+        wanted: impl Fn(usize) -> bool,
+    ) -> Vec<Option<Sensitivity>> {
         let n = self.n_states();
         let mut out = Vec::with_capacity(theta.len());
         let first_order = self.holds.contains(&Hold::Foh);
@@ -264,7 +300,16 @@ impl ZoneModel {
         let zero_q = DMatrix::zeros(n, n);
         let noise_derivative =
             discretize::NoiseDerivative::new(&ss.a, &noise.qc, ts, &discrete.ad, &discrete.qd);
-        for (da, db) in self.network.jacobian(&theta[..self.n_network]) {
+        for (i, (da, db)) in self
+            .network
+            .jacobian(&theta[..self.n_network])
+            .into_iter()
+            .enumerate()
+        {
+            if !wanted(i) {
+                out.push(None);
+                continue;
+            }
             let s = if da.iter().any(|&v| v != 0.0) {
                 let d = discretize::input_derivative_zoh(&ss.a, &ss.b, ts, &da, &db);
                 let bd = if first_order {
@@ -294,28 +339,28 @@ impl ZoneModel {
                     ..Default::default()
                 }
             };
-            out.push(s);
+            out.push(Some(s));
         }
         for i in 0..n {
             let sigma = theta[self.n_network + i];
             let mut dqc = DMatrix::zeros(n, n);
             dqc[(i, i)] = 2.0 * sigma;
-            out.push(Sensitivity {
+            out.push(wanted(out.len()).then(|| Sensitivity {
                 qd: Some(noise_derivative.of(&zero_q, &zero_q, &dqc)),
                 ..Default::default()
-            });
+            }));
         }
-        out.push(Sensitivity {
+        out.push(wanted(out.len()).then(|| Sensitivity {
             r: 2.0 * theta[self.n_network + n],
             ..Default::default()
-        });
+        }));
         for i in 0..n {
             let mut e = vec![0.0; n];
             e[i] = 1.0;
-            out.push(Sensitivity {
+            out.push(wanted(out.len()).then(|| Sensitivity {
                 x0: Some(e),
                 ..Default::default()
-            });
+            }));
         }
         out
     }
