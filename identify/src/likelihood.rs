@@ -327,24 +327,19 @@ fn filter<const N: usize>(
     // `ln S + ln 2 pi`, taken once per change of `S` (a logarithm per sample was a
     // fifth of a steady filter's time).
     let mut log_term = 0.0;
-    // The steady filter in one step, `x+ = (Ad - Ad K c') x + Ad K y + Bd u`,
-    // for the value alone: half the dependency chain of update then predict.
-    let mut closed_loop: Option<(Matrix<N>, Vector<N>)> = None;
     let mut de = vec![0.0; np];
-    for (k, &y) in data.y.iter().enumerate() {
+    let mut k = 0;
+    while k < data.y.len() {
+        let y = data.y[k];
         let measured = y.is_finite();
         if !measured {
             steady = false;
-            closed_loop = None;
         }
         if measured && np == 0 && steady {
-            let (f, adg) = closed_loop.get_or_insert_with(|| {
-                let adg = ad * gain;
-                (ad - adg * c.transpose(), adg)
-            });
-            let e = y - c.dot(&x);
-            nll += 0.5 * (log_term + e * e / s);
-            x = *f * x + *adg * y + bu(k);
+            let closed = ClosedLoop::new(&ad, &gain, &c, &bd, s);
+            let (value, next) = closed.run(&mut x, data, k);
+            nll += value + 0.5 * log_term * (next - k) as f64;
+            k = next;
             continue;
         }
         if measured {
@@ -426,11 +421,58 @@ fn filter<const N: usize>(
             p = p_next;
             steady = settled;
         }
+        k += 1;
     }
     Evaluation {
         value: nll,
         gradient: grad,
         information: information.map(|i| i.finish(&state.ds)),
+    }
+}
+
+/// The steady filter for the value alone, in one step per sample,
+/// `x+ = (Ad - Ad K c') x + Ad K y + Bd u`: half the dependency chain of
+/// update then predict.
+struct ClosedLoop<'a, const N: usize> {
+    f: Matrix<N>,
+    adg: Vector<N>,
+    c: Vector<N>,
+    bd: &'a [Vector<N>],
+    inv_s: f64,
+}
+
+impl<'a, const N: usize> ClosedLoop<'a, N> {
+    fn new(ad: &Matrix<N>, gain: &Vector<N>, c: &Vector<N>, bd: &'a [Vector<N>], s: f64) -> Self {
+        let adg = ad * gain;
+        ClosedLoop {
+            f: ad - adg * c.transpose(),
+            adg,
+            c: *c,
+            bd,
+            inv_s: 1.0 / s,
+        }
+    }
+
+    /// From sample `k` on to the first missing measurement (or the end): the
+    /// samples' `0.5 sum e^2 / S` (the `ln S` terms are the caller's: a count
+    /// times one logarithm) and the first sample not taken, `x` carried along.
+    fn run(&self, x: &mut Vector<N>, data: Observations, k: usize) -> (f64, usize) {
+        let m = self.bd.len();
+        let u = data.u.as_slice();
+        let mut squares = 0.0;
+        let mut next = k;
+        while let Some(&y) = data.y.get(next).filter(|y| y.is_finite()) {
+            let e = y - self.c.dot(x);
+            squares += e * e;
+            // The input terms apart, off the dependency chain through `x`.
+            let mut forced = self.adg * y;
+            for (b, &v) in self.bd.iter().zip(&u[next * m..(next + 1) * m]) {
+                forced += b * v;
+            }
+            *x = self.f * *x + forced;
+            next += 1;
+        }
+        (0.5 * squares * self.inv_s, next)
     }
 }
 
