@@ -26,8 +26,20 @@ pub struct Ldl {
     values: Vec<f64>,
     /// `1 / D`: a product is cheaper than a division in the solve.
     inverse_diagonal: Vec<f64>,
+    /// `L`'s entries as one list in column order, for the solve (see [`Entry`]).
+    entries: Vec<Entry>,
     /// The right-hand side in elimination order.
     work: Vec<f64>,
+}
+
+/// One entry of `L` below the diagonal, `L[row][column] = value`. The solve
+/// runs over them as one flat list: a loop per column (most have one or two
+/// entries, some none) cost a mispredicted branch at nearly every column.
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    row: u32,
+    column: u32,
+    value: f64,
 }
 
 /// Why a matrix has no LDLᵀ here.
@@ -88,6 +100,7 @@ impl Ldl {
             rows: vec![0; nnz],
             values: vec![0.0; nnz],
             inverse_diagonal: vec![0.0; n],
+            entries: Vec::new(),
             work: vec![0.0; n],
         }
     }
@@ -140,31 +153,56 @@ impl Ldl {
             diagonal[k] = d;
             self.inverse_diagonal[k] = 1.0 / d;
         }
+        self.entries = self.flat_entries();
         Ok(())
     }
 
-    /// Overwrites `b` with the solution of `A x = b`.
+    /// `L`'s columns as one list, column by column; within a column the rows
+    /// backwards, so that the backward pass, reading the list from its end,
+    /// subtracts in the stored order (the forward pass updates distinct rows
+    /// within a column: its order there changes nothing).
+    fn flat_entries(&self) -> Vec<Entry> {
+        let index = |i: usize| u32::try_from(i).expect("fewer than 2^32 unknowns");
+        (0..self.inverse_diagonal.len())
+            .flat_map(|j| {
+                (self.starts[j]..self.starts[j + 1])
+                    .rev()
+                    .map(move |p| Entry {
+                        row: index(self.rows[p]),
+                        column: index(j),
+                        value: self.values[p],
+                    })
+            })
+            .collect()
+    }
+
+    /// Overwrites `b` with the solution of `A x = b`: `L`, then `D`, then
+    /// `Lᵀ`, each subtraction in the order of the column-by-column loops
+    /// (the same rounding).
     pub fn solve_in_place(&mut self, b: &mut [f64]) {
         let x = &mut self.work;
-        let n = x.len();
         for (xk, &i) in x.iter_mut().zip(&self.order) {
             *xk = b[i];
         }
-        for j in 0..n {
-            let xj = x[j];
-            let column = self.starts[j]..self.starts[j + 1];
-            for (&i, &l) in self.rows[column.clone()].iter().zip(&self.values[column]) {
-                x[i] -= l * xj;
+        // An entry reads x[column] once every entry of an earlier column has updated it.
+        assert_eq!(x.len(), self.inverse_diagonal.len());
+        for e in &self.entries {
+            // SAFETY: every entry's row and column are below n = x.len() (flat_entries).
+            unsafe {
+                *x.get_unchecked_mut(e.row as usize) -=
+                    e.value * *x.get_unchecked(e.column as usize);
             }
         }
-        // D and Lᵀ in one pass: x[j] is scaled just before its own update.
-        for j in (0..n).rev() {
-            let mut xj = x[j] * self.inverse_diagonal[j];
-            let column = self.starts[j]..self.starts[j + 1];
-            for (&i, &l) in self.rows[column.clone()].iter().zip(&self.values[column]) {
-                xj -= l * x[i];
+        for (xk, d) in x.iter_mut().zip(&self.inverse_diagonal) {
+            *xk *= d;
+        }
+        // Backwards: x[row] is final once the later columns are done.
+        for e in self.entries.iter().rev() {
+            // SAFETY: as above.
+            unsafe {
+                *x.get_unchecked_mut(e.column as usize) -=
+                    e.value * *x.get_unchecked(e.row as usize);
             }
-            x[j] = xj;
         }
         for (xk, &i) in x.iter().zip(&self.order) {
             b[i] = *xk;
