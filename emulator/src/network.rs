@@ -293,7 +293,7 @@ impl Network {
 /// Natural convection on an inside surface, W/(m2 K), for a surface `dt`
 /// warmer than the air (simplified Alamdari and Hammond 1983 correlations).
 pub fn natural_convection(facing: Facing, dt: f64) -> f64 {
-    let d = dt.abs().cbrt();
+    let d = cube_root(dt.abs());
     let upward = match facing {
         Facing::Wall => return 1.31 * d,
         Facing::Floor => dt > 0.0,
@@ -303,5 +303,47 @@ pub fn natural_convection(facing: Facing, dt: f64) -> f64 {
         1.52 * d
     } else {
         0.59 * d
+    }
+}
+
+/// `x^(1/3)` for `x >= 0`, within an ulp of the correctly rounded root. The
+/// standard library's (the libm crate's correctly rounded `cbrt`, with its
+/// software `fma`) was a sixth of an emulator step: one per inside surface.
+/// A first guess from the bits (the exponent divided by three, a few percent
+/// off), two Halley steps (the error cubed each) and a Newton step, which
+/// rounds the result: a correction of about 1e-12 added to it.
+pub fn cube_root(x: f64) -> f64 {
+    // Zero, NaN and the extremes (where y*y*y could overflow or underflow): std's.
+    if !(1e-200..=1e200).contains(&x) {
+        return x.cbrt();
+    }
+    // (exponent + 1023) / 3 + 1023 * 2 / 3, in the bits: 682 << 52 is two thirds of the bias.
+    let mut y = f64::from_bits(x.to_bits() / 3 + (682 << 52));
+    for _ in 0..2 {
+        let y3 = y * y * y;
+        y *= (y3 + 2.0 * x) / (2.0 * y3 + x);
+    }
+    y - (y - x / (y * y)) / 3.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cube_root;
+
+    /// Within one ulp of the correctly rounded root (std's) from 1e-9 K to
+    /// 1e6 K, and std's own answer at zero and beyond the fast range.
+    #[test]
+    fn the_cube_root_is_within_an_ulp() {
+        let mut worst = 0u64;
+        for k in 0..200_000 {
+            let x = 10f64.powf(-9.0 + 15.0 * k as f64 / 200_000.0);
+            let (ours, exact) = (cube_root(x), x.cbrt());
+            worst = worst.max(ours.to_bits().abs_diff(exact.to_bits()));
+        }
+        assert!(worst <= 1, "{worst} ulp");
+        for x in [0.0, 1e-300, 1e300, f64::INFINITY] {
+            assert_eq!(cube_root(x), x.cbrt());
+        }
+        assert!(cube_root(f64::NAN).is_nan());
     }
 }

@@ -10,7 +10,7 @@
 use std::collections::HashMap;
 
 use weather::solar::{self, Sky, SkyState};
-use weather::Weather;
+use weather::{Sample, Weather};
 
 use crate::building::Building;
 use crate::ldl::Ldl;
@@ -125,7 +125,7 @@ impl Emulator {
             self.factors.insert(key, ldl);
         }
         let mut sources = std::mem::take(&mut self.sources);
-        self.sources_into(t, heat, &mut sources);
+        self.sources_into(t, &w, heat, &mut sources);
         let net = &self.network;
         let rhs = &mut self.rhs;
         rhs.clear();
@@ -183,7 +183,7 @@ impl Emulator {
     }
 
     /// Heat into nodes at time `t`: heaters, internal gains, absorbed and transmitted sun.
-    fn sources_into(&self, t: f64, heat: &[f64], q: &mut Vec<(usize, f64)>) {
+    fn sources_into(&self, t: f64, w: &Sample, heat: &[f64], q: &mut Vec<(usize, f64)>) {
         let b = &self.building;
         let net = &self.network;
         q.clear();
@@ -197,7 +197,6 @@ impl Emulator {
                 q.push((nodes.star, (1.0 - b.defaults.gains_convective) * g));
             }
         }
-        let w = self.weather.at(t);
         if w.ghi <= 0.0 && w.dni <= 0.0 {
             return;
         }
