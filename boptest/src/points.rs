@@ -32,6 +32,39 @@ pub fn heat(zone: &str) -> String {
     format!("reaQHea_{zone}_y")
 }
 
+/// One zone's point names, made once per test: an `advance` reads four
+/// per zone and answers four, and formatting them at every call was a
+/// quarter of the allocations of a call.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZonePoints {
+    /// [`temperature`].
+    pub temperature: String,
+    /// [`heat`].
+    pub heat: String,
+    /// [`TestCase::input_u`].
+    pub input_u: String,
+    /// [`TestCase::input_activate`].
+    pub input_activate: String,
+    /// [`TestCase::setpoint_u`].
+    pub setpoint_u: String,
+    /// [`TestCase::setpoint_activate`].
+    pub setpoint_activate: String,
+}
+
+/// The point names of every zone of `case`, in its zone order.
+pub fn zone_points(case: &TestCase) -> Vec<ZonePoints> {
+    (0..case.zones.len())
+        .map(|z| ZonePoints {
+            temperature: temperature(&case.zones[z]),
+            heat: heat(&case.zones[z]),
+            input_u: case.input_u(z),
+            input_activate: case.input_activate(z),
+            setpoint_u: case.setpoint_u(z),
+            setpoint_activate: case.setpoint_activate(z),
+        })
+        .collect()
+}
+
 fn point(description: String, unit: &str, limits: Option<(f64, f64)>) -> Value {
     let (min, max) = match limits {
         Some((a, b)) => (json!(a), json!(b)),

@@ -452,7 +452,7 @@ async fn advance(
     body: Bytes,
 ) -> Response {
     call_with(s, id, uri, headers, body, |session, a| {
-        let u = overrides(&session.case, a)?;
+        let u = overrides(session, a)?;
         session.advance(&u)
     })
     .await
@@ -460,42 +460,24 @@ async fn advance(
 
 /// What an advance call sets per zone (heat, a setpoint or the baseline),
 /// checked against the inputs' limits; heat wins when both are activated.
-fn overrides(case: &TestCase, a: &Args) -> Result<Vec<Command>, CallError> {
-    let known: Vec<String> = (0..case.zones.len())
-        .flat_map(|z| {
-            [
-                case.input_u(z),
-                case.input_activate(z),
-                case.setpoint_u(z),
-                case.setpoint_activate(z),
-            ]
-        })
-        .collect();
-    if let Some(k) = a.0.keys().find(|k| !known.contains(k)) {
+fn overrides(session: &Session, a: &Args) -> Result<Vec<Command>, CallError> {
+    if let Some(k) = a.0.keys().find(|k| !session.is_input(k)) {
         return Err(CallError::BadInput(format!(
             "unknown input `{k}`: expected the names of GET /inputs/{{testid}}"
         )));
     }
-    (0..case.zones.len())
-        .map(|z| {
-            let heat = (0.0, case.heat_max);
-            if let Some(q) = activated(
-                a,
-                &case.input_u(z),
-                &case.input_activate(z),
-                ("heat in W", "W"),
-                heat,
-            )? {
+    let heat = (0.0, session.case.heat_max);
+    session
+        .points
+        .iter()
+        .map(|p| {
+            let what = ("heat in W", "W");
+            if let Some(q) = activated(a, &p.input_u, &p.input_activate, what, heat)? {
                 return Ok(Command::Heat(q));
             }
+            let what = ("a temperature in K", "K");
             let limits = points::SETPOINT_LIMITS;
-            let setpoint = activated(
-                a,
-                &case.setpoint_u(z),
-                &case.setpoint_activate(z),
-                ("a temperature in K", "K"),
-                limits,
-            )?;
+            let setpoint = activated(a, &p.setpoint_u, &p.setpoint_activate, what, limits)?;
             Ok(setpoint.map_or(Command::Baseline, |k| Command::Setpoint(k - KELVIN)))
         })
         .collect()

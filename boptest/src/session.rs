@@ -5,6 +5,7 @@
 //! temperatures; every step is kept, and the KPIs are integrated over them
 //! by `mpc`'s calculator (BOPTEST's definitions).
 
+use std::collections::HashSet;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -71,24 +72,52 @@ fn bad<T>(message: String) -> Result<T, CallError> {
 }
 
 /// The history: one row per internal step, the point values at its end.
+/// Each point's rows in one flat vector (`[step * zones + zone]`): a row is
+/// kept at every internal step, 60 per one-hour call, and a vector per row
+/// cost three allocations each.
 struct History {
+    zones: usize,
     time: Vec<f64>,
-    /// Zone air temperatures, degC, `[step][zone]`.
-    temperature: Vec<Vec<f64>>,
+    /// Zone air temperatures, degC.
+    temperature: Vec<f64>,
     /// Heat over the step that ends there, W.
-    heat: Vec<Vec<f64>>,
-    activated: Vec<Vec<bool>>,
+    heat: Vec<f64>,
+    activated: Vec<bool>,
 }
 
 impl History {
-    fn new(t: f64, y: Vec<f64>) -> Self {
+    fn new(t: f64, y: &[f64]) -> Self {
         let n = y.len();
         History {
+            zones: n,
             time: vec![t],
-            temperature: vec![y],
-            heat: vec![vec![0.0; n]],
-            activated: vec![vec![false; n]],
+            temperature: y.to_vec(),
+            heat: vec![0.0; n],
+            activated: vec![false; n],
         }
+    }
+
+    fn push(&mut self, t: f64, temperature: &[f64], heat: &[f64], activated: &[bool]) {
+        self.time.push(t);
+        self.temperature.extend_from_slice(temperature);
+        self.heat.extend_from_slice(heat);
+        self.activated.extend_from_slice(activated);
+    }
+
+    fn rows(&self, i: usize) -> std::ops::Range<usize> {
+        i * self.zones..(i + 1) * self.zones
+    }
+
+    fn temperature(&self, i: usize) -> &[f64] {
+        &self.temperature[self.rows(i)]
+    }
+
+    fn heat(&self, i: usize) -> &[f64] {
+        &self.heat[self.rows(i)]
+    }
+
+    fn activated(&self, i: usize) -> &[bool] {
+        &self.activated[self.rows(i)]
     }
 }
 
@@ -96,6 +125,10 @@ impl History {
 pub struct Session {
     /// The test case it runs.
     pub case: Arc<TestCase>,
+    /// Its zones' point names.
+    pub points: Vec<points::ZonePoints>,
+    /// Every input's name (`_u` and `_activate`), to tell an unknown one.
+    inputs: HashSet<String>,
     plant: Option<Box<dyn Plant + Send>>,
     thermostat: Thermostat,
     /// The control step, s.
@@ -119,8 +152,23 @@ impl Session {
     pub fn new(case: Arc<TestCase>) -> Self {
         let thermostat =
             Thermostat::new(case.comfort.clone(), case.zones.len(), case.baseline_power);
+        let points = points::zone_points(&case);
+        let inputs = points
+            .iter()
+            .flat_map(|p| {
+                [
+                    &p.input_u,
+                    &p.input_activate,
+                    &p.setpoint_u,
+                    &p.setpoint_activate,
+                ]
+                .map(String::clone)
+            })
+            .collect();
         Session {
             step: case.step,
+            points,
+            inputs,
             thermostat,
             case,
             plant: None,
@@ -161,14 +209,15 @@ impl Session {
         } else {
             0.0
         };
+        let mut heat = Vec::with_capacity(baseline.len());
         for _ in 0..steps {
             let y = plant.read().map_err(Self::plant_error)?;
             let t = plant.time();
-            let heat = self.heat(t, &y, &baseline);
+            self.zone_heat(t, &y, &baseline, &mut heat);
             plant.advance(dt, &heat).map_err(Self::plant_error)?;
         }
         let y = plant.read().map_err(Self::plant_error)?;
-        self.history = Some(History::new(plant.time(), y));
+        self.history = Some(History::new(plant.time(), &y));
         self.plant = Some(plant);
         self.end = None;
         self.time_ratio = (0.0, 0);
@@ -191,24 +240,10 @@ impl Session {
         Ok(answer)
     }
 
-    /// Heat per zone at `t`: the activated inputs (heat, or full heat below
-    /// a setpoint), the thermostat's for the rest.
-    fn heat(&mut self, t: f64, y: &[f64], u: &[Command]) -> Vec<f64> {
-        let baseline = self
-            .thermostat
-            .control(t, y)
-            .expect("the thermostat does not fail");
-        let full = self.case.heat_max;
-        u.iter()
-            .zip(baseline)
-            .zip(y)
-            .map(|((u, b), &y)| match *u {
-                Command::Baseline => b,
-                Command::Heat(q) => q,
-                Command::Setpoint(s) if y < s => full,
-                Command::Setpoint(_) => 0.0,
-            })
-            .collect()
+    /// Heat per zone at `t` into `heat`: the activated inputs (heat, or full
+    /// heat below a setpoint), the thermostat's for the rest.
+    fn zone_heat(&mut self, t: f64, y: &[f64], u: &[Command], heat: &mut Vec<f64>) {
+        zone_heat(&mut self.thermostat, self.case.heat_max, (t, y), u, heat);
     }
 
     fn running(&mut self) -> Result<(&mut Box<dyn Plant + Send>, &mut History), CallError> {
@@ -243,28 +278,23 @@ impl Session {
         let n = (span / SUBSTEP).ceil().max(1.0) as usize;
         let dt = span / n as f64;
         let activated: Vec<bool> = u.iter().map(|c| *c != Command::Baseline).collect();
+        let (heat_max, thermostat) = (self.case.heat_max, &mut self.thermostat);
+        let (Some(plant), Some(history)) = (self.plant.as_mut(), self.history.as_mut()) else {
+            unreachable!("running() checked both");
+        };
+        let mut y = history.temperature(history.time.len() - 1).to_vec();
+        let mut heat = Vec::with_capacity(y.len());
         for _ in 0..n {
-            let (plant, history) = self.running()?;
-            let t = plant.time();
-            let y = history
-                .temperature
-                .last()
-                .cloned()
-                .expect("history starts with a row");
-            let heat = self.heat(t, &y, u);
-            let (plant, history) = self.running()?;
+            zone_heat(thermostat, heat_max, (plant.time(), &y), u, &mut heat);
             plant.advance(dt, &heat).map_err(Self::plant_error)?;
-            let y1 = plant.read().map_err(Self::plant_error)?;
-            if y1.iter().any(|v| !v.is_finite()) {
+            y = plant.read().map_err(Self::plant_error)?;
+            if y.iter().any(|v| !v.is_finite()) {
                 return Err(CallError::Plant(format!(
                     "the plant gave non-finite temperatures at t = {} s",
                     plant.time()
                 )));
             }
-            history.time.push(plant.time());
-            history.temperature.push(y1);
-            history.heat.push(heat);
-            history.activated.push(activated.clone());
+            history.push(plant.time(), &y, &heat, &activated);
         }
         self.last_answer = Some(Instant::now());
         Ok(Answer::ok(self.now()))
@@ -283,18 +313,20 @@ impl Session {
         let w = case.weather.at(t);
         let mut m = Map::new();
         m.insert("time".into(), json!(t));
-        for (z, zone) in case.zones.iter().enumerate() {
-            m.insert(
-                points::temperature(zone),
-                json!(h.temperature[i][z] + KELVIN),
-            );
-            m.insert(points::heat(zone), json!(h.heat[i][z]));
-            m.insert(case.input_u(z), json!(h.heat[i][z]));
-            m.insert(case.input_activate(z), json!(h.activated[i][z] as u8));
+        for (z, p) in self.points.iter().enumerate() {
+            m.insert(p.temperature.clone(), json!(h.temperature(i)[z] + KELVIN));
+            m.insert(p.heat.clone(), json!(h.heat(i)[z]));
+            m.insert(p.input_u.clone(), json!(h.heat(i)[z]));
+            m.insert(p.input_activate.clone(), json!(h.activated(i)[z] as u8));
         }
         m.insert(points::DRY_BULB.into(), json!(w.dry_bulb + KELVIN));
         m.insert(points::GLOBAL_HORIZONTAL.into(), json!(w.ghi));
         m
+    }
+
+    /// Whether `name` is one of the test's inputs (`_u` or `_activate`).
+    pub fn is_input(&self, name: &str) -> bool {
+        self.inputs.contains(name)
     }
 
     /// The time the test is at, s.
@@ -318,10 +350,10 @@ impl Session {
         for i in 1..h.time.len() {
             k.add(
                 h.time[i - 1],
-                &h.temperature[i - 1],
+                h.temperature(i - 1),
                 h.time[i],
-                &h.temperature[i],
-                &h.heat[i],
+                h.temperature(i),
+                h.heat(i),
             );
         }
         let (sum, n) = self.time_ratio;
@@ -425,4 +457,27 @@ impl Session {
                 .collect(),
         )
     }
+}
+
+/// Heat per zone at `(t, y)` into `heat`: the activated inputs (heat, or
+/// full heat below a setpoint), the thermostat's for the rest. The
+/// thermostat is asked at every step, activated or not, as it keeps its
+/// on/off state.
+fn zone_heat(
+    thermostat: &mut Thermostat,
+    heat_max: f64,
+    (t, y): (f64, &[f64]),
+    u: &[Command],
+    heat: &mut Vec<f64>,
+) {
+    let baseline = thermostat
+        .control(t, y)
+        .expect("the thermostat does not fail");
+    heat.clear();
+    heat.extend(u.iter().zip(baseline).zip(y).map(|((u, b), &y)| match *u {
+        Command::Baseline => b,
+        Command::Heat(q) => q,
+        Command::Setpoint(s) if y < s => heat_max,
+        Command::Setpoint(_) => 0.0,
+    }));
 }
