@@ -149,12 +149,17 @@ fn run_load(url: &str, zones: &[String]) -> (usize, f64) {
             std::thread::spawn(move || run_test(&url, &u, started))
         })
         .collect();
-    let calls: usize = workers.into_iter().map(|w| w.join().unwrap()).sum();
-    (calls, started.elapsed().as_secs_f64())
+    let done: Vec<(usize, String)> = workers.into_iter().map(|w| w.join().unwrap()).collect();
+    let seconds = started.elapsed().as_secs_f64();
+    // The same tests, so the same answers: one is printed, to compare builds by.
+    println!("  the last test's end: {}", done[TESTS - 1].1);
+    (done.iter().map(|d| d.0).sum(), seconds)
 }
 
-/// One test: select, initialize, advance until the count or the time limit; the calls made.
-fn run_test(url: &str, u: &Value, started: Instant) -> usize {
+/// One test: select, initialize, advance until the count or the time
+/// limit; the calls made, and the last answer's time, zone temperatures
+/// and KPIs.
+fn run_test(url: &str, u: &Value, started: Instant) -> (usize, String) {
     let agent: ureq::Agent = ureq::Agent::config_builder()
         .timeout_global(Some(Duration::from_secs(60)))
         .build()
@@ -170,14 +175,36 @@ fn run_test(url: &str, u: &Value, started: Instant) -> usize {
         .send_json(json!({"start_time": 864000, "warmup_period": 0}))
         .unwrap();
     let advance = format!("{url}/advance/{id}");
-    let mut calls = 0;
+    let (mut calls, mut last) = (0, String::new());
     while calls < CALLS && started.elapsed() < LIMIT {
         let mut r = agent.post(&advance).send_json(u).unwrap();
-        let _ = r.body_mut().read_to_string().unwrap();
+        last = r.body_mut().read_to_string().unwrap();
         calls += 1;
     }
+    let kpi: Value = agent
+        .get(format!("{url}/kpi/{id}"))
+        .call()
+        .unwrap()
+        .body_mut()
+        .read_json()
+        .unwrap();
     agent.put(format!("{url}/stop/{id}")).send_empty().unwrap();
-    calls
+    (calls, end_of_test(&last, &kpi["payload"]))
+}
+
+/// The time, the sum of the zone temperatures (K) and the KPIs of a test's end.
+fn end_of_test(last: &str, kpi: &Value) -> String {
+    let answer: Value = serde_json::from_str(last).unwrap();
+    let y = answer["payload"].as_object().unwrap();
+    let sum: f64 = y
+        .iter()
+        .filter(|(k, _)| k.starts_with("reaTZon_"))
+        .map(|(_, v)| v.as_f64().unwrap())
+        .sum();
+    format!(
+        "t = {} s, the zone temperatures' sum {sum:.9} K, tdis_tot {}, ener_tot {}, cost_tot {}",
+        y["time"], kpi["tdis_tot"], kpi["ener_tot"], kpi["cost_tot"]
+    )
 }
 
 /// User plus system seconds of process `pid` so far, all its threads (`/proc/PID/stat`).
