@@ -41,7 +41,8 @@ pub struct Emulator {
     pub time: f64,
     /// Every node's temperature, degC.
     pub state: Vec<f64>,
-    factors: HashMap<u64, Ldl>,
+    /// Per step length (its bits): the factors of `C/dt + G`, and `C/dt`.
+    factors: HashMap<u64, (Ldl, Vec<f64>)>,
     /// The energy that went in and out so far.
     pub energy: EnergyLog,
     /// A step's right-hand side and heat sources, kept to step without allocating.
@@ -122,19 +123,17 @@ impl Emulator {
         let key = dt.to_bits();
         if !self.factors.contains_key(&key) {
             let ldl = self.factorise(dt)?;
-            self.factors.insert(key, ldl);
+            // The same quotient the matrix has: a division per node and step was a quarter of the step's own work.
+            let capacity_dt = self.network.capacity.iter().map(|c| c / dt).collect();
+            self.factors.insert(key, (ldl, capacity_dt));
         }
         let mut sources = std::mem::take(&mut self.sources);
         self.sources_into(t, &w, heat, &mut sources);
+        let (ldl, capacity_dt) = self.factors.get_mut(&key).expect("factorised above");
         let net = &self.network;
         let rhs = &mut self.rhs;
         rhs.clear();
-        rhs.extend(
-            net.capacity
-                .iter()
-                .zip(&self.state)
-                .map(|(c, x)| c / dt * x),
-        );
+        rhs.extend(capacity_dt.iter().zip(&self.state).map(|(c, x)| c * x));
         for &(i, b, g) in &net.boundaries {
             rhs[i] += g * boundary(b);
         }
@@ -149,7 +148,6 @@ impl Emulator {
             rhs[c.surface] -= q;
             rhs[c.air] += q;
         }
-        let ldl = self.factors.get_mut(&key).expect("factorised above");
         ldl.solve_in_place(rhs);
         let out: f64 = net
             .boundaries
