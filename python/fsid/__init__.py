@@ -166,6 +166,32 @@ def _names(x: Any, what: str) -> List[str]:
     raise ValueError(f"{what}: a name or a list of names")
 
 
+def _fit_options(
+    zone: Any = None,
+    structures: Any = None,
+    starts: int = 8,
+    seed: int = 0,
+    select: Optional[str] = None,
+    alpha: float = 0.05,
+    x0_sigma: float = 1.0,
+    hold: Any = None,
+    gain: Optional[Sequence[str]] = None,
+) -> dict:
+    """The fit's keywords as the Rust half takes them (one dict, built once
+    for ``fit`` and the fleet's calls alike)."""
+    return dict(
+        zones=_names(zone, "zone"),
+        structures=_names(structures, "structures"),
+        starts=int(starts),
+        seed=int(seed),
+        select=select,
+        alpha=float(alpha),
+        x0_sigma=float(x0_sigma),
+        holds=_holds(hold),
+        gain=list(gain or []),
+    )
+
+
 def fit(
     df: Any,
     zone: Any = None,
@@ -197,23 +223,8 @@ def fit(
         raise ValueError(f"seed {seed!r}: a whole number >= 0")
     frame = _Frame(df)
     t, v, whole = _windows(frame, train, validate)
-    text = _fsid.fit(
-        frame.time,
-        frame.names,
-        frame.columns,
-        t,
-        v,
-        whole,
-        _names(zone, "zone"),
-        _names(structures, "structures"),
-        int(starts),
-        int(seed),
-        select,
-        float(alpha),
-        float(x0_sigma),
-        _holds(hold),
-        list(gain or []),
-    )
+    options = _fit_options(zone, structures, starts, seed, select, alpha, x0_sigma, hold, gain)
+    text = _fsid.fit(frame.time, frame.names, frame.columns, t, v, whole, options)
     return Model(text, _checked=True)
 
 

@@ -1,7 +1,7 @@
 """Type stubs of the native half of fsid (Rust, PyO3). Use the functions of
 `fsid` and `fsid.fleet`; these take the columns as fsid.fit prepares them."""
 
-from typing import Dict, List, Optional, Tuple, Union
+from typing import Dict, List, Optional, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +14,19 @@ class InputError(Exception):
 Column = Union[npt.NDArray[np.float64], str]
 Hold = Tuple[Optional[str], str]
 
+class FitOptions(TypedDict):
+    """fsid.fit's keywords as ``fsid._fit_options`` builds them."""
+
+    zones: List[str]
+    structures: List[str]
+    starts: int
+    seed: int
+    select: Optional[str]
+    alpha: float
+    x0_sigma: float
+    holds: List[Hold]
+    gain: List[str]
+
 def structures() -> List[str]: ...
 def fit(
     time: npt.NDArray[np.float64],
@@ -22,15 +35,7 @@ def fit(
     train: Optional[Tuple[int, int]],
     validate: Optional[Tuple[int, int]],
     whole: bool,
-    zones: List[str],
-    structures: List[str],
-    starts: int,
-    seed: int,
-    select: Optional[str],
-    alpha: float,
-    x0_sigma: float,
-    holds: List[Hold],
-    gain: List[str],
+    options: FitOptions,
 ) -> str:
     """Fit every zone; model.json text."""
 
@@ -61,19 +66,19 @@ def fleet_fit(
     time: npt.NDArray[np.float64],
     names: List[str],
     columns: List[Column],
-    zones: List[str],
-    structures: List[str],
-    starts: int,
-    seed: int,
-    select: Optional[str],
-    alpha: float,
-    x0_sigma: float,
-    holds: List[Hold],
-    gain: List[str],
+    options: FitOptions,
     whole: bool,
     threads: Optional[int] = None,
 ) -> Dict[str, list]:
     """A long-format fleet fitted in one call: the fleet table's columns."""
+
+def fleet_fit_files(
+    paths: List[str],
+    options: FitOptions,
+    whole: bool,
+    threads: Optional[int] = None,
+) -> Dict[str, list]:
+    """CSV files, one building each, read and fitted in Rust in one call: the fleet table's columns."""
 
 def excite(
     days: float,

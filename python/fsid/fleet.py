@@ -9,48 +9,28 @@ in ``error`` and never stops the others.
 
 ``fit_dask`` and ``fit_ray`` partition the buildings over a cluster's
 workers; each task fits its share in one Rust call (no Python loop per
-building). Ray is optional (``pip install 'fsid[ray]'``); ``fit_ray`` says
+building; ``fit_dask``'s tasks hand their CSV paths to Rust, which reads
+and fits each file on the thread that fits it). Ray is optional (``pip install 'fsid[ray]'``); ``fit_ray`` says
 so when it is missing.
 """
 
 from __future__ import annotations
 
-from typing import Any, Iterable, List, Optional, Sequence
+from typing import Any, Iterable, List, Optional, Tuple
 
 import numpy as np
 import pandas as pd
 
-from . import _Frame, _fsid, _holds, _names, _numbers
+from . import _fit_options, _Frame, _fsid, _numbers
 
-__all__ = ["fit", "fit_files", "fit_dask", "fit_ray"]
+__all__ = ["fit", "fit_files", "fit_paths", "fit_dask", "fit_ray"]
 
 
-def _options(
-    zone: Any = None,
-    structures: Any = None,
-    starts: int = 8,
-    seed: int = 0,
-    select: Optional[str] = None,
-    alpha: float = 0.05,
-    x0_sigma: float = 1.0,
-    hold: Any = None,
-    gain: Optional[Sequence[str]] = None,
-    validate: Any = None,
-):
+def _options(validate: Any = None, **fit: Any) -> Tuple[dict, bool]:
+    """The fit's keywords for the Rust half, and whether to fit the whole record."""
     if validate not in (None, "none"):
         raise ValueError("validate: a fleet takes the default halves (None) or 'none'")
-    return dict(
-        zones=_names(zone, "zone"),
-        structures=_names(structures, "structures"),
-        starts=int(starts),
-        seed=int(seed),
-        select=select,
-        alpha=float(alpha),
-        x0_sigma=float(x0_sigma),
-        holds=_holds(hold),
-        gain=list(gain or []),
-        whole=validate == "none",
-    )
+    return _fit_options(**fit), validate == "none"
 
 
 def fit(df: Any, building: str = "building", threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
@@ -63,7 +43,7 @@ def fit(df: Any, building: str = "building", threads: Optional[int] = None, **op
     ``seed``, ``select``, ``alpha``, ``x0_sigma``, ``hold``, ``gain``), and
     ``validate=None`` (halves) or ``"none"``.
     """
-    opts = _options(**options)
+    opts, whole = _options(**options)
     if _is_polars_frame(df):
         ids_col = df.get_column(building).to_numpy()
         rest = df.drop(building)
@@ -80,16 +60,8 @@ def fit(df: Any, building: str = "building", threads: Optional[int] = None, **op
         frame.time,
         frame.names,
         frame.columns,
-        opts["zones"],
-        opts["structures"],
-        opts["starts"],
-        opts["seed"],
-        opts["select"],
-        opts["alpha"],
-        opts["x0_sigma"],
-        opts["holds"],
-        opts["gain"],
-        opts["whole"],
+        opts,
+        whole,
         None if threads is None else int(threads),
     )
     return pd.DataFrame(table)
@@ -160,22 +132,72 @@ def _chunks(items: List[str], n: int) -> List[List[str]]:
     return [items[i::n] for i in range(n)]
 
 
+def _balanced(paths: List[str], n: int) -> List[List[str]]:
+    """The paths in ``n`` shares of about equal work: a fit costs about its
+    rows, so its file's size; the largest file first to the lightest share
+    (longest-processing-time first). Sizes of files that cannot be read
+    count 0: they are error rows."""
+    import heapq
+    import os
+
+    def size(p: str) -> int:
+        try:
+            return os.path.getsize(p)
+        except OSError:
+            return 0
+
+    n = max(1, min(n, len(paths)))
+    shares: List[List[str]] = [[] for _ in range(n)]
+    heap = [(0, i) for i in range(n)]
+    for s, p in sorted(((size(p), p) for p in paths), reverse=True):
+        load, i = heapq.heappop(heap)
+        shares[i].append(p)
+        heapq.heappush(heap, (load + s, i))
+    return [sorted(s) for s in shares if s]
+
+
+def fit_paths(paths: Iterable[str], threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
+    """Fit buildings, one file each (named by the file's stem), the CSV files
+    read in Rust inside the fit's threads (one Rust call, no Python per
+    building: what a cluster's task runs), Parquet files through pandas
+    (``fit_files``). A file that cannot be read or used is its building's
+    error row, the line naming the file, column and row as the CLI's."""
+    opts, whole = _options(**options)
+    paths = [str(p) for p in paths]
+    csv = [p for p in paths if not p.lower().endswith(".parquet")]
+    parts = []
+    if csv:
+        parts.append(pd.DataFrame(_fsid.fleet_fit_files(csv, opts, whole, None if threads is None else int(threads))))
+    others = [p for p in paths if p.lower().endswith(".parquet")]
+    if others:
+        parts.append(fit_files(others, threads=threads, **options))
+    parts = [p for p in parts if len(p)]
+    if not parts:
+        return pd.DataFrame()
+    table = pd.concat(parts, ignore_index=True)
+    return table.sort_values(["building", "zone"], na_position="first", ignore_index=True)
+
+
 def fit_dask(
     paths_or_ddf: Any,
     client: Any = None,
     building: str = "building",
     partitions: Optional[int] = None,
+    threads: Optional[int] = None,
     **options: Any,
 ) -> pd.DataFrame:
     """Fit a fleet on a Dask cluster: each task fits its share of the
-    buildings in one Rust call (``fit_files`` for paths, ``fit`` for the
-    partitions of a long-format dask DataFrame, shuffled so that a building's
-    rows are in one partition). Dask reruns the task of a worker that dies,
-    and results are gathered once per task, so no building is lost or
+    buildings in one Rust call (``fit_paths`` for paths: the CSV files read
+    by the Rust fleet fit on the worker; ``fit`` for the partitions of a
+    long-format dask DataFrame, shuffled so that a building's rows are in
+    one partition). Paths are cut into ``partitions`` shares (default one
+    per worker) of about equal size. Dask reruns the task of a worker that
+    dies, and results are gathered once per task, so no building is lost or
     counted twice. ``client``: a ``dask.distributed.Client`` (default: the
-    current one). Each task fits on as many threads as rayon has in that
-    worker: start workers with ``--nthreads 1`` and ``RAYON_NUM_THREADS`` set
-    to the cores each may use. Returns the fleet table as a pandas DataFrame.
+    current one). ``threads``: the rayon threads of each task (default
+    rayon's in that worker: $RAYON_NUM_THREADS or every core); for one core
+    per worker start workers with ``--nthreads 1`` and pass ``threads=1``.
+    Returns the fleet table as a pandas DataFrame.
     """
     from dask.distributed import default_client
 
@@ -184,21 +206,21 @@ def fit_dask(
     if isinstance(paths_or_ddf, (list, tuple)):
         paths = [str(p) for p in paths_or_ddf]
         workers = len(client.scheduler_info()["workers"]) or 1
-        chunks = _chunks(paths, partitions or workers)
-        futures = client.map(fit_files, chunks, pure=False, **options)
+        shares = _balanced(paths, partitions or workers)
+        futures = client.map(fit_paths, shares, pure=False, threads=threads, **options)
         parts = client.gather(futures)
     else:
         ddf = paths_or_ddf.shuffle(on=building)
         parts_ = ddf.to_delayed()
         import dask
 
-        futures = client.compute([dask.delayed(_fit_partition)(p, building, options) for p in parts_])
+        futures = client.compute([dask.delayed(_fit_partition)(p, building, dict(options, threads=threads)) for p in parts_])
         parts = client.gather(futures)
     parts = [p for p in parts if len(p)]
     if not parts:
         return pd.DataFrame()
     table = pd.concat(parts, ignore_index=True)
-    return table.sort_values(["building", "zone"], ignore_index=True)
+    return table.sort_values(["building", "zone"], na_position="first", ignore_index=True)
 
 
 def _fit_partition(df: pd.DataFrame, building: str, options: dict) -> pd.DataFrame:

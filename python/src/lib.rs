@@ -7,6 +7,8 @@
 
 use std::collections::BTreeMap;
 
+mod files;
+
 use identify::building::{self, Columns, FitError, FitOptions, Select, Silent, Windows};
 use identify::controller_model::ControllerModel;
 use identify::discretize::Hold;
@@ -112,9 +114,11 @@ fn hold(s: &str) -> PyResult<Hold> {
     Hold::parse(s).ok_or_else(|| PyValueError::new_err(format!("hold `{s}`: expected zoh or foh")))
 }
 
-/// The fit's options from keyword arguments.
-#[allow(clippy::too_many_arguments)] // one per keyword of fsid.fit
-fn options(
+/// `fsid.fit`'s keywords, as the Python half builds them once
+/// (`fsid._fit_options`) for the fit and the fleet alike.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+struct FitKeywords {
     zones: Vec<String>,
     structures: Vec<String>,
     starts: usize,
@@ -124,42 +128,50 @@ fn options(
     x0_sigma: f64,
     holds: Vec<(Option<String>, String)>,
     gain: Vec<String>,
-) -> PyResult<FitOptions> {
-    let select = match select.as_deref() {
-        None => None,
-        Some(s) => Some(Select::parse(s).ok_or_else(|| {
-            PyValueError::new_err(format!("select `{s}`: expected one of cv, lr, bic"))
-        })?),
-    };
-    if starts == 0 {
-        return Err(PyValueError::new_err("starts: at least 1"));
+}
+
+impl FitKeywords {
+    /// The fit's options, each keyword checked (a `ValueError` naming it).
+    fn options(self) -> PyResult<FitOptions> {
+        let select = match self.select.as_deref() {
+            None => None,
+            Some(s) => Some(Select::parse(s).ok_or_else(|| {
+                PyValueError::new_err(format!("select `{s}`: expected one of cv, lr, bic"))
+            })?),
+        };
+        if self.starts == 0 {
+            return Err(PyValueError::new_err("starts: at least 1"));
+        }
+        let alpha = self.alpha;
+        if !(alpha > 0.0 && alpha < 1.0) {
+            return Err(PyValueError::new_err(format!(
+                "alpha {alpha}: expected a level between 0 and 1"
+            )));
+        }
+        let x0_sigma = self.x0_sigma;
+        if !(x0_sigma.is_finite() && x0_sigma > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "x0_sigma {x0_sigma}: expected a positive number"
+            )));
+        }
+        building::chosen_structures(&self.structures, &[]).map_err(to_py)?;
+        let holds = self
+            .holds
+            .into_iter()
+            .map(|(n, h)| Ok((n, hold(&h)?)))
+            .collect::<PyResult<_>>()?;
+        let mut o = FitOptions::default()
+            .zones(self.zones)
+            .structures(self.structures)
+            .starts(self.starts)
+            .seed(self.seed)
+            .select(select)
+            .alpha(alpha)
+            .x0_sigma(x0_sigma)
+            .holds(holds);
+        o.gain_columns = self.gain;
+        Ok(o)
     }
-    if !(alpha > 0.0 && alpha < 1.0) {
-        return Err(PyValueError::new_err(format!(
-            "alpha {alpha}: expected a level between 0 and 1"
-        )));
-    }
-    if !(x0_sigma.is_finite() && x0_sigma > 0.0) {
-        return Err(PyValueError::new_err(format!(
-            "x0_sigma {x0_sigma}: expected a positive number"
-        )));
-    }
-    building::chosen_structures(&structures, &[]).map_err(to_py)?;
-    let holds = holds
-        .into_iter()
-        .map(|(n, h)| Ok((n, hold(&h)?)))
-        .collect::<PyResult<_>>()?;
-    let mut o = FitOptions::default()
-        .zones(zones)
-        .structures(structures)
-        .starts(starts)
-        .seed(seed)
-        .select(select)
-        .alpha(alpha)
-        .x0_sigma(x0_sigma)
-        .holds(holds);
-    o.gain_columns = gain;
-    Ok(o)
 }
 
 fn windows(
@@ -179,8 +191,8 @@ fn windows(
 
 /// Fit every zone; returns model.json text.
 #[pyfunction]
-#[pyo3(signature = (time, names, columns, train, validate, whole, zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain))]
-#[allow(clippy::too_many_arguments)] // one per keyword of fsid.fit
+#[pyo3(signature = (time, names, columns, train, validate, whole, options))]
+#[allow(clippy::too_many_arguments)] // the frame's three parts, the windows' three, the fit's
 fn fit(
     py: Python<'_>,
     time: PyReadonlyArray1<f64>,
@@ -189,20 +201,10 @@ fn fit(
     train: Option<(usize, usize)>,
     validate: Option<(usize, usize)>,
     whole: bool,
-    zones: Vec<String>,
-    structures: Vec<String>,
-    starts: usize,
-    seed: u64,
-    select: Option<String>,
-    alpha: f64,
-    x0_sigma: f64,
-    holds: Vec<(Option<String>, String)>,
-    gain: Vec<String>,
+    options: FitKeywords,
 ) -> PyResult<String> {
     let data = frame(time, names, columns)?;
-    let opts = options(
-        zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain,
-    )?;
+    let opts = options.options()?;
     let w = windows(data.time.len(), train, validate, whole);
     if w.train.is_empty() || w.train.end > data.time.len() {
         return Err(PyValueError::new_err("train: no rows in the window"));
@@ -366,8 +368,8 @@ fn simulate(
 /// into `ids`; the rows of one building must be in time order. Returns the
 /// fleet table's columns `{name: list}`.
 #[pyfunction]
-#[pyo3(signature = (ids, building, time, names, columns, zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain, whole, threads=None))]
-#[allow(clippy::too_many_arguments)] // one per keyword of fsid.fleet
+#[pyo3(signature = (ids, building, time, names, columns, options, whole, threads=None))]
+#[allow(clippy::too_many_arguments)] // the long table's five parts, then the fit's
 fn fleet_fit(
     py: Python<'_>,
     ids: Vec<String>,
@@ -375,31 +377,12 @@ fn fleet_fit(
     time: PyReadonlyArray1<f64>,
     names: Vec<String>,
     columns: Vec<PyColumn>,
-    zones: Vec<String>,
-    structures: Vec<String>,
-    starts: usize,
-    seed: u64,
-    select: Option<String>,
-    alpha: f64,
-    x0_sigma: f64,
-    holds: Vec<(Option<String>, String)>,
-    gain: Vec<String>,
+    options: FitKeywords,
     whole: bool,
     threads: Option<usize>,
 ) -> PyResult<Py<PyDict>> {
-    let pool = match threads {
-        Some(0) => return Err(PyValueError::new_err("threads: at least 1")),
-        Some(n) => Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
-        ),
-        None => None,
-    };
-    let opts = options(
-        zones, structures, starts, seed, select, alpha, x0_sigma, holds, gain,
-    )?;
+    let pool = pool(threads)?;
+    let opts = options.options()?;
     let codes = building.as_array().to_vec();
     let time = time.as_array().to_vec();
     let cols: Vec<(String, Result<Vec<f64>, String>)> = names
@@ -433,29 +416,92 @@ fn fleet_fit(
                     .map(|(n, c)| (n.clone(), c.as_ref().map(|v| take(v)).map_err(Clone::clone)))
                     .collect(),
             };
-            let lengths: Vec<(String, Vec<f64>)> = Vec::new();
-            building::BuildingData::new(data.time.clone(), lengths).map_err(|e| e.line(name))?;
-            let ts = building::sampling_time(&data.time).map_err(|e| e.line(name))?;
-            let windows = if whole {
-                Windows::whole(data.time.len())
-            } else {
-                Windows::halves(data.time.len())
-            };
-            Ok(Loaded {
-                source: name.to_string(),
-                data,
-                ts,
-                windows,
-            })
+            loaded(name, data, whole)
         };
-        // fit_fleet spreads the buildings over the pool it runs in.
-        let results = match &pool {
-            Some(p) => p.install(|| fleet::fit_fleet(&ids, load, &opts, &Silent)),
-            None => fleet::fit_fleet(&ids, load, &opts, &Silent),
-        };
-        results.iter().flat_map(fleet::rows).collect::<Vec<_>>()
+        fit_in(pool.as_ref(), &ids, load, &opts)
     });
     table(py, &rows)
+}
+
+/// Fit a fleet of CSV files, one building each, named by the file's stem,
+/// every file read in Rust inside the fit's threads (`files.rs`): the call a
+/// Dask or Ray worker makes with its share of the paths. A file that cannot
+/// be read or used is its building's error row. Returns the fleet table's
+/// columns `{name: list}`.
+#[pyfunction]
+#[pyo3(signature = (paths, options, whole, threads=None))]
+fn fleet_fit_files(
+    py: Python<'_>,
+    paths: Vec<std::path::PathBuf>,
+    options: FitKeywords,
+    whole: bool,
+    threads: Option<usize>,
+) -> PyResult<Py<PyDict>> {
+    let pool = pool(threads)?;
+    let opts = options.options()?;
+    let named: BTreeMap<String, std::path::PathBuf> = paths
+        .into_iter()
+        .map(|p| {
+            let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned());
+            (stem.unwrap_or_default(), p)
+        })
+        .collect();
+    let ids: Vec<String> = named.keys().cloned().collect();
+    let rows = py.allow_threads(|| {
+        let load = |name: &str| -> Result<Loaded<Frame>, String> {
+            loaded(name, files::read_csv(&named[name])?, whole)
+        };
+        fit_in(pool.as_ref(), &ids, load, &opts)
+    });
+    table(py, &rows)
+}
+
+/// A pool of `threads` threads, or None for rayon's own.
+fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    match threads {
+        Some(0) => Err(PyValueError::new_err("threads: at least 1")),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(Some)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string())),
+        None => Ok(None),
+    }
+}
+
+/// One building's data with its time checked as the CLI checks it, its
+/// sampling time and the fleet's windows (halves, or the whole record).
+fn loaded(name: &str, data: Frame, whole: bool) -> Result<Loaded<Frame>, String> {
+    building::BuildingData::new(data.time.clone(), Vec::new()).map_err(|e| e.line(name))?;
+    let ts = building::sampling_time(&data.time).map_err(|e| e.line(name))?;
+    let windows = if whole {
+        Windows::whole(data.time.len())
+    } else {
+        Windows::halves(data.time.len())
+    };
+    Ok(Loaded {
+        source: name.to_string(),
+        data,
+        ts,
+        windows,
+    })
+}
+
+/// The fleet's rows, its buildings spread over `pool` (or rayon's global pool).
+fn fit_in<L>(
+    pool: Option<&rayon::ThreadPool>,
+    ids: &[String],
+    load: L,
+    opts: &FitOptions,
+) -> Vec<fleet::Row>
+where
+    L: Fn(&str) -> Result<Loaded<Frame>, String> + Send + Sync,
+{
+    let results = match pool {
+        Some(p) => p.install(|| fleet::fit_fleet(ids, load, opts, &Silent)),
+        None => fleet::fit_fleet(ids, load, opts, &Silent),
+    };
+    results.iter().flat_map(fleet::rows).collect()
 }
 
 /// The fleet rows as columns, as `fsid fleet fit` writes them.
@@ -719,6 +765,7 @@ fn _fsid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(fleet_fit, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet_fit_files, m)?)?;
     m.add_function(wrap_pyfunction!(structures, m)?)?;
     m.add_function(wrap_pyfunction!(excite, m)?)?;
     m.add_function(wrap_pyfunction!(deploy_mpc, m)?)?;

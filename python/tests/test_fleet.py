@@ -58,6 +58,27 @@ def test_the_cli_fleet_gives_the_same_table(folder, local, fsid_bin, tmp_path):
     assert list(cli.structure) == list(local.structure)
 
 
+def test_paths_read_in_rust_give_the_same_table_and_the_clis_line(folder, local, tmp_path):
+    """fit_paths: the CSV files read by the Rust fleet fit (the Dask task's
+    path), the same numbers as pandas' reading, the damaged file's line as
+    the CLI writes it; a semicolon file with timestamps reads as the comma
+    file with seconds (the same fit, its time shifted by the epoch)."""
+    table = fsid.fleet.fit_paths(files(folder), **OPTS)
+    assert list(table.building) == list(local.building)
+    assert table.error[0].endswith("broken.csv: column `Ta`, row 2: `abc` is not a number"), table.error[0]
+    good = local.error == ""
+    for c in NUMBERS:
+        np.testing.assert_allclose(table[c][good], local[c][good], rtol=1e-12, err_msg=c)
+    h = pd.read_csv(folder / "house1.csv", float_precision="round_trip")
+    h["time"] = pd.to_datetime(h.time + 1.6e9, unit="s").dt.strftime("%Y-%m-%d %H:%M:%S")
+    h.to_csv(tmp_path / "stamped.csv", sep=";", index=False, float_format="%.17g")
+    (tmp_path / "ragged.csv").write_text("time,Ta,Isol,T_living,Q_living\n0,1,0,20,0\n900,1,0,20\n")
+    more = fsid.fleet.fit_paths([str(tmp_path / "stamped.csv"), str(tmp_path / "ragged.csv")], **OPTS)
+    assert more.error[0].endswith("ragged.csv: row 2: 4 cells, the header has 5"), more.error[0]
+    assert more.error[1] == ""
+    np.testing.assert_allclose(more.log_likelihood[1], local.log_likelihood[1], rtol=1e-9)
+
+
 @pytest.fixture(scope="module")
 def client():
     distributed = pytest.importorskip("dask.distributed")
