@@ -3,9 +3,14 @@
 //! Each test is a [`Session`] behind its own lock; its plant runs on
 //! tokio's blocking pool, so a long step holds no request of another test,
 //! and a plant that fails or panics ends its own test (500), not the server.
+//! A short `advance` (at most [`INLINE_SPAN`] of plant time) on a test no
+//! other call holds runs where its request was read instead: handing it to
+//! the pool and back cost two thread wake-ups a call, a tenth of the
+//! server's CPU time under load.
 
 use std::collections::{BTreeMap, HashMap};
 use std::net::SocketAddr;
+use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
@@ -60,6 +65,10 @@ struct Server {
 }
 
 type Shared = Arc<Server>;
+
+/// The longest `advance`, s of plant time, run on the runtime's own thread:
+/// a day is 1,440 steps of the emulator, a few milliseconds.
+pub const INLINE_SPAN: f64 = 86_400.0;
 
 /// BOPTEST's envelope.
 fn reply(status: StatusCode, message: impl Into<String>, payload: Value) -> Response {
@@ -158,29 +167,51 @@ fn entry(server: &Server, id: &str) -> Option<Arc<Entry>> {
     Some(e)
 }
 
-/// Runs `call` on test `id`'s session on the blocking pool: its answer, or
-/// 400 (bad input, the test runs on), or 500 (the plant failed or panicked:
-/// the test is stopped).
-async fn with_session<F>(server: Shared, id: String, call: F) -> Response
+/// Runs `call` on test `id`'s session: its answer, or 400 (bad input, the
+/// test runs on), or 500 (the plant failed or panicked: the test is
+/// stopped). On the blocking pool, unless `quick` says the call is short
+/// for this session and no other call holds it: then here.
+async fn with_session<F>(
+    server: Shared,
+    id: String,
+    quick: fn(&Session) -> bool,
+    call: F,
+) -> Response
 where
     F: FnOnce(&mut Session) -> Result<Answer, CallError> + Send + 'static,
 {
     let Some(e) = entry(&server, &id) else {
         return unknown_test(&id);
     };
-    let result = tokio::task::spawn_blocking(move || {
-        let mut session = e
-            .session
-            .lock()
-            .map_err(|_| CallError::Plant("an earlier call panicked".into()))?;
-        call(&mut session)
-    })
-    .await;
+    let mut call = Some(call);
+    let here = match e.session.try_lock() {
+        Ok(mut session) if quick(&session) => {
+            let call = call.take().expect("not yet called");
+            Some(
+                std::panic::catch_unwind(AssertUnwindSafe(|| call(&mut session)))
+                    .map_err(|p| format!("the plant panicked ({})", panic_text(&p))),
+            )
+        }
+        _ => None,
+    };
+    let result = match (here, call) {
+        (Some(r), _) => r,
+        (None, Some(call)) => tokio::task::spawn_blocking(move || {
+            let mut session = e
+                .session
+                .lock()
+                .map_err(|_| CallError::Plant("an earlier call panicked".into()))?;
+            call(&mut session)
+        })
+        .await
+        .map_err(|join| format!("the plant panicked ({join})")),
+        (None, None) => unreachable!("the call runs here or on the pool"),
+    };
     let failure = match result {
         Ok(Ok(a)) => return reply(StatusCode::OK, a.message, a.payload),
         Ok(Err(CallError::BadInput(m))) => return bad_request(m),
         Ok(Err(CallError::Plant(m))) => m,
-        Err(join) => format!("the plant panicked ({join})"),
+        Err(panicked) => panicked,
     };
     server.tests.lock().expect("the test table").remove(&id);
     tracing::warn!(id, failure, "a test ended");
@@ -189,6 +220,15 @@ where
         format!("{failure}: the test `{id}` is stopped; select the test case again"),
         Value::Null,
     )
+}
+
+/// A panic's message, when it is text.
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {
+    payload
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("no message")
 }
 
 /// Reads a test's session without the plant: routes that only look.
@@ -320,13 +360,14 @@ async fn get_scenario(State(s): State<Shared>, Path(id): Path<String>) -> Respon
     })
 }
 
-/// Parses the arguments, then runs `call` with them on the session.
+/// The request: the test's id and the call's arguments, unparsed.
+type Request = (Shared, String, Uri, HeaderMap, Bytes);
+
+/// Parses the arguments, then runs `call` with them on the session (on the
+/// blocking pool unless `quick`, see [`with_session`]).
 async fn call_with<F>(
-    s: Shared,
-    id: String,
-    uri: Uri,
-    headers: HeaderMap,
-    body: Bytes,
+    (s, id, uri, headers, body): Request,
+    quick: fn(&Session) -> bool,
     call: F,
 ) -> Response
 where
@@ -336,7 +377,12 @@ where
         Ok(a) => a,
         Err(r) => return r,
     };
-    with_session(s, id, move |session| call(session, &a)).await
+    with_session(s, id, quick, move |session| call(session, &a)).await
+}
+
+/// Every call but a short `advance`: on the blocking pool.
+fn long(_: &Session) -> bool {
+    false
 }
 
 fn input(r: Result<f64, String>) -> Result<f64, CallError> {
@@ -350,7 +396,7 @@ async fn initialize(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with(s, id, uri, headers, body, |session, a| {
+    call_with((s, id, uri, headers, body), long, |session, a| {
         let start = input(a.number("start_time", "seconds of the year"))?;
         let warmup = input(a.number("warmup_period", "seconds"))?;
         session.time_period = None;
@@ -366,7 +412,7 @@ async fn put_step(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with(s, id, uri, headers, body, |session, a| {
+    call_with((s, id, uri, headers, body), long, |session, a| {
         let step = input(a.number("step", "a step in seconds"))?;
         if !(step > 0.0 && step <= MAX_SPAN) {
             return Err(CallError::BadInput(format!(
@@ -386,7 +432,7 @@ async fn put_scenario(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with(s, id, uri, headers, body, scenario).await
+    call_with((s, id, uri, headers, body), long, scenario).await
 }
 
 fn scenario(session: &mut Session, a: &Args) -> Result<Answer, CallError> {
@@ -451,7 +497,8 @@ async fn advance(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with(s, id, uri, headers, body, |session, a| {
+    let quick = |session: &Session| session.step <= INLINE_SPAN;
+    call_with((s, id, uri, headers, body), quick, |session, a| {
         let u = overrides(session, a)?;
         session.advance(&u)
     })
@@ -518,7 +565,7 @@ async fn forecast(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with(s, id, uri, headers, body, |session, a| {
+    call_with((s, id, uri, headers, body), long, |session, a| {
         let names = a.names("point_names").map_err(CallError::BadInput)?;
         let horizon = input(a.number("horizon", "seconds"))?;
         let interval = input(a.number("interval", "seconds"))?;
@@ -534,7 +581,7 @@ async fn results(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with(s, id, uri, headers, body, |session, a| {
+    call_with((s, id, uri, headers, body), long, |session, a| {
         let names = a.names("point_names").map_err(CallError::BadInput)?;
         let start = input(a.number("start_time", "seconds"))?;
         let end = input(a.number("final_time", "seconds"))?;
