@@ -203,8 +203,8 @@ struct DeployCli {
     #[arg(long)]
     weather_hold: bool,
     /// What the MPC hands the plant: `heat` per zone, or `setpoint`: the air temperature it plans for the end of each step, as the zone's setpoint (a BOPTEST test case that takes setpoints, with [heat] in its plant map).
-    #[arg(long, value_enum, default_value_t = MpcOutput::Heat)]
-    mpc_output: MpcOutput,
+    #[arg(long, value_enum, default_value_t = mpc::controllers::mpc::Output::Heat)]
+    mpc_output: mpc::controllers::mpc::Output,
     /// First day: MM-DD of the weather year, or the day of the year (1 = 1 January).
     #[arg(long, default_value = "12-01", value_parser = args::start_day)]
     start: f64,
@@ -325,21 +325,6 @@ Examples:
   fsid excite -o data.csv
   fsid excite --days 28 --step 900 --seed 7 -o january.csv
   fsid excite --building my-house.toml --weather site.epw --sensor kitchen";
-
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum MpcOutput {
-    Heat,
-    Setpoint,
-}
-
-impl From<MpcOutput> for mpc::controllers::mpc::Output {
-    fn from(o: MpcOutput) -> Self {
-        match o {
-            MpcOutput::Heat => Self::Heat,
-            MpcOutput::Setpoint => Self::Setpoint,
-        }
-    }
-}
 
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum Interface {
@@ -951,7 +936,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         building: d.building,
         weather: d.weather,
         weather_hold: d.weather_hold,
-        mpc_output: d.mpc_output.into(),
+        mpc_output: d.mpc_output,
         start: d.start,
         days: d.days,
         comfort: d.comfort,

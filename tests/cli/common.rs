@@ -1,8 +1,9 @@
 //! Running the binary as a user does, for the CLI tests.
 #![allow(dead_code)]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::OnceLock;
 
 pub fn fsid(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_fsid"))
@@ -37,4 +38,26 @@ pub fn csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
     (header, rows)
+}
+
+/// Two weeks of January from the built-in house at 15 minutes and a model of
+/// its nine zones (`fit --starts 2`), made once for every test of the binary
+/// that deploys it on a served test case: a folder holding `jan.csv` and
+/// `model.json`; copy what a test changes.
+pub fn january_model() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap().keep();
+        succeed(
+            &[
+                "-q", "excite", "--step", "900", "--days", "14", "-o", "jan.csv",
+            ],
+            &dir,
+        );
+        succeed(
+            &["-q", "fit", "jan.csv", "--starts", "2", "-o", "model.json"],
+            &dir,
+        );
+        dir
+    })
 }

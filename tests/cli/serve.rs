@@ -269,16 +269,11 @@ fn deploy_mpc_on_a_boptest_plant_equals_the_emulator_in_process() {
     let server = Server::start();
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    common::succeed(
-        &[
-            "-q", "excite", "--step", "900", "--days", "14", "-o", "jan.csv",
-        ],
-        d,
-    );
-    common::succeed(
-        &["-q", "fit", "jan.csv", "--starts", "2", "-o", "model.json"],
-        d,
-    );
+    std::fs::copy(
+        common::january_model().join("model.json"),
+        d.join("model.json"),
+    )
+    .unwrap();
     let zones = house().zones;
     let mut map = String::from("floor_area = 140.0\n[outputs]\n");
     for z in &zones {
@@ -372,16 +367,11 @@ fn deploy_mpc_hands_setpoints_to_a_test_case_that_takes_them() {
     let server = Server::start();
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    common::succeed(
-        &[
-            "-q", "excite", "--step", "900", "--days", "14", "-o", "jan.csv",
-        ],
-        d,
-    );
-    common::succeed(
-        &["-q", "fit", "jan.csv", "--starts", "2", "-o", "model.json"],
-        d,
-    );
+    std::fs::copy(
+        common::january_model().join("model.json"),
+        d.join("model.json"),
+    )
+    .unwrap();
     let zones = house().zones;
     let table = |name: &str, point: &dyn Fn(&str) -> String, signal: &str| {
         let mut t = format!("[{name}]\n");

@@ -108,8 +108,10 @@ pub struct Names {
 
 /// What the controller hands the plant each step: the plan's first heat,
 /// or (for a plant that takes air temperature setpoints) the temperature the
-/// plan expects at the end of the step, degC.
+/// plan expects at the end of the step, degC. With the `clap` feature a
+/// `clap::ValueEnum`: `--mpc-output`'s values are its variants' names.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Output {
     /// The plan's first heat, W.
     #[default]
