@@ -31,9 +31,9 @@ def cpu_seconds() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def cluster_cpu(client) -> float:
-    """CPU seconds used so far by every worker and the scheduler."""
-    return sum(client.run(cpu_seconds).values()) + client.run_on_scheduler(cpu_seconds)
+def cluster_cpu(client) -> tuple:
+    """CPU seconds used so far by each worker (by address), and by the scheduler."""
+    return client.run(cpu_seconds), client.run_on_scheduler(cpu_seconds)
 
 
 def run(paths, workers: int, zone: str, pandas: bool) -> tuple:
@@ -42,7 +42,7 @@ def run(paths, workers: int, zone: str, pandas: bool) -> tuple:
                       env={"RAYON_NUM_THREADS": "1"}) as cluster, Client(cluster) as client:
         # Warm the workers (import fsid) outside the clock.
         client.run(lambda: __import__("fsid"))
-        c0, own0, t = cluster_cpu(client), cpu_seconds(), time.perf_counter()
+        (w0, s0), own0, t = cluster_cpu(client), cpu_seconds(), time.perf_counter()
         if pandas:
             shares = fsid.fleet._balanced(paths, workers)
             futures = client.map(fsid.fleet.fit_files, shares, pure=False, threads=1, zone=zone, **OPTS)
@@ -50,9 +50,10 @@ def run(paths, workers: int, zone: str, pandas: bool) -> tuple:
         else:
             table = fsid.fleet.fit_dask(paths, client=client, threads=1, zone=zone, **OPTS)
         wall = time.perf_counter() - t
-        cpu = cluster_cpu(client) - c0 + cpu_seconds() - own0
+        (w1, s1), own = cluster_cpu(client), cpu_seconds() - own0
     assert len(table) == len(paths) and (table.error == "").all(), table.error[table.error != ""].tolist()
-    return wall, cpu
+    workers_cpu = sorted(w1[a] - w0[a] for a in w1)
+    return wall, workers_cpu, s1 - s0 + own
 
 
 def main() -> None:
@@ -62,16 +63,23 @@ def main() -> None:
     zone = args[1] if len(args) > 1 else "living"
     repeats = int(args[2]) if len(args) > 2 else 1
     times = {1: [], 2: []}
+    cpu_bound = {1: [], 2: []}
     for _ in range(repeats):
         for workers in (1, 2):
-            wall, cpu = run(paths, workers, zone, pandas)
+            wall, per_worker, rest = run(paths, workers, zone, pandas)
             times[workers].append(wall)
-            print(f"{workers} worker(s): {wall:.2f} s wall, {cpu:.2f} s CPU, "
+            # What an idle machine's wall would be: the busiest worker's CPU
+            # (the workers run side by side) plus the scheduler's and client's.
+            cpu_bound[workers].append(max(per_worker) + rest)
+            print(f"{workers} worker(s): {wall:.2f} s wall; CPU: workers "
+                  f"{' + '.join(f'{c:.2f}' for c in per_worker)} s, scheduler and client {rest:.2f} s; "
                   f"load {os.getloadavg()[0]:.1f}", flush=True)
     one, two = min(times[1]), min(times[2])
     print(f"{len(paths)} buildings ({'pandas' if pandas else 'Rust'} reading), best of {repeats}: "
           f"1 worker {one:.2f} s ({len(paths) / one:.2f}/s), "
-          f"2 workers {two:.2f} s ({len(paths) / two:.2f}/s), speed-up {one / two:.2f}x")
+          f"2 workers {two:.2f} s ({len(paths) / two:.2f}/s), speed-up {one / two:.2f}x wall; "
+          f"by CPU (busiest worker + scheduler + client) {min(cpu_bound[1]):.2f} s -> "
+          f"{min(cpu_bound[2]):.2f} s, {min(cpu_bound[1]) / min(cpu_bound[2]):.2f}x")
 
 
 if __name__ == "__main__":
