@@ -159,16 +159,16 @@ def _balanced(paths: List[str], n: int) -> List[List[str]]:
 def fit_paths(paths: Iterable[str], threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
     """Fit buildings, one file each (named by the file's stem), the CSV files
     read in Rust inside the fit's threads (one Rust call, no Python per
-    building: what a cluster's task runs), Parquet files through pandas
-    (``fit_files``). A file that cannot be read or used is its building's
+    building: what a cluster's task runs), Parquet files and URLs (``s3://``,
+    ``gs://``: what pandas fetches) through pandas (``fit_files``). A file that cannot be read or used is its building's
     error row, the line naming the file, column and row as the CLI's."""
     opts, whole = _options(**options)
     paths = [str(p) for p in paths]
-    csv = [p for p in paths if not p.lower().endswith(".parquet")]
+    csv = [p for p in paths if _local_csv(p)]
     parts = []
     if csv:
         parts.append(pd.DataFrame(_fsid.fleet_fit_files(csv, opts, whole, None if threads is None else int(threads))))
-    others = [p for p in paths if p.lower().endswith(".parquet")]
+    others = [p for p in paths if not _local_csv(p)]
     if others:
         parts.append(fit_files(others, threads=threads, **options))
     parts = [p for p in parts if len(p)]
@@ -176,6 +176,11 @@ def fit_paths(paths: Iterable[str], threads: Optional[int] = None, **options: An
         return pd.DataFrame()
     table = pd.concat(parts, ignore_index=True)
     return table.sort_values(["building", "zone"], na_position="first", ignore_index=True)
+
+
+def _local_csv(path: str) -> bool:
+    """A file Rust reads itself: a local path (not a URL pandas would fetch) not ending in .parquet."""
+    return "://" not in path and not path.lower().endswith(".parquet")
 
 
 def fit_dask(

@@ -73,10 +73,16 @@ def test_paths_read_in_rust_give_the_same_table_and_the_clis_line(folder, local,
     h["time"] = pd.to_datetime(h.time + 1.6e9, unit="s").dt.strftime("%Y-%m-%d %H:%M:%S")
     h.to_csv(tmp_path / "stamped.csv", sep=";", index=False, float_format="%.17g")
     (tmp_path / "ragged.csv").write_text("time,Ta,Isol,T_living,Q_living\n0,1,0,20,0\n900,1,0,20\n")
-    more = fsid.fleet.fit_paths([str(tmp_path / "stamped.csv"), str(tmp_path / "ragged.csv")], **OPTS)
-    assert more.error[0].endswith("ragged.csv: row 2: 4 cells, the header has 5"), more.error[0]
-    assert more.error[1] == ""
-    np.testing.assert_allclose(more.log_likelihood[1], local.log_likelihood[1], rtol=1e-9)
+    pd.read_csv(folder / "house2.csv", float_precision="round_trip").to_parquet(tmp_path / "parquet2.parquet")
+    more = fsid.fleet.fit_paths(
+        [str(tmp_path / n) for n in ("stamped.csv", "ragged.csv", "parquet2.parquet")], **OPTS
+    )
+    assert list(more.building) == ["parquet2", "ragged", "stamped"]
+    assert more.error[1].endswith("ragged.csv: row 2: 4 cells, the header has 5"), more.error[1]
+    assert (more.error[[0, 2]] == "").all()
+    # The Parquet file through pandas: house2's fit exactly; the stamped file: house1's.
+    np.testing.assert_allclose(more.log_likelihood[0], local.log_likelihood[2], rtol=1e-12)
+    np.testing.assert_allclose(more.log_likelihood[2], local.log_likelihood[1], rtol=1e-9)
 
 
 @pytest.fixture(scope="module")
