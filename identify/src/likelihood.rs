@@ -10,7 +10,7 @@
 //! its derivatives) stop changing the filter runs on with the steady gain
 //! until a missing measurement disturbs it.
 
-use nalgebra::{DMatrix, SMatrix, SVector};
+use nalgebra::{DMatrix, DMatrixView, DVectorView, SMatrix, SVector};
 
 use crate::discretize::Discretized;
 
@@ -132,7 +132,17 @@ struct StateDirections<const N: usize> {
     dad: Vec<Option<Matrix<N>>>,
     /// Whether the parameter moves `Bd`.
     moves_bd: Vec<bool>,
-    /// `dBd u_k` of every parameter stacked (`N` rows each), one column per sample.
+    /// Whether the parameter is an initial state alone, whose `dx` obeys the
+    /// unforced `dx+ = Ad (I - K c') dx` and decays geometrically: left alone it
+    /// reaches the subnormal numbers, whose arithmetic is a hundred times
+    /// slower (two thirds of a Ti evaluation), so below [`NEGLIGIBLE`] it is
+    /// set to 0, where it stays (no branch in the loops: zeros cost what normal numbers do).
+    unforced: Vec<bool>,
+    /// Every `dBd` stacked (`N` rows each), so that `dBd u` is one product for all parameters.
+    dbd: DMatrix<f64>,
+    /// `dBd u_k` of the current block of [`BLOCK`] samples, one column per sample:
+    /// a block rather than the whole record keeps it in cache and off the
+    /// allocator's page-faulting path (half a megabyte per evaluation before).
     dbu: DMatrix<f64>,
     /// `dS` and `dK` at the last update; constant once the filter is steady.
     ds: Vec<f64>,
@@ -140,10 +150,8 @@ struct StateDirections<const N: usize> {
 }
 
 impl<const N: usize> StateDirections<N> {
-    fn new(sens: &[Sensitivity], u: &DMatrix<f64>) -> Self {
+    fn new(sens: &[Sensitivity], m: usize) -> Self {
         let np = sens.len();
-        let m = u.nrows();
-        // Every dBd stacked, so that dBd u is one product for all parameters.
         let mut dbd = DMatrix::zeros(N * np, m);
         for (j, s) in sens.iter().enumerate() {
             if let Some(b) = &s.bd {
@@ -163,10 +171,110 @@ impl<const N: usize> StateDirections<N> {
                 .map(|s| s.ad.as_ref().map(square::<N>))
                 .collect(),
             moves_bd: sens.iter().map(|s| s.bd.is_some()).collect(),
-            dbu: dbd * u,
+            unforced: sens
+                .iter()
+                .map(|s| s.ad.is_none() && s.bd.is_none() && s.qd.is_none() && s.r == 0.0)
+                .collect(),
+            dbu: DMatrix::zeros(N * np, BLOCK),
+            dbd,
             ds: vec![0.0; sens.len()],
             dk: vec![Vector::<N>::zeros(); np],
         }
+    }
+
+    /// The unforced directions that have decayed below [`NEGLIGIBLE`] set to 0.
+    fn drop_decayed(&mut self) {
+        for (dx, _) in self.dx.iter_mut().zip(&self.unforced).filter(|(_, &u)| u) {
+            if dx.amax() < NEGLIGIBLE {
+                *dx = Vector::<N>::zeros();
+            }
+        }
+    }
+
+    /// `dBd u` for the samples `k..k + BLOCK` (fewer at the record's end).
+    fn inputs_from(&mut self, u: &DMatrix<f64>, k: usize) {
+        if self.dx.is_empty() {
+            return;
+        }
+        let len = BLOCK.min(u.ncols() - k);
+        self.dbu
+            .columns_mut(0, len)
+            .gemm(1.0, &self.dbd, &u.columns(k, len), 0.0);
+    }
+}
+
+/// `|dx/dx0|` below which an initial state's sensitivity is 0: its share of the
+/// gradient and the information is then 1e-100 of the rest, far below rounding.
+const NEGLIGIBLE: f64 = 1e-100;
+
+/// Samples per block of the blocked products ([`StateDirections::dbu`], [`Information`]).
+const BLOCK: usize = 128;
+
+/// The Fisher information `sum_k de_k de_k' / S_k + 0.5 dS_k dS_k' / S_k^2`, summed
+/// as the filter goes. `dS_k` and `S_k` change only until the filter is steady,
+/// so the second half is one rank-1 term per change of `dS` with the weights
+/// `0.5 / S_k^2` of its samples added up; the first is a matrix product
+/// (a blocked gemm) per [`BLOCK`] samples of `de_k / sqrt(S_k)`.
+struct Information {
+    np: usize,
+    sum: DMatrix<f64>,
+    /// `de_k / sqrt(S_k)` of the block's samples, `np` per sample.
+    block: Vec<f64>,
+    filled: usize,
+    /// `0.5 / S_k^2` summed over the samples since `dS` last changed.
+    ds_weight: f64,
+}
+
+impl Information {
+    fn new(np: usize) -> Self {
+        Information {
+            np,
+            sum: DMatrix::zeros(np, np),
+            block: vec![0.0; np * BLOCK],
+            filled: 0,
+            ds_weight: 0.0,
+        }
+    }
+
+    /// One measured sample's innovation sensitivities `de` and variance `s`.
+    fn add(&mut self, de: &[f64], s: f64) {
+        let root_s = s.sqrt();
+        let column = &mut self.block[self.filled * self.np..(self.filled + 1) * self.np];
+        for (c, d) in column.iter_mut().zip(de) {
+            *c = d / root_s;
+        }
+        self.filled += 1;
+        if self.filled == BLOCK {
+            self.flush_innovations();
+        }
+        self.ds_weight += 0.5 / (s * s);
+    }
+
+    /// The block's `de de'` into the sum.
+    fn flush_innovations(&mut self) {
+        let (np, n) = (self.np, self.filled);
+        if n == 0 {
+            return;
+        }
+        let de = DMatrixView::from_slice(&self.block[..np * n], np, n);
+        let de_t = DMatrixView::from_slice_with_strides(&self.block[..np * n], n, np, np, 1);
+        self.sum.gemm(1.0, &de, &de_t, 1.0);
+        self.filled = 0;
+    }
+
+    /// The pending `dS dS'` term, before `ds` (the one it was weighted for) changes.
+    fn flush_variance(&mut self, ds: &[f64]) {
+        if self.ds_weight != 0.0 {
+            let ds = DVectorView::from_slice(ds, self.np);
+            self.sum.ger(self.ds_weight, &ds, &ds, 1.0);
+            self.ds_weight = 0.0;
+        }
+    }
+
+    fn finish(mut self, ds: &[f64]) -> DMatrix<f64> {
+        self.flush_innovations();
+        self.flush_variance(ds);
+        self.sum
     }
 }
 
@@ -196,7 +304,7 @@ fn filter<const N: usize>(
     };
     let mut x = Vector::<N>::from_column_slice(model.x0);
     let mut p = square::<N>(model.p0);
-    let mut state = StateDirections::<N>::new(sens, data.u);
+    let mut state = StateDirections::<N>::new(sens, data.u.nrows());
     let mut cov: Vec<CovarianceDirection<N>> = sens
         .iter()
         .enumerate()
@@ -213,37 +321,32 @@ fn filter<const N: usize>(
     let np = sens.len();
     let mut nll = 0.0;
     let mut grad = vec![0.0; np];
-    // Columns de_k / sqrt(S_k) and dS_k / (sqrt(2) S_k), so that the information is
-    // one matrix product (a blocked gemm) at the end rather than a rank-1 update per sample.
-    let capacity = if info { np * data.y.len() } else { 0 };
-    let (mut de_cols, mut ds_cols) = (Vec::with_capacity(capacity), Vec::with_capacity(capacity));
+    let mut information = info.then(|| Information::new(np));
     let mut steady = false;
     let (mut s, mut gain, mut p_updated) = (0.0, Vector::<N>::zeros(), p);
     // `ln S + ln 2 pi`, taken once per change of `S` (a logarithm per sample was a
     // fifth of a steady filter's time).
     let mut log_term = 0.0;
-    // The steady filter in one step, `x+ = (Ad - Ad K c') x + Ad K y + Bd u`,
-    // for the value alone: half the dependency chain of update then predict.
-    let mut closed_loop: Option<(Matrix<N>, Vector<N>)> = None;
     let mut de = vec![0.0; np];
-    for (k, &y) in data.y.iter().enumerate() {
+    let mut k = 0;
+    while k < data.y.len() {
+        let y = data.y[k];
         let measured = y.is_finite();
         if !measured {
             steady = false;
-            closed_loop = None;
         }
         if measured && np == 0 && steady {
-            let (f, adg) = closed_loop.get_or_insert_with(|| {
-                let adg = ad * gain;
-                (ad - adg * c.transpose(), adg)
-            });
-            let e = y - c.dot(&x);
-            nll += 0.5 * (log_term + e * e / s);
-            x = *f * x + *adg * y + bu(k);
+            let closed = ClosedLoop::new(&ad, &gain, &c, &bd, s);
+            let (value, next) = closed.run(&mut x, data, k);
+            nll += value + 0.5 * log_term * (next - k) as f64;
+            k = next;
             continue;
         }
         if measured {
             if !steady {
+                if let Some(i) = information.as_mut() {
+                    i.flush_variance(&state.ds);
+                }
                 let pc = p * c;
                 s = c.dot(&pc) + r;
                 log_term = s.ln() + LN_2PI;
@@ -272,10 +375,8 @@ fn filter<const N: usize>(
                 state.dx[j] += state.dk[j] * e + gain * dej;
                 de[j] = dej;
             }
-            if info {
-                let (root_s, ds_scale) = (s.sqrt(), std::f64::consts::FRAC_1_SQRT_2 / s);
-                de_cols.extend(de.iter().map(|d| d / root_s));
-                ds_cols.extend(state.ds.iter().map(|d| d * ds_scale));
+            if let Some(i) = information.as_mut() {
+                i.add(&de, s);
             }
             x += gain * e;
         } else {
@@ -285,7 +386,11 @@ fn filter<const N: usize>(
             }
         }
         // Predict. The covariance parts only while the filter is not steady.
-        let dbu = state.dbu.column(k);
+        if k % BLOCK == 0 {
+            state.inputs_from(data.u, k);
+            state.drop_decayed();
+        }
+        let dbu = state.dbu.column(k % BLOCK);
         for j in 0..np {
             let mut dx = ad * state.dx[j];
             if let Some(dad) = &state.dad[j] {
@@ -316,17 +421,58 @@ fn filter<const N: usize>(
             p = p_next;
             steady = settled;
         }
+        k += 1;
     }
-    let information = info.then(|| {
-        let samples = de_cols.len() / np.max(1);
-        let de = DMatrix::from_vec(np, samples, de_cols);
-        let ds = DMatrix::from_vec(np, samples, ds_cols);
-        &de * de.transpose() + &ds * ds.transpose()
-    });
     Evaluation {
         value: nll,
         gradient: grad,
-        information,
+        information: information.map(|i| i.finish(&state.ds)),
+    }
+}
+
+/// The steady filter for the value alone, in one step per sample,
+/// `x+ = (Ad - Ad K c') x + Ad K y + Bd u`: half the dependency chain of
+/// update then predict.
+struct ClosedLoop<'a, const N: usize> {
+    f: Matrix<N>,
+    adg: Vector<N>,
+    c: Vector<N>,
+    bd: &'a [Vector<N>],
+    inv_s: f64,
+}
+
+impl<'a, const N: usize> ClosedLoop<'a, N> {
+    fn new(ad: &Matrix<N>, gain: &Vector<N>, c: &Vector<N>, bd: &'a [Vector<N>], s: f64) -> Self {
+        let adg = ad * gain;
+        ClosedLoop {
+            f: ad - adg * c.transpose(),
+            adg,
+            c: *c,
+            bd,
+            inv_s: 1.0 / s,
+        }
+    }
+
+    /// From sample `k` on to the first missing measurement (or the end): the
+    /// samples' `0.5 sum e^2 / S` (the `ln S` terms are the caller's: a count
+    /// times one logarithm) and the first sample not taken, `x` carried along.
+    fn run(&self, x: &mut Vector<N>, data: Observations, k: usize) -> (f64, usize) {
+        let m = self.bd.len();
+        let u = data.u.as_slice();
+        let mut squares = 0.0;
+        let mut next = k;
+        while let Some(&y) = data.y.get(next).filter(|y| y.is_finite()) {
+            let e = y - self.c.dot(x);
+            squares += e * e;
+            // The input terms apart, off the dependency chain through `x`.
+            let mut forced = self.adg * y;
+            for (b, &v) in self.bd.iter().zip(&u[next * m..(next + 1) * m]) {
+                forced += b * v;
+            }
+            *x = self.f * *x + forced;
+            next += 1;
+        }
+        (0.5 * squares * self.inv_s, next)
     }
 }
 
