@@ -78,8 +78,15 @@ impl Scales {
                 Transform::Log,
                 (self.resistance / 30.0, self.resistance * 3.0),
             ),
+            // Down to 1e-6 of the scale: a node that the data merge into
+            // another (a collapsed heater, `Ch Rih` << ts) must reach the
+            // nested structure's likelihood from inside the bounds. At 1e-3,
+            // the N2 kitchen's TiTeTh stopped 0.007 below its TiTe (`Ch` at
+            // 4 kJ/K, 1.6 % of `Ci`). With `R` at least 1e-4 of its scale the
+            // fastest node stays near 1e-8 of a sample, where the
+            // discretization is still exact (at 1e-13 its rounding raised ln L by 1.5).
             "C" => (
-                self.capacity * 1e-3,
+                self.capacity * 1e-6,
                 self.capacity * 1e4,
                 Transform::Log,
                 (self.capacity / 10.0, self.capacity * 100.0),

@@ -133,11 +133,10 @@ fn nested_fits(data: &ZoneData, options: Options, starts: usize) -> Vec<(ZoneMod
         .collect()
 }
 
-/// Every nesting pair holds with the default starts and nothing is flagged;
-/// four times the starts find no optimum more than 0.01 above the default's,
-/// or the default's sits on a collapsed node (a parameter at a bound: a
-/// degenerate ridge, flagged). Returns how many of the structures the default
-/// brought to the best-known optimum.
+/// Every nesting pair holds with the default starts and nothing is flagged,
+/// and four times the starts find no optimum more than 0.01 above the
+/// default's (the rule, for every structure). Returns how many of
+/// the structures the default brought to the best-known optimum.
 fn check_nesting_guarantee(place: &str, data: &ZoneData, options: Options) -> usize {
     let default = nested_fits(data, options, Settings::default().starts);
     for (big, b) in &default {
@@ -169,17 +168,7 @@ fn check_nesting_guarantee(place: &str, data: &ZoneData, options: Options) -> us
         );
         if m.log_likelihood <= d.log_likelihood + 0.01 {
             reached += 1;
-            continue;
         }
-        let degenerate = d
-            .flags
-            .iter()
-            .any(|f| matches!(f, Flag::AtBound { parameter } if parameter.starts_with(['C', 'R'])));
-        assert!(
-            degenerate,
-            "{place}: {}: 32 starts reach lnL {}, the default {} unflagged",
-            d.structure, m.log_likelihood, d.log_likelihood
-        );
     }
     reached
 }
@@ -215,7 +204,7 @@ fn twin_house_nesting_holds_in_every_zone() {
         .map(|&zone| check_nesting_guarantee(zone.0, &twin_house_zone(zone), Options::default()))
         .sum();
     println!("the default starts reached the best-known optimum in {reached} of 36 fits");
-    assert!(reached >= 34, "{reached} of 36");
+    assert_eq!(reached, 36);
 }
 
 /// The N2 rooms: (name, air temperature column, heating power column), 1-based
