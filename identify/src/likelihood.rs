@@ -116,9 +116,8 @@ struct CovarianceDirection<const N: usize> {
     dad: Option<Matrix<N>>,
     dqd: Option<Matrix<N>>,
     dr: f64,
-    /// `dP[k|k-1]` and `dP[k|k]`.
+    /// `dP[k|k-1]`.
     dp: Matrix<N>,
-    dp_updated: Matrix<N>,
 }
 
 /// The state part of every parameter's sensitivity recursion, laid out by
@@ -315,7 +314,6 @@ fn filter<const N: usize>(
             dqd: s.qd.as_ref().map(square::<N>),
             dr: s.r,
             dp: Matrix::<N>::zeros(),
-            dp_updated: Matrix::<N>::zeros(),
         })
         .collect();
     let np = sens.len();
@@ -356,10 +354,6 @@ fn filter<const N: usize>(
                     let dpc = d.dp * c;
                     let ds = c.dot(&dpc) + d.dr;
                     let dk = (dpc - gain * ds) / s;
-                    // d(P - pc pc' / s) = dP - dk pc' - pc dk' - ds K K'
-                    d.dp_updated = d.dp
-                        - (dk * pc.transpose() + pc * dk.transpose())
-                        - gain * gain.transpose() * ds;
                     state.ds[d.j] = ds;
                     state.dk[d.j] = dk;
                 }
@@ -381,9 +375,6 @@ fn filter<const N: usize>(
             x += gain * e;
         } else {
             p_updated = p;
-            for d in cov.iter_mut() {
-                d.dp_updated = d.dp;
-            }
         }
         // Predict. The covariance parts only while the filter is not steady.
         if k % BLOCK == 0 {
@@ -406,8 +397,21 @@ fn filter<const N: usize>(
             let pa = p_updated * ad.transpose();
             let p_next = ad * pa + qd;
             let mut settled = measured && changed(&p_next, &p) < STEADY;
+            // d(P - P c c' P / S) = (I - K c') dP (I - K c')' + K K' dr (the
+            // Joseph form's derivative), so that each direction's prediction is
+            // `Phi dP Phi' + ...` with the closed loop `Phi = Ad (I - K c')` shared
+            // by all: half the products of updating `dP` and then predicting it.
+            let (phi, adg) = if measured {
+                let adg = ad * gain;
+                (ad - adg * c.transpose(), adg)
+            } else {
+                (ad, Vector::<N>::zeros())
+            };
             for d in cov.iter_mut() {
-                let mut dp = ad * d.dp_updated * ad.transpose();
+                let mut dp = phi * d.dp * phi.transpose();
+                if d.dr != 0.0 {
+                    dp += adg * adg.transpose() * d.dr;
+                }
                 if let Some(dad) = &d.dad {
                     let m = dad * pa;
                     dp += m + m.transpose();
