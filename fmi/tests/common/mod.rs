@@ -18,7 +18,10 @@ fn compiled(name: &str, sources: &Path) -> PathBuf {
     if let Some(so) = built.get(name) {
         return so.clone();
     }
-    let so = tempfile::tempdir().unwrap().keep().join(format!("{name}.so"));
+    let so = tempfile::tempdir()
+        .unwrap()
+        .keep()
+        .join(format!("{name}.so"));
     let status = Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()))
         .args(["-shared", "-fPIC", "-O2", "-fvisibility=hidden", "-o"])
         .arg(&so)
