@@ -88,22 +88,14 @@ pub fn embed(small: &ZoneModel, theta: &[f64], big: &ZoneModel, data: &ZoneData)
                     set(&mut values, big, "Ch", FAST * ts / (rhm / 4.0));
                 }
                 None => {
-                    let ch = big
-                        .specs
-                        .iter()
-                        .find(|s| s.name == "Ch")
-                        .map_or(1e4, |s| 2.0 * s.lower);
+                    let ch = small_node(big, "Ch", get("Ci"));
                     set(&mut values, big, "Ch", ch);
                     set(&mut values, big, "Rih", FAST * ts / ch);
                 }
             },
             "Ts" => {
                 // A sensor that follows the air within a share of a sample.
-                let cs = big
-                    .specs
-                    .iter()
-                    .find(|s| s.name == "Cs")
-                    .map_or(1e4, |s| 2.0 * s.lower);
+                let cs = small_node(big, "Cs", get("Ci"));
                 set(&mut values, big, "Cs", cs);
                 set(&mut values, big, "Ris", FAST * ts / cs);
             }
@@ -143,6 +135,22 @@ pub fn embed(small: &ZoneModel, theta: &[f64], big: &ZoneModel, data: &ZoneData)
     }
     values
 }
+
+/// The capacity of an embedded node that follows the air (a collapsed heater
+/// or sensor): a share [`SMALL_NODE`] of the air's `Ci`, inside the node's
+/// bounds. Not the bound itself: at 1e-6 of the capacity scale the start sat
+/// so deep in the bounded log's saturation that the warm-started TiTeTh fit
+/// took half as long again to leave it (`cargo bench -p identify --bench estimator`).
+fn small_node(big: &ZoneModel, name: &str, ci: Option<f64>) -> f64 {
+    let Some(spec) = big.specs.iter().find(|s| s.name == name) else {
+        return 1e4;
+    };
+    let wanted = ci.map_or(1e3 * spec.lower, |ci| SMALL_NODE * ci);
+    wanted.clamp(2.0 * spec.lower, 0.5 * spec.upper)
+}
+
+/// An embedded collapsed node's capacity as a share of the air's.
+const SMALL_NODE: f64 = 0.01;
 
 /// The optima that an optimum `theta` points to and random starts often miss:
 /// the noise split the other way round ([`noise_swapped`]) and, for TiTmTe,
