@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use anyhow::{anyhow, bail, Context, Result};
-use chrono::{DateTime, NaiveDateTime};
+use chrono::DateTime;
+use identify::data::parse_timestamp;
 use polars::prelude::*;
 
 /// The largest magnitude a measured value may have (1e9 W is a power plant,
@@ -604,25 +605,6 @@ pub fn parse_time(s: &str, timestamps: bool) -> Option<f64> {
     }
 }
 
-/// Seconds since the Unix epoch of `2021-11-22 09:00:00`, `2021-11-22T09:00`,
-/// or RFC 3339 with an offset; timestamps without an offset are taken as UTC.
-fn parse_timestamp(s: &str) -> Option<f64> {
-    if let Ok(t) = DateTime::parse_from_rfc3339(s) {
-        return Some(t.timestamp_millis() as f64 / 1e3);
-    }
-    const FORMATS: [&str; 4] = [
-        "%Y-%m-%d %H:%M:%S%.f",
-        "%Y-%m-%dT%H:%M:%S%.f",
-        "%Y-%m-%d %H:%M",
-        "%Y-%m-%dT%H:%M",
-    ];
-    FORMATS.iter().find_map(|f| {
-        NaiveDateTime::parse_from_str(s, f)
-            .ok()
-            .map(|t| t.and_utc().timestamp_millis() as f64 / 1e3)
-    })
-}
-
 fn check_time(path: &Path, name: &str, time: &[f64]) -> Result<()> {
     if let Some(row) = time.iter().position(|t| t.abs() > LATEST) {
         bail!(
@@ -654,16 +636,6 @@ fn check_time(path: &Path, name: &str, time: &[f64]) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn timestamps_parse_in_the_usual_forms() {
-        let t0 = parse_timestamp("2021-11-22 09:00:00").unwrap();
-        assert_eq!(parse_timestamp("2021-11-22T09:15:00").unwrap() - t0, 900.0);
-        assert_eq!(parse_timestamp("2021-11-22 09:30").unwrap() - t0, 1800.0);
-        assert_eq!(parse_timestamp("2021-11-22T10:00:00+01:00").unwrap(), t0);
-        assert_eq!(parse_timestamp("2021-11-22 09:00:00.5").unwrap() - t0, 0.5);
-        assert!(parse_timestamp("22/11/2021").is_none());
-    }
 
     /// A Parquet file with a datetime column reads as a CSV would.
     #[test]

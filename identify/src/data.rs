@@ -1,6 +1,7 @@
 //! One zone's identification data: the measured indoor temperature and the
 //! named inputs, sampled regularly. Plain vectors: reading files is the CLI's job.
 
+use chrono::{DateTime, NaiveDateTime};
 use nalgebra::DMatrix;
 
 /// What makes data unusable for a model.
@@ -112,5 +113,41 @@ impl ZoneData {
             })
             .map(|(n, _)| n.clone())
             .collect()
+    }
+}
+
+/// Seconds since the Unix epoch of a record's timestamp: `2021-11-22 09:00:00`,
+/// `2021-11-22T09:00` (fractional seconds allowed) or RFC 3339 with an offset;
+/// without an offset, UTC. `None` for anything else. The CLI's and the Python
+/// package's readers both take a `time` column's text through this.
+pub fn parse_timestamp(s: &str) -> Option<f64> {
+    if let Ok(t) = DateTime::parse_from_rfc3339(s) {
+        return Some(t.timestamp_millis() as f64 / 1e3);
+    }
+    const FORMATS: [&str; 4] = [
+        "%Y-%m-%d %H:%M:%S%.f",
+        "%Y-%m-%dT%H:%M:%S%.f",
+        "%Y-%m-%d %H:%M",
+        "%Y-%m-%dT%H:%M",
+    ];
+    FORMATS.iter().find_map(|f| {
+        NaiveDateTime::parse_from_str(s, f)
+            .ok()
+            .map(|t| t.and_utc().timestamp_millis() as f64 / 1e3)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timestamps_parse_in_the_usual_forms() {
+        let t0 = parse_timestamp("2021-11-22 09:00:00").unwrap();
+        assert_eq!(parse_timestamp("2021-11-22T09:15:00").unwrap() - t0, 900.0);
+        assert_eq!(parse_timestamp("2021-11-22 09:30").unwrap() - t0, 1800.0);
+        assert_eq!(parse_timestamp("2021-11-22T10:00:00+01:00").unwrap(), t0);
+        assert_eq!(parse_timestamp("2021-11-22 09:00:00.5").unwrap() - t0, 0.5);
+        assert!(parse_timestamp("22/11/2021").is_none());
     }
 }

@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use chrono::{DateTime, NaiveDateTime};
+use identify::data::parse_timestamp;
 
 use crate::Frame;
 
@@ -129,23 +129,4 @@ fn time_column(file: &impl std::fmt::Display, col: &[&str]) -> Result<Vec<f64>, 
             })
         })
         .collect()
-}
-
-/// Seconds since the Unix epoch of `2021-11-22 09:00:00`, `2021-11-22T09:00`
-/// or RFC 3339 with an offset; without an offset, UTC (as the CLI).
-fn parse_timestamp(s: &str) -> Option<f64> {
-    if let Ok(t) = DateTime::parse_from_rfc3339(s) {
-        return Some(t.timestamp_millis() as f64 / 1e3);
-    }
-    const FORMATS: [&str; 4] = [
-        "%Y-%m-%d %H:%M:%S%.f",
-        "%Y-%m-%dT%H:%M:%S%.f",
-        "%Y-%m-%d %H:%M",
-        "%Y-%m-%dT%H:%M",
-    ];
-    FORMATS.iter().find_map(|f| {
-        NaiveDateTime::parse_from_str(s, f)
-            .ok()
-            .map(|t| t.and_utc().timestamp_millis() as f64 / 1e3)
-    })
 }
