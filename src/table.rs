@@ -561,32 +561,8 @@ fn time_column(path: &Path, name: &str, col: &Column) -> Result<(Vec<f64>, bool)
         return Ok((v, false));
     }
     let text = col.str().expect("a string column");
-    let first = text.get(0).unwrap_or_default().trim().to_string();
-    let stamps = first.parse::<f64>().is_err();
-    let out = text
-        .iter()
-        .enumerate()
-        .map(|(row, cell)| {
-            let s = cell.unwrap_or_default().trim();
-            let t = if stamps {
-                parse_timestamp(s)
-            } else {
-                s.parse::<f64>().ok()
-            };
-            t.filter(|t| t.is_finite()).ok_or_else(|| {
-                let expected = if stamps {
-                    "an ISO 8601 timestamp such as 2021-11-22 09:00:00"
-                } else {
-                    "seconds"
-                };
-                anyhow!(
-                    "{file}: column `{name}`, row {}: `{s}` is not a time (expected {expected})",
-                    row + 1
-                )
-            })
-        })
-        .collect::<Result<_>>()?;
-    Ok((out, stamps))
+    identify::data::parse_time_column(text.iter().map(|cell| cell.unwrap_or_default().trim()))
+        .map_err(|e| anyhow!("{file}: column `{name}`, {e}"))
 }
 
 /// A time given on the command line: a timestamp for files with timestamps,

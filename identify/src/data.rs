@@ -137,9 +137,70 @@ pub fn parse_timestamp(s: &str) -> Option<f64> {
     })
 }
 
+/// A cell of a `time` column that is neither seconds nor a timestamp, whichever
+/// the column's first cell is.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("row {row}: `{cell}` is not a time (expected {expected})")]
+pub struct TimeCellError {
+    /// The row, counted from 1 below the header.
+    pub row: usize,
+    /// The cell as given.
+    pub cell: String,
+    /// What the column's first cell made the column.
+    pub expected: &'static str,
+}
+
+/// A `time` column's cells in seconds: numbers, or timestamps
+/// ([`parse_timestamp`]) when the first cell is not a number; `true` with
+/// timestamps. The CLI's table reader and the Python fleet reader both.
+pub fn parse_time_column<'a>(
+    cells: impl IntoIterator<Item = &'a str>,
+) -> Result<(Vec<f64>, bool), TimeCellError> {
+    let mut cells = cells.into_iter().peekable();
+    // An empty column counts as timestamps, as the CLI has always read it.
+    let stamps = cells.peek().is_none_or(|c| c.parse::<f64>().is_err());
+    let times = cells
+        .enumerate()
+        .map(|(row, s)| {
+            let t = if stamps {
+                parse_timestamp(s)
+            } else {
+                s.parse::<f64>().ok()
+            };
+            t.filter(|t| t.is_finite()).ok_or_else(|| TimeCellError {
+                row: row + 1,
+                cell: s.to_string(),
+                expected: if stamps {
+                    "an ISO 8601 timestamp such as 2021-11-22 09:00:00"
+                } else {
+                    "seconds"
+                },
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok((times, stamps))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_time_column_is_seconds_or_timestamps_by_its_first_cell() {
+        assert_eq!(
+            parse_time_column(["0", "900"]).unwrap(),
+            (vec![0.0, 900.0], false)
+        );
+        let (t, stamps) = parse_time_column(["2021-11-22 09:00", "2021-11-22 09:15"]).unwrap();
+        assert!(stamps);
+        assert_eq!(t[1] - t[0], 900.0);
+        let e = parse_time_column(["0", "2021-11-22 09:15"]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "row 2: `2021-11-22 09:15` is not a time (expected seconds)"
+        );
+        assert_eq!(parse_time_column(["0", "inf"]).unwrap_err().row, 2);
+    }
 
     #[test]
     fn timestamps_parse_in_the_usual_forms() {

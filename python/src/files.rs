@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use identify::data::parse_timestamp;
+use identify::data::parse_time_column;
 
 use crate::Frame;
 
@@ -107,26 +107,7 @@ fn parse_number(cell: &str) -> Option<f64> {
 
 /// Time in seconds: numbers, or timestamps when the first cell is not one.
 fn time_column(file: &impl std::fmt::Display, col: &[&str]) -> Result<Vec<f64>, String> {
-    let stamps = col.first().is_some_and(|c| c.parse::<f64>().is_err());
-    col.iter()
-        .enumerate()
-        .map(|(row, s)| {
-            let t = if stamps {
-                parse_timestamp(s)
-            } else {
-                s.parse::<f64>().ok()
-            };
-            t.filter(|t| t.is_finite()).ok_or_else(|| {
-                let expected = if stamps {
-                    "an ISO 8601 timestamp such as 2021-11-22 09:00:00"
-                } else {
-                    "seconds"
-                };
-                format!(
-                    "{file}: column `time`, row {}: `{s}` is not a time (expected {expected})",
-                    row + 1
-                )
-            })
-        })
-        .collect()
+    parse_time_column(col.iter().copied())
+        .map(|(times, _)| times)
+        .map_err(|e| format!("{file}: column `time`, {e}"))
 }
