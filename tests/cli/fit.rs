@@ -849,14 +849,7 @@ fn first_order_hold_is_recorded_and_validate_honours_it() {
 fn a_time_column_in_hours_is_named_as_the_likely_cause() {
     let dir = tempfile::tempdir().unwrap();
     let path = synthetic_csv(dir.path(), 400);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut lines = text.lines();
-    let mut hours = lines.next().unwrap().to_string() + "\n";
-    for l in lines {
-        let (t, rest) = l.split_once(',').unwrap();
-        hours += &format!("{},{rest}\n", t.parse::<f64>().unwrap() / 3600.0);
-    }
-    std::fs::write(&path, hours).unwrap();
+    time_in_units_of(&path, 3600.0);
     let out = fsid(&["fit", "data.csv", "--structure", "Ti", "-q"], dir.path());
     assert!(
         stderr(&out).contains("0.25 s") && stderr(&out).contains("--time-unit h"),
@@ -925,14 +918,7 @@ fn a_user_network_fits_as_the_built_in_it_redraws() {
 fn an_absurd_air_capacity_names_the_time_unit() {
     let dir = tempfile::tempdir().unwrap();
     let path = synthetic_csv(dir.path(), 600);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut lines = text.lines();
-    let mut quarters = lines.next().unwrap().to_string() + "\n";
-    for l in lines {
-        let (t, rest) = l.split_once(',').unwrap();
-        quarters += &format!("{},{rest}\n", t.parse::<f64>().unwrap() / 900.0);
-    }
-    std::fs::write(&path, quarters).unwrap();
+    time_in_units_of(&path, 900.0);
     let out = fsid(
         &["fit", "data.csv", "--structure", "Ti,TiTe", "-q"],
         dir.path(),
@@ -944,4 +930,17 @@ fn an_absurd_air_capacity_names_the_time_unit() {
         "{err}"
     );
     assert!(!err.contains("samples every"), "no step warning: {err}");
+}
+
+/// The time column of the CSV at `path` rewritten in units of `seconds` (a
+/// user's file in hours or quarter hours).
+fn time_in_units_of(path: &std::path::Path, seconds: f64) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let mut out = lines.next().unwrap().to_string() + "\n";
+    for l in lines {
+        let (t, rest) = l.split_once(',').unwrap();
+        out += &format!("{},{rest}\n", t.parse::<f64>().unwrap() / seconds);
+    }
+    std::fs::write(path, out).unwrap();
 }

@@ -324,28 +324,7 @@ fn a_model_exchange_fmu_takes_inputs_and_serves_as_a_plant() {
 
     let map = "floor_area = 20.0\ninterface = \"model-exchange\"\n[outputs]\nT_room = \"T\"\n[inputs]\nQ_room = \"Q\"\n[parameters]\nC = 5e5\n";
     std::fs::write(d.join("map.toml"), map).unwrap();
-    succeed(
-        &[
-            "-q",
-            "excite",
-            "--days",
-            "1",
-            "--plant",
-            "fmu:room.fmu",
-            "--plant-map",
-            "map.toml",
-            "--sensor",
-            "room",
-            "-o",
-            "x.csv",
-        ],
-        d,
-    );
-    let truth: Vec<f64> = csv(&d.join("x.csv"))
-        .1
-        .iter()
-        .map(|r| *r.last().unwrap())
-        .collect();
+    let truth = one_day_of_the_room("fmu:room.fmu", d);
     assert_eq!(truth.len(), 24);
     // The thermostat's band, 21..23 degC, held by 3 kW against 5 degC outside through 10 mK/W.
     assert!(truth.iter().all(|t| (20.8..23.2).contains(t)), "{truth:?}");
@@ -640,28 +619,7 @@ fn a_plant_whose_fan_switches_at_events_follows_the_thermostat() {
     fmus::build("switch", d);
     let map = "floor_area = 20.0\ninterface = \"model-exchange\"\n[outputs]\nT_room = \"T\"\n[inputs]\nQ_room = \"u\"\n";
     std::fs::write(d.join("map.toml"), map).unwrap();
-    succeed(
-        &[
-            "-q",
-            "excite",
-            "--days",
-            "1",
-            "--plant",
-            "fmu:switch.fmu",
-            "--plant-map",
-            "map.toml",
-            "--sensor",
-            "room",
-            "-o",
-            "x.csv",
-        ],
-        d,
-    );
-    let truth: Vec<f64> = csv(&d.join("x.csv"))
-        .1
-        .iter()
-        .map(|r| *r.last().unwrap())
-        .collect();
+    let truth = one_day_of_the_room("fmu:switch.fmu", d);
     assert_eq!(truth.len(), 24);
     assert!(truth.iter().all(|t| (20.8..23.2).contains(t)), "{truth:?}");
 }
@@ -721,4 +679,31 @@ fn fmu_info_shows_units_platforms_and_variability_aligned() {
         e.contains("no Linux binary binaries/linux64/nope.so (it has: linux64)"),
         "{e}"
     );
+}
+
+/// `fsid excite` for a day on a one-room FMU plant through `map.toml`, the
+/// room's sensor named: the true air temperatures it logged, hourly.
+fn one_day_of_the_room(plant: &str, d: &std::path::Path) -> Vec<f64> {
+    succeed(
+        &[
+            "-q",
+            "excite",
+            "--days",
+            "1",
+            "--plant",
+            plant,
+            "--plant-map",
+            "map.toml",
+            "--sensor",
+            "room",
+            "-o",
+            "x.csv",
+        ],
+        d,
+    );
+    csv(&d.join("x.csv"))
+        .1
+        .iter()
+        .map(|r| *r.last().unwrap())
+        .collect()
 }
