@@ -12,8 +12,6 @@ use mpc::controller::Controller;
 use mpc::optimizer::{Formulation, Horizon, Optimizer, OptimizerError, Plan};
 use mpc::zones::blocks;
 use nalgebra::DVector;
-use rand::SeedableRng;
-use rand_distr::{Distribution, Normal};
 use weather::Weather;
 
 #[path = "../benches/support/house.rs"]
@@ -76,27 +74,18 @@ fn agree(ss: &StateSpace, n: usize, formulations: &[Formulation]) -> usize {
         optimizers,
         steps: 0,
     });
-    let truth = ss.c2d(60.0);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-    let noise = Normal::new(0.0, 0.3).unwrap();
-    let mut x = DVector::from_element(ss.n_states(), 19.0);
+    let mut plant = house::MinutePlant::new(ss);
     let steps = 48;
     for k in 0..steps {
         let t = 10.0 * 86_400.0 + k as f64 * 3600.0;
-        let mut read = |x: &DVector<f64>| -> Vec<f64> {
-            (&truth.c * x)
-                .iter()
-                .map(|v| v + noise.sample(&mut rng))
-                .collect()
-        };
-        let y = read(&x);
+        let y = plant.read();
         let u = mpc.control(t, &y).unwrap();
         let w = weather.at(t);
         let full = DVector::from_vec(u).push(w.dry_bulb).push(w.ghi);
         for minute in 1..=60 {
-            x = &truth.a * &x + &truth.b * &full;
+            plant.step(&full);
             if minute < 60 {
-                mpc.measure(t + 60.0 * minute as f64, &read(&x));
+                mpc.measure(t + 60.0 * minute as f64, &plant.read());
             }
         }
     }

@@ -1,15 +1,19 @@
 //! The bench's house: nine zones, 23 states, a plausible RC chain per zone
 //! (five of three states, four of two), with inputs Q_z for every zone,
 //! then Ta and Isol, and the MPC on it as `deploy-mpc` builds it. Shared by
-//! the bench, `examples/crossover.rs` and `tests/formulations.rs`.
+//! the bench, `examples/crossover.rs` and `tests/formulations.rs`, with the
+//! plant they close it on ([`MinutePlant`]).
 
-use identify::statespace::StateSpace;
+use identify::statespace::{DiscreteStateSpace, StateSpace};
 use mpc::controllers::from_model::Identified;
 use mpc::controllers::mpc::Mpc;
 use mpc::optimizer::Formulation;
 use mpc::predictor::PerfectForecast;
 use mpc::settings::MpcSettings;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
 use weather::Weather;
 
 /// The MPC on `ss` with `formulation` and horizon `n`, deploy-mpc's defaults
@@ -98,4 +102,38 @@ pub fn coupled(ua: f64) -> StateSpace {
     let mut inputs: Vec<String> = (0..9).map(|z| format!("Q_z{z}")).collect();
     inputs.extend(["Ta".into(), "Isol".into()]);
     StateSpace::new(a, b, c, DMatrix::zeros(9, 11), states, inputs, outputs).unwrap()
+}
+
+/// The model itself as the plant, at minute steps from 19 degC everywhere,
+/// read with 0.3 degC of seeded noise: the same draws in the same order for
+/// every loop closed on it.
+pub struct MinutePlant {
+    truth: DiscreteStateSpace,
+    x: DVector<f64>,
+    rng: ChaCha8Rng,
+    noise: Normal<f64>,
+}
+
+impl MinutePlant {
+    pub fn new(ss: &StateSpace) -> Self {
+        MinutePlant {
+            truth: ss.c2d(60.0),
+            x: DVector::from_element(ss.n_states(), 19.0),
+            rng: ChaCha8Rng::seed_from_u64(3),
+            noise: Normal::new(0.0, 0.3).unwrap(),
+        }
+    }
+
+    /// The zones' noisy readings now.
+    pub fn read(&mut self) -> Vec<f64> {
+        (&self.truth.c * &self.x)
+            .iter()
+            .map(|v| v + self.noise.sample(&mut self.rng))
+            .collect()
+    }
+
+    /// One minute under `u`: the heat of every zone, then Ta and Isol.
+    pub fn step(&mut self, u: &DVector<f64>) {
+        self.x = &self.truth.a * &self.x + &self.truth.b * u;
+    }
 }

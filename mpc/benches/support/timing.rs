@@ -8,9 +8,9 @@ use identify::statespace::StateSpace;
 use mpc::controller::Controller;
 use mpc::controllers::mpc::Mpc;
 use nalgebra::DVector;
-use rand::SeedableRng;
-use rand_distr::{Distribution, Normal};
 use weather::Weather;
+
+use crate::house::MinutePlant;
 
 /// The CPU time of this thread, s.
 fn cpu() -> f64 {
@@ -27,20 +27,11 @@ fn cpu() -> f64 {
 /// with 0.3 degC noise every minute: median and p90 of wall and CPU ms per
 /// step, and the median CPU ms of the 59 readings between decisions.
 pub fn closed_loop(mpc: &mut Mpc, ss: &StateSpace, weather: &Weather, steps: usize) -> [f64; 5] {
-    let truth = ss.c2d(60.0);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-    let noise = Normal::new(0.0, 0.3).unwrap();
-    let mut x = DVector::from_element(ss.n_states(), 19.0);
+    let mut plant = MinutePlant::new(ss);
     let (mut wall, mut busy, mut readings) = (Vec::new(), Vec::new(), Vec::new());
     for k in 0..steps {
         let t = 10.0 * 86_400.0 + k as f64 * 3600.0;
-        let mut read = |x: &DVector<f64>| -> Vec<f64> {
-            (&truth.c * x)
-                .iter()
-                .map(|v| v + noise.sample(&mut rng))
-                .collect()
-        };
-        let y = read(&x);
+        let y = plant.read();
         let (clock, c0) = (Instant::now(), cpu());
         let u = mpc.control(t, &y).unwrap();
         let (mut seconds, mut cpu_s) = (clock.elapsed().as_secs_f64(), cpu() - c0);
@@ -49,9 +40,9 @@ pub fn closed_loop(mpc: &mut Mpc, ss: &StateSpace, weather: &Weather, steps: usi
         let full = DVector::from_vec(u).push(w.dry_bulb).push(w.ghi);
         // The minute readings of the hour, the last being the next step's.
         for minute in 1..=60 {
-            x = &truth.a * &x + &truth.b * &full;
+            plant.step(&full);
             if minute < 60 {
-                let y = read(&x);
+                let y = plant.read();
                 let (clock, c0) = (Instant::now(), cpu());
                 mpc.measure(t + 60.0 * minute as f64, &y);
                 seconds += clock.elapsed().as_secs_f64();
