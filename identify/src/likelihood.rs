@@ -137,12 +137,10 @@ struct StateDirections<const N: usize> {
     /// slower (two thirds of a Ti evaluation), so below [`NEGLIGIBLE`] it is
     /// set to 0, where it stays (no branch in the loops: zeros cost what normal numbers do).
     unforced: Vec<bool>,
-    /// Every `dBd` stacked (`N` rows each), so that `dBd u` is one product for all parameters.
-    dbd: DMatrix<f64>,
-    /// `dBd u_k` of the current block of [`BLOCK`] samples, one column per sample:
-    /// a block rather than the whole record keeps it in cache and off the
-    /// allocator's page-faulting path (half a megabyte per evaluation before).
-    dbu: DMatrix<f64>,
+    /// Every `dBd` by columns, `m` per parameter (zeros where it moves none):
+    /// `dBd u_k` is formed in the sample's loop, a few multiply-adds for the 3 or
+    /// 4 inputs, where a blocked matrix product cost its packing and a buffer.
+    dbd: Vec<Vector<N>>,
     /// `dS` and `dK` at the last update; constant once the filter is steady.
     ds: Vec<f64>,
     dk: Vec<Vector<N>>,
@@ -151,10 +149,12 @@ struct StateDirections<const N: usize> {
 impl<const N: usize> StateDirections<N> {
     fn new(sens: &[Sensitivity], m: usize) -> Self {
         let np = sens.len();
-        let mut dbd = DMatrix::zeros(N * np, m);
+        let mut dbd = vec![Vector::<N>::zeros(); np * m];
         for (j, s) in sens.iter().enumerate() {
             if let Some(b) = &s.bd {
-                dbd.view_mut((j * N, 0), (N, m)).copy_from(b);
+                for (i, column) in b.column_iter().enumerate() {
+                    dbd[j * m + i] = Vector::<N>::from_iterator(column.iter().copied());
+                }
             }
         }
         StateDirections {
@@ -174,7 +174,6 @@ impl<const N: usize> StateDirections<N> {
                 .iter()
                 .map(|s| s.ad.is_none() && s.bd.is_none() && s.qd.is_none() && s.r == 0.0)
                 .collect(),
-            dbu: DMatrix::zeros(N * np, BLOCK),
             dbd,
             ds: vec![0.0; sens.len()],
             dk: vec![Vector::<N>::zeros(); np],
@@ -190,15 +189,14 @@ impl<const N: usize> StateDirections<N> {
         }
     }
 
-    /// `dBd u` for the samples `k..k + BLOCK` (fewer at the record's end).
-    fn inputs_from(&mut self, u: &DMatrix<f64>, k: usize) {
-        if self.dx.is_empty() {
-            return;
+    /// `dBd u` of parameter `j` for the inputs `u` of one sample.
+    fn input_term(&self, j: usize, u: &[f64]) -> Vector<N> {
+        let m = u.len();
+        let mut v = Vector::<N>::zeros();
+        for (b, &ui) in self.dbd[j * m..(j + 1) * m].iter().zip(u) {
+            v += b * ui;
         }
-        let len = BLOCK.min(u.ncols() - k);
-        self.dbu
-            .columns_mut(0, len)
-            .gemm(1.0, &self.dbd, &u.columns(k, len), 0.0);
+        v
     }
 }
 
@@ -206,7 +204,8 @@ impl<const N: usize> StateDirections<N> {
 /// gradient and the information is then 1e-100 of the rest, far below rounding.
 const NEGLIGIBLE: f64 = 1e-100;
 
-/// Samples per block of the blocked products ([`StateDirections::dbu`], [`Information`]).
+/// Samples per block of the information's blocked product ([`Information`]) and
+/// between the checks for decayed directions ([`StateDirections::drop_decayed`]).
 const BLOCK: usize = 128;
 
 /// The Fisher information `sum_k de_k de_k' / S_k + 0.5 dS_k dS_k' / S_k^2`, summed
@@ -317,6 +316,7 @@ fn filter<const N: usize>(
         })
         .collect();
     let np = sens.len();
+    let n_inputs = data.u.nrows();
     let mut nll = 0.0;
     let mut grad = vec![0.0; np];
     let mut information = info.then(|| Information::new(np));
@@ -378,17 +378,16 @@ fn filter<const N: usize>(
         }
         // Predict. The covariance parts only while the filter is not steady.
         if k % BLOCK == 0 {
-            state.inputs_from(data.u, k);
             state.drop_decayed();
         }
-        let dbu = state.dbu.column(k % BLOCK);
+        let uk = &data.u.as_slice()[k * n_inputs..(k + 1) * n_inputs];
         for j in 0..np {
             let mut dx = ad * state.dx[j];
             if let Some(dad) = &state.dad[j] {
                 dx += dad * x;
             }
             if state.moves_bd[j] {
-                dx += dbu.fixed_rows::<N>(j * N);
+                dx += state.input_term(j, uk);
             }
             state.dx[j] = dx;
         }
@@ -419,7 +418,9 @@ fn filter<const N: usize>(
                 if let Some(dqd) = &d.dqd {
                     dp += dqd;
                 }
-                settled &= changed(&dp, &d.dp) < STEADY;
+                // Once one direction still moves, the rest need not be checked:
+                // the comparison was an eighth of a fleet fit.
+                settled = settled && changed(&dp, &d.dp) < STEADY;
                 d.dp = dp;
             }
             p = p_next;
@@ -480,7 +481,14 @@ impl<'a, const N: usize> ClosedLoop<'a, N> {
     }
 }
 
+/// `max |new - old| / max |new|`. A plain loop over the `N^2` entries: nalgebra's
+/// `amax` folds through its SIMD abstraction, several times the cost at these sizes
+/// (the maximum is exact either way, so the result is the same).
 fn changed<const N: usize>(new: &Matrix<N>, old: &Matrix<N>) -> f64 {
-    let scale = new.amax().max(f64::MIN_POSITIVE);
-    (new - old).amax() / scale
+    let (mut scale, mut diff) = (0.0_f64, 0.0_f64);
+    for (a, b) in new.iter().zip(old.iter()) {
+        scale = scale.max(a.abs());
+        diff = diff.max((a - b).abs());
+    }
+    diff / scale.max(f64::MIN_POSITIVE)
 }
