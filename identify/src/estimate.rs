@@ -27,6 +27,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::data::{DataError, ZoneData};
+use crate::discretize::Discretized;
 use crate::model::ZoneModel;
 
 /// Estimation settings; the defaults are what `fsid fit` uses.
@@ -97,6 +98,10 @@ pub struct Likelihood<'a> {
     base: Vec<f64>,
     /// The last point evaluated: argmin asks for cost, gradient and Hessian separately.
     cache: RefCell<Option<Point>>,
+    /// The discretization of the last point whose value alone was taken: the
+    /// trust region asks for the gradient where it accepts a trial point, and
+    /// this spares the second discretization there (the same numbers).
+    discrete: RefCell<Option<(DVector<f64>, Discretized)>>,
 }
 
 impl<'a> Likelihood<'a> {
@@ -124,6 +129,7 @@ impl<'a> Likelihood<'a> {
             free,
             base,
             cache: RefCell::new(None),
+            discrete: RefCell::new(None),
         }
     }
 
@@ -154,20 +160,33 @@ impl<'a> Likelihood<'a> {
     /// `-ln L` and its gradient in free coordinates; `+inf` where the model breaks down,
     /// so that the optimizer steps back instead of spinning on NaN.
     pub fn evaluate(&self, eta: &DVector<f64>) -> (f64, DVector<f64>) {
-        let p = self.point(eta);
-        (p.value, p.gradient)
+        self.at_point(eta, |p| (p.value, p.gradient.clone()))
+    }
+
+    /// `look` at the point `eta` (evaluated unless it is the cached one), without copying it.
+    fn at_point<R>(&self, eta: &DVector<f64>, look: impl FnOnce(&Point) -> R) -> R {
+        let hit = matches!(self.cache.borrow().as_ref(), Some(p) if &p.eta == eta);
+        if !hit {
+            let p = self.point(eta);
+            *self.cache.borrow_mut() = Some(p);
+        }
+        look(self.cache.borrow().as_ref().expect("just stored"))
+    }
+
+    /// The discretization of `theta`, `eta`'s parameters: the stored one if `eta` is its point.
+    fn discretized(&self, eta: &DVector<f64>, theta: &[f64]) -> Discretized {
+        match self.discrete.borrow_mut().take() {
+            Some((at, d)) if &at == eta => d,
+            _ => self.model.discretized(theta, self.data.ts),
+        }
     }
 
     fn point(&self, eta: &DVector<f64>) -> Point {
-        if let Some(p) = self.cache.borrow().as_ref() {
-            if &p.eta == eta {
-                return p.clone();
-            }
-        }
         let theta = self.theta(eta);
+        let discrete = self.discretized(eta, &theta);
         let e = self
             .model
-            .evaluate_for(&theta, self.data, &self.u, &self.free, true);
+            .evaluate_at(&theta, &discrete, self.data, &self.u, &self.free, true);
         let slope: Vec<f64> = self
             .free
             .iter()
@@ -181,7 +200,7 @@ impl<'a> Likelihood<'a> {
         let finite = e.value.is_finite()
             && gradient.iter().all(|x| x.is_finite())
             && information.iter().all(|x| x.is_finite());
-        let p = if finite {
+        if finite {
             Point {
                 eta: eta.clone(),
                 value: e.value,
@@ -195,9 +214,7 @@ impl<'a> Likelihood<'a> {
                 gradient: DVector::zeros(nf),
                 information: DMatrix::identity(nf, nf),
             }
-        };
-        *self.cache.borrow_mut() = Some(p.clone());
-        p
+        }
     }
 
     /// The gradient of `-ln L` in free coordinates, without the information;
@@ -222,9 +239,12 @@ impl<'a> Likelihood<'a> {
 
     /// `-ln L` alone, the fast path.
     pub fn value(&self, eta: &DVector<f64>) -> f64 {
+        let theta = self.theta(eta);
+        let discrete = self.model.discretized(&theta, self.data.ts);
         let v = self
             .model
-            .negative_log_likelihood(&self.theta(eta), self.data, &self.u);
+            .negative_log_likelihood_at(&theta, &discrete, self.data, &self.u);
+        *self.discrete.borrow_mut() = Some((eta.clone(), discrete));
         if v.is_finite() {
             v
         } else {
@@ -255,7 +275,7 @@ impl Gradient for Likelihood<'_> {
     type Param = DVector<f64>;
     type Gradient = DVector<f64>;
     fn gradient(&self, eta: &Self::Param) -> Result<Self::Gradient, Error> {
-        Ok(self.evaluate(eta).1 / self.per_sample())
+        Ok(self.at_point(eta, |p| &p.gradient / self.per_sample()))
     }
 }
 
@@ -263,7 +283,7 @@ impl Hessian for Likelihood<'_> {
     type Param = DVector<f64>;
     type Hessian = DMatrix<f64>;
     fn hessian(&self, eta: &Self::Param) -> Result<Self::Hessian, Error> {
-        Ok(self.point(eta).information / self.per_sample())
+        Ok(self.at_point(eta, |p| &p.information / self.per_sample()))
     }
 }
 

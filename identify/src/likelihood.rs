@@ -137,6 +137,10 @@ struct StateDirections<const N: usize> {
     /// slower (two thirds of a Ti evaluation), so below [`NEGLIGIBLE`] it is
     /// set to 0, where it stays (no branch in the loops: zeros cost what normal numbers do).
     unforced: Vec<bool>,
+    /// The parameters whose directions the loops follow: all but the unforced
+    /// ones set to 0, whose every further term is 0 (the fast nodes' initial
+    /// states, a fifth of a 3-state model's parameters).
+    active: Vec<usize>,
     /// Every `dBd` by columns, `m` per parameter (zeros where it moves none):
     /// `dBd u_k` is formed in the sample's loop, a few multiply-adds for the 3 or
     /// 4 inputs, where a blocked matrix product cost its packing and a buffer.
@@ -175,18 +179,29 @@ impl<const N: usize> StateDirections<N> {
                 .map(|s| s.ad.is_none() && s.bd.is_none() && s.qd.is_none() && s.r == 0.0)
                 .collect(),
             dbd,
+            active: (0..np).collect(),
             ds: vec![0.0; sens.len()],
             dk: vec![Vector::<N>::zeros(); np],
         }
     }
 
-    /// The unforced directions that have decayed below [`NEGLIGIBLE`] set to 0.
-    fn drop_decayed(&mut self) {
-        for (dx, _) in self.dx.iter_mut().zip(&self.unforced).filter(|(_, &u)| u) {
-            if dx.amax() < NEGLIGIBLE {
-                *dx = Vector::<N>::zeros();
+    /// The unforced directions that have decayed below [`NEGLIGIBLE`] set to 0
+    /// (their innovation sensitivity `de` too) and no longer followed.
+    fn drop_decayed(&mut self, de: &mut [f64]) {
+        let StateDirections {
+            dx,
+            unforced,
+            active,
+            ..
+        } = self;
+        active.retain(|&j| {
+            let gone = unforced[j] && dx[j].amax() < NEGLIGIBLE;
+            if gone {
+                dx[j] = Vector::<N>::zeros();
+                de[j] = 0.0;
             }
-        }
+            !gone
+        });
     }
 
     /// `dBd u` of parameter `j` for the inputs `u` of one sample.
@@ -363,7 +378,7 @@ fn filter<const N: usize>(
             nll += 0.5 * (log_term + e * e * inv_s);
             // d(-ln L_k) = 0.5 dS (1/S - e^2/S^2) + e de / S
             let (by_ds, by_de) = (0.5 * inv_s * (1.0 - e * e * inv_s), e * inv_s);
-            for j in 0..np {
+            for &j in &state.active {
                 let dej = -c.dot(&state.dx[j]);
                 grad[j] += state.ds[j] * by_ds + dej * by_de;
                 state.dx[j] += state.dk[j] * e + gain * dej;
@@ -378,10 +393,10 @@ fn filter<const N: usize>(
         }
         // Predict. The covariance parts only while the filter is not steady.
         if k % BLOCK == 0 {
-            state.drop_decayed();
+            state.drop_decayed(&mut de);
         }
         let uk = &data.u.as_slice()[k * n_inputs..(k + 1) * n_inputs];
-        for j in 0..np {
+        for &j in &state.active {
             let mut dx = ad * state.dx[j];
             if let Some(dad) = &state.dad[j] {
                 dx += dad * x;

@@ -195,13 +195,32 @@ impl ZoneModel {
         })
     }
 
-    /// `-ln L` of the data under parameters `theta`.
-    pub fn negative_log_likelihood(&self, theta: &[f64], data: &ZoneData, u: &DMatrix<f64>) -> f64 {
+    /// `Ad`, `Bd` and `Qd` of `theta` over the sampling time `ts`.
+    pub fn discretized(&self, theta: &[f64], ts: f64) -> discretize::Discretized {
         let ss = self.state_space(theta);
         let noise = self.noise(theta);
-        let discrete = discretize::discretize_held(&ss.a, &ss.b, &noise.qc, data.ts, &self.holds);
+        discretize::discretize_held(&ss.a, &ss.b, &noise.qc, ts, &self.holds)
+    }
+
+    /// `-ln L` of the data under parameters `theta`.
+    pub fn negative_log_likelihood(&self, theta: &[f64], data: &ZoneData, u: &DMatrix<f64>) -> f64 {
+        let discrete = self.discretized(theta, data.ts);
+        self.negative_log_likelihood_at(theta, &discrete, data, u)
+    }
+
+    /// [`ZoneModel::negative_log_likelihood`] with `theta`'s discretization
+    /// ([`ZoneModel::discretized`]) already at hand.
+    pub fn negative_log_likelihood_at(
+        &self,
+        theta: &[f64],
+        discrete: &discretize::Discretized,
+        data: &ZoneData,
+        u: &DMatrix<f64>,
+    ) -> f64 {
+        let ss = self.state_space(theta);
+        let noise = self.noise(theta);
         let model = likelihood::Model {
-            discrete: &discrete,
+            discrete,
             c: ss.c.as_slice(),
             r: noise.r,
             x0: &noise.x0,
@@ -245,12 +264,27 @@ impl ZoneModel {
         which: &[usize],
         information: bool,
     ) -> likelihood::Evaluation {
+        let discrete = self.discretized(theta, data.ts);
+        self.evaluate_at(theta, &discrete, data, u, which, information)
+    }
+
+    /// [`ZoneModel::evaluate_for`] with `theta`'s discretization
+    /// ([`ZoneModel::discretized`]) already at hand: the estimator's trial
+    /// point, whose value it took, is where it next asks for the gradient.
+    pub fn evaluate_at(
+        &self,
+        theta: &[f64],
+        discrete: &discretize::Discretized,
+        data: &ZoneData,
+        u: &DMatrix<f64>,
+        which: &[usize],
+        information: bool,
+    ) -> likelihood::Evaluation {
         let ss = self.state_space(theta);
         let noise = self.noise(theta);
-        let discrete = discretize::discretize_held(&ss.a, &ss.b, &noise.qc, data.ts, &self.holds);
-        let sens = self.sensitivities(theta, &ss, &noise, &discrete, data.ts, which);
+        let sens = self.sensitivities(theta, &ss, &noise, discrete, data.ts, which);
         let model = likelihood::Model {
-            discrete: &discrete,
+            discrete,
             c: ss.c.as_slice(),
             r: noise.r,
             x0: &noise.x0,
