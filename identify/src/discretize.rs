@@ -439,9 +439,71 @@ pub fn expm(x: &DMatrix<f64>) -> DMatrix<f64> {
     let (u, v) = pade_13(&scaled, &eye);
     let mut e = pade_quotient(&u, &v);
     for _ in 0..squarings {
-        e = &e * &e;
+        e = mul(&e, &e);
     }
     e
+}
+
+/// `a b`, exactly as nalgebra forms it (the same rounding), for less. nalgebra
+/// hands a dynamic product whose sides all exceed 5 to matrixmultiply, which
+/// packs both factors into aligned buffers (an allocation per product) and
+/// tiles them: at the exponential's sizes (6 to 14 rows) that costs more than
+/// the arithmetic. matrixmultiply's kernels sum each entry over `k` in order
+/// from 0, with fused multiply-adds where the processor has them: this loop
+/// does the same. Smaller products stay nalgebra's own.
+fn mul(a: &DMatrix<f64>, b: &DMatrix<f64>) -> DMatrix<f64> {
+    const SMALL: usize = 5;
+    let sides = [a.nrows(), a.ncols(), b.nrows(), b.ncols()];
+    if sides.iter().any(|&s| s <= SMALL) || a.ncols() != b.nrows() {
+        return a * b;
+    }
+    let mut c = DMatrix::<f64>::zeros(a.nrows(), b.ncols());
+    #[cfg(target_arch = "x86_64")]
+    if fused_multiply_add() {
+        // SAFETY: the processor has the features the function is compiled for.
+        unsafe { mul_fused(a, b, &mut c) };
+        return c;
+    }
+    mul_in_order(a, b, &mut c, |x, y, acc| acc + x * y);
+    c
+}
+
+/// Whether the processor multiplies and adds in one rounding (and has the
+/// 256-bit vectors the fused loops are compiled for), as matrixmultiply's kernels
+/// then do: the loops that stand in for it must round as it does.
+#[cfg(target_arch = "x86_64")]
+pub(crate) fn fused_multiply_add() -> bool {
+    std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2")
+}
+
+/// [`mul_in_order`] with fused multiply-adds (matrixmultiply's FMA kernels).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn mul_fused(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &mut DMatrix<f64>) {
+    mul_in_order(a, b, c, |x, y, acc| x.mul_add(y, acc));
+}
+
+/// `c += a b` by columns, each entry summed over `k` in order by `step(a_ik, b_kj, c_ij)`.
+#[inline(always)]
+fn mul_in_order(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    c: &mut DMatrix<f64>,
+    step: impl Fn(f64, f64, f64) -> f64,
+) {
+    let (n, inner) = (a.nrows(), a.ncols());
+    let (a, b) = (a.as_slice(), b.as_slice());
+    for (column, b_j) in c
+        .as_mut_slice()
+        .chunks_exact_mut(n)
+        .zip(b.chunks_exact(inner))
+    {
+        for (a_k, &b_kj) in a.chunks_exact(n).zip(b_j) {
+            for (c_ij, &a_ik) in column.iter_mut().zip(a_k) {
+                *c_ij = step(a_ik, b_kj, *c_ij);
+            }
+        }
+    }
 }
 
 /// 1-norms up to which the Pade approximants of degree 3, 5, 7, 9 are accurate to unit roundoff.
@@ -500,31 +562,31 @@ const PADE_13: [f64; 14] = [
 
 /// The odd part `U` and the even part `V` of a low-degree approximant with coefficients `b`.
 fn pade_low(x: &DMatrix<f64>, b: &[f64], eye: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
-    let x2 = x * x;
+    let x2 = mul(x, x);
     let mut power = eye.clone();
     let mut odd = eye * b[1];
     let mut even = eye * b[0];
     for k in (2..b.len()).step_by(2) {
-        power = &power * &x2;
+        power = mul(&power, &x2);
         even += &power * b[k];
         if k + 1 < b.len() {
             odd += &power * b[k + 1];
         }
     }
-    (x * odd, even)
+    (mul(x, &odd), even)
 }
 
 /// `U` and `V` of the degree-13 approximant, with six products.
 fn pade_13(x: &DMatrix<f64>, eye: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
     let b = &PADE_13;
-    let x2 = x * x;
-    let x4 = &x2 * &x2;
-    let x6 = &x4 * &x2;
+    let x2 = mul(x, x);
+    let x4 = mul(&x2, &x2);
+    let x6 = mul(&x4, &x2);
     let inner_u = &x6 * b[13] + &x4 * b[11] + &x2 * b[9];
-    let odd = &x6 * inner_u + &x6 * b[7] + &x4 * b[5] + &x2 * b[3] + eye * b[1];
+    let odd = mul(&x6, &inner_u) + &x6 * b[7] + &x4 * b[5] + &x2 * b[3] + eye * b[1];
     let inner_v = &x6 * b[12] + &x4 * b[10] + &x2 * b[8];
-    let even = &x6 * inner_v + &x6 * b[6] + &x4 * b[4] + &x2 * b[2] + eye * b[0];
-    (x * odd, even)
+    let even = mul(&x6, &inner_v) + &x6 * b[6] + &x4 * b[4] + &x2 * b[2] + eye * b[0];
+    (mul(x, &odd), even)
 }
 
 /// `(V - U)^-1 (V + U)`.

@@ -137,10 +137,6 @@ struct StateDirections<const N: usize> {
     /// slower (two thirds of a Ti evaluation), so below [`NEGLIGIBLE`] it is
     /// set to 0, where it stays (no branch in the loops: zeros cost what normal numbers do).
     unforced: Vec<bool>,
-    /// The parameters whose directions the loops follow: all but the unforced
-    /// ones set to 0, whose every further term is 0 (the fast nodes' initial
-    /// states, a fifth of a 3-state model's parameters).
-    active: Vec<usize>,
     /// Every `dBd` by columns, `m` per parameter (zeros where it moves none):
     /// `dBd u_k` is formed in the sample's loop, a few multiply-adds for the 3 or
     /// 4 inputs, where a blocked matrix product cost its packing and a buffer.
@@ -179,29 +175,18 @@ impl<const N: usize> StateDirections<N> {
                 .map(|s| s.ad.is_none() && s.bd.is_none() && s.qd.is_none() && s.r == 0.0)
                 .collect(),
             dbd,
-            active: (0..np).collect(),
             ds: vec![0.0; sens.len()],
             dk: vec![Vector::<N>::zeros(); np],
         }
     }
 
-    /// The unforced directions that have decayed below [`NEGLIGIBLE`] set to 0
-    /// (their innovation sensitivity `de` too) and no longer followed.
-    fn drop_decayed(&mut self, de: &mut [f64]) {
-        let StateDirections {
-            dx,
-            unforced,
-            active,
-            ..
-        } = self;
-        active.retain(|&j| {
-            let gone = unforced[j] && dx[j].amax() < NEGLIGIBLE;
-            if gone {
-                dx[j] = Vector::<N>::zeros();
-                de[j] = 0.0;
+    /// The unforced directions that have decayed below [`NEGLIGIBLE`] set to 0.
+    fn drop_decayed(&mut self) {
+        for (dx, _) in self.dx.iter_mut().zip(&self.unforced).filter(|(_, &u)| u) {
+            if dx.amax() < NEGLIGIBLE {
+                *dx = Vector::<N>::zeros();
             }
-            !gone
-        });
+        }
     }
 
     /// `dBd u` of parameter `j` for the inputs `u` of one sample.
@@ -236,6 +221,8 @@ struct Information {
     filled: usize,
     /// `0.5 / S_k^2` summed over the samples since `dS` last changed.
     ds_weight: f64,
+    /// The block's sums over samples, `np x np` by rows ([`Information::flush_by_triangle`]).
+    chain: Vec<f64>,
 }
 
 impl Information {
@@ -246,6 +233,7 @@ impl Information {
             block: vec![0.0; np * BLOCK],
             filled: 0,
             ds_weight: 0.0,
+            chain: vec![0.0; np * np],
         }
     }
 
@@ -269,10 +257,57 @@ impl Information {
         if n == 0 {
             return;
         }
-        let de = DMatrixView::from_slice(&self.block[..np * n], np, n);
-        let de_t = DMatrixView::from_slice_with_strides(&self.block[..np * n], n, np, np, 1);
-        self.sum.gemm(1.0, &de, &de_t, 1.0);
+        if np > SMALL_PRODUCT && n > SMALL_PRODUCT {
+            self.flush_by_triangle(n);
+        } else {
+            let de = DMatrixView::from_slice(&self.block[..np * n], np, n);
+            let de_t = DMatrixView::from_slice_with_strides(&self.block[..np * n], n, np, np, 1);
+            self.sum.gemm(1.0, &de, &de_t, 1.0);
+        }
         self.filled = 0;
+    }
+
+    /// The product nalgebra hands to matrixmultiply, to the same rounding, in
+    /// half the arithmetic and without its packing (an allocation and two
+    /// copies per block). matrixmultiply sums each entry over the samples in
+    /// order from 0 (fused where the processor can), then adds it to the sum
+    /// once; `de_a de_b` and `de_b de_a` are the same products, so each sum over
+    /// samples is taken once, for the upper triangle, and added to both entries
+    /// (the sum itself is not exactly symmetric: [`Information::flush_variance`]).
+    fn flush_by_triangle(&mut self, n: usize) {
+        let np = self.np;
+        let mut chain = std::mem::take(&mut self.chain);
+        chain.fill(0.0);
+        let samples = &self.block[..np * n];
+        #[cfg(target_arch = "x86_64")]
+        let fused = crate::discretize::fused_multiply_add();
+        #[cfg(not(target_arch = "x86_64"))]
+        let fused = false;
+        if fused {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the processor has the features the function is compiled for.
+            unsafe {
+                upper_products_fused(samples, np, &mut chain)
+            };
+        } else {
+            upper_products(samples, np, &mut chain, |x, y, acc| acc + x * y);
+        }
+        self.add_upper(&chain);
+        self.chain = chain;
+    }
+
+    /// `chain`'s upper triangle (by rows, `np` per row) into both triangles of the sum.
+    fn add_upper(&mut self, chain: &[f64]) {
+        let np = self.np;
+        for a in 0..np {
+            for b in a..np {
+                let v = chain[a * np + b];
+                self.sum[(a, b)] += v;
+                if b != a {
+                    self.sum[(b, a)] += v;
+                }
+            }
+        }
     }
 
     /// The pending `dS dS'` term, before `ds` (the one it was weighted for) changes.
@@ -288,6 +323,36 @@ impl Information {
         self.flush_innovations();
         self.flush_variance(ds);
         self.sum
+    }
+}
+
+/// The side up to which nalgebra multiplies dynamic matrices itself (above it,
+/// matrixmultiply does).
+const SMALL_PRODUCT: usize = 5;
+
+/// [`upper_products`] with fused multiply-adds (matrixmultiply's FMA kernels).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn upper_products_fused(samples: &[f64], np: usize, chain: &mut [f64]) {
+    upper_products(samples, np, chain, |x, y, acc| x.mul_add(y, acc));
+}
+
+/// `chain[a np + b] = sum_k x_ka x_kb` for `b >= a` over the samples `x_k` (`np`
+/// each), every sum taken in sample order by `step(x_ka, x_kb, acc)`.
+#[inline(always)]
+fn upper_products(
+    samples: &[f64],
+    np: usize,
+    chain: &mut [f64],
+    step: impl Fn(f64, f64, f64) -> f64,
+) {
+    for x in samples.chunks_exact(np) {
+        for (a, row) in chain.chunks_exact_mut(np).enumerate() {
+            let x_a = x[a];
+            for (acc, &x_b) in row[a..].iter_mut().zip(&x[a..]) {
+                *acc = step(x_a, x_b, *acc);
+            }
+        }
     }
 }
 
@@ -378,7 +443,7 @@ fn filter<const N: usize>(
             nll += 0.5 * (log_term + e * e * inv_s);
             // d(-ln L_k) = 0.5 dS (1/S - e^2/S^2) + e de / S
             let (by_ds, by_de) = (0.5 * inv_s * (1.0 - e * e * inv_s), e * inv_s);
-            for &j in &state.active {
+            for j in 0..np {
                 let dej = -c.dot(&state.dx[j]);
                 grad[j] += state.ds[j] * by_ds + dej * by_de;
                 state.dx[j] += state.dk[j] * e + gain * dej;
@@ -393,10 +458,10 @@ fn filter<const N: usize>(
         }
         // Predict. The covariance parts only while the filter is not steady.
         if k % BLOCK == 0 {
-            state.drop_decayed(&mut de);
+            state.drop_decayed();
         }
         let uk = &data.u.as_slice()[k * n_inputs..(k + 1) * n_inputs];
-        for &j in &state.active {
+        for j in 0..np {
             let mut dx = ad * state.dx[j];
             if let Some(dad) = &state.dad[j] {
                 dx += dad * x;
