@@ -816,6 +816,27 @@ mod tests {
         }
     }
 
+    /// The exponential's product rounds exactly as nalgebra's (matrixmultiply
+    /// above 5 rows, its own below), at every size the augmented matrices take
+    /// and at sizes matrixmultiply tiles unevenly.
+    #[test]
+    fn the_small_product_rounds_as_nalgebra() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for (n, k, m) in [
+            (4, 4, 4),
+            (6, 6, 6),
+            (9, 9, 9),
+            (14, 14, 14),
+            (7, 13, 6),
+            (6, 9, 17),
+        ] {
+            let mut draw = |r, c| DMatrix::from_fn(r, c, |_, _| rng.random_range(-3.0..3.0));
+            let (a, b) = (draw(n, k), draw(k, m));
+            assert_eq!(mul(&a, &b), &a * &b, "{n} x {k} times {k} x {m}");
+        }
+    }
+
     /// An absurd entry (a damaged model file) costs a bounded number of
     /// halvings instead of the four billion of a saturated count.
     #[test]

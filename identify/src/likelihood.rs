@@ -572,3 +572,32 @@ fn changed<const N: usize>(new: &Matrix<N>, old: &Matrix<N>) -> f64 {
     }
     diff / scale.max(f64::MIN_POSITIVE)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The information's sums of `de de' / S` over a block, taken by triangle,
+    /// are the very numbers of nalgebra's product (matrixmultiply's rounding),
+    /// for a full block, a partial one and one of 5 samples or fewer (nalgebra's own product).
+    #[test]
+    fn the_triangle_rounds_as_the_product() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for (np, samples) in [(7, BLOCK), (15, 77), (9, 4), (4, 40)] {
+            let mut info = Information::new(np);
+            let mut de = DMatrix::<f64>::zeros(np, samples);
+            for k in 0..samples {
+                let s: f64 = rng.random_range(0.05..2.0);
+                let d: Vec<f64> = (0..np).map(|_| rng.random_range(-5.0..5.0)).collect();
+                for (j, v) in d.iter().enumerate() {
+                    de[(j, k)] = v / s.sqrt();
+                }
+                info.add(&d, s);
+            }
+            let got = info.finish(&vec![0.0; np]);
+            let want = &de * de.transpose();
+            assert_eq!(got, want, "{np} parameters, {samples} samples");
+        }
+    }
+}
