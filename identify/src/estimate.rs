@@ -274,6 +274,13 @@ type TrState = IterState<DVector<f64>, DVector<f64>, (), DMatrix<f64>, (), f64>;
 /// over [`COST_WINDOW`] iterations. The second ends the long crawls along
 /// ridges and into bounds of over-parameterised structures, where a thousandth
 /// of a log-likelihood unit is worth nothing.
+///
+/// A start continued after the screen also races the screen's best start
+/// ([`Race`]): it stops once, at its pace over the last [`COST_WINDOW`]
+/// iterations, it would not reach that start's `-ln L` in the iterations it
+/// has left. The starts that crawl for all their iterations towards an
+/// optimum hundreds of log-likelihood units below the best were a third of
+/// the January's fit; a start that gains fast enough to catch up goes on.
 #[derive(Clone)]
 struct Stopping<S> {
     inner: S,
@@ -281,6 +288,17 @@ struct Stopping<S> {
     /// [`COST_TOLERANCE`] in the per-sample units argmin sees.
     tolerance_cost: f64,
     history: Vec<f64>,
+    race: Option<Race>,
+    /// Whether the race stopped it.
+    outpaced: bool,
+}
+
+/// What a continued start races: the best screened start's cost (per-sample
+/// units, as argmin sees it) within its iteration budget.
+#[derive(Clone, Copy)]
+struct Race {
+    best: f64,
+    budget: u64,
 }
 
 /// Improvement of `-ln L` (whole record) over [`COST_WINDOW`] iterations below which a start has converged.
@@ -312,10 +330,24 @@ impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
         let cost = state.get_cost();
         self.history.push(cost);
         let n = self.history.len();
-        if n > COST_WINDOW && self.history[n - 1 - COST_WINDOW] - cost < self.tolerance_cost {
+        if n <= COST_WINDOW {
+            return TerminationStatus::NotTerminated;
+        }
+        let gained = self.history[n - 1 - COST_WINDOW] - cost;
+        if gained < self.tolerance_cost {
             return TerminationStatus::Terminated(TerminationReason::SolverExit(format!(
                 "-lnL improved by less than {COST_TOLERANCE} over {COST_WINDOW} iterations"
             )));
+        }
+        if let Some(race) = self.race {
+            let left = race.budget.saturating_sub(state.get_iter()) as f64;
+            let reachable = gained / COST_WINDOW as f64 * left;
+            if cost - race.best > reachable {
+                self.outpaced = true;
+                return TerminationStatus::Terminated(TerminationReason::SolverExit(
+                    "behind the best start, at a pace that would not reach it".into(),
+                ));
+            }
         }
         TerminationStatus::NotTerminated
     }
@@ -448,7 +480,8 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
 
 /// [`fit`] with extra starts `warm` (full parameter vectors) beside the
 /// Latin-hypercube ones (of which there may then be none); every warm start
-/// runs to the end, whatever its screen.
+/// goes on after the screen, whatever its rank (until it converges or its
+/// race with the best start is lost: [`Stopping`]).
 pub fn fit_with(
     model: &ZoneModel,
     data: &ZoneData,
@@ -530,7 +563,7 @@ pub fn search(
     let screen = settings.screen_iters.min(settings.max_iters);
     let mut runs: Vec<(DVector<f64>, Start)> = starts
         .into_par_iter()
-        .map(|eta0| minimise(model, data, &problem.u, eta0, screen, settings))
+        .map(|eta0| minimise(model, data, &problem.u, eta0, screen, settings, None))
         .collect();
     let always: Vec<usize> = (n_cold..runs.len()).collect();
     finals(
@@ -588,6 +621,7 @@ fn finals(
             .negative_log_likelihood
             .total_cmp(&runs[b].1.negative_log_likelihood)
     });
+    let leader = runs[order[0]].1.negative_log_likelihood;
     let (best, rest) = order.split_at(settings.finalists.min(order.len()));
     let warm: Vec<usize> = rest
         .iter()
@@ -601,9 +635,17 @@ fn finals(
         .collect();
     match needed {
         // Every warm start to the end, beside the finalists.
-        None => continue_runs(model, data, u, runs, settings, &[best, &warm].concat()),
+        None => continue_runs(
+            model,
+            data,
+            u,
+            runs,
+            settings,
+            &[best, &warm].concat(),
+            leader,
+        ),
         Some(ll) => {
-            continue_runs(model, data, u, runs, settings, best);
+            continue_runs(model, data, u, runs, settings, best, leader);
             let reached = runs
                 .iter()
                 .map(|r| -r.1.negative_log_likelihood)
@@ -611,7 +653,7 @@ fn finals(
             if reached >= ll {
                 screened_out.extend(&warm);
             } else {
-                continue_runs(model, data, u, runs, settings, &warm);
+                continue_runs(model, data, u, runs, settings, &warm, leader);
             }
         }
     }
@@ -625,7 +667,8 @@ fn finals(
     }
 }
 
-/// The runs `which` on to `max_iters`, those not converged, in parallel.
+/// The runs `which` on to `max_iters`, those not converged, in parallel,
+/// each racing `leader` (the best screened `-ln L`, whole record).
 fn continue_runs(
     model: &ZoneModel,
     data: &ZoneData,
@@ -633,13 +676,15 @@ fn continue_runs(
     runs: &mut [(DVector<f64>, Start)],
     settings: &Settings,
     which: &[usize],
+    leader: f64,
 ) {
     let rest = settings.max_iters.saturating_sub(settings.screen_iters);
     let continued: Vec<(usize, (DVector<f64>, Start))> = which
         .par_iter()
         .filter(|&&i| !runs[i].1.converged && rest > 0)
         .map(|&i| {
-            let (eta, mut start) = minimise(model, data, u, runs[i].0.clone(), rest, settings);
+            let eta = runs[i].0.clone();
+            let (eta, mut start) = minimise(model, data, u, eta, rest, settings, Some(leader));
             start.iterations += runs[i].1.iterations;
             (i, (eta, start))
         })
@@ -683,8 +728,10 @@ fn minimise(
     eta0: DVector<f64>,
     max_iters: u64,
     settings: &Settings,
+    leader: Option<f64>,
 ) -> (DVector<f64>, Start) {
     let problem = Likelihood::with_inputs(model, data, u.clone());
+    let per_sample = data.n_measured().max(1) as f64;
     let failed = |eta: DVector<f64>, reason: String| {
         (
             eta,
@@ -699,16 +746,11 @@ fn minimise(
     if !problem.value(&eta0).is_finite() {
         return failed(eta0, "the initial guess gives no finite likelihood".into());
     }
-    let solver = Stopping {
-        inner: TrustRegion::new(Steihaug::new().with_max_iters(50))
-            .with_radius(1.0)
-            .expect("valid radius")
-            .with_max_radius(10.0)
-            .expect("valid radius"),
-        tolerance_grad: settings.tolerance_grad,
-        tolerance_cost: COST_TOLERANCE / data.n_measured().max(1) as f64,
-        history: Vec::new(),
-    };
+    let race = leader.map(|best| Race {
+        best: best / per_sample,
+        budget: max_iters,
+    });
+    let solver = trust_region(settings, per_sample, race);
     let result = Executor::new(problem, solver)
         .configure(|s| s.param(eta0.clone()).max_iters(max_iters))
         .run();
@@ -721,7 +763,7 @@ fn minimise(
                     (true, "gradient below tolerance".to_string())
                 }
                 TerminationStatus::Terminated(TerminationReason::SolverExit(why)) => {
-                    (true, why.clone())
+                    (!res.solver.outpaced, why.clone())
                 }
                 TerminationStatus::Terminated(r) => (false, format!("{r:?}")),
                 TerminationStatus::NotTerminated => (false, "not terminated".into()),
@@ -729,7 +771,7 @@ fn minimise(
             (
                 eta,
                 Start {
-                    negative_log_likelihood: state.get_best_cost() * data.n_measured() as f64,
+                    negative_log_likelihood: state.get_best_cost() * per_sample,
                     iterations: state.get_iter(),
                     converged,
                     reason,
@@ -737,6 +779,27 @@ fn minimise(
             )
         }
         Err(e) => failed(eta0, e.to_string()),
+    }
+}
+
+/// The trust region with its stopping rules, for a record of `per_sample`
+/// measured samples.
+fn trust_region(
+    settings: &Settings,
+    per_sample: f64,
+    race: Option<Race>,
+) -> Stopping<TrustRegion<Steihaug<DVector<f64>, f64>, f64>> {
+    Stopping {
+        inner: TrustRegion::new(Steihaug::new().with_max_iters(50))
+            .with_radius(1.0)
+            .expect("valid radius")
+            .with_max_radius(10.0)
+            .expect("valid radius"),
+        tolerance_grad: settings.tolerance_grad,
+        tolerance_cost: COST_TOLERANCE / per_sample,
+        history: Vec::new(),
+        race,
+        outpaced: false,
     }
 }
 
@@ -902,6 +965,35 @@ mod tests {
 
     fn names(n: &[&str]) -> Vec<String> {
         n.iter().map(|s| s.to_string()).collect()
+    }
+
+    /// Where a start whose cost at iteration `k` is `cost(k)` stops, racing a
+    /// leader at 0 with 60 iterations of budget, and whether the race stopped it.
+    fn raced(cost: impl Fn(f64) -> f64) -> (Option<u64>, bool) {
+        let race = Race {
+            best: 0.0,
+            budget: 60,
+        };
+        let mut stop = trust_region(&Settings::default(), 1.0, Some(race));
+        let mut state = TrState::new();
+        for k in 0..60u64 {
+            state = state.cost(cost(k as f64));
+            let status = Solver::<Likelihood, TrState>::terminate(&mut stop, &state);
+            if status.terminated() {
+                return (Some(k), stop.outpaced);
+            }
+            state.increment_iter();
+        }
+        (None, stop.outpaced)
+    }
+
+    /// 150 behind at iteration 10, gaining 1 an iteration with 50 left: it
+    /// stops as soon as its pace is known. Gaining 5 an iteration from 225
+    /// behind, it would pass the leader at iteration 55: it goes on.
+    #[test]
+    fn a_start_stops_when_its_pace_cannot_reach_the_leader() {
+        assert_eq!(raced(|k| 100.0 + (60.0 - k)), (Some(10), true));
+        assert_eq!(raced(|k| 5.0 * (55.0 - k)), (None, false));
     }
 
     /// A flat direction along `Ch` alone, and one along `Rih - Ch` where `Rih` dominates.
