@@ -107,30 +107,30 @@ fn warm_started_titeth() {
     };
     let settings = Settings::default();
     let big = model("TiTeTh");
-    let mut needed = f64::NEG_INFINITY;
+    let mut nested_best = f64::NEG_INFINITY;
     let warm: Vec<Vec<f64>> = ["Ti", "TiTe", "TiTh"]
         .iter()
         .map(|n| {
             let small = model(n);
             let est = fit(&small, &data, &settings).expect("valid data");
-            needed = needed.max(est.log_likelihood - nesting::TOLERANCE);
+            nested_best = nested_best.max(est.log_likelihood);
             nesting::embed(&small, &est.theta, &big, &data)
         })
         .collect();
     if wanted("warm") {
-        // As `fit_nested` runs it: every warm start to the end.
+        // No reachable lnL known: the continued starts race the screen's best.
         let t = median(7, || {
             std::hint::black_box(fit_with(&big, &data, &settings, &warm).expect("valid data"));
         });
         row("TiTeTh: fit, 8 starts + 3 warm starts", t);
-        // The variant tried and dropped (BENCHMARKS.md): the warm starts stop
-        // after the screen once the finalists reach the nested optima.
+        // As `fit_nested` runs it: every start also races the nested optimum.
         let t = median(7, || {
             let clock = std::time::Instant::now();
-            let found = search(&big, &data, &settings, &warm, Some(needed)).expect("valid data");
+            let found =
+                search(&big, &data, &settings, &warm, Some(nested_best)).expect("valid data");
             std::hint::black_box(conclude(&big, &data, &settings, found, clock));
         });
-        row("TiTeTh: the same, warm starts screened", t);
+        row("TiTeTh: the same, racing the nested optimum", t);
     }
     if !wanted("nested") {
         return;

@@ -388,7 +388,8 @@ pub struct Parameter {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Flag {
-    /// No start converged: the best one stopped for another reason.
+    /// No start converged, nor stopped behind a better one: every start ran
+    /// out of iterations or failed.
     NotConverged {
         /// The best start's reason for stopping.
         reason: String,
@@ -499,25 +500,36 @@ pub fn fit_with(
 /// the Hessian (two gradient evaluations per free parameter) is paid once.
 #[derive(Clone)]
 pub struct Search {
-    runs: Vec<(DVector<f64>, Start)>,
+    runs: Vec<Run>,
     /// `ln L` at the best start, by the value-only filter (as [`Estimate::log_likelihood`]).
     pub log_likelihood: f64,
 }
 
+/// One start: where it stopped, and whether its race with the best start stopped it.
+#[derive(Clone)]
+struct Run {
+    eta: DVector<f64>,
+    start: Start,
+    outpaced: bool,
+}
+
+impl Run {
+    fn nll(&self) -> f64 {
+        self.start.negative_log_likelihood
+    }
+}
+
 impl Search {
-    fn best(&self) -> &(DVector<f64>, Start) {
+    fn best(&self) -> &Run {
         self.runs
             .iter()
-            .min_by(|a, b| {
-                a.1.negative_log_likelihood
-                    .total_cmp(&b.1.negative_log_likelihood)
-            })
+            .min_by(|a, b| a.nll().total_cmp(&b.nll()))
             .expect("at least one start")
     }
 
     /// The full parameter vector of the best start.
     pub fn theta(&self, model: &ZoneModel, data: &ZoneData) -> Result<Vec<f64>, DataError> {
-        Ok(Likelihood::new(model, data)?.theta(&self.best().0))
+        Ok(Likelihood::new(model, data)?.theta(&self.best().eta))
     }
 
     /// The starts of both; the best of either is the best.
@@ -530,17 +542,18 @@ impl Search {
     }
 }
 
-/// Every start of [`fit_with`], without the statistics. With `needed`, the
-/// warm starts go on after the screen only if the finalists fall short of
-/// that `ln L` (the nested structures' best, which the warm starts embed):
-/// when the finalists already reach it, a warm start that the screen put
-/// behind them secures nothing, and it was a third of a 3-state fit's work.
+/// Every start of [`fit_with`], without the statistics. `reach` is an `ln L`
+/// known to be reachable (a nested structure's optimum, which a warm start
+/// embeds, or this structure's best from an earlier search), which the
+/// Latin-hypercube starts race from their first iteration: one that cannot
+/// reach it at its pace is worth nothing, another start already holds it.
+/// The starts continued after the screen race the screen's best.
 pub fn search(
     model: &ZoneModel,
     data: &ZoneData,
     settings: &Settings,
     warm: &[Vec<f64>],
-    needed: Option<f64>,
+    reach: Option<f64>,
 ) -> Result<Search, DataError> {
     let problem = Likelihood::new(model, data)?;
     let n_free = problem.n_free();
@@ -561,19 +574,25 @@ pub fn search(
     let n_cold = starts.len();
     starts.extend(warm.iter().map(|theta| problem.eta(theta)));
     let screen = settings.screen_iters.min(settings.max_iters);
-    let mut runs: Vec<(DVector<f64>, Start)> = starts
+    let goal = reach.map(|ll| -ll);
+    let mut runs: Vec<Run> = starts
         .into_par_iter()
-        .map(|eta0| minimise(model, data, &problem.u, eta0, screen, settings, None))
+        .enumerate()
+        .map(|(k, eta0)| {
+            // The budget is the whole start's, screen and continuation.
+            let race = goal
+                .filter(|_| k < n_cold)
+                .map(|best| (best, settings.max_iters));
+            minimise(model, data, &problem.u, eta0, screen, settings, race)
+        })
         .collect();
     let always: Vec<usize> = (n_cold..runs.len()).collect();
-    finals(
-        model, data, &problem.u, &mut runs, settings, &always, needed,
-    );
+    finals(model, data, &problem.u, &mut runs, settings, &always);
     let mut found = Search {
         runs,
         log_likelihood: f64::NEG_INFINITY,
     };
-    found.log_likelihood = -problem.value(&found.best().0);
+    found.log_likelihood = -problem.value(&found.best().eta);
     Ok(found)
 }
 
@@ -587,110 +606,87 @@ pub fn conclude(
 ) -> Estimate {
     let problem = Likelihood::new(model, data).expect("checked by search");
     let best = found.best();
-    let mut estimate = statistics(model, &problem, &best.0, settings);
-    if !found.runs.iter().any(|r| r.1.converged) {
+    let mut estimate = statistics(model, &problem, &best.eta, settings);
+    // A start that lost its race stopped by a rule, as a converged one does:
+    // a better start exists. The flag is for a search that every start ran
+    // out of iterations (or failed) on.
+    if !found.runs.iter().any(|r| r.start.converged || r.outpaced) {
         estimate.flags.insert(
             0,
             Flag::NotConverged {
-                reason: best.1.reason.clone(),
+                reason: best.start.reason.clone(),
             },
         );
     }
-    estimate.starts = found.runs.into_iter().map(|r| r.1).collect();
+    estimate.starts = found.runs.into_iter().map(|r| r.start).collect();
     estimate.seconds = clock.elapsed().as_secs_f64();
     estimate
 }
 
-/// The screen's best starts go on to `max_iters` if they have not converged;
-/// then those in `always` (the warm starts) too, unless the best start already
-/// reached `needed` (the `ln L` they are there to secure); the others keep
-/// their screened result.
+/// The screen's best [`Settings::finalists`] starts and every start in
+/// `always` (the warm ones) go on to `max_iters`, racing the best screened
+/// start; the others keep their screened result. (Racing the nested optimum
+/// here too, where it is better than the screen's best, lost the office's
+/// best TiTmTe on the emulator's January: a warm start that crawls for a
+/// hundred iterations before it overtakes.)
 fn finals(
     model: &ZoneModel,
     data: &ZoneData,
     u: &DMatrix<f64>,
-    runs: &mut [(DVector<f64>, Start)],
+    runs: &mut [Run],
     settings: &Settings,
     always: &[usize],
-    needed: Option<f64>,
 ) {
     let mut order: Vec<usize> = (0..runs.len()).collect();
-    order.sort_by(|&a, &b| {
-        runs[a]
-            .1
-            .negative_log_likelihood
-            .total_cmp(&runs[b].1.negative_log_likelihood)
-    });
-    let leader = runs[order[0]].1.negative_log_likelihood;
+    order.sort_by(|&a, &b| runs[a].nll().total_cmp(&runs[b].nll()));
+    let leader = runs[order[0]].nll();
     let (best, rest) = order.split_at(settings.finalists.min(order.len()));
-    let warm: Vec<usize> = rest
-        .iter()
-        .filter(|i| always.contains(i))
-        .copied()
-        .collect();
-    let mut screened_out: Vec<usize> = rest
-        .iter()
-        .filter(|i| !always.contains(i))
-        .copied()
-        .collect();
-    match needed {
-        // Every warm start to the end, beside the finalists.
-        None => continue_runs(
-            model,
-            data,
-            u,
-            runs,
-            settings,
-            &[best, &warm].concat(),
-            leader,
-        ),
-        Some(ll) => {
-            continue_runs(model, data, u, runs, settings, best, leader);
-            let reached = runs
-                .iter()
-                .map(|r| -r.1.negative_log_likelihood)
-                .fold(f64::NEG_INFINITY, f64::max);
-            if reached >= ll {
-                screened_out.extend(&warm);
-            } else {
-                continue_runs(model, data, u, runs, settings, &warm, leader);
-            }
-        }
-    }
+    let (warm, screened_out): (Vec<usize>, Vec<usize>) =
+        rest.iter().partition(|i| always.contains(i));
+    continue_runs(
+        model,
+        data,
+        u,
+        runs,
+        settings,
+        &[best, &warm].concat(),
+        leader,
+    );
     for &i in &screened_out {
-        if !runs[i].1.converged {
-            runs[i].1.reason = format!(
+        let run = &mut runs[i];
+        if !run.start.converged && !run.outpaced {
+            run.start.reason = format!(
                 "screened out after {} iterations, behind the best {} starts",
-                runs[i].1.iterations, settings.finalists
+                run.start.iterations, settings.finalists
             );
         }
     }
 }
 
-/// The runs `which` on to `max_iters`, those not converged, in parallel,
-/// each racing `leader` (the best screened `-ln L`, whole record).
+/// The runs `which` on to `max_iters`, those neither converged nor
+/// outpaced, in parallel, each racing `leader` (`-ln L`, whole record).
 fn continue_runs(
     model: &ZoneModel,
     data: &ZoneData,
     u: &DMatrix<f64>,
-    runs: &mut [(DVector<f64>, Start)],
+    runs: &mut [Run],
     settings: &Settings,
     which: &[usize],
     leader: f64,
 ) {
     let rest = settings.max_iters.saturating_sub(settings.screen_iters);
-    let continued: Vec<(usize, (DVector<f64>, Start))> = which
+    let continued: Vec<(usize, Run)> = which
         .par_iter()
-        .filter(|&&i| !runs[i].1.converged && rest > 0)
+        .filter(|&&i| !runs[i].start.converged && !runs[i].outpaced && rest > 0)
         .map(|&i| {
-            let eta = runs[i].0.clone();
-            let (eta, mut start) = minimise(model, data, u, eta, rest, settings, Some(leader));
-            start.iterations += runs[i].1.iterations;
-            (i, (eta, start))
+            let eta = runs[i].eta.clone();
+            let mut run = minimise(model, data, u, eta, rest, settings, Some((leader, rest)));
+            run.start.iterations += runs[i].start.iterations;
+            (i, run)
         })
         .collect();
     for (i, run) in continued {
-        if run.1.negative_log_likelihood <= runs[i].1.negative_log_likelihood {
+        if run.nll() <= runs[i].nll() {
             runs[i] = run;
         }
     }
@@ -721,6 +717,8 @@ fn latin_hypercube(
         .collect()
 }
 
+/// One start of at most `max_iters` iterations from `eta0`; with `race`
+/// (`-ln L` of the whole record, iteration budget), racing that leader.
 fn minimise(
     model: &ZoneModel,
     data: &ZoneData,
@@ -728,27 +726,26 @@ fn minimise(
     eta0: DVector<f64>,
     max_iters: u64,
     settings: &Settings,
-    leader: Option<f64>,
-) -> (DVector<f64>, Start) {
+    race: Option<(f64, u64)>,
+) -> Run {
     let problem = Likelihood::with_inputs(model, data, u.clone());
     let per_sample = data.n_measured().max(1) as f64;
-    let failed = |eta: DVector<f64>, reason: String| {
-        (
-            eta,
-            Start {
-                negative_log_likelihood: f64::INFINITY,
-                iterations: 0,
-                converged: false,
-                reason,
-            },
-        )
+    let failed = |eta: DVector<f64>, reason: String| Run {
+        eta,
+        start: Start {
+            negative_log_likelihood: f64::INFINITY,
+            iterations: 0,
+            converged: false,
+            reason,
+        },
+        outpaced: false,
     };
     if !problem.value(&eta0).is_finite() {
         return failed(eta0, "the initial guess gives no finite likelihood".into());
     }
-    let race = leader.map(|best| Race {
+    let race = race.map(|(best, budget)| Race {
         best: best / per_sample,
-        budget: max_iters,
+        budget,
     });
     let solver = trust_region(settings, per_sample, race);
     let result = Executor::new(problem, solver)
@@ -756,6 +753,7 @@ fn minimise(
         .run();
     match result {
         Ok(res) => {
+            let outpaced = res.solver.outpaced;
             let state = res.state();
             let eta = state.get_best_param().cloned().unwrap_or(eta0);
             let (converged, reason) = match state.get_termination_status() {
@@ -763,20 +761,21 @@ fn minimise(
                     (true, "gradient below tolerance".to_string())
                 }
                 TerminationStatus::Terminated(TerminationReason::SolverExit(why)) => {
-                    (!res.solver.outpaced, why.clone())
+                    (!outpaced, why.clone())
                 }
                 TerminationStatus::Terminated(r) => (false, format!("{r:?}")),
                 TerminationStatus::NotTerminated => (false, "not terminated".into()),
             };
-            (
+            Run {
                 eta,
-                Start {
+                start: Start {
                     negative_log_likelihood: state.get_best_cost() * per_sample,
                     iterations: state.get_iter(),
                     converged,
                     reason,
                 },
-            )
+                outpaced,
+            }
         }
         Err(e) => failed(eta0, e.to_string()),
     }

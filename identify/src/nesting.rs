@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
 use crate::data::{DataError, ZoneData};
-use crate::estimate::{conclude, search, Estimate, Flag, Settings};
+use crate::estimate::{conclude, search, Estimate, Flag, Search, Settings};
 use crate::model::ZoneModel;
 
 /// `ln L` a bigger structure may fall short of a nested one's before it counts as a miss.
@@ -320,17 +320,19 @@ fn fit_one(
         .map(|(j, e)| embed(&models[*j], &e.theta, model, data))
         .collect();
     let clock = std::time::Instant::now();
-    // Every warm start to the end (`None`): letting them stop after the screen
-    // once the finalists reach the nested optima (`Some(best nested lnL)`) saved
-    // a quarter of a zone's fit but lost 1.44 in lnL on one of the 54 fits of
-    // the emulator's January (bed2's TiTmTe), whose best optimum a warm start held.
-    let mut found = search(model, data, settings, &warm, None)?;
+    // The Latin-hypercube starts race the best nested optimum, which a warm
+    // start holds; those of the later searches the best found so far.
+    let nested_best = below.iter().map(|(_, e)| e.log_likelihood).reduce(f64::max);
+    let mut found = search(model, data, settings, &warm, nested_best)?;
+    let reach = |found: &Search| {
+        Some(nested_best.map_or(found.log_likelihood, |n| n.max(found.log_likelihood)))
+    };
     let other = alternatives(model, &found.theta(model, data)?, data.ts);
     let only_these = Settings {
         starts: 0,
         ..settings.clone()
     };
-    found.merge(search(model, data, &only_these, &other, None)?);
+    found.merge(search(model, data, &only_these, &other, reach(&found))?);
     let worst_deficit = |ll: f64| {
         below
             .iter()
@@ -344,7 +346,13 @@ fn fit_one(
         let more = settings
             .clone()
             .seed(settings.seed.wrapping_add(round * 7919));
-        let again = search(model, data, &more, &[found.theta(model, data)?], None)?;
+        let again = search(
+            model,
+            data,
+            &more,
+            &[found.theta(model, data)?],
+            reach(&found),
+        )?;
         found.merge(again);
     }
     let mut best = conclude(model, data, settings, found, clock);
