@@ -305,6 +305,8 @@ struct Race {
 pub const COST_TOLERANCE: f64 = 1e-3;
 /// Iterations over which [`COST_TOLERANCE`] is measured.
 pub const COST_WINDOW: usize = 10;
+/// Iterations over which a racing start's pace is measured.
+const PACE_WINDOW: usize = 5;
 
 impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
     fn name(&self) -> &str {
@@ -330,19 +332,15 @@ impl<O, S: Solver<O, TrState>> Solver<O, TrState> for Stopping<S> {
         let cost = state.get_cost();
         self.history.push(cost);
         let n = self.history.len();
-        if n <= COST_WINDOW {
-            return TerminationStatus::NotTerminated;
-        }
-        let gained = self.history[n - 1 - COST_WINDOW] - cost;
-        if gained < self.tolerance_cost {
+        if n > COST_WINDOW && self.history[n - 1 - COST_WINDOW] - cost < self.tolerance_cost {
             return TerminationStatus::Terminated(TerminationReason::SolverExit(format!(
                 "-lnL improved by less than {COST_TOLERANCE} over {COST_WINDOW} iterations"
             )));
         }
-        if let Some(race) = self.race {
+        if let (Some(race), true) = (self.race, n > PACE_WINDOW) {
+            let pace = (self.history[n - 1 - PACE_WINDOW] - cost) / PACE_WINDOW as f64;
             let left = race.budget.saturating_sub(state.get_iter()) as f64;
-            let reachable = gained / COST_WINDOW as f64 * left;
-            if cost - race.best > reachable {
+            if cost - race.best > pace * left {
                 self.outpaced = true;
                 return TerminationStatus::Terminated(TerminationReason::SolverExit(
                     "behind the best start, at a pace that would not reach it".into(),
@@ -986,12 +984,12 @@ mod tests {
         (None, stop.outpaced)
     }
 
-    /// 150 behind at iteration 10, gaining 1 an iteration with 50 left: it
+    /// 155 behind at iteration 5, gaining 1 an iteration with 55 left: it
     /// stops as soon as its pace is known. Gaining 5 an iteration from 225
     /// behind, it would pass the leader at iteration 55: it goes on.
     #[test]
     fn a_start_stops_when_its_pace_cannot_reach_the_leader() {
-        assert_eq!(raced(|k| 100.0 + (60.0 - k)), (Some(10), true));
+        assert_eq!(raced(|k| 100.0 + (60.0 - k)), (Some(5), true));
         assert_eq!(raced(|k| 5.0 * (55.0 - k)), (None, false));
     }
 
