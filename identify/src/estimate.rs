@@ -44,9 +44,9 @@ pub struct Settings {
     /// |correlation| above which two parameters are flagged as a ridge. Default 0.99.
     pub ridge: f64,
     /// Every start runs this many iterations; then only the [`Settings::finalists`]
-    /// best go on to `max_iters` (successive halving: the starts that crawl for
-    /// a hundred iterations to an optimum another start already holds are the
-    /// bulk of the work otherwise). Default 20.
+    /// best and the warm starts go on to `max_iters` (successive halving: the
+    /// starts that crawl for a hundred iterations to an optimum another start
+    /// already holds are the bulk of the work otherwise), racing the best. Default 20.
     pub screen_iters: u64,
     /// Starts that go on after the screen. Default 2.
     pub finalists: usize,
@@ -275,12 +275,13 @@ type TrState = IterState<DVector<f64>, DVector<f64>, (), DMatrix<f64>, (), f64>;
 /// ridges and into bounds of over-parameterised structures, where a thousandth
 /// of a log-likelihood unit is worth nothing.
 ///
-/// A start continued after the screen also races the screen's best start
-/// ([`Race`]): it stops once, at its pace over the last [`COST_WINDOW`]
-/// iterations, it would not reach that start's `-ln L` in the iterations it
-/// has left. The starts that crawl for all their iterations towards an
-/// optimum hundreds of log-likelihood units below the best were a third of
-/// the January's fit; a start that gains fast enough to catch up goes on.
+/// A start may also race a leader ([`Race`]: the screen's best start, or a
+/// nested structure's optimum): it stops once, at its pace over the last
+/// [`PACE_WINDOW`] iterations, it would not reach the leader's `-ln L` in the
+/// iterations it has left. The starts that crawled for all their iterations
+/// towards optima up to hundreds of log-likelihood units below the best were
+/// a third of the January's fit; a start that gains fast enough to catch up
+/// goes on.
 #[derive(Clone)]
 struct Stopping<S> {
     inner: S,
@@ -293,8 +294,8 @@ struct Stopping<S> {
     outpaced: bool,
 }
 
-/// What a continued start races: the best screened start's cost (per-sample
-/// units, as argmin sees it) within its iteration budget.
+/// What a start races: the leader's cost (per-sample units, as argmin sees
+/// it) and the iterations the start may still take, counted from this run's first.
 #[derive(Clone, Copy)]
 struct Race {
     best: f64,
