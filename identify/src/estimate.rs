@@ -481,7 +481,7 @@ pub fn fit(model: &ZoneModel, data: &ZoneData, settings: &Settings) -> Result<Es
 /// [`fit`] with extra starts `warm` (full parameter vectors) beside the
 /// Latin-hypercube ones (of which there may then be none); every warm start
 /// goes on after the screen, whatever its rank (until it converges or its
-/// race with the best start is lost: [`Stopping`]).
+/// race with the best start is lost).
 pub fn fit_with(
     model: &ZoneModel,
     data: &ZoneData,
