@@ -231,19 +231,20 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {
         .unwrap_or("no message")
 }
 
-/// Reads a test's session without the plant: routes that only look.
-fn look(server: &Server, id: &str, f: impl FnOnce(&Session) -> Value) -> Response {
+/// Reads a test's session without the plant: routes that only look (`GET
+/// /kpi` brings its running sums up to date on the way).
+fn look(server: &Server, id: &str, f: impl FnOnce(&mut Session) -> Value) -> Response {
     let Some(e) = entry(server, id) else {
         return unknown_test(id);
     };
-    let Ok(session) = e.session.lock() else {
+    let Ok(mut session) = e.session.lock() else {
         return reply(
             StatusCode::INTERNAL_SERVER_ERROR,
             "the test failed",
             Value::Null,
         );
     };
-    reply(StatusCode::OK, "", f(&session))
+    reply(StatusCode::OK, "", f(&mut session))
 }
 
 fn args(uri: &Uri, headers: &HeaderMap, body: &Bytes) -> Result<Args, Response> {

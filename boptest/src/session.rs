@@ -121,6 +121,32 @@ impl History {
     }
 }
 
+/// The KPIs' integrals over the history's first `rows` rows, at the price
+/// scenario they were summed with. `GET /kpi` adds the rows since: a client
+/// that asks at every step (BOPTEST-Gym's reward does) would otherwise
+/// integrate the whole history again on each call.
+struct KpiSums {
+    scenario: Scenario,
+    rows: usize,
+    calculator: KpiCalculator,
+}
+
+impl KpiSums {
+    /// The intervals of `h` not yet summed.
+    fn add_rows(&mut self, h: &History) {
+        for i in self.rows..h.time.len() {
+            self.calculator.add(
+                h.time[i - 1],
+                h.temperature(i - 1),
+                h.time[i],
+                h.temperature(i),
+                h.heat(i),
+            );
+        }
+        self.rows = self.rows.max(h.time.len());
+    }
+}
+
 /// A running (or selected, not yet initialized) test.
 pub struct Session {
     /// The test case it runs.
@@ -142,6 +168,8 @@ pub struct Session {
     /// Where the time period ends, s; `None`: no end.
     end: Option<f64>,
     history: Option<History>,
+    /// The KPIs summed so far, kept between `GET /kpi` calls.
+    kpi_sums: Option<KpiSums>,
     /// Sum of (wall time between advance calls) / step, and their count.
     time_ratio: (f64, usize),
     last_answer: Option<Instant>,
@@ -177,6 +205,7 @@ impl Session {
             time_period: None,
             end: None,
             history: None,
+            kpi_sums: None,
             time_ratio: (0.0, 0),
             last_answer: None,
         }
@@ -218,6 +247,7 @@ impl Session {
         }
         let y = plant.read().map_err(Self::plant_error)?;
         self.history = Some(History::new(plant.time(), &y));
+        self.kpi_sums = None;
         self.plant = Some(plant);
         self.end = None;
         self.time_ratio = (0.0, 0);
@@ -334,31 +364,32 @@ impl Session {
         self.history.as_ref().and_then(|h| h.time.last().copied())
     }
 
-    /// BOPTEST's KPIs over the history since initialize.
-    pub fn kpi(&self) -> Value {
-        let case = &self.case;
+    /// BOPTEST's KPIs over the history since initialize: the sums kept from
+    /// the last call, with the steps since added (summed anew when the price
+    /// scenario changed).
+    pub fn kpi(&mut self) -> Value {
         let Some(h) = &self.history else {
             return points::kpis(None, 0.0);
         };
-        let mut k = KpiCalculator::new(
-            case.comfort.clone(),
-            case.prices.price(self.scenario),
-            case.floor_area,
-            case.zones.clone(),
-            self.step,
-        );
-        for i in 1..h.time.len() {
-            k.add(
-                h.time[i - 1],
-                h.temperature(i - 1),
-                h.time[i],
-                h.temperature(i),
-                h.heat(i),
-            );
-        }
+        let sums = match self.kpi_sums.take() {
+            Some(s) if s.scenario == self.scenario => s,
+            _ => KpiSums {
+                scenario: self.scenario,
+                rows: 1,
+                calculator: KpiCalculator::new(
+                    self.case.comfort.clone(),
+                    self.case.prices.price(self.scenario),
+                    self.case.floor_area,
+                    self.case.zones.clone(),
+                    self.step,
+                ),
+            },
+        };
+        let sums = self.kpi_sums.insert(sums);
+        sums.add_rows(h);
         let (sum, n) = self.time_ratio;
         let time_rat = if n > 0 { sum / n as f64 } else { 0.0 };
-        points::kpis(Some(k.finish(0)), time_rat)
+        points::kpis(Some(sums.calculator.finish(0)), time_rat)
     }
 
     /// The trajectories of `names` between `start` and `end`, s (both included).

@@ -404,3 +404,46 @@ fn uncertain_forecasts_are_seeded_and_sized_by_their_level() {
 fn forecast_with(p: &Value, name: &str) -> Value {
     json!({"time": p["time"], name: p[name]})
 }
+
+/// `GET /kpi` keeps its sums between calls: a client that asks at every step
+/// gets what one that asks once at the end gets, and a price scenario set in
+/// the middle costs the whole history at the new price, as BOPTEST does.
+#[test]
+fn kpis_asked_at_every_step_are_those_asked_once() {
+    let url = start(ServeSettings::default());
+    let ids: Vec<String> = (0..3).map(|_| select(&url, "fsid_house")).collect();
+    for id in &ids {
+        initialize(&url, id);
+    }
+    let kpi = |id: &str| call("GET", &format!("{url}/kpi/{id}"), None).1["payload"].clone();
+    let (every_step, once, constant) = (&ids[0], &ids[1], &ids[2]);
+    for step in 0..12 {
+        if step == 6 {
+            for id in [every_step, once] {
+                let body = json!({"electricity_price": "highly_dynamic"});
+                let (s, b) = call("PUT", &format!("{url}/scenario/{id}"), Some(body));
+                assert_eq!(s, 200, "{b}");
+            }
+        }
+        for id in &ids {
+            let (s, b) = call("POST", &format!("{url}/advance/{id}"), None);
+            assert_eq!(s, 200, "{b}");
+        }
+        kpi(every_step);
+    }
+    let without_time = |mut k: Value| {
+        k.as_object_mut().unwrap().remove("time_rat");
+        k
+    };
+    let (a, b, c) = (kpi(every_step), kpi(once), kpi(constant));
+    assert_eq!(without_time(a.clone()), without_time(b));
+    assert_eq!(
+        a["ener_tot"], c["ener_tot"],
+        "the same plant, the same heat"
+    );
+    assert!(a["ener_tot"].as_f64().unwrap() > 0.0, "{a}");
+    assert_ne!(
+        a["cost_tot"], c["cost_tot"],
+        "the new price over the whole history"
+    );
+}
