@@ -221,8 +221,6 @@ struct Information {
     filled: usize,
     /// `0.5 / S_k^2` summed over the samples since `dS` last changed.
     ds_weight: f64,
-    /// The block's sums over samples, `np x np` by rows ([`Information::flush_by_triangle`]).
-    chain: Vec<f64>,
 }
 
 impl Information {
@@ -233,7 +231,6 @@ impl Information {
             block: vec![0.0; np * BLOCK],
             filled: 0,
             ds_weight: 0.0,
-            chain: vec![0.0; np * np],
         }
     }
 
@@ -257,57 +254,10 @@ impl Information {
         if n == 0 {
             return;
         }
-        if np > SMALL_PRODUCT && n > SMALL_PRODUCT {
-            self.flush_by_triangle(n);
-        } else {
-            let de = DMatrixView::from_slice(&self.block[..np * n], np, n);
-            let de_t = DMatrixView::from_slice_with_strides(&self.block[..np * n], n, np, np, 1);
-            self.sum.gemm(1.0, &de, &de_t, 1.0);
-        }
+        let de = DMatrixView::from_slice(&self.block[..np * n], np, n);
+        let de_t = DMatrixView::from_slice_with_strides(&self.block[..np * n], n, np, np, 1);
+        self.sum.gemm(1.0, &de, &de_t, 1.0);
         self.filled = 0;
-    }
-
-    /// The product nalgebra hands to matrixmultiply, to the same rounding, in
-    /// half the arithmetic and without its packing (an allocation and two
-    /// copies per block). matrixmultiply sums each entry over the samples in
-    /// order from 0 (fused where the processor can), then adds it to the sum
-    /// once; `de_a de_b` and `de_b de_a` are the same products, so each sum over
-    /// samples is taken once, for the upper triangle, and added to both entries
-    /// (the sum itself is not exactly symmetric: [`Information::flush_variance`]).
-    fn flush_by_triangle(&mut self, n: usize) {
-        let np = self.np;
-        let mut chain = std::mem::take(&mut self.chain);
-        chain.fill(0.0);
-        let samples = &self.block[..np * n];
-        #[cfg(target_arch = "x86_64")]
-        let fused = crate::discretize::fused_multiply_add();
-        #[cfg(not(target_arch = "x86_64"))]
-        let fused = false;
-        if fused {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: the processor has the features the function is compiled for.
-            unsafe {
-                upper_products_fused(samples, np, &mut chain)
-            };
-        } else {
-            upper_products(samples, np, &mut chain, |x, y, acc| acc + x * y);
-        }
-        self.add_upper(&chain);
-        self.chain = chain;
-    }
-
-    /// `chain`'s upper triangle (by rows, `np` per row) into both triangles of the sum.
-    fn add_upper(&mut self, chain: &[f64]) {
-        let np = self.np;
-        for a in 0..np {
-            for b in a..np {
-                let v = chain[a * np + b];
-                self.sum[(a, b)] += v;
-                if b != a {
-                    self.sum[(b, a)] += v;
-                }
-            }
-        }
     }
 
     /// The pending `dS dS'` term, before `ds` (the one it was weighted for) changes.
@@ -323,36 +273,6 @@ impl Information {
         self.flush_innovations();
         self.flush_variance(ds);
         self.sum
-    }
-}
-
-/// The side up to which nalgebra multiplies dynamic matrices itself (above it,
-/// matrixmultiply does).
-const SMALL_PRODUCT: usize = 5;
-
-/// [`upper_products`] with fused multiply-adds (matrixmultiply's FMA kernels).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn upper_products_fused(samples: &[f64], np: usize, chain: &mut [f64]) {
-    upper_products(samples, np, chain, |x, y, acc| x.mul_add(y, acc));
-}
-
-/// `chain[a np + b] = sum_k x_ka x_kb` for `b >= a` over the samples `x_k` (`np`
-/// each), every sum taken in sample order by `step(x_ka, x_kb, acc)`.
-#[inline(always)]
-fn upper_products(
-    samples: &[f64],
-    np: usize,
-    chain: &mut [f64],
-    step: impl Fn(f64, f64, f64) -> f64,
-) {
-    for x in samples.chunks_exact(np) {
-        for (a, row) in chain.chunks_exact_mut(np).enumerate() {
-            let x_a = x[a];
-            for (acc, &x_b) in row[a..].iter_mut().zip(&x[a..]) {
-                *acc = step(x_a, x_b, *acc);
-            }
-        }
     }
 }
 
@@ -571,33 +491,4 @@ fn changed<const N: usize>(new: &Matrix<N>, old: &Matrix<N>) -> f64 {
         diff = diff.max((a - b).abs());
     }
     diff / scale.max(f64::MIN_POSITIVE)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use rand::{Rng, SeedableRng};
-
-    /// The information's sums of `de de' / S` over a block, taken by triangle,
-    /// are the very numbers of nalgebra's product (matrixmultiply's rounding),
-    /// for a full block, a partial one and one of 5 samples or fewer (nalgebra's own product).
-    #[test]
-    fn the_triangle_rounds_as_the_product() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        for (np, samples) in [(7, BLOCK), (15, 77), (9, 4), (4, 40)] {
-            let mut info = Information::new(np);
-            let mut de = DMatrix::<f64>::zeros(np, samples);
-            for k in 0..samples {
-                let s: f64 = rng.random_range(0.05..2.0);
-                let d: Vec<f64> = (0..np).map(|_| rng.random_range(-5.0..5.0)).collect();
-                for (j, v) in d.iter().enumerate() {
-                    de[(j, k)] = v / s.sqrt();
-                }
-                info.add(&d, s);
-            }
-            let got = info.finish(&vec![0.0; np]);
-            let want = &de * de.transpose();
-            assert_eq!(got, want, "{np} parameters, {samples} samples");
-        }
-    }
 }
