@@ -3,22 +3,31 @@ threads=1 and RAYON_NUM_THREADS=1, so a worker is one core; LocalCluster on
 127.0.0.1), on a folder of houses, each fitted once per run, the runs
 alternated (1, 2, 1, 2, ...) so that a machine's load falls on both alike.
 
-    python python/benchmarks/dask_speedup.py DIR [ZONE] [REPEATS] [--pandas]
+    python python/benchmarks/dask_speedup.py DIR [ZONE] [REPEATS] [--pandas] [--static] [--dask-defaults] [--compare]
 
+ZONE ``-`` lets the fit find the zone (the synthetic fleet's ``house``).
 Each task hands its share of the paths to the Rust fleet fit, which reads
-and fits every CSV on its thread (``fsid.fleet.fit_paths``); ``--pandas``
-measures the former path instead (the files read with pandas in the task,
-``fsid.fleet.fit_files``). Printed per run: wall time, and CPU time
-(user + sys) of the workers, the scheduler and this client, so that a
-loaded machine's figure can be told from the engine's.
+and fits every CSV on its thread (``fsid.fleet.fit_paths``), the shares
+those of ``fit_dask`` (the costliest first, shrinking to single buildings,
+handed to whichever worker is free) on workers started with
+``fsid.fleet.DASK_CONFIG``. ``--static``: one share per worker of about
+equal file size instead (the former ``fit_dask``); ``--dask-defaults``:
+Dask's own settings; ``--compare``: both former (static, defaults) and
+current, alternated within each repeat; ``--pandas``: the files read with
+pandas in the task (``fsid.fleet.fit_files``, static shares). Printed per
+run: wall time, and CPU time (user + sys) of each worker, and of the
+scheduler, the nannies and this client (one process), so that a loaded
+machine's figure can be told from the engine's.
 """
 
 import os
 import resource
+import statistics
 import sys
 import time
 from pathlib import Path
 
+import dask
 from dask.distributed import Client, LocalCluster
 
 import fsid
@@ -36,50 +45,62 @@ def cluster_cpu(client) -> tuple:
     return client.run(cpu_seconds), client.run_on_scheduler(cpu_seconds)
 
 
-def run(paths, workers: int, zone: str, pandas: bool) -> tuple:
-    with LocalCluster(n_workers=workers, threads_per_worker=1, host="127.0.0.1",
-                      dashboard_address=None, processes=True,
-                      env={"RAYON_NUM_THREADS": "1"}) as cluster, Client(cluster) as client:
-        # Warm the workers (import fsid) outside the clock.
+def fit(client, paths, workers: int, zone, static: bool, pandas: bool):
+    if pandas:
+        shares = fsid.fleet._balanced(paths, workers)
+        futures = client.map(fsid.fleet.fit_files, shares, pure=False, threads=1, zone=zone, **OPTS)
+        return fsid.fleet.pd.concat(client.gather(futures), ignore_index=True)
+    return fsid.fleet.fit_dask(paths, client=client, threads=1, zone=zone,
+                               partitions=workers if static else None, **OPTS)
+
+
+def run(paths, workers: int, zone, static: bool, defaults: bool, pandas: bool) -> tuple:
+    with dask.config.set({} if defaults else fsid.fleet.DASK_CONFIG), \
+            LocalCluster(n_workers=workers, threads_per_worker=1, host="127.0.0.1",
+                         dashboard_address=None, processes=True,
+                         env={"RAYON_NUM_THREADS": "1"}) as cluster, Client(cluster) as client:
+        # Warm the workers (import fsid) outside the clock: a cluster keeps its workers.
         client.run(lambda: __import__("fsid"))
         (w0, s0), own0, t = cluster_cpu(client), cpu_seconds(), time.perf_counter()
-        if pandas:
-            shares = fsid.fleet._balanced(paths, workers)
-            futures = client.map(fsid.fleet.fit_files, shares, pure=False, threads=1, zone=zone, **OPTS)
-            table = fsid.fleet.pd.concat(client.gather(futures), ignore_index=True)
-        else:
-            table = fsid.fleet.fit_dask(paths, client=client, threads=1, zone=zone, **OPTS)
+        table = fit(client, paths, workers, zone, static, pandas)
         wall = time.perf_counter() - t
         (w1, s1), own = cluster_cpu(client), cpu_seconds() - own0
     assert len(table) == len(paths) and (table.error == "").all(), table.error[table.error != ""].tolist()
+    assert table.building.is_unique
     workers_cpu = sorted(w1[a] - w0[a] for a in w1)
-    return wall, workers_cpu, s1 - s0 + own
+    return wall, workers_cpu, s1 - s0 + own, float(table.seconds.sum())
 
 
 def main() -> None:
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    pandas = "--pandas" in sys.argv
+    flags = {a for a in sys.argv[1:] if a.startswith("--")}
     paths = sorted(str(p) for p in Path(args[0]).glob("*.csv"))
     zone = args[1] if len(args) > 1 else "living"
+    zone = None if zone == "-" else zone
     repeats = int(args[2]) if len(args) > 2 else 1
-    times = {1: [], 2: []}
-    cpu_bound = {1: [], 2: []}
+    pandas = "--pandas" in flags
+    if "--compare" in flags:
+        variants = [("former", True, True), ("current", False, False)]
+    else:
+        variants = [("run", "--static" in flags or pandas, "--dask-defaults" in flags)]
+    times = {(v, w): [] for v, _, _ in variants for w in (1, 2)}
     for _ in range(repeats):
-        for workers in (1, 2):
-            wall, per_worker, rest = run(paths, workers, zone, pandas)
-            times[workers].append(wall)
-            # What an idle machine's wall would be: the busiest worker's CPU
-            # (the workers run side by side) plus the scheduler's and client's.
-            cpu_bound[workers].append(max(per_worker) + rest)
-            print(f"{workers} worker(s): {wall:.2f} s wall; CPU: workers "
-                  f"{' + '.join(f'{c:.2f}' for c in per_worker)} s, scheduler and client {rest:.2f} s; "
-                  f"load {os.getloadavg()[0]:.1f}", flush=True)
-    one, two = min(times[1]), min(times[2])
-    print(f"{len(paths)} buildings ({'pandas' if pandas else 'Rust'} reading), best of {repeats}: "
-          f"1 worker {one:.2f} s ({len(paths) / one:.2f}/s), "
-          f"2 workers {two:.2f} s ({len(paths) / two:.2f}/s), speed-up {one / two:.2f}x wall; "
-          f"by CPU (busiest worker + scheduler + client) {min(cpu_bound[1]):.2f} s -> "
-          f"{min(cpu_bound[2]):.2f} s, {min(cpu_bound[1]) / min(cpu_bound[2]):.2f}x")
+        for name, static, defaults in variants:
+            for workers in (1, 2):
+                wall, per_worker, rest, fits = run(paths, workers, zone, static, defaults, pandas)
+                times[name, workers].append(wall)
+                print(f"{name}: {workers} worker(s): {wall:.2f} s wall; CPU: workers "
+                      f"{' + '.join(f'{c:.2f}' for c in per_worker)} s, scheduler, nannies and client "
+                      f"{rest:.2f} s; the fits' own {fits:.2f} s; load {os.getloadavg()[0]:.1f}", flush=True)
+    for name, static, defaults in variants:
+        one, two = times[name, 1], times[name, 2]
+        pairs = [a / b for a, b in zip(one, two)]
+        print(f"{name} ({'static' if static else 'shrinking'} shares, "
+              f"{'Dask defaults' if defaults else 'DASK_CONFIG'}, {'pandas' if pandas else 'Rust'} reading), "
+              f"{len(paths)} buildings, {repeats} pairs: 1 worker best {min(one):.2f} s, 2 workers best "
+              f"{min(two):.2f} s: {min(one) / min(two):.2f}x best of each; pairs "
+              f"{', '.join(f'{p:.2f}x' for p in pairs)} (median {statistics.median(pairs):.2f}x, "
+              f"worst {min(pairs):.2f}x)")
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ so when it is missing.
 
 from __future__ import annotations
 
+import os
 from typing import Any, Iterable, List, Optional, Tuple
 
 import numpy as np
@@ -23,7 +24,7 @@ import pandas as pd
 
 from . import _fit_options, _Frame, _fsid, _numbers
 
-__all__ = ["fit", "fit_files", "fit_paths", "fit_dask", "fit_ray"]
+__all__ = ["fit", "fit_files", "fit_paths", "fit_dask", "fit_ray", "DASK_CONFIG"]
 
 
 def _options(validate: Any = None, **fit: Any) -> Tuple[dict, bool]:
@@ -138,7 +139,6 @@ def _balanced(paths: List[str], n: int) -> List[List[str]]:
     (longest-processing-time first). Sizes of files that cannot be read
     count 0: they are error rows."""
     import heapq
-    import os
 
     def size(p: str) -> int:
         try:
@@ -154,6 +154,37 @@ def _balanced(paths: List[str], n: int) -> List[List[str]]:
         shares[i].append(p)
         heapq.heappush(heap, (load + s, i))
     return [sorted(s) for s in shares if s]
+
+
+def _guided(paths: List[str], workers: int, grain: int = 4) -> List[List[str]]:
+    """Shares for a cluster that hands the next task to the first free
+    worker: the costliest files first (a fit costs about its file's size),
+    each share ``1 / (grain * workers)`` of the cost still unassigned (at
+    least one file). The first shares are large, so the tasks are few (about
+    ``grain * workers * ln(n / (grain * workers))``), the last are single
+    buildings, so the time one worker idles while another ends its last task
+    is at most about one building's fit, whatever the fits' spread.
+    """
+
+    def size(p: str) -> int:
+        try:
+            return max(1, os.path.getsize(p))
+        except OSError:
+            return 1
+
+    costly = sorted(((size(p), p) for p in paths), key=lambda sp: (-sp[0], sp[1]))
+    left = sum(s for s, _ in costly)
+    shares: List[List[str]] = []
+    i = 0
+    while i < len(costly):
+        goal, share, cost = left / (grain * max(1, workers)), [], 0
+        while i < len(costly) and (not share or cost + costly[i][0] <= goal):
+            share.append(costly[i][1])
+            cost += costly[i][0]
+            i += 1
+        left -= cost
+        shares.append(share)
+    return shares
 
 
 def fit_paths(paths: Iterable[str], threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
@@ -183,6 +214,23 @@ def _local_csv(path: str) -> bool:
     return "://" not in path and not path.lower().endswith(".parquet")
 
 
+# Dask settings for workers that do nothing but fit fleets (``dask.config.set``
+# before a LocalCluster starts, or the workers' dask.yaml on a real cluster).
+# Each of these wakes every worker (and the scheduler and nanny) many times a
+# second: the statistical profiler samples every thread's stack each 10 ms,
+# the tick monitor runs each 20 ms, the memory monitor each 100 ms, the system
+# monitor each 500 ms. Measured on an idle 2-worker LocalCluster (BENCHMARKS.md,
+# "Dask 1 -> 2 workers"): 0.126 of a core of background CPU with Dask's
+# defaults, 0.021 with these, CPU the fits share on a loaded cluster. The
+# memory monitor still stops a runaway worker, within 1 s instead of 0.1 s.
+DASK_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
 def fit_dask(
     paths_or_ddf: Any,
     client: Any = None,
@@ -195,13 +243,18 @@ def fit_dask(
     buildings in one Rust call (``fit_paths`` for paths: the CSV files read
     by the Rust fleet fit on the worker; ``fit`` for the partitions of a
     long-format dask DataFrame, shuffled so that a building's rows are in
-    one partition). Paths are cut into ``partitions`` shares (default one
-    per worker) of about equal size. Dask reruns the task of a worker that
-    dies, and results are gathered once per task, so no building is lost or
-    counted twice. ``client``: a ``dask.distributed.Client`` (default: the
-    current one). ``threads``: the rayon threads of each task (default
-    rayon's in that worker: $RAYON_NUM_THREADS or every core); for one core
-    per worker start workers with ``--nthreads 1`` and pass ``threads=1``.
+    one partition). Paths are cut into shares the costliest first (a fit
+    costs about its file's size), each a quarter of what is left per worker,
+    so the first shares are large and the last single buildings: Dask hands
+    the next share to whichever worker is free and no worker waits long on
+    another's tail (``partitions``: that many shares of about equal size
+    instead). Dask reruns the task of a worker that dies, and results are
+    gathered once per task, so no building is lost or counted twice.
+    ``client``: a ``dask.distributed.Client`` (default: the current one).
+    ``threads``: the rayon threads of each task (default rayon's in that
+    worker: $RAYON_NUM_THREADS or every core); for one core per worker
+    start workers with ``--nthreads 1`` and pass ``threads=1``; workers that
+    only fit fleets spend less on Dask's own clocks with ``DASK_CONFIG``.
     Returns the fleet table as a pandas DataFrame.
     """
     from dask.distributed import default_client
@@ -210,9 +263,13 @@ def fit_dask(
     _options(**options)  # bad options fail here, not on a worker
     if isinstance(paths_or_ddf, (list, tuple)):
         paths = [str(p) for p in paths_or_ddf]
-        workers = len(client.scheduler_info()["workers"]) or 1
-        shares = _balanced(paths, partitions or workers)
-        futures = client.map(fit_paths, shares, pure=False, threads=threads, **options)
+        workers = _worker_threads(client)
+        shares = _balanced(paths, partitions) if partitions else _guided(paths, workers)
+        # The shares in their order: the large ones first, the small ones last.
+        futures = [
+            client.submit(fit_paths, share, pure=False, priority=len(shares) - i, threads=threads, **options)
+            for i, share in enumerate(shares)
+        ]
         parts = client.gather(futures)
     else:
         ddf = paths_or_ddf.shuffle(on=building)
@@ -226,6 +283,12 @@ def fit_dask(
         return pd.DataFrame()
     table = pd.concat(parts, ignore_index=True)
     return table.sort_values(["building", "zone"], na_position="first", ignore_index=True)
+
+
+def _worker_threads(client: Any) -> int:
+    """The tasks the cluster runs at once: its workers' threads."""
+    workers = client.scheduler_info()["workers"].values()
+    return max(1, sum(int(w.get("nthreads", 1)) for w in workers))
 
 
 def _fit_partition(df: pd.DataFrame, building: str, options: dict) -> pd.DataFrame:

@@ -105,6 +105,59 @@ def test_dask_on_two_workers_gives_the_same_table(folder, local, client):
         np.testing.assert_allclose(table[c][good], local[c][good], rtol=1e-12, err_msg=c)
 
 
+def test_dask_shares_the_costliest_first_shrinking_to_single_buildings(tmp_path):
+    """fit_dask's shares: every path once, the largest files first, each share
+    at most a quarter of what is left per worker, the last ones single files."""
+    sizes = [5000, 100, 3000, 3000, 800, 100, 2500, 1200, 900, 4000, 700, 60]
+    paths = []
+    for i, n in enumerate(sizes):
+        (tmp_path / f"b{i:02}.csv").write_text("x" * n)
+        paths.append(str(tmp_path / f"b{i:02}.csv"))
+    shares = fsid.fleet._guided(paths + [str(tmp_path / "missing.csv")], workers=2)
+    flat = [p for s in shares for p in s]
+    assert sorted(flat) == sorted(paths + [str(tmp_path / "missing.csv")])
+    cost = [sum(max(1, len(open(p).read())) if "missing" not in p else 1 for p in s) for s in shares]
+    assert [len(open(p).read()) for p in flat[:3]] == [5000, 4000, 3000]
+    assert len(shares[-1]) == 1 and len(shares[-2]) == 1
+    left = sum(cost)
+    for c, s in zip(cost, shares):
+        assert len(s) == 1 or c <= left / 8, (c, left)
+        left -= c
+
+
+def test_dask_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(folder, local, tmp_path):
+    """A worker killed as its first task starts (os._exit, as a machine that
+    dies): its nanny starts another, Dask reruns the task, and the table has
+    every building once with the numbers of the local fit."""
+    distributed = pytest.importorskip("dask.distributed")
+    marker = str(tmp_path / "killed")
+
+    class DieAtTheFirstTask(distributed.WorkerPlugin):
+        def transition(self, key, start, finish, **kwargs):
+            import os
+
+            if finish == "executing":
+                try:
+                    os.close(os.open(marker, os.O_CREAT | os.O_EXCL))
+                except FileExistsError:
+                    return
+                os._exit(1)
+
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, processes=True
+    ) as cluster, distributed.Client(cluster, timeout=60) as c:
+        c.register_plugin(DieAtTheFirstTask())
+        table = fsid.fleet.fit_dask(files(folder), client=c, **OPTS)
+    import os
+
+    assert os.path.exists(marker), "no worker was killed"
+    assert list(table.building) == list(local.building)
+    assert table.error[0].endswith("broken.csv: column `Ta`, row 2: `abc` is not a number"), table.error[0]
+    good = local.error == ""
+    for col in NUMBERS:
+        np.testing.assert_allclose(table[col][good], local[col][good], rtol=1e-12, err_msg=col)
+
+
 def test_dask_on_a_long_dataframe(folder, local, client):
     import dask.dataframe as dd
 
