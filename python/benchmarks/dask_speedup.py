@@ -41,8 +41,11 @@ def cpu_seconds() -> float:
 
 
 def cluster_cpu(client) -> tuple:
-    """CPU seconds used so far by each worker (by address), and by the scheduler."""
-    return client.run(cpu_seconds), client.run_on_scheduler(cpu_seconds)
+    """CPU seconds used so far by each worker (by address), and by the
+    scheduler where it has a process of its own (a LocalCluster's runs in
+    this one, with the nannies: counted once, as this process's)."""
+    own = client.run_on_scheduler(os.getpid) == os.getpid()
+    return client.run(cpu_seconds), 0.0 if own else client.run_on_scheduler(cpu_seconds)
 
 
 def fit(client, paths, workers: int, zone, static: bool, pandas: bool):
@@ -71,6 +74,14 @@ def run(paths, workers: int, zone, static: bool, defaults: bool, pandas: bool) -
     return wall, workers_cpu, s1 - s0 + own, float(table.seconds.sum())
 
 
+def idle_bound(per_worker, rest: float, cores: int = 2) -> float:
+    """What the run's wall would be on an idle machine of ``cores`` cores,
+    from its CPU: the busiest worker, or all the CPU (the workers', the
+    scheduler's, the nannies' and this client's) spread over the cores if
+    that is more. One worker: its own CPU (the rest runs on the other core)."""
+    return max(max(per_worker), (sum(per_worker) + rest) / cores)
+
+
 def main() -> None:
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     flags = {a for a in sys.argv[1:] if a.startswith("--")}
@@ -84,11 +95,13 @@ def main() -> None:
     else:
         variants = [("run", "--static" in flags or pandas, "--dask-defaults" in flags)]
     times = {(v, w): [] for v, _, _ in variants for w in (1, 2)}
+    bound = {(v, w): [] for v, _, _ in variants for w in (1, 2)}
     for _ in range(repeats):
         for name, static, defaults in variants:
             for workers in (1, 2):
                 wall, per_worker, rest, fits = run(paths, workers, zone, static, defaults, pandas)
                 times[name, workers].append(wall)
+                bound[name, workers].append(idle_bound(per_worker, rest))
                 print(f"{name}: {workers} worker(s): {wall:.2f} s wall; CPU: workers "
                       f"{' + '.join(f'{c:.2f}' for c in per_worker)} s, scheduler, nannies and client "
                       f"{rest:.2f} s; the fits' own {fits:.2f} s; load {os.getloadavg()[0]:.1f}", flush=True)
@@ -100,7 +113,8 @@ def main() -> None:
               f"{len(paths)} buildings, {repeats} pairs: 1 worker best {min(one):.2f} s, 2 workers best "
               f"{min(two):.2f} s: {min(one) / min(two):.2f}x best of each; pairs "
               f"{', '.join(f'{p:.2f}x' for p in pairs)} (median {statistics.median(pairs):.2f}x, "
-              f"worst {min(pairs):.2f}x)")
+              f"worst {min(pairs):.2f}x); by CPU (the idle bound) pairs "
+              f"{', '.join(f'{a / b:.2f}x' for a, b in zip(bound[name, 1], bound[name, 2]))}")
 
 
 if __name__ == "__main__":

@@ -128,11 +128,6 @@ def _first_bad_column(f: pd.DataFrame) -> Optional[str]:
     return None
 
 
-def _chunks(items: List[str], n: int) -> List[List[str]]:
-    n = max(1, min(n, len(items)))
-    return [items[i::n] for i in range(n)]
-
-
 def _balanced(paths: List[str], n: int) -> List[List[str]]:
     """The paths in ``n`` shares of about equal work: a fit costs about its
     rows, so its file's size; the largest file first to the lightest share
@@ -314,9 +309,12 @@ def fit_ray(
     **options: Any,
 ) -> pd.DataFrame:
     """Fit a fleet of files (one CSV or Parquet per building) on a Ray
-    cluster: the paths cut into ``partitions`` shares (default one per CPU
-    the cluster has, over ``cpus_per_task``), each share a Ray task that
-    calls ``fit_files`` (one Rust call), the tables gathered. Ray reruns the
+    cluster: the paths cut into shares as ``fit_dask`` cuts them (the
+    costliest first, shrinking to single buildings, for the tasks the
+    cluster runs at once: its CPUs over ``cpus_per_task``; ``partitions``:
+    that many shares of about equal size instead), each share a Ray task
+    that calls ``fit_files`` (one Rust call), submitted in that order, the
+    tables gathered. Ray reruns the
     task of a worker that dies (``max_retries``), and each share's table is
     taken once, so no building is lost or counted twice. Uses the running
     Ray (``ray.init(address=...)`` first to join a cluster; without one, a
@@ -331,7 +329,8 @@ def fit_ray(
     if not ray.is_initialized():
         ray.init(include_dashboard=False)
     cpus = int(ray.cluster_resources().get("CPU", 1))
-    chunks = _chunks(paths, partitions or max(1, cpus // cpus_per_task))
+    slots = max(1, cpus // cpus_per_task)
+    chunks = _balanced(paths, partitions) if partitions else _guided(paths, slots)
     task = ray.remote(_fit_files_on).options(num_cpus=cpus_per_task, max_retries=3)
     parts = ray.get([task.remote(c, cpus_per_task, options) for c in chunks])
     parts = [p for p in parts if len(p)]
