@@ -17,7 +17,9 @@ current, alternated within each repeat; ``--pandas``: the files read with
 pandas in the task (``fsid.fleet.fit_files``, static shares). Printed per
 run: wall time, and CPU time (user + sys) of each worker, and of the
 scheduler, the nannies and this client (one process), so that a loaded
-machine's figure can be told from the engine's.
+machine's figure can be told from the engine's, and from Dask's task stream
+the tail (one worker idle while the other ends its last task) and the share
+of the workers' time that went to no task.
 """
 
 import os
@@ -28,7 +30,7 @@ import time
 from pathlib import Path
 
 import dask
-from dask.distributed import Client, LocalCluster
+from dask.distributed import Client, LocalCluster, get_task_stream
 
 import fsid
 
@@ -65,13 +67,31 @@ def run(paths, workers: int, zone, static: bool, defaults: bool, pandas: bool) -
         # Warm the workers (import fsid) outside the clock: a cluster keeps its workers.
         client.run(lambda: __import__("fsid"))
         (w0, s0), own0, t = cluster_cpu(client), cpu_seconds(), time.perf_counter()
-        table = fit(client, paths, workers, zone, static, pandas)
+        with get_task_stream(client) as stream:
+            table = fit(client, paths, workers, zone, static, pandas)
         wall = time.perf_counter() - t
         (w1, s1), own = cluster_cpu(client), cpu_seconds() - own0
     assert len(table) == len(paths) and (table.error == "").all(), table.error[table.error != ""].tolist()
     assert table.building.is_unique
     workers_cpu = sorted(w1[a] - w0[a] for a in w1)
-    return wall, workers_cpu, s1 - s0 + own, float(table.seconds.sum())
+    return wall, workers_cpu, s1 - s0 + own, tail(stream.data)
+
+
+def tail(tasks) -> tuple:
+    """From Dask's task stream: the seconds between the first worker's last
+    task ending and the last worker's (one worker idle, the other working),
+    and the share of the workers' time from the first task's start to the
+    last's end that went to no task (the tail and the gaps between tasks)."""
+    spans = {}
+    for task in tasks:
+        for ss in task["startstops"]:
+            if ss["action"] == "compute":
+                spans.setdefault(task["worker"], []).append((ss["start"], ss["stop"]))
+    start = min(a for v in spans.values() for a, _ in v)
+    end = max(b for v in spans.values() for _, b in v)
+    last = [max(b for _, b in v) for v in spans.values()]
+    busy = sum(b - a for v in spans.values() for a, b in v)
+    return max(last) - min(last), 1 - busy / (len(spans) * (end - start))
 
 
 def idle_bound(per_worker, rest: float, cores: int = 2) -> float:
@@ -99,12 +119,12 @@ def main() -> None:
     for _ in range(repeats):
         for name, static, defaults in variants:
             for workers in (1, 2):
-                wall, per_worker, rest, fits = run(paths, workers, zone, static, defaults, pandas)
+                wall, per_worker, rest, (last, idle) = run(paths, workers, zone, static, defaults, pandas)
                 times[name, workers].append(wall)
                 bound[name, workers].append(idle_bound(per_worker, rest))
                 print(f"{name}: {workers} worker(s): {wall:.2f} s wall; CPU: workers "
                       f"{' + '.join(f'{c:.2f}' for c in per_worker)} s, scheduler, nannies and client "
-                      f"{rest:.2f} s; the fits' own {fits:.2f} s; load {os.getloadavg()[0]:.1f}", flush=True)
+                      f"{rest:.2f} s; tail {last:.2f} s, workers idle {100 * idle:.1f} %; load {os.getloadavg()[0]:.1f}", flush=True)
     for name, static, defaults in variants:
         one, two = times[name, 1], times[name, 2]
         pairs = [a / b for a, b in zip(one, two)]
