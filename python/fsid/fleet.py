@@ -153,8 +153,9 @@ def _balanced(paths: List[str], n: int) -> List[List[str]]:
 
 def _guided(paths: List[str], workers: int, grain: int = 4) -> List[List[str]]:
     """Shares for a cluster that hands the next task to the first free
-    worker: the costliest files first (a fit costs about its file's size),
-    each share ``1 / (grain * workers)`` of the cost still unassigned (at
+    worker: the largest files first (the rows are the one guess of a fit's
+    cost before it runs; fits of files of one size still differ by half,
+    which the small last shares absorb), each share ``1 / (grain * workers)`` of the cost still unassigned (at
     least one file). The first shares are large, so the tasks are few (about
     ``grain * workers * ln(n / (grain * workers))``), the last are single
     buildings, so the time one worker idles while another ends its last task
@@ -238,9 +239,9 @@ def fit_dask(
     buildings in one Rust call (``fit_paths`` for paths: the CSV files read
     by the Rust fleet fit on the worker; ``fit`` for the partitions of a
     long-format dask DataFrame, shuffled so that a building's rows are in
-    one partition). Paths are cut into shares the costliest first (a fit
-    costs about its file's size), each a quarter of what is left per worker,
-    so the first shares are large and the last single buildings: Dask hands
+    one partition). Paths are cut into shares the largest files first, each
+    a quarter of each worker's part of what is left (``_guided``), so the
+    first shares are large and the last single buildings: Dask hands
     the next share to whichever worker is free and no worker waits long on
     another's tail (``partitions``: that many shares of about equal size
     instead). Dask reruns the task of a worker that dies, and results are
