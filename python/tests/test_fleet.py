@@ -204,3 +204,48 @@ def test_ray_on_two_cpus_gives_the_same_table(folder, local, ray_local):
 def test_ray_refuses_bad_options_before_any_task(folder, ray_local):
     with pytest.raises(ValueError, match="validate: a fleet takes"):
         fsid.fleet.fit_ray(files(folder), validate=("a", "b"))
+
+
+def test_ray_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(folder, local, ray_local, tmp_path):
+    """A Ray worker killed (SIGKILL) while it reads a building that is a named
+    pipe nobody writes yet: Ray reruns the task on another worker, which gets
+    the data once the test writes it, and the table has every building once
+    with the numbers of the local fit."""
+    import os
+    import threading
+    import time
+
+    psutil = pytest.importorskip("psutil")
+    paths = [p for p in files(folder) if "house1" not in p]
+    pipe = tmp_path / "house1.csv"
+    os.mkfifo(pipe)
+    result = {}
+    fit = threading.Thread(target=lambda: result.update(table=fsid.fleet.fit_ray(paths + [str(pipe)], **OPTS)))
+    fit.start()
+    # The task that opens the pipe blocks there (a FIFO's open waits for a
+    # writer); the others end: wait until one Ray task alone runs, for 2 s.
+    victim, alone_since, deadline = None, None, time.monotonic() + 60
+    while victim is None and time.monotonic() < deadline:
+        time.sleep(0.25)
+        running = [p for p in psutil.process_iter(["cmdline"]) if _runs_a_fleet_task(p)]
+        alone_since = (alone_since or time.monotonic()) if len(running) == 1 else None
+        if alone_since and time.monotonic() - alone_since > 2:
+            victim = running[0]
+    if victim is not None:
+        victim.kill()
+    with open(pipe, "w") as w:  # blocks until the rerun task opens it
+        w.write((folder / "house1.csv").read_text())
+    assert victim is not None, "no Ray task was left waiting on the pipe"
+    fit.join(120)
+    assert not fit.is_alive(), "fit_ray did not finish after the rerun"
+    table = result["table"]
+    assert list(table.building) == list(local.building)
+    good = local.error == ""
+    for col in NUMBERS:
+        np.testing.assert_allclose(table[col][good], local[col][good], rtol=1e-12, err_msg=col)
+
+
+def _runs_a_fleet_task(p) -> bool:
+    """A Ray worker running fit_ray's task (Ray titles it ``ray::<function>``)."""
+    cmd = p.info.get("cmdline") or []
+    return bool(cmd) and cmd[0].startswith("ray::_fit_files_on")
