@@ -151,7 +151,7 @@ def _balanced(paths: List[str], n: int) -> List[List[str]]:
     return [sorted(s) for s in shares if s]
 
 
-def _guided(paths: List[str], workers: int, grain: int = 4) -> List[List[str]]:
+def _guided(paths: List[str], workers: int, grain: int = 2) -> List[List[str]]:
     """Shares for a cluster that hands the next task to the first free
     worker: the largest files first (the rows are the one guess of a fit's
     cost before it runs; fits of files of one size still differ by half,
@@ -159,7 +159,10 @@ def _guided(paths: List[str], workers: int, grain: int = 4) -> List[List[str]]:
     least one file). The first shares are large, so the tasks are few (about
     ``grain * workers * ln(n / (grain * workers))``), the last are single
     buildings, so the time one worker idles while another ends its last task
-    is at most about one building's fit, whatever the fits' spread.
+    is at most about one building's fit, whatever the fits' spread. Each
+    task costs a worker about 1 ms between fits: grain 2 (15 shares for 40
+    buildings on 2 workers) left the workers idle 0.3-0.4 % of a 1-worker
+    run, grain 4 (24 shares) 0.5 %, grain 8 0.8-0.9 %, for the same tails.
     """
 
     def size(p: str) -> int:
@@ -240,7 +243,7 @@ def fit_dask(
     by the Rust fleet fit on the worker; ``fit`` for the partitions of a
     long-format dask DataFrame, shuffled so that a building's rows are in
     one partition). Paths are cut into shares the largest files first, each
-    a quarter of each worker's part of what is left (``_guided``), so the
+    half of each worker's part of what is left (``_guided``), so the
     first shares are large and the last single buildings: Dask hands
     the next share to whichever worker is free and no worker waits long on
     another's tail (``partitions``: that many shares of about equal size

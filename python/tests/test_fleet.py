@@ -107,7 +107,7 @@ def test_dask_on_two_workers_gives_the_same_table(folder, local, client):
 
 def test_dask_shares_the_costliest_first_shrinking_to_single_buildings(tmp_path):
     """fit_dask's shares: every path once, the largest files first, each share
-    at most a quarter of what is left per worker, the last ones single files."""
+    at most half of what is left per worker, the last ones single files."""
     sizes = [5000, 100, 3000, 3000, 800, 100, 2500, 1200, 900, 4000, 700, 60]
     paths = []
     for i, n in enumerate(sizes):
@@ -121,7 +121,7 @@ def test_dask_shares_the_costliest_first_shrinking_to_single_buildings(tmp_path)
     assert len(shares[-1]) == 1 and len(shares[-2]) == 1
     left = sum(cost)
     for c, s in zip(cost, shares):
-        assert len(s) == 1 or c <= left / 8, (c, left)
+        assert len(s) == 1 or c <= left / 4, (c, left)
         left -= c
 
 
