@@ -2,7 +2,10 @@
 Dask LocalCluster of two workers on loopback; the same table as
 `fsid fleet fit` on the same files, a damaged file an error row."""
 
+import os
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pandas as pd
@@ -134,8 +137,6 @@ def test_dask_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(
 
     class DieAtTheFirstTask(distributed.WorkerPlugin):
         def transition(self, key, start, finish, **kwargs):
-            import os
-
             if finish == "executing":
                 try:
                     os.close(os.open(marker, os.O_CREAT | os.O_EXCL))
@@ -148,8 +149,6 @@ def test_dask_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(
     ) as cluster, distributed.Client(cluster, timeout=60) as c:
         c.register_plugin(DieAtTheFirstTask())
         table = fsid.fleet.fit_dask(files(folder), client=c, **OPTS)
-    import os
-
     assert os.path.exists(marker), "no worker was killed"
     assert list(table.building) == list(local.building)
     assert table.error[0].endswith("broken.csv: column `Ta`, row 2: `abc` is not a number"), table.error[0]
@@ -211,10 +210,6 @@ def test_ray_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(f
     pipe nobody writes yet: Ray reruns the task on another worker, which gets
     the data once the test writes it, and the table has every building once
     with the numbers of the local fit."""
-    import os
-    import threading
-    import time
-
     psutil = pytest.importorskip("psutil")
     paths = [p for p in files(folder) if "house1" not in p]
     pipe = tmp_path / "house1.csv"
