@@ -2,7 +2,10 @@
 Dask LocalCluster of two workers on loopback; the same table as
 `fsid fleet fit` on the same files, a damaged file an error row."""
 
+import os
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pandas as pd
@@ -105,6 +108,55 @@ def test_dask_on_two_workers_gives_the_same_table(folder, local, client):
         np.testing.assert_allclose(table[c][good], local[c][good], rtol=1e-12, err_msg=c)
 
 
+def test_dask_shares_the_costliest_first_shrinking_to_single_buildings(tmp_path):
+    """fit_dask's shares: every path once, the largest files first, each share
+    at most half of what is left per worker, the last ones single files."""
+    sizes = [5000, 100, 3000, 3000, 800, 100, 2500, 1200, 900, 4000, 700, 60]
+    paths = []
+    for i, n in enumerate(sizes):
+        (tmp_path / f"b{i:02}.csv").write_text("x" * n)
+        paths.append(str(tmp_path / f"b{i:02}.csv"))
+    shares = fsid.fleet._guided(paths + [str(tmp_path / "missing.csv")], workers=2)
+    flat = [p for s in shares for p in s]
+    assert sorted(flat) == sorted(paths + [str(tmp_path / "missing.csv")])
+    cost = [sum(max(1, len(open(p).read())) if "missing" not in p else 1 for p in s) for s in shares]
+    assert [len(open(p).read()) for p in flat[:3]] == [5000, 4000, 3000]
+    assert len(shares[-1]) == 1 and len(shares[-2]) == 1
+    left = sum(cost)
+    for c, s in zip(cost, shares):
+        assert len(s) == 1 or c <= left / 4, (c, left)
+        left -= c
+
+
+def test_dask_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(folder, local, tmp_path):
+    """A worker killed as its first task starts (os._exit, as a machine that
+    dies): its nanny starts another, Dask reruns the task, and the table has
+    every building once with the numbers of the local fit."""
+    distributed = pytest.importorskip("dask.distributed")
+    marker = str(tmp_path / "killed")
+
+    class DieAtTheFirstTask(distributed.WorkerPlugin):
+        def transition(self, key, start, finish, **kwargs):
+            if finish == "executing":
+                try:
+                    os.close(os.open(marker, os.O_CREAT | os.O_EXCL))
+                except FileExistsError:
+                    return
+                os._exit(1)
+
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, processes=True
+    ) as cluster, distributed.Client(cluster, timeout=60) as c:
+        c.register_plugin(DieAtTheFirstTask())
+        table = fsid.fleet.fit_dask(files(folder), client=c, **OPTS)
+    assert os.path.exists(marker), "no worker was killed"
+    assert list(table.building) == list(local.building)
+    assert table.error[0].endswith("broken.csv: column `Ta`, row 2: `abc` is not a number"), table.error[0]
+    good = local.error == ""
+    for col in NUMBERS:
+        np.testing.assert_allclose(table[col][good], local[col][good], rtol=1e-12, err_msg=col)
+
+
 def test_dask_on_a_long_dataframe(folder, local, client):
     import dask.dataframe as dd
 
@@ -151,3 +203,44 @@ def test_ray_on_two_cpus_gives_the_same_table(folder, local, ray_local):
 def test_ray_refuses_bad_options_before_any_task(folder, ray_local):
     with pytest.raises(ValueError, match="validate: a fleet takes"):
         fsid.fleet.fit_ray(files(folder), validate=("a", "b"))
+
+
+def test_ray_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(folder, local, ray_local, tmp_path):
+    """A Ray worker killed (SIGKILL) while it reads a building that is a named
+    pipe nobody writes yet: Ray reruns the task on another worker, which gets
+    the data once the test writes it, and the table has every building once
+    with the numbers of the local fit."""
+    psutil = pytest.importorskip("psutil")
+    paths = [p for p in files(folder) if "house1" not in p]
+    pipe = tmp_path / "house1.csv"
+    os.mkfifo(pipe)
+    result = {}
+    fit = threading.Thread(target=lambda: result.update(table=fsid.fleet.fit_ray(paths + [str(pipe)], **OPTS)))
+    fit.start()
+    # The task that opens the pipe blocks there (a FIFO's open waits for a
+    # writer); the others end: wait until one Ray task alone runs, for 2 s.
+    victim, alone_since, deadline = None, None, time.monotonic() + 60
+    while victim is None and time.monotonic() < deadline:
+        time.sleep(0.25)
+        running = [p for p in psutil.process_iter(["cmdline"]) if _runs_a_fleet_task(p)]
+        alone_since = (alone_since or time.monotonic()) if len(running) == 1 else None
+        if alone_since and time.monotonic() - alone_since > 2:
+            victim = running[0]
+    if victim is not None:
+        victim.kill()
+    with open(pipe, "w") as w:  # blocks until the rerun task opens it
+        w.write((folder / "house1.csv").read_text())
+    assert victim is not None, "no Ray task was left waiting on the pipe"
+    fit.join(120)
+    assert not fit.is_alive(), "fit_ray did not finish after the rerun"
+    table = result["table"]
+    assert list(table.building) == list(local.building)
+    good = local.error == ""
+    for col in NUMBERS:
+        np.testing.assert_allclose(table[col][good], local[col][good], rtol=1e-12, err_msg=col)
+
+
+def _runs_a_fleet_task(p) -> bool:
+    """A Ray worker running fit_ray's task (Ray titles it ``ray::<function>``)."""
+    cmd = p.info.get("cmdline") or []
+    return bool(cmd) and cmd[0].startswith("ray::_fit_files_on")
