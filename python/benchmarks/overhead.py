@@ -18,7 +18,7 @@ from pathlib import Path
 import pandas as pd
 
 import fsid
-from fsid import _Frame, _fsid
+from fsid import _fit_options, _Frame, _fsid
 
 REPO = Path(__file__).resolve().parents[2]
 BLG1 = REPO / "tests/data/measured/dutch_house_blg1/blg_1.csv"
@@ -64,8 +64,8 @@ def stages(out: Path) -> dict:
     s["read_csv"], c = since(c), clock()
     frame = _Frame(df)
     s["to numpy"], c = since(c), clock()
-    text = _fsid.fit(frame.time, frame.names, frame.columns, None, None, False, [], STRUCTURES,
-                     8, 0, None, 0.05, 1.0, [], [])
+    options = _fit_options(structures=STRUCTURES)
+    text = _fsid.fit(frame.time, frame.names, frame.columns, None, None, False, options)
     s["Rust fit"], c = since(c), clock()
     model = fsid.Model(text, _checked=True)
     s["Model (json.loads)"], c = since(c), clock()

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import polars as pl
 
-from fsid import _Frame, _fsid
+from fsid import _fit_options, _Frame, _fsid
 
 COLUMNS = ["Ta", "Isol", "T_living", "Q_living", "Thm_living"]
 
@@ -30,8 +30,8 @@ def frames(n: int):
 
 def to_rust(frame: _Frame) -> None:
     try:  # frame() runs, then the empty training window is refused
-        _fsid.fit(frame.time, frame.names, frame.columns, (0, 0), None, False, [], [],
-                  1, 0, None, 0.05, 1.0, [], [])
+        _fsid.fit(frame.time, frame.names, frame.columns, (0, 0), None, False,
+                  _fit_options(starts=1))
     except ValueError:
         return
     raise AssertionError("the empty window was not refused")
