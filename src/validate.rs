@@ -43,7 +43,7 @@ const DEGENERATE: f64 = 5e-5;
 const ACF_LAGS: usize = 48;
 const LJUNG_BOX_LAGS: usize = 24;
 
-pub use crate::report::validation::{LjungBox, ZoneReport};
+pub use crate::report::validation::{AgainstTruth, LjungBox, ZoneReport};
 
 #[derive(Debug, Clone, Serialize)]
 struct Report {
@@ -104,7 +104,10 @@ pub fn run(args: ValidateArgs) -> Result<crate::report::validation::Validation> 
             validate.clone(),
         )
         .map_err(|e| anyhow!("{}: zone `{zone}`: {e}", args.model.display()))?;
-        reports.insert(zone.clone(), report(&attempt.structure, &v));
+        let mut zone_report = report(&attempt.structure, &v);
+        zone_report.against_truth =
+            against_truth(&table, zone, &y[validate.clone()], &v, &validate)?;
+        reports.insert(zone.clone(), zone_report);
         series.push((zone.clone(), y[validate.clone()].to_vec(), v));
     }
     if !args.quiet {
@@ -306,6 +309,32 @@ fn inputs(table: &Table, model: &Path, zone: &str, names: &[String]) -> Result<D
     })
 }
 
+/// The updated output's and the measurement's RMSE against the zone's
+/// noise-free temperature, where the data hold it (`Ttrue_<zone>`, which
+/// `fsid excite` writes): against the measurement alone the updated RMSE
+/// cannot tell an observer that tracks the true temperature from one that
+/// copies the sensor.
+fn against_truth(
+    table: &Table,
+    zone: &str,
+    measured: &[f64],
+    v: &Validation,
+    window: &std::ops::Range<usize>,
+) -> Result<Option<AgainstTruth>> {
+    let column = format!("Ttrue_{zone}");
+    if !table.has(&column) {
+        return Ok(None);
+    }
+    let truth = &table.column(&column)?[window.clone()];
+    let off =
+        |series: &[f64]| -> Vec<f64> { series.iter().zip(truth).map(|(s, t)| s - t).collect() };
+    Ok(Some(AgainstTruth {
+        column,
+        rmse_kalman_updated: validation::rms(&off(&v.updated)),
+        rmse_measured: validation::rms(&off(measured)),
+    }))
+}
+
 fn report(structure: &str, v: &Validation) -> ZoneReport {
     let e = &v.one_step_residuals;
     let (statistic, p_value) = diagnostics::ljung_box_test(e, LJUNG_BOX_LAGS);
@@ -323,6 +352,7 @@ fn report(structure: &str, v: &Validation) -> ZoneReport {
             p_value,
         },
         ncpbes: diagnostics::cumulated_periodogram(e).ncpbes,
+        against_truth: None,
     }
 }
 
@@ -355,6 +385,27 @@ fn print_table(reports: &BTreeMap<String, ZoneReport>) {
         println!("(!) the measurement noise was estimated at (nearly) zero: the filter copies every measurement, so its updated output has no error to show; refit, or read the one-step RMSE");
     }
     println!("RMSE in K. 1-step and updated on the validation window; LB p: Ljung-Box test of the one-step residuals over {LJUNG_BOX_LAGS} lags (small: not white)");
+    print_against_truth(reports);
+}
+
+/// The observer against the noise-free temperature, for the zones whose data hold it.
+fn print_against_truth(reports: &BTreeMap<String, ZoneReport>) {
+    let rows: Vec<(&String, &AgainstTruth)> = reports
+        .iter()
+        .filter_map(|(z, r)| r.against_truth.as_ref().map(|t| (z, t)))
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    println!("against the noise-free temperature (Ttrue_<zone>), validation window:");
+    println!("{:<12} {:>10} {:>10}", "zone", "updated", "measured");
+    for (zone, t) in rows {
+        println!(
+            "{:<12} {:>10.4} {:>10.4}",
+            zone, t.rmse_kalman_updated, t.rmse_measured
+        );
+    }
+    println!("RMSE in K: the Kalman-updated output, and the measurement itself (the noise drawn)");
 }
 
 #[cfg(test)]

@@ -34,6 +34,8 @@ pub struct Validation {
     pub one_step_residuals: Vec<f64>,
     /// The pure simulation of the validation window.
     pub simulated: Vec<f64>,
+    /// The Kalman-updated output `C x[k|k]` over the validation window.
+    pub updated: Vec<f64>,
 }
 
 /// The initial covariance of a filter started from the first measurement on every state, K^2.
@@ -59,6 +61,7 @@ pub fn scores(
     let sim_train = simulate(&model.0, &noise.x0, u, train.clone());
     let mut filter = cold_filter(&model, noise, y);
     let (mut one_step, mut updated) = (Vec::new(), Vec::new());
+    let mut updated_output = Vec::new();
     let mut x_validation = None;
     for (k, &measured) in y[..validation.end].iter().enumerate() {
         let uk = u.column(k).into_owned();
@@ -69,8 +72,10 @@ pub fn scores(
             x_validation = Some(filter.x.clone());
         }
         if k >= validation.start {
+            let output = filter.output(&uk)[0];
             one_step.push(measured - predicted);
-            updated.push(measured - filter.output(&uk)[0]);
+            updated.push(measured - output);
+            updated_output.push(output);
         }
         filter.predict(&uk);
     }
@@ -85,6 +90,7 @@ pub fn scores(
         },
         one_step_residuals: one_step,
         simulated: sim_validation,
+        updated: updated_output,
     })
 }
 

@@ -228,6 +228,12 @@ def test_ray_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(f
             victim = running[0]
     if victim is not None:
         victim.kill()
+        # Gone before the pipe is opened for writing: a writer's open pairs
+        # with whichever reader waits, and the dying one would break the pipe.
+        try:
+            victim.wait(timeout=30)
+        except psutil.NoSuchProcess:
+            pass
     with open(pipe, "w") as w:  # blocks until the rerun task opens it
         w.write((folder / "house1.csv").read_text())
     assert victim is not None, "no Ray task was left waiting on the pipe"

@@ -31,6 +31,22 @@ pub struct ZoneReport {
     pub ljung_box: LjungBox,
     /// Normalised cumulated-periodogram boundary excess sum (Leprince et al. 2022); 0 for white residuals.
     pub ncpbes: f64,
+    /// Where the data hold the zone's noise-free temperature (`fsid excite`'s
+    /// `Ttrue_<zone>`): how far the Kalman-updated output and the measurement
+    /// are from it over the validation window.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub against_truth: Option<AgainstTruth>,
+}
+
+/// The observer's error against the true temperature, beside the sensor's.
+#[derive(Debug, Clone, Serialize)]
+pub struct AgainstTruth {
+    /// The noise-free column, `Ttrue_<zone>`.
+    pub column: String,
+    /// RMSE of the Kalman-updated output against it, K.
+    pub rmse_kalman_updated: f64,
+    /// RMSE of the measurement against it (the noise drawn), K.
+    pub rmse_measured: f64,
 }
 
 #[derive(Debug, Clone, Serialize)]

@@ -188,3 +188,38 @@ fn excite_drives_a_dymola_plant() {
     let start: f64 = start.split_whitespace().next().unwrap().parse().unwrap();
     assert_eq!(start, 86_400.0 - 60.0);
 }
+
+/// On the emulator's 15-minute January (the paper's set-up), the observer
+/// tracks the true temperature: in every zone the Kalman-updated output is
+/// nearer `Ttrue_<zone>` than the 0.3 K noise, and nearer than the sensor
+/// itself, whose own distance to it is the noise excite draws.
+#[test]
+fn the_updated_output_tracks_the_true_temperature_in_every_zone() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for file in ["jan.csv", "model.json"] {
+        std::fs::copy(common::january_model().join(file), d.join(file)).unwrap();
+    }
+    ok(fsid(
+        &["validate", "model.json", "jan.csv", "--out", "report", "-q"],
+        d,
+    ));
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report/validate.json")).unwrap())
+            .unwrap();
+    let zones = report["zones"].as_object().unwrap();
+    assert_eq!(zones.len(), 9);
+    for (zone, z) in zones {
+        let t = &z["against_truth"];
+        assert_eq!(t["column"], format!("Ttrue_{zone}"));
+        let (updated, measured) = (
+            t["rmse_kalman_updated"].as_f64().unwrap(),
+            t["rmse_measured"].as_f64().unwrap(),
+        );
+        assert!((0.25..0.35).contains(&measured), "{zone}: noise {measured}");
+        assert!(
+            updated < 0.3 && updated < measured,
+            "{zone}: updated {updated} K from the truth, the sensor {measured} K"
+        );
+    }
+}
