@@ -73,25 +73,11 @@ fn excite_then_fit_then_validate() {
         );
     }
     ok(fsid(&["fit", "data.csv", "--starts", "4", "-q"], d));
-    ok(fsid(
-        &[
-            "validate",
-            "model.json",
-            "data.csv",
-            "--out",
-            "report",
-            "-q",
-        ],
-        d,
-    ));
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("report/validate.json")).unwrap())
-            .unwrap();
     // The filter's update never makes the output worse than its prediction. (That it
     // beats the 0.3 K noise in every zone holds on synthetic zones with known noise,
     // tests/cli/fit.rs; on this emulator data some zones come out at 0.3 to 0.5 K:
     // a zone whose estimated process noise is zero has a blind observer.)
-    let zones = report["zones"].as_object().unwrap();
+    let zones = validated_zones(d, "data.csv");
     assert_eq!(zones.len(), 9);
     for (zone, z) in zones {
         let (updated, one_step) = (
@@ -200,14 +186,7 @@ fn the_updated_output_tracks_the_true_temperature_in_every_zone() {
     for file in ["jan.csv", "model.json"] {
         std::fs::copy(common::january_model().join(file), d.join(file)).unwrap();
     }
-    ok(fsid(
-        &["validate", "model.json", "jan.csv", "--out", "report", "-q"],
-        d,
-    ));
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("report/validate.json")).unwrap())
-            .unwrap();
-    let zones = report["zones"].as_object().unwrap();
+    let zones = validated_zones(d, "jan.csv");
     assert_eq!(zones.len(), 9);
     for (zone, z) in zones {
         let t = &z["against_truth"];
@@ -222,4 +201,15 @@ fn the_updated_output_tracks_the_true_temperature_in_every_zone() {
             "{zone}: updated {updated} K from the truth, the sensor {measured} K"
         );
     }
+}
+
+/// `fsid validate model.json DATA --out report` in `d`: validate.json's zones.
+fn validated_zones(d: &std::path::Path, data: &str) -> serde_json::Map<String, serde_json::Value> {
+    ok(fsid(
+        &["validate", "model.json", data, "--out", "report", "-q"],
+        d,
+    ));
+    let text = std::fs::read_to_string(d.join("report/validate.json")).unwrap();
+    let report: serde_json::Value = serde_json::from_str(&text).unwrap();
+    report["zones"].as_object().unwrap().clone()
 }
