@@ -43,7 +43,7 @@ const DEGENERATE: f64 = 5e-5;
 const ACF_LAGS: usize = 48;
 const LJUNG_BOX_LAGS: usize = 24;
 
-pub use crate::report::validation::{AgainstTruth, LjungBox, ZoneReport};
+pub use crate::report::validation::{LjungBox, Truth, ZoneReport};
 
 #[derive(Debug, Clone, Serialize)]
 struct Report {
@@ -309,30 +309,23 @@ fn inputs(table: &Table, model: &Path, zone: &str, names: &[String]) -> Result<D
     })
 }
 
-/// The updated output's and the measurement's RMSE against the zone's
-/// noise-free temperature, where the data hold it (`Ttrue_<zone>`, which
-/// `fsid excite` writes): against the measurement alone the updated RMSE
-/// cannot tell an observer that tracks the true temperature from one that
-/// copies the sensor.
+/// The updated output and the measurement against the zone's noise-free
+/// temperature, where the data hold it (`Ttrue_<zone>`, which `fsid excite`
+/// writes).
 fn against_truth(
     table: &Table,
     zone: &str,
     measured: &[f64],
     v: &Validation,
     window: &std::ops::Range<usize>,
-) -> Result<Option<AgainstTruth>> {
+) -> Result<Option<Truth>> {
     let column = format!("Ttrue_{zone}");
     if !table.has(&column) {
         return Ok(None);
     }
     let truth = &table.column(&column)?[window.clone()];
-    let off =
-        |series: &[f64]| -> Vec<f64> { series.iter().zip(truth).map(|(s, t)| s - t).collect() };
-    Ok(Some(AgainstTruth {
-        column,
-        rmse_kalman_updated: validation::rms(&off(&v.updated)),
-        rmse_measured: validation::rms(&off(measured)),
-    }))
+    let scores = validation::against_truth(v, measured, truth);
+    Ok(Some(Truth { column, scores }))
 }
 
 fn report(structure: &str, v: &Validation) -> ZoneReport {
@@ -390,7 +383,7 @@ fn print_table(reports: &BTreeMap<String, ZoneReport>) {
 
 /// The observer against the noise-free temperature, for the zones whose data hold it.
 fn print_against_truth(reports: &BTreeMap<String, ZoneReport>) {
-    let rows: Vec<(&String, &AgainstTruth)> = reports
+    let rows: Vec<(&String, &Truth)> = reports
         .iter()
         .filter_map(|(z, r)| r.against_truth.as_ref().map(|t| (z, t)))
         .collect();
@@ -402,7 +395,7 @@ fn print_against_truth(reports: &BTreeMap<String, ZoneReport>) {
     for (zone, t) in rows {
         println!(
             "{:<12} {:>10.4} {:>10.4}",
-            zone, t.rmse_kalman_updated, t.rmse_measured
+            zone, t.scores.rmse_kalman_updated, t.scores.rmse_measured
         );
     }
     println!("RMSE in K: the Kalman-updated output, and the measurement itself (the noise drawn)");

@@ -94,6 +94,29 @@ pub fn scores(
     })
 }
 
+/// The Kalman-updated output and the measurement over the validation window
+/// against the zone's noise-free temperature there (an emulator's, `Ttrue_<zone>`
+/// of `fsid excite`), in K: how well the observer knows the true temperature,
+/// beside the sensor's own error. Against the measurement alone, an observer
+/// that copies the sensor would score 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AgainstTruth {
+    /// RMSE of the Kalman-updated output.
+    pub rmse_kalman_updated: f64,
+    /// RMSE of the measurement (the noise drawn).
+    pub rmse_measured: f64,
+}
+
+/// [`AgainstTruth`] of `v` with `measured` and `truth` over its validation window.
+pub fn against_truth(v: &Validation, measured: &[f64], truth: &[f64]) -> AgainstTruth {
+    let off =
+        |series: &[f64]| -> Vec<f64> { series.iter().zip(truth).map(|(s, t)| s - t).collect() };
+    AgainstTruth {
+        rmse_kalman_updated: rms(&off(&v.updated)),
+        rmse_measured: rms(&off(measured)),
+    }
+}
+
 fn cold_filter(
     model: &(DiscreteStateSpace, DMatrix<f64>),
     noise: &FilterNoise,

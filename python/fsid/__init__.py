@@ -334,7 +334,11 @@ class Model:
         """The paper's figure-4 RMSEs (K) and residual diagnostics per zone, as ``fsid validate``.
 
         Scored on ``window`` ``(from, to)``, else the model's validation
-        window; ``in_sample=True`` scores the training window.
+        window; ``in_sample=True`` scores the training window. Where ``df``
+        holds a zone's noise-free temperature (``Ttrue_<zone>``, as
+        ``fsid.excite`` gives), also ``rmse_kalman_updated_truth`` and
+        ``rmse_measured_truth``: the updated output and the measurement
+        against it.
         """
         frame = _Frame(df)
         train = self._rows_of(frame, self.json["train"])

@@ -282,18 +282,23 @@ fn validate(
             .map_err(|e| InputError::new_err(format!("zone `{zone}`: {e}")))?;
             let e = &v.one_step_residuals;
             let (lb, p) = diagnostics::ljung_box_test(e, LJUNG_BOX_LAGS);
-            out.insert(
-                zone.clone(),
-                vec![
-                    ("rmse_sim_train", v.scores.rmse_sim_train),
-                    ("rmse_sim_validation", v.scores.rmse_sim_validation),
-                    ("rmse_one_step", v.scores.rmse_one_step),
-                    ("rmse_kalman_updated", v.scores.rmse_kalman_updated),
-                    ("ljung_box_statistic", lb),
-                    ("ljung_box_p_value", p),
-                    ("ncpbes", diagnostics::cumulated_periodogram(e).ncpbes),
-                ],
-            );
+            let mut scores = vec![
+                ("rmse_sim_train", v.scores.rmse_sim_train),
+                ("rmse_sim_validation", v.scores.rmse_sim_validation),
+                ("rmse_one_step", v.scores.rmse_one_step),
+                ("rmse_kalman_updated", v.scores.rmse_kalman_updated),
+                ("ljung_box_statistic", lb),
+                ("ljung_box_p_value", p),
+                ("ncpbes", diagnostics::cumulated_periodogram(e).ncpbes),
+            ];
+            // As `fsid validate`: against the noise-free temperature where the frame holds it.
+            if let Ok(truth) = data.column(&format!("Ttrue_{zone}")) {
+                let window = scored.0..scored.1;
+                let t = validation::against_truth(&v, &y[window.clone()], &truth[window]);
+                scores.push(("rmse_kalman_updated_truth", t.rmse_kalman_updated));
+                scores.push(("rmse_measured_truth", t.rmse_measured));
+            }
+            out.insert(zone.clone(), scores);
         }
         Ok(out)
     })?;

@@ -121,3 +121,23 @@ def test_excite_and_deploy_release_the_gil(cli_run):
         # A held GIL would let this loop tick once or twice (it waits for the
         # whole call); a free one every 2 ms or so, slower on a loaded machine.
         assert ticks >= 5, (ticks, seconds)
+
+
+def test_validate_scores_against_the_truth_as_the_cli_does(cli_run, fsid_bin):
+    """Where the frame holds `Ttrue_<zone>`, `Model.validate` scores the
+    updated output and the measurement against it, as `fsid validate` does
+    (validate.json's `against_truth`); without it, no such columns."""
+    subprocess.run([fsid_bin, "-q", "validate", "model.json", "jan.csv", "--out", "val"],
+                   cwd=cli_run, check=True)
+    cli = json.loads((cli_run / "val" / "validate.json").read_text())["zones"]
+    df = pd.read_csv(cli_run / "jan.csv", float_precision="round_trip")
+    model = fsid.Model.load(str(cli_run / "model.json"))
+    table = model.validate(df)
+    assert len(table) == 9
+    for zone, row in table.iterrows():
+        t = cli[zone]["against_truth"]
+        assert math.isclose(row["rmse_kalman_updated_truth"], t["rmse_kalman_updated"], rel_tol=1e-9)
+        assert math.isclose(row["rmse_measured_truth"], t["rmse_measured"], rel_tol=1e-9)
+        assert 0.2 < row["rmse_measured_truth"] < 0.4, "the 0.3 K noise excite draws"
+    blind = model.validate(df[[c for c in df.columns if not c.startswith("Ttrue_")]])
+    assert "rmse_kalman_updated_truth" not in blind.columns

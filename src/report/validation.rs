@@ -35,18 +35,17 @@ pub struct ZoneReport {
     /// `Ttrue_<zone>`): how far the Kalman-updated output and the measurement
     /// are from it over the validation window.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub against_truth: Option<AgainstTruth>,
+    pub against_truth: Option<Truth>,
 }
 
 /// The observer's error against the true temperature, beside the sensor's.
 #[derive(Debug, Clone, Serialize)]
-pub struct AgainstTruth {
+pub struct Truth {
     /// The noise-free column, `Ttrue_<zone>`.
     pub column: String,
-    /// RMSE of the Kalman-updated output against it, K.
-    pub rmse_kalman_updated: f64,
-    /// RMSE of the measurement against it (the noise drawn), K.
-    pub rmse_measured: f64,
+    /// The two RMSEs against it.
+    #[serde(flatten)]
+    pub scores: identify::validation::AgainstTruth,
 }
 
 #[derive(Debug, Clone, Serialize)]
