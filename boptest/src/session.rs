@@ -143,7 +143,7 @@ impl KpiSums {
                 h.heat(i),
             );
         }
-        self.rows = self.rows.max(h.time.len());
+        self.rows = h.time.len();
     }
 }
 

@@ -61,3 +61,26 @@ pub fn january_model() -> &'static Path {
         dir
     })
 }
+
+/// A day of `fsid excite` on the one-room plant `plant` (`fmu`, `dymola`, ...)
+/// that `map.toml` in `d` maps, its sensor the room: `x.csv`'s header and rows.
+pub fn a_day_of_the_room(plant: &str, d: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    succeed(
+        &[
+            "-q",
+            "excite",
+            "--days",
+            "1",
+            "--plant",
+            plant,
+            "--plant-map",
+            "map.toml",
+            "--sensor",
+            "room",
+            "-o",
+            "x.csv",
+        ],
+        d,
+    );
+    csv(&d.join("x.csv"))
+}

@@ -4,7 +4,7 @@
 use std::process::Output;
 
 use crate::common;
-use common::{fsid, succeed};
+use common::fsid;
 
 fn ok(o: Output) -> String {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -138,22 +138,7 @@ fn excite_drives_a_dymola_plant() {
         standin.display()
     );
     std::fs::write(d.join("map.toml"), map).unwrap();
-    let args = [
-        "-q",
-        "excite",
-        "--days",
-        "1",
-        "--plant",
-        "dymola",
-        "--plant-map",
-        "map.toml",
-        "--sensor",
-        "room",
-        "-o",
-        "x.csv",
-    ];
-    succeed(&args, d);
-    let (header, rows) = common::csv(&d.join("x.csv"));
+    let (header, rows) = common::a_day_of_the_room("dymola", d);
     assert_eq!(
         header,
         ["time", "Ta", "Isol", "T_room", "Q_room", "Ttrue_room"]

@@ -684,24 +684,7 @@ fn fmu_info_shows_units_platforms_and_variability_aligned() {
 /// `fsid excite` for a day on a one-room FMU plant through `map.toml`, the
 /// room's sensor named: the true air temperatures it logged, hourly.
 fn one_day_of_the_room(plant: &str, d: &std::path::Path) -> Vec<f64> {
-    succeed(
-        &[
-            "-q",
-            "excite",
-            "--days",
-            "1",
-            "--plant",
-            plant,
-            "--plant-map",
-            "map.toml",
-            "--sensor",
-            "room",
-            "-o",
-            "x.csv",
-        ],
-        d,
-    );
-    csv(&d.join("x.csv"))
+    common::a_day_of_the_room(plant, d)
         .1
         .iter()
         .map(|r| *r.last().unwrap())
