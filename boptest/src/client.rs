@@ -1,5 +1,5 @@
 //! The other way round: a test case behind BOPTEST's API (BOPTEST's own
-//! containers or `fsid serve`) as an `mpc` plant. `T_<zone>` outputs are
+//! containers or `fsid serve`) as a `fsid-loop` plant. `T_<zone>` outputs are
 //! measurement points (K, read as degC), `Q_<zone>` inputs are input points
 //! `..._u` (W), always activated; the plant's time is the test's. The test
 //! is selected and initialized (warmed up under the test case's own
@@ -8,7 +8,7 @@
 
 use std::time::Duration;
 
-use mpc::plant::{Plant, PlantError};
+use closed_loop::plant::{Plant, PlantError};
 use serde_json::{json, Map, Value};
 
 use crate::session::KELVIN;
@@ -16,7 +16,7 @@ use crate::session::KELVIN;
 /// The longest a call may take, s: a long step of a Modelica test case is slow.
 const TIMEOUT: Duration = Duration::from_secs(600);
 
-/// A BOPTEST test case over HTTP as an `mpc` plant: `select`, `initialize`, then `advance` with the plant map's points.
+/// A BOPTEST test case over HTTP as a `fsid-loop` plant: `select`, `initialize`, then `advance` with the plant map's points.
 pub struct BoptestPlant {
     agent: ureq::Agent,
     url: String,

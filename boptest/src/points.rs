@@ -7,7 +7,7 @@
 //! forecast points `TDryBul`, `HGloHor`, `LowerSetp[<zone>]`,
 //! `UpperSetp[<zone>]` and the three prices. Kelvin, as BOPTEST's clients expect.
 
-use mpc::kpi::Kpis;
+use closed_loop::kpi::Kpis;
 use serde_json::{json, Map, Value};
 
 use crate::price::Scenario;

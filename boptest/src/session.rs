@@ -3,16 +3,16 @@
 //! at most 60 s (the emulator's own); unactivated inputs follow the
 //! baseline thermostat, decided at every such step on the true zone
 //! temperatures; every step is kept, and the KPIs are integrated over them
-//! by `mpc`'s calculator (BOPTEST's definitions).
+//! by `fsid-loop`'s calculator (BOPTEST's definitions).
 
 use std::collections::HashSet;
 use std::sync::Arc;
 use std::time::Instant;
 
-use mpc::controller::Controller;
-use mpc::controllers::thermostat::Thermostat;
-use mpc::kpi::KpiCalculator;
-use mpc::plant::Plant;
+use closed_loop::controller::Controller;
+use closed_loop::kpi::KpiCalculator;
+use closed_loop::plant::Plant;
+use closed_loop::thermostat::Thermostat;
 use serde_json::{json, Map, Value};
 
 use crate::points;

@@ -7,9 +7,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use closed_loop::comfort::ComfortSchedule;
+use closed_loop::plant::Plant;
 use emulator::Building;
-use mpc::comfort::ComfortSchedule;
-use mpc::plant::Plant;
 use plants::emulator::EmulatorPlant;
 use serde::Deserialize;
 use weather::Weather;

@@ -8,8 +8,8 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use boptest::{ServeSettings, TestCase};
+use closed_loop::plant::{Plant, PlantError};
 use common::defaults;
-use mpc::plant::{Plant, PlantError};
 use serde_json::{json, Value};
 
 /// The house, whose plant fails (or panics) at its `after`-th advance.

@@ -1,4 +1,4 @@
-//! fsid's BOPTEST plant against fsid's own server: mpc's closed loop over
+//! fsid's BOPTEST plant against fsid's own server: fsid-loop's closed loop over
 //! HTTP must give the same trajectories and KPIs as the same loop on the
 //! emulator in process, and the server's own KPIs must agree with both.
 
@@ -6,12 +6,12 @@ mod common;
 
 use boptest::client::BoptestPlant;
 use boptest::{ServeSettings, TestCase};
-use mpc::comfort::ComfortSchedule;
-use mpc::controllers::thermostat::Thermostat;
-use mpc::kpi::KpiCalculator;
-use mpc::plant::Plant;
-use mpc::price::Price;
-use mpc::simulation::{Outcome, Simulation, SimulationSettings, Stop};
+use closed_loop::comfort::ComfortSchedule;
+use closed_loop::kpi::KpiCalculator;
+use closed_loop::plant::Plant;
+use closed_loop::price::Price;
+use closed_loop::simulation::{Outcome, Simulation, SimulationSettings, Stop};
+use closed_loop::thermostat::Thermostat;
 use plants::emulator::EmulatorPlant;
 
 const START: f64 = 10.0 * 86_400.0;

@@ -7,8 +7,6 @@
 //! by itself, where it can: a BOPTEST test case), and both loops start from
 //! the same warmed-up state.
 
-use std::error::Error;
-
 use identify::controller_model::{Aggregate, ControllerModel};
 use identify::discretize::Hold;
 
@@ -18,6 +16,7 @@ use crate::controllers::mpc::Mpc;
 use crate::controllers::thermostat::Thermostat;
 use crate::kpi::KpiCalculator;
 use crate::plant::Plant;
+pub use crate::plant::{PlantFailure, PlantSource};
 use crate::predictor::{PerfectForecast, Predictor, Tabulated};
 use crate::settings::MpcSettings;
 use crate::simulation::{LoopError, Outcome, Simulation, SimulationSettings, Stop};
@@ -27,26 +26,6 @@ pub const WARM_UP: f64 = 86_400.0;
 /// The observer's unmeasured states and the plant's nodes at the warm-up's
 /// start, degC (the paper's).
 pub const INITIAL_STATE: f64 = 20.0;
-
-/// Why a plant could not be made (the caller's own error, kept as it said it).
-pub type PlantFailure = Box<dyn Error + Send + Sync>;
-
-/// Where the plants of a deployment come from: one for each loop.
-pub trait PlantSource {
-    /// The plant at `start` (s), its states at `initial` degC where it has such.
-    fn make(&self, start: f64, initial: f64) -> Result<Box<dyn Plant>, PlantFailure>;
-
-    /// The plant at `start` already warmed up over `warm_up` s by itself
-    /// (a BOPTEST test case under its own baseline); `None`: warm it up
-    /// under the thermostat.
-    fn warmed_up_by_itself(
-        &self,
-        _start: f64,
-        _warm_up: f64,
-    ) -> Result<Option<Box<dyn Plant>>, PlantFailure> {
-        Ok(None)
-    }
-}
 
 /// What stops a deployment.
 #[derive(Debug, thiserror::Error)]

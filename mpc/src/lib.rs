@@ -1,29 +1,25 @@
-//! `mpc`: the closed loop of the paper's figure 2. A [`simulation::Simulation`]
-//! owns a [`plant::Plant`] and a [`controller::Controller`] and runs them; the
-//! model predictive controller ([`controllers::mpc::Mpc`]) is a
-//! [`predictor::Predictor`], an [`observer::Observer`] (the Kalman filter of
-//! `identify`) and an [`optimizer::Optimizer`] (the paper's LP, by Clarabel).
-//! KPIs follow BOPTEST ([`kpi`]). A [`deploy::Deployment`] is the MPC and
-//! the thermostat's baseline run against a plant over a period, as
-//! `deploy-mpc` and the Python package run them. It depends on `identify`, never the other
-//! way round; the plants themselves (emulator, FMU, Dymola) live in the
-//! `plants` crate, which depends on this one.
+//! `mpc`: the model predictive controller of the paper's figure 2 over an
+//! identified model: a [`predictor::Predictor`] (weather and price over the
+//! horizon), an [`observer::Observer`] (the Kalman filter of `identify`) and
+//! the LP of `fsid-lp` make one controller ([`controllers::mpc::Mpc`]),
+//! built from model.json's aggregate ([`controllers::from_model`]) and
+//! configured by [`settings::MpcSettings`]. A [`deploy::Deployment`] is the
+//! MPC and the thermostat's baseline run against a plant over a period, as
+//! `deploy-mpc` and the Python package run them.
+//!
+//! The closed loop itself (plant, controller, simulation, comfort, price,
+//! KPIs, thermostat) is `fsid-loop`'s, and the LP's solvers are `fsid-lp`'s;
+//! both are re-exported here under the paths they had when they lived in
+//! this crate. It depends on `identify`, never the other way round.
 
 #![warn(missing_docs)]
 
-pub mod comfort;
-pub mod controller;
 pub mod controllers;
 pub mod deploy;
-pub mod kpi;
 pub mod margin;
 pub mod observer;
-pub mod optimizer;
-pub mod plant;
 pub mod predictor;
-pub mod price;
-pub mod riccati;
 pub mod settings;
-pub mod simplex;
-pub mod simulation;
-pub mod zones;
+
+pub use closed_loop::{comfort, controller, kpi, plant, price, simulation};
+pub use lp::{optimizer, riccati, simplex, zones};

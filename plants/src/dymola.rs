@@ -19,8 +19,8 @@
 
 use std::path::{Path, PathBuf};
 
+use closed_loop::plant::{Plant, PlantError};
 use dymola::{Config, DymolaError, Session};
-use mpc::plant::{Plant, PlantError};
 use serde::Deserialize;
 
 use crate::fmu::{read_table, PlantMap, PlantMapError};

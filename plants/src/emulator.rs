@@ -3,7 +3,7 @@
 use emulator::{Building, Emulator};
 use weather::Weather;
 
-use mpc::plant::{Plant, PlantError};
+use closed_loop::plant::{Plant, PlantError};
 
 /// fsid's emulator as the plant, in process.
 pub struct EmulatorPlant {
@@ -58,7 +58,7 @@ impl Plant for EmulatorPlant {
     }
 }
 
-/// The emulator's house on its weather: where `mpc::deploy` gets its plants.
+/// The emulator's house on its weather: where `mpc::deploy` (through `closed_loop::plant::PlantSource`) gets its plants.
 pub struct EmulatorSource {
     /// The house.
     pub building: Building,
@@ -66,8 +66,12 @@ pub struct EmulatorSource {
     pub weather: Weather,
 }
 
-impl mpc::deploy::PlantSource for EmulatorSource {
-    fn make(&self, start: f64, initial: f64) -> Result<Box<dyn Plant>, mpc::deploy::PlantFailure> {
+impl closed_loop::plant::PlantSource for EmulatorSource {
+    fn make(
+        &self,
+        start: f64,
+        initial: f64,
+    ) -> Result<Box<dyn Plant>, closed_loop::plant::PlantFailure> {
         Ok(Box::new(EmulatorPlant::new(
             self.building.clone(),
             self.weather.clone(),

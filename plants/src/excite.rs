@@ -3,19 +3,19 @@
 //! command line, the plant choice and the file writing). The house runs on
 //! its weather under the paper's hysteresis controller (on below the band's
 //! low end in the sensor's zone, off above its high end, the power split by
-//! floor area) after a day of warm-up, in `mpc`'s closed loop with the
+//! floor area) after a day of warm-up, in `fsid-loop`'s closed loop with the
 //! identification thermostat as its controller. The thermostat acts at every
 //! internal step of the emulator (a minute), as a real one would between the
 //! logger's samples; each sample holds every zone temperature with seeded
 //! white noise and the mean heating power of the interval that follows it
 //! (what an energy meter logs), in fsid's column convention.
 
-use mpc::comfort::ComfortSchedule;
-use mpc::controllers::thermostat::Thermostat;
-use mpc::kpi::KpiCalculator;
-use mpc::plant::Plant;
-use mpc::price::Price;
-use mpc::simulation::{LoopError, Record, Simulation, SimulationSettings, Stop};
+use closed_loop::comfort::ComfortSchedule;
+use closed_loop::kpi::KpiCalculator;
+use closed_loop::plant::Plant;
+use closed_loop::price::Price;
+use closed_loop::simulation::{LoopError, Record, Simulation, SimulationSettings, Stop};
+use closed_loop::thermostat::Thermostat;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -297,7 +297,7 @@ impl Sampling {
     }
 }
 
-/// The closed loop of `mpc::Simulation` with the thermostat deciding at every
+/// The closed loop of `closed_loop::simulation::Simulation` with the thermostat deciding at every
 /// substep on the noise-free sensor (the logger adds its noise to its samples).
 fn simulate(
     plant: Box<dyn Plant>,

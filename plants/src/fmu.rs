@@ -34,7 +34,7 @@ use fmi::{Fmu, Interpolation, Isolation, Kind, Simulator, VariableType};
 use serde::Deserialize;
 use weather::{Sample, Weather};
 
-use mpc::plant::{Plant, PlantError};
+use closed_loop::plant::{Plant, PlantError};
 
 /// Which FMU (or Modelica) variable is each fsid signal, and the floor areas for the KPIs.
 #[derive(Debug, Clone, Deserialize)]

@@ -1,5 +1,7 @@
-//! The controllers, one file each.
+//! The controllers, one file each (the thermostat is the closed loop's own,
+//! in `fsid-loop`, and re-exported here).
 
 pub mod from_model;
 pub mod mpc;
-pub mod thermostat;
+
+pub use closed_loop::thermostat;

@@ -2,6 +2,8 @@
 //! behind one trait. Measurement noise is not the plant's business: the
 //! simulation adds it, so that every plant is measured the same way.
 
+use std::error::Error;
+
 /// A failure of the plant: the loop stops and keeps what it had.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("the plant: {0}")]
@@ -35,6 +37,26 @@ pub trait Plant {
     /// delivered heat as `Q_<zone>`.
     fn takes_setpoints(&self) -> bool {
         false
+    }
+}
+
+/// Why a plant could not be made (the caller's own error, kept as it said it).
+pub type PlantFailure = Box<dyn Error + Send + Sync>;
+
+/// Where the plants of a deployment come from: one for each loop.
+pub trait PlantSource {
+    /// The plant at `start` (s), its states at `initial` degC where it has such.
+    fn make(&self, start: f64, initial: f64) -> Result<Box<dyn Plant>, PlantFailure>;
+
+    /// The plant at `start` already warmed up over `warm_up` s by itself
+    /// (a BOPTEST test case under its own baseline); `None`: warm it up
+    /// under the thermostat.
+    fn warmed_up_by_itself(
+        &self,
+        _start: f64,
+        _warm_up: f64,
+    ) -> Result<Option<Box<dyn Plant>>, PlantFailure> {
+        Ok(None)
     }
 }
 
