@@ -63,9 +63,10 @@ pub struct Plan {
 /// Why there is no plan.
 #[derive(Debug, thiserror::Error)]
 pub enum OptimizerError {
-    /// Clarabel stopped without a solution.
-    #[error("the LP solver stopped with {0:?}")]
-    Failed(SolverStatus),
+    /// A solver stopped without a solution: its own name for why
+    /// (Clarabel's `SolverStatus`, say), so that no caller depends on one solver.
+    #[error("the LP solver stopped with {0}")]
+    Failed(String),
     /// The LP's settings or model make no LP.
     #[error("the LP could not be set up: {0}")]
     Setup(String),
@@ -508,7 +509,7 @@ impl Optimizer for LinearMpc {
             sol.status,
             SolverStatus::Solved | SolverStatus::AlmostSolved
         ) {
-            return Err(OptimizerError::Failed(sol.status));
+            return Err(OptimizerError::Failed(format!("{:?}", sol.status)));
         }
         let z = sol.x.clone();
         let (objective, iterations) = (sol.obj_val, sol.iterations);

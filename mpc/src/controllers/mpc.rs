@@ -578,7 +578,7 @@ mod tests {
             self.calls += 1;
             if self.calls > 2 {
                 return Err(crate::optimizer::OptimizerError::Failed(
-                    clarabel::solver::SolverStatus::NumericalError,
+                    "NumericalError".into(),
                 ));
             }
             let n = h.price.len();
