@@ -177,7 +177,7 @@ pub(crate) fn report_week(args: &DeployArgs) -> Result<Option<f64>> {
     Ok(Some(week))
 }
 
-/// The most memory a deploy-mpc run may plan to take, bytes (README: errors).
+/// The most memory a deploy-mpc run may plan to take, bytes (docs/guide/errors-and-outputs.md).
 pub const MEMORY_LIMIT: f64 = 4.0 * (1u64 << 30) as f64;
 
 /// Refuse a run whose LP or record would not fit in [`MEMORY_LIMIT`], naming

@@ -43,7 +43,7 @@ const CLIMATES: [(&str, &str, &str); 3] = [
     ),
 ];
 
-/// The documented ranges (README, "A synthetic fleet"), each drawn uniformly.
+/// The documented ranges (docs/guide/fleets-and-python.md, "A synthetic fleet"), each drawn uniformly.
 pub struct Ranges {
     /// Footprint, m.
     pub length: (f64, f64),

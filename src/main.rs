@@ -123,7 +123,7 @@ Writes into DIR, per house: house_0001.csv (data in fsid's columns: T_house,
 Q_house, Ta, Isol), house_0001.toml (its building, for fsid excite --building)
 and house_0001.truth.json (what was drawn; ua, ua_ambient, ua_air, ua_ground
 in W/K; capacity in J/K); fleet_truth.json holds every house's truth. The
-ranges drawn from are in README.md, section \"A synthetic fleet\".
+ranges drawn from are in docs/guide/fleets-and-python.md, \"A synthetic fleet\".
 
 Examples:
   fsid fleet excite 100 --out fleet --seed 1
@@ -471,7 +471,7 @@ struct FitOptionsCli {
     /// Structures to try, comma separated (default: all of Ti, TiTe, TiTh, TiTm, TiTeTh, TiTmTe; also TiTs, TiTmTh, TiTeThTs, TiTmTeTs, TiTeThTsAe when named).
     #[arg(long = "structure", value_delimiter = ',', value_name = "A,B,..", value_parser = args::structure)]
     structures: Vec<String>,
-    /// Fit a user RC network written in TOML as well (repeatable; README: user networks). Alone, it replaces the default structures.
+    /// Fit a user RC network written in TOML as well (repeatable; docs/reference/network-toml.md). Alone, it replaces the default structures.
     #[arg(long = "structure-file", value_name = "NET.toml")]
     structure_files: Vec<PathBuf>,
     /// Add a second solar aperture `Ae` onto the envelope node, where the structure has one.

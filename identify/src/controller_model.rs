@@ -1,6 +1,6 @@
 //! The controller model, `model.json`: what a fit yields and what validation
 //! and the MPC read, one set of serde types for every crate. Documented field
-//! by field in `docs/model-json.md`; versioned by [`FORMAT`]; checked on load
+//! by field in `docs/reference/model-json.md`; versioned by [`FORMAT`]; checked on load
 //! ([`ControllerModel::from_json`]: shapes, finite entries, stable dynamics,
 //! positive semidefinite covariances), so a hand-edited or damaged file fails
 //! with a line, not in the numerics. The aggregate is discretized here, once,
@@ -16,7 +16,7 @@ use crate::estimate::{Flag, Parameter, Start};
 use crate::validation::{self, Controllability, Scores};
 use crate::StateSpace;
 
-/// The model.json layout this fsid writes (docs/model-json.md). 2: the
+/// The model.json layout this fsid writes (docs/reference/model-json.md). 2: the
 /// holds, the nesting flags, the lnL convention and whole-record fits.
 pub const FORMAT: u32 = 2;
 
