@@ -1,5 +1,5 @@
 #!/bin/bash
-# The experiments of BENCHMARKS.md, "A synthetic fleet (issue 18, item 3)":
+# The experiments of docs/benchmarks/2026-12-16.md, "A synthetic fleet (issue 18, item 3)":
 # TiTe's 1/(Rie+Rea) over each house's true ua_ambient, and their median.
 #   scripts/fleet_ua_ratios.sh DIR [fit options]    e.g. after
 #   fsid -q fleet excite 20 --out fleet --seed 1

@@ -7,7 +7,7 @@ DATA.csv is `fsid excite` output (it holds `T_<zone>` and the noise-free
 `Ttrue_<zone>`); VALIDATE.txt is the table `fsid validate` printed for a
 model fitted on its first half. Prints, per zone, the updated RMSE and the
 RMS of `T_zone - Ttrue_zone` over the validation (second) half: what a
-filter that adds nothing to the measurement scores (BENCHMARKS.md, "The
+filter that adds nothing to the measurement scores (docs/benchmarks/2026-12-16.md, "The
 emulator's Kalman-updated RMSE").
 """
 import csv

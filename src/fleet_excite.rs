@@ -368,7 +368,7 @@ fn house(args: &FleetArgs, dir: &Path, weathers: &[(String, Weather)], i: usize)
 /// of warm-up: every node starts at 20 degC, and the walls and the soil
 /// under the slab take about a week to settle to the cold outside and the
 /// 10 degC ground. Data from the first week read the heat they give off as
-/// a heat-loss coefficient a few per cent too small (BENCHMARKS.md, "A
+/// a heat-loss coefficient a few per cent too small (docs/benchmarks/2026-12-16.md, "A
 /// synthetic fleet"). At most [`SETTLING`] days, fewer where the year's
 /// weather (from day 1, its warm-up day included) begins too late.
 fn settling_days(start_day: f64) -> f64 {

@@ -4,7 +4,7 @@
 //! intensities), so the search never leaves the bounds. (A plain log once
 //! let a collapsed heater node run to `Rih` 1e-12 K/W and `Ch Rih` 1e-10 s,
 //! where the discretization's rounding, not the data, raised `ln L` by 1.5:
-//! BENCHMARKS.md, "Nested warm starts".)
+//! docs/benchmarks/2026-12-16.md, "Nested warm starts".)
 
 use serde::{Deserialize, Serialize};
 

@@ -218,7 +218,7 @@ def _local_csv(path: str) -> bool:
 # Each of these wakes every worker (and the scheduler and nanny) many times a
 # second: the statistical profiler samples every thread's stack each 10 ms,
 # the tick monitor runs each 20 ms, the memory monitor each 100 ms, the system
-# monitor each 500 ms. Measured on an idle 2-worker LocalCluster (BENCHMARKS.md,
+# monitor each 500 ms. Measured on an idle 2-worker LocalCluster (docs/benchmarks/2026-12-17.md,
 # "Dask 1 -> 2 workers"): 0.126 of a core of background CPU with Dask's
 # defaults, 0.021 with these, CPU the fits share on a loaded cluster. The
 # memory monitor still stops a runaway worker, within 1 s instead of 0.1 s.

@@ -139,7 +139,7 @@ fn median_identified_over_true(dir: &std::path::Path, extra: &[&str]) -> f64 {
 
 /// TiTe identifies the house's loss to the outside air from the fleet's two
 /// weeks: the median of three houses within 5 % of the truth. The band: over
-/// the 20 houses of BENCHMARKS.md ("A synthetic fleet") the median is 0.99
+/// the 20 houses of docs/benchmarks/2026-12-16.md ("A synthetic fleet") the median is 0.99
 /// and single houses range 0.94 to 1.09 (the slab's loss to the 10 degC
 /// ground and the façades' sun, which TiTe has no inputs for); these three
 /// are 0.97 to 1.01. With the internal gains hidden from the fit (as before
