@@ -353,6 +353,53 @@ struct ZoneJob {
 }
 
 /// Fit every zone of `data` on `windows` as `options` say.
+///
+/// A room of one capacity `Ci` behind one resistance `Ria` to the outside,
+/// simulated exactly (the zero-order hold of `Ci dT/dt = (Ta - T)/Ria + Q +
+/// Aw Isol`) with 0.1 K of measurement noise, is fitted back as `Ti`, the
+/// structure that it is, and its parameters are recovered:
+///
+/// ```
+/// use identify::building::{fit_building, BuildingData, FitOptions, Silent, Windows};
+///
+/// let (ci, ria, aw): (f64, f64, f64) = (5.0e6, 5.0e-3, 2.0); // J/K, K/W, m2
+/// let (ts, n): (f64, usize) = (900.0, 4 * 24 * 14); // two weeks every 15 minutes
+/// let a = (-ts / (ria * ci)).exp();
+/// let mut noise = 12345_u64; // a fixed sequence, uniform on [-0.17, 0.17] K: 0.1 K rms
+/// let mut uniform = move || {
+///     noise = noise.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+///     (noise >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+/// };
+/// let (mut time, mut t_room, mut q, mut ta, mut isol) = (vec![], vec![], vec![], vec![], vec![]);
+/// let mut x = 15.0;
+/// for k in 0..n {
+///     let hour = (k as f64 * ts / 3600.0) % 24.0;
+///     let day = std::f64::consts::TAU * hour / 24.0;
+///     let (ta_k, sun) = (5.0 - 4.0 * day.cos(), (-1500.0 * day.cos()).max(0.0).min(400.0));
+///     let q_k = if (k / 5) % 3 == 0 { 3000.0 } else { 0.0 }; // on 75 minutes in 225
+///     time.push(k as f64 * ts);
+///     t_room.push(x + 0.34 * uniform());
+///     (q.push(q_k), ta.push(ta_k), isol.push(sun));
+///     x = a * x + (1.0 - a) * (ta_k + ria * (q_k + aw * sun)); // held over the step
+/// }
+/// let columns = vec![
+///     ("T_room".to_string(), t_room),
+///     ("Q_room".to_string(), q),
+///     ("Ta".to_string(), ta),
+///     ("Isol".to_string(), isol),
+/// ];
+/// let data = BuildingData::new(time, columns).unwrap();
+/// let options = FitOptions::default().structures(vec!["Ti".into()]).starts(2);
+/// let fitted = fit_building(&data, ts, &Windows::halves(n), &options, &Silent).unwrap();
+///
+/// let room = &fitted.model.zones["room"];
+/// let p = &room.chosen_attempt().parameters;
+/// assert_eq!(room.chosen, "Ti");
+/// assert!((p["Ria"].value / ria - 1.0).abs() < 0.03, "Ria {}", p["Ria"].value);
+/// assert!((p["Ci"].value / ci - 1.0).abs() < 0.05, "Ci {}", p["Ci"].value);
+/// assert!((p["Aw"].value / aw - 1.0).abs() < 0.1, "Aw {}", p["Aw"].value);
+/// assert!(fitted.model.aggregate.is_some()); // the controller model
+/// ```
 pub fn fit_building(
     data: &impl Columns,
     ts: f64,

@@ -58,6 +58,53 @@ pub enum BuildError {
 
 impl Mpc {
     /// The MPC of `model` on a plant with these heat inputs and outputs.
+    ///
+    /// One room, `C dT/dt = (Ta - T)/R + Q + Aw Isol`, written out as its
+    /// state space, at 08:00 on a Monday, when the default comfort asks for
+    /// 21 to 24 degC, on a cold overcast day (0 degC, no sun). At 18 degC the
+    /// plan heats at the most the heater gives; at 23 degC, hours of cooling
+    /// (0.3 K/h) above its lower bound, it waits (heat given later is lost
+    /// less):
+    ///
+    /// ```
+    /// use identify::statespace::StateSpace;
+    /// use mpc::controller::Controller;
+    /// use mpc::controllers::from_model::Identified;
+    /// use mpc::controllers::mpc::Mpc;
+    /// use mpc::predictor::Tabulated;
+    /// use mpc::settings::MpcSettings;
+    /// use nalgebra::DMatrix;
+    ///
+    /// let (c, r, aw) = (5.0e6, 0.05, 2.0); // J/K, K/W, m2: a time constant of 69 h
+    /// let room = StateSpace::new(
+    ///     DMatrix::from_element(1, 1, -1.0 / (r * c)),
+    ///     DMatrix::from_row_slice(1, 3, &[1.0 / c, 1.0 / (r * c), aw / c]),
+    ///     DMatrix::from_element(1, 1, 1.0),
+    ///     DMatrix::zeros(1, 3),
+    ///     vec!["Ti_room".into()],
+    ///     vec!["Q_room".into(), "Ta".into(), "Isol".into()],
+    ///     vec!["T_room".into()],
+    /// )
+    /// .unwrap();
+    /// let process = DMatrix::from_element(1, 1, 1e-7); // K^2/s
+    /// let sensor = DMatrix::from_element(1, 1, 0.01); // K^2
+    /// let model = Identified {
+    ///     state_space: &room,
+    ///     process_covariance: &process,
+    ///     measurement_covariance: &sensor,
+    /// };
+    /// let plan_at = |temperature: f64| {
+    ///     let days = (0..=4).map(|d| d as f64 * 86_400.0).collect::<Vec<_>>();
+    ///     let weather = Tabulated { ta: vec![0.0; 5], isol: vec![0.0; 5], time: days };
+    ///     let (q, t) = (vec!["Q_room".to_string()], vec!["T_room".to_string()]);
+    ///     let settings = MpcSettings::default();
+    ///     let mut mpc = Mpc::from_model(model, &q, &t, Box::new(weather), settings).unwrap();
+    ///     mpc.control(8.0 * 3600.0, &[temperature]).unwrap()[0] // W over the next hour
+    /// };
+    /// let u_max = MpcSettings::default().u_max;
+    /// assert!((plan_at(18.0) - u_max).abs() < 1e-6 * u_max);
+    /// assert!(plan_at(23.0).abs() < 1e-6 * u_max);
+    /// ```
     pub fn from_model(
         model: Identified,
         plant_inputs: &[String],
