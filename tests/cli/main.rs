@@ -14,4 +14,5 @@ mod fit;
 mod fleet;
 mod fleet_excite;
 mod fmu;
+mod reference;
 mod serve;
