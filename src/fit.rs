@@ -8,7 +8,7 @@ use std::io::Read;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Context, Result};
-use identify::building::{self, Columns, FitOptions, Observer, Windows};
+use identify::building::{self, Columns, FitOptions, FitProgress, Windows};
 use identify::discretize::Hold;
 use identify::estimate::Flag;
 use identify::Settings;
@@ -142,7 +142,7 @@ struct Bar {
     file: String,
 }
 
-impl Observer for Bar {
+impl FitProgress for Bar {
     fn warning(&self, line: &str) {
         self.bar
             .suspend(|| eprintln!("warning: {}: {line}", self.file));

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, bail, Context, Result};
 use identify::building::Select;
-use identify::fleet::{self, BuildingResult, FleetObserver, Loaded, Row};
+use identify::fleet::{self, BuildingResult, FleetProgress, Loaded, Row};
 use indicatif::{ProgressBar, ProgressStyle};
 use polars::prelude::*;
 
@@ -233,7 +233,7 @@ impl<'a> Progress<'a> {
     }
 }
 
-impl FleetObserver for Progress<'_> {
+impl FleetProgress for Progress<'_> {
     fn finished(&self, result: &BuildingResult) {
         self.bar.set_message(result.building.clone());
         self.bar.inc(1);

@@ -329,7 +329,7 @@ fn emulator_library() -> Result<PathBuf> {
     .find(|p| p.is_file())
     .ok_or_else(|| {
         anyhow!(
-            "{}: no libfsid_emulator.so beside fsid: build it with `cargo build -p emulator-fmu`",
+            "{}: no libfsid_emulator.so beside fsid: build it with `cargo build -p fsid-emulator-fmu`",
             dir.display()
         )
     })

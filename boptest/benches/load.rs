@@ -11,7 +11,7 @@
 //! call (from `/proc/PID/stat`: the target's "per core" is calls per
 //! server CPU-second) and the clients' CPU apart. Then with the server in
 //! this process, as before (clients and server in one CPU figure).
-//! Run: `cargo bench -p boptest --bench load`.
+//! Run: `cargo bench -p fsid-boptest --bench load`.
 
 use std::io::{BufRead, BufReader};
 use std::path::Path;

@@ -4,7 +4,7 @@
 //! of 60 s steps; and the value exchange alone (set and get, no step); in
 //! process and through a worker process (this bench binary run as one),
 //! with the CPU time both processes spent per step (a worker that spins
-//! burns it). Run: `cargo bench -p emulator-fmu --bench overhead`; under
+//! burns it). Run: `cargo bench -p fsid-emulator-fmu --bench overhead`; under
 //! load, with another process keeping both cores busy meanwhile.
 
 use std::path::Path;

@@ -1,6 +1,6 @@
 //! One simulated January of the default nine-zone house on the Uccle TMY,
 //! 60 s internal steps, heaters switched hourly. Run:
-//! `cargo bench -p emulator --bench month`.
+//! `cargo bench -p fsid-emulator --bench month`.
 
 use std::path::Path;
 use std::time::Instant;

@@ -3,7 +3,7 @@
 //! integrated by fsid over one day, at 60 s and at 3600 s communication
 //! steps; and the 200-node wall (`tests/fmus/chain.c`, stiff: a second to
 //! a day) at 900 s steps, its room side stepping at noon. Median of 5 days.
-//! Run: `cargo bench -p fmi --bench model_exchange`.
+//! Run: `cargo bench -p fsid-fmi --bench model_exchange`.
 
 #[path = "../tests/common/mod.rs"]
 mod common;

@@ -1,7 +1,7 @@
 //! The estimator's speed on the sizes the issues name: one negative
 //! log-likelihood of a 3-state model over 1,700 samples, and complete fits
 //! with all their starts. Medians over repeats; run with
-//! `cargo bench -p identify --bench estimator`, record in BENCHMARKS.md.
+//! `cargo bench -p fsid-identify --bench estimator`, record in BENCHMARKS.md.
 //! (No criterion: a median of wall times is all these figures need, and it
 //! spares every build 45 s.) `FSID_BENCH_ONLY=lnl|fit|warm|nested` runs one
 //! group alone (for `perf stat` or callgrind on a loaded machine).

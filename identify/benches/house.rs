@@ -2,7 +2,7 @@
 //! structure with 5 starts for each of nine zones, two weeks of training data
 //! at 15-minute steps, each attempt scored on two further weeks, zones in
 //! parallel, the structures of a zone in nesting order with warm starts (as `fsid fit`). Synthetic zones stand in for the emulator's data
-//! until `fsid excite` exists. Run: `cargo bench -p identify --bench house`.
+//! until `fsid excite` exists. Run: `cargo bench -p fsid-identify --bench house`.
 
 #[path = "../tests/common/mod.rs"]
 mod common;

@@ -1,7 +1,7 @@
 //! The cumulated periodogram of `fsid validate` (by FFT) on records of the
 //! lengths users have: a month at 2 minutes (20k), two months at a minute
 //! (80k), the 940k-row file that the plain DFT could not finish in 300 s.
-//! Run: `cargo bench -p identify --bench periodogram`.
+//! Run: `cargo bench -p fsid-identify --bench periodogram`.
 
 use std::time::Instant;
 

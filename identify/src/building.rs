@@ -4,7 +4,7 @@
 //! one structure chosen per zone ([`Select`]), and the chosen zone models
 //! aggregated into one [`ControllerModel`]. What `fsid fit`, the fleet fit
 //! and the Python package share; reading files, parsing windows and drawing
-//! progress are the callers' (progress through an [`Observer`]).
+//! progress are the callers' (progress through a [`FitProgress`]).
 
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -314,7 +314,7 @@ impl FitOptions {
 }
 
 /// Told how the fit goes, for a progress bar; every method may be called from several threads.
-pub trait Observer: Sync {
+pub trait FitProgress: Sync {
     /// Something to distrust, found before fitting (one line, no file name).
     fn warning(&self, _line: &str) {}
     /// Before any fitting: how many structure fits there will be.
@@ -325,9 +325,9 @@ pub trait Observer: Sync {
     fn done(&self, _n: usize) {}
 }
 
-/// An observer that ignores everything.
+/// Progress that goes nowhere.
 pub struct Silent;
-impl Observer for Silent {}
+impl FitProgress for Silent {}
 
 /// A fitted building: its model and what the caller should warn about.
 #[derive(Debug, Clone)]
@@ -405,7 +405,7 @@ pub fn fit_building(
     ts: f64,
     windows: &Windows,
     options: &FitOptions,
-    observer: &dyn Observer,
+    progress: &dyn FitProgress,
 ) -> Result<Fitted, FitError> {
     let whole = windows.validate.is_none();
     let select = Select::resolve(options.select, whole)?;
@@ -430,12 +430,12 @@ pub fn fit_building(
             .input_matrix(&names)
             .map_err(|e| data_error(job, 0, e))?;
         for w in constant_inputs(job) {
-            observer.warning(&w);
+            progress.warning(&w);
             warnings.push(w);
         }
     }
-    observer.planned(jobs.len() * structures.len());
-    let fit_zone = |job: &ZoneJob| fit_zone(job, &structures, options, &rows, &scored, observer);
+    progress.planned(jobs.len() * structures.len());
+    let fit_zone = |job: &ZoneJob| fit_zone(job, &structures, options, &rows, &scored, progress);
     let per_zone: Vec<Result<Vec<Attempt>, FitError>> = if options.parallel {
         jobs.par_iter().map(fit_zone).collect()
     } else {
@@ -464,7 +464,7 @@ pub fn fit_building(
     for (job, attempts) in jobs.iter().zip(per_zone) {
         let zone = zone_of(job, attempts?, select, options.alpha, &scored);
         if let Some(w) = absurd_capacity(&job.zone, zone.chosen_attempt()) {
-            observer.warning(&w);
+            progress.warning(&w);
             warnings.push(w);
         }
         model.zones.insert(job.zone.clone(), zone);
@@ -480,7 +480,7 @@ fn fit_zone(
     options: &FitOptions,
     rows: &Range<usize>,
     scored: &Range<usize>,
-    observer: &dyn Observer,
+    progress: &dyn FitProgress,
 ) -> Result<Vec<Attempt>, FitError> {
     let models: Vec<ZoneModel> = structures
         .iter()
@@ -490,9 +490,9 @@ fn fit_zone(
                 .held(|input| hold_of(&options.holds, input, &job.columns[input]))
         })
         .collect();
-    observer.zone(&job.zone);
+    progress.zone(&job.zone);
     let results = nesting::fit_nested(&models, &job.data, &options.settings);
-    observer.done(models.len());
+    progress.done(models.len());
     let failure = Mutex::new(None);
     let mut attempts = Vec::new();
     for (model, result) in models.iter().zip(results) {

@@ -40,12 +40,12 @@ pub struct BuildingResult {
 }
 
 /// Told as buildings finish, for a progress bar (from any thread).
-pub trait FleetObserver: Sync {
+pub trait FleetProgress: Sync {
     /// A building was fitted or failed.
     fn finished(&self, _result: &BuildingResult) {}
 }
 
-impl FleetObserver for Silent {}
+impl FleetProgress for Silent {}
 
 /// Fit every building of `names`, loading each with `load` (on the thread
 /// that fits it). As many worker threads as rayon's pool has (so
@@ -58,7 +58,7 @@ pub fn fit_fleet<C, L>(
     names: &[String],
     load: L,
     options: &FitOptions,
-    observer: &dyn FleetObserver,
+    progress: &dyn FleetProgress,
 ) -> Vec<BuildingResult>
 where
     C: Columns,
@@ -79,7 +79,7 @@ where
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(name) = names.get(i) else { break };
                     let result = pool.install(|| fit_one(name, &load, &options));
-                    observer.finished(&result);
+                    progress.finished(&result);
                     done.lock().expect("no panic holds it")[i] = Some(result);
                 }
             });

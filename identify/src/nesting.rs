@@ -140,7 +140,7 @@ pub fn embed(small: &ZoneModel, theta: &[f64], big: &ZoneModel, data: &ZoneData)
 /// or sensor): a share [`SMALL_NODE`] of the air's `Ci`, inside the node's
 /// bounds. Not the bound itself: at 1e-6 of the capacity scale the start sat
 /// so deep in the bounded log's saturation that the warm-started TiTeTh fit
-/// took half as long again to leave it (`cargo bench -p identify --bench estimator`).
+/// took half as long again to leave it (`cargo bench -p fsid-identify --bench estimator`).
 fn small_node(big: &ZoneModel, name: &str, ci: Option<f64>) -> f64 {
     let Some(spec) = big.specs.iter().find(|s| s.name == name) else {
         return 1e4;

@@ -8,7 +8,7 @@
 //! zones: one block; one week) from N = 24 to 192 where that stays cheap. Wall time and the thread's CPU time per
 //! step (the machine is shared), and the CPU time of the 59 readings
 //! between decisions (the observer alone).
-//! Run: `cargo bench -p mpc --bench controller`; words after `--` pick rows
+//! Run: `cargo bench -p fsid-mpc --bench controller`; words after `--` pick rows
 //! (`-- coupled riccati N=96`).
 
 use std::path::Path;

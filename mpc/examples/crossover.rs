@@ -2,7 +2,7 @@
 //! (`benches/support/timing.rs`, with the optimizer swapped) on the decoupled house, one week of hours, each zone's block by
 //! the dense simplex (limit infinite) or by the Riccati interior point
 //! (limit 0), N = 24 to 192; median wall and CPU ms per step.
-//! Run: `cargo run --release -p mpc --example crossover`.
+//! Run: `cargo run --release -p fsid-mpc --example crossover`.
 
 use std::path::Path;
 

@@ -128,7 +128,7 @@ fn excite_drives_a_dymola_plant() {
         std::path::Path::new(env!("CARGO_BIN_EXE_fsid")).with_file_name("dymosim-standin");
     assert!(
         standin.is_file(),
-        "{} is missing: build it with `cargo build -p dymola` (cargo test --workspace does)",
+        "{} is missing: build it with `cargo build -p fsid-dymola` (cargo test --workspace does)",
         standin.display()
     );
     let dir = tempfile::tempdir().unwrap();
