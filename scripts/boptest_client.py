@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """A BOPTEST client written as BOPTEST's documented Python examples are
 (requests, the service API's routes, nothing fsid-specific but the test
-case's name), run by tests/cli/serve.rs against `fsid serve`.
+case's name), run by tests/cli/serve.rs against `fsid serve`. The web
+layer's answers (test cases, select, stop, status) are BOPTEST's bare
+ones; the worker's are in its envelope.
 
 It selects the test case, sets the price scenario, initializes, sets the
 step, reads the forecast of the comfort bounds every step and runs a
@@ -32,9 +34,11 @@ def check(res):
     return body["payload"]
 
 
-names = [t["testcaseid"] for t in check(requests.get(f"{url}/testcases", timeout=TIMEOUT))]
+listed = requests.get(f"{url}/testcases", timeout=TIMEOUT)
+listed.raise_for_status()
+names = [t["testcaseid"] for t in listed.json()]
 assert testcase in names, names
-testid = check(requests.post(f"{url}/testcases/{testcase}/select", timeout=TIMEOUT))["testid"]
+testid = requests.post(f"{url}/testcases/{testcase}/select", timeout=TIMEOUT).json()["testid"]
 print("name", check(requests.get(f"{url}/name/{testid}", timeout=TIMEOUT))["name"])
 inputs = check(requests.get(f"{url}/inputs/{testid}", timeout=TIMEOUT))
 measurements = check(requests.get(f"{url}/measurements/{testid}", timeout=TIMEOUT))
@@ -73,9 +77,10 @@ results = check(requests.put(f"{url}/results/{testid}",
                              json={"point_names": [f"reaTZon_{zones[0]}_y"],
                                    "start_time": START, "final_time": START + STEPS * STEP},
                              timeout=TIMEOUT))
-check(requests.put(f"{url}/stop/{testid}", timeout=TIMEOUT))
-stopped = requests.get(f"{url}/status/{testid}", timeout=TIMEOUT)
-assert stopped.status_code == 400, stopped.text
+stopped = requests.put(f"{url}/stop/{testid}", timeout=TIMEOUT)
+assert stopped.status_code == 200, stopped.text
+gone = requests.get(f"{url}/status/{testid}", timeout=TIMEOUT)
+assert gone.status_code == 400 and gone.json()["errors"], gone.text
 
 with open(out, "w") as fh:
     json.dump({"zones": zones, "start": START, "warmup": WARMUP, "step": STEP,

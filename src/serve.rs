@@ -3,7 +3,6 @@
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
-use std::time::Duration;
 
 use anyhow::{anyhow, bail, Result};
 use boptest::{Defaults, ServeSettings, TestCase};
@@ -20,12 +19,17 @@ pub fn run(args: ServeArgs) -> Result<()> {
     if args.max_tests == 0 {
         bail!("--max-tests 0: expected at least 1");
     }
-    if !(args.idle_timeout.is_finite() && args.idle_timeout > 0.0) {
-        bail!(
-            "--idle-timeout {}: expected a positive number of seconds",
-            args.idle_timeout
-        );
-    }
+    // The library's bounds (a Duration of 1e308 s panics), worded for the flag.
+    let settings = ServeSettings::default()
+        .max_tests(args.max_tests)
+        .idle_timeout_secs(args.idle_timeout)
+        .map_err(|_| {
+            anyhow!(
+                "--idle-timeout {}: expected more than 0 and at most {} s (30 days)",
+                boptest::session::shown(args.idle_timeout),
+                boptest::server::MAX_IDLE_TIMEOUT
+            )
+        })?;
     let defaults = Defaults {
         building: crate::loaders::load_building(&None)?,
         weather: crate::loaders::load_weather(&None)?,
@@ -43,11 +47,6 @@ pub fn run(args: ServeArgs) -> Result<()> {
             cases.push(case);
         }
     }
-    let settings = ServeSettings {
-        max_tests: args.max_tests,
-        idle_timeout: Duration::from_secs_f64(args.idle_timeout),
-        ..ServeSettings::default()
-    };
     boptest::run(args.bind, cases, settings)
         .map_err(|e| anyhow!("--bind {}: cannot serve ({e})", args.bind))
 }

@@ -27,6 +27,7 @@ impl Args {
             || text_start == Some(&b'{');
         if json && text_start.is_some() {
             let v: Value = serde_json::from_slice(body)
+                .or_else(|e| serde_json::from_str(&quote_infinities(body)).map_err(|_| e))
                 .map_err(|e| format!("the body is not valid JSON ({e})"))?;
             let Value::Object(o) = v else {
                 return Err(
@@ -50,6 +51,24 @@ impl Args {
             .present(key)
             .ok_or_else(|| format!("missing argument `{key}`: expected {what}"))?;
         as_number(v).ok_or_else(|| format!("`{key}` = {v}: expected {what}"))
+    }
+
+    /// A time, s: a number as [`Args::number`] takes it, or an infinite
+    /// one (`Infinity`, `-Infinity`, `inf`), which BOPTEST's clients send
+    /// for "the end" (`numpy.inf` as `final_time`).
+    pub fn time(&self, key: &str) -> Result<f64, String> {
+        let what = "a time in seconds";
+        let v = self
+            .present(key)
+            .ok_or_else(|| format!("missing argument `{key}`: expected {what}"))?;
+        let infinite = match v {
+            Value::String(s) => s.trim().parse::<f64>().ok().filter(|x| x.is_infinite()),
+            _ => None,
+        };
+        match infinite {
+            Some(x) => Ok(x),
+            None => as_number(v).ok_or_else(|| format!("`{key}` = {v}: expected {what}")),
+        }
     }
 
     /// Argument `key` as a number (`what` says which), or None when it is absent.
@@ -95,6 +114,38 @@ pub fn as_number(v: &Value) -> Option<f64> {
         _ => None,
     }
     .filter(|x| x.is_finite())
+}
+
+/// The body with Python's non-standard `Infinity`, `-Infinity` and `NaN`
+/// (what `json.dumps` writes for them) quoted where they stand as values,
+/// as BOPTEST's web layer does before it parses the body: they reach the
+/// argument's own check as text.
+fn quote_infinities(body: &[u8]) -> String {
+    let text = String::from_utf8_lossy(body);
+    let mut out = String::with_capacity(text.len() + 8);
+    let mut in_string = false;
+    let mut escaped = false;
+    let mut rest = text.as_ref();
+    while let Some(c) = rest.chars().next() {
+        if in_string {
+            in_string = escaped || c != '"';
+            escaped = !escaped && c == '\\';
+        } else if c == '"' {
+            in_string = true;
+        } else if let Some(word) = ["-Infinity", "Infinity", "NaN"]
+            .into_iter()
+            .find(|w| rest.starts_with(w))
+        {
+            out.push('"');
+            out.push_str(word);
+            out.push('"');
+            rest = &rest[word.len()..];
+            continue;
+        }
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out
 }
 
 /// Form fields into the map; a repeated field becomes a list.

@@ -72,11 +72,16 @@ impl BoptestPlant {
             heat_points: None,
             delivered: None,
         };
-        let selected = plant.call("POST", &format!("/testcases/{testcase}/select"), None)?;
-        plant.testid = selected["testid"]
-            .as_str()
-            .ok_or_else(|| error("select", format!("no testid in {selected}")))?
-            .to_string();
+        // The web layer's answer: `{"testid": ...}`, not in the worker's envelope.
+        let (status, selected) =
+            plant.send("POST", &format!("/testcases/{testcase}/select"), None)?;
+        plant.testid = match (status, selected["testid"].as_str()) {
+            (200, Some(id)) => id.to_string(),
+            _ => {
+                let path = format!("/testcases/{testcase}/select");
+                return Err(error(&path, answer_text(status, &selected)));
+            }
+        };
         let y = plant.call(
             "PUT",
             &format!("/initialize/{}", plant.testid),
@@ -109,8 +114,14 @@ impl BoptestPlant {
         Ok(self)
     }
 
-    /// One call; its payload, or the server's message as the error.
-    fn call(&self, method: &str, path: &str, body: Option<Value>) -> Result<Value, PlantError> {
+    /// One call: its HTTP status and body, as JSON where it is JSON and as
+    /// a JSON string where it is text (the web layer's bare answers).
+    fn send(
+        &self,
+        method: &str,
+        path: &str,
+        body: Option<Value>,
+    ) -> Result<(u16, Value), PlantError> {
         let url = format!("{}{path}", self.url);
         let response = match (method, body) {
             ("GET", _) => self.agent.get(&url).call(),
@@ -126,16 +137,27 @@ impl BoptestPlant {
             .body_mut()
             .read_to_string()
             .map_err(|e| error(path, e))?;
-        let body: Value = serde_json::from_str(&text)
-            .map_err(|_| error(path, format!("HTTP {status}, not JSON: {text}")))?;
-        if status != 200 {
-            return Err(error(path, format!("HTTP {status}: {}", body["message"])));
-        }
-        Ok(body["payload"].clone())
+        let body = serde_json::from_str(&text).unwrap_or(Value::String(text));
+        Ok((status, body))
     }
 
+    /// One of the worker's calls: the payload of its envelope, or what the
+    /// server said as the error.
+    fn call(&self, method: &str, path: &str, body: Option<Value>) -> Result<Value, PlantError> {
+        let (status, body) = self.send(method, path, body)?;
+        match (status, body.get("payload")) {
+            (200, Some(payload)) if body["status"] == 200 => Ok(payload.clone()),
+            _ => Err(error(path, answer_text(status, &body))),
+        }
+    }
     /// The outputs and the time from a measurement payload (and in setpoint mode the heat delivered).
     fn take(&mut self, y: &Value) -> Result<(), PlantError> {
+        if y.as_object().is_some_and(|o| o.is_empty()) {
+            return Err(error(
+                "advance",
+                "no measurements: the test case's time period has ended",
+            ));
+        }
         if let Some(points) = &self.heat_points {
             let heat = points
                 .iter()
@@ -160,6 +182,19 @@ impl BoptestPlant {
             .collect::<Result<_, _>>()?;
         Ok(())
     }
+}
+
+/// What a failed answer says: the envelope's message, express-validator's
+/// first error, or the text, with the HTTP status.
+fn answer_text(status: u16, body: &Value) -> String {
+    let said = match body {
+        Value::String(text) => text.clone(),
+        _ => body["message"]
+            .as_str()
+            .or_else(|| body["errors"][0]["msg"].as_str())
+            .map_or_else(|| body.to_string(), str::to_string),
+    };
+    format!("HTTP {status}: {said}")
 }
 
 impl Plant for BoptestPlant {
@@ -197,8 +232,21 @@ impl Plant for BoptestPlant {
             u.insert(format!("{base}_activate"), json!(1));
         }
         let path = format!("/advance/{}", self.testid);
-        let y = self.call("POST", &path, Some(Value::Object(u)))?;
-        self.take(&y)
+        let (status, body) = self.send("POST", &path, Some(Value::Object(u)))?;
+        let y = match (status, body.get("payload")) {
+            (200, Some(y)) if body["status"] == 200 => y,
+            _ => return Err(error(&path, answer_text(status, &body))),
+        };
+        // BOPTEST holds a value past its input's limits to the limit and
+        // says so in the message: the loop would then run on inputs it did
+        // not choose.
+        if let Some(warning) = body["message"].as_str().filter(|m| m.contains("WARNING")) {
+            return Err(error(
+                &path,
+                format!("the test case held an input to its limits: {warning}"),
+            ));
+        }
+        self.take(y)
     }
 
     fn delivered(&self) -> Option<Vec<f64>> {
@@ -219,7 +267,7 @@ impl Plant for BoptestPlant {
 impl Drop for BoptestPlant {
     fn drop(&mut self) {
         if !self.testid.is_empty() {
-            let _ = self.call("PUT", &format!("/stop/{}", self.testid), None);
+            let _ = self.send("PUT", &format!("/stop/{}", self.testid), None);
         }
     }
 }

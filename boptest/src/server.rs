@@ -1,5 +1,14 @@
-//! The HTTP side: BOPTEST's routes over axum, every answer in BOPTEST's
-//! envelope `{"status", "message", "payload"}` with the same HTTP status.
+//! The HTTP side: BOPTEST's routes over axum, answered as BOPTEST's web
+//! layer (`service/web/server`) and its worker answer them. The worker's
+//! calls (name, inputs, measurements, forecast points, step, initialize,
+//! scenario, advance, forecast, kpi, results, version) answer in its
+//! envelope `{"status", "message", "payload"}` with the same HTTP status;
+//! the web layer's own do not: `select` answers `{"testid": ...}`,
+//! `GET /testcases` a bare list of `{"testcaseid": ...}`, `PUT /stop` a
+//! bare 200 (`OK`), `GET /status` a JSON string, an unknown `testid` 400
+//! with express-validator's `{"errors": [...]}`, and what Express itself
+//! answers (no such route, no such test case, a wrong method, a body over
+//! the limit) is plain text.
 //! Each test is a [`Session`] behind its own lock; its plant runs on
 //! tokio's blocking pool, so a long step holds no request of another test,
 //! and a plant that fails or panics ends its own test (500), not the server.
@@ -16,8 +25,9 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use axum::body::Bytes;
-use axum::extract::{DefaultBodyLimit, Path, State};
-use axum::http::{header, HeaderMap, StatusCode, Uri};
+use axum::extract::{DefaultBodyLimit, Path, Request as HttpRequest, State};
+use axum::http::{header, HeaderMap, Method, StatusCode, Uri};
+use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post, put};
 use axum::Router;
@@ -52,6 +62,58 @@ impl Default for ServeSettings {
     }
 }
 
+/// The longest idle timeout, s: thirty days.
+pub const MAX_IDLE_TIMEOUT: f64 = 30.0 * 86_400.0;
+
+/// A setting out of its range, named by its field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ServeSettingsError {
+    /// `max_tests` is 0.
+    #[error("max_tests = 0: expected at least 1")]
+    NoTests,
+    /// `idle_timeout` is not a positive number of seconds within its range.
+    #[error(
+        "idle_timeout = {0} s: expected more than 0 and at most {MAX_IDLE_TIMEOUT} s (30 days)"
+    )]
+    IdleTimeout(f64),
+    /// `body_limit` is 0.
+    #[error("body_limit = 0: expected at least 1 byte")]
+    NoBody,
+}
+
+impl ServeSettings {
+    /// Sets the idle timeout from seconds, refusing what is not a positive
+    /// number within [`MAX_IDLE_TIMEOUT`] (a Duration of 1e308 s panics).
+    pub fn idle_timeout_secs(mut self, secs: f64) -> Result<Self, ServeSettingsError> {
+        if !(secs > 0.0 && secs <= MAX_IDLE_TIMEOUT) {
+            return Err(ServeSettingsError::IdleTimeout(secs));
+        }
+        self.idle_timeout = Duration::from_secs_f64(secs);
+        Ok(self)
+    }
+
+    /// Sets the most tests running at once.
+    pub fn max_tests(mut self, n: usize) -> Self {
+        self.max_tests = n;
+        self
+    }
+
+    /// That every setting is within its range, or the first that is not.
+    pub fn validate(&self) -> Result<(), ServeSettingsError> {
+        if self.max_tests == 0 {
+            return Err(ServeSettingsError::NoTests);
+        }
+        let idle = self.idle_timeout.as_secs_f64();
+        if !(idle > 0.0 && idle <= MAX_IDLE_TIMEOUT) {
+            return Err(ServeSettingsError::IdleTimeout(idle));
+        }
+        if self.body_limit == 0 {
+            return Err(ServeSettingsError::NoBody);
+        }
+        Ok(())
+    }
+}
+
 struct Entry {
     session: Mutex<Session>,
     last_call: Mutex<Instant>,
@@ -70,7 +132,7 @@ type Shared = Arc<Server>;
 /// a day is 1,440 steps of the emulator, a few milliseconds.
 pub const INLINE_SPAN: f64 = 86_400.0;
 
-/// BOPTEST's envelope.
+/// BOPTEST's worker's envelope.
 fn reply(status: StatusCode, message: impl Into<String>, payload: Value) -> Response {
     let body = json!({"status": status.as_u16(), "message": message.into(), "payload": payload});
     (status, axum::Json(body)).into_response()
@@ -80,10 +142,31 @@ fn bad_request(message: impl Into<String>) -> Response {
     reply(StatusCode::BAD_REQUEST, message, Value::Null)
 }
 
+/// What BOPTEST's web layer answers for a `testid` that is no running
+/// test: its validator's 400, express-validator's list of errors.
 fn unknown_test(id: &str) -> Response {
-    bad_request(format!(
-        "unknown testid `{id}`: expected one that POST /testcases/{{name}}/select gave and that is not stopped"
-    ))
+    let error = json!({
+        "type": "field",
+        "value": id,
+        "msg": format!("Invalid testid: {id}"),
+        "path": "testid",
+        "location": "params",
+    });
+    (
+        StatusCode::BAD_REQUEST,
+        axum::Json(json!({ "errors": [error] })),
+    )
+        .into_response()
+}
+
+/// A plain-text answer, as Express gives where no handler of BOPTEST's answers.
+fn text(status: StatusCode, message: impl Into<String>) -> Response {
+    (
+        status,
+        [(header::CONTENT_TYPE, "text/plain; charset=utf-8")],
+        message.into(),
+    )
+        .into_response()
 }
 
 /// Runs the server on `listener` until the process ends.
@@ -110,7 +193,7 @@ fn router(server: Shared) -> Router {
     Router::new()
         .route("/version", get(version))
         .route("/testcases", get(testcases))
-        .route("/testcases/{name}/select", post(select))
+        .route("/testcases/{name}/{select}", post(select))
         .route("/stop/{id}", put(stop))
         .route("/status/{id}", get(status))
         .route("/name/{id}", get(name))
@@ -124,15 +207,59 @@ fn router(server: Shared) -> Router {
         .route("/forecast/{id}", put(forecast))
         .route("/kpi/{id}", get(kpi))
         .route("/results/{id}", put(results))
-        .fallback(|uri: Uri| async move {
-            reply(
+        .fallback(|method: Method, uri: Uri| async move {
+            text(
                 StatusCode::NOT_FOUND,
-                format!("no route {}: see BOPTEST's API (GET /testcases, POST /testcases/{{name}}/select, ...)", uri.path()),
-                Value::Null,
+                format!("Cannot {method} {}: not one of BOPTEST's routes (GET /testcases, POST /testcases/{{testcase}}/select, ...)", uri.path()),
             )
         })
+        .layer(middleware::from_fn(with_limit(limit)))
         .layer(DefaultBodyLimit::max(limit))
         .with_state(server)
+}
+
+/// The middleware that words axum's bare 405 and 413 answers: plain text
+/// (as Express's own answers are) saying which methods the route takes or
+/// how large a body may be.
+fn with_limit(
+    limit: usize,
+) -> impl Fn(
+    HttpRequest,
+    Next,
+) -> std::pin::Pin<Box<dyn std::future::Future<Output = Response> + Send>>
+       + Clone
+       + Send
+       + Sync
+       + 'static {
+    move |request: HttpRequest, next: Next| {
+        Box::pin(async move {
+            let (method, path) = (request.method().clone(), request.uri().path().to_string());
+            let response = next.run(request).await;
+            match response.status() {
+                StatusCode::METHOD_NOT_ALLOWED => {
+                    let allow = response
+                        .headers()
+                        .get(header::ALLOW)
+                        .and_then(|v| v.to_str().ok())
+                        .unwrap_or("")
+                        .to_string();
+                    let mut r = text(
+                        StatusCode::METHOD_NOT_ALLOWED,
+                        format!("Method Not Allowed: {method} {path}: this route takes {allow}"),
+                    );
+                    if let Ok(v) = header::HeaderValue::from_str(&allow) {
+                        r.headers_mut().insert(header::ALLOW, v);
+                    }
+                    r
+                }
+                StatusCode::PAYLOAD_TOO_LARGE => text(
+                    StatusCode::PAYLOAD_TOO_LARGE,
+                    format!("request entity too large: {method} {path} sent a body over the server's limit of {limit} bytes"),
+                ),
+                _ => response,
+            }
+        })
+    }
 }
 
 /// Stops the tests that no call has touched for the idle timeout.
@@ -142,6 +269,7 @@ async fn stop_idle(server: Shared) {
     loop {
         tokio::time::sleep(every).await;
         let mut tests = server.tests.lock().expect("the test table");
+        let before = tests.len();
         tests.retain(|id, e| {
             let idle = e
                 .last_call
@@ -153,6 +281,22 @@ async fn stop_idle(server: Shared) {
             }
             idle
         });
+        let stopped = tests.len() < before;
+        drop(tests);
+        if stopped {
+            release_memory();
+        }
+    }
+}
+
+/// Hands the memory of stopped tests back to the system: glibc's
+/// allocator otherwise keeps the freed history of a long test (a year of
+/// minutes is hundreds of MB) for the process's next allocations.
+fn release_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim only returns free memory of the allocator's arenas to the system.
+    unsafe {
+        libc::malloc_trim(0);
     }
 }
 
@@ -173,7 +317,7 @@ fn entry(server: &Server, id: &str) -> Option<Arc<Entry>> {
 /// for this session and no other call holds it: then here.
 async fn with_session<F>(
     server: Shared,
-    id: String,
+    (id, ok): (String, &'static str),
     quick: fn(&Session) -> bool,
     call: F,
 ) -> Response
@@ -208,6 +352,7 @@ where
         (None, None) => unreachable!("the call runs here or on the pool"),
     };
     let failure = match result {
+        Ok(Ok(a)) if a.message.is_empty() => return reply(StatusCode::OK, ok, a.payload),
         Ok(Ok(a)) => return reply(StatusCode::OK, a.message, a.payload),
         Ok(Err(CallError::BadInput(m))) => return bad_request(m),
         Ok(Err(CallError::Plant(m))) => m,
@@ -233,7 +378,11 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {
 
 /// Reads a test's session without the plant: routes that only look (`GET
 /// /kpi` brings its running sums up to date on the way).
-fn look(server: &Server, id: &str, f: impl FnOnce(&mut Session) -> Value) -> Response {
+fn look(
+    server: &Server,
+    (id, ok): (&str, &str),
+    f: impl FnOnce(&mut Session) -> Value,
+) -> Response {
     let Some(e) = entry(server, id) else {
         return unknown_test(id);
     };
@@ -244,7 +393,7 @@ fn look(server: &Server, id: &str, f: impl FnOnce(&mut Session) -> Value) -> Res
             Value::Null,
         );
     };
-    reply(StatusCode::OK, "", f(&mut session))
+    reply(StatusCode::OK, ok, f(&mut session))
 }
 
 fn args(uri: &Uri, headers: &HeaderMap, body: &Bytes) -> Result<Args, Response> {
@@ -255,20 +404,22 @@ fn args(uri: &Uri, headers: &HeaderMap, body: &Bytes) -> Result<Args, Response> 
 }
 
 async fn version() -> Response {
+    let version = concat!("fsid-", env!("CARGO_PKG_VERSION"));
     reply(
         StatusCode::OK,
-        "",
-        json!({"version": concat!("fsid-", env!("CARGO_PKG_VERSION"))}),
+        "Queried the version number successfully.",
+        json!({"version": version, "service-version": version}),
     )
 }
 
+/// `GET /testcases`: the web layer's bare list, one `{"testcaseid"}` per test case.
 async fn testcases(State(s): State<Shared>) -> Response {
     let list: Vec<Value> = s
         .cases
         .values()
-        .map(|c| json!({"testcaseid": c.name, "description": c.description}))
+        .map(|c| json!({"testcaseid": c.name}))
         .collect();
-    reply(StatusCode::OK, "", json!(list))
+    axum::Json(list).into_response()
 }
 
 fn new_id(server: &Server) -> String {
@@ -280,27 +431,41 @@ fn new_id(server: &Server) -> String {
     format!("{:016x}-{n}", nanos.rotate_left(17) ^ 0x9e37_79b9_7f4a_7c15)
 }
 
-async fn select(State(s): State<Shared>, Path(name): Path<String>) -> Response {
-    let Some(case) = s.cases.get(&name).cloned() else {
-        let known: Vec<&str> = s.cases.keys().map(String::as_str).collect();
-        return reply(
+/// `POST /testcases/{name}/select`, and the web layer's other spellings of
+/// it (`select-async`, which answers before the test runs: here the test
+/// runs at once, so both answer the same): `{"testid": ...}` unwrapped.
+async fn select(
+    State(s): State<Shared>,
+    Path((name, select)): Path<(String, String)>,
+    uri: Uri,
+) -> Response {
+    if !select.starts_with("select") {
+        return text(
             StatusCode::NOT_FOUND,
             format!(
-                "unknown test case `{name}`: expected one of {}",
+                "Cannot POST {}: not one of BOPTEST's routes (POST /testcases/{{testcase}}/select)",
+                uri.path()
+            ),
+        );
+    }
+    let Some(case) = s.cases.get(&name).cloned() else {
+        let known: Vec<&str> = s.cases.keys().map(String::as_str).collect();
+        return text(
+            StatusCode::NOT_FOUND,
+            format!(
+                "Not Found: no test case `{name}` (GET /testcases lists them: {})",
                 known.join(", ")
             ),
-            Value::Null,
         );
     };
     let mut tests = s.tests.lock().expect("the test table");
     if tests.len() >= s.settings.max_tests {
-        return reply(
+        return text(
             StatusCode::SERVICE_UNAVAILABLE,
             format!(
                 "{} tests are running, the most this server takes (--max-tests): stop one (PUT /stop/{{testid}})",
                 tests.len()
             ),
-            Value::Null,
         );
     }
     let id = new_id(&s);
@@ -311,46 +476,62 @@ async fn select(State(s): State<Shared>, Path(name): Path<String>) -> Response {
             last_call: Mutex::new(Instant::now()),
         }),
     );
-    reply(StatusCode::OK, "", json!({"testid": id}))
+    axum::Json(json!({ "testid": id })).into_response()
 }
 
+/// `PUT /stop/{testid}`: the web layer's bare 200.
 async fn stop(State(s): State<Shared>, Path(id): Path<String>) -> Response {
-    match s.tests.lock().expect("the test table").remove(&id) {
-        Some(_) => reply(StatusCode::OK, format!("test `{id}` stopped"), Value::Null),
+    let removed = s.tests.lock().expect("the test table").remove(&id);
+    match removed {
+        Some(entry) => {
+            drop(entry);
+            release_memory();
+            text(StatusCode::OK, "OK")
+        }
         None => unknown_test(&id),
     }
 }
 
+/// `GET /status/{testid}`: the web layer's JSON string.
 async fn status(State(s): State<Shared>, Path(id): Path<String>) -> Response {
-    look(&s, &id, |_| json!("Running"))
+    match entry(&s, &id) {
+        Some(_) => axum::Json(json!("Running")).into_response(),
+        None => unknown_test(&id),
+    }
 }
 
 async fn name(State(s): State<Shared>, Path(id): Path<String>) -> Response {
-    look(&s, &id, |x| json!({"name": x.case.name}))
+    let ok = "Queried the name of the test case successfully.";
+    look(&s, (&id, ok), |x| json!({"name": x.case.name}))
 }
 
 async fn inputs(State(s): State<Shared>, Path(id): Path<String>) -> Response {
-    look(&s, &id, |x| points::inputs(&x.case))
+    let ok = "Queried the inputs successfully.";
+    look(&s, (&id, ok), |x| points::inputs(&x.case))
 }
 
 async fn measurements(State(s): State<Shared>, Path(id): Path<String>) -> Response {
-    look(&s, &id, |x| points::measurements(&x.case))
+    let ok = "Queried the measurements successfully.";
+    look(&s, (&id, ok), |x| points::measurements(&x.case))
 }
 
 async fn forecast_points(State(s): State<Shared>, Path(id): Path<String>) -> Response {
-    look(&s, &id, |x| points::forecast_points(&x.case))
+    let ok = "Queried the forecast points and their meta-data successfully.";
+    look(&s, (&id, ok), |x| points::forecast_points(&x.case))
 }
 
 async fn kpi(State(s): State<Shared>, Path(id): Path<String>) -> Response {
-    look(&s, &id, Session::kpi)
+    look(&s, (&id, "Queried KPIs successfully."), Session::kpi)
 }
 
 async fn get_step(State(s): State<Shared>, Path(id): Path<String>) -> Response {
-    look(&s, &id, |x| json!(x.step))
+    let ok = "Queried the control step successfully.";
+    look(&s, (&id, ok), |x| json!(x.step))
 }
 
 async fn get_scenario(State(s): State<Shared>, Path(id): Path<String>) -> Response {
-    look(&s, &id, |x| {
+    let ok = "Queried current test case for scenario successfully.";
+    look(&s, (&id, ok), |x| {
         json!({
             "electricity_price": x.scenario.name(),
             "time_period": x.time_period,
@@ -364,21 +545,27 @@ async fn get_scenario(State(s): State<Shared>, Path(id): Path<String>) -> Respon
 /// The request: the test's id and the call's arguments, unparsed.
 type Request = (Shared, String, Uri, HeaderMap, Bytes);
 
+/// What a call answers in its message when all went well.
+type Ok = &'static str;
+
 /// Parses the arguments, then runs `call` with them on the session (on the
 /// blocking pool unless `quick`, see [`with_session`]).
 async fn call_with<F>(
     (s, id, uri, headers, body): Request,
-    quick: fn(&Session) -> bool,
+    (ok, quick): (Ok, fn(&Session) -> bool),
     call: F,
 ) -> Response
 where
     F: FnOnce(&mut Session, &Args) -> Result<Answer, CallError> + Send + 'static,
 {
+    if entry(&s, &id).is_none() {
+        return unknown_test(&id);
+    }
     let a = match args(&uri, &headers, &body) {
         Ok(a) => a,
         Err(r) => return r,
     };
-    with_session(s, id, quick, move |session| call(session, &a)).await
+    with_session(s, (id, ok), quick, move |session| call(session, &a)).await
 }
 
 /// Every call but a short `advance`: on the blocking pool.
@@ -397,7 +584,8 @@ async fn initialize(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with((s, id, uri, headers, body), long, |session, a| {
+    let ok = "Test simulation initialized successfully.";
+    call_with((s, id, uri, headers, body), (ok, long), |session, a| {
         let start = input(a.number("start_time", "seconds of the year"))?;
         let warmup = input(a.number("warmup_period", "seconds"))?;
         session.time_period = None;
@@ -413,7 +601,8 @@ async fn put_step(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with((s, id, uri, headers, body), long, |session, a| {
+    let ok = "Control step set successfully.";
+    call_with((s, id, uri, headers, body), (ok, long), |session, a| {
         let step = input(a.number("step", "a step in seconds"))?;
         if !(step > 0.0 && step <= MAX_SPAN) {
             return Err(CallError::BadInput(format!(
@@ -433,7 +622,8 @@ async fn put_scenario(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with((s, id, uri, headers, body), long, scenario).await
+    let ok = "Test case scenario was set successfully.";
+    call_with((s, id, uri, headers, body), (ok, long), scenario).await
 }
 
 fn scenario(session: &mut Session, a: &Args) -> Result<Answer, CallError> {
@@ -482,13 +672,19 @@ fn scenario(session: &mut Session, a: &Args) -> Result<Answer, CallError> {
     if let Some(s) = seed {
         session.uncertainty.seed = s;
     }
-    let mut payload = serde_json::Map::new();
-    payload.insert("electricity_price".into(), json!(session.scenario.name()));
+    // BOPTEST's answer: each key the value set by this call, null where it set none.
+    let mut payload = json!({
+        "electricity_price": price.map(Scenario::name),
+        "time_period": null,
+        "temperature_uncertainty": temperature.flatten().map(Level::name),
+        "solar_uncertainty": solar.flatten().map(Level::name),
+        "seed": seed,
+    });
     if let Some(p) = period {
         let answer = session.time_period(&p)?;
-        payload.insert("time_period".into(), answer.payload);
+        payload["time_period"] = answer.payload;
     }
-    Ok(Answer::ok(Value::Object(payload)))
+    Ok(Answer::ok(payload))
 }
 
 async fn advance(
@@ -499,64 +695,97 @@ async fn advance(
     body: Bytes,
 ) -> Response {
     let quick = |session: &Session| session.step <= INLINE_SPAN;
-    call_with((s, id, uri, headers, body), quick, |session, a| {
-        let u = overrides(session, a)?;
-        session.advance(&u)
+    let ok = "Advanced simulation successfully.";
+    call_with((s, id, uri, headers, body), (ok, quick), |session, a| {
+        let (u, warnings) = overrides(session, a)?;
+        let mut answer = session.advance(&u)?;
+        if !warnings.is_empty() && answer.message.is_empty() {
+            answer.message = warnings.join(" ");
+        }
+        Ok(answer)
     })
     .await
 }
 
-/// What an advance call sets per zone (heat, a setpoint or the baseline),
-/// checked against the inputs' limits; heat wins when both are activated.
-fn overrides(session: &Session, a: &Args) -> Result<Vec<Command>, CallError> {
+/// What an advance call sets per zone (heat, a setpoint or the baseline);
+/// heat wins when both are activated. A value past its input's limits is
+/// held to the limit with a warning, as BOPTEST does; one that is no
+/// number is refused.
+fn overrides(session: &Session, a: &Args) -> Result<(Vec<Command>, Vec<String>), CallError> {
     if let Some(k) = a.0.keys().find(|k| !session.is_input(k)) {
         return Err(CallError::BadInput(format!(
-            "unknown input `{k}`: expected the names of GET /inputs/{{testid}}"
+            "Unexpected input variable: {k}: expected the names of GET /inputs/{{testid}}"
         )));
     }
     let heat = (0.0, session.case.heat_max);
-    session
+    let mut warnings = Vec::new();
+    let commands = session
         .points
         .iter()
         .map(|p| {
             let what = ("heat in W", "W");
-            if let Some(q) = activated(a, &p.input_u, &p.input_activate, what, heat)? {
+            if let Some(q) = activated(
+                a,
+                (&p.input_u[..], &p.input_activate[..]),
+                what,
+                heat,
+                &mut warnings,
+            )? {
                 return Ok(Command::Heat(q));
             }
             let what = ("a temperature in K", "K");
             let limits = points::SETPOINT_LIMITS;
-            let setpoint = activated(a, &p.setpoint_u, &p.setpoint_activate, what, limits)?;
+            let names = (p.setpoint_u.as_str(), p.setpoint_activate.as_str());
+            let setpoint = activated(a, names, what, limits, &mut warnings)?;
             Ok(setpoint.map_or(Command::Baseline, |k| Command::Setpoint(k - KELVIN)))
         })
-        .collect()
+        .collect::<Result<_, CallError>>()?;
+    Ok((commands, warnings))
 }
 
-/// The value of input `name_u` when `name_a` is 1, within `limits`; `None` when not activated.
+/// Whether an `_activate` input is on: 0 or 1 as a number, a boolean or
+/// text (`True`/`true`/`False`/`false` too, as BOPTEST takes them).
+fn switched_on(name_a: &str, v: &Value) -> Result<bool, CallError> {
+    let word = v.as_str().map(str::trim);
+    match (as_number(v), word) {
+        (Some(x), _) if x == 0.0 || x == 1.0 => Ok(x == 1.0),
+        (_, Some("True" | "true")) => Ok(true),
+        (_, Some("False" | "false")) => Ok(false),
+        _ => Err(CallError::BadInput(format!(
+            "`{name_a}` = {v}: expected 0 or 1 (or true, false)"
+        ))),
+    }
+}
+
+/// The value of input `name_u` when `name_a` is 1, held within `limits`
+/// (a warning in `warnings` when it was not); `None` when not activated.
 fn activated(
     a: &Args,
-    name_u: &str,
-    name_a: &str,
+    (name_u, name_a): (&str, &str),
     (what, unit): (&str, &str),
     (low, high): (f64, f64),
+    warnings: &mut Vec<String>,
 ) -> Result<Option<f64>, CallError> {
-    let bad = |m: String| Err(CallError::BadInput(m));
     let on = match a.0.get(name_a) {
         None | Some(Value::Null) => false,
-        Some(v) => match as_number(v) {
-            Some(x) if x == 0.0 || x == 1.0 => x == 1.0,
-            _ => return bad(format!("`{name_a}` = {v}: expected 0 or 1")),
-        },
+        Some(v) => switched_on(name_a, v)?,
     };
     if !on {
         return Ok(None);
     }
     let value = a.number(name_u, what).map_err(CallError::BadInput)?;
-    if !(low..=high).contains(&value) {
-        return bad(format!(
-            "`{name_u}` = {value}: out of its limits, expected {low} to {high} {unit}"
+    let held = value.clamp(low, high);
+    if held != value {
+        let side = if value > high {
+            "above maximum"
+        } else {
+            "below minimum"
+        };
+        warnings.push(format!(
+            "WARNING: value of {value} for {name_u} is {side} of {held} {unit}. Using {held}."
         ));
     }
-    Ok(Some(value))
+    Ok(Some(held))
 }
 
 async fn forecast(
@@ -566,7 +795,8 @@ async fn forecast(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with((s, id, uri, headers, body), long, |session, a| {
+    let ok = "Queried the forecast data successfully.";
+    call_with((s, id, uri, headers, body), (ok, long), |session, a| {
         let names = a.names("point_names").map_err(CallError::BadInput)?;
         let horizon = input(a.number("horizon", "seconds"))?;
         let interval = input(a.number("interval", "seconds"))?;
@@ -582,10 +812,11 @@ async fn results(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    call_with((s, id, uri, headers, body), long, |session, a| {
+    let ok = "Queried results data successfully.";
+    call_with((s, id, uri, headers, body), (ok, long), |session, a| {
         let names = a.names("point_names").map_err(CallError::BadInput)?;
-        let start = input(a.number("start_time", "seconds"))?;
-        let end = input(a.number("final_time", "seconds"))?;
+        let start = input(a.time("start_time"))?;
+        let end = input(a.time("final_time"))?;
         session.results(&names, start, end)
     })
     .await

@@ -24,6 +24,10 @@ use crate::uncertainty::{self, Uncertainty};
 pub const SUBSTEP: f64 = 60.0;
 /// The longest step or warm-up one call may ask for, s: a year.
 pub const MAX_SPAN: f64 = 365.0 * 86_400.0;
+/// The latest start a test may be initialized at, s: ten years. Past
+/// some 1e16 s a minute's step no longer changes the time (an f64's
+/// resolution there is more than 60 s), and the weather repeats yearly.
+pub const MAX_START: f64 = 10.0 * MAX_SPAN;
 /// K at 0 degC: BOPTEST's temperatures are in kelvin.
 pub const KELVIN: f64 = 273.15;
 
@@ -67,6 +71,15 @@ impl Answer {
     }
 }
 
+/// A number as a message shows it: `1e308`, not its 309 digits.
+pub fn shown(x: f64) -> String {
+    if x.is_finite() && x.abs() >= 1e16 {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 fn bad<T>(message: String) -> Result<T, CallError> {
     Err(CallError::BadInput(message))
 }
@@ -82,7 +95,8 @@ struct History {
     temperature: Vec<f64>,
     /// Heat over the step that ends there, W.
     heat: Vec<f64>,
-    activated: Vec<bool>,
+    /// What each zone was asked over that step.
+    command: Vec<Command>,
 }
 
 impl History {
@@ -93,15 +107,15 @@ impl History {
             time: vec![t],
             temperature: y.to_vec(),
             heat: vec![0.0; n],
-            activated: vec![false; n],
+            command: vec![Command::Baseline; n],
         }
     }
 
-    fn push(&mut self, t: f64, temperature: &[f64], heat: &[f64], activated: &[bool]) {
+    fn push(&mut self, t: f64, temperature: &[f64], heat: &[f64], command: &[Command]) {
         self.time.push(t);
         self.temperature.extend_from_slice(temperature);
         self.heat.extend_from_slice(heat);
-        self.activated.extend_from_slice(activated);
+        self.command.extend_from_slice(command);
     }
 
     fn rows(&self, i: usize) -> std::ops::Range<usize> {
@@ -116,9 +130,21 @@ impl History {
         &self.heat[self.rows(i)]
     }
 
-    fn activated(&self, i: usize) -> &[bool] {
-        &self.activated[self.rows(i)]
+    fn command(&self, i: usize) -> &[Command] {
+        &self.command[self.rows(i)]
     }
+}
+
+/// Point `which` of one zone at one row: BOPTEST's full state has every
+/// input beside the measurements, activated or not (a setpoint not
+/// activated is the baseline's, the comfort schedule's lower bound).
+#[derive(Clone, Copy)]
+enum ZonePoint {
+    Temperature,
+    Heat,
+    HeatActivate,
+    Setpoint,
+    SetpointActivate,
 }
 
 /// The KPIs' integrals over the history's first `rows` rows, at the price
@@ -217,8 +243,11 @@ impl Session {
 
     /// Starts the plant at `start - warmup`, runs the baseline to `start`, forgets the history.
     pub fn initialize(&mut self, start: f64, warmup: f64) -> Result<Answer, CallError> {
-        if !(start.is_finite() && start >= 0.0) {
-            return bad(format!("start_time = {start}: expected seconds >= 0"));
+        if !(start.is_finite() && (0.0..=MAX_START).contains(&start)) {
+            return bad(format!(
+                "start_time = {}: expected 0 to {MAX_START} s (ten years)",
+                shown(start)
+            ));
         }
         if !(warmup.is_finite() && (0.0..=MAX_SPAN).contains(&warmup)) {
             return bad(format!(
@@ -307,7 +336,6 @@ impl Session {
         };
         let n = (span / SUBSTEP).ceil().max(1.0) as usize;
         let dt = span / n as f64;
-        let activated: Vec<bool> = u.iter().map(|c| *c != Command::Baseline).collect();
         let (heat_max, thermostat) = (self.case.heat_max, &mut self.thermostat);
         let (Some(plant), Some(history)) = (self.plant.as_mut(), self.history.as_mut()) else {
             unreachable!("running() checked both");
@@ -324,7 +352,7 @@ impl Session {
                     plant.time()
                 )));
             }
-            history.push(plant.time(), &y, &heat, &activated);
+            history.push(plant.time(), &y, &heat, u);
         }
         self.last_answer = Some(Instant::now());
         Ok(Answer::ok(self.now()))
@@ -344,14 +372,30 @@ impl Session {
         let mut m = Map::new();
         m.insert("time".into(), json!(t));
         for (z, p) in self.points.iter().enumerate() {
-            m.insert(p.temperature.clone(), json!(h.temperature(i)[z] + KELVIN));
-            m.insert(p.heat.clone(), json!(h.heat(i)[z]));
-            m.insert(p.input_u.clone(), json!(h.heat(i)[z]));
-            m.insert(p.input_activate.clone(), json!(h.activated(i)[z] as u8));
+            for (name, which) in zone_points(p) {
+                m.insert(name.clone(), self.zone_value(h, i, z, which));
+            }
         }
         m.insert(points::DRY_BULB.into(), json!(w.dry_bulb + KELVIN));
         m.insert(points::GLOBAL_HORIZONTAL.into(), json!(w.ghi));
         m
+    }
+
+    /// Zone `z`'s point `which` at row `i`.
+    fn zone_value(&self, h: &History, i: usize, z: usize, which: ZonePoint) -> Value {
+        let command = h.command(i)[z];
+        match which {
+            ZonePoint::Temperature => json!(h.temperature(i)[z] + KELVIN),
+            ZonePoint::Heat => json!(h.heat(i)[z]),
+            ZonePoint::HeatActivate => json!(matches!(command, Command::Heat(_)) as u8),
+            ZonePoint::Setpoint => match command {
+                Command::Setpoint(s) => json!(s + KELVIN),
+                _ => json!(self.case.comfort.at(h.time[i]).0 + KELVIN),
+            },
+            ZonePoint::SetpointActivate => {
+                json!(matches!(command, Command::Setpoint(_)) as u8)
+            }
+        }
     }
 
     /// Whether `name` is one of the test's inputs (`_u` or `_activate`).
@@ -392,27 +436,52 @@ impl Session {
         points::kpis(Some(sums.calculator.finish(0)), time_rat)
     }
 
-    /// The trajectories of `names` between `start` and `end`, s (both included).
+    /// The trajectories of `names` between `start` and `end`, s (both
+    /// included), as BOPTEST answers them: each point's values and `time`.
+    /// Built column by column from the history: a row of every point for
+    /// each of a year's 525,600 minutes, made and dropped, cost gigabytes
+    /// that the allocator kept after the test was stopped.
     pub fn results(&self, names: &[String], start: f64, end: f64) -> Result<Answer, CallError> {
         let Some(h) = &self.history else {
             return bad("the test is not initialized: there are no results yet".into());
         };
         let first = h.time.partition_point(|&t| t < start);
-        let last = h.time.partition_point(|&t| t <= end);
-        let rows: Vec<Map<String, Value>> = (first..last).map(|i| self.row(h, i)).collect();
+        let last = h.time.partition_point(|&t| t <= end).max(first);
         let mut payload = Map::new();
-        let mut wanted = vec!["time".to_string()];
-        wanted.extend(names.iter().cloned());
-        for name in &wanted {
-            if !rows.is_empty() && !rows[0].contains_key(name) {
+        for name in names {
+            let Some(column) = self.column(h, name, first..last) else {
                 return bad(format!(
                     "point_names: `{name}` is not a measurement or input of this test case (GET /measurements, GET /inputs)"
                 ));
-            }
-            let column: Vec<Value> = rows.iter().map(|r| r[name].clone()).collect();
-            payload.insert(name.clone(), Value::Array(column));
+            };
+            payload.insert(name.clone(), column);
+        }
+        if !names.is_empty() {
+            payload.insert("time".into(), json!(&h.time[first..last]));
         }
         Ok(Answer::ok(Value::Object(payload)))
+    }
+
+    /// Point `name`'s values over the history's rows `rows`; `None` for a name that is no point.
+    fn column(&self, h: &History, name: &str, rows: std::ops::Range<usize>) -> Option<Value> {
+        let weather = &self.case.weather;
+        let values: Vec<Value> = match name {
+            "time" => return Some(json!(&h.time[rows])),
+            points::DRY_BULB => rows
+                .map(|i| json!(weather.at(h.time[i]).dry_bulb + KELVIN))
+                .collect(),
+            points::GLOBAL_HORIZONTAL => rows.map(|i| json!(weather.at(h.time[i]).ghi)).collect(),
+            _ => {
+                let (z, which) = self.points.iter().enumerate().find_map(|(z, p)| {
+                    zone_points(p)
+                        .into_iter()
+                        .find(|(n, _)| n.as_str() == name)
+                        .map(|(_, w)| (z, w))
+                })?;
+                rows.map(|i| self.zone_value(h, i, z, which)).collect()
+            }
+        };
+        Some(Value::Array(values))
     }
 
     /// The boundary conditions from now to `horizon` every `interval`, s: weather, comfort bounds, prices.
@@ -488,6 +557,18 @@ impl Session {
                 .collect(),
         )
     }
+}
+
+/// A zone's points with what each is.
+fn zone_points(p: &points::ZonePoints) -> [(&String, ZonePoint); 6] {
+    [
+        (&p.temperature, ZonePoint::Temperature),
+        (&p.heat, ZonePoint::Heat),
+        (&p.input_u, ZonePoint::Heat),
+        (&p.input_activate, ZonePoint::HeatActivate),
+        (&p.setpoint_u, ZonePoint::Setpoint),
+        (&p.setpoint_activate, ZonePoint::SetpointActivate),
+    ]
 }
 
 /// Heat per zone at `(t, y)` into `heat`: the activated inputs (heat, or

@@ -134,8 +134,7 @@ impl TestCase {
         folder: &Path,
         defaults: &Defaults,
     ) -> Result<TestCase, String> {
-        let f: TestCaseFile =
-            toml::from_str(text).map_err(|e| format!("{file}: {}", e.message()))?;
+        let f = file_of(file, text)?;
         let near = |p: &PathBuf| folder.join(p);
         let building = match &f.building {
             Some(p) => Building::read(&near(p)).map_err(|e| format!("{file}: building: {e}"))?,
@@ -208,6 +207,52 @@ impl TestCase {
     pub fn setpoint_activate(&self, zone: usize) -> String {
         format!("oveTSetZon_{}_activate", self.zones[zone])
     }
+}
+
+/// The test case's TOML, read; an error names the file, the test case
+/// (its `name`, where it has one) and the key (serde's messages say which
+/// field is missing but not in which table).
+fn file_of(file: &str, text: &str) -> Result<TestCaseFile, String> {
+    let table: toml::Table =
+        toml::from_str(text).map_err(|e| format!("{file}: {}", e.message()))?;
+    let case = match table.get("name").and_then(|n| n.as_str()) {
+        Some(name) => format!("{file}: test case `{name}`"),
+        None => {
+            return Err(format!(
+                "{file}: missing key `name`: expected the test case's name, as select takes it"
+            ))
+        }
+    };
+    match table.get("prices") {
+        None => {
+            return Err(format!(
+                "{case}: missing key `prices`: expected a [prices] table with constant, dynamic and highly_dynamic"
+            ))
+        }
+        Some(toml::Value::Table(p)) => {
+            if let Some(key) = ["constant", "dynamic", "highly_dynamic"]
+                .into_iter()
+                .find(|k| !p.contains_key(*k))
+            {
+                return Err(format!(
+                    "{case}: missing key `prices.{key}`: expected {}",
+                    if key == "constant" {
+                        "a price per kWh"
+                    } else {
+                        "24 hourly prices per kWh"
+                    }
+                ));
+            }
+        }
+        Some(_) => {
+            return Err(format!(
+                "{case}: `prices` is not a table: expected [prices] with constant, dynamic and highly_dynamic"
+            ))
+        }
+    }
+    toml::Value::Table(table)
+        .try_into::<TestCaseFile>()
+        .map_err(|e| format!("{case}: {}", e.message()))
 }
 
 fn check(file: &str, f: &TestCaseFile) -> Result<(), String> {

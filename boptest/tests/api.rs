@@ -99,7 +99,12 @@ fn call(method: &str, url: &str, body: Option<Value>) -> (u16, Value) {
 fn select(url: &str, case: &str) -> String {
     let (s, b) = call("POST", &format!("{url}/testcases/{case}/select"), None);
     assert_eq!(s, 200, "{b}");
-    b["payload"]["testid"].as_str().unwrap().to_string()
+    assert_eq!(
+        b.as_object().unwrap().len(),
+        1,
+        "BOPTEST's {{\"testid\"}} alone: {b}"
+    );
+    b["testid"].as_str().unwrap().to_string()
 }
 
 fn initialize(url: &str, id: &str) -> Value {
@@ -110,6 +115,19 @@ fn initialize(url: &str, id: &str) -> Value {
     );
     assert_eq!(s, 200, "{b}");
     b["payload"].clone()
+}
+
+/// 400 as BOPTEST's web layer answers a testid that is no running test:
+/// express-validator's list of errors.
+fn invalid_testid(r: (u16, Value), id: &str) {
+    let (s, b) = r;
+    assert_eq!(s, 400, "{b}");
+    assert_eq!(
+        b["errors"][0]["msg"],
+        format!("Invalid testid: {id}"),
+        "{b}"
+    );
+    assert_eq!(b["errors"][0]["path"], "testid", "{b}");
 }
 
 /// 400 with BOPTEST's envelope and a message containing `says`.
@@ -125,9 +143,17 @@ fn refused(r: (u16, Value), says: &str) {
 fn bad_requests_get_400_and_the_test_runs_on() {
     let url = start(ServeSettings::default());
     let id = select(&url, "fsid_house");
-    refused(
+    invalid_testid(
         call("GET", &format!("{url}/kpi/nosuchtest"), None),
-        "unknown testid `nosuchtest`",
+        "nosuchtest",
+    );
+    invalid_testid(
+        call(
+            "PUT",
+            &format!("{url}/step/nosuchtest"),
+            Some(json!({"step": "x"})),
+        ),
+        "nosuchtest",
     );
     let adv = format!("{url}/advance/{id}");
     refused(call("POST", &adv, Some(json!({}))), "not initialized");
@@ -152,6 +178,15 @@ fn bad_requests_get_400_and_the_test_runs_on() {
         ),
         "start_time = -5",
     );
+    // Past ten years a minute's step would soon not move the time (at 1e308 it never does).
+    refused(
+        call(
+            "PUT",
+            &init,
+            Some(json!({"start_time": 1e308, "warmup_period": 0})),
+        ),
+        "start_time = 1e308: expected 0 to",
+    );
     refused(
         call("PUT", &format!("{url}/step/{id}"), Some(json!({"step": 0}))),
         "step = 0",
@@ -162,9 +197,17 @@ fn bad_requests_get_400_and_the_test_runs_on() {
         call(
             "POST",
             &adv,
-            Some(json!({"oveHeaZon_living_u": 2500, "oveHeaZon_living_activate": 1})),
+            Some(json!({"oveHeaZon_living_u": "lots", "oveHeaZon_living_activate": 1})),
         ),
-        "`oveHeaZon_living_u` = 2500: out of its limits, expected 0 to 2000 W",
+        "`oveHeaZon_living_u` = \"lots\": expected heat in W",
+    );
+    refused(
+        call(
+            "POST",
+            &adv,
+            Some(json!({"oveHeaZon_living_u": 5, "oveHeaZon_living_activate": 2})),
+        ),
+        "`oveHeaZon_living_activate` = 2: expected 0 or 1",
     );
     refused(
         call("POST", &adv, Some(json!({"oveHeaZon_living_activate": 1}))),
@@ -172,7 +215,7 @@ fn bad_requests_get_400_and_the_test_runs_on() {
     );
     refused(
         call("POST", &adv, Some(json!({"oveHeaZon_attic_u": 1}))),
-        "unknown input `oveHeaZon_attic_u`",
+        "Unexpected input variable: oveHeaZon_attic_u",
     );
     refused(
         call(
@@ -201,8 +244,25 @@ fn bad_requests_get_400_and_the_test_runs_on() {
     assert_eq!(b["payload"]["oveHeaZon_living_u"], 1500.0);
     assert_eq!(b["payload"]["oveHeaZon_living_activate"], 1);
     assert_eq!(b["payload"]["oveHeaZon_kitchen_activate"], 0);
+    // Past its limit a value is held there, with BOPTEST's warning, and the test goes on.
+    let (s, b) = call(
+        "POST",
+        &adv,
+        Some(json!({"oveHeaZon_living_u": 2500, "oveHeaZon_living_activate": "true"})),
+    );
+    assert_eq!(s, 200, "{b}");
+    assert_eq!(b["payload"]["time"], 864000.0 + 7200.0);
+    assert_eq!(b["payload"]["oveHeaZon_living_u"], 2000.0);
+    assert!(
+        b["message"]
+            .as_str()
+            .unwrap()
+            .contains("WARNING: value of 2500 for oveHeaZon_living_u is above maximum of 2000"),
+        "{b}"
+    );
     let (s, b) = call("POST", &format!("{url}/testcases/nope/select"), None);
     assert_eq!(s, 404, "{b}");
+    assert!(b.as_str().unwrap().contains("no test case `nope`"), "{b}");
 }
 
 #[test]
@@ -220,10 +280,7 @@ fn a_plant_that_fails_or_panics_ends_its_own_test_only() {
         assert_eq!(s, 500, "{b}");
         assert_eq!(b["status"], 500);
         assert!(b["message"].as_str().unwrap().contains("is stopped"), "{b}");
-        refused(
-            call("GET", &format!("{url}/status/{id}"), None),
-            "unknown testid",
-        );
+        invalid_testid(call("GET", &format!("{url}/status/{id}"), None), &id);
     }
     let (s, b) = call("POST", &format!("{url}/advance/{good}"), None);
     assert_eq!(s, 200, "the other test runs on: {b}");
@@ -240,19 +297,19 @@ fn limits_on_tests_idle_time_and_bodies() {
     let _b = select(&url, "fsid_house");
     let (s, b) = call("POST", &format!("{url}/testcases/fsid_house/select"), None);
     assert_eq!(s, 503, "{b}");
+    assert!(b.as_str().unwrap().contains("--max-tests"), "{b}");
+    let big = json!({"point_names": vec!["TDryBul"; 200], "horizon": 0, "interval": 1});
+    let (s, b) = call("PUT", &format!("{url}/forecast/{a}"), Some(big));
+    assert_eq!(s, 413, "a body over the limit: {b}");
     assert!(
-        b["message"].as_str().unwrap().contains("--max-tests"),
+        b.as_str()
+            .unwrap()
+            .contains("over the server's limit of 1024 bytes"),
         "{b}"
     );
-    let big = json!({"point_names": vec!["TDryBul"; 200], "horizon": 0, "interval": 1});
-    let (s, _) = call("PUT", &format!("{url}/forecast/{a}"), Some(big));
-    assert_eq!(s, 413, "a body over the limit");
     // Every call touches its test, so look only once, after the timeout and a sweep.
     std::thread::sleep(Duration::from_millis(1500));
-    refused(
-        call("GET", &format!("{url}/status/{a}"), None),
-        "unknown testid",
-    );
+    invalid_testid(call("GET", &format!("{url}/status/{a}"), None), &a);
     select(&url, "fsid_house");
 }
 

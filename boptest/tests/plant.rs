@@ -110,5 +110,10 @@ fn a_server_that_refuses_is_an_error_naming_the_call() {
     let t = vec![("T_living".to_string(), "reaTZon_living_y".to_string())];
     let mut p = BoptestPlant::new(&url, "fsid_house", t, bad, START, 0.0).unwrap();
     let e = p.advance(3600.0, &[5000.0]).unwrap_err();
-    assert!(e.to_string().contains("out of its limits"), "{e}");
+    assert!(
+        e.to_string().contains(
+            "held an input to its limits: WARNING: value of 5000 for oveHeaZon_living_u is above maximum of 2000"
+        ),
+        "{e}"
+    );
 }

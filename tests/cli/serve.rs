@@ -2,7 +2,10 @@
 //! port, driven by a Python client written as BOPTEST's examples are
 //! (`scripts/boptest_client.py`, with `requests`), whose KPIs and
 //! measurements must equal an in-process run of the same plant with the
-//! same inputs (mpc's closed loop, not the server's code).
+//! same inputs (mpc's closed loop, not the server's code); by BOPTEST's
+//! own two clients' calls in their order with every body checked against
+//! BOPTEST's shapes (`scripts/boptest_reference_clients.py`); and by a
+//! long test whose results and memory are checked (`scripts/boptest_results_memory.py`).
 
 use crate::common;
 
@@ -27,6 +30,35 @@ use serde_json::Value;
 struct Server {
     child: Child,
     url: String,
+}
+
+fn python_with_requests() {
+    let check = Command::new("python3")
+        .args(["-c", "import requests"])
+        .output();
+    assert!(
+        check.is_ok_and(|o| o.status.success()),
+        "this test needs Python 3 with `requests` (.ci/run installs it: pip install requests)"
+    );
+}
+
+/// A script of scripts/ run with `args`, which must succeed; its stdout.
+fn run_script(script: &str, args: &[&str]) -> String {
+    python_with_requests();
+    let out = Command::new("timeout")
+        .arg("300")
+        .arg("python3")
+        .arg(root().join("scripts").join(script))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{script}: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
 impl Server {
@@ -159,13 +191,7 @@ fn close(a: f64, b: f64, what: &str) {
 
 #[test]
 fn a_boptest_client_runs_a_controller_and_the_kpis_agree_with_an_in_process_run() {
-    let check = Command::new("python3")
-        .args(["-c", "import requests"])
-        .output();
-    assert!(
-        check.is_ok_and(|o| o.status.success()),
-        "this test needs Python 3 with `requests` (.ci/run installs it: pip install requests)"
-    );
+    python_with_requests();
     let server = Server::start();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run.json");
@@ -228,6 +254,34 @@ fn a_boptest_client_runs_a_controller_and_the_kpis_agree_with_an_in_process_run(
     );
 }
 
+/// BOPTEST's example client (`examples/python/interface.py`) and
+/// BOPTEST-Gym's environment, call for call, on `fsid_house`: 336 one-hour
+/// steps of a time period and 192 quarter-hour steps of an agent, every
+/// body in BOPTEST's shape.
+#[test]
+fn boptests_own_clients_run_unchanged() {
+    let server = Server::start();
+    let out = run_script(
+        "boptest_reference_clients.py",
+        &[server.url.as_str(), "fsid_house"],
+    );
+    assert!(out.contains("interface.py steps 336"), "{out}");
+    assert!(out.contains("gym steps 192"), "{out}");
+}
+
+/// `PUT /results` answers the window asked, and `PUT /stop` gives a long
+/// test's memory back (the script reads the server's resident memory).
+#[test]
+fn results_answer_their_window_and_a_stopped_test_gives_its_memory_back() {
+    let server = Server::start();
+    let pid = server.child.id().to_string();
+    let out = run_script(
+        "boptest_results_memory.py",
+        &[server.url.as_str(), "fsid_house", pid.as_str()],
+    );
+    assert!(out.contains("after stop"), "{out}");
+}
+
 #[test]
 fn a_bad_command_line_exits_2_and_a_bad_testcase_folder_1() {
     let dir = tempfile::tempdir().unwrap();
@@ -256,6 +310,39 @@ fn a_bad_command_line_exits_2_and_a_bad_testcase_folder_1() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("bad.toml: heat_max = -1: expected a positive number"),
+        "{err}"
+    );
+    // A test case without prices: the file, the test case and the key.
+    std::fs::write(
+        dir.path().join("bad.toml"),
+        "name = \"cheap\"\nheat_max = 1000\n",
+    )
+    .unwrap();
+    let out = common::fsid(
+        &["serve", "--bind", "127.0.0.1:0", "--testcases", "."],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains(
+            "bad.toml: test case `cheap`: missing key `prices`: expected a [prices] table"
+        ),
+        "{err}"
+    );
+    std::fs::write(
+        dir.path().join("bad.toml"),
+        "name = \"cheap\"\n[prices]\nconstant = 0.2\nhighly_dynamic = []\n",
+    )
+    .unwrap();
+    let out = common::fsid(
+        &["serve", "--bind", "127.0.0.1:0", "--testcases", "."],
+        dir.path(),
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.toml: test case `cheap`: missing key `prices.dynamic`"),
         "{err}"
     );
 }
