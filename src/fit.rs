@@ -363,6 +363,11 @@ fn flag_summary(flags: &[Flag]) -> String {
             Flag::BelowNested { nested, deficit } => {
                 format!("NESTING: lnL {deficit:.3} below {nested}")
             }
+            Flag::NoiseAtUpperBound {
+                parameter, cost, ..
+            } => {
+                format!("{parameter} at its upper bound (costs lnL {cost:.3})")
+            }
         })
         .collect::<Vec<_>>()
         .join(", ")

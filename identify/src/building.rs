@@ -435,16 +435,20 @@ fn fit_zone(
     scored: &Range<usize>,
     observer: &dyn Observer,
 ) -> Result<Vec<Attempt>, FitError> {
-    let models: Vec<ZoneModel> = structures
-        .iter()
-        .map(|s| {
-            ZoneModel::coupled(*s, job.options, &job.neighbours, &job.scales)
-                .x0_sigma(options.x0_sigma)
-                .held(|input| hold_of(&options.holds, input, &job.columns[input]))
-        })
-        .collect();
+    let model_of = |s: &dyn Structure| {
+        ZoneModel::coupled(s, job.options, &job.neighbours, &job.scales)
+            .x0_sigma(options.x0_sigma)
+            .held(|input| hold_of(&options.holds, input, &job.columns[input]))
+    };
+    let models: Vec<ZoneModel> = structures.iter().map(|s| model_of(*s)).collect();
+    let helpers = nested_helpers(&models, structures, model_of);
     observer.zone(&job.zone);
-    let results = nesting::fit_nested(&models, &job.data, &options.settings);
+    let mut results = nesting::fit_nested(
+        &[&models[..], &helpers].concat(),
+        &job.data,
+        &options.settings,
+    );
+    results.truncate(models.len());
     observer.done(models.len());
     let failure = Mutex::new(None);
     let mut attempts = Vec::new();
@@ -463,6 +467,24 @@ fn fit_zone(
         Some(e) => Err(e),
         None => Ok(attempts),
     }
+}
+
+/// The built-in structures that some model of `models` nests and that are
+/// not fitted anyway: fitted too (and not reported), so that a structure
+/// asked alone starts, as among the defaults, from the optima of the chain
+/// below it. (`--structure TiTeTh` alone, its eight random starts, reached
+/// lnL -1391.8 on blg_1 at seeds 1 and 2 against -1362.5 through the chain.)
+fn nested_helpers(
+    models: &[ZoneModel],
+    asked: &[&dyn Structure],
+    model_of: impl Fn(&dyn Structure) -> ZoneModel,
+) -> Vec<ZoneModel> {
+    structures::library()
+        .into_iter()
+        .filter(|s| !asked.iter().any(|a| a.name() == s.name()))
+        .map(model_of)
+        .filter(|h| models.iter().any(|m| nesting::nests(m, h)))
+        .collect()
 }
 
 /// A zone's attempts made a [`Zone`]: the choice, its criterion and the flags.

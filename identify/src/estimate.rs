@@ -441,6 +441,20 @@ pub enum Flag {
         /// The parameter's name.
         parameter: String,
     },
+    /// A noise intensity ended at its upper bound ([`crate::scales`]: 10 K
+    /// of spread per sample for a state, 2 K for the measurement): a refit
+    /// from the optimum with that bound a hundred times wider reached `ln L`
+    /// higher by `cost`. A heater node driven on and off often takes any
+    /// spread it is given (a ridge towards an infinite `sigma_Th`, a vanishing
+    /// `Ch` and a growing `Rih`), at a few hundredths of a unit of `ln L`.
+    NoiseAtUpperBound {
+        /// The parameter's name (`sigma_Th`).
+        parameter: String,
+        /// Its bound, K/sqrt(s) (K for `sigma_y`).
+        upper: f64,
+        /// `ln L` with the bound a hundred times wider minus this estimate's.
+        cost: f64,
+    },
     /// A structure that this one nests reached a higher `ln L` (by `deficit`)
     /// than every start here, the extra searches included: this is a local optimum.
     BelowNested {
@@ -662,15 +676,11 @@ fn finals(
     let (best, rest) = order.split_at(settings.finalists.min(order.len()));
     let (warm, screened_out): (Vec<usize>, Vec<usize>) =
         rest.iter().partition(|i| always.contains(i));
-    continue_runs(
-        model,
-        data,
-        u,
-        runs,
-        settings,
-        &[best, &warm].concat(),
-        leader,
-    );
+    // The warm starts run unraced: an exchange of roles (TiTmTe's masses)
+    // starts far below the optimum it leads to, and at its first pace
+    // lost the race on blg_1 at three seeds in ten (1.03 below).
+    continue_runs(model, data, u, runs, settings, best, Some(leader));
+    continue_runs(model, data, u, runs, settings, &warm, None);
     for &i in &screened_out {
         let run = &mut runs[i];
         if !run.start.converged && !run.outpaced {
@@ -683,7 +693,7 @@ fn finals(
 }
 
 /// The runs `which` on to `max_iters`, those neither converged nor
-/// outpaced, in parallel, each racing `leader` (`-ln L`, whole record).
+/// outpaced, in parallel, each racing `leader` (`-ln L`, whole record) if any.
 fn continue_runs(
     model: &ZoneModel,
     data: &ZoneData,
@@ -691,7 +701,7 @@ fn continue_runs(
     runs: &mut [Run],
     settings: &Settings,
     which: &[usize],
-    leader: f64,
+    leader: Option<f64>,
 ) {
     let rest = settings.max_iters.saturating_sub(settings.screen_iters);
     let continued: Vec<(usize, Run)> = which
@@ -699,7 +709,8 @@ fn continue_runs(
         .filter(|&&i| !runs[i].start.converged && !runs[i].outpaced && rest > 0)
         .map(|&i| {
             let eta = runs[i].eta.clone();
-            let mut run = minimise(model, data, u, eta, rest, settings, Some((leader, rest)));
+            let race = leader.map(|l| (l, rest));
+            let mut run = minimise(model, data, u, eta, rest, settings, race);
             run.start.iterations += runs[i].start.iterations;
             (i, run)
         })

@@ -260,6 +260,9 @@ pub fn flag_names(flags: &[Flag]) -> String {
             }
             Flag::LargeStdErr { parameter } => format!("large_std_err:{parameter}"),
             Flag::BelowNested { nested, .. } => format!("below_nested:{nested}"),
+            Flag::NoiseAtUpperBound { parameter, .. } => {
+                format!("noise_at_upper_bound:{parameter}")
+            }
         })
         .collect::<Vec<_>>()
         .join("; ")

@@ -24,6 +24,9 @@ pub const TOLERANCE: f64 = 1e-3;
 /// each, another seed) for a structure below one it nests: the search budget.
 pub const EXTRA_ROUNDS: u64 = 2;
 
+/// Rounds of [`alternatives`] at most, each from the best so far.
+const ALTERNATIVE_ROUNDS: usize = 3;
+
 /// Time constant of an embedded quasi-static node (a collapsed envelope or
 /// heater), as a share of the sampling time: fast enough that the samples
 /// cannot tell it from the smaller structure.
@@ -157,8 +160,89 @@ const SMALL_NODE: f64 = 0.01;
 /// the masses' roles exchanged ([`mirror`]).
 fn alternatives(model: &ZoneModel, theta: &[f64], ts: f64) -> Vec<Vec<f64>> {
     let mut out = vec![noise_swapped(model, theta, ts)];
-    out.extend(mirror(model, theta));
+    let exchanged: Vec<Vec<f64>> = mirror(model, theta)
+        .into_iter()
+        .chain(role_swaps(model, theta))
+        .collect();
+    let moved_in: Vec<Vec<f64>> = exchanged
+        .iter()
+        .map(|t| off_the_bounds(model, t.clone()))
+        .filter(|t| !exchanged.contains(t))
+        .collect();
+    out.extend(exchanged);
+    out.extend(moved_in);
     out
+}
+
+/// `theta` with every free parameter at a bound moved back in: a network
+/// parameter to the middle of its start range, a noise intensity to the
+/// least of its start range. At a bound the transform is flat and the
+/// trust region cannot bring a parameter back: blg_1's TiTmTe, its masses
+/// exchanged from the optimum with `Aw` at 1e-10 m2, stayed 1.03 below the
+/// optimum of `Aw` 1.4 m2 that the exchange points to.
+fn off_the_bounds(model: &ZoneModel, mut theta: Vec<f64>) -> Vec<f64> {
+    let n_network = model.network.parameters().len();
+    for (i, spec) in model.specs.iter().enumerate() {
+        if spec.fixed.is_some() || !spec.at_bound(theta[i]) {
+            continue;
+        }
+        if i < n_network {
+            theta[i] = spec.from_free(spec.start_at(0.5));
+        } else if spec.name.starts_with("sigma_") {
+            theta[i] = spec.start_range.0;
+        }
+    }
+    theta
+}
+
+/// The measured node's capacity exchanged with each other node's: the
+/// likelihood's other optimum where the second node carries the mass and the
+/// air follows it (TiTh on the N2 living room: `Ci` 2e6 and `Ch` 3e7 J/K
+/// beside `Ci` 4e7 and `Ch` 6e5, 3.5 apart in lnL, the better of which eight
+/// random starts found at some seeds only). Where the measured capacity is
+/// held to fix the scale of a network without a known heat flow, the swapped
+/// vector is rescaled back to it (every capacity, aperture and gain by `k`,
+/// every resistance by `1/k`: the same model).
+fn role_swaps(model: &ZoneModel, theta: &[f64]) -> Vec<Vec<f64>> {
+    let names = model.names();
+    let at = |n: &str| names.iter().position(|x| x == n);
+    let net = &model.network;
+    let Some(&measured) = net.measured().first() else {
+        return Vec::new();
+    };
+    let Some(m) = at(net.capacity(measured)) else {
+        return Vec::new();
+    };
+    let held = model.specs[m].fixed;
+    let n_network = net.parameters().len();
+    // Rescaling is the model's symmetry only without a known heat flow, and
+    // would move any other held parameter.
+    let rescalable = !net.has_known_heat_flow()
+        && (0..n_network).all(|i| i == m || model.specs[i].fixed.is_none());
+    if held.is_some() && !rescalable {
+        return Vec::new();
+    }
+    (0..net.states().len())
+        .filter(|&j| j != measured)
+        .filter_map(|j| at(net.capacity(j)))
+        .filter(|&c| model.specs[c].fixed.is_none())
+        .map(|c| {
+            let mut out = theta.to_vec();
+            out.swap(m, c);
+            if let Some(wanted) = held {
+                let k = wanted / out[m];
+                for (i, name) in names.iter().enumerate().take(n_network) {
+                    match &name[..1] {
+                        "R" => out[i] /= k,
+                        "C" | "A" | "G" => out[i] *= k,
+                        _ => {}
+                    }
+                }
+                out[m] = wanted;
+            }
+            out
+        })
+        .collect()
 }
 
 /// The air's spread per sample moved into the measurement noise and the
@@ -327,12 +411,21 @@ fn fit_one(
     let reach = |found: &Search| {
         Some(nested_best.map_or(found.log_likelihood, |n| n.max(found.log_likelihood)))
     };
-    let other = alternatives(model, &found.theta(model, data)?, data.ts);
     let only_these = Settings {
         starts: 0,
         ..settings.clone()
     };
-    found.merge(search(model, data, &only_these, &other, reach(&found))?);
+    // The alternatives of each new best, until they lead nowhere better: on
+    // blg_1's TiTmTe the first best (lnL -1422.6 at some seeds) pointed to
+    // -1391.8, whose exchanged masses point to the optimum, -1390.7.
+    for _ in 0..ALTERNATIVE_ROUNDS {
+        let before = found.log_likelihood;
+        let other = alternatives(model, &found.theta(model, data)?, data.ts);
+        found.merge(search(model, data, &only_these, &other, reach(&found))?);
+        if found.log_likelihood <= before + TOLERANCE {
+            break;
+        }
+    }
     let worst_deficit = |ll: f64| {
         below
             .iter()
@@ -355,7 +448,9 @@ fn fit_one(
         )?;
         found.merge(again);
     }
+    let bound_costs = noise_bound_costs(model, data, settings, &found)?;
     let mut best = conclude(model, data, settings, found, clock);
+    best.flags.extend(bound_costs);
     for (j, e) in &below {
         let deficit = e.log_likelihood - best.log_likelihood;
         if deficit > TOLERANCE {
@@ -367,4 +462,46 @@ fn fit_one(
     }
     best.seconds = clock.elapsed().as_secs_f64();
     Ok(best)
+}
+
+/// How much `ln L` each noise intensity at its upper bound costs: the
+/// search's best refitted with that bound [`WIDER`] times wider, one warm
+/// start. The flags say so (the bounds stay: the ridge a heater node's noise
+/// runs along has no finite optimum to widen them to).
+fn noise_bound_costs(
+    model: &ZoneModel,
+    data: &ZoneData,
+    settings: &Settings,
+    found: &Search,
+) -> Result<Vec<Flag>, DataError> {
+    let theta = found.theta(model, data)?;
+    let mut flags = Vec::new();
+    for (i, spec) in model.specs.iter().enumerate() {
+        let noise = spec.name.starts_with("sigma_");
+        if !noise || spec.fixed.is_some() || !at_upper(spec, theta[i]) {
+            continue;
+        }
+        let mut wide = model.clone();
+        wide.specs[i].upper *= WIDER;
+        let only_warm = Settings {
+            starts: 0,
+            ..settings.clone()
+        };
+        let refit = search(&wide, data, &only_warm, &[theta.clone()], None)?;
+        flags.push(Flag::NoiseAtUpperBound {
+            parameter: spec.name.clone(),
+            upper: spec.upper,
+            cost: (refit.log_likelihood - found.log_likelihood).max(0.0),
+        });
+    }
+    Ok(flags)
+}
+
+/// How many times wider a noise bound is for [`noise_bound_costs`]' refit.
+const WIDER: f64 = 100.0;
+
+/// Whether `value` is within the at-bound share of `spec`'s upper bound.
+fn at_upper(spec: &crate::params::ParamSpec, value: f64) -> bool {
+    let mid = 0.5 * (spec.lower + spec.upper);
+    value > mid && spec.at_bound(value)
 }
