@@ -919,6 +919,11 @@ fn candidates(attempts: &[Attempt]) -> Vec<selection::Candidate> {
             parameters: a.parameters.keys().cloned().collect(),
             log_likelihood: a.log_likelihood,
             n_free: a.n_parameters,
+            n_at_bound: a
+                .parameters
+                .values()
+                .filter(|p| p.at_bound && !p.fixed)
+                .count(),
             bic: a.bic,
             failed: a.flags.iter().any(Flag::is_failure),
         })

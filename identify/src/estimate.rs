@@ -455,6 +455,14 @@ pub enum Flag {
         /// `ln L` with the bound a hundred times wider minus this estimate's.
         cost: f64,
     },
+    /// Other starts converged to distinct optima within [`NEAR_OPTIMUM`] of
+    /// `ln L` below this one (TiTmTe's two labellings of its masses, a
+    /// heater node that carries the mass): the data barely prefer the chosen
+    /// one, another record of the same building may prefer another.
+    OtherOptima {
+        /// Their `ln L`, best first, each [`DISTINCT`] apart or more.
+        log_likelihoods: Vec<f64>,
+    },
     /// A structure that this one nests reached a higher `ln L` (by `deficit`)
     /// than every start here, the extra searches included: this is a local optimum.
     BelowNested {
@@ -651,9 +659,41 @@ pub fn conclude(
             },
         );
     }
+    if let Some(flag) = other_optima(&found.runs) {
+        estimate.flags.push(flag);
+    }
     estimate.starts = found.runs.into_iter().map(|r| r.start).collect();
     estimate.seconds = clock.elapsed().as_secs_f64();
     estimate
+}
+
+/// `ln L` below the best within which another converged optimum is flagged.
+pub const NEAR_OPTIMUM: f64 = 3.0;
+/// `ln L` by which two converged starts must differ to count as two optima.
+pub const DISTINCT: f64 = 0.01;
+
+/// [`Flag::OtherOptima`] of the converged starts `runs`, if any.
+fn other_optima(runs: &[Run]) -> Option<Flag> {
+    let mut lls: Vec<f64> = runs
+        .iter()
+        .filter(|r| r.start.converged && r.nll().is_finite())
+        .map(|r| -r.nll())
+        .collect();
+    let best = runs
+        .iter()
+        .map(|r| -r.nll())
+        .fold(f64::NEG_INFINITY, f64::max);
+    lls.sort_by(|a, b| b.total_cmp(a));
+    let mut distinct: Vec<f64> = Vec::new();
+    for ll in lls {
+        let last = distinct.last().copied().unwrap_or(best);
+        if last - ll >= DISTINCT && best - ll <= NEAR_OPTIMUM {
+            distinct.push(ll);
+        }
+    }
+    (!distinct.is_empty()).then_some(Flag::OtherOptima {
+        log_likelihoods: distinct,
+    })
 }
 
 /// The screen's best [`Settings::finalists`] starts and every start in

@@ -260,6 +260,7 @@ pub fn flag_names(flags: &[Flag]) -> String {
             }
             Flag::LargeStdErr { parameter } => format!("large_std_err:{parameter}"),
             Flag::BelowNested { nested, .. } => format!("below_nested:{nested}"),
+            Flag::OtherOptima { .. } => "other_optima".to_string(),
             Flag::NoiseAtUpperBound { parameter, .. } => {
                 format!("noise_at_upper_bound:{parameter}")
             }

@@ -17,7 +17,9 @@ use crate::statespace::{DiscreteStateSpace, StateSpace};
 pub struct Scores {
     /// Pure simulation over the training window from the estimated initial state.
     pub rmse_sim_train: f64,
-    /// Pure simulation over the validation window, from the Kalman estimate at its first sample.
+    /// Pure simulation over the validation window: from the estimated initial
+    /// state where it begins where the training window does (`--in-sample`:
+    /// then it equals [`Scores::rmse_sim_train`]), else from the Kalman estimate at its first sample.
     pub rmse_sim_validation: f64,
     /// One-step-ahead predictions over the validation window.
     pub rmse_one_step: f64,
@@ -44,7 +46,13 @@ const COLD_START_P0: f64 = 10.0;
 /// Score a model on measurements `y` with inputs `u` (ordered as `ss.inputs`,
 /// one column per sample). The filter for the validation scores runs from the
 /// first sample of the record with every state at the first measurement, so
-/// the validation window may lie before or after the training one.
+/// the validation window may lie before or after the training one. Each pure
+/// simulation starts from the fit's best estimate of the state at its
+/// window's first sample: the estimated initial state `noise.x0` where the
+/// window begins where the training window does, else that filter's `x[k|k]`
+/// (a window scores the same whichever role it has: on one `--in-sample`
+/// house "sim train" was 0.819 K from the estimate, "sim val" 1.367 K from
+/// the filter's first update).
 #[allow(clippy::too_many_arguments)] // the model, its data and its two windows: one call, no state
 pub fn scores(
     ss: &StateSpace,
@@ -79,7 +87,10 @@ pub fn scores(
         }
         filter.predict(&uk);
     }
-    let x0 = x_validation.expect("validation window inside the record");
+    let x0 = match validation.start == train.start {
+        true => DVector::from_column_slice(&noise.x0),
+        false => x_validation.expect("validation window inside the record"),
+    };
     let sim_validation = simulate(&model.0, x0.as_slice(), u, validation.clone());
     Ok(Validation {
         scores: Scores {

@@ -7,7 +7,7 @@ use identify::diagnostics::{cumulated_periodogram, ljung_box};
 use identify::estimate::Flag;
 use identify::scales::Scales;
 use identify::structures::{self, Heating, Options};
-use identify::{fit, nesting, Estimate, Settings, ZoneData, ZoneModel};
+use identify::{fit, nesting, selection, Estimate, Settings, ZoneData, ZoneModel};
 
 /// `blg_1.csv`: `;`-separated `index;t;Ps;Ta;yTi;Thm`, 15-minute samples, solar in kW/m2.
 fn dutch_house() -> ZoneData {
@@ -275,4 +275,81 @@ fn dutch_house_whole_record_titeth_reaches_the_published_ctsmr_figures() {
         "Gh {} +- {se}",
         est.theta[gain]
     );
+}
+
+/// Issue 29's rule: at every seed 0 to 9, the default starts bring every
+/// structure of blg_1 and of the six N2 rooms within 0.01 of the best `ln L`
+/// that 64 Latin-hypercube starts found (in nesting order or alone, the
+/// better: `tests/fixtures/seed_reference.json`, written by
+/// `cargo run --release -p identify --example reference_optima`), and the
+/// likelihood-ratio forward selection chooses the same structure at every
+/// seed. About a minute and a half of two cores: `.ci/run` runs it.
+#[test]
+#[ignore = "long: .ci/run runs it with --ignored"]
+fn every_seed_reaches_the_reference_optima_and_chooses_the_same() {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/seed_reference.json"),
+    )
+    .unwrap();
+    let reference: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut misses = Vec::new();
+    for (place, data, options) in common::houses::all() {
+        let mut chosen_at = Vec::new();
+        for seed in 0..10 {
+            let fits = nested_fits_at(&data, options, seed);
+            for (_, est) in &fits {
+                let best = reference[&place][&est.structure].as_f64().unwrap();
+                if est.log_likelihood < best - 0.01 {
+                    misses.push(format!(
+                        "{place} seed {seed} {}: lnL {:.3}, reference {best:.3}",
+                        est.structure, est.log_likelihood
+                    ));
+                }
+            }
+            chosen_at.push(lr_choice(&fits));
+        }
+        println!("{place}: chosen {:?}", chosen_at);
+        assert!(
+            chosen_at.iter().all(|c| c == &chosen_at[0]),
+            "{place}: the choice depends on the seed: {chosen_at:?}"
+        );
+    }
+    assert!(misses.is_empty(), "{misses:#?}");
+}
+
+/// [`nested_fits`] with the default starts at `seed`.
+fn nested_fits_at(data: &ZoneData, options: Options, seed: u64) -> Vec<(ZoneModel, Estimate)> {
+    let scales = Scales::from_data(data);
+    let models: Vec<ZoneModel> = structures::all()
+        .into_iter()
+        .map(|s| ZoneModel::new(s, options, &scales))
+        .collect();
+    let estimates = nesting::fit_nested(&models, data, &Settings::default().seed(seed));
+    models
+        .into_iter()
+        .zip(estimates.into_iter().map(Result::unwrap))
+        .collect()
+}
+
+/// The structure `--select lr` (alpha 0.05) chooses among `fits`.
+fn lr_choice(fits: &[(ZoneModel, Estimate)]) -> String {
+    let candidates: Vec<selection::Candidate> = fits
+        .iter()
+        .map(|(m, e)| selection::Candidate {
+            structure: e.structure.clone(),
+            states: m.network.states().to_vec(),
+            parameters: m.network.parameters().to_vec(),
+            log_likelihood: e.log_likelihood,
+            n_free: e.n_free,
+            n_at_bound: e
+                .parameters
+                .iter()
+                .filter(|p| p.at_bound && !p.fixed)
+                .count(),
+            bic: e.bic,
+            failed: e.flags.iter().any(Flag::is_failure),
+        })
+        .collect();
+    let (chosen, _) = selection::forward_lr(&candidates, 0.05);
+    candidates[chosen.unwrap()].structure.clone()
 }

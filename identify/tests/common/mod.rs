@@ -1,6 +1,8 @@
 //! Synthetic zone data with known truth, shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod houses;
+
 use identify::scales::Scales;
 use identify::structures::{self, Options};
 use identify::{simulate, ZoneData, ZoneModel};
