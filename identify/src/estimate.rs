@@ -441,6 +441,28 @@ pub enum Flag {
         /// The parameter's name.
         parameter: String,
     },
+    /// A noise intensity ended at its upper bound ([`crate::scales`]: 10 K
+    /// of spread per sample for a state, 2 K for the measurement): a refit
+    /// from the optimum with that bound a hundred times wider reached `ln L`
+    /// higher by `cost`. A heater node driven on and off often takes any
+    /// spread it is given (a ridge towards an infinite `sigma_Th`, a vanishing
+    /// `Ch` and a growing `Rih`), at a few hundredths of a unit of `ln L`.
+    NoiseAtUpperBound {
+        /// The parameter's name (`sigma_Th`).
+        parameter: String,
+        /// Its bound, K/sqrt(s) (K for `sigma_y`).
+        upper: f64,
+        /// `ln L` with the bound a hundred times wider minus this estimate's.
+        cost: f64,
+    },
+    /// Other starts converged to distinct optima within [`NEAR_OPTIMUM`] of
+    /// `ln L` below this one (TiTmTe's two labellings of its masses, a
+    /// heater node that carries the mass): the data barely prefer the chosen
+    /// one, another record of the same building may prefer another.
+    OtherOptima {
+        /// Their `ln L`, best first, each [`DISTINCT`] apart or more.
+        log_likelihoods: Vec<f64>,
+    },
     /// A structure that this one nests reached a higher `ln L` (by `deficit`)
     /// than every start here, the extra searches included: this is a local optimum.
     BelowNested {
@@ -637,9 +659,41 @@ pub fn conclude(
             },
         );
     }
+    if let Some(flag) = other_optima(&found.runs) {
+        estimate.flags.push(flag);
+    }
     estimate.starts = found.runs.into_iter().map(|r| r.start).collect();
     estimate.seconds = clock.elapsed().as_secs_f64();
     estimate
+}
+
+/// `ln L` below the best within which another converged optimum is flagged.
+pub const NEAR_OPTIMUM: f64 = 3.0;
+/// `ln L` by which two converged starts must differ to count as two optima.
+pub const DISTINCT: f64 = 0.01;
+
+/// [`Flag::OtherOptima`] of the converged starts `runs`, if any.
+fn other_optima(runs: &[Run]) -> Option<Flag> {
+    let mut lls: Vec<f64> = runs
+        .iter()
+        .filter(|r| r.start.converged && r.nll().is_finite())
+        .map(|r| -r.nll())
+        .collect();
+    let best = runs
+        .iter()
+        .map(|r| -r.nll())
+        .fold(f64::NEG_INFINITY, f64::max);
+    lls.sort_by(|a, b| b.total_cmp(a));
+    let mut distinct: Vec<f64> = Vec::new();
+    for ll in lls {
+        let last = distinct.last().copied().unwrap_or(best);
+        if last - ll >= DISTINCT && best - ll <= NEAR_OPTIMUM {
+            distinct.push(ll);
+        }
+    }
+    (!distinct.is_empty()).then_some(Flag::OtherOptima {
+        log_likelihoods: distinct,
+    })
 }
 
 /// The screen's best [`Settings::finalists`] starts and every start in
@@ -662,15 +716,11 @@ fn finals(
     let (best, rest) = order.split_at(settings.finalists.min(order.len()));
     let (warm, screened_out): (Vec<usize>, Vec<usize>) =
         rest.iter().partition(|i| always.contains(i));
-    continue_runs(
-        model,
-        data,
-        u,
-        runs,
-        settings,
-        &[best, &warm].concat(),
-        leader,
-    );
+    // The warm starts run unraced: an exchange of roles (TiTmTe's masses)
+    // starts far below the optimum it leads to, and at its first pace
+    // lost the race on blg_1 at three seeds in ten (1.03 below).
+    continue_runs(model, data, u, runs, settings, best, Some(leader));
+    continue_runs(model, data, u, runs, settings, &warm, None);
     for &i in &screened_out {
         let run = &mut runs[i];
         if !run.start.converged && !run.outpaced {
@@ -683,7 +733,7 @@ fn finals(
 }
 
 /// The runs `which` on to `max_iters`, those neither converged nor
-/// outpaced, in parallel, each racing `leader` (`-ln L`, whole record).
+/// outpaced, in parallel, each racing `leader` (`-ln L`, whole record) if any.
 fn continue_runs(
     model: &ZoneModel,
     data: &ZoneData,
@@ -691,7 +741,7 @@ fn continue_runs(
     runs: &mut [Run],
     settings: &Settings,
     which: &[usize],
-    leader: f64,
+    leader: Option<f64>,
 ) {
     let rest = settings.max_iters.saturating_sub(settings.screen_iters);
     let continued: Vec<(usize, Run)> = which
@@ -699,7 +749,8 @@ fn continue_runs(
         .filter(|&&i| !runs[i].start.converged && !runs[i].outpaced && rest > 0)
         .map(|&i| {
             let eta = runs[i].eta.clone();
-            let mut run = minimise(model, data, u, eta, rest, settings, Some((leader, rest)));
+            let race = leader.map(|l| (l, rest));
+            let mut run = minimise(model, data, u, eta, rest, settings, race);
             run.start.iterations += runs[i].start.iterations;
             (i, run)
         })
