@@ -40,6 +40,25 @@ impl std::fmt::Display for Usage {
 
 impl std::error::Error for Usage {}
 
+/// The command line's flag for a settings field of the library crates
+/// (their errors name fields, `x0_sigma`; the user typed `--x0-sigma`).
+pub fn flag(field: &str) -> String {
+    match field {
+        "zones" => "--zone".into(),
+        "structures" => "--structure".into(),
+        "networks" => "--structure-file".into(),
+        "holds" => "--hold".into(),
+        "gain_columns" => "--gain".into(),
+        "start_day" => "--start".into(),
+        other => format!("--{}", other.replace('_', "-")),
+    }
+}
+
+/// A settings error as a command-line mistake naming the flag: exit 2.
+pub fn setting(e: &identify::SettingsError) -> Usage {
+    Usage(e.named(&flag(e.field)))
+}
+
 /// A list of values that each name one run: no value twice.
 pub fn check_distinct(option: &str, values: &[f64]) -> Result<(), Usage> {
     for (i, v) in values.iter().enumerate() {

@@ -251,17 +251,8 @@ pub(crate) struct Setup {
 
 impl Setup {
     pub(crate) fn new(args: &DeployArgs) -> Result<Self> {
-        if !(args.mpc.step > 0.0
-            && args.days > 0.0
-            && args.mpc.horizon > 0
-            && args.mpc.checkpoints > 0
-            && args.mpc.u_max >= 0.0
-            && args.mpc.weight > 0.0
-            && args.mpc.p0 > 0.0)
-        {
-            bail!("--step, --days, --horizon, --weight and --p0 must be positive, --u-max not negative");
-        }
-        check_readings(args.mpc.observe_every, args.mpc.step)?;
+        mpc::deploy::validate_run(args.start, args.days, args.noise, &args.mpc)
+            .map_err(|e| crate::args::setting(&e))?;
         let model = crate::validate::read_model(&args.model)?;
         let name = args.model.display();
         let aggregate = mpc::deploy::controllable(&model, &name.to_string())?.clone();
@@ -469,18 +460,6 @@ fn forecast(spec: &str) -> Result<Option<Tabulated>> {
         }));
     }
     bail!("--forecast {spec}: expected `perfect` or `csv:FILE`")
-}
-
-/// The readings' interval must cut the step into whole substeps of the plant.
-fn check_readings(every: f64, step: f64) -> Result<()> {
-    let substep = 60.0_f64.min(step);
-    let whole = |x: f64| x >= 1.0 - 1e-9 && (x - x.round()).abs() < 1e-9;
-    if !(every > 0.0 && whole(step / every) && whole(every / substep)) {
-        bail!(
-            "--observe-every {every}: expected a divisor of the step ({step} s) that is a multiple of the plant's {substep} s substep"
-        );
-    }
-    Ok(())
 }
 
 /// What `--price` names: one of BOPTEST's scenarios or a file.

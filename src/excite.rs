@@ -19,19 +19,19 @@ use crate::plant::PlantKind;
 #[derive(clap::Args)]
 pub struct ExciteArgs {
     /// Day of the year of the first sample (1 = 1 January).
-    #[arg(long = "start", default_value_t = 1.0, value_parser = args::day_of_year)]
+    #[arg(long = "start", default_value_t = ExciteSettings::default().start_day, value_parser = args::day_of_year)]
     pub start_day: f64,
     /// Days of data.
-    #[arg(long, default_value_t = 31.0, value_parser = args::positive)]
+    #[arg(long, default_value_t = ExciteSettings::default().days, value_parser = args::positive)]
     pub days: f64,
     /// Seconds between samples.
-    #[arg(long, default_value_t = mpc::settings::MpcSettings::default().step, value_parser = args::positive)]
+    #[arg(long, default_value_t = ExciteSettings::default().step, value_parser = args::positive)]
     pub step: f64,
     /// Seed of the measurement noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = ExciteSettings::default().seed)]
     pub seed: u64,
     /// Standard deviation of the measurement noise, degC.
-    #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
+    #[arg(long, default_value_t = ExciteSettings::default().noise, value_parser = args::non_negative)]
     pub noise: f64,
     /// Building file (TOML; default: the built-in nine-zone house).
     #[arg(long, value_name = "FILE")]
@@ -55,7 +55,7 @@ pub struct ExciteArgs {
     #[arg(long, default_value = "21..23", value_name = "LOW..HIGH", value_parser = args::band)]
     pub band: (f64, f64),
     /// The thermostat's total heating power when on, W (split by floor area).
-    #[arg(long, default_value_t = 3000.0, value_parser = args::non_negative)]
+    #[arg(long, default_value_t = ExciteSettings::default().power, value_parser = args::non_negative)]
     pub power: f64,
     /// Where to write: CSV, or Parquet for a name ending in .parquet.
     #[arg(short, long, default_value = "data.csv")]
@@ -66,7 +66,7 @@ pub struct ExciteArgs {
 }
 
 impl ExciteArgs {
-    fn settings(&self) -> ExciteSettings {
+    pub fn settings(&self) -> ExciteSettings {
         ExciteSettings {
             start_day: self.start_day,
             days: self.days,
@@ -108,7 +108,7 @@ pub fn run_on(args: ExciteArgs, weather: Weather) -> Result<()> {
 /// no forecast of; `fleet excite` adds them for identification alone.)
 pub fn make(args: &ExciteArgs, weather: Weather) -> Result<Excitation> {
     let settings = args.settings();
-    settings.check()?;
+    settings.validate().map_err(|e| crate::args::setting(&e))?;
     let kind = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
     let names = kind.zones()?;
     let sensor = names

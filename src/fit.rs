@@ -8,7 +8,7 @@ use std::io::Read;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Context, Result};
-use identify::building::{self, Columns, FitOptions, Observer, Windows};
+use identify::building::{self, FitOptions, Observer, Windows};
 use identify::discretize::Hold;
 use identify::estimate::Flag;
 use identify::Settings;
@@ -52,6 +52,8 @@ pub struct FitArgs {
 }
 
 pub fn run(args: FitArgs) -> Result<()> {
+    let options = options(&args).networks(user_networks(&args.structure_files)?);
+    options.validate().map_err(|e| crate::args::setting(&e))?;
     let mut table = Table::read(&args.data, &args.read)?;
     in_seconds(&mut table, args.time_unit)?;
     let ts = table.sampling_time()?;
@@ -60,13 +62,12 @@ pub fn run(args: FitArgs) -> Result<()> {
     let whole = args.validate.as_deref() == Some("none");
     Select::resolve(args.select, whole).map_err(|e| anyhow!(e.line(&file)))?;
     let windows = windows_of(&table, &args)?;
-    let options = options(&args).networks(user_networks(&args.structure_files)?);
     let bar = Bar {
         bar: crate::progress::bar(0, "fitting", args.quiet),
         file: file.clone(),
     };
     let fitted = building::fit_building(&table, ts, &windows, &options, &bar)
-        .map_err(|e| anyhow!(e.line(&file)))?;
+        .map_err(|e| anyhow!(e.line_named(&file, &crate::args::flag)))?;
     bar.bar.finish_and_clear();
     let mut model = fitted.model;
     model.fsid_version = env!("CARGO_PKG_VERSION").to_string();
@@ -86,20 +87,41 @@ pub fn run(args: FitArgs) -> Result<()> {
     Ok(())
 }
 
-/// The rows fitted and scored, as `--train` and `--validate` say.
+/// The rows fitted and scored, as `--train` and `--validate` say: each
+/// window given turned into rows here, the rules (the default halves, the
+/// rest beside one window, the validation window's length) the
+/// application layer's.
 pub fn windows_of(table: &Table, args: &FitArgs) -> Result<Windows> {
-    Ok(if args.validate.as_deref() == Some("none") {
-        Windows {
-            train: train_rows(table, args.train.as_deref())?,
-            validate: None,
-        }
-    } else {
-        let (train, validate) = windows(table, args.train.as_deref(), args.validate.as_deref())?;
-        Windows {
-            train,
-            validate: Some(validate),
-        }
-    })
+    let file = table.path.display().to_string();
+    let whole = args.validate.as_deref() == Some("none");
+    let train = args
+        .train
+        .as_deref()
+        .map(|t| table.window(t, "--train"))
+        .transpose()?;
+    let validate = match args.validate.as_deref() {
+        Some(v) if !whole => Some(table.window(v, "--validate")?),
+        _ => None,
+    };
+    if let (Some(t), Some(v)) = (&train, &validate) {
+        table.check_apart(v, t, "the training window")?;
+    }
+    let request = fsid_app::windows::WindowRequest {
+        rows: table.len(),
+        train,
+        validate,
+        whole,
+        train_label: "--train".into(),
+        validate_label: match &args.validate {
+            Some(v) => format!("--validate {v}"),
+            None => "--validate".into(),
+        },
+    };
+    let windows = fsid_app::windows::resolve(&request).map_err(|e| anyhow!(e.line(&file, "")))?;
+    if let Some(v) = &windows.validate {
+        table.check_apart(v, &windows.train, "the training window")?;
+    }
+    Ok(windows)
 }
 
 /// The library's options from the command line's.
@@ -155,85 +177,6 @@ impl Observer for Bar {
     }
     fn done(&self, n: usize) {
         self.bar.inc(n as u64);
-    }
-}
-
-/// A table's columns parsed as the fit asks for them.
-impl Columns for Table {
-    fn time(&self) -> &[f64] {
-        &self.time
-    }
-    fn names(&self) -> Vec<String> {
-        Table::names(self).map(str::to_string).collect()
-    }
-    fn has(&self, name: &str) -> bool {
-        Table::has(self, name)
-    }
-    fn column(&self, name: &str) -> Result<Vec<f64>, String> {
-        Table::column(self, name).map_err(|e| format!("{e:#}"))
-    }
-}
-
-/// The training and validation rows. By default the first and second half;
-/// with one window given, the other is the rest after it (or before it).
-fn windows(
-    table: &Table,
-    train: Option<&str>,
-    validate: Option<&str>,
-) -> Result<(std::ops::Range<usize>, std::ops::Range<usize>)> {
-    let file = table.path.display();
-    let n = table.len();
-    let rest = |w: &std::ops::Range<usize>, flag: &str| -> Result<std::ops::Range<usize>> {
-        if w.end < n {
-            Ok(w.end..n)
-        } else if w.start > 0 {
-            Ok(0..w.start)
-        } else {
-            bail!("{file}: {flag} covers all the data: give the other window too")
-        }
-    };
-    let (t, v) = match (train, validate) {
-        (None, None) => (0..n / 2, n / 2..n),
-        (Some(t), None) => {
-            let t = table.window(t, "--train")?;
-            let v = rest(&t, "--train")?;
-            (t, v)
-        }
-        (None, Some(v)) => {
-            let v = table.window(v, "--validate")?;
-            (rest(&v, "--validate")?, v)
-        }
-        (Some(t), Some(v)) => (table.window(t, "--train")?, table.window(v, "--validate")?),
-    };
-    table.check_apart(&v, &t, "the training window")?;
-    check_validation_rows(table, &v, validate)?;
-    Ok((t, v))
-}
-
-/// A `--validate` window of at least the samples validate's scores need
-/// (the residuals' autocorrelation over its lags), as `fsid validate` asks.
-/// The default split (the second half) is left to the data's length.
-fn check_validation_rows(
-    table: &Table,
-    v: &std::ops::Range<usize>,
-    validate: Option<&str>,
-) -> Result<()> {
-    let least = crate::validate::MIN_VALIDATION_SAMPLES;
-    if let Some(w) = validate.filter(|_| v.len() < least) {
-        bail!(
-            "{}: --validate {w} holds {} samples, at least {least} needed for the validation scores; give a longer window",
-            table.path.display(),
-            v.len()
-        );
-    }
-    Ok(())
-}
-
-/// The rows of `--train`, or all of them: a fit on the whole record.
-fn train_rows(table: &Table, train: Option<&str>) -> Result<std::ops::Range<usize>> {
-    match train {
-        Some(t) => table.window(t, "--train"),
-        None => Ok(0..table.len()),
     }
 }
 

@@ -42,6 +42,9 @@ enum Source {
 pub fn run(args: FleetArgs) -> Result<()> {
     let whole = args.fit.validate.as_deref() == Some("none");
     Select::resolve(args.fit.select, whole).map_err(|e| anyhow!(e.line("")))?;
+    crate::fit::options(&args.fit)
+        .validate()
+        .map_err(|e| crate::args::setting(&e))?;
     let buildings = buildings(&args)?;
     let previous = previous_rows(&args.out)?;
     let done: BTreeSet<&str> = previous
@@ -77,7 +80,21 @@ pub fn run(args: FleetArgs) -> Result<()> {
     if !args.fit.quiet {
         summary(&results, &args.out);
     }
-    Ok(())
+    every_building_failed(&results, &args.out)
+}
+
+/// A fleet whose every building failed is a failed run (exit 1), its
+/// table written all the same: each row holds its building's error.
+fn every_building_failed(results: &[BuildingResult], out: &Path) -> Result<()> {
+    let first = results.iter().find_map(|r| r.outcome.as_ref().err());
+    match first {
+        Some(e) if results.iter().all(|r| r.outcome.is_err()) => bail!(
+            "{}: every one of the {} buildings failed (each row holds its error); the first: {e}",
+            out.display(),
+            results.len()
+        ),
+        _ => Ok(()),
+    }
 }
 
 fn summary(results: &[BuildingResult], out: &Path) {
@@ -105,7 +122,9 @@ fn buildings(args: &FleetArgs) -> Result<BTreeMap<String, Source>> {
             let data = path.extension().is_some_and(|e| {
                 e.eq_ignore_ascii_case("csv") || e.eq_ignore_ascii_case("parquet")
             });
-            if !data || !path.is_file() || same_file(&path, &args.out) {
+            // A folder, FIFO or dangling link named `*.csv` is kept: its
+            // building's row then says what it is, rather than nothing.
+            if !data || same_file(&path, &args.out) {
                 continue;
             }
             let stem = path

@@ -31,7 +31,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{anyhow, Result};
-use clap::{Args, CommandFactory, Parser, Subcommand};
+use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
+use identify::building::FitOptions;
 use identify::Settings;
 use mpc::settings::MpcSettings;
 
@@ -484,7 +485,7 @@ struct FitOptionsCli {
     #[arg(long, default_value_t = Settings::default().starts, value_parser = args::count())]
     starts: usize,
     /// Seed of the initial guesses.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = Settings::default().seed)]
     seed: u64,
     /// Training window FROM..TO (seconds of the time column, or timestamps; either end may be open). Default: the first half.
     #[arg(long, value_name = "FROM..TO", value_parser = args::window)]
@@ -496,13 +497,13 @@ struct FitOptionsCli {
     #[arg(long, value_enum, value_parser = args::one_of::<fit::Select>)]
     select: Option<fit::Select>,
     /// Level of the likelihood-ratio tests of --select lr.
-    #[arg(long, default_value_t = 0.05, value_parser = parse_alpha)]
+    #[arg(long, default_value_t = FitOptions::default().alpha, value_parser = args::finite)]
     alpha: f64,
     /// A heating column (`Q_<zone>` or `Thm_<zone>`) of unknown scale: it enters through an estimated gain `Gh`, as a `U_<zone>` column does (repeatable).
     #[arg(long = "gain", value_name = "COLUMN")]
     gain: Vec<String>,
     /// Standard deviation (K) of the measured state's initial value in the likelihood (pySIP's convention: 0.1).
-    #[arg(long, default_value_t = identify::model::P0.sqrt(), value_parser = parse_positive)]
+    #[arg(long, default_value_t = FitOptions::default().x0_sigma, value_parser = args::finite)]
     x0_sigma: f64,
     /// How inputs are held between samples: zoh (constant, the default) or foh (linear), for every input, or INPUT=zoh|foh for one, by input or column name, e.g. --hold Ta=foh (repeatable; the later wins).
     #[arg(long = "hold", value_name = "[INPUT=]zoh|foh", value_parser = parse_hold)]
@@ -603,14 +604,6 @@ impl ReadCli {
     }
 }
 
-/// `--alpha`: a level strictly between 0 and 1.
-fn parse_alpha(s: &str) -> Result<f64, String> {
-    s.parse::<f64>()
-        .ok()
-        .filter(|a| *a > 0.0 && *a < 1.0)
-        .ok_or_else(|| format!("`{s}`: expected a level between 0 and 1, such as 0.05"))
-}
-
 /// `--hold`: `zoh`, `foh`, or `INPUT=zoh|foh`.
 fn parse_hold(s: &str) -> Result<(Option<String>, identify::discretize::Hold), String> {
     use identify::discretize::Hold;
@@ -628,18 +621,11 @@ fn parse_hold(s: &str) -> Result<(Option<String>, identify::discretize::Hold), S
     Ok((name, hold))
 }
 
-/// A positive finite number.
-fn parse_positive(s: &str) -> Result<f64, String> {
-    s.parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .ok_or_else(|| format!("`{s}`: expected a positive number"))
-}
-
 fn main() -> ExitCode {
     args::install_panic_hook();
     outputs::install_signal_handler();
-    let cli = Cli::parse();
+    let matches = negative_numbers(Cli::command()).get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     let level = if cli.verbose {
         tracing::Level::DEBUG
     } else {
@@ -661,6 +647,28 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// Every option of every command takes a negative number as its value
+/// (`--starts -1`), so that the option's own check answers, naming it,
+/// rather than clap's "unexpected argument '-1'".
+fn negative_numbers(cmd: clap::Command) -> clap::Command {
+    // Only the options that take a value (the global flags are propagated
+    // to the subcommands later, and have none).
+    let cmd = cmd.mut_args(|a| {
+        if a.get_action().takes_values() && !a.is_global_set() {
+            a.allow_negative_numbers(true)
+        } else {
+            a
+        }
+    });
+    let names: Vec<String> = cmd
+        .get_subcommands()
+        .map(|s| s.get_name().to_string())
+        .collect();
+    names
+        .iter()
+        .fold(cmd, |c, n| c.mut_subcommand(n, negative_numbers))
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -774,7 +782,10 @@ fn run(cli: Cli) -> Result<()> {
 /// Values that each parsed but do not fit together: exit 2.
 fn check_values(command: &Command) -> Result<()> {
     match command {
-        Command::Excite(x) => args::check_steps(x.days, x.step)?,
+        Command::Excite(x) => {
+            args::check_steps(x.days, x.step)?;
+            x.settings().validate().map_err(|e| args::setting(&e))?;
+        }
         Command::DeployMpc(d) => {
             args::check_steps(d.days, d.step)?;
             args::check_distinct("--comfort-probability", &d.comfort_probability)?;

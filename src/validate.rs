@@ -9,10 +9,8 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Context, Result};
-use identify::data::{DataError, ZoneData};
 use identify::diagnostics;
-use identify::validation::{self, Scores, Validation};
-use nalgebra::DMatrix;
+use identify::validation::{Scores, Validation};
 use serde::Serialize;
 
 use crate::modelfile::{self, ModelFile, Window};
@@ -39,11 +37,9 @@ pub struct ValidateArgs {
 /// An updated-output RMSE below this (K) means a measurement noise estimated at zero, not a good filter.
 const DEGENERATE: f64 = 5e-5;
 
-/// Lags of the residual autocorrelation shown, and of the Ljung-Box test.
-const ACF_LAGS: usize = 48;
-const LJUNG_BOX_LAGS: usize = 24;
+use fsid_app::validate::LJUNG_BOX_LAGS;
 
-pub use crate::report::validation::{LjungBox, Truth, ZoneReport};
+pub use crate::report::validation::{Truth, ZoneReport};
 
 #[derive(Debug, Clone, Serialize)]
 struct Report {
@@ -62,15 +58,8 @@ pub fn run(args: ValidateArgs) -> Result<crate::report::validation::Validation> 
     let model = read_model(&args.model)?;
     let mut table = Table::read(&args.data, &args.read)?;
     crate::fit::in_seconds(&mut table, args.time_unit)?;
-    let file = table.path.display();
+    let file = table.path.display().to_string();
     let ts = table.sampling_time()?;
-    if (ts - model.sampling_time).abs() > 1e-6 * ts {
-        bail!(
-            "{file}: sampled every {ts} s, but {} was fitted on data sampled every {} s: a model from another data set",
-            args.model.display(),
-            model.sampling_time
-        );
-    }
     let train = table
         .rows_between(model.train.from, model.train.to)
         .ok_or_else(|| {
@@ -82,33 +71,21 @@ pub fn run(args: ValidateArgs) -> Result<crate::report::validation::Validation> 
             )
         })?;
     let validate = validation_rows(&table, &model, &args, &train)?;
+    let model_name = args.model.display().to_string();
+    let scored = fsid_app::validate::run(&fsid_app::validate::ValidateRequest {
+        model: &model,
+        model_name: &model_name,
+        data: &table,
+        ts,
+        train: train.clone(),
+        validate: validate.clone(),
+    })
+    .map_err(|e| anyhow!(e.line(&file, &model_name)))?;
     let mut reports = BTreeMap::new();
     let mut series = Vec::new();
-    for (zone, z) in &model.zones {
-        let attempt = z.chosen_attempt();
-        let ss = &attempt.state_space;
-        let u = inputs(&table, &args.model, zone, &ss.inputs)?;
-        if !table.has(&z.measured) {
-            bail!("{file}: no column `{}`, which zone `{zone}` of {} measures: a model from another data set", z.measured, args.model.display());
-        }
-        let y = table.column(&z.measured)?;
-        check_measured(&table, &z.measured, &y[validate.clone()])?;
-        let v = validation::scores(
-            ss,
-            &attempt.noise.identified(),
-            &attempt.holds(),
-            ts,
-            &u,
-            &y,
-            train.clone(),
-            validate.clone(),
-        )
-        .map_err(|e| anyhow!("{}: zone `{zone}`: {e}", args.model.display()))?;
-        let mut zone_report = report(&attempt.structure, &v);
-        zone_report.against_truth =
-            against_truth(&table, zone, &y[validate.clone()], &v, &validate)?;
-        reports.insert(zone.clone(), zone_report);
-        series.push((zone.clone(), y[validate.clone()].to_vec(), v));
+    for (zone, z) in scored {
+        reports.insert(zone.clone(), z.report);
+        series.push((zone, z.measured, z.validation));
     }
     if !args.quiet {
         if args.in_sample {
@@ -268,87 +245,6 @@ fn validation_rows(
     Ok(rows)
 }
 
-/// The fewest measured samples a validation window may hold: the residual
-/// autocorrelation is drawn over [`ACF_LAGS`] lags and needs more samples than lags.
-pub const MIN_VALIDATION_SAMPLES: usize = ACF_LAGS + 1;
-
-/// Enough measurements in the validation window for the scores to mean something.
-fn check_measured(table: &Table, column: &str, window: &[f64]) -> Result<()> {
-    let measured = window.iter().filter(|v| v.is_finite()).count();
-    if measured < MIN_VALIDATION_SAMPLES {
-        bail!(
-            "{}: column `{column}`: {measured} measured samples in the validation window ({} rows), at least {MIN_VALIDATION_SAMPLES} needed; give a longer window with --from/--to",
-            table.path.display(),
-            window.len()
-        );
-    }
-    Ok(())
-}
-
-/// The inputs a zone model takes, as columns of the data file, through
-/// identify's one input-matrix builder (and its one gap check).
-fn inputs(table: &Table, model: &Path, zone: &str, names: &[String]) -> Result<DMatrix<f64>> {
-    let file = table.path.display();
-    let mut data = ZoneData {
-        ts: 0.0,
-        y: vec![f64::NAN; table.len()],
-        inputs: Vec::with_capacity(names.len()),
-    };
-    for name in names {
-        if !table.has(name) {
-            bail!("{file}: no column `{name}`, which zone `{zone}` of {} takes as input: a model from another data set", model.display());
-        }
-        data.inputs.push((name.clone(), table.column(name)?));
-    }
-    data.input_matrix(names).map_err(|e| match e {
-        DataError::InputGap { name, index } => anyhow!(
-            "{file}: column `{name}`, row {}: missing value in an input; inputs must be complete",
-            index + 1
-        ),
-        other => anyhow!("{file}: zone `{zone}`: {other}"),
-    })
-}
-
-/// The updated output and the measurement against the zone's noise-free
-/// temperature, where the data hold it (`Ttrue_<zone>`, which `fsid excite`
-/// writes).
-fn against_truth(
-    table: &Table,
-    zone: &str,
-    measured: &[f64],
-    v: &Validation,
-    window: &std::ops::Range<usize>,
-) -> Result<Option<Truth>> {
-    let column = format!("Ttrue_{zone}");
-    if !table.has(&column) {
-        return Ok(None);
-    }
-    let truth = &table.column(&column)?[window.clone()];
-    let scores = validation::against_truth(v, measured, truth);
-    Ok(Some(Truth { column, scores }))
-}
-
-fn report(structure: &str, v: &Validation) -> ZoneReport {
-    let e = &v.one_step_residuals;
-    let (statistic, p_value) = diagnostics::ljung_box_test(e, LJUNG_BOX_LAGS);
-    ZoneReport {
-        structure: structure.to_string(),
-        rmse_sim_train: v.scores.rmse_sim_train,
-        rmse_sim_validation: v.scores.rmse_sim_validation,
-        rmse_one_step: v.scores.rmse_one_step,
-        rmse_kalman_updated: v.scores.rmse_kalman_updated,
-        acf: diagnostics::autocorrelation(e, ACF_LAGS),
-        acf_band: diagnostics::acf_band(e.iter().filter(|x| x.is_finite()).count()),
-        ljung_box: LjungBox {
-            lags: LJUNG_BOX_LAGS,
-            statistic,
-            p_value,
-        },
-        ncpbes: diagnostics::cumulated_periodogram(e).ncpbes,
-        against_truth: None,
-    }
-}
-
 fn print_table(reports: &BTreeMap<String, ZoneReport>) {
     println!(
         "{:<12} {:<9} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8}",
@@ -404,6 +300,7 @@ fn print_against_truth(reports: &BTreeMap<String, ZoneReport>) {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use identify::validation;
     use proptest::prelude::*;
 
     const MODEL: &str = include_str!("../tests/data/bad/model.json");

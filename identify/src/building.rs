@@ -20,6 +20,7 @@ use crate::data::DataError;
 use crate::discretize::Hold;
 use crate::estimate::{Estimate, Flag, Settings};
 use crate::scales::Scales;
+use crate::settings::SettingsError;
 use crate::structures::file::NetworkStructure;
 use crate::structures::{self, Heating, Options, Structure};
 use crate::{nesting, selection, validation, StateSpace, ZoneData, ZoneModel};
@@ -36,14 +37,39 @@ pub enum FitError {
     /// About the options, whatever the data.
     #[error("{0}")]
     Argument(String),
+    /// A setting out of its range, whatever the data.
+    #[error("{0}")]
+    Setting(#[from] SettingsError),
+    /// An option naming what the data do not hold (`zones`, `holds`,
+    /// `gain_columns`), by field: the caller names the data before it and
+    /// its own flag or keyword for the field.
+    #[error("{field} {value}: {why}")]
+    Field {
+        /// The option's field in [`FitOptions`].
+        field: &'static str,
+        /// The value given.
+        value: String,
+        /// What the data hold instead.
+        why: String,
+    },
 }
 
 impl FitError {
     /// The message as one line, with `source` (a file name) before a data error.
     pub fn line(&self, source: &str) -> String {
+        self.line_named(source, &|field| field.to_string())
+    }
+
+    /// [`FitError::line`] with each field named as `name` says (a front
+    /// end's flag or keyword for it).
+    pub fn line_named(&self, source: &str, name: &dyn Fn(&str) -> String) -> String {
         match self {
             FitError::Data(m) => format!("{source}: {m}"),
             FitError::Column(m) | FitError::Argument(m) => m.clone(),
+            FitError::Setting(e) => e.named(&name(e.field)),
+            FitError::Field { field, value, why } => {
+                format!("{source}: {} {value}: {why}", name(field))
+            }
         }
     }
 }
@@ -173,7 +199,7 @@ impl Select {
     pub fn resolve(asked: Option<Select>, whole_record: bool) -> Result<Select, FitError> {
         match (asked, whole_record) {
             (Some(Select::Cv), true) => Err(FitError::Argument(
-                "--select cv needs a validation window: with --validate none choose --select lr or bic".into(),
+                "select cv needs a validation window: with validate none (the whole record) choose select lr or bic".into(),
             )),
             (Some(s), _) => Ok(s),
             (None, true) => Ok(Select::Lr),
@@ -311,7 +337,49 @@ impl FitOptions {
         self.parallel = parallel;
         self
     }
+    /// A second solar aperture onto the envelope node.
+    pub fn envelope_aperture(mut self, on: bool) -> Self {
+        self.envelope_aperture = on;
+        self
+    }
+    /// Every zone's air coupled to the other zones' measured temperatures.
+    pub fn coupled(mut self, on: bool) -> Self {
+        self.coupled = on;
+        self
+    }
+    /// Heating columns of unknown gain.
+    pub fn gain_columns(mut self, columns: Vec<String>) -> Self {
+        self.gain_columns = columns;
+        self
+    }
+    /// The estimator's settings whole.
+    pub fn settings(mut self, settings: Settings) -> Self {
+        self.settings = settings;
+        self
+    }
+
+    /// Every value in its range and every structure known, or the first
+    /// that is not, by field; [`fit_building`] asks it first.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        self.settings.validate()?;
+        if !(self.alpha > 0.0 && self.alpha < 1.0) {
+            return Err(SettingsError::new(
+                "alpha",
+                self.alpha,
+                "a level between 0 and 1, such as 0.05",
+            ));
+        }
+        crate::settings::positive_to("x0_sigma", self.x0_sigma, MAX_X0_SIGMA, " K")?;
+        match chosen_structures(&self.structures, &self.networks) {
+            Err(FitError::Setting(e)) => Err(e),
+            _ => Ok(()),
+        }
+    }
 }
+
+/// The largest standard deviation of a measured state's initial value, K:
+/// past it the variance's square overflows the filter's arithmetic.
+pub const MAX_X0_SIGMA: f64 = 1e3;
 
 /// Told how the fit goes, for a progress bar; every method may be called from several threads.
 pub trait Observer: Sync {
@@ -360,6 +428,7 @@ pub fn fit_building(
     options: &FitOptions,
     observer: &dyn Observer,
 ) -> Result<Fitted, FitError> {
+    options.validate()?;
     let whole = windows.validate.is_none();
     let select = Select::resolve(options.select, whole)?;
     let rows = windows.train.clone();
@@ -529,10 +598,14 @@ fn check_holds(jobs: &[ZoneJob], holds: &[(Option<String>, Hold)]) -> Result<(),
         if !known {
             let inputs: std::collections::BTreeSet<&String> =
                 jobs.iter().flat_map(|j| j.columns.values()).collect();
-            return Err(FitError::Data(format!(
-                "--hold {name}=...: no input of that name (inputs: {})",
-                inputs.into_iter().cloned().collect::<Vec<_>>().join(", ")
-            )));
+            return Err(FitError::Field {
+                field: "holds",
+                value: format!("{name}=..."),
+                why: format!(
+                    "no input of that name (inputs: {})",
+                    inputs.into_iter().cloned().collect::<Vec<_>>().join(", ")
+                ),
+            });
         }
     }
     Ok(())
@@ -543,8 +616,7 @@ fn zones(data: &impl Columns, asked: &[String]) -> Result<Vec<String>, FitError>
     let found = all_zones(data);
     if found.is_empty() {
         return Err(FitError::Data(
-            "no zone temperature column `T_<zone>`; rename yours, e.g. --rename yTi=T_living"
-                .into(),
+            "no zone temperature column `T_<zone>`; rename yours, e.g. yTi to T_living".into(),
         ));
     }
     if asked.is_empty() {
@@ -552,10 +624,14 @@ fn zones(data: &impl Columns, asked: &[String]) -> Result<Vec<String>, FitError>
     }
     for z in asked {
         if !found.contains(z) {
-            return Err(FitError::Data(format!(
-                "--zone {z}: no column `T_{z}` (zones in the file: {})",
-                found.join(", ")
-            )));
+            return Err(FitError::Field {
+                field: "zones",
+                value: z.clone(),
+                why: format!(
+                    "no column `T_{z}` (zones in the file: {})",
+                    found.join(", ")
+                ),
+            });
         }
     }
     Ok(asked.to_vec())
@@ -583,7 +659,7 @@ pub fn chosen_structures<'a>(
             || networks[..i].iter().any(|o| o.name() == net.name());
         if clash {
             return Err(FitError::Argument(format!(
-                "--structure-file: network `{}` has the name of another structure fitted; rename it",
+                "networks: network `{}` has the name of another structure fitted; rename it",
                 net.name()
             )));
         }
@@ -592,9 +668,13 @@ pub fn chosen_structures<'a>(
         .iter()
         .map(|name| {
             structures::by_name(name).ok_or_else(|| {
-                FitError::Argument(format!(
-                    "--structure {name}: unknown structure (known: {})",
-                    structures::names().join(", ")
+                FitError::Setting(SettingsError::new(
+                    "structures",
+                    name,
+                    format!(
+                        "one of {} (unknown structure)",
+                        structures::names().join(", ")
+                    ),
                 ))
             })
         })
@@ -739,7 +819,11 @@ fn check_gain_columns(
             } else {
                 "the file has no such column (after renames)"
             };
-            return Err(FitError::Data(format!("--gain {c}: {why}")));
+            return Err(FitError::Field {
+                field: "gain_columns",
+                value: c.clone(),
+                why: why.into(),
+            });
         }
     }
     Ok(())

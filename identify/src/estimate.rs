@@ -29,6 +29,7 @@ use serde::{Deserialize, Serialize};
 use crate::data::{DataError, ZoneData};
 use crate::discretize::Discretized;
 use crate::model::ZoneModel;
+use crate::settings::SettingsError;
 
 /// Estimation settings; the defaults are what `fsid fit` uses.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,16 +68,71 @@ impl Default for Settings {
     }
 }
 
+/// The most starts per structure: past this the Latin hypercube alone
+/// (starts x parameters) outgrows memory and the screen a day's work.
+pub const MAX_STARTS: usize = 10_000;
+/// The most trust-region iterations per start.
+pub const MAX_ITERS: u64 = 100_000;
+
 impl Settings {
-    /// Latin-hypercube initial guesses (at least 1).
+    /// Latin-hypercube initial guesses (checked by [`Settings::validate`]:
+    /// 1 to [`MAX_STARTS`]).
     pub fn starts(mut self, n: usize) -> Self {
-        self.starts = n.max(1);
+        self.starts = n;
         self
     }
     /// Seed of the initial guesses.
     pub fn seed(mut self, s: u64) -> Self {
         self.seed = s;
         self
+    }
+    /// Trust-region iterations per start.
+    pub fn max_iters(mut self, n: u64) -> Self {
+        self.max_iters = n;
+        self
+    }
+    /// The convergence threshold of the gradient per sample.
+    pub fn tolerance_grad(mut self, t: f64) -> Self {
+        self.tolerance_grad = t;
+        self
+    }
+    /// |correlation| above which two parameters are flagged as a ridge.
+    pub fn ridge(mut self, r: f64) -> Self {
+        self.ridge = r;
+        self
+    }
+    /// Iterations every start runs before the finalists are chosen.
+    pub fn screen_iters(mut self, n: u64) -> Self {
+        self.screen_iters = n;
+        self
+    }
+    /// Starts that go on after the screen.
+    pub fn finalists(mut self, n: usize) -> Self {
+        self.finalists = n;
+        self
+    }
+
+    /// Every value in its range, or the first that is not, by field.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        use crate::settings::{count, positive_to};
+        count("starts", self.starts, 1, MAX_STARTS, "starts")?;
+        if !(1..=MAX_ITERS).contains(&self.max_iters) {
+            return Err(SettingsError::new(
+                "max_iters",
+                self.max_iters,
+                format!("1 to {MAX_ITERS} iterations"),
+            ));
+        }
+        if self.screen_iters > self.max_iters {
+            return Err(SettingsError::new(
+                "screen_iters",
+                self.screen_iters,
+                format!("at most max_iters ({})", self.max_iters),
+            ));
+        }
+        positive_to("tolerance_grad", self.tolerance_grad, 1.0, "")?;
+        positive_to("ridge", self.ridge, 1.0, "")?;
+        count("finalists", self.finalists, 1, MAX_STARTS, "starts")
     }
 }
 

@@ -181,3 +181,28 @@ fn a_fleet_fits_every_good_building_and_reports_the_bad_one() {
     let names = fleet::parameter_names(&rows);
     assert!(names.contains(&"Ci".to_string()) && names.contains(&"Rea".to_string()));
 }
+
+/// Every option out of its range is refused by field, before any fit:
+/// counts that would outgrow memory, non-finite and absurd numbers.
+#[test]
+fn fit_options_are_validated_by_field() {
+    use identify::building::FitOptions;
+    let field = |o: FitOptions| o.validate().unwrap_err().field;
+    assert_eq!(field(FitOptions::default().starts(0)), "starts");
+    assert_eq!(field(FitOptions::default().starts(1_000_000_000)), "starts");
+    assert_eq!(field(FitOptions::default().x0_sigma(1e308)), "x0_sigma");
+    assert_eq!(field(FitOptions::default().x0_sigma(f64::NAN)), "x0_sigma");
+    assert_eq!(field(FitOptions::default().alpha(1.0)), "alpha");
+    assert_eq!(
+        field(FitOptions::default().structures(vec!["TiXx".into()])),
+        "structures"
+    );
+    assert!(FitOptions::default().validate().is_ok());
+    // The setter keeps what it is given: no silent clamp.
+    assert_eq!(identify::Settings::default().starts(0).starts, 0);
+    let e = FitOptions::default().starts(0).validate().unwrap_err();
+    assert_eq!(
+        e.named("--starts"),
+        "--starts 0: expected 1 to 10000 starts"
+    );
+}

@@ -104,6 +104,12 @@ impl Default for ComfortSchedule {
     }
 }
 
+/// The coldest comfort bound, degC: below it no room is comfortable (nor a
+/// number a thermometer shows: -300 degC is below absolute zero).
+pub const MIN_COMFORT: f64 = -50.0;
+/// The warmest comfort bound, degC.
+pub const MAX_COMFORT: f64 = 100.0;
+
 /// A comfort file as written: every key optional, each missing one the default's.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -190,8 +196,8 @@ pub enum ComfortError {
         /// What the TOML parser says.
         message: String,
     },
-    /// A lower bound above its upper bound.
-    #[error("{file}: [{key}] low = {low} is above high = {high}: expected low <= high, in degC")]
+    /// A lower bound above its upper bound, or either past any room's temperature.
+    #[error("{file}: [{key}] low = {low}, high = {high}: expected low <= high, both from {MIN_COMFORT} to {MAX_COMFORT} degC")]
     Bounds {
         /// The file's path.
         file: String,
@@ -227,7 +233,8 @@ impl ComfortSchedule {
         Self::parse(&file, &text)
     }
 
-    /// Parses and checks `text` (from `file`).
+    /// Parses and checks `text` (from `file`); every bound within
+    /// [`MIN_COMFORT`]..=[`MAX_COMFORT`] degC.
     pub fn parse(file: &str, text: &str) -> Result<Self, ComfortError> {
         let invalid = |message: String| ComfortError::Invalid {
             file: file.into(),
@@ -246,7 +253,8 @@ impl ComfortSchedule {
             ("night", self.night.low, self.night.high),
         ];
         for (key, low, high) in bounds {
-            if !(low.is_finite() && high.is_finite() && low <= high) {
+            let room = MIN_COMFORT..=MAX_COMFORT;
+            if !(room.contains(&low) && room.contains(&high) && low <= high) {
                 return Err(ComfortError::Bounds {
                     file: file.into(),
                     key,

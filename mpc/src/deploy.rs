@@ -19,7 +19,7 @@ use crate::controllers::thermostat::Thermostat;
 use crate::kpi::KpiCalculator;
 use crate::plant::Plant;
 use crate::predictor::{PerfectForecast, Predictor, Tabulated};
-use crate::settings::MpcSettings;
+use crate::settings::{MpcSettings, SettingsError};
 use crate::simulation::{LoopError, Outcome, Simulation, SimulationSettings, Stop};
 
 /// Warm-up before the start, s: the paper's one day, under the thermostat.
@@ -110,6 +110,22 @@ pub struct Deployment<'a> {
     pub setpoints: bool,
 }
 
+/// A run of `days` from `start` (s) with `noise` (K) on every reading, and
+/// the controller's settings, each in its range, by field: what
+/// [`Deployment::validate`] checks before it has a model.
+pub fn validate_run(
+    start: f64,
+    days: f64,
+    noise: f64,
+    mpc: &MpcSettings,
+) -> Result<(), SettingsError> {
+    use identify::settings::{positive_to, within, MAX_DAYS};
+    positive_to("days", days, MAX_DAYS, " days")?;
+    within("start", start, -1e11, 1e11, " s")?;
+    within("noise", noise, 0.0, crate::settings::MAX_SPREAD, " K")?;
+    mpc.validate()
+}
+
 /// Both loops' outcomes.
 pub struct Ran {
     /// The MPC's (it may have stopped early: see its `stop`).
@@ -182,6 +198,12 @@ impl Deployment<'_> {
         let out = sim.run(&mut || {});
         finished(&out, "the warm-up")?;
         Ok(sim.plant)
+    }
+
+    /// The run's settings and the controller's, each in its range, by field.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        validate_run(self.start, self.days, self.noise, &self.mpc)?;
+        self.settings(self.mpc.step).validate(self.start)
     }
 
     fn settings(&self, step: f64) -> SimulationSettings {
@@ -261,6 +283,8 @@ impl Deployment<'_> {
         baseline: bool,
         on_step: &mut dyn FnMut(),
     ) -> Result<Ran, DeployError> {
+        self.validate()
+            .map_err(|e| DeployError::Build(BuildError::Settings(e)))?;
         let mut sim = self.mpc_simulation(source)?;
         let mpc = sim.run(on_step);
         let baseline = if baseline {

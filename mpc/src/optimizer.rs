@@ -172,6 +172,23 @@ impl Default for LpSettings {
     }
 }
 
+impl LpSettings {
+    /// Every value in its range, or the first that is not, by field: what
+    /// every backend asks before it sets up its LP.
+    pub fn validate(&self) -> Result<(), crate::settings::SettingsError> {
+        use identify::settings::{count, positive_to, within};
+        count("horizon", self.horizon, 1, usize::MAX, "steps")?;
+        positive_to(
+            "step",
+            self.step,
+            identify::settings::MAX_DAYS * 86_400.0,
+            " s",
+        )?;
+        within("u_max", self.u_max, 0.0, crate::settings::MAX_U, " W")?;
+        positive_to("weight", self.weight, f64::MAX, "")
+    }
+}
+
 /// The model the LP plans with, split into controls and disturbances.
 #[derive(Debug, Clone)]
 pub struct LpModel {
@@ -264,11 +281,9 @@ impl LinearMpc {
     /// The LP of `model` under `settings`, checked and set up once.
     pub fn new(model: LpModel, settings: LpSettings) -> Result<Self, OptimizerError> {
         let n = settings.horizon;
-        if n == 0 || !(settings.step > 0.0 && settings.u_max >= 0.0 && settings.weight > 0.0) {
-            return Err(OptimizerError::Setup(
-                "the horizon, step and weight must be positive and u_max not negative".into(),
-            ));
-        }
+        settings
+            .validate()
+            .map_err(|e| OptimizerError::Setup(e.to_string()))?;
         if model.checkpoints.is_empty() {
             return Err(OptimizerError::Setup(
                 "no comfort checkpoint in a step".into(),

@@ -232,15 +232,9 @@ impl RiccatiIpm {
     /// The LP of `model` under `settings`, its work space allocated once.
     pub fn new(model: LpModel, settings: LpSettings) -> Result<Self, OptimizerError> {
         let n = settings.horizon;
-        if n == 0
-            || !(settings.step > 0.0 && settings.u_max >= 0.0 && settings.weight > 0.0)
-            || !settings.u_max.is_finite()
-        {
-            return Err(OptimizerError::Setup(
-                "the horizon, step and weight must be positive and u_max finite, not negative"
-                    .into(),
-            ));
-        }
+        settings
+            .validate()
+            .map_err(|e| OptimizerError::Setup(e.to_string()))?;
         if model.checkpoints.is_empty() {
             return Err(OptimizerError::Setup(
                 "no comfort checkpoint in a step".into(),

@@ -75,17 +75,14 @@ impl Default for MpcSettings {
     }
 }
 
-/// A setting out of its range, named by its field.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{field} = {value}: expected {expected}")]
-pub struct SettingsError {
-    /// The field's name.
-    pub field: &'static str,
-    /// The value given.
-    pub value: String,
-    /// What it should be.
-    pub expected: &'static str,
-}
+pub use identify::settings::SettingsError;
+
+/// The largest heat per zone, W (ten megawatts: a district, not a room).
+pub const MAX_U: f64 = 1e7;
+/// The largest standard deviation of a temperature the observer is told
+/// of (its noise, its initial spread), K: past it a filter's variances
+/// overflow and it discards every reading.
+pub const MAX_SPREAD: f64 = 100.0;
 
 impl MpcSettings {
     /// A builder from the defaults, checking each setting on `build`.
@@ -104,13 +101,13 @@ impl MpcSettings {
         }
     }
 
-    /// Every value in its range, or the first that is not.
-    pub fn check(&self) -> Result<(), SettingsError> {
-        let fail = |field, value: String, expected| {
+    /// Every value in its range, or the first that is not, by field.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        let fail = |field, value: String, expected: &str| {
             Err(SettingsError {
                 field,
                 value,
-                expected,
+                expected: expected.into(),
             })
         };
         let positive = [
@@ -130,18 +127,11 @@ impl MpcSettings {
         if self.checkpoints == 0 {
             return fail("checkpoints", "0".into(), "at least one per step");
         }
-        for (field, v) in [
-            ("u_max", self.u_max),
-            ("observer_noise", self.observer_noise),
-        ] {
-            if !(v >= 0.0 && v.is_finite()) {
-                return fail(field, v.to_string(), "a number not negative");
-            }
-        }
+        identify::settings::within("u_max", self.u_max, 0.0, MAX_U, " W")?;
+        identify::settings::within("observer_noise", self.observer_noise, 0.0, MAX_SPREAD, " K")?;
+        identify::settings::positive_to("p0", self.p0, MAX_SPREAD * MAX_SPREAD, " K^2")?;
         if let Some(m) = self.margin {
-            if !(m >= 0.0 && m.is_finite()) {
-                return fail("margin", m.to_string(), "a number not negative, K");
-            }
+            identify::settings::within("margin", m, 0.0, MAX_SPREAD, " K")?;
         }
         let p = self.comfort_probability;
         if !(p > 0.5 && p < 1.0) {
@@ -151,13 +141,13 @@ impl MpcSettings {
                 "a probability in (0.5, 1)",
             );
         }
-        if !self.initial_state.is_finite() {
-            return fail(
-                "initial_state",
-                self.initial_state.to_string(),
-                "a temperature, degC",
-            );
-        }
+        identify::settings::within(
+            "initial_state",
+            self.initial_state,
+            crate::comfort::MIN_COMFORT,
+            crate::comfort::MAX_COMFORT,
+            " degC",
+        )?;
         let substep = 60.0_f64.min(self.step);
         let whole = |x: f64| x >= 1.0 - 1e-9 && (x - x.round()).abs() < 1e-9;
         if !(whole(self.step / self.observe_every) && whole(self.observe_every / substep)) {
@@ -223,7 +213,7 @@ setters! {
 impl MpcSettingsBuilder {
     /// The settings, checked.
     pub fn build(self) -> Result<MpcSettings, SettingsError> {
-        self.0.check()?;
+        self.0.validate()?;
         Ok(self.0)
     }
 }

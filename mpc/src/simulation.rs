@@ -16,6 +16,7 @@ use rand_distr::{Distribution, Normal};
 use crate::controller::{Controller, ControllerError};
 use crate::kpi::{KpiCalculator, Kpis};
 use crate::plant::{Plant, PlantError};
+use crate::settings::SettingsError;
 
 /// The loop's settings, with the paper's defaults.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,6 +47,28 @@ impl Default for SimulationSettings {
             reading: 3600.0,
             seed: 1,
         }
+    }
+}
+
+impl SimulationSettings {
+    /// Every value in its range, or the first that is not, by field: the
+    /// run from `start` (the plant's clock) to `end` at most
+    /// [`identify::settings::MAX_DAYS`] long.
+    pub fn validate(&self, start: f64) -> Result<(), SettingsError> {
+        use identify::settings::{positive_to, within, MAX_DAYS};
+        let longest = MAX_DAYS * 86_400.0;
+        positive_to("step", self.step, longest, " s")?;
+        positive_to("substep", self.substep, self.step, " s (the step)")?;
+        positive_to("reading", self.reading, self.step, " s (the step)")?;
+        within("noise", self.noise, 0.0, crate::settings::MAX_SPREAD, " K")?;
+        if !(start.is_finite() && self.end.is_finite() && self.end - start <= longest) {
+            return Err(SettingsError::new(
+                "end",
+                self.end,
+                format!("a finite time at most {MAX_DAYS} days after the start ({start} s)"),
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -10,6 +10,7 @@
 //! white noise and the mean heating power of the interval that follows it
 //! (what an energy meter logs), in fsid's column convention.
 
+use identify::SettingsError;
 use mpc::comfort::ComfortSchedule;
 use mpc::controllers::thermostat::Thermostat;
 use mpc::kpi::KpiCalculator;
@@ -75,29 +76,123 @@ impl ExciteSettings {
         s.warm_up + s.samples
     }
 
-    /// Refuse settings that make no data.
-    pub fn check(&self) -> Result<(), ExciteError> {
-        if !(self.step > 0.0 && self.days > 0.0 && self.noise >= 0.0 && self.power >= 0.0) {
-            return Err(ExciteError::Settings(
-                "--step and --days must be positive, --noise and --power not negative".into(),
+    /// A builder from the defaults, checking every setting on `build`.
+    pub fn builder() -> ExciteSettingsBuilder {
+        ExciteSettingsBuilder(Self::default())
+    }
+
+    /// Every value in its range, or the first that is not, by field:
+    /// settings that make no data, numbers that are not finite, and runs
+    /// that would outgrow memory or a day of work are refused before any
+    /// step is taken.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        use identify::settings::{positive_to, within};
+        within(
+            "start_day",
+            self.start_day,
+            1.0,
+            366.0,
+            " (a day of the year)",
+        )?;
+        positive_to("days", self.days, MAX_DAYS, " days")?;
+        within("step", self.step, MIN_STEP, MAX_DAYS * 86_400.0, " s")?;
+        let samples = self.days * 86_400.0 / self.step;
+        if samples > MAX_SAMPLES {
+            return Err(SettingsError::new(
+                "step",
+                self.step,
+                format!(
+                    "a step that makes at most {MAX_SAMPLES:e} samples in {} days (this one makes {samples:.3e})",
+                    self.days
+                ),
             ));
         }
+        within("noise", self.noise, 0.0, MAX_NOISE, " K")?;
+        within("power", self.power, 0.0, MAX_POWER, " W")?;
         let (low, high) = self.band;
-        if !(low.is_finite() && high.is_finite() && low < high) {
-            return Err(ExciteError::Settings(format!(
-                "band {low}..{high}: expected LOW..HIGH in degC with LOW below HIGH"
-            )));
+        if !(within("band", low, MIN_TEMPERATURE, MAX_TEMPERATURE, "").is_ok()
+            && within("band", high, MIN_TEMPERATURE, MAX_TEMPERATURE, "").is_ok()
+            && low < high)
+        {
+            return Err(SettingsError::new(
+                "band",
+                format!("{low}..{high}"),
+                format!("LOW..HIGH in degC with LOW below HIGH, both from {MIN_TEMPERATURE} to {MAX_TEMPERATURE}"),
+            ));
         }
         Ok(())
+    }
+}
+
+/// The longest excitation, days.
+pub use identify::settings::MAX_DAYS;
+/// The shortest step between samples, s (the emulator's own substep is a minute).
+pub const MIN_STEP: f64 = 1.0;
+/// The most samples one excitation makes: ten million rows are some hundred
+/// MB of table and an hour of the emulator's work.
+pub const MAX_SAMPLES: f64 = 1e7;
+/// The largest measurement noise, K (standard deviation).
+pub const MAX_NOISE: f64 = 100.0;
+/// The largest heating power, W (ten megawatts: a district, not a house).
+pub const MAX_POWER: f64 = 1e7;
+/// The coldest and warmest temperature a setting may name, degC.
+pub const MIN_TEMPERATURE: f64 = -100.0;
+/// See [`MIN_TEMPERATURE`].
+pub const MAX_TEMPERATURE: f64 = 100.0;
+
+/// Builds [`ExciteSettings`] from the defaults, one setting at a time.
+#[derive(Debug, Clone)]
+pub struct ExciteSettingsBuilder(ExciteSettings);
+
+impl ExciteSettingsBuilder {
+    /// See [`ExciteSettings::start_day`].
+    pub fn start_day(mut self, v: f64) -> Self {
+        self.0.start_day = v;
+        self
+    }
+    /// See [`ExciteSettings::days`].
+    pub fn days(mut self, v: f64) -> Self {
+        self.0.days = v;
+        self
+    }
+    /// See [`ExciteSettings::step`].
+    pub fn step(mut self, v: f64) -> Self {
+        self.0.step = v;
+        self
+    }
+    /// See [`ExciteSettings::seed`].
+    pub fn seed(mut self, v: u64) -> Self {
+        self.0.seed = v;
+        self
+    }
+    /// See [`ExciteSettings::noise`].
+    pub fn noise(mut self, v: f64) -> Self {
+        self.0.noise = v;
+        self
+    }
+    /// See [`ExciteSettings::band`].
+    pub fn band(mut self, v: (f64, f64)) -> Self {
+        self.0.band = v;
+        self
+    }
+    /// See [`ExciteSettings::power`].
+    pub fn power(mut self, v: f64) -> Self {
+        self.0.power = v;
+        self
+    }
+    /// The settings, checked.
+    pub fn build(self) -> Result<ExciteSettings, SettingsError> {
+        self.0.validate()?;
+        Ok(self.0)
     }
 }
 
 /// What stops an excitation.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExciteError {
-    /// Settings that make no data.
-    #[error("{0}")]
-    Settings(String),
+    /// Settings out of their range, by field.
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
     /// The plant or the thermostat failed in the loop.
     #[error(transparent)]
     Loop(#[from] LoopError),
@@ -157,7 +252,9 @@ impl Excitation {
                 .zones
                 .iter()
                 .position(|b| b.name == *z)
-                .ok_or_else(|| ExciteError::Settings(format!("zone `{z}`: not in the building")))?;
+                .ok_or_else(|| {
+                    ExciteError::Settings(SettingsError::new("zones", z, "a zone of the building"))
+                })?;
             if building.zones[i].gains.is_some() {
                 index.push(i);
             }
@@ -205,7 +302,7 @@ pub fn excite(
     settings: &ExciteSettings,
     on_sample: &mut dyn FnMut(),
 ) -> Result<Excitation, ExciteError> {
-    settings.check()?;
+    settings.validate()?;
     let thermostat = Thermostat::identification(house.floor_areas, house.sensor)
         .band(settings.band.0, settings.band.1)
         .power(settings.power);
@@ -451,7 +548,18 @@ mod tests {
                 ..Default::default()
             },
         ] {
-            assert!(matches!(s.check(), Err(ExciteError::Settings(_))), "{s:?}");
+            assert!(s.validate().is_err(), "{s:?}");
         }
+        // Runs past memory or a day of work, and numbers past any building, by field.
+        let field = |b: ExciteSettingsBuilder| b.build().unwrap_err().field;
+        let b = ExciteSettings::builder;
+        assert_eq!(field(b().days(1e308)), "days");
+        assert_eq!(field(b().days(1e6)), "days");
+        assert_eq!(field(b().step(1e-9)), "step");
+        assert_eq!(field(b().days(3000.0).step(1.0)), "step");
+        assert_eq!(field(b().power(1e308)), "power");
+        assert_eq!(field(b().noise(1e308)), "noise");
+        assert_eq!(field(b().band((-300.0, 21.0))), "band");
+        assert!(b().days(365.0).step(60.0).build().is_ok());
     }
 }

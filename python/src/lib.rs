@@ -7,13 +7,12 @@
 
 use std::collections::BTreeMap;
 
-mod files;
-
+use fsid_app::table::{ReadOptions, Table};
 use identify::building::{self, Columns, FitError, FitOptions, Select, Silent, Windows};
 use identify::controller_model::ControllerModel;
 use identify::discretize::Hold;
 use identify::fleet::{self, Loaded};
-use identify::{diagnostics, validation};
+use identify::validation;
 use mpc::deploy::{DeployError, Deployment, Forecast, PlantSource};
 use mpc::settings::MpcSettings;
 use nalgebra::DMatrix;
@@ -31,9 +30,6 @@ create_exception!(
     PyException,
     "Data fsid cannot use: the message names the column and row."
 );
-
-/// Lags of the Ljung-Box test, as `fsid validate`.
-const LJUNG_BOX_LAGS: usize = 24;
 
 /// A DataFrame's columns as the fit reads them.
 struct Frame {
@@ -107,7 +103,25 @@ fn to_py(e: FitError) -> PyErr {
     match e {
         FitError::Data(m) | FitError::Column(m) => InputError::new_err(m),
         FitError::Argument(m) => PyValueError::new_err(m),
+        FitError::Setting(e) => setting_error(&e),
+        FitError::Field { .. } => InputError::new_err(e.line_named("", &keyword)[2..].to_string()),
     }
+}
+
+/// A settings field as `fsid.fit`'s keyword for it.
+fn keyword(field: &str) -> String {
+    match field {
+        "zones" => "zone",
+        "holds" => "hold",
+        "gain_columns" => "gain",
+        other => other,
+    }
+    .to_string()
+}
+
+/// A setting out of its range as a `ValueError` naming the keyword.
+fn setting_error(e: &identify::SettingsError) -> PyErr {
+    PyValueError::new_err(e.named(&keyword(e.field)))
 }
 
 fn hold(s: &str) -> PyResult<Hold> {
@@ -139,54 +153,51 @@ impl FitKeywords {
                 PyValueError::new_err(format!("select `{s}`: expected one of cv, lr, bic"))
             })?),
         };
-        if self.starts == 0 {
-            return Err(PyValueError::new_err("starts: at least 1"));
-        }
-        let alpha = self.alpha;
-        if !(alpha > 0.0 && alpha < 1.0) {
-            return Err(PyValueError::new_err(format!(
-                "alpha {alpha}: expected a level between 0 and 1"
-            )));
-        }
-        let x0_sigma = self.x0_sigma;
-        if !(x0_sigma.is_finite() && x0_sigma > 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "x0_sigma {x0_sigma}: expected a positive number"
-            )));
-        }
-        building::chosen_structures(&self.structures, &[]).map_err(to_py)?;
         let holds = self
             .holds
             .into_iter()
             .map(|(n, h)| Ok((n, hold(&h)?)))
             .collect::<PyResult<_>>()?;
-        let mut o = FitOptions::default()
+        let o = FitOptions::default()
             .zones(self.zones)
             .structures(self.structures)
             .starts(self.starts)
             .seed(self.seed)
             .select(select)
-            .alpha(alpha)
-            .x0_sigma(x0_sigma)
-            .holds(holds);
-        o.gain_columns = self.gain;
+            .alpha(self.alpha)
+            .x0_sigma(self.x0_sigma)
+            .holds(holds)
+            .gain_columns(self.gain);
+        o.validate().map_err(|e| setting_error(&e))?;
         Ok(o)
     }
 }
 
+/// The windows as `fsid fit` resolves them (the application layer's rules):
+/// the halves by default, the rest beside one window given.
 fn windows(
     rows: usize,
     train: Option<(usize, usize)>,
     validate: Option<(usize, usize)>,
     whole: bool,
-) -> Windows {
-    let train = train.map_or(0..if whole { rows } else { rows / 2 }, |(a, b)| a..b);
-    let validate = if whole {
-        None
-    } else {
-        Some(validate.map_or(train.end..rows, |(a, b)| a..b))
+) -> PyResult<Windows> {
+    let request = fsid_app::windows::WindowRequest {
+        rows,
+        train: train.map(|(a, b)| a..b),
+        validate: validate.map(|(a, b)| a..b),
+        whole,
+        train_label: "train".into(),
+        validate_label: "validate".into(),
     };
-    Windows { train, validate }
+    fsid_app::windows::resolve(&request).map_err(app_error)
+}
+
+/// An application-layer error: `ValueError` for an argument, else `InputError`.
+fn app_error(e: fsid_app::AppError) -> PyErr {
+    match e {
+        fsid_app::AppError::Argument(m) => PyValueError::new_err(m),
+        e => InputError::new_err(e.line("", "")),
+    }
 }
 
 /// Fit every zone; returns model.json text.
@@ -205,10 +216,7 @@ fn fit(
 ) -> PyResult<String> {
     let data = frame(time, names, columns)?;
     let opts = options.options()?;
-    let w = windows(data.time.len(), train, validate, whole);
-    if w.train.is_empty() || w.train.end > data.time.len() {
-        return Err(PyValueError::new_err("train: no rows in the window"));
-    }
+    let w = windows(data.time.len(), train, validate, whole)?;
     py.allow_threads(|| {
         let ts = building::sampling_time(&data.time).map_err(to_py)?;
         let fitted = building::fit_building(&data, ts, &w, &opts, &Silent).map_err(to_py)?;
@@ -265,42 +273,20 @@ fn validate(
     let data = frame(time, names, columns)?;
     let reports = py.allow_threads(|| -> PyResult<BTreeMap<String, Vec<(&str, f64)>>> {
         let m = read_model(&model)?;
-        let mut out = BTreeMap::new();
-        for (zone, z) in &m.zones {
-            let a = z.chosen_attempt();
-            let (u, y) = zone_data(&data, &a.state_space, &z.measured)?;
-            let v = validation::scores(
-                &a.state_space,
-                &a.noise.identified(),
-                &a.holds(),
-                m.sampling_time,
-                &u,
-                &y,
-                train.0..train.1,
-                scored.0..scored.1,
-            )
-            .map_err(|e| InputError::new_err(format!("zone `{zone}`: {e}")))?;
-            let e = &v.one_step_residuals;
-            let (lb, p) = diagnostics::ljung_box_test(e, LJUNG_BOX_LAGS);
-            let mut scores = vec![
-                ("rmse_sim_train", v.scores.rmse_sim_train),
-                ("rmse_sim_validation", v.scores.rmse_sim_validation),
-                ("rmse_one_step", v.scores.rmse_one_step),
-                ("rmse_kalman_updated", v.scores.rmse_kalman_updated),
-                ("ljung_box_statistic", lb),
-                ("ljung_box_p_value", p),
-                ("ncpbes", diagnostics::cumulated_periodogram(e).ncpbes),
-            ];
-            // As `fsid validate`: against the noise-free temperature where the frame holds it.
-            if let Ok(truth) = data.column(&format!("Ttrue_{zone}")) {
-                let window = scored.0..scored.1;
-                let t = validation::against_truth(&v, &y[window.clone()], &truth[window]);
-                scores.push(("rmse_kalman_updated_truth", t.rmse_kalman_updated));
-                scores.push(("rmse_measured_truth", t.rmse_measured));
-            }
-            out.insert(zone.clone(), scores);
-        }
-        Ok(out)
+        let ts = building::sampling_time(&data.time).map_err(to_py)?;
+        let scored = fsid_app::validate::run(&fsid_app::validate::ValidateRequest {
+            model: &m,
+            model_name: "the model",
+            data: &data,
+            ts,
+            train: train.0..train.1,
+            validate: scored.0..scored.1,
+        })
+        .map_err(app_error)?;
+        Ok(scored
+            .into_iter()
+            .map(|(zone, z)| (zone, python_scores(&z.report)))
+            .collect())
     })?;
     let d = PyDict::new(py);
     for (zone, values) in reports {
@@ -311,6 +297,25 @@ fn validate(
         d.set_item(zone, z)?;
     }
     Ok(d.unbind())
+}
+
+/// A zone's scores as `Model.validate`'s columns.
+fn python_scores(r: &fsid_app::validate::ZoneReport) -> Vec<(&'static str, f64)> {
+    let mut scores = vec![
+        ("rmse_sim_train", r.rmse_sim_train),
+        ("rmse_sim_validation", r.rmse_sim_validation),
+        ("rmse_one_step", r.rmse_one_step),
+        ("rmse_kalman_updated", r.rmse_kalman_updated),
+        ("ljung_box_statistic", r.ljung_box.statistic),
+        ("ljung_box_p_value", r.ljung_box.p_value),
+        ("ncpbes", r.ncpbes),
+    ];
+    // As `fsid validate`: against the noise-free temperature where the frame holds it.
+    if let Some(t) = &r.against_truth {
+        scores.push(("rmse_kalman_updated_truth", t.scores.rmse_kalman_updated));
+        scores.push(("rmse_measured_truth", t.scores.rmse_measured));
+    }
+    scores
 }
 
 /// Per zone: (simulated, one-step predicted, updated) outputs.
@@ -453,8 +458,11 @@ fn fleet_fit_files(
         .collect();
     let ids: Vec<String> = named.keys().cloned().collect();
     let rows = py.allow_threads(|| {
-        let load = |name: &str| -> Result<Loaded<Frame>, String> {
-            loaded(name, files::read_csv(&named[name])?, whole)
+        let load = |name: &str| -> Result<Loaded<Table>, String> {
+            let read = Table::read(&named[name], &ReadOptions::default());
+            // Named by its path, as the CLI names a file in its lines.
+            let path = named[name].display().to_string();
+            loaded(&path, read.map_err(|e| format!("{e:#}"))?, whole)
         };
         fit_in(pool.as_ref(), &ids, load, &opts)
     });
@@ -476,13 +484,14 @@ fn pool(threads: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
 
 /// One building's data with its time checked as the CLI checks it, its
 /// sampling time and the fleet's windows (halves, or the whole record).
-fn loaded(name: &str, data: Frame, whole: bool) -> Result<Loaded<Frame>, String> {
-    building::BuildingData::new(data.time.clone(), Vec::new()).map_err(|e| e.line(name))?;
-    let ts = building::sampling_time(&data.time).map_err(|e| e.line(name))?;
+fn loaded<C: Columns>(name: &str, data: C, whole: bool) -> Result<Loaded<C>, String> {
+    let time = data.time().to_vec();
+    building::BuildingData::new(time.clone(), Vec::new()).map_err(|e| e.line(name))?;
+    let ts = building::sampling_time(&time).map_err(|e| e.line(name))?;
     let windows = if whole {
-        Windows::whole(data.time.len())
+        Windows::whole(time.len())
     } else {
-        Windows::halves(data.time.len())
+        Windows::halves(time.len())
     };
     Ok(Loaded {
         source: name.to_string(),
@@ -493,14 +502,15 @@ fn loaded(name: &str, data: Frame, whole: bool) -> Result<Loaded<Frame>, String>
 }
 
 /// The fleet's rows, its buildings spread over `pool` (or rayon's global pool).
-fn fit_in<L>(
+fn fit_in<C, L>(
     pool: Option<&rayon::ThreadPool>,
     ids: &[String],
     load: L,
     opts: &FitOptions,
 ) -> Vec<fleet::Row>
 where
-    L: Fn(&str) -> Result<Loaded<Frame>, String> + Send + Sync,
+    C: Columns,
+    L: Fn(&str) -> Result<Loaded<C>, String> + Send + Sync,
 {
     let results = match pool {
         Some(p) => p.install(|| fleet::fit_fleet(ids, load, opts, &Silent)),
@@ -597,9 +607,7 @@ fn excite(
         band,
         power,
     };
-    settings
-        .check()
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    settings.validate().map_err(|e| setting_error(&e))?;
     let made = py.allow_threads(|| -> PyResult<_> {
         let b = plants::defaults::load_building(building.as_deref()).map_err(load_error)?;
         let w = plants::defaults::load_weather(weather.as_deref()).map_err(load_error)?;
@@ -630,7 +638,7 @@ fn excite(
 fn deploy_error(e: DeployError) -> PyErr {
     match e {
         DeployError::Build(mpc::controllers::from_model::BuildError::Settings(s)) => {
-            PyValueError::new_err(s.to_string())
+            setting_error(&s)
         }
         DeployError::Stopped { .. } => PyRuntimeError::new_err(e.to_string()),
         e => InputError::new_err(e.to_string()),
@@ -654,12 +662,8 @@ fn deploy_mpc(
     seed: u64,
     mpc: &Bound<'_, PyDict>,
 ) -> PyResult<(String, Vec<String>, Arrays)> {
-    if !(days > 0.0 && days.is_finite() && noise >= 0.0) {
-        return Err(PyValueError::new_err(
-            "days must be positive, noise not negative",
-        ));
-    }
     let settings = mpc_settings(mpc)?;
+    mpc::deploy::validate_run(start, days, noise, &settings).map_err(|e| setting_error(&e))?;
     let ran = py.allow_threads(|| -> PyResult<_> {
         let m = read_model(&model)?;
         let aggregate = mpc::deploy::controllable(&m, "the model").map_err(deploy_error)?;
@@ -742,14 +746,7 @@ fn mpc_settings(d: &Bound<'_, PyDict>) -> PyResult<MpcSettings> {
             }
         }
     }
-    if !(s.comfort_probability > 0.5 && s.comfort_probability < 1.0) {
-        return Err(PyValueError::new_err(format!(
-            "comfort_probability {}: expected a probability in (0.5, 1)",
-            s.comfort_probability
-        )));
-    }
-    s.check()
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    s.validate().map_err(|e| setting_error(&e))?;
     Ok(s)
 }
 

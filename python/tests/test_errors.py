@@ -68,7 +68,7 @@ def test_bad_arguments_are_value_errors():
         fsid.fit(df, starts=0)
     with pytest.raises(ValueError, match="select `best`"):
         fsid.fit(df, select="best")
-    with pytest.raises(ValueError, match="--select cv needs a validation window"):
+    with pytest.raises(ValueError, match="select cv needs a validation window"):
         fsid.fit(df, select="cv", validate="none")
     with pytest.raises(ValueError, match="overlaps"):
         fsid.fit(df, train=(0, 600000), validate=(500000, None))

@@ -81,7 +81,7 @@ def test_paths_read_in_rust_give_the_same_table_and_the_clis_line(folder, local,
         [str(tmp_path / n) for n in ("stamped.csv", "ragged.csv", "parquet2.parquet")], **OPTS
     )
     assert list(more.building) == ["parquet2", "ragged", "stamped"]
-    assert more.error[1].endswith("ragged.csv: row 2: 4 cells, the header has 5"), more.error[1]
+    assert more.error[1].endswith("ragged.csv: row 2: 4 fields, but the header has 5; every row needs one value per column (or pass --delimiter)"), more.error[1]
     assert (more.error[[0, 2]] == "").all()
     # The Parquet file through pandas: house2's fit exactly; the stamped file: house1's.
     np.testing.assert_allclose(more.log_likelihood[0], local.log_likelihood[2], rtol=1e-12)

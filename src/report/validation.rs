@@ -9,7 +9,6 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::Result;
-use serde::Serialize;
 
 use super::chart::{css, Chart, Series};
 use super::{number as f, Html};
@@ -17,43 +16,7 @@ use crate::calendar::Clock;
 use crate::outputs::file_stem;
 use crate::plots::{self, Line, Panel};
 
-/// What `validate.json` holds for one zone.
-#[derive(Debug, Clone, Serialize)]
-pub struct ZoneReport {
-    pub structure: String,
-    pub rmse_sim_train: f64,
-    pub rmse_sim_validation: f64,
-    pub rmse_one_step: f64,
-    pub rmse_kalman_updated: f64,
-    /// Autocorrelation of the one-step residuals at lags 0..=48, and the 95 % band half-width.
-    pub acf: Vec<f64>,
-    pub acf_band: f64,
-    pub ljung_box: LjungBox,
-    /// Normalised cumulated-periodogram boundary excess sum (Leprince et al. 2022); 0 for white residuals.
-    pub ncpbes: f64,
-    /// Where the data hold the zone's noise-free temperature (`fsid excite`'s
-    /// `Ttrue_<zone>`): how far the Kalman-updated output and the measurement
-    /// are from it over the validation window.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub against_truth: Option<Truth>,
-}
-
-/// The observer's error against the true temperature, beside the sensor's.
-#[derive(Debug, Clone, Serialize)]
-pub struct Truth {
-    /// The noise-free column, `Ttrue_<zone>`.
-    pub column: String,
-    /// The two RMSEs against it.
-    #[serde(flatten)]
-    pub scores: identify::validation::AgainstTruth,
-}
-
-#[derive(Debug, Clone, Serialize)]
-pub struct LjungBox {
-    pub lags: usize,
-    pub statistic: f64,
-    pub p_value: f64,
-}
+pub use fsid_app::validate::{Truth, ZoneReport};
 
 /// One zone over the validation window.
 pub struct ZoneSeries {

@@ -231,7 +231,8 @@ fn a_symlinked_output_is_written_through() {
 fn excite_writes_parquet_when_asked() {
     let dir = workdir();
     let d = dir.path();
-    succeed(&["excite", "--days", "4", "-o", "e.parquet", "-q"], d);
+    // Five days: a second half of 60 samples, enough for the validation scores.
+    succeed(&["excite", "--days", "5", "-o", "e.parquet", "-q"], d);
     let bytes = std::fs::read(d.join("e.parquet")).unwrap();
     assert_eq!(&bytes[..4], b"PAR1");
     assert_eq!(&bytes[bytes.len() - 4..], b"PAR1");
@@ -370,4 +371,44 @@ fn a_missing_file_is_said_once() {
         assert!(err.contains("nope.txt: cannot read"), "{err}");
         assert_eq!(err.matches("os error 2").count(), 1, "{err}");
     }
+}
+
+/// What a data path names when it is no file: a FIFO, a loop of links, a
+/// link to nothing, a folder; said by name, exit 1 (issue 30: they were
+/// "no such file", and a FIFO would block the reader).
+#[test]
+fn a_fifo_a_link_loop_and_a_dangling_link_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let made = std::process::Command::new("mkfifo")
+        .arg(d.join("pipe.csv"))
+        .status()
+        .expect("mkfifo (coreutils) to make a FIFO: apt-get install coreutils");
+    assert!(made.success());
+    std::os::unix::fs::symlink("b.csv", d.join("a.csv")).unwrap();
+    std::os::unix::fs::symlink("a.csv", d.join("b.csv")).unwrap();
+    std::os::unix::fs::symlink("gone.csv", d.join("dangling.csv")).unwrap();
+    std::fs::create_dir(d.join("folder.csv")).unwrap();
+    for (file, says) in [
+        (
+            "pipe.csv",
+            "pipe.csv: is a FIFO (a named pipe), not a data file",
+        ),
+        ("a.csv", "a.csv: a symbolic link that loops"),
+        ("dangling.csv", "dangling.csv: a symbolic link to nothing"),
+        ("folder.csv", "folder.csv: is a folder, not a data file"),
+    ] {
+        let out = fsid(&["fit", file], d);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{file}: {err}");
+        assert!(
+            err.lines().next().unwrap_or("").contains(says),
+            "{file}: {err}"
+        );
+    }
+    // A fleet of only such files: each its row, named; the run fails (exit 1).
+    let out = fsid(&["fleet", "fit", ".", "--out", "t.parquet", "-q"], d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("every one of the 5 buildings failed"), "{err}");
 }

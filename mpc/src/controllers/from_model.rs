@@ -65,7 +65,7 @@ impl Mpc {
         predictor: Box<dyn Predictor>,
         settings: MpcSettings,
     ) -> Result<Mpc, BuildError> {
-        settings.check()?;
+        settings.validate()?;
         let ss = model.state_space;
         if ss.d.iter().any(|v| *v != 0.0) {
             return Err(BuildError::Feedthrough);
