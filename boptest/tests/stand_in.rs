@@ -13,7 +13,7 @@ use std::net::{TcpListener, TcpStream};
 use std::sync::{Arc, Mutex};
 
 use boptest::client::BoptestPlant;
-use mpc::plant::Plant;
+use closed_loop::plant::Plant;
 use serde_json::{json, Value};
 
 const R: f64 = 0.01; // K/W

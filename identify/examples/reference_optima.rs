@@ -3,7 +3,7 @@
 //! whole record) and the six N2 rooms (days 15 to 28), every default
 //! structure's best `ln L` over 64 Latin-hypercube starts at seed 0, fitted
 //! in nesting order and alone, the better of the two. Run with
-//! `cargo run --release -p identify --example reference_optima > identify/tests/fixtures/seed_reference.json`.
+//! `cargo run --release -p fsid-identify --example reference_optima > identify/tests/fixtures/seed_reference.json`.
 
 #[path = "../tests/common/mod.rs"]
 mod common;

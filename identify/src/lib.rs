@@ -40,4 +40,7 @@ pub mod validation;
 pub use data::ZoneData;
 pub use estimate::{fit, Estimate, Settings};
 pub use model::ZoneModel;
+/// The settings' range checks, fsid-base's (here under the path they first had).
+pub use fsid_base::settings;
+pub use settings::SettingsError;
 pub use statespace::{DiscreteStateSpace, StateSpace};

@@ -281,7 +281,7 @@ fn dutch_house_whole_record_titeth_reaches_the_published_ctsmr_figures() {
 /// structure of blg_1 and of the six N2 rooms within 0.01 of the best `ln L`
 /// that 64 Latin-hypercube starts found (in nesting order or alone, the
 /// better: `tests/fixtures/seed_reference.json`, written by
-/// `cargo run --release -p identify --example reference_optima`), and the
+/// `cargo run --release -p fsid-identify --example reference_optima`), and the
 /// likelihood-ratio forward selection chooses the same structure at every
 /// seed. About a minute and a half of two cores: `.ci/run` runs it.
 #[test]

@@ -27,6 +27,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
+use fsid_base::settings::SettingsError;
 use nalgebra::{DMatrix, DVector};
 
 /// What the optimizer needs of one step: the state estimate and, for the
@@ -173,6 +174,18 @@ impl Default for LpSettings {
     }
 }
 
+impl LpSettings {
+    /// Every value in its range, or the first that is not, by field: what
+    /// every backend asks before it sets up its LP.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        use fsid_base::settings::{count, positive_to, within, MAX_DAYS, MAX_U};
+        count("horizon", self.horizon, 1, usize::MAX, "steps")?;
+        positive_to("step", self.step, MAX_DAYS * 86_400.0, " s")?;
+        within("u_max", self.u_max, 0.0, MAX_U, " W")?;
+        positive_to("weight", self.weight, f64::MAX, "")
+    }
+}
+
 /// The model the LP plans with, split into controls and disturbances.
 #[derive(Debug, Clone)]
 pub struct LpModel {
@@ -265,11 +278,9 @@ impl LinearMpc {
     /// The LP of `model` under `settings`, checked and set up once.
     pub fn new(model: LpModel, settings: LpSettings) -> Result<Self, OptimizerError> {
         let n = settings.horizon;
-        if n == 0 || !(settings.step > 0.0 && settings.u_max >= 0.0 && settings.weight > 0.0) {
-            return Err(OptimizerError::Setup(
-                "the horizon, step and weight must be positive and u_max not negative".into(),
-            ));
-        }
+        settings
+            .validate()
+            .map_err(|e| OptimizerError::Setup(e.to_string()))?;
         if model.checkpoints.is_empty() {
             return Err(OptimizerError::Setup(
                 "no comfort checkpoint in a step".into(),

@@ -1,12 +1,10 @@
-//! `fsid-signals`: the names of the signals that cross fsid's crates and
+//! The names of the signals that cross fsid's crates and
 //! files, made and parsed in one place. A zone's signal is a prefix and the
 //! zone's name (`T_living`: the living room's measured air temperature); the
 //! boundary conditions have names of their own (`Ta`, `Isol`). Data files,
 //! model.json, the plants' maps, the closed loop's record and the reports
 //! all use these names, so that a building scientist reads one convention
 //! everywhere. Units are SI, temperatures in degC.
-
-#![warn(missing_docs)]
 
 /// The ambient (outdoor) air temperature, degC.
 pub const AMBIENT: &str = "Ta";
