@@ -116,7 +116,7 @@ fn bad_fmus_get_one_line() {
     let fmu = Fmu::open(&win).unwrap();
     let e = CoSimulation::new(&fmu, "x").err().unwrap().to_string();
     assert!(
-        e.ends_with("win.fmu: no Linux binary binaries/linux64/fsid_emulator.so (it has: win64)"),
+        e.ends_with("win.fmu: no Linux binary binaries/linux64/fsid_emulator.so: the FMU has binaries for win64 only"),
         "{e}"
     );
 

@@ -1,6 +1,12 @@
 //! `modelDescription.xml`, read leniently: real exporters write extra
 //! attributes, vendor annotations and huge variable lists; only what an
-//! importer needs is taken, and what the standard requires is checked.
+//! importer needs is taken, and what the standard requires is checked
+//! (FMI 2.0, section 2.2): at least one interface, each `modelIdentifier`
+//! a C identifier (it names the binary: no path in it), unique variable
+//! names, one type per value reference (aliases share one), start values
+//! of their type, indices into the variable list, and a DefaultExperiment
+//! whose numbers are numbers (a positive step and tolerance, a stop after
+//! the start). What fails says it is the FMU's, not the user's.
 
 use crate::FmiError;
 
@@ -132,16 +138,10 @@ impl ModelDescription {
                 })
             })
         };
-        let number =
-            |n: roxmltree::Node, a: &str| n.attribute(a).and_then(|v| v.trim().parse::<f64>().ok());
-        let default_experiment = child("DefaultExperiment")
-            .map(|n| DefaultExperiment {
-                start_time: number(n, "startTime"),
-                stop_time: number(n, "stopTime"),
-                tolerance: number(n, "tolerance"),
-                step_size: number(n, "stepSize"),
-            })
-            .unwrap_or_default();
+        let default_experiment = match child("DefaultExperiment") {
+            Some(n) => default_experiment(n)?,
+            None => DefaultExperiment::default(),
+        };
         let types = child("TypeDefinitions")
             .map(simple_types)
             .unwrap_or_default();
@@ -166,8 +166,11 @@ impl ModelDescription {
                 .parse()
                 .map_err(|_| bad(format!("numberOfEventIndicators=\"{v}\": expected a count")))?,
         };
+        if let Some(structure) = child("ModelStructure") {
+            check_indices(structure, &variables)?;
+        }
         let state_dependencies = dependencies(&derivatives, &variables);
-        Ok(Self {
+        let description = Self {
             number_of_states,
             state_dependencies,
             number_of_event_indicators,
@@ -180,12 +183,153 @@ impl ModelDescription {
             model_exchange: interface("ModelExchange").transpose()?,
             default_experiment,
             variables,
-        })
+        };
+        description.check()?;
+        Ok(description)
+    }
+
+    /// FMI 2.0's rules on what was read (see the module's top comment).
+    fn check(&self) -> Result<(), FmiError> {
+        let bad = |m: String| Err(FmiError::Description(m));
+        let interfaces = [
+            ("CoSimulation", &self.co_simulation),
+            ("ModelExchange", &self.model_exchange),
+        ];
+        if interfaces.iter().all(|(_, i)| i.is_none()) {
+            return bad("neither <CoSimulation> nor <ModelExchange>: the FMU has no interface to run it through".into());
+        }
+        for (tag, i) in interfaces {
+            let Some(i) = i else { continue };
+            if !is_c_identifier(&i.model_identifier) {
+                return bad(format!(
+                    "<{tag}> modelIdentifier=\"{}\": expected a C identifier (letters, digits, _), as it names the binary: no path, no `..`",
+                    i.model_identifier
+                ));
+            }
+        }
+        let mut names = std::collections::HashSet::new();
+        let mut kinds = std::collections::HashMap::new();
+        for (i, v) in self.variables.iter().enumerate() {
+            let at = |m: String| bad(format!("ScalarVariable {} (`{}`): {m}", i + 1, v.name));
+            if !names.insert(v.name.as_str()) {
+                return at("a second variable of this name: names must be unique".into());
+            }
+            match kinds.insert(v.value_reference, (v.kind, &v.name)) {
+                Some((kind, other)) if kind != v.kind => {
+                    return at(format!(
+                        "valueReference {} is already {other}'s, a {kind:?}: a value reference has one type",
+                        v.value_reference
+                    ))
+                }
+                _ => {}
+            }
+            if let Some(start) = &v.start {
+                if !start_parses(v.kind, start) {
+                    return at(format!("start=\"{start}\" is not a {:?} value", v.kind));
+                }
+            }
+            if let Some(d) = v.derivative {
+                let of = d.checked_sub(1).and_then(|k| self.variables.get(k));
+                if !of.is_some_and(|x| x.kind == VariableType::Real) {
+                    return at(format!(
+                        "derivative=\"{d}\": expected the index (1 to {}) of a Real variable",
+                        self.variables.len()
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The variable called `name`.
     pub fn variable(&self, name: &str) -> Option<&Variable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+}
+
+/// `<DefaultExperiment>`'s numbers: absent, or numbers that make a run
+/// (a positive step and tolerance, a stop after the start).
+fn default_experiment(n: roxmltree::Node) -> Result<DefaultExperiment, FmiError> {
+    let number = |a: &str| -> Result<Option<f64>, FmiError> {
+        let Some(text) = n.attribute(a) else {
+            return Ok(None);
+        };
+        match text.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(Some(x)),
+            _ => Err(FmiError::Description(format!(
+                "<DefaultExperiment> {a}=\"{text}\": expected a finite number"
+            ))),
+        }
+    };
+    let e = DefaultExperiment {
+        start_time: number("startTime")?,
+        stop_time: number("stopTime")?,
+        tolerance: number("tolerance")?,
+        step_size: number("stepSize")?,
+    };
+    let bad = |m: String| Err(FmiError::Description(format!("<DefaultExperiment> {m}")));
+    for (a, v) in [("stepSize", e.step_size), ("tolerance", e.tolerance)] {
+        if let Some(x) = v.filter(|x| *x <= 0.0) {
+            return bad(format!("{a}=\"{x}\": expected a positive number"));
+        }
+    }
+    if let (Some(start), Some(stop)) = (e.start_time, e.stop_time) {
+        if stop < start {
+            return bad(format!(
+                "stopTime=\"{stop}\" is before startTime=\"{start}\""
+            ));
+        }
+    }
+    Ok(e)
+}
+
+/// Every `<Unknown index>` (and its `dependencies`) under
+/// `<ModelStructure>` is a 1-based index into the variable list.
+fn check_indices(structure: roxmltree::Node, variables: &[Variable]) -> Result<(), FmiError> {
+    let n = variables.len();
+    for list in structure.children().filter(|c| c.is_element()) {
+        for unknown in list.children().filter(|c| c.has_tag_name("Unknown")) {
+            let listed = unknown.attribute("index").unwrap_or("");
+            let indices = std::iter::once(listed).chain(
+                unknown
+                    .attribute("dependencies")
+                    .into_iter()
+                    .flat_map(str::split_whitespace),
+            );
+            for index in indices {
+                if !index
+                    .trim()
+                    .parse::<usize>()
+                    .is_ok_and(|i| (1..=n).contains(&i))
+                {
+                    return Err(FmiError::Description(format!(
+                        "<ModelStructure><{}>: index \"{index}\" (of <Unknown index=\"{listed}\">): expected 1 to {n}, a variable's position",
+                        list.tag_name().name()
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Whether `name` is a C identifier.
+fn is_c_identifier(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// Whether `start` is a value of `kind` as the XML schema writes one.
+fn start_parses(kind: VariableType, start: &str) -> bool {
+    let s = start.trim();
+    match kind {
+        VariableType::Real => s.parse::<f64>().is_ok(),
+        VariableType::Integer | VariableType::Enumeration => s.parse::<i32>().is_ok(),
+        VariableType::Boolean => matches!(s, "true" | "false" | "1" | "0"),
+        VariableType::String => true,
     }
 }
 
@@ -356,7 +500,7 @@ mod tests {
     fn the_derivatives_dependencies_give_the_jacobian_pattern() {
         // Two states x1, x2 (variables 1, 3), their derivatives (2, 4), an input u (5):
         // der(x1) depends on x1 and u, der(x2) on x1 and x2.
-        let xml = r#"<fmiModelDescription fmiVersion="2.0" guid="g"><ModelVariables>
+        let xml = r#"<fmiModelDescription fmiVersion="2.0" guid="g"><ModelExchange modelIdentifier="m"/><ModelVariables>
           <ScalarVariable name="x1" valueReference="0"><Real/></ScalarVariable>
           <ScalarVariable name="der(x1)" valueReference="1"><Real derivative="1"/></ScalarVariable>
           <ScalarVariable name="x2" valueReference="2"><Real/></ScalarVariable>
@@ -374,7 +518,7 @@ mod tests {
 
     #[test]
     fn units_come_from_the_declared_type_unless_the_variable_has_its_own() {
-        let xml = r#"<fmiModelDescription fmiVersion="2.0" guid="g" description="A room">
+        let xml = r#"<fmiModelDescription fmiVersion="2.0" guid="g" description="A room"><ModelExchange modelIdentifier="m"/>
           <TypeDefinitions>
             <SimpleType name="Modelica.SIunits.Temperature"><Real quantity="ThermodynamicTemperature" unit="K" displayUnit="degC"/></SimpleType>
             <SimpleType name="Modelica.SIunits.Position"><Real unit="m"/></SimpleType>
@@ -397,6 +541,78 @@ mod tests {
         assert_eq!(d.variable("h").unwrap().unit.as_deref(), Some("mm"));
         // A type the description does not define gives no unit, not its name.
         assert_eq!(d.variable("x").unwrap().unit, None);
+    }
+
+    /// What FMI 2.0 forbids, each refused with what is wrong and where.
+    #[test]
+    fn what_breaks_fmi_2_rules_is_refused_naming_it() {
+        let refused = |edit: (&str, &str), says: &str| {
+            let xml = DYMOLA_LIKE.replace(edit.0, edit.1);
+            assert_ne!(xml, DYMOLA_LIKE, "the edit {edit:?} applies");
+            let e = ModelDescription::parse(&xml).unwrap_err().to_string();
+            assert!(e.contains(says), "{edit:?}: `{e}` should say `{says}`");
+        };
+        refused(
+            ("name=\"n\"", "name=\"T_zone\""),
+            "ScalarVariable 3 (`T_zone`): a second variable of this name",
+        );
+        refused(
+            (
+                "valueReference=\"16777216\"",
+                "valueReference=\"335544320\"",
+            ),
+            "valueReference 335544320 is already T_zone's, a Real",
+        );
+        refused(
+            ("<Integer start=\"3\"/>", "<Integer start=\"three\"/>"),
+            "start=\"three\" is not a Integer value",
+        );
+        refused(
+            (
+                "<Real unit=\"W\" start=\"0\"/>",
+                "<Real unit=\"W\" start=\"0,5\"/>",
+            ),
+            "start=\"0,5\" is not a Real value",
+        );
+        refused(
+            ("tolerance=\"1e-06\"", "tolerance=\"1e-06\" stepSize=\"-1\""),
+            "<DefaultExperiment> stepSize=\"-1\": expected a positive number",
+        );
+        refused(
+            ("tolerance=\"1e-06\"", "tolerance=\"1e-06\" stepSize=\"0\""),
+            "stepSize=\"0\": expected a positive number",
+        );
+        refused(
+            ("stopTime=\"86400\"", "stopTime=\"NaN\""),
+            "<DefaultExperiment> stopTime=\"NaN\": expected a finite number",
+        );
+        refused(
+            (
+                "<Unknown index=\"2\"/></Outputs>",
+                "<Unknown index=\"9\"/></Outputs>",
+            ),
+            "<ModelStructure><Outputs>: index \"9\"",
+        );
+        refused(
+            (
+                "modelIdentifier=\"House_Zone\"",
+                "modelIdentifier=\"../../evil\"",
+            ),
+            "modelIdentifier=\"../../evil\": expected a C identifier",
+        );
+        refused(
+            (
+                "modelIdentifier=\"House_Zone\"",
+                "modelIdentifier=\"sub/lib\"",
+            ),
+            "no path, no `..`",
+        );
+        let start = DYMOLA_LIKE.find("<CoSimulation").unwrap();
+        let end = DYMOLA_LIKE.find("<UnitDefinitions>").unwrap();
+        refused(
+            (&DYMOLA_LIKE[start..end], ""),
+            "neither <CoSimulation> nor <ModelExchange>",
+        );
     }
 
     #[test]

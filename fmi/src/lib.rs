@@ -193,6 +193,7 @@ pub fn start(
     instance_name: &str,
     isolation: &Isolation,
 ) -> Result<Box<dyn Simulator>, FmiError> {
+    fmu.check_binary(kind)?;
     match isolation {
         Isolation::InProcess => instantiate(fmu, kind, instance_name),
         Isolation::Worker { program, args } => Ok(Box::new(worker::Remote::start(
@@ -217,6 +218,8 @@ pub struct Fmu {
     pub description: ModelDescription,
     /// The platforms it has binaries for (`binaries/<platform>/`).
     pub platforms: Vec<String>,
+    /// The files under `binaries/linux64/` in the archive.
+    linux_binaries: Vec<String>,
     folder: std::sync::OnceLock<Folder>,
 }
 
@@ -234,6 +237,39 @@ impl Folder {
             Folder::Borrowed(p) => p,
         }
     }
+}
+
+/// The most an archive's modelDescription.xml may hold, bytes: the
+/// largest Modelica exports' are tens of MB; a zip bomb's is gigabytes
+/// from a small archive, refused before it is inflated.
+pub const MAX_DESCRIPTION_BYTES: u64 = 256 << 20;
+/// The most one unpacked file (the binary, a resource) may hold, bytes.
+pub const MAX_ENTRY_BYTES: u64 = 2 << 30;
+/// The most all unpacked files may hold together, bytes.
+pub const MAX_UNPACKED_BYTES: u64 = 8 << 30;
+
+/// Reads at most `limit` bytes of `entry`, refusing more (whatever size
+/// the archive's header claims: a header can lie).
+fn read_capped(
+    entry: &mut impl std::io::Read,
+    declared: u64,
+    limit: u64,
+    into: &mut impl std::io::Write,
+) -> Result<u64, String> {
+    let over = |n: u64| {
+        format!(
+            "inflates to {n} bytes or more, over the {limit} bytes fsid reads of it (a zip bomb?)"
+        )
+    };
+    if declared > limit {
+        return Err(over(declared));
+    }
+    let n = std::io::copy(&mut std::io::Read::take(entry, limit + 1), into)
+        .map_err(|e| format!("cannot be read ({e})"))?;
+    if n > limit {
+        return Err(over(n));
+    }
+    Ok(n)
 }
 
 /// Whether an archive's file is needed to run the FMU here.
@@ -255,23 +291,35 @@ impl Fmu {
             let mut entry = zip
                 .by_name("modelDescription.xml")
                 .map_err(|_| fail("not an FMU: no modelDescription.xml at its root".into()))?;
-            let mut text = String::new();
-            std::io::Read::read_to_string(&mut entry, &mut text)
-                .map_err(|e| fail(format!("cannot read modelDescription.xml ({e})")))?;
-            text
+            let mut bytes = Vec::new();
+            let declared = entry.size();
+            read_capped(&mut entry, declared, MAX_DESCRIPTION_BYTES, &mut bytes)
+                .map_err(|e| fail(format!("modelDescription.xml {e}")))?;
+            String::from_utf8(bytes)
+                .map_err(|_| fail("modelDescription.xml is not UTF-8 text".into()))?
         };
         let description = ModelDescription::parse(&xml).map_err(|e| fail(e.to_string()))?;
-        let mut platforms: Vec<String> = zip
+        let names: Vec<String> = zip
             .file_names()
             .flatten()
+            .map(|n| n.replace('\\', "/"))
+            .collect();
+        let mut platforms: Vec<String> = names
+            .iter()
             .filter_map(|n| Some(n.strip_prefix("binaries/")?.split_once('/')?.0.to_string()))
             .collect();
         platforms.sort();
         platforms.dedup();
+        let linux_binaries = names
+            .iter()
+            .filter_map(|n| n.strip_prefix("binaries/linux64/"))
+            .map(str::to_string)
+            .collect();
         Ok(Self {
             path: path.to_path_buf(),
             description,
             platforms,
+            linux_binaries,
             folder: std::sync::OnceLock::new(),
         })
     }
@@ -290,6 +338,7 @@ impl Fmu {
         Ok(Self {
             path: path.to_path_buf(),
             description: read_description(path, folder)?,
+            linux_binaries: Vec::new(),
             platforms,
             folder: lock,
         })
@@ -317,6 +366,7 @@ impl Fmu {
             .prefix("fsid-fmu-")
             .tempdir()
             .map_err(|e| fail(format!("cannot unpack ({e})")))?;
+        let mut unpacked = 0;
         for i in 0..zip.len() {
             let mut entry = zip
                 .by_index(i)
@@ -329,12 +379,15 @@ impl Fmu {
                 continue;
             }
             let to = folder.path().join(&name);
-            let written = to
+            let mut file = to
                 .parent()
                 .map_or(Ok(()), std::fs::create_dir_all)
                 .and_then(|_| std::fs::File::create(&to))
-                .and_then(|mut f| std::io::copy(&mut entry, &mut f));
-            written.map_err(|e| fail(format!("cannot unpack {} ({e})", name.display())))?;
+                .map_err(|e| fail(format!("cannot unpack {} ({e})", name.display())))?;
+            let declared = entry.size();
+            let limit = MAX_ENTRY_BYTES.min(MAX_UNPACKED_BYTES - unpacked);
+            unpacked += read_capped(&mut entry, declared, limit, &mut file)
+                .map_err(|e| fail(format!("{} {e}", name.display())))?;
         }
         // fmi2Instantiate is given this folder's URI, and some FMUs (JModelica.org's)
         // refuse to start when it does not exist, even if their archive holds no file
@@ -342,6 +395,57 @@ impl Fmu {
         std::fs::create_dir_all(folder.path().join("resources"))
             .map_err(|e| fail(format!("cannot unpack resources/ ({e})")))?;
         Ok(folder)
+    }
+
+    /// That the archive holds `binaries/linux64/<modelIdentifier>.so` for
+    /// the interface `kind` would run through (as [`instantiate`] chooses
+    /// without one), before anything is unpacked or a worker started: what
+    /// it has instead (`win64` only, or no binary: a source-only FMU) is
+    /// said as such.
+    pub fn check_binary(&self, kind: Option<Kind>) -> Result<(), FmiError> {
+        let d = &self.description;
+        let interface = match kind {
+            Some(Kind::CoSimulation) => d.co_simulation.as_ref(),
+            Some(Kind::ModelExchange) => d.model_exchange.as_ref(),
+            None => d.co_simulation.as_ref().or(d.model_exchange.as_ref()),
+        };
+        let Some(interface) = interface else {
+            return Ok(()); // instantiating says which interface is missing
+        };
+        let so = format!("{}.so", interface.model_identifier);
+        if self.folder.get().is_some() || self.linux_binaries.contains(&so) {
+            return Ok(());
+        }
+        Err(FmiError::File {
+            file: self.path.display().to_string(),
+            message: format!(
+                "no Linux binary binaries/linux64/{so}: {}",
+                self.has_instead()
+            ),
+        })
+    }
+
+    /// What binaries the FMU has, for a message that it lacks this platform's.
+    fn has_instead(&self) -> String {
+        let others: Vec<&str> = self
+            .platforms
+            .iter()
+            .map(String::as_str)
+            .filter(|p| *p != "linux64")
+            .collect();
+        match others.as_slice() {
+            [] if self.platforms.is_empty() => {
+                "the FMU has no binaries at all (a source-only FMU: compile it for Linux first)"
+                    .into()
+            }
+            [] if !self.linux_binaries.is_empty() => format!(
+                "binaries/linux64/ holds {} instead",
+                self.linux_binaries.join(", ")
+            ),
+            [] => "binaries/linux64/ holds another library".into(),
+            [one] => format!("the FMU has binaries for {one} only"),
+            _ => format!("the FMU has binaries for {} only", others.join(", ")),
+        }
     }
 
     /// `binaries/linux64/<modelIdentifier>.so`, which must exist.
@@ -357,12 +461,8 @@ impl Fmu {
         Err(FmiError::File {
             file: self.path.display().to_string(),
             message: format!(
-                "no Linux binary binaries/linux64/{model_identifier}.so (it has: {})",
-                if self.platforms.is_empty() {
-                    "no binaries".to_string()
-                } else {
-                    self.platforms.join(", ")
-                }
+                "no Linux binary binaries/linux64/{model_identifier}.so: {}",
+                self.has_instead()
             ),
         })
     }

@@ -676,7 +676,9 @@ fn fmu_info_shows_units_platforms_and_variability_aligned() {
     assert_eq!(out.status.code(), Some(1));
     assert_eq!(e.matches("wrong.fmu").count(), 1, "{e}");
     assert!(
-        e.contains("no Linux binary binaries/linux64/nope.so (it has: linux64)"),
+        e.contains(
+            "no Linux binary binaries/linux64/nope.so: binaries/linux64/ holds clock.so instead"
+        ),
         "{e}"
     );
 }
@@ -689,4 +691,228 @@ fn one_day_of_the_room(plant: &str, d: &std::path::Path) -> Vec<f64> {
         .iter()
         .map(|r| *r.last().unwrap())
         .collect()
+}
+
+/// `fmus/overflow.c` recurses without end in a step: the worker's stack
+/// overflows, and fsid says so in its one line (the runtime's own report
+/// is not passed on), keeping the rows before it.
+#[test]
+fn a_stack_overflow_in_the_fmu_is_the_workers_crash_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("overflow", d);
+    let args = [
+        "fmu",
+        "simulate",
+        "overflow.fmu",
+        "--stop",
+        "200",
+        "--step",
+        "10",
+        "--out",
+        "o.csv",
+    ];
+    let out = fsid(&args, d);
+    assert_eq!(out.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(
+        e.contains("overflow.fmu: at t = 100: the FMU crashed during a step (its worker process died of signal 6 (SIGABRT, an abort): its stack overflowed)"),
+        "{e}"
+    );
+}
+
+/// The processes whose parent is `pid`.
+fn children(pid: u32) -> Vec<u32> {
+    let mut found = vec![];
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else {
+            continue;
+        };
+        // pid (comm) state ppid ...: comm may hold spaces, so from its closing paren.
+        let Some(rest) = stat.rsplit_once(") ").map(|(_, r)| r) else {
+            continue;
+        };
+        let ppid: Option<u32> = rest.split_whitespace().nth(1).and_then(|p| p.parse().ok());
+        if ppid == Some(pid) {
+            found.extend(
+                entry
+                    .file_name()
+                    .to_str()
+                    .and_then(|p| p.parse::<u32>().ok()),
+            );
+        }
+    }
+    found
+}
+
+/// Whether process `pid` still runs (a zombie does not).
+fn running(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| {
+        s.rsplit_once(") ")
+            .is_some_and(|(_, r)| !r.starts_with('Z'))
+    })
+}
+
+/// `fsid fmu simulate` on `fmus/hang.c`, which never returns from a step
+/// past t = 100, interrupted with `signal` once its worker hangs: the worker
+/// is gone within two seconds, and no temporary is left.
+fn hang_and_send(signal: &str) -> Option<i32> {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fmus::build("hang", d);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_fsid"))
+        .args([
+            "fmu", "simulate", "hang.fmu", "--stop", "200", "--step", "10", "--out", "h.csv",
+        ])
+        .current_dir(d)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    let worker = loop {
+        if let Some(&w) = children(child.id()).first() {
+            break w;
+        }
+        assert!(started.elapsed().as_secs() < 60, "no FMU worker started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    // Let it reach the hang (t = 100 s of the FMU is a few steps).
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    assert!(running(worker), "the worker hangs, it has not ended");
+    let sent = std::process::Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let status = child.wait().unwrap();
+    let gone = std::time::Instant::now();
+    while running(worker) && gone.elapsed().as_secs() < 2 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(
+        !running(worker),
+        "{signal}: the FMU worker {worker} outlived fsid"
+    );
+    let left: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{signal}: left {left:?}");
+    status.code()
+}
+
+#[test]
+fn sigterm_or_sigint_of_fsid_ends_a_hanging_fmu_worker() {
+    assert_eq!(hang_and_send("-TERM"), Some(143));
+    assert_eq!(hang_and_send("-INT"), Some(130));
+}
+
+#[test]
+fn sigkill_of_fsid_ends_a_hanging_fmu_worker() {
+    assert_eq!(hang_and_send("-KILL"), None);
+}
+
+/// FMUs whose modelDescription.xml breaks FMI 2.0's rules: `fmu info`
+/// and `fmu simulate` refuse each with one line naming the FMU's file and
+/// what in it is wrong (the FMU's default step, not the user's `--step`).
+#[test]
+fn fmus_that_break_fmi_2_rules_are_refused_naming_the_fmu() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cases: [(&str, fn(String) -> String, &str); 5] = [
+        (
+            "duplicate",
+            |x| x.replace(r#"name="t_crash""#, r#"name="T""#),
+            "duplicate.fmu: modelDescription.xml: ScalarVariable 3 (`T`): a second variable of this name",
+        ),
+        (
+            "start",
+            |x| x.replace(r#"start="100""#, r#"start="soon""#),
+            "start.fmu: modelDescription.xml: ScalarVariable 3 (`t_crash`): start=\"soon\" is not a Real value",
+        ),
+        (
+            "step",
+            |x| x.replace("<ModelVariables>", r#"<DefaultExperiment stepSize="-1"/><ModelVariables>"#),
+            "step.fmu: modelDescription.xml: <DefaultExperiment> stepSize=\"-1\": expected a positive number",
+        ),
+        (
+            "nointerface",
+            |x| x.replace(r#"<ModelExchange modelIdentifier="crash"/>"#, ""),
+            "nointerface.fmu: modelDescription.xml: neither <CoSimulation> nor <ModelExchange>",
+        ),
+        (
+            "path",
+            |x| x.replace(r#"modelIdentifier="crash""#, r#"modelIdentifier="../crash""#),
+            "path.fmu: modelDescription.xml: <ModelExchange> modelIdentifier=\"../crash\": expected a C identifier",
+        ),
+    ];
+    for (file, edit, says) in cases {
+        fmus::build_edited("crash", d, file, edit);
+        for command in ["info", "simulate"] {
+            let fmu = format!("{file}.fmu");
+            let out = fsid(
+                &["fmu", command, &fmu, "--out", "o.csv"][..if command == "info" { 3 } else { 5 }],
+                d,
+            );
+            let e = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(1), "{file} {command}: {e}");
+            assert_eq!(e.lines().count(), 1, "{file} {command}: {e}");
+            assert!(
+                e.contains(says),
+                "{file} {command}: `{e}` should say `{says}`"
+            );
+            assert!(
+                !e.contains("--step"),
+                "{file} {command}: the FMU's, not the user's: {e}"
+            );
+        }
+    }
+    assert!(!d.join("o.csv").exists());
+}
+
+/// An FMU with a Windows binary only: `fmu info` reads it, `fmu simulate`
+/// says it has binaries for win64 only; a modelDescription.xml whose
+/// header claims 1 GiB is refused before it is inflated.
+#[test]
+fn a_win64_only_fmu_and_a_huge_description_are_said_as_such() {
+    use std::io::Write;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let xml = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("fmi/tests/fmus/crash.xml"),
+    )
+    .unwrap();
+    let mut z = zip::ZipWriter::new(std::fs::File::create(d.join("win.fmu")).unwrap());
+    let stored =
+        zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
+    z.start_file("modelDescription.xml", stored).unwrap();
+    z.write_all(xml.as_bytes()).unwrap();
+    z.start_file("binaries/win64/crash.dll", stored).unwrap();
+    z.write_all(b"MZ").unwrap();
+    z.finish().unwrap();
+    succeed(&["fmu", "info", "win.fmu"], d);
+    let out = fsid(&["fmu", "simulate", "win.fmu", "--out", "o.csv"], d);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("win.fmu: no Linux binary binaries/linux64/crash.so: the FMU has binaries for win64 only"),
+        "{e}"
+    );
+    // The same archive with the description's size in its central directory set to 1 GiB.
+    let mut bytes = std::fs::read(d.join("win.fmu")).unwrap();
+    let central = bytes
+        .windows(4)
+        .position(|w| w == [0x50, 0x4b, 0x01, 0x02])
+        .unwrap();
+    bytes[central + 24..central + 28].copy_from_slice(&(1u32 << 30).to_le_bytes());
+    std::fs::write(d.join("bomb.fmu"), bytes).unwrap();
+    let out = fsid(&["fmu", "info", "bomb.fmu"], d);
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{e}");
+    assert!(
+        e.contains("bomb.fmu: modelDescription.xml inflates to 1073741824 bytes or more, over the 268435456 bytes fsid reads of it"),
+        "{e}"
+    );
 }

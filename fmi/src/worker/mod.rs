@@ -9,15 +9,27 @@
 //! The protocol is private to one build: a request is an op byte and its
 //! arguments, an answer a status byte and the values or an error's text,
 //! all little-endian.
+//!
+//! A worker is in its own process group, so that a terminal's Ctrl-C
+//! reaches fsid alone, which ends its workers ([`kill_workers`], from its
+//! signal handler; [`Remote`]'s drop otherwise); one whose parent dies
+//! however it dies (SIGKILL included) exits within a tenth of a second
+//! (it watches its parent), even while its FMU hangs. What it writes to
+//! stderr is passed on, but for the Rust runtime's own report of a crash
+//! (a stack overflow), which becomes part of the one line that says the
+//! FMU crashed.
 
 mod serve;
 mod wire;
 
 pub use serve::{serve, serve_stdio};
 
-use std::io::{BufReader, BufWriter};
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::os::unix::process::CommandExt;
 use std::path::Path;
-use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::process::{Child, ChildStderr, ChildStdin, ChildStdout, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::{FmiError, Fmu, Kind, Simulator};
@@ -69,9 +81,75 @@ impl Op {
     }
 }
 
+/// The process ids of the workers running now.
+static WORKERS: Mutex<Vec<u32>> = Mutex::new(Vec::new());
+
+unsafe extern "C" {
+    fn kill(pid: i32, signal: i32) -> i32;
+}
+
+/// Kills every worker running now (and what each started: its process
+/// group), for a caller about to exit on a signal without its destructors.
+pub fn kill_workers() {
+    let Ok(workers) = WORKERS.try_lock() else {
+        return;
+    };
+    for &pid in workers.iter() {
+        // SAFETY: kill takes numbers and touches no memory; -pid is the
+        // worker's own process group (it was started as its leader).
+        unsafe {
+            kill(-(pid as i32), 9);
+        }
+    }
+}
+
+fn forget_worker(pid: u32) {
+    if let Ok(mut w) = WORKERS.lock() {
+        w.retain(|p| *p != pid);
+    }
+}
+
+/// The Rust runtime's lines about a crash of the worker itself, kept out of
+/// the user's terminal: the caller reports the crash in its own one line.
+fn runtime_report(line: &str) -> Option<&'static str> {
+    if line.contains("has overflowed its stack") {
+        Some("its stack overflowed")
+    } else if line.starts_with("fatal runtime error") {
+        Some("")
+    } else {
+        None
+    }
+}
+
+/// Passes the worker's stderr on, line by line, but for the runtime's crash
+/// report, whose meaning it keeps for [`Remote::died`].
+fn relay_stderr(stderr: ChildStderr, crash: Arc<Mutex<Option<String>>>) -> JoinHandle<()> {
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines() {
+            let Ok(line) = line else { break };
+            match runtime_report(&line) {
+                Some(what) if !what.is_empty() => {
+                    if let Ok(mut c) = crash.lock() {
+                        *c = Some(what.to_string());
+                    }
+                }
+                Some(_) => {}
+                // The runtime's report starts with an empty line; an empty line says nothing.
+                None if line.trim().is_empty() => {}
+                None => {
+                    let _ = writeln!(std::io::stderr(), "{line}");
+                }
+            }
+        }
+    })
+}
+
 /// The caller's side: a simulator in a worker process.
 pub struct Remote {
     child: Child,
+    /// What the runtime said of a crash of the worker (a stack overflow).
+    crash: Arc<Mutex<Option<String>>>,
+    relay: Option<JoinHandle<()>>,
     /// None once dropped: closing it ends the worker's loop.
     to: Option<Out<BufWriter<ChildStdin>>>,
     from: In<BufReader<SpinRead<ChildStdout>>>,
@@ -101,12 +179,18 @@ impl Remote {
             .args(args)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
+            .stderr(Stdio::piped())
+            .process_group(0)
             .spawn()
             .map_err(|e| FmiError::File {
                 file: file.clone(),
                 message: format!("cannot start the FMU worker {} ({e})", program.display()),
             })?;
+        if let Ok(mut w) = WORKERS.lock() {
+            w.push(child.id());
+        }
+        let crash = Arc::new(Mutex::new(None));
+        let relay = child.stderr.take().map(|e| relay_stderr(e, crash.clone()));
         let to = Some(Out(BufWriter::new(
             child.stdin.take().expect("piped stdin"),
         )));
@@ -119,6 +203,8 @@ impl Remote {
         let from = In(BufReader::new(stdout));
         let mut remote = Self {
             child,
+            crash,
+            relay,
             to,
             from,
             time: 0.0,
@@ -208,10 +294,21 @@ impl Remote {
     /// The worker is gone: why, in one line.
     fn died(&mut self, op: Op) -> FmiError {
         let status = self.child.wait().ok();
-        let how = match status {
+        forget_worker(self.child.id());
+        // Its stderr ends with it: what the runtime said of the crash is read by then.
+        if let Some(relay) = self.relay.take() {
+            let deadline = Instant::now() + Duration::from_millis(500);
+            while !relay.is_finished() && Instant::now() < deadline {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        }
+        let mut how = match status {
             Some(s) => describe_exit(s),
             None => "ended".to_string(),
         };
+        if let Some(what) = self.crash.lock().ok().and_then(|c| c.clone()) {
+            how = format!("{how}: {what}");
+        }
         let message = format!(
             "the FMU crashed during {} (its worker process {how})",
             op.what()
@@ -255,14 +352,19 @@ impl Drop for Remote {
         // way out. One that hangs there (an FMU stuck in its free) is killed.
         drop(self.to.take());
         let deadline = Instant::now() + Duration::from_secs(2);
+        let mut ended = false;
         while Instant::now() < deadline {
             if !matches!(self.child.try_wait(), Ok(None)) {
-                return;
+                ended = true;
+                break;
             }
             std::thread::sleep(Duration::from_millis(1));
         }
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        if !ended {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+        forget_worker(self.child.id());
     }
 }
 

@@ -7,6 +7,25 @@ use super::wire::{In, Out, SpinRead};
 use super::{Op, OPS};
 use crate::{FmiError, Fmu, Kind, Simulator};
 
+/// Ends this process within a tenth of a second of its parent's death,
+/// however the parent died (a SIGKILL runs none of its destructors) and
+/// whatever this process is doing (an FMU that hangs never reads the
+/// closed pipe). The parent changes when this process is re-parented.
+fn watch_parent() {
+    unsafe extern "C" {
+        fn _exit(code: i32) -> !;
+    }
+    let parent = std::os::unix::process::parent_id();
+    std::thread::spawn(move || loop {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        if std::os::unix::process::parent_id() != parent {
+            // SAFETY: _exit ends the process at once, running no handlers
+            // (the FMU's thread may hold any lock).
+            unsafe { _exit(1) }
+        }
+    });
+}
+
 /// The worker's side: answers requests from `input` on `output` until
 /// `input` closes. Nothing else may write to `output` (see [`serve_stdio`]).
 pub fn serve(input: impl Read, output: impl Write) -> std::io::Result<()> {
@@ -150,6 +169,7 @@ pub fn serve_stdio() -> std::io::Result<()> {
         fn dup(fd: i32) -> i32;
         fn dup2(from: i32, to: i32) -> i32;
     }
+    watch_parent();
     std::io::stdout().flush()?;
     // SAFETY: dup takes a descriptor number and touches no memory.
     let answers = unsafe { dup(1) };
