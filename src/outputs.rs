@@ -3,7 +3,9 @@
 //! what it points at); an `--out DIR` run goes to a temporary sibling folder
 //! renamed into place at the end. Outputs that would overwrite an input, a
 //! device or a folder are refused before any work starts. Temporaries are
-//! registered so that SIGINT, SIGTERM or an internal error removes them.
+//! registered so that SIGINT, SIGTERM or an internal error removes them;
+//! those a run killed outright (SIGKILL, a power cut) left are swept by
+//! the next run that writes the same output (their process is gone).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -31,6 +33,40 @@ fn unregister(path: &Path) {
     }
 }
 
+/// The temporary `.{base}.{pid}.tmp` (and its `.old`) of `dir` for this process.
+fn temporary(dir: &Path, base: &str) -> PathBuf {
+    dir.join(format!(".{base}.{}.tmp", std::process::id()))
+}
+
+/// Removes the temporaries of `base` in `dir` that a killed run left: those
+/// of a process id that no process has now.
+fn sweep_stale(dir: &Path, base: &str) {
+    let prefix = format!(".{base}.");
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name.strip_prefix(&prefix) else {
+            continue;
+        };
+        let pid = rest
+            .strip_suffix(".tmp")
+            .or_else(|| rest.strip_suffix(".old"))
+            .and_then(|p| p.parse::<u32>().ok());
+        let Some(pid) = pid else { continue };
+        if pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists() {
+            continue;
+        }
+        let path = entry.path();
+        let _ = if path.is_dir() {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+    }
+}
+
 /// Remove every temporary that exists now (on a signal or an internal error).
 pub fn remove_temporaries() {
     let Ok(t) = TEMPORARIES.try_lock() else {
@@ -54,6 +90,7 @@ pub fn install_signal_handler() {
     std::thread::spawn(move || {
         if let Some(signal) = signals.forever().next() {
             remove_temporaries();
+            fmi::worker::kill_workers();
             eprintln!("interrupted: nothing half-written is left");
             std::process::exit(128 + signal);
         }
@@ -125,7 +162,8 @@ pub fn write_file_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         .file_name()
         .map(|n| n.to_string_lossy().to_string())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    sweep_stale(dir, &name);
+    let tmp = temporary(dir, &name);
     register(&tmp);
     let write = || -> Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
@@ -192,7 +230,8 @@ impl OutDir {
             .file_name()
             .map(|n| n.to_string_lossy().to_string())
             .ok_or_else(|| anyhow!("{name}: not a folder name"))?;
-        let staging = parent.join(format!(".{base}.{}.tmp", std::process::id()));
+        sweep_stale(parent, &base);
+        let staging = temporary(parent, &base);
         let _ = std::fs::remove_dir_all(&staging);
         register(&staging);
         std::fs::create_dir(&staging)
@@ -285,6 +324,40 @@ mod tests {
         let e = check_file_output(Path::new("/dev/null"), &[]).unwrap_err();
         assert!(e.to_string().contains("not a regular file"), "{e}");
         assert!(write_file_atomic(Path::new("/dev/null"), b"x").is_err());
+    }
+
+    /// What a killed run left (its process gone) is swept by the next
+    /// write of the same output; a live process's temporary is kept.
+    #[test]
+    fn a_killed_runs_temporaries_are_swept_by_the_next() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        // A process id no process has: past the kernel's largest.
+        let max: u32 = std::fs::read_to_string("/proc/sys/kernel/pid_max")
+            .map_or(4_194_304, |s| s.trim().parse().unwrap());
+        let dead = max + 1;
+        std::fs::write(d.join(format!(".e.csv.{dead}.tmp")), "half").unwrap();
+        std::fs::create_dir(d.join(format!(".rep.{dead}.tmp"))).unwrap();
+        std::fs::create_dir(d.join(format!(".rep.{dead}.old"))).unwrap();
+        // A live run's (pid 1 always runs), and another output's.
+        std::fs::write(d.join(".e.csv.1.tmp"), "being written").unwrap();
+        std::fs::write(d.join(format!(".other.csv.{dead}.tmp")), "not ours").unwrap();
+        write_file_atomic(&d.join("e.csv"), b"t\n").unwrap();
+        OutDir::begin(&d.join("rep")).unwrap().finish().unwrap();
+        let mut left: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            [
+                ".e.csv.1.tmp".to_string(),
+                format!(".other.csv.{dead}.tmp"),
+                "e.csv".into(),
+                "rep".into()
+            ]
+        );
     }
 
     /// A folder is replaced only when it is done, and only if it is an fsid result.
