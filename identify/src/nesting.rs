@@ -487,7 +487,7 @@ fn noise_bound_costs(
             starts: 0,
             ..settings.clone()
         };
-        let refit = search(&wide, data, &only_warm, &[theta.clone()], None)?;
+        let refit = search(&wide, data, &only_warm, std::slice::from_ref(&theta), None)?;
         flags.push(Flag::NoiseAtUpperBound {
             parameter: spec.name.clone(),
             upper: spec.upper,
