@@ -363,6 +363,11 @@ fn flag_summary(flags: &[Flag]) -> String {
             Flag::BelowNested { nested, deficit } => {
                 format!("NESTING: lnL {deficit:.3} below {nested}")
             }
+            Flag::OtherOptima { log_likelihoods } => format!(
+                "{} other optima within {} lnL",
+                log_likelihoods.len(),
+                identify::estimate::NEAR_OPTIMUM
+            ),
             Flag::NoiseAtUpperBound {
                 parameter, cost, ..
             } => {
