@@ -233,6 +233,14 @@ fn memory_needed(args: &DeployArgs, n: usize, m: usize, p: usize) -> (f64, f64) 
     (lp, record)
 }
 
+/// The controller's states: the model's, and a disturbance per output where asked.
+fn controller_states(args: &DeployArgs, ss: &identify::statespace::StateSpace) -> usize {
+    match args.mpc.disturbance {
+        mpc::disturbance::Disturbance::None => ss.n_states(),
+        mpc::disturbance::Disturbance::Integrating => ss.n_states() + ss.n_outputs(),
+    }
+}
+
 fn check_stop(o: &Outcome, who: &'static str) -> Result<()> {
     Ok(mpc::deploy::finished(o, who)?)
 }
@@ -329,7 +337,12 @@ impl Setup {
             (args.start - WARM_UP, end),
             args.weather_hold,
         )?;
-        check_memory(args, ss.n_states(), ss.n_inputs(), ss.n_outputs())
+        check_memory(
+            args,
+            controller_states(args, ss),
+            ss.n_inputs(),
+            ss.n_outputs(),
+        )
     }
 
     /// The run as `mpc::deploy` takes it.
@@ -376,7 +389,12 @@ impl Setup {
     /// Bytes one MPC run plans to take (its LP and its record), as [`check_memory`] costs them.
     pub(crate) fn memory(&self, args: &DeployArgs) -> f64 {
         let ss = &self.aggregate.state_space;
-        let (lp, record) = memory_needed(args, ss.n_states(), ss.n_inputs(), ss.n_outputs());
+        let (lp, record) = memory_needed(
+            args,
+            controller_states(args, ss),
+            ss.n_inputs(),
+            ss.n_outputs(),
+        );
         lp + record
     }
 

@@ -247,6 +247,12 @@ struct DeployCli {
     /// Process noise added to every observer state, K per step (standard deviation).
     #[arg(long, default_value_t = MpcSettings::default().observer_noise, value_parser = args::non_negative)]
     observer_noise: f64,
+    /// Unmeasured heat in the controller's model: `none`, or `integrating`: a state Qd_<zone> per zone (W into its air node, a random walk) that the observer estimates and the plan holds over the horizon, so that heat the model does not see leaves no steady offset (docs/guide/disturbances.md).
+    #[arg(long, value_enum, default_value_t = MpcSettings::default().disturbance)]
+    disturbance: mpc::disturbance::Disturbance,
+    /// How fast the unmeasured heat may wander: its random walk's standard deviation, W per sqrt(hour).
+    #[arg(long, value_name = "W", default_value_t = MpcSettings::default().disturbance_noise, value_parser = args::non_negative)]
+    disturbance_noise: f64,
     /// The probability each comfort bound holds under the observer's uncertainty (chance constraints), in (0.5, 1); several, comma-separated (0.6,0.9,0.99): one run per probability and the trade-off (tradeoff.csv, the report's figure).
     #[arg(long, value_name = "P[,P...]", value_delimiter = ',', default_values_t = [MpcSettings::default().comfort_probability], value_parser = parse_probability)]
     comfort_probability: Vec<f64>,
@@ -927,6 +933,8 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         observe_every: d.observe_every,
         observer_noise: d.observer_noise,
         p0: d.p0,
+        disturbance: d.disturbance,
+        disturbance_noise: d.disturbance_noise,
         ..Default::default()
     };
     Ok(deploy::DeployArgs {

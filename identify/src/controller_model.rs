@@ -224,6 +224,45 @@ pub struct Aggregate {
     pub p0: DMatrix<f64>,
     /// The PBH test of `(A, B)`: whether the heat inputs reach every state.
     pub controllability: Controllability,
+    /// Each zone's air node, where heat the data do not measure enters
+    /// (the MPC's disturbance states). Files before it was written get it
+    /// on load from the zones' `Ci` ([`ControllerModel::from_json`]).
+    #[serde(default)]
+    pub air_nodes: Vec<AirNode>,
+}
+
+/// A zone's air node: the state that unmeasured heat (people, appliances,
+/// sun the pyranometer does not see) warms, and its heat capacity, so that
+/// such heat is in W: `dT/dt = q / capacity`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AirNode {
+    /// The zone.
+    pub zone: String,
+    /// The aggregate's state of its air, `Ti_<zone>`.
+    pub state: String,
+    /// The air node's heat capacity `Ci`, J/K (relative to the data's scale
+    /// for a zone fitted on a heating medium temperature or signal).
+    pub capacity: f64,
+}
+
+impl AirNode {
+    /// Every zone's air node: its state `Ti_<zone>` and its chosen attempt's
+    /// `Ci`, in the order of `zones`; `None` if a zone has neither.
+    pub fn of(zones: &BTreeMap<String, Zone>) -> Option<Vec<AirNode>> {
+        zones
+            .iter()
+            .map(|(zone, z)| {
+                let a = z.chosen_attempt();
+                let state = format!("Ti_{zone}");
+                a.state_space.states.contains(&state).then_some(())?;
+                Some(AirNode {
+                    zone: zone.clone(),
+                    state,
+                    capacity: a.parameters.get("Ci")?.value,
+                })
+            })
+            .collect()
+    }
 }
 
 /// The aggregate discretized for one sampling time, zero-order hold:
@@ -278,6 +317,7 @@ impl Aggregate {
             measurement_covariance: agg.measurement_covariance,
             x0: agg.x0,
             p0: agg.p0,
+            air_nodes: AirNode::of(zones).unwrap_or_default(),
         }
     }
 }
@@ -347,8 +387,13 @@ impl ControllerModel {
                 ));
             }
         }
-        let model: ControllerModel = serde_json::from_value(value).map_err(not_ours)?;
+        let mut model: ControllerModel = serde_json::from_value(value).map_err(not_ours)?;
         model.check()?;
+        if let Some(agg) = &mut model.aggregate {
+            if agg.air_nodes.is_empty() {
+                agg.air_nodes = AirNode::of(&model.zones).unwrap_or_default();
+            }
+        }
         Ok(model)
     }
 
@@ -452,7 +497,22 @@ pub fn check_aggregate(agg: &Aggregate) -> Result<(), ModelError> {
         return bad("measurement_covariance: every output needs a positive variance");
     }
     covariance("p0", &agg.p0, n)?;
-    finite_vector("x0", &agg.x0)
+    finite_vector("x0", &agg.x0)?;
+    for node in &agg.air_nodes {
+        if !ss.states.contains(&node.state) {
+            return bad(format!(
+                "air_nodes: zone `{}`'s state {} is not among the states",
+                node.zone, node.state
+            ));
+        }
+        if !(node.capacity.is_finite() && node.capacity > 0.0) {
+            return bad(format!(
+                "air_nodes: zone `{}`'s capacity must be a positive number of J/K, not {}",
+                node.zone, node.capacity
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The matrices' shapes agree with each other and with the names, as

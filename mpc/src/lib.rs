@@ -15,6 +15,7 @@ pub mod comfort;
 pub mod controller;
 pub mod controllers;
 pub mod deploy;
+pub mod disturbance;
 pub mod kpi;
 pub mod margin;
 pub mod observer;

@@ -8,6 +8,7 @@
 use serde::Serialize;
 
 use crate::comfort::ComfortSchedule;
+pub use crate::disturbance::Disturbance;
 use crate::optimizer::{Formulation, LpSettings};
 use crate::price::Price;
 
@@ -43,6 +44,16 @@ pub struct MpcSettings {
     pub observer_noise: f64,
     /// Initial variance of every observer state, K^2. Default 4.
     pub p0: f64,
+    /// The unmeasured heat the observer estimates and the plan holds over
+    /// the horizon ([`crate::disturbance`]). Default [`Disturbance::None`].
+    pub disturbance: Disturbance,
+    /// How fast that heat may wander: the standard deviation of its random
+    /// walk, W per sqrt(hour). Default 50: a constant 300 W found within
+    /// a few hours, the hour-to-hour gains of a household followed.
+    pub disturbance_noise: f64,
+    /// Its initial standard deviation, W. Default 300: a room's people and
+    /// appliances.
+    pub disturbance_sigma0: f64,
     /// The observer's initial state, degC. Default 20 (the paper's).
     pub initial_state: f64,
     /// Comfort bounds over time. Default: [`ComfortSchedule::default`].
@@ -68,6 +79,9 @@ impl Default for MpcSettings {
             observe_every: 60.0,
             observer_noise: 0.1,
             p0: 4.0,
+            disturbance: Disturbance::None,
+            disturbance_noise: 50.0,
+            disturbance_sigma0: 300.0,
             initial_state: 20.0,
             comfort: ComfortSchedule::default(),
             price: Price::default(),
@@ -118,6 +132,7 @@ impl MpcSettings {
             ("weight", self.weight),
             ("p0", self.p0),
             ("observe_every", self.observe_every),
+            ("disturbance_sigma0", self.disturbance_sigma0),
         ];
         for (field, v) in positive {
             if !(v > 0.0 && v.is_finite()) {
@@ -133,6 +148,7 @@ impl MpcSettings {
         for (field, v) in [
             ("u_max", self.u_max),
             ("observer_noise", self.observer_noise),
+            ("disturbance_noise", self.disturbance_noise),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
                 return fail(field, v.to_string(), "a number not negative");
@@ -212,6 +228,12 @@ setters! {
     observer_noise: f64,
     /// See [`MpcSettings::p0`].
     p0: f64,
+    /// See [`MpcSettings::disturbance`].
+    disturbance: Disturbance,
+    /// See [`MpcSettings::disturbance_noise`].
+    disturbance_noise: f64,
+    /// See [`MpcSettings::disturbance_sigma0`].
+    disturbance_sigma0: f64,
     /// See [`MpcSettings::initial_state`].
     initial_state: f64,
     /// See [`MpcSettings::comfort`].

@@ -719,6 +719,22 @@ fn mpc_settings(d: &Bound<'_, PyDict>) -> PyResult<MpcSettings> {
             "observe_every" => s.observe_every = v.extract()?,
             "observer_noise" => s.observer_noise = v.extract()?,
             "p0" => s.p0 = v.extract()?,
+            "disturbance_noise" => s.disturbance_noise = v.extract()?,
+            "disturbance_sigma0" => s.disturbance_sigma0 = v.extract()?,
+            "disturbance" => {
+                let name: String = v.extract()?;
+                s.disturbance = [
+                    mpc::disturbance::Disturbance::None,
+                    mpc::disturbance::Disturbance::Integrating,
+                ]
+                .into_iter()
+                .find(|d| d.name() == name)
+                .ok_or_else(|| {
+                    PyValueError::new_err(format!(
+                        "disturbance `{name}`: expected none or integrating"
+                    ))
+                })?;
+            }
             "formulation" => {
                 let name: String = v.extract()?;
                 s.formulation = mpc::optimizer::Formulation::ALL

@@ -32,6 +32,8 @@ fn readable(key: &str, value: &str, clock: &Clock) -> String {
         "u_max" => format!("{} kW per zone", x / 1000.0),
         "price" => format!("{x} per kWh"),
         "margin" | "observer_noise" | "noise" => format!("{x} K"),
+        "disturbance_noise" => format!("{x} W per sqrt(h)"),
+        "disturbance_sigma0" => format!("{x} W"),
         _ => value.to_string(),
     }
 }

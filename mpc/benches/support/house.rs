@@ -26,6 +26,7 @@ pub fn controller(ss: &StateSpace, weather: &Weather, formulation: Formulation, 
         state_space: ss,
         process_covariance: &qc,
         measurement_covariance: &r,
+        air_nodes: &[],
     };
     let settings = MpcSettings::builder()
         .formulation(formulation)

@@ -3,13 +3,17 @@
 //! controller, the one way `deploy-mpc`, the demo and the bench build it.
 //! The model is discretized here for the control step (the LP and the
 //! chance constraints), for each comfort checkpoint's part of a step, and
-//! for the readings' interval (the observer).
+//! for the readings' interval (the observer). With a disturbance model
+//! ([`crate::disturbance`]) every one of them is the augmented model: the
+//! observer and the LP see the same states.
 
+use identify::controller_model::AirNode;
 use identify::kalman::KalmanFilter;
 use identify::statespace::StateSpace;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use crate::controllers::mpc::{Mpc, Names, Parts, Wiring};
+use crate::disturbance::Augmented;
 use crate::margin::{ChanceConstraint, Margin};
 use crate::observer::KalmanObserver;
 use crate::optimizer::{optimizer, Checkpoint, LpModel, OptimizerError};
@@ -26,6 +30,8 @@ pub struct Identified<'a> {
     pub process_covariance: &'a DMatrix<f64>,
     /// Measurement-noise covariance of the outputs, K^2.
     pub measurement_covariance: &'a DMatrix<f64>,
+    /// Where each zone's unmeasured heat enters (a disturbance model needs them).
+    pub air_nodes: &'a [AirNode],
 }
 
 impl<'a> From<&'a identify::controller_model::Aggregate> for Identified<'a> {
@@ -35,6 +41,7 @@ impl<'a> From<&'a identify::controller_model::Aggregate> for Identified<'a> {
             state_space: &a.state_space,
             process_covariance: &a.process_covariance,
             measurement_covariance: &a.measurement_covariance,
+            air_nodes: &a.air_nodes,
         }
     }
 }
@@ -48,6 +55,9 @@ pub enum BuildError {
     /// The model's signals do not match the plant's.
     #[error("{0}")]
     Wiring(String),
+    /// The model cannot carry the disturbance states asked for.
+    #[error("the disturbance model: {0}")]
+    Disturbance(String),
     /// The model has a direct feedthrough.
     #[error("the model has a direct feedthrough (D != 0); the MPC needs a strictly proper model")]
     Feedthrough,
@@ -66,20 +76,27 @@ impl Mpc {
         settings: MpcSettings,
     ) -> Result<Mpc, BuildError> {
         settings.check()?;
-        let ss = model.state_space;
-        if ss.d.iter().any(|v| *v != 0.0) {
+        if model.state_space.d.iter().any(|v| *v != 0.0) {
             return Err(BuildError::Feedthrough);
         }
+        let s = &settings;
+        let augmented = Augmented::new(
+            model.state_space,
+            model.process_covariance,
+            model.air_nodes,
+            s,
+        )
+        .map_err(BuildError::Disturbance)?;
+        let ss = &augmented.state_space;
         let wiring = Wiring::new(&ss.inputs, &ss.outputs, plant_inputs, plant_outputs)
             .map_err(BuildError::Wiring)?;
-        let s = &settings;
-        let (discrete, qd) = ss.c2d_with_noise(model.process_covariance, s.step);
+        let (discrete, _) = ss.c2d_with_noise(&augmented.process_covariance, s.step);
         let (bu, bd) = wiring.split(&discrete.b);
         let mut lp_model = LpModel::sampled(discrete.a.clone(), bu, bd, discrete.c.clone());
         lp_model.checkpoints = checkpoints(ss, &wiring, s);
         let lp = optimizer(lp_model, s.lp())?;
-        let n = ss.n_states();
-        let qd = qd + DMatrix::identity(n, n) * s.observer_noise.powi(2);
+        let (_, held) = ss.c2d_with_noise(&augmented.held_covariance(), s.step);
+        let qd = held + augmented.on_model_states(s.observer_noise.powi(2));
         let margin = match s.margin {
             Some(m) => Margin::Fixed(m),
             None => Margin::Chance(ChanceConstraint::new(
@@ -90,7 +107,7 @@ impl Mpc {
                 s.horizon,
             )),
         };
-        let observer = observer(model, s);
+        let observer = observer(&augmented, model.measurement_covariance, s);
         let names = Names {
             states: ss.states.clone(),
             outputs: ss.outputs.clone(),
@@ -131,17 +148,15 @@ fn checkpoints(ss: &StateSpace, wiring: &Wiring, s: &MpcSettings) -> Vec<Checkpo
 
 /// The Kalman filter at the readings' interval, with the same process
 /// noise per control step as the LP's model.
-fn observer(model: Identified, s: &MpcSettings) -> KalmanObserver {
-    let ss = model.state_space;
-    let n = ss.n_states();
-    let (fine, q_fine) = ss.c2d_with_noise(model.process_covariance, s.observe_every);
-    let q_fine =
-        q_fine + DMatrix::identity(n, n) * (s.observer_noise.powi(2) * s.observe_every / s.step);
+fn observer(model: &Augmented, r: &DMatrix<f64>, s: &MpcSettings) -> KalmanObserver {
+    let ss = &model.state_space;
+    let (fine, q_fine) = ss.c2d_with_noise(&model.process_covariance, s.observe_every);
+    let added = s.observer_noise.powi(2) * s.observe_every / s.step;
     KalmanObserver::new(KalmanFilter::new(
         fine,
-        q_fine,
-        model.measurement_covariance.clone(),
-        DVector::from_element(n, s.initial_state),
-        DMatrix::identity(n, n) * s.p0,
+        q_fine + model.on_model_states(added),
+        r.clone(),
+        model.x0(s.initial_state),
+        model.p0(s.p0, s.disturbance_sigma0),
     ))
 }
