@@ -22,7 +22,7 @@ use crate::estimate::{Estimate, Flag, Settings};
 use crate::scales::Scales;
 use crate::structures::file::NetworkStructure;
 use crate::structures::{self, Heating, Options, Structure};
-use crate::{nesting, selection, validation, StateSpace, ZoneData, ZoneModel};
+use crate::{floor, nesting, selection, validation, StateSpace, ZoneData, ZoneModel};
 
 /// Why a building could not be fitted.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -791,12 +791,23 @@ fn attempt(
     train: Range<usize>,
     validate: Range<usize>,
 ) -> Attempt {
-    let noise = model.noise(&est.theta);
     let ss = model.state_space(&est.theta);
     let u = job
         .record
         .input_matrix(model.network.inputs())
         .expect("inputs checked before fitting");
+    let data = floor::Scored {
+        holds: model.holds(),
+        ts: job.data.ts,
+        u: &u,
+        y: &job.record.y,
+        train: train.clone(),
+    };
+    let (noise, floor) = match floor::floor(&ss, &model.noise(&est.theta), &data, validate.clone())
+    {
+        Some((noise, f)) => (noise, Some(f)),
+        None => (model.noise(&est.theta), None),
+    };
     let scores = validation::scores(
         &ss,
         &noise,
@@ -849,6 +860,7 @@ fn attempt(
             measurement_variance: noise.r,
             x0: noise.x0,
             p0: noise.p0,
+            floor,
         },
     }
 }

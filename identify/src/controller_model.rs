@@ -17,8 +17,9 @@ use crate::validation::{self, Controllability, Scores};
 use crate::StateSpace;
 
 /// The model.json layout this fsid writes (docs/model-json.md). 2: the
-/// holds, the nesting flags, the lnL convention and whole-record fits.
-pub const FORMAT: u32 = 2;
+/// holds, the nesting flags, the lnL convention and whole-record fits; 3:
+/// the aggregate's air nodes and the floor under an attempt's process noise.
+pub const FORMAT: u32 = 3;
 
 fn format_one() -> u32 {
     1
@@ -188,7 +189,8 @@ pub struct Correlation {
 /// [`crate::model::FilterNoise`] under model.json's field names).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Noise {
-    /// Continuous process-noise covariance, K^2/s.
+    /// Continuous process-noise covariance, K^2/s, as the filter runs it
+    /// (the estimate's, but for a `floor`).
     #[serde(with = "crate::rows")]
     pub process_covariance: DMatrix<f64>,
     /// Measurement-noise variance, K^2.
@@ -198,6 +200,10 @@ pub struct Noise {
     /// Initial state covariance, K^2.
     #[serde(with = "crate::rows")]
     pub p0: DMatrix<f64>,
+    /// Where the air node's process noise in `process_covariance` is a
+    /// floor above the estimate ([`crate::floor`]): the estimate and why.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub floor: Option<crate::floor::NoiseFloor>,
 }
 
 /// The controller model: the chosen zone models side by side.

@@ -23,6 +23,7 @@ pub mod diagnostics;
 pub mod discretize;
 pub mod estimate;
 pub mod fleet;
+pub mod floor;
 pub mod kalman;
 pub mod likelihood;
 pub mod model;

@@ -78,7 +78,7 @@ def test_bad_arguments_are_value_errors():
 
 def test_a_damaged_model_json_is_an_input_error():
     m = fsid.fit(house(), structures="Ti", starts=1)
-    text = m.to_json().replace('"format": 2', '"format": 9')
+    text = m.to_json().replace(f'"format": {fsid.FORMAT}', '"format": 9')
     with pytest.raises(fsid.InputError, match="format 9, written by a newer fsid"):
         fsid.Model.from_json(text)
     with pytest.raises(fsid.InputError, match="^not an fsid model file"):
