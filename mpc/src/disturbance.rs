@@ -271,7 +271,10 @@ mod tests {
         // Over a step the disturbance is held: its rows of exp(A T) are the identity's.
         let d = m.state_space.c2d(3600.0);
         assert!((d.a[(3, 3)] - 1.0).abs() < 1e-14 && d.a[(3, 0)].abs() < 1e-14);
-        assert_eq!(m.process_covariance[(3, 3)], 50.0_f64.powi(2) / 3600.0);
+        assert_eq!(
+            m.process_covariance[(3, 3)],
+            s.disturbance_noise.powi(2) / 3600.0
+        );
         assert_eq!(m.held_covariance()[(3, 3)], 0.0);
         assert_eq!(m.held_covariance()[(1, 1)], 1.0);
         let missing = Augmented::new(&ss, &DMatrix::identity(3, 3), &nodes[..1], &s).unwrap_err();

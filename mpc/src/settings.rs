@@ -48,8 +48,10 @@ pub struct MpcSettings {
     /// the horizon ([`crate::disturbance`]). Default [`Disturbance::None`].
     pub disturbance: Disturbance,
     /// How fast that heat may wander: the standard deviation of its random
-    /// walk, W per sqrt(hour). Default 50: a constant 300 W found within
-    /// a few hours, the hour-to-hour gains of a household followed.
+    /// walk, W per sqrt(hour). Default 20: of 10, 20 and 50 on the
+    /// built-in house's four winter months, the least heat at the least
+    /// discomfort (docs/benchmarks/2026-12-21-disturbances.md); a constant
+    /// 300 W is still found within a day.
     pub disturbance_noise: f64,
     /// Its initial standard deviation, W. Default 300: a room's people and
     /// appliances.
@@ -80,7 +82,7 @@ impl Default for MpcSettings {
             observer_noise: 0.1,
             p0: 4.0,
             disturbance: Disturbance::None,
-            disturbance_noise: 50.0,
+            disturbance_noise: 20.0,
             disturbance_sigma0: 300.0,
             initial_state: 20.0,
             comfort: ComfortSchedule::default(),

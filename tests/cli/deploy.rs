@@ -659,3 +659,54 @@ fn the_probability_sweep_trades_discomfort_for_heat_one_run_per_probability() {
         2,
     );
 }
+
+/// `--disturbance integrating`: the controller's model carries a state
+/// `Qd_<zone>` per zone, which the record shows with its sigma, and
+/// kpis.json echoes the setting; an unknown value is refused before the loop.
+#[test]
+fn the_disturbance_state_is_recorded_per_zone() {
+    let dir = model();
+    let out = fsid(
+        &[
+            "-q",
+            "deploy-mpc",
+            "model.json",
+            "--disturbance",
+            "integrating",
+            "--start",
+            "01-08",
+            "--days",
+            "2",
+            "--out",
+            "disturbance",
+        ],
+        dir,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let k = json(&dir.join("disturbance/kpis.json"));
+    assert_eq!(k["settings"]["disturbance"], "integrating");
+    assert_eq!(k["mpc"]["fallbacks"], 0);
+    let (header, rows) = common::csv(&dir.join("disturbance/closed_loop.csv"));
+    let states: Vec<&String> = header.iter().filter(|c| c.starts_with("x_Qd_")).collect();
+    assert_eq!(states.len(), 9, "{header:?}");
+    assert!(header.iter().any(|c| c == "sigma_Qd_living"));
+    let i = header.iter().position(|c| c == "x_Qd_living").unwrap();
+    assert!(rows.iter().all(|r| r[i].is_finite()));
+    let out = fsid(
+        &[
+            "deploy-mpc",
+            "model.json",
+            "--disturbance",
+            "bias",
+            "--out",
+            "x",
+        ],
+        dir,
+    );
+    assert!(!out.status.success());
+    assert!(!dir.join("x").exists());
+}

@@ -198,3 +198,73 @@ fn validated_zones(d: &std::path::Path, data: &str) -> serde_json::Map<String, s
     let report: serde_json::Value = serde_json::from_str(&text).unwrap();
     report["zones"].as_object().unwrap().clone()
 }
+
+/// The hourly record on which the likelihood gives the hall's TiTe no
+/// process noise (`excite --days 28 --seed 3`): without a floor its filter
+/// drifts 0.39 K from the truth out of sample against the sensor's 0.32 K
+/// (the fit before the floor, BENCHMARKS.md). With it the filter runs with
+/// a floor on the air's noise (recorded in model.json) and follows the
+/// readings: below the sensor against `Ttrue_hall`. The living room, whose
+/// likelihood gives its air noise, is left as estimated.
+#[test]
+fn the_hall_s_filter_corrects_on_an_hourly_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(fsid(
+        &["-q", "excite", "--days", "28", "--seed", "3", "-o", "h.csv"],
+        d,
+    ));
+    ok(fsid(
+        &[
+            "-q",
+            "fit",
+            "h.csv",
+            "--starts",
+            "4",
+            "--zone",
+            "hall",
+            "--zone",
+            "living",
+            "-o",
+            "model.json",
+        ],
+        d,
+    ));
+    let model: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("model.json")).unwrap()).unwrap();
+    let chosen = |zone: &str| {
+        let z = &model["zones"][zone];
+        z["attempts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|a| a["structure"] == z["chosen"])
+            .unwrap()
+            .clone()
+    };
+    let hall = chosen("hall");
+    let floor = &hall["noise"]["floor"];
+    assert_eq!(floor["state"], "Ti", "{hall}");
+    assert!(floor["floor"].as_f64().unwrap() > 100.0 * floor["estimated"].as_f64().unwrap());
+    assert!(chosen("living")["noise"].get("floor").is_none());
+    let zones = validated_zones(d, "h.csv");
+    let t = &zones["hall"]["against_truth"];
+    let (updated, measured) = (
+        t["rmse_kalman_updated"].as_f64().unwrap(),
+        t["rmse_measured"].as_f64().unwrap(),
+    );
+    assert!(
+        updated < 0.8 * measured,
+        "hall: {updated} K against the sensor's {measured} K"
+    );
+    // The living room's filter is the estimate's, as before the floor (0.199 K there).
+    let t = &zones["living"]["against_truth"];
+    let (updated, measured) = (
+        t["rmse_kalman_updated"].as_f64().unwrap(),
+        t["rmse_measured"].as_f64().unwrap(),
+    );
+    assert!(
+        updated < measured,
+        "living: {updated} K against the sensor's {measured} K"
+    );
+}
