@@ -110,9 +110,10 @@ fn a_damaged_model_is_refused_with_a_line() {
     )
     .unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&fitted.model.to_json()).unwrap();
-    v["format"] = 3.into();
+    let newer = identify::controller_model::FORMAT + 1;
+    v["format"] = newer.into();
     let e = ControllerModel::from_json(&v.to_string()).unwrap_err();
-    assert!(e.to_string().contains("format 3"), "{e}");
+    assert!(e.to_string().contains(&format!("format {newer}")), "{e}");
     v["format"] = 2.into();
     v["aggregate"]["p0"] = serde_json::json!([[-1.0]]);
     let e = ControllerModel::from_json(&v.to_string()).unwrap_err();
