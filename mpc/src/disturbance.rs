@@ -213,7 +213,7 @@ fn reaches_its_output(ss: &StateSpace, e: &DMatrix<f64>) -> Result<(), String> {
     )?;
     let sv = gain.clone().svd(false, false).singular_values;
     let (largest, smallest) = (sv.max(), sv.min());
-    if !(smallest > 1e-9 * largest) {
+    if smallest.is_nan() || smallest <= 1e-9 * largest {
         return Err(
             "the zones' unmeasured heats cannot be told apart by their temperatures (C A^-1 E singular)"
                 .into(),
