@@ -23,6 +23,7 @@ pub mod diagnostics;
 pub mod discretize;
 pub mod estimate;
 pub mod fleet;
+pub mod floor;
 pub mod kalman;
 pub mod likelihood;
 pub mod model;
@@ -39,8 +40,8 @@ pub mod validation;
 
 pub use data::ZoneData;
 pub use estimate::{fit, Estimate, Settings};
-pub use model::ZoneModel;
 /// The settings' range checks, fsid-base's (here under the path they first had).
 pub use fsid_base::settings;
+pub use model::ZoneModel;
 pub use settings::SettingsError;
 pub use statespace::{DiscreteStateSpace, StateSpace};

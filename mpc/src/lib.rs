@@ -16,6 +16,7 @@
 
 pub mod controllers;
 pub mod deploy;
+pub mod disturbance;
 pub mod margin;
 pub mod observer;
 pub mod predictor;

@@ -8,6 +8,7 @@
 use serde::Serialize;
 
 use crate::comfort::ComfortSchedule;
+pub use crate::disturbance::Disturbance;
 use crate::optimizer::{Formulation, LpSettings};
 use crate::price::Price;
 
@@ -43,6 +44,18 @@ pub struct MpcSettings {
     pub observer_noise: f64,
     /// Initial variance of every observer state, K^2. Default 4.
     pub p0: f64,
+    /// The unmeasured heat the observer estimates and the plan holds over
+    /// the horizon ([`crate::disturbance`]). Default [`Disturbance::None`].
+    pub disturbance: Disturbance,
+    /// How fast that heat may wander: the standard deviation of its random
+    /// walk, W per sqrt(hour). Default 20: of 10, 20 and 50 on the
+    /// built-in house's four winter months, the least heat at the least
+    /// discomfort (docs/benchmarks/2026-12-21-disturbances.md); a constant
+    /// 300 W is still found within a day.
+    pub disturbance_noise: f64,
+    /// Its initial standard deviation, W. Default 300: a room's people and
+    /// appliances.
+    pub disturbance_sigma0: f64,
     /// The observer's initial state, degC. Default 20 (the paper's).
     pub initial_state: f64,
     /// Comfort bounds over time. Default: [`ComfortSchedule::default`].
@@ -68,6 +81,9 @@ impl Default for MpcSettings {
             observe_every: 60.0,
             observer_noise: 0.1,
             p0: 4.0,
+            disturbance: Disturbance::None,
+            disturbance_noise: 20.0,
+            disturbance_sigma0: 300.0,
             initial_state: 20.0,
             comfort: ComfortSchedule::default(),
             price: Price::default(),
@@ -110,6 +126,7 @@ impl MpcSettings {
             ("weight", self.weight),
             ("p0", self.p0),
             ("observe_every", self.observe_every),
+            ("disturbance_sigma0", self.disturbance_sigma0),
         ];
         for (field, v) in positive {
             if !(v > 0.0 && v.is_finite()) {
@@ -125,6 +142,13 @@ impl MpcSettings {
         identify::settings::within("u_max", self.u_max, 0.0, MAX_U, " W")?;
         identify::settings::within("observer_noise", self.observer_noise, 0.0, MAX_SPREAD, " K")?;
         identify::settings::positive_to("p0", self.p0, MAX_SPREAD * MAX_SPREAD, " K^2")?;
+        identify::settings::within(
+            "disturbance_noise",
+            self.disturbance_noise,
+            0.0,
+            MAX_U,
+            " W/sqrt(h)",
+        )?;
         if let Some(m) = self.margin {
             identify::settings::within("margin", m, 0.0, MAX_SPREAD, " K")?;
         }
@@ -197,6 +221,12 @@ setters! {
     observer_noise: f64,
     /// See [`MpcSettings::p0`].
     p0: f64,
+    /// See [`MpcSettings::disturbance`].
+    disturbance: Disturbance,
+    /// See [`MpcSettings::disturbance_noise`].
+    disturbance_noise: f64,
+    /// See [`MpcSettings::disturbance_sigma0`].
+    disturbance_sigma0: f64,
     /// See [`MpcSettings::initial_state`].
     initial_state: f64,
     /// See [`MpcSettings::comfort`].

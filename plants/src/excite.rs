@@ -10,13 +10,13 @@
 //! white noise and the mean heating power of the interval that follows it
 //! (what an energy meter logs), in fsid's column convention.
 
-use identify::SettingsError;
 use closed_loop::comfort::ComfortSchedule;
 use closed_loop::kpi::KpiCalculator;
 use closed_loop::plant::Plant;
 use closed_loop::price::Price;
 use closed_loop::simulation::{LoopError, Record, Simulation, SimulationSettings, Stop};
 use closed_loop::thermostat::Thermostat;
+use identify::SettingsError;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
