@@ -36,6 +36,12 @@ pub trait Plant {
     fn takes_setpoints(&self) -> bool {
         false
     }
+    /// The plant's own step, s, where it moves only in whole ones (an
+    /// EnergyPlus model's zone timestep): the loop's substeps and the
+    /// thermostats' decisions are then that step. None: any interval.
+    fn timestep(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// A plant chosen at run time.
@@ -63,5 +69,8 @@ impl Plant for Box<dyn Plant> {
     }
     fn takes_setpoints(&self) -> bool {
         (**self).takes_setpoints()
+    }
+    fn timestep(&self) -> Option<f64> {
+        (**self).timestep()
     }
 }
