@@ -219,14 +219,14 @@ pub fn window(s: &str) -> Result<String, String> {
     Ok(s.to_string())
 }
 
-/// A plant: `emulator`, `dymola`, `fmu:PATH` or `boptest:URL/TESTCASE`.
+/// A plant: `emulator`, `dymola`, `fmu:PATH`, `boptest:URL/TESTCASE` or `energyplus:MODEL.idf`.
 pub fn plant(s: &str) -> Result<String, String> {
     let given = |prefix: &str| s.strip_prefix(prefix).is_some_and(|p| !p.is_empty());
     match s {
         "emulator" | "dymola" => Ok(s.to_string()),
-        _ if given("fmu:") || given("boptest:") => Ok(s.to_string()),
+        _ if given("fmu:") || given("boptest:") || given("energyplus:") => Ok(s.to_string()),
         _ => Err(
-            "expected `emulator`, `fmu:PATH.fmu`, `dymola` or `boptest:http://HOST:PORT/TESTCASE`"
+            "expected `emulator`, `fmu:PATH.fmu`, `dymola`, `boptest:http://HOST:PORT/TESTCASE` or `energyplus:MODEL.idf`"
                 .to_string(),
         ),
     }

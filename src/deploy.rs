@@ -54,6 +54,9 @@ pub struct DeployArgs {
     pub noise: f64,
     pub seed: u64,
     pub out: PathBuf,
+    /// Where an EnergyPlus plant's runs go (`OUT.energyplus` beside the
+    /// final `--out`, not its staging folder).
+    pub energyplus_runs: PathBuf,
     /// `--report-week`: the first second of the week the report shows.
     pub report_week: Option<f64>,
     pub quiet: bool,
@@ -272,6 +275,9 @@ impl Setup {
             }
             plant.take_setpoints()?;
         }
+        plant.energyplus_files(&args.weather, args.energyplus_runs.clone())?;
+        plant.check_step(args.mpc.step, "--step")?;
+        plant.check_step(args.mpc.observe_every, "--observe-every")?;
         let weather = crate::loaders::load_weather(&args.weather)?;
         let comfort = match &args.comfort {
             Some(p) => ComfortSchedule::read(p)?,

@@ -36,7 +36,7 @@ pub struct ExciteArgs {
     /// Building file (TOML; default: the built-in nine-zone house).
     #[arg(long, value_name = "FILE")]
     pub building: Option<PathBuf>,
-    /// The plant: `emulator`, `fmu:PATH.fmu`, `dymola` or `boptest:http://HOST:PORT/TESTCASE`, the last three with --plant-map (the heat split by its zone_areas, else equally).
+    /// The plant: `emulator`, `fmu:PATH.fmu`, `dymola`, `boptest:http://HOST:PORT/TESTCASE` or `energyplus:MODEL.idf` (with --weather FILE.epw), all but the first with --plant-map (the heat split by its zone_areas, else equally).
     #[arg(long, default_value = "emulator", value_parser = args::plant)]
     pub plant: String,
     /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone> (TOML, as for deploy-mpc).
@@ -109,7 +109,9 @@ pub fn run_on(args: ExciteArgs, weather: Weather) -> Result<()> {
 pub fn make(args: &ExciteArgs, weather: Weather) -> Result<Excitation> {
     let settings = args.settings();
     settings.check()?;
-    let kind = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
+    let mut kind = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
+    kind.energyplus_files(&args.weather, crate::plant::runs_beside(&args.output))?;
+    kind.check_step(args.step, "--step")?;
     let names = kind.zones()?;
     let sensor = names
         .iter()

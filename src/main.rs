@@ -85,6 +85,9 @@ enum Command {
     /// fsid's own worker process for an FMU (see fmi::worker); not for users.
     #[command(name = "fmu-worker", hide = true)]
     FmuWorker,
+    /// Runs one EnergyPlus model for a parent fsid over stdin and stdout (internal).
+    #[command(name = "energyplus-worker", hide = true)]
+    EnergyPlusWorker,
 }
 
 const DEPLOY_EXAMPLES: &str = "\
@@ -187,7 +190,7 @@ struct DemoCli {
 struct DeployCli {
     /// The model file from `fsid fit` (its aggregate is the controller model).
     model: PathBuf,
-    /// The plant: `emulator` (the built-in house, or --building), `fmu:PATH.fmu` (FMI 2.0, with --plant-map), `dymola` (with --plant-map and its [dymola] table) or `boptest:http://HOST:PORT/TESTCASE` (a BOPTEST test case, with --plant-map).
+    /// The plant: `emulator` (the built-in house, or --building), `fmu:PATH.fmu` (FMI 2.0, with --plant-map), `dymola` (with --plant-map and its [dymola] table) `boptest:http://HOST:PORT/TESTCASE` (a BOPTEST test case, with --plant-map) or `energyplus:MODEL.idf` (an EnergyPlus model, with --plant-map and --weather FILE.epw; docs/guide/energyplus.md).
     #[arg(long, default_value = "emulator", value_parser = args::plant)]
     plant: String,
     /// For an FMU plant: which FMU variable is each T_<zone> and Q_<zone>, and the floor area (TOML).
@@ -742,6 +745,9 @@ fn run(cli: Cli) -> Result<()> {
             idle_timeout: x.idle_timeout,
         }),
         Command::FmuWorker => fmi::worker::serve_stdio().map_err(|e| anyhow!("fmu-worker: {e}")),
+        Command::EnergyPlusWorker => {
+            fsid_energyplus::worker::serve_stdio().map_err(|e| anyhow!("energyplus-worker: {e}"))
+        }
         Command::Demo(d) => demo::run(demo::DemoArgs {
             quick: d.quick,
             out: d.out,
@@ -946,6 +952,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         mpc,
         noise: d.noise,
         seed: d.seed,
+        energyplus_runs: plant::runs_beside(&d.out),
         out: d.out,
         report_week: d.report_week,
         quiet,

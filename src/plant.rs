@@ -3,11 +3,15 @@
 //! `--building`), an FMI 2.0 FMU (`--plant fmu:PATH.fmu` with
 //! `--plant-map MAP.toml`), Dymola (`--plant dymola` with a plant map
 //! that has a `[dymola]` table), or a BOPTEST test case over HTTP
-//! (`--plant boptest:URL/TESTCASE` with a plant map naming its points).
+//! (`--plant boptest:URL/TESTCASE` with a plant map naming its points), or
+//! an EnergyPlus model (`--plant energyplus:MODEL.idf` with its plant map
+//! and `--weather FILE.epw`, run in `fsid energyplus-worker`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{anyhow, bail, Context, Result};
+use fsid_energyplus::{EnergyPlusMap, EnergyPlusPlant};
 use mpc::plant::Plant;
 use plants::dymola::{DymolaMap, DymolaPlant};
 use plants::emulator::EmulatorPlant;
@@ -29,6 +33,20 @@ pub enum PlantKind {
         /// Its inputs are air temperature setpoints (`--mpc-output setpoint`).
         setpoints: bool,
     },
+    EnergyPlus(EnergyPlusKind),
+}
+
+/// An EnergyPlus model, its map, the weather file it runs on and where its runs go.
+pub struct EnergyPlusKind {
+    pub model: PathBuf,
+    pub map: EnergyPlusMap,
+    /// The EPW EnergyPlus is given (`--weather`), set by [`PlantKind::energyplus_files`].
+    pub weather: Option<PathBuf>,
+    /// Each plant made runs in `runs/run-N`.
+    pub runs: PathBuf,
+    made: AtomicU32,
+    /// Its inputs are heating setpoints (`--mpc-output setpoint`).
+    pub setpoints: bool,
 }
 
 impl PlantKind {
@@ -52,6 +70,17 @@ impl PlantKind {
             let map = DymolaMap::read(map_path()?).map_err(|e| anyhow!("--plant dymola: {e}"))?;
             return Ok(PlantKind::Dymola(map));
         }
+        if let Some(model) = plant.strip_prefix("energyplus:") {
+            let map = EnergyPlusMap::read(map_path()?)?;
+            return Ok(PlantKind::EnergyPlus(EnergyPlusKind {
+                model: PathBuf::from(model),
+                map,
+                weather: None,
+                runs: PathBuf::from("energyplus-runs"),
+                made: AtomicU32::new(0),
+                setpoints: false,
+            }));
+        }
         if let Some(rest) = plant.strip_prefix("boptest:") {
             let Some((url, testcase)) = rest
                 .rsplit_once('/')
@@ -68,7 +97,7 @@ impl PlantKind {
         }
         let Some(path) = plant.strip_prefix("fmu:") else {
             bail!(
-                "--plant {}: expected `emulator`, `fmu:PATH.fmu`, `dymola` or `boptest:URL/TESTCASE`",
+                "--plant {}: expected `emulator`, `fmu:PATH.fmu`, `dymola`, `boptest:URL/TESTCASE` or `energyplus:MODEL.idf`",
                 plant
             );
         };
@@ -82,6 +111,7 @@ impl PlantKind {
     pub fn zones(&self) -> Result<Vec<String>> {
         match self {
             PlantKind::Emulator(b) => Ok(b.zones.iter().map(|z| z.name.clone()).collect()),
+            PlantKind::EnergyPlus(e) => Ok(e.map.zones()),
             PlantKind::Fmu { map, .. }
             | PlantKind::Dymola(DymolaMap { map, .. })
             | PlantKind::Boptest { map, .. } => {
@@ -118,6 +148,7 @@ impl PlantKind {
     pub fn floor_area(&self) -> f64 {
         match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).sum(),
+            PlantKind::EnergyPlus(e) => e.map.floor_area,
             PlantKind::Fmu { map, .. }
             | PlantKind::Dymola(DymolaMap { map, .. })
             | PlantKind::Boptest { map, .. } => map.floor_area,
@@ -129,6 +160,21 @@ impl PlantKind {
     pub fn floor_areas(&self) -> Result<Vec<f64>> {
         Ok(match self {
             PlantKind::Emulator(b) => b.zones.iter().map(|z| z.floor_area).collect(),
+            PlantKind::EnergyPlus(e) => {
+                let zones = e.map.zones();
+                if e.map.zone_areas.is_empty() {
+                    vec![e.map.floor_area / zones.len() as f64; zones.len()]
+                } else {
+                    zones
+                        .iter()
+                        .map(|z| {
+                            e.map.zone_areas.get(z).copied().ok_or_else(|| {
+                                anyhow!("plant map: zone_areas has no `{z}`: expected every zone of [outputs] or none")
+                            })
+                        })
+                        .collect::<Result<_>>()?
+                }
+            }
             PlantKind::Fmu { map, .. }
             | PlantKind::Dymola(DymolaMap { map, .. })
             | PlantKind::Boptest { map, .. } => {
@@ -164,8 +210,84 @@ impl PlantKind {
             }
             PlantKind::Dymola(map) => Box::new(DymolaPlant::new(map, start)?),
             PlantKind::Boptest { .. } => self.boptest(start, 0.0)?,
+            PlantKind::EnergyPlus(e) => Box::new(e.make(start)?),
         })
     }
+
+    /// Where an EnergyPlus plant's weather file and runs are: `--weather`
+    /// (an EPW, required) and `runs`. Nothing for other plants.
+    pub fn energyplus_files(&mut self, weather: &Option<PathBuf>, runs: PathBuf) -> Result<()> {
+        let PlantKind::EnergyPlus(e) = self else {
+            return Ok(());
+        };
+        let epw = weather
+            .as_ref()
+            .filter(|w| w.extension().is_some_and(|x| x.eq_ignore_ascii_case("epw")))
+            .ok_or_else(|| anyhow!("--plant energyplus:{}: expected --weather FILE.epw (the weather EnergyPlus runs on and fsid predicts with)", e.model.display()))?;
+        e.weather = Some(epw.clone());
+        e.runs = runs;
+        Ok(())
+    }
+
+    /// Refuses a step the plant cannot take: for an EnergyPlus model, one
+    /// that is not a whole number of its zone timesteps.
+    pub fn check_step(&self, step: f64, flag: &str) -> Result<()> {
+        let PlantKind::EnergyPlus(e) = self else {
+            return Ok(());
+        };
+        let timestep = EnergyPlusPlant::timestep(&e.model)?;
+        let n = step / timestep;
+        if !(n >= 1.0 - 1e-9 && (n - n.round()).abs() < 1e-9) {
+            bail!(
+                "{flag} {step}: expected a whole number of {}'s zone timestep ({timestep} s, `Timestep,{};`)",
+                e.model.display(),
+                (3600.0 / timestep).round()
+            );
+        }
+        Ok(())
+    }
+}
+
+impl EnergyPlusKind {
+    /// A run from `start` (fsid's warm-up included) in the next `runs/run-N`.
+    fn make(&self, start: f64) -> Result<EnergyPlusPlant> {
+        if start < 0.0 {
+            bail!(
+                "{}: the run would begin {:.0} s before 1 January (fsid's day of warm-up comes first): start on day 2 or later",
+                self.model.display(),
+                -start
+            );
+        }
+        let weather = self
+            .weather
+            .as_ref()
+            .ok_or_else(|| anyhow!("--plant energyplus: expected --weather FILE.epw"))?;
+        let n = self.made.fetch_add(1, Ordering::SeqCst) + 1;
+        let folder = self.runs.join(format!("run-{n}"));
+        let isolation = match std::env::current_exe() {
+            Ok(program) => fsid_energyplus::Isolation::Worker {
+                program,
+                args: vec!["energyplus-worker".into()],
+            },
+            Err(_) => fsid_energyplus::Isolation::InProcess,
+        };
+        let options = fsid_energyplus::Options {
+            start,
+            folder,
+            setpoints: self.setpoints,
+            isolation,
+        };
+        EnergyPlusPlant::new(&self.model, weather, &self.map, &options)
+            .with_context(|| format!("--plant energyplus:{}", self.model.display()))
+    }
+}
+
+/// The folder of an EnergyPlus plant's runs for an output `path`: beside
+/// it, `PATH.energyplus`.
+pub fn runs_beside(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(".energyplus");
+    PathBuf::from(name)
 }
 
 impl PlantKind {
@@ -185,6 +307,10 @@ impl PlantKind {
     /// heat each delivers.
     pub fn take_setpoints(&mut self) -> Result<()> {
         match self {
+            PlantKind::EnergyPlus(e) => {
+                e.setpoints = true;
+                Ok(())
+            }
             PlantKind::Boptest { map, setpoints, .. } => {
                 if map.heat.is_empty() {
                     bail!("--mpc-output setpoint: the plant map needs a [heat] table naming the heat measurement of each Q_<zone> (such as Q_living = \"reaQHea_living_y\")");
@@ -192,7 +318,7 @@ impl PlantKind {
                 *setpoints = true;
                 Ok(())
             }
-            _ => bail!("--mpc-output setpoint: only a BOPTEST plant (--plant boptest:URL/TESTCASE) takes setpoints here"),
+            _ => bail!("--mpc-output setpoint: only a BOPTEST plant (--plant boptest:URL/TESTCASE) or an EnergyPlus one (--plant energyplus:MODEL.idf) takes setpoints here"),
         }
     }
 

@@ -90,7 +90,8 @@ pub enum Event {
         delivered: Vec<f64>,
         /// Each meter over it, J.
         meters: Vec<f64>,
-        /// EnergyPlus's own time on it, s (from the inputs to the outputs).
+        /// EnergyPlus's own time on it, s: from the inputs to the outputs,
+        /// and from the last step's outputs to asking for these inputs.
         seconds: f64,
     },
     /// The run is over before fsid was: why, in one line.
@@ -120,6 +121,10 @@ struct Context {
     stopped: bool,
     delivered_j: Vec<f64>,
     stepping: Option<Instant>,
+    /// When the last step's outputs went out, and EnergyPlus's time from
+    /// then to asking for the next inputs (its own, counted with that step).
+    answered: Option<Instant>,
+    between: f64,
     timestep: f64,
 }
 
@@ -229,6 +234,8 @@ fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Re
             stopped: false,
             delivered_j: vec![0.0; n_delivered],
             stepping: None,
+            answered: None,
+            between: 0.0,
             timestep: 0.0,
         })
     });
@@ -476,6 +483,7 @@ extern "C" fn begin_zone_step(state: State) {
                     return c.stop(state);
                 }
             }
+            c.between = c.answered.take().map_or(0.0, |t| t.elapsed().as_secs_f64());
             let Ok(inputs) = c.inputs.recv() else {
                 return c.stop(state);
             };
@@ -536,11 +544,12 @@ extern "C" fn end_zone_step(state: State) {
                 outputs,
                 delivered: c.delivered_j.iter().map(|j| j / c.timestep).collect(),
                 meters,
-                seconds: since.elapsed().as_secs_f64(),
+                seconds: since.elapsed().as_secs_f64() + c.between,
             };
             if c.events.send(step).is_err() {
                 c.stop(state);
             }
+            c.answered = Some(Instant::now());
         },
         state,
     )

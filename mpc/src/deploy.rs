@@ -169,26 +169,29 @@ impl Deployment<'_> {
         {
             return Ok(plant);
         }
-        let settings = SimulationSettings {
-            end: self.start,
-            step: 60.0,
-            noise: 0.0,
-            ..Default::default()
-        };
         let plant = source
             .make(self.start - WARM_UP, INITIAL_STATE)
             .map_err(DeployError::Plant)?;
-        let mut sim = Simulation::new(plant, self.thermostat(), settings, self.kpis(60.0));
+        let step = plant_step(plant.as_ref());
+        let settings = SimulationSettings {
+            end: self.start,
+            step,
+            substep: step,
+            noise: 0.0,
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(plant, self.thermostat(), settings, self.kpis(step));
         let out = sim.run(&mut || {});
         finished(&out, "the warm-up")?;
         Ok(sim.plant)
     }
 
-    fn settings(&self, step: f64) -> SimulationSettings {
+    /// A loop of `step` on a plant that moves in `plant_step`s.
+    fn settings(&self, step: f64, plant_step: f64) -> SimulationSettings {
         SimulationSettings {
             end: self.start + self.days * 86_400.0,
             step,
-            substep: 60.0_f64.min(step),
+            substep: plant_step.min(step),
             noise: self.noise,
             reading: if step == self.mpc.step {
                 self.mpc.observe_every
@@ -226,27 +229,30 @@ impl Deployment<'_> {
     ) -> Result<Simulation<Box<dyn Plant>, Mpc>, DeployError> {
         let plant = self.warmed_up(source)?;
         let controller = self.controller(plant.as_ref())?;
+        let plant_step = plant_step(plant.as_ref());
         Ok(Simulation::new(
             plant,
             controller,
-            self.settings(self.mpc.step),
+            self.settings(self.mpc.step, plant_step),
             self.kpis(self.mpc.step),
         ))
     }
 
     /// The thermostat in every zone at the comfort schedule's lower bound,
-    /// acting every minute as a real one would, run to the end.
+    /// acting every minute as a real one would (every step of a plant that
+    /// moves in whole steps, [`Plant::timestep`]), run to the end.
     pub fn baseline(
         &self,
         source: &dyn PlantSource,
         on_step: &mut dyn FnMut(),
     ) -> Result<Outcome, DeployError> {
         let plant = self.warmed_up(source)?;
+        let step = plant_step(plant.as_ref());
         let mut sim = Simulation::new(
             plant,
             self.thermostat(),
-            self.settings(60.0),
-            self.kpis(60.0),
+            self.settings(step, step),
+            self.kpis(step),
         );
         let out = sim.run(on_step);
         finished(&out, "the baseline")?;
@@ -309,4 +315,10 @@ pub fn controllable<'a>(
             "{name}: the model has no aggregate; fit it again with `fsid fit`"
         ))
     })
+}
+
+/// The warm-up's and the baseline's step, s: the thermostat's minute, or
+/// the plant's own step where it moves only in whole ones (EnergyPlus).
+fn plant_step(plant: &dyn Plant) -> f64 {
+    plant.timestep().unwrap_or(60.0)
 }

@@ -71,7 +71,7 @@ impl ExciteSettings {
 
     /// Samples made, the warm-up's (not kept) included: a progress bar's length.
     pub fn samples_made(&self) -> usize {
-        let s = Sampling::new(self);
+        let s = Sampling::new(self, None);
         s.warm_up + s.samples
     }
 
@@ -210,7 +210,7 @@ pub fn excite(
         .band(settings.band.0, settings.band.1)
         .power(settings.power);
     let floor_area = house.floor_areas.iter().sum();
-    let sampling = Sampling::new(settings);
+    let sampling = Sampling::new(settings, house.plant.timestep());
     let record = simulate(house.plant, thermostat, floor_area, &sampling, on_sample)?;
     let rows = sampling.samples(
         &record,
@@ -240,8 +240,13 @@ struct Sampling {
 }
 
 impl Sampling {
-    fn new(s: &ExciteSettings) -> Self {
-        let substeps = (s.step / emulator::simulation::MAX_STEP).ceil() as usize;
+    /// The emulator's internal step at most between decisions, or the
+    /// plant's own step where it moves only in whole ones (`plant_step`).
+    fn new(s: &ExciteSettings, plant_step: Option<f64>) -> Self {
+        let substeps = match plant_step {
+            Some(dt) => (s.step / dt).round().max(1.0) as usize,
+            None => (s.step / emulator::simulation::MAX_STEP).ceil() as usize,
+        };
         Self {
             warm_up: (WARM_UP / s.step).round() as usize,
             samples: (s.days * 86_400.0 / s.step).round() as usize,

@@ -8,6 +8,7 @@
 mod common;
 
 mod deploy;
+mod energyplus;
 mod errors;
 mod excite;
 mod fit;

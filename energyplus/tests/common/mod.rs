@@ -30,7 +30,15 @@ pub fn site_packages() -> PathBuf {
 }
 
 fn make_venv() -> Result<PathBuf, String> {
-    let requirements = Path::new(env!("CARGO_MANIFEST_DIR")).join("requirements.txt");
+    // The crate's own tests and the CLI's (two packages) share this file.
+    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let requirements = [
+        here.join("requirements.txt"),
+        here.join("energyplus/requirements.txt"),
+    ]
+    .into_iter()
+    .find(|p| p.is_file())
+    .expect("energyplus/requirements.txt");
     let how = format!(
         "install EnergyPlus for the tests with `python3 -m venv {venv} && {venv}/bin/pip install -r {req}` (needs python3 with venv and a package index)",
         venv = target_dir().join("eplus-venv").display(),
