@@ -298,6 +298,10 @@ impl PlantKind {
     pub fn warmed_up_by_itself(&self, start: f64, warmup: f64) -> Result<Option<Box<dyn Plant>>> {
         match self {
             PlantKind::Boptest { .. } => Ok(Some(self.boptest(start, warmup)?)),
+            // Setpoint mode: EnergyPlus's own warm-up days, under the
+            // model's own controls, are the warm-up (fsid's thermostat gives
+            // heat, which this plant does not take).
+            PlantKind::EnergyPlus(e) if e.setpoints => Ok(Some(Box::new(e.make(start)?))),
             _ => Ok(None),
         }
     }

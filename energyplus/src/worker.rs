@@ -13,10 +13,11 @@ use std::sync::Arc;
 use crate::library::Api;
 use crate::run::{Event, Session, Setup};
 
-/// The worker's side: serves one run on stdin and stdout. EnergyPlus and
-/// everything else that prints write to stderr, stdout carries answers only.
+/// The worker's side: serves one run on stdin and stdout. stdout carries
+/// answers only: what EnergyPlus prints there (its "Program terminated"
+/// line, console output off) goes nowhere, its messages are in eplusout.err.
 pub fn serve_stdio() -> std::io::Result<()> {
-    use std::os::fd::FromRawFd;
+    use std::os::fd::{AsRawFd, FromRawFd};
     unsafe extern "C" {
         fn dup(fd: i32) -> i32;
         fn dup2(from: i32, to: i32) -> i32;
@@ -24,8 +25,9 @@ pub fn serve_stdio() -> std::io::Result<()> {
     std::io::stdout().flush()?;
     // SAFETY: dup takes a descriptor number and touches no memory.
     let answers = unsafe { dup(1) };
-    // SAFETY: as for dup; descriptor 1 becomes a copy of stderr.
-    if answers < 0 || unsafe { dup2(2, 1) } < 0 {
+    let null = std::fs::OpenOptions::new().write(true).open("/dev/null")?;
+    // SAFETY: as for dup; descriptor 1 becomes a copy of /dev/null's.
+    if answers < 0 || unsafe { dup2(null.as_raw_fd(), 1) } < 0 {
         return Err(std::io::Error::last_os_error());
     }
     // SAFETY: `answers` is a fresh descriptor nothing else owns.
