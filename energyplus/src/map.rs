@@ -135,7 +135,11 @@ impl EnergyPlusMap {
                 outs.join(", ")
             ));
         }
-        if let Some((z, a)) = self.zone_areas.iter().find(|(_, a)| !(**a > 0.0)) {
+        if let Some((z, a)) = self
+            .zone_areas
+            .iter()
+            .find(|(_, a)| a.is_nan() || **a <= 0.0)
+        {
             return Err(format!("zone_areas.{z} = {a}: expected a floor area in m2"));
         }
         Ok(())
