@@ -316,11 +316,6 @@ fn flag_summary(flags: &[Flag]) -> String {
             } => {
                 format!("{parameter} at its upper bound (costs lnL {cost:.3})")
             }
-            Flag::OtherOptima { log_likelihoods } => format!(
-                "{} other optima within {} lnL",
-                log_likelihoods.len(),
-                identify::estimate::NEAR_OPTIMUM
-            ),
         })
         .collect::<Vec<_>>()
         .join(", ")

@@ -38,6 +38,12 @@ pub trait Plant {
     fn takes_setpoints(&self) -> bool {
         false
     }
+    /// The plant's own step, s, where it moves only in whole ones (an
+    /// EnergyPlus model's zone timestep): the loop's substeps and the
+    /// thermostats' decisions are then that step. None: any interval.
+    fn timestep(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// Why a plant could not be made (the caller's own error, kept as it said it).
@@ -85,5 +91,8 @@ impl Plant for Box<dyn Plant> {
     }
     fn takes_setpoints(&self) -> bool {
         (**self).takes_setpoints()
+    }
+    fn timestep(&self) -> Option<f64> {
+        (**self).timestep()
     }
 }
