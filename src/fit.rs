@@ -92,6 +92,12 @@ pub fn run(args: FitArgs) -> Result<()> {
 /// rest beside one window, the validation window's length) the
 /// application layer's.
 pub fn windows_of(table: &Table, args: &FitArgs) -> Result<Windows> {
+    // The data's own faults (a value that is no number) before the windows'
+    // (too few rows for them): the first tells what to mend in the file. Each
+    // column is parsed once, so the fit reads these numbers again for free.
+    for name in table.names().filter(|n| is_signal(n)) {
+        table.column(name)?;
+    }
     let file = table.path.display().to_string();
     let whole = args.validate.as_deref() == Some("none");
     let train = args
@@ -178,6 +184,12 @@ impl FitProgress for Bar {
     fn done(&self, n: usize) {
         self.bar.inc(n as u64);
     }
+}
+
+/// Whether a column is one the fit reads: a zone's signal or a boundary.
+fn is_signal(name: &str) -> bool {
+    use fsid_base::signals::{parse, AMBIENT, SOLAR};
+    name == AMBIENT || name == SOLAR || parse(name).is_some()
 }
 
 /// A numeric time column given in `unit` seconds (`--time-unit`) made seconds.

@@ -7,6 +7,7 @@
 //! the model's. `fsid validate` prints and writes the result, the Python
 //! package's `Model.validate` returns it as a DataFrame.
 
+use fsid_base::signals::Kind;
 use std::ops::Range;
 
 use identify::building::Columns;
@@ -209,7 +210,7 @@ fn against_truth<C: Columns>(
     measured: &[f64],
     v: &Validation,
 ) -> Result<Option<Truth>, AppError> {
-    let column = format!("Ttrue_{zone}");
+    let column = Kind::TrueTemperature.of(zone);
     if !r.data.has(&column) {
         return Ok(None);
     }

@@ -25,6 +25,12 @@ pub enum Kind {
     /// A heating signal of unknown gain, such as a boiler's supply
     /// temperature while it runs (`U_<zone>`).
     HeatingSignal,
+    /// The heating medium's temperature, degC, behind a resistance to the
+    /// zone's air (`Thm_<zone>`).
+    MediumTemperature,
+    /// The unmeasured heat into the zone's air that the MPC's observer
+    /// estimates, W (`Qd_<zone>`: its disturbance state).
+    Disturbance,
     /// The air temperature setpoint handed to a plant's own controller,
     /// degC (`Tset_<zone>`).
     Setpoint,
@@ -33,12 +39,14 @@ pub enum Kind {
 impl Kind {
     /// Every kind. No prefix starts another (each ends in the underscore),
     /// so a name is of one kind at most.
-    pub const ALL: [Kind; 6] = [
+    pub const ALL: [Kind; 8] = [
         Kind::Temperature,
         Kind::TrueTemperature,
         Kind::Heat,
         Kind::Gains,
         Kind::HeatingSignal,
+        Kind::MediumTemperature,
+        Kind::Disturbance,
         Kind::Setpoint,
     ];
 
@@ -50,6 +58,8 @@ impl Kind {
             Kind::Heat => "Q_",
             Kind::Gains => "Qg_",
             Kind::HeatingSignal => "U_",
+            Kind::MediumTemperature => "Thm_",
+            Kind::Disturbance => "Qd_",
             Kind::Setpoint => "Tset_",
         }
     }

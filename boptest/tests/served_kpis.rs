@@ -22,7 +22,8 @@ const LIVING: f64 = 500.0;
 fn served_kpis_are_the_sums_of_the_served_minute_trajectory() {
     let case = TestCase::house(&common::defaults());
     let url = common::start(vec![case.clone()], ServeSettings::default());
-    let id = call("POST", &format!("{url}/testcases/fsid_house/select"), None)["testid"]
+    // BOPTEST's select answers `{"testid"}` bare, outside the worker's envelope.
+    let id = answer("POST", &format!("{url}/testcases/fsid_house/select"), None)["testid"]
         .as_str()
         .unwrap()
         .to_string();
@@ -110,7 +111,13 @@ fn numbers(v: &Value) -> Vec<f64> {
 }
 
 /// A call that must succeed; its payload (BOPTEST's envelope opened).
+/// The payload of a worker's answer (`{status, message, payload}`).
 fn call(method: &str, url: &str, body: Option<Value>) -> Value {
+    answer(method, url, body)["payload"].clone()
+}
+
+/// The answer's body as JSON, after a 200.
+fn answer(method: &str, url: &str, body: Option<Value>) -> Value {
     let agent: ureq::Agent = ureq::Agent::config_builder()
         .http_status_as_error(false)
         .timeout_global(Some(Duration::from_secs(120)))
@@ -127,6 +134,5 @@ fn call(method: &str, url: &str, body: Option<Value>) -> Value {
     let status = r.status().as_u16();
     let text = r.body_mut().read_to_string().unwrap();
     assert_eq!(status, 200, "{method} {url}: {text}");
-    let envelope: Value = serde_json::from_str(&text).unwrap();
-    envelope["payload"].clone()
+    serde_json::from_str(&text).unwrap()
 }

@@ -196,9 +196,21 @@ pub enum ComfortError {
         /// What the TOML parser says.
         message: String,
     },
-    /// A lower bound above its upper bound, or either past any room's temperature.
-    #[error("{file}: [{key}] low = {low}, high = {high}: expected low <= high, both from {MIN_COMFORT} to {MAX_COMFORT} degC")]
+    /// A lower bound above its upper bound.
+    #[error("{file}: [{key}] low = {low} is above high = {high}: expected low <= high, in degC")]
     Bounds {
+        /// The file's path.
+        file: String,
+        /// The table (`weekday`, `weekend`, `night`).
+        key: &'static str,
+        /// Its lower bound, degC.
+        low: f64,
+        /// Its upper bound, degC.
+        high: f64,
+    },
+    /// A bound past any room's temperature (or not a number).
+    #[error("{file}: [{key}] low = {low}, high = {high}: expected both from {MIN_COMFORT} to {MAX_COMFORT} degC")]
+    OutOfRange {
         /// The file's path.
         file: String,
         /// The table (`weekday`, `weekend`, `night`).
@@ -254,7 +266,15 @@ impl ComfortSchedule {
         ];
         for (key, low, high) in bounds {
             let room = MIN_COMFORT..=MAX_COMFORT;
-            if !(room.contains(&low) && room.contains(&high) && low <= high) {
+            if !(room.contains(&low) && room.contains(&high)) {
+                return Err(ComfortError::OutOfRange {
+                    file: file.into(),
+                    key,
+                    low,
+                    high,
+                });
+            }
+            if low > high {
                 return Err(ComfortError::Bounds {
                     file: file.into(),
                     key,

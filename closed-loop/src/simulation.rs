@@ -7,6 +7,7 @@
 //! the controller's step. Every signal that crosses a block boundary is
 //! recorded, one row per step.
 
+use fsid_base::signals::Kind;
 use std::time::Instant;
 
 use rand::SeedableRng;
@@ -296,8 +297,8 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
 
 /// A setpoint input's column: `Q_<zone>` becomes `Tset_<zone>`.
 fn setpoint_name(input: &str) -> String {
-    match input.strip_prefix("Q_") {
-        Some(zone) => format!("Tset_{zone}"),
+    match Kind::Heat.zone(input) {
+        Some(zone) => Kind::Setpoint.of(zone),
         None => format!("{input}_setpoint"),
     }
 }

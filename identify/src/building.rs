@@ -6,6 +6,7 @@
 //! and the Python package share; reading files, parsing windows and drawing
 //! progress are the callers' (progress through a [`FitProgress`]).
 
+use fsid_base::signals::Kind;
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::sync::Mutex;
@@ -621,7 +622,7 @@ fn zone_of(
         chosen,
         criterion,
         columns: job.columns.clone(),
-        measured: format!("T_{}", job.zone),
+        measured: Kind::Temperature.of(&job.zone),
         nesting_ok,
         worse_than_mean,
         attempts,
@@ -710,7 +711,7 @@ fn zones(data: &impl Columns, asked: &[String]) -> Result<Vec<String>, FitError>
 pub fn all_zones(data: &impl Columns) -> Vec<String> {
     data.names()
         .iter()
-        .filter_map(|n| n.strip_prefix("T_"))
+        .filter_map(|n| Kind::Temperature.zone(n))
         .map(str::to_string)
         .collect()
 }
@@ -795,7 +796,7 @@ fn zone_job(
         all_zones(data)
             .into_iter()
             .filter(|o| o != zone)
-            .map(|o| format!("T_{o}"))
+            .map(|o| Kind::Temperature.of(&o))
             .collect()
     } else {
         Vec::new()
@@ -813,13 +814,13 @@ fn zone_job(
     for n in &neighbours {
         columns.insert(n.clone(), n.clone());
     }
-    let gains = format!("Qg_{zone}");
+    let gains = Kind::Gains.of(zone);
     let internal_gains = data.has(&gains);
     if internal_gains {
         columns.insert("Qg".to_string(), gains);
     }
     let y = data
-        .column(&format!("T_{zone}"))
+        .column(&Kind::Temperature.of(zone))
         .map_err(FitError::Column)?;
     let mut inputs = Vec::new();
     for (input, column) in &columns {
@@ -854,9 +855,9 @@ fn heating_column(
     gain_columns: &[String],
 ) -> Result<(String, Heating), FitError> {
     let (q, thm, u) = (
-        format!("Q_{zone}"),
-        format!("Thm_{zone}"),
-        format!("U_{zone}"),
+        Kind::Heat.of(zone),
+        Kind::MediumTemperature.of(zone),
+        Kind::HeatingSignal.of(zone),
     );
     if let Some(c) = [&q, &thm].into_iter().find(|c| gain_columns.contains(c)) {
         return Ok((c.clone(), Heating::Gain));
@@ -881,7 +882,7 @@ fn check_gain_columns(
     for c in gain_columns {
         let known = zones
             .iter()
-            .any(|z| *c == format!("Q_{z}") || *c == format!("Thm_{z}"));
+            .any(|z| *c == Kind::Heat.of(z) || *c == Kind::MediumTemperature.of(z));
         if !known {
             let why = if data.has(c) {
                 "it is not the heating column `Q_<zone>` or `Thm_<zone>` of a zone fitted"
@@ -1026,7 +1027,7 @@ fn zone_names(mut ss: StateSpace, job: &ZoneJob) -> StateSpace {
         .map(|s| format!("{s}_{}", job.zone))
         .collect();
     ss.inputs = ss.inputs.iter().map(|i| job.columns[i].clone()).collect();
-    ss.outputs = vec![format!("T_{}", job.zone)];
+    ss.outputs = vec![Kind::Temperature.of(&job.zone)];
     ss
 }
 

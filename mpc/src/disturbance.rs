@@ -19,6 +19,7 @@
 //! offset against the bound the plan keeps. This module owns the augmented
 //! model; [`crate::controllers::from_model`] discretizes and wires it.
 
+use fsid_base::signals::Kind;
 use identify::controller_model::AirNode;
 use identify::statespace::StateSpace;
 use nalgebra::{DMatrix, DVector};
@@ -94,7 +95,7 @@ impl Augmented {
             q[(i, i)] = walk;
         }
         let mut states = ss.states.clone();
-        states.extend(ss.outputs.iter().map(|o| format!("Qd_{}", zone_of(o))));
+        states.extend(ss.outputs.iter().map(|o| Kind::Disturbance.of(zone_of(o))));
         reaches_its_output(ss, &e)?;
         Ok(Self {
             state_space: StateSpace {
@@ -170,7 +171,7 @@ impl Augmented {
 
 /// `T_living` -> `living`.
 fn zone_of(output: &str) -> &str {
-    output.strip_prefix("T_").unwrap_or(output)
+    Kind::Temperature.zone(output).unwrap_or(output)
 }
 
 /// `E`: per output `T_<zone>`, heat into the zone's air node, K/s per W.

@@ -1,6 +1,7 @@
 //! fsid's own emulator (the `emulator` crate), in process.
 
 use emulator::{Building, Emulator};
+use fsid_base::signals::Kind;
 use weather::Weather;
 
 use closed_loop::plant::{Plant, PlantError};
@@ -19,12 +20,12 @@ impl EmulatorPlant {
         let outputs = building
             .zones
             .iter()
-            .map(|z| format!("T_{}", z.name))
+            .map(|z| Kind::Temperature.of(&z.name))
             .collect();
         let inputs = building
             .zones
             .iter()
-            .map(|z| format!("Q_{}", z.name))
+            .map(|z| Kind::Heat.of(&z.name))
             .collect();
         Self {
             emulator: Emulator::new(building, weather, start, initial),

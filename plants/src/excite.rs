@@ -16,6 +16,7 @@ use closed_loop::plant::Plant;
 use closed_loop::price::Price;
 use closed_loop::simulation::{LoopError, Record, Simulation, SimulationSettings, Stop};
 use closed_loop::thermostat::Thermostat;
+use fsid_base::signals::Kind;
 use identify::SettingsError;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -270,7 +271,7 @@ impl Excitation {
         self.columns.extend(
             index
                 .iter()
-                .map(|&i| format!("Qg_{}", building.zones[i].name)),
+                .map(|&i| Kind::Gains.of(&building.zones[i].name)),
         );
         Ok(())
     }

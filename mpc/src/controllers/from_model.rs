@@ -77,6 +77,7 @@ impl Mpc {
     /// less):
     ///
     /// ```
+    /// use identify::controller_model::AirNode;
     /// use identify::statespace::StateSpace;
     /// use mpc::controller::Controller;
     /// use mpc::controllers::from_model::Identified;
@@ -98,10 +99,12 @@ impl Mpc {
     /// .unwrap();
     /// let process = DMatrix::from_element(1, 1, 1e-7); // K^2/s
     /// let sensor = DMatrix::from_element(1, 1, 0.01); // K^2
+    /// let air = [AirNode { zone: "room".into(), state: "Ti_room".into(), capacity: c }];
     /// let model = Identified {
     ///     state_space: &room,
     ///     process_covariance: &process,
     ///     measurement_covariance: &sensor,
+    ///     air_nodes: &air,
     /// };
     /// let plan_at = |temperature: f64| {
     ///     let days = (0..=4).map(|d| d as f64 * 86_400.0).collect::<Vec<_>>();

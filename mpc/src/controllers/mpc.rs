@@ -13,6 +13,7 @@
 //! controller may take further readings ([`Controller::measure`]): the
 //! observer assimilates each.
 
+use fsid_base::signals::Kind;
 use nalgebra::{DMatrix, DVector};
 
 use crate::comfort::ComfortSchedule;
@@ -250,8 +251,8 @@ impl Mpc {
         self.setpoint_rows = plant_inputs
             .iter()
             .map(|q| {
-                let zone = q.strip_prefix("Q_").unwrap_or(q);
-                let t = format!("T_{zone}");
+                let zone = Kind::Heat.zone(q).unwrap_or(q);
+                let t = Kind::Temperature.of(zone);
                 self.names.outputs.iter().position(|o| *o == t).ok_or_else(|| {
                     format!("--mpc-output setpoint: the plant's input {q} has no model output {t} to plan a setpoint by")
                 })
