@@ -80,15 +80,17 @@ pub fn run(args: FleetArgs) -> Result<()> {
     if !args.fit.quiet {
         summary(&results, &args.out);
     }
-    every_building_failed(&results, &args.out)
+    every_building_failed(&results, done.len(), &args.out)
 }
 
-/// A fleet whose every building failed is a failed run (exit 1), its
-/// table written all the same: each row holds its building's error.
-fn every_building_failed(results: &[BuildingResult], out: &Path) -> Result<()> {
+/// A fleet whose every building failed, those of earlier runs included
+/// (`kept` of them fitted), is a failed run (exit 1), its table written all
+/// the same: each row holds its building's error. A rerun that retries only
+/// the buildings that failed before is no failure while the others stand.
+fn every_building_failed(results: &[BuildingResult], kept: usize, out: &Path) -> Result<()> {
     let first = results.iter().find_map(|r| r.outcome.as_ref().err());
     match first {
-        Some(e) if results.iter().all(|r| r.outcome.is_err()) => bail!(
+        Some(e) if kept == 0 && results.iter().all(|r| r.outcome.is_err()) => bail!(
             "{}: every one of the {} buildings failed (each row holds its error); the first: {e}",
             out.display(),
             results.len()

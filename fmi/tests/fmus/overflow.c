@@ -14,7 +14,7 @@ static void model_start(double *r) {
 
 /* Not a tail call (the sum after it), so no compiler turns it into a loop. */
 static double deeper(double x) {
-    volatile char frame[4096];
+    volatile char frame[256]; /* under a page: each call touches the next page, so the overflow meets the guard page, never skips it */
     frame[0] = (char)x;
     return deeper(x + 1.0) + frame[0];
 }
