@@ -138,6 +138,11 @@ impl Table {
         self.time.len()
     }
 
+    /// Whether the table has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     /// Column `name` as numbers (empty cells and `NaN`/`NA` are NaN), scaled as asked.
     pub fn column(&self, name: &str) -> Result<Vec<f64>> {
         let col = self
@@ -366,8 +371,8 @@ fn read_csv_as_text(path: &Path, delimiter: Option<u8>) -> Result<DataFrame> {
     let name = path.display();
     let bytes = std::fs::read(path).with_context(|| format!("{name}: cannot read"))?;
     let bytes = check_encoding(path, &bytes)?;
-    let separator = delimiter.unwrap_or_else(|| sniff_delimiter(&bytes));
-    let shape = CsvShape::scan(&bytes, separator);
+    let separator = delimiter.unwrap_or_else(|| sniff_delimiter(bytes));
+    let shape = CsvShape::scan(bytes, separator);
     check_shape(path, &shape)?;
     let bytes = without_blank_lines(bytes);
     // Everything as text: then a bad cell is reported with its row, not as a dtype clash.

@@ -814,6 +814,10 @@ fn sigkill_of_fsid_ends_a_hanging_fmu_worker() {
     assert_eq!(hang_and_send("-KILL"), None);
 }
 
+/// A test FMU's name, the edit of its modelDescription.xml that breaks a
+/// rule, and the line fsid answers.
+type BrokenDescription = (&'static str, fn(String) -> String, &'static str);
+
 /// FMUs whose modelDescription.xml breaks FMI 2.0's rules: `fmu info`
 /// and `fmu simulate` refuse each with one line naming the FMU's file and
 /// what in it is wrong (the FMU's default step, not the user's `--step`).
@@ -821,7 +825,7 @@ fn sigkill_of_fsid_ends_a_hanging_fmu_worker() {
 fn fmus_that_break_fmi_2_rules_are_refused_naming_the_fmu() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let cases: [(&str, fn(String) -> String, &str); 5] = [
+    let cases: [BrokenDescription; 5] = [
         (
             "duplicate",
             |x| x.replace(r#"name="t_crash""#, r#"name="T""#),
