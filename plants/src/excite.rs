@@ -16,8 +16,8 @@ use closed_loop::plant::Plant;
 use closed_loop::price::Price;
 use closed_loop::simulation::{LoopError, Record, Simulation, SimulationSettings, Stop};
 use closed_loop::thermostat::Thermostat;
+use fsid_base::settings::SettingsError;
 use fsid_base::signals::Kind;
-use identify::SettingsError;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -87,7 +87,7 @@ impl ExciteSettings {
     /// that would outgrow memory or a day of work are refused before any
     /// step is taken.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        use identify::settings::{positive_to, within};
+        use fsid_base::settings::{positive_to, within};
         within(
             "start_day",
             self.start_day,
@@ -126,7 +126,7 @@ impl ExciteSettings {
 }
 
 /// The longest excitation, days.
-pub use identify::settings::MAX_DAYS;
+pub use fsid_base::settings::MAX_DAYS;
 /// The shortest step between samples, s (the emulator's own substep is a minute).
 pub const MIN_STEP: f64 = 1.0;
 /// The most samples one excitation makes: ten million rows are some hundred
