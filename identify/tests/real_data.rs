@@ -3,36 +3,13 @@
 
 mod common;
 
+use common::houses::{dutch_house, dutch_house_gain, twin_house_zone, GAIN, TWIN_ZONES};
+
 use identify::diagnostics::{cumulated_periodogram, ljung_box};
 use identify::estimate::Flag;
 use identify::scales::Scales;
 use identify::structures::{self, Heating, Options};
 use identify::{fit, nesting, selection, Estimate, Settings, ZoneData, ZoneModel};
-
-/// `blg_1.csv`: `;`-separated `index;t;Ps;Ta;yTi;Thm`, 15-minute samples, solar in kW/m2.
-fn dutch_house() -> ZoneData {
-    let path = common::third_party("measured/dutch_house_blg1/blg_1.csv");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let rows: Vec<Vec<&str>> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.split(';').collect())
-        .collect();
-    let col = |i: usize, scale: f64| -> Vec<f64> {
-        rows.iter()
-            .map(|r| r[i].parse::<f64>().unwrap() * scale)
-            .collect()
-    };
-    ZoneData {
-        ts: 900.0,
-        y: col(4, 1.0),
-        inputs: vec![
-            ("Isol".into(), col(2, 1000.0)),
-            ("Ta".into(), col(3, 1.0)),
-            ("Thm".into(), col(5, 1.0)),
-        ],
-    }
-}
 
 #[test]
 fn dutch_house_likelihood_rises_and_residuals_whiten_from_ti_to_titeth() {
@@ -173,23 +150,6 @@ fn check_nesting_guarantee(place: &str, data: &ZoneData, options: Options) -> us
     reached
 }
 
-/// `blg_1` with `Thm` as a heating signal of unknown gain (Leprince et al.'s mapping).
-fn dutch_house_gain() -> ZoneData {
-    let mut data = dutch_house();
-    for (name, _) in data.inputs.iter_mut() {
-        if name == "Thm" {
-            *name = "U".into();
-        }
-    }
-    data
-}
-
-const GAIN: Options = Options {
-    heating: Heating::Gain,
-    envelope_aperture: false,
-    internal_gains: false,
-};
-
 #[test]
 fn dutch_house_nesting_holds_and_more_starts_find_nothing_better() {
     let reached = check_nesting_guarantee("blg_1", &dutch_house_gain(), GAIN);
@@ -205,39 +165,6 @@ fn twin_house_nesting_holds_in_every_zone() {
         .sum();
     println!("the default starts reached the best-known optimum in {reached} of 36 fits");
     assert_eq!(reached, 36);
-}
-
-/// The N2 rooms: (name, air temperature column, heating power column), 1-based
-/// as in ValidationDataN2Exp1.columns.tsv (and scripts/twinhouse_csv.py).
-const TWIN_ZONES: [(&str, usize, usize); 6] = [
-    ("living", 6, 20),
-    ("bath", 9, 21),
-    ("child", 10, 22),
-    ("kitchen", 11, 23),
-    ("doorway", 12, 25),
-    ("bedroom", 13, 26),
-];
-
-/// One N2 room over the pseudo-random (ROLBS) heating of days 15 to 28.
-fn twin_house_zone(zone: (&str, usize, usize)) -> ZoneData {
-    let rows = common::modelica_table(&common::third_party(
-        "measured/twinhouse_n2_exp1/validationdataN2Exp1.txt",
-    ));
-    let t0 = rows[0][0];
-    let window: Vec<&Vec<f64>> = rows
-        .iter()
-        .filter(|r| r[0] >= t0 + 14.0 * 86_400.0 && r[0] < t0 + 28.0 * 86_400.0)
-        .collect();
-    let col = |c: usize| -> Vec<f64> { window.iter().map(|r| r[c - 1]).collect() };
-    ZoneData {
-        ts: 600.0,
-        y: col(zone.1),
-        inputs: vec![
-            ("Ta".into(), col(36)),
-            ("Isol".into(), col(37)),
-            ("Q".into(), col(zone.2)),
-        ],
-    }
 }
 
 /// Leprince et al. (2022) report for this house's whole-record TiTeTh fit in

@@ -10,8 +10,8 @@ use identify::ZoneData;
 use super::{modelica_table, third_party};
 
 /// `blg_1.csv`: `;`-separated `index;t;Ps;Ta;yTi;Thm`, 15-minute samples,
-/// solar in kW/m2 (scaled to W/m2), `Thm` the heating signal `U`.
-pub fn dutch_house_gain() -> ZoneData {
+/// solar in kW/m2 (scaled to W/m2), the boiler's column as `Thm`.
+pub fn dutch_house() -> ZoneData {
     let text = std::fs::read_to_string(third_party("measured/dutch_house_blg1/blg_1.csv")).unwrap();
     let rows: Vec<Vec<&str>> = text
         .lines()
@@ -29,9 +29,21 @@ pub fn dutch_house_gain() -> ZoneData {
         inputs: vec![
             ("Isol".into(), col(2, 1000.0)),
             ("Ta".into(), col(3, 1.0)),
-            ("U".into(), col(5, 1.0)),
+            ("Thm".into(), col(5, 1.0)),
         ],
     }
+}
+
+/// blg_1 with `Thm` as the heating signal `U` of unknown gain (Leprince et
+/// al.'s mapping).
+pub fn dutch_house_gain() -> ZoneData {
+    let mut data = dutch_house();
+    for (name, _) in data.inputs.iter_mut() {
+        if name == "Thm" {
+            *name = "U".into();
+        }
+    }
+    data
 }
 
 /// blg_1's options: a heating signal of unknown gain.
