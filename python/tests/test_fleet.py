@@ -14,6 +14,15 @@ import pytest
 import fsid
 from test_errors import house
 
+
+def _require(module):
+    """`module`, or the test fails with one line saying how to install it
+    (a missing tool is a failure here, never a silent skip)."""
+    try:
+        return __import__(module, fromlist=["_"])
+    except ImportError:
+        pytest.fail(f"{module} is missing: pip install -r python/requirements-test.txt", pytrace=False)
+
 OPTS = dict(structures=["Ti", "TiTe"], starts=2)
 NUMBERS = ["log_likelihood", "aic", "bic", "rmse_sim_validation", "ncpbes", "Ci", "Ci_se"]
 
@@ -90,7 +99,7 @@ def test_paths_read_in_rust_give_the_same_table_and_the_clis_line(folder, local,
 
 @pytest.fixture(scope="module")
 def client():
-    distributed = pytest.importorskip("dask.distributed")
+    distributed = _require("dask.distributed")
     cluster = distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, processes=True
     )
@@ -132,7 +141,7 @@ def test_dask_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(
     """A worker killed as its first task starts (os._exit, as a machine that
     dies): its nanny starts another, Dask reruns the task, and the table has
     every building once with the numbers of the local fit."""
-    distributed = pytest.importorskip("dask.distributed")
+    distributed = _require("dask.distributed")
     marker = str(tmp_path / "killed")
 
     class DieAtTheFirstTask(distributed.WorkerPlugin):
@@ -184,7 +193,7 @@ def ray_local():
 
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"
     os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
-    ray = pytest.importorskip("ray") if os.environ.get("FSID_RAY") != "required" else __import__("ray")
+    ray = _require("ray")
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     assert ray.util.get_node_ip_address() == "127.0.0.1"
     yield ray
@@ -210,7 +219,7 @@ def test_ray_worker_that_dies_is_retried_and_no_building_lost_or_counted_twice(f
     pipe nobody writes yet: Ray reruns the task on another worker, which gets
     the data once the test writes it, and the table has every building once
     with the numbers of the local fit."""
-    psutil = pytest.importorskip("psutil")
+    psutil = _require("psutil")
     paths = [p for p in files(folder) if "house1" not in p]
     pipe = tmp_path / "house1.csv"
     os.mkfifo(pipe)
