@@ -4,15 +4,16 @@
 //! the thermostat baseline. Writes every step's files into `--out` and one
 //! `report.html`, and prints the headline figures.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use identify::Settings;
 
 use crate::deploy;
 use crate::excite::{self, ExciteArgs};
 use crate::fit::{self, FitArgs};
+use crate::outputs::OutDir;
 use crate::report::{self, Html};
 use crate::table::ReadOptions;
 use crate::validate::{self, ValidateArgs};
@@ -24,14 +25,29 @@ pub struct DemoArgs {
     pub quiet: bool,
 }
 
+/// The demo into a temporary sibling of `--out` (refused there if `--out`
+/// holds anything fsid did not write), put in place when done, or when it
+/// stopped after the excitation data were written (its error says so).
 pub fn run(args: DemoArgs) -> Result<()> {
+    let staged = OutDir::begin(&args.out)?;
+    let result = steps(&args, staged.path());
+    if result.is_ok() || staged.path().join("january.csv").is_file() {
+        staged.finish()?;
+    }
+    let seconds = result?;
+    println!(
+        "wrote {} in {seconds:.1} s",
+        args.out.join("report.html").display()
+    );
+    Ok(())
+}
+
+/// Every step into `out`, `report.html` last; the seconds it took.
+fn steps(args: &DemoArgs, out: &Path) -> Result<f64> {
     let clock = Instant::now();
-    let out = &args.out;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("{}: cannot create the folder", out.display()))?;
     let (data, model) = (out.join("january.csv"), out.join("model.json"));
     say(
-        &args,
+        args,
         "1/4 excite: January on the nine-zone house, the hysteresis thermostat, 15-minute samples",
     );
     excite::run(ExciteArgs {
@@ -53,7 +69,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
     })?;
     let fitted = Instant::now();
     say(
-        &args,
+        args,
         "2/4 fit: six structures per zone, two weeks to train, two to validate",
     );
     fit::run(FitArgs {
@@ -77,7 +93,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         quiet: args.quiet,
     })?;
     let fit_seconds = fitted.elapsed().as_secs_f64();
-    say(&args, "3/4 validate");
+    say(args, "3/4 validate");
     let validated = validate::run(ValidateArgs {
         model: model.clone(),
         data,
@@ -91,7 +107,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         quiet: args.quiet,
     })?;
     say(
-        &args,
+        args,
         if args.quick {
             "4/4 deploy-mpc: 8 to 22 January, 30-minute steps over a day ahead, and the thermostat"
         } else {
@@ -134,12 +150,7 @@ pub fn run(args: DemoArgs) -> Result<()> {
         );
     }
     print!("{}", deploy::summary(&deployed));
-    println!(
-        "wrote {} in {:.1} s",
-        report.display(),
-        clock.elapsed().as_secs_f64()
-    );
-    Ok(())
+    Ok(clock.elapsed().as_secs_f64())
 }
 
 fn say(args: &DemoArgs, what: &str) {

@@ -16,8 +16,12 @@ use anyhow::{anyhow, bail, Context, Result};
 /// Temporary files and folders that exist now, removed on a signal.
 static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
-/// The file that marks a folder as an fsid result (so that a later run may replace it).
+/// The file that marks a folder as an fsid result (so that a later run may
+/// replace it), and lists the files fsid wrote there: a file that is not on
+/// the list is someone else's, and the folder is then never replaced.
 const MARKER: &str = ".fsid-result";
+/// The marker's first line; the files written follow, one relative path a line.
+const MANIFEST: &str = "written by fsid; its files:";
 /// Files of results written before the marker existed.
 const RESULT_FILES: [&str; 2] = ["validate.json", "kpis.json"];
 
@@ -216,9 +220,7 @@ impl OutDir {
             if !target.is_dir() {
                 bail!("{name}: is a file, not a folder; give a folder to write into");
             }
-            if !replaceable(target)? {
-                bail!("{name}: holds files that are not an fsid result; give another --out or empty it");
-            }
+            replaceable(target)?;
         }
         let parent = target
             .parent()
@@ -236,8 +238,6 @@ impl OutDir {
         register(&staging);
         std::fs::create_dir(&staging)
             .with_context(|| format!("{}: cannot create the folder", staging.display()))?;
-        std::fs::write(staging.join(MARKER), "written by fsid\n")
-            .with_context(|| format!("{}: cannot write", staging.display()))?;
         Ok(OutDir {
             target: target.to_path_buf(),
             staging,
@@ -252,6 +252,8 @@ impl OutDir {
     /// Put the finished folder in place of DIR (the old one removed only now).
     pub fn finish(self) -> Result<()> {
         let name = self.target.display();
+        write_manifest(&self.staging)
+            .with_context(|| format!("{}: cannot write", self.staging.display()))?;
         let old = self.staging.with_extension("old");
         if self.target.exists() {
             std::fs::rename(&self.target, &old)
@@ -275,14 +277,68 @@ impl Drop for OutDir {
     }
 }
 
-/// Whether an existing folder may be replaced: empty, or an fsid result.
-fn replaceable(dir: &Path) -> Result<bool> {
-    let mut entries =
-        std::fs::read_dir(dir).with_context(|| format!("{}: cannot read", dir.display()))?;
-    if entries.next().is_none() {
-        return Ok(true);
+/// Refuses to replace a folder unless it is empty or an fsid result holding
+/// only files fsid wrote (a result folder from before the list, or with
+/// only `validate.json`/`kpis.json` as its mark, is taken as fsid's whole).
+fn replaceable(dir: &Path) -> Result<()> {
+    let name = dir.display();
+    let files = files_under(dir).with_context(|| format!("{name}: cannot read"))?;
+    if files.is_empty() {
+        return Ok(());
     }
-    Ok(dir.join(MARKER).is_file() || RESULT_FILES.iter().any(|f| dir.join(f).is_file()))
+    let marker = std::fs::read_to_string(dir.join(MARKER)).ok();
+    let Some(marker) = marker else {
+        if RESULT_FILES.iter().any(|f| dir.join(f).is_file()) {
+            return Ok(());
+        }
+        bail!("{name}: holds files that are not an fsid result; give another --out or empty it");
+    };
+    let mut lines = marker.lines();
+    if lines.next() != Some(MANIFEST) {
+        return Ok(());
+    }
+    let written: std::collections::BTreeSet<&str> = lines.collect();
+    match files
+        .iter()
+        .find(|f| f.as_str() != MARKER && !written.contains(f.as_str()))
+    {
+        Some(foreign) => bail!(
+            "{name}: holds {foreign}, which fsid did not write; move it out or give another --out"
+        ),
+        None => Ok(()),
+    }
+}
+
+/// Lists what fsid put in `staging`, as the folder's marker.
+fn write_manifest(staging: &Path) -> std::io::Result<()> {
+    let mut text = format!("{MANIFEST}\n");
+    for f in files_under(staging)? {
+        if f != MARKER {
+            text.push_str(&f);
+            text.push('\n');
+        }
+    }
+    std::fs::write(staging.join(MARKER), text)
+}
+
+/// Every file and link under `dir`, as paths relative to it with `/`, sorted.
+fn files_under(dir: &Path) -> std::io::Result<Vec<String>> {
+    fn walk(dir: &Path, prefix: &str, out: &mut Vec<String>) -> std::io::Result<()> {
+        for entry in std::fs::read_dir(dir)? {
+            let entry = entry?;
+            let rel = format!("{prefix}{}", entry.file_name().to_string_lossy());
+            if entry.file_type()?.is_dir() {
+                walk(&entry.path(), &format!("{rel}/"), out)?;
+            } else {
+                out.push(rel);
+            }
+        }
+        Ok(())
+    }
+    let mut out = Vec::new();
+    walk(dir, "", &mut out)?;
+    out.sort();
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -365,9 +421,10 @@ mod tests {
     fn an_out_folder_is_replaced_whole() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("rep");
-        std::fs::create_dir(&out).unwrap();
-        std::fs::write(out.join("validate.json"), "old").unwrap();
-        std::fs::write(out.join("old.svg"), "old").unwrap();
+        let first = OutDir::begin(&out).unwrap();
+        std::fs::write(first.path().join("validate.json"), "old").unwrap();
+        std::fs::write(first.path().join("old.svg"), "old").unwrap();
+        first.finish().unwrap();
         let staged = OutDir::begin(&out).unwrap();
         std::fs::write(staged.path().join("validate.json"), "new").unwrap();
         assert_eq!(
@@ -394,5 +451,13 @@ mod tests {
         std::fs::create_dir(&mine).unwrap();
         std::fs::write(mine.join("thesis.tex"), "!").unwrap();
         assert!(OutDir::begin(&mine).is_err());
+        // Nor is a result to which someone added a file of their own.
+        std::fs::write(out.join("notes.txt"), "mine").unwrap();
+        let e = OutDir::begin(&out).err().unwrap().to_string();
+        assert!(
+            e.contains("holds notes.txt, which fsid did not write"),
+            "{e}"
+        );
+        assert!(out.join("notes.txt").exists());
     }
 }

@@ -145,7 +145,8 @@ fn zone_names_cannot_write_outside_the_out_folder() {
 }
 
 /// `--out DIR` is replaced whole at the end; a run that fails leaves it as
-/// it was; someone's own folder is never replaced.
+/// it was; someone's own folder, or a file someone added to a result, is
+/// never replaced.
 #[test]
 fn an_out_folder_is_written_whole_or_not_at_all() {
     let dir = workdir();
@@ -154,7 +155,11 @@ fn an_out_folder_is_written_whole_or_not_at_all() {
         &["validate", "model.json", "data.csv", "--out", "rep", "-q"],
         d,
     );
-    std::fs::write(d.join("rep/stale.svg"), "from an older run").unwrap();
+    let kitchen: Vec<String> = listing(&d.join("rep"))
+        .into_iter()
+        .filter(|f| f.contains("kitchen"))
+        .collect();
+    assert!(!kitchen.is_empty(), "{:?}", listing(&d.join("rep")));
     let report = std::fs::read(d.join("rep/validate.json")).unwrap();
     let out = fsid(
         &[
@@ -167,16 +172,36 @@ fn an_out_folder_is_written_whole_or_not_at_all() {
         d,
     );
     assert_eq!(out.status.code(), Some(1));
-    assert!(d.join("rep/stale.svg").exists(), "a failed run touched rep");
     assert_eq!(std::fs::read(d.join("rep/validate.json")).unwrap(), report);
-    succeed(
+    // A file of the user's in the result: the next run refuses, and keeps it.
+    std::fs::write(d.join("rep/notes.txt"), "mine").unwrap();
+    let out = fsid(
         &["validate", "model.json", "data.csv", "--out", "rep", "-q"],
         d,
     );
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        !d.join("rep/stale.svg").exists(),
-        "rep was not replaced whole"
+        err.contains("rep: holds notes.txt, which fsid did not write"),
+        "{err}"
     );
+    assert_eq!(std::fs::read(d.join("rep/notes.txt")).unwrap(), b"mine");
+    std::fs::remove_file(d.join("rep/notes.txt")).unwrap();
+    // What an older run wrote and this one does not (the kitchen's plots,
+    // on a model of the living room alone) goes with the old folder.
+    let text = std::fs::read_to_string(d.join("model.json")).unwrap();
+    let mut model: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let zones = model["zones"].as_object_mut().unwrap();
+    zones.retain(|z, _| z == "living");
+    model["aggregate"] = serde_json::Value::Null;
+    std::fs::write(d.join("living.json"), model.to_string()).unwrap();
+    succeed(
+        &["validate", "living.json", "data.csv", "--out", "rep", "-q"],
+        d,
+    );
+    for f in &kitchen {
+        assert!(!d.join("rep").join(f).exists(), "{f} of the older run kept");
+    }
     std::fs::create_dir(d.join("thesis")).unwrap();
     std::fs::write(d.join("thesis/chapter1.tex"), "years of work").unwrap();
     let out = fsid(
@@ -195,6 +220,30 @@ fn an_out_folder_is_written_whole_or_not_at_all() {
         "{:?}",
         listing(d)
     );
+}
+
+/// `fsid demo --out` takes a folder only when it is empty or a result of
+/// fsid's: a user's own `model.json` and `report.html` there stay as they are.
+#[test]
+fn the_demo_never_writes_into_a_folder_of_the_users() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("mine")).unwrap();
+    std::fs::write(d.join("mine/model.json"), "my model").unwrap();
+    std::fs::write(d.join("mine/report.html"), "my report").unwrap();
+    let out = fsid(&["demo", "--quick", "--out", "mine", "-q"], d);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("mine: holds files that are not an fsid result"),
+        "{err}"
+    );
+    assert_eq!(listing(&d.join("mine")), ["model.json", "report.html"]);
+    assert_eq!(
+        std::fs::read(d.join("mine/model.json")).unwrap(),
+        b"my model"
+    );
+    assert_eq!(listing(d), ["mine"]);
 }
 
 /// Writing through a symlink keeps the link and replaces what it points at.
