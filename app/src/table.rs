@@ -63,40 +63,61 @@ struct NamedColumn {
 impl Table {
     pub fn read(path: &Path, options: &ReadOptions) -> Result<Table> {
         check_kind(path)?;
-        let name = path.display();
-        let df = if is_parquet(path) {
-            let file = std::fs::File::open(path).with_context(|| format!("{name}: cannot open"))?;
-            ParquetReader::new(file)
-                .finish()
-                .map_err(|e| anyhow!("{name}: not a readable Parquet file: {e}"))?
-        } else {
-            read_csv_as_text(path, options.delimiter)?
-        };
+        if is_parquet(path) {
+            let (df, refused) = read_parquet(path)?;
+            return Table::from_parts(path, &df, refused, options);
+        }
+        let df = read_csv_as_text(path, options.delimiter)?;
         Table::from_frame(path, &df, options)
     }
 
     /// A table from columns already read (one building of a long-format
     /// fleet file); `path` names it in messages.
     pub fn from_frame(path: &Path, df: &DataFrame, options: &ReadOptions) -> Result<Table> {
+        Table::from_parts(path, df, Vec::new(), options)
+    }
+
+    /// A table from the columns read and those that could not be, each with
+    /// why: a refused column is an error only when somebody asks for it.
+    fn from_parts(
+        path: &Path,
+        df: &DataFrame,
+        refused: Vec<(String, String)>,
+        options: &ReadOptions,
+    ) -> Result<Table> {
         let name = path.display();
         if df.height() == 0 {
             bail!("{name}: no data rows (only a header)");
         }
-        let header: Vec<String> = df.columns().iter().map(|c| c.name().to_string()).collect();
+        let mut header: Vec<String> = df.columns().iter().map(|c| c.name().to_string()).collect();
+        header.extend(refused.iter().map(|(c, _)| c.clone()));
         check_renames(path, &header, &options.renames)?;
         let time_name = options.time.clone().unwrap_or_else(|| "time".into());
-        if options.time.is_some() && !df.columns().iter().any(|c| c.name() == &time_name) {
+        if options.time.is_some() && !header.contains(&time_name) {
             bail!("{name}: --time {time_name}: no such column");
         }
-        let mut time = None;
-        let mut columns = Vec::new();
-        for col in df.columns() {
-            let original = col.name().to_string();
-            let renamed = options
+        let renamed = |original: &str| {
+            options
                 .renames
                 .iter()
-                .find(|(old, _)| *old == original)
-                .map_or(original.clone(), |(_, new)| new.clone());
+                .find(|(old, _)| old == original)
+                .map_or(original.to_string(), |(_, new)| new.clone())
+        };
+        let mut time = None;
+        let mut columns = Vec::new();
+        for (original, why) in refused {
+            if original == time_name || (options.time.is_none() && renamed(&original) == "time") {
+                bail!("{why}");
+            }
+            columns.push(NamedColumn {
+                name: renamed(&original),
+                text: Column::new_empty(original.as_str().into(), &DataType::Null),
+                parsed: OnceLock::from(Err(why)),
+            });
+        }
+        for col in df.columns() {
+            let original = col.name().to_string();
+            let renamed = renamed(&original);
             if original == time_name || (options.time.is_none() && renamed == "time") {
                 time = Some(time_column(path, &original, col)?);
             } else {
@@ -359,6 +380,71 @@ fn check_renames(path: &Path, header: &[String], renames: &[(String, String)]) -
         }
     }
     Ok(())
+}
+
+/// A Parquet file's columns that polars reads here, and those it cannot
+/// (with why, naming the column). fsid's polars is built without the 8- and
+/// 16-bit integer, decimal and struct types (their code would add to every
+/// cold build); reading such a column would fail the whole file or panic,
+/// so the schema is looked at first and those columns are left out.
+fn read_parquet(path: &Path) -> Result<(DataFrame, Vec<(String, String)>)> {
+    let name = path.display();
+    let open = || std::fs::File::open(path).with_context(|| format!("{name}: cannot open"));
+    let schema = ParquetReader::new(open()?)
+        .schema()
+        .map_err(|e| anyhow!("{name}: not a readable Parquet file: {e}"))?;
+    let (mut read, mut refused) = (Vec::new(), Vec::new());
+    for field in schema.iter_values() {
+        match unreadable(&field.dtype) {
+            None => read.push(field.name.to_string()),
+            Some(kind) => refused.push((
+                field.name.to_string(),
+                format!(
+                    "{name}: column `{}` is a Parquet {kind} column, which fsid does not read; store it as float64 (or int64)",
+                    field.name
+                ),
+            )),
+        }
+    }
+    let df = ParquetReader::new(open()?)
+        .with_columns(Some(read))
+        .finish()
+        .map_err(|e| anyhow!("{name}: not a readable Parquet file: {e}"))?;
+    Ok((df, refused))
+}
+
+/// What a Parquet column's type is called, if fsid's polars cannot read it.
+fn unreadable(dtype: &ArrowDataType) -> Option<String> {
+    use ArrowDataType as A;
+    match dtype {
+        A::Null
+        | A::Boolean
+        | A::Int32
+        | A::Int64
+        | A::UInt32
+        | A::UInt64
+        | A::Float32
+        | A::Float64
+        | A::Timestamp(..)
+        | A::Date32
+        | A::Date64
+        | A::Time32(_)
+        | A::Time64(_)
+        | A::Duration(_)
+        | A::Binary
+        | A::LargeBinary
+        | A::BinaryView
+        | A::Utf8
+        | A::LargeUtf8
+        | A::Utf8View => None,
+        A::Dictionary(_, values, _) => unreadable(values),
+        A::List(inner) | A::LargeList(inner) => unreadable(&inner.dtype),
+        A::Int8 | A::UInt8 => Some(format!("8-bit integer ({dtype:?})")),
+        A::Int16 | A::UInt16 => Some(format!("16-bit integer ({dtype:?})")),
+        A::Decimal(p, s) | A::Decimal256(p, s) => Some(format!("decimal({p}, {s})")),
+        A::Struct(_) => Some("struct".into()),
+        other => Some(format!("{other:?}").to_lowercase()),
+    }
 }
 
 /// Whether a path names a Parquet file (`.parquet`, any case).

@@ -222,6 +222,37 @@ fn an_out_folder_is_written_whole_or_not_at_all() {
     );
 }
 
+/// A Parquet column of a type fsid does not read is refused only when it is
+/// asked for: an extra struct column beside the measurements is no matter,
+/// and the scores are those of the same data as CSV.
+#[test]
+fn a_parquet_column_nobody_asks_for_may_hold_any_type() {
+    let dir = workdir();
+    let d = dir.path();
+    succeed(
+        &["validate", "model.json", "data.csv", "--out", "csv", "-q"],
+        d,
+    );
+    succeed(
+        &[
+            "validate",
+            "model.json",
+            "data_note_struct.parquet",
+            "--out",
+            "parquet",
+            "-q",
+        ],
+        d,
+    );
+    let scores = |f: &str| {
+        let text = std::fs::read_to_string(d.join(f)).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v.as_object_mut().unwrap().remove("data");
+        v
+    };
+    assert_eq!(scores("csv/validate.json"), scores("parquet/validate.json"));
+}
+
 /// `fsid demo --out` takes a folder only when it is empty or a result of
 /// fsid's: a user's own `model.json` and `report.html` there stay as they are.
 #[test]
