@@ -15,6 +15,7 @@ use crate::discretize::Hold;
 use crate::estimate::{Flag, Parameter, Start};
 use crate::validation::{self, Controllability, Scores};
 use crate::StateSpace;
+use fsid_base::signals::Kind;
 
 /// The model.json layout this fsid writes (docs/reference/model-json.md). 2: the
 /// holds, the nesting flags, the lnL convention and whole-record fits; 3:
@@ -380,12 +381,16 @@ impl ControllerModel {
     /// file without the field is format 1; every zone's chosen attempt and the
     /// aggregate are checked as [`check_attempt`] and [`check_aggregate`] say.
     pub fn from_json(text: &str) -> Result<ControllerModel, ModelError> {
-        let not_ours = |e: serde_json::Error| {
+        let not_ours = |what: String| {
             ModelError(format!(
-                "not an fsid model file ({e}); make one with `fsid fit`"
+                "not an fsid model file ({what}); make one with `fsid fit`"
             ))
         };
-        let value: serde_json::Value = serde_json::from_str(text).map_err(not_ours)?;
+        let mut keys = serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize::<_, UniqueKeys>(&mut keys)
+            .map_err(|e| not_ours(at_path(&e)))?;
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| not_ours(e.to_string()))?;
         if let Some(format) = value.get("format").and_then(serde_json::Value::as_u64) {
             if format > u64::from(FORMAT) {
                 return bad(format!(
@@ -393,7 +398,8 @@ impl ControllerModel {
                 ));
             }
         }
-        let mut model: ControllerModel = serde_json::from_value(value).map_err(not_ours)?;
+        let mut model: ControllerModel =
+            serde_path_to_error::deserialize(value).map_err(|e| not_ours(at_path(&e)))?;
         model.check()?;
         if let Some(agg) = &mut model.aggregate {
             if agg.air_nodes.is_empty() {
@@ -422,6 +428,13 @@ impl ControllerModel {
             check_attempt(a).map_err(|e| {
                 ModelError(format!("zone `{zone}`, structure `{}`: {e}", a.structure))
             })?;
+            let measured = Kind::Temperature.of(zone);
+            if a.state_space.outputs != [measured.as_str()] {
+                return bad(format!(
+                    "zone `{zone}`: its model's output is {:?}, not `{measured}`: the zone's name and its model disagree",
+                    a.state_space.outputs
+                ));
+            }
         }
         if self.zones.is_empty() {
             return bad("the model has no zones");
@@ -434,8 +447,76 @@ impl ControllerModel {
         }
         if let Some(agg) = &self.aggregate {
             check_aggregate(agg).map_err(|e| ModelError(format!("aggregate: {e}")))?;
+            let mut outputs = agg.state_space.outputs.clone();
+            outputs.sort();
+            let zones: Vec<String> = self.zones.keys().map(|z| Kind::Temperature.of(z)).collect();
+            if outputs != zones {
+                return bad(format!(
+                    "aggregate: its outputs {outputs:?} are not the zones' {zones:?}"
+                ));
+            }
         }
         Ok(())
+    }
+}
+
+/// A serde error with where in the file it is: `zones.living.noise: ...`.
+fn at_path<E: std::fmt::Display>(e: &serde_path_to_error::Error<E>) -> String {
+    match e.path().to_string().as_str() {
+        "." => e.inner().to_string(),
+        path => format!("`{path}`: {}", e.inner()),
+    }
+}
+
+/// Any JSON value, walked to refuse an object that names a key twice
+/// (serde_json keeps the last one silently: a hand-merged file would lose a zone).
+struct UniqueKeys;
+
+impl<'de> Deserialize<'de> for UniqueKeys {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(UniqueKeys)
+    }
+}
+
+impl<'de> serde::de::Visitor<'de> for UniqueKeys {
+    type Value = UniqueKeys;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, _: bool) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_i64<E>(self, _: i64) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_u64<E>(self, _: u64) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_f64<E>(self, _: f64) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_str<E>(self, _: &str) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_unit<E>(self) -> Result<Self, E> {
+        Ok(self)
+    }
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Self, A::Error> {
+        while seq.next_element::<UniqueKeys>()?.is_some() {}
+        Ok(self)
+    }
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self, A::Error> {
+        let mut seen = std::collections::BTreeSet::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if !seen.insert(key.clone()) {
+                return Err(serde::de::Error::custom(format!(
+                    "the key `{key}` is given twice"
+                )));
+            }
+            map.next_value::<UniqueKeys>()?;
+        }
+        Ok(self)
     }
 }
 
@@ -465,9 +546,32 @@ pub fn check_attempt(a: &Attempt) -> Result<(), ModelError> {
         ));
     }
     check_state_space(ss)?;
+    check_parameters(&a.parameters)?;
     covariance("noise.process_covariance", &noise.process_covariance, n)?;
     covariance("noise.p0", &noise.p0, n)?;
     finite_vector("noise.x0", &noise.x0)
+}
+
+/// Parameters finite, and capacities and resistances (named `C...`, `R...`,
+/// as docs/reference/network-toml.md says) positive.
+fn check_parameters(parameters: &BTreeMap<String, Parameter>) -> Result<(), ModelError> {
+    for (name, p) in parameters {
+        if !p.value.is_finite() {
+            return bad(format!("parameters.{name}: {} is not a number", p.value));
+        }
+        let kind = match name.chars().next() {
+            Some('C') => "a capacity (J/K)",
+            Some('R') => "a resistance (K/W)",
+            _ => continue,
+        };
+        if p.value <= 0.0 {
+            return bad(format!(
+                "parameters.{name}: {kind} must be positive, not {}",
+                p.value
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The controller model: consistent shapes, finite entries, covariances

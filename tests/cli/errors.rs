@@ -117,9 +117,11 @@ fn zone_names_cannot_write_outside_the_out_folder() {
     let text = std::fs::read_to_string(d.join("model.json")).unwrap();
     let mut model: serde_json::Value = serde_json::from_str(&text).unwrap();
     let zones = model["zones"].as_object_mut().unwrap();
-    let living = zones.remove("living").unwrap();
+    let living = zones.remove("living").unwrap().to_string();
+    let evil: serde_json::Value =
+        serde_json::from_str(&living.replace("_living", "_../../x")).unwrap();
     zones.clear();
-    zones.insert("../../x".into(), living);
+    zones.insert("../../x".into(), evil);
     model["aggregate"] = serde_json::Value::Null;
     std::fs::write(d.join("evil.json"), model.to_string()).unwrap();
     std::fs::create_dir(d.join("deep")).unwrap();
@@ -129,6 +131,10 @@ fn zone_names_cannot_write_outside_the_out_folder() {
             "validate",
             "../evil.json",
             "../data.csv",
+            "--rename",
+            "T_living=T_../../x",
+            "--rename",
+            "Q_living=Q_../../x",
             "--out",
             "rep",
             "-q",

@@ -30,6 +30,22 @@ def damaged_models(model):
     x = copy.deepcopy(model)
     chosen(x)["state_space"]["a"][0][0] = -1e308
     save("model_huge_entry.json", x)
+    x = copy.deepcopy(model)
+    chosen(x)["parameters"]["Ci"]["value"] = -1.3e6
+    save("model_negative_capacity.json", x)
+    x = copy.deepcopy(model)
+    x["sampling_time"] = "900"
+    save("model_sampling_time_text.json", x)
+    x = copy.deepcopy(model)
+    x["zones"]["lounge"] = x["zones"].pop("living")
+    save("model_zone_renamed.json", x)
+    # json.dump cannot repeat a key: the living room written twice by hand,
+    # as a merge of two files would.
+    x = copy.deepcopy(model)
+    living = json.dumps(x["zones"]["living"])
+    text = json.dumps(x, indent=1).replace('"zones": {', '"zones": {"living": ' + living + ",", 1)
+    with open("model_duplicate_zone.json", "w") as f:
+        f.write(text)
 
 
 def damaged_data(lines):
