@@ -4,6 +4,7 @@
 
 use std::ops::Range;
 
+use fsid_base::graph::{components, groups};
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -298,8 +299,72 @@ pub struct Controllability {
 /// Below this relative singular value a mode counts as unreachable.
 pub const CONTROLLABILITY_TOLERANCE: f64 = 1e-8;
 
-/// The PBH test of `(A, B)`, on `A` and `B`'s columns scaled to unit norm.
+/// The PBH test of `(A, B)`, block by block: the aggregate of decoupled
+/// zones is block-diagonal, and one test of the whole (an SVD of
+/// `n x (n + m)` for each of `n` eigenvalues) grows with `n^4`: 300 zones
+/// took 71 s. A left null vector `w` of `[A - lambda I, B]` is zero on every
+/// block of which `lambda` is not an eigenvalue, so the blocks are tested
+/// apart, except those that share an eigenvalue and an input, which are
+/// tested together ([`blocks`]). The margin is the smallest of the blocks',
+/// each on its own `A` and `B` scaled as [`pbh`] says.
 pub fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Controllability {
+    let mut worst = (f64::INFINITY, 0.0);
+    for states in blocks(a, b) {
+        let sub_a = a.select_rows(&states).select_columns(&states);
+        let sub_b = b.select_rows(&states);
+        let (margin, mode) = pbh(&sub_a, &sub_b);
+        if margin < worst.0 {
+            worst = (margin, mode);
+        }
+    }
+    Controllability {
+        controllable: worst.0 > CONTROLLABILITY_TOLERANCE,
+        margin: worst.0,
+        tolerance: CONTROLLABILITY_TOLERANCE,
+        weakest_mode: worst.1,
+    }
+}
+
+/// The states in groups to test apart: those `A` couples, joined where two
+/// groups have an eigenvalue in common (to a millionth of `A`'s norm) and an
+/// input that reaches both.
+fn blocks(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Vec<Vec<usize>> {
+    let n = a.nrows();
+    let mut edges: Vec<(usize, usize)> = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .filter(|&(i, j)| a[(i, j)] != 0.0)
+        .collect();
+    let coupled = groups(&components(n, edges.iter().copied()));
+    let inputs: Vec<Vec<bool>> = coupled
+        .iter()
+        .map(|g| {
+            b.column_iter()
+                .map(|c| g.iter().any(|&i| c[i] != 0.0))
+                .collect()
+        })
+        .collect();
+    let tolerance = 1e-6 * a.norm();
+    let mut modes: Vec<(f64, f64, usize)> = Vec::new();
+    for (k, g) in coupled.iter().enumerate() {
+        let sub = a.select_rows(g).select_columns(g);
+        modes.extend(sub.complex_eigenvalues().iter().map(|l| (l.re, l.im, k)));
+    }
+    modes.sort_by(|x, y| x.0.total_cmp(&y.0));
+    for (i, &(re, im, k)) in modes.iter().enumerate() {
+        for &(_, im2, k2) in modes[i + 1..].iter().take_while(|m| m.0 - re <= tolerance) {
+            let shared = inputs[k].iter().zip(&inputs[k2]).any(|(p, q)| *p && *q);
+            if k != k2 && (im - im2).abs() <= tolerance && shared {
+                edges.push((coupled[k][0], coupled[k2][0]));
+            }
+        }
+    }
+    groups(&components(n, edges))
+}
+
+/// `sigma_min / sigma_max` of `[A - lambda I, B]` at `A`'s eigenvalue where
+/// it is smallest, with `A` scaled to unit norm and every column of `B` too,
+/// and that eigenvalue's real part (1/s).
+fn pbh(a: &DMatrix<f64>, b: &DMatrix<f64>) -> (f64, f64) {
     let n = a.nrows();
     let scale = a.norm().max(f64::MIN_POSITIVE);
     let a = a / scale;
@@ -327,12 +392,7 @@ pub fn controllability(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Controllability {
             worst = (ratio, lambda.re * scale);
         }
     }
-    Controllability {
-        controllable: worst.0 > CONTROLLABILITY_TOLERANCE,
-        margin: worst.0,
-        tolerance: CONTROLLABILITY_TOLERANCE,
-        weakest_mode: worst.1,
-    }
+    worst
 }
 
 #[cfg(test)]
@@ -383,5 +443,52 @@ mod tests {
         a2[(2, 0)] = 5e-6;
         a2[(2, 2)] = -1.5e-5;
         assert!(controllability(&a2, &b).controllable);
+    }
+
+    /// Two equal one-state zones that only one input reaches cannot be
+    /// steered apart (their difference is no input's), though each alone can:
+    /// the blocks that share an eigenvalue and an input are tested together.
+    #[test]
+    fn equal_blocks_behind_one_input_are_tested_together() {
+        let a = DMatrix::from_row_slice(2, 2, &[-1e-4, 0.0, 0.0, -1e-4]);
+        let shared = DMatrix::from_row_slice(2, 1, &[1e-6, 1e-6]);
+        assert!(!controllability(&a, &shared).controllable);
+        let own = DMatrix::from_row_slice(2, 2, &[1e-6, 0.0, 0.0, 1e-6]);
+        assert!(controllability(&a, &own).controllable);
+        let unequal = DMatrix::from_row_slice(2, 2, &[-1e-4, 0.0, 0.0, -2e-4]);
+        assert!(controllability(&unequal, &shared).controllable);
+    }
+
+    /// A block-diagonal aggregate gives the margin of its worst block, and
+    /// a thousand decoupled zones (each its own heat input and the shared
+    /// ambient) are tested block by block.
+    #[test]
+    fn decoupled_zones_are_tested_block_by_block() {
+        let n = 1000;
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                -1e-4 * (1.0 + i as f64 / n as f64)
+            } else {
+                0.0
+            }
+        });
+        let b = DMatrix::from_fn(n, n + 1, |i, j| {
+            if j == n {
+                5e-5
+            } else if j == i {
+                1e-6
+            } else {
+                0.0
+            }
+        });
+        assert_eq!(blocks(&a, &b).len(), n);
+        let c = controllability(&a, &b);
+        assert!(c.controllable, "{c:?}");
+        let mut b0 = b.clone();
+        b0[(7, 7)] = 0.0;
+        b0[(7, n)] = 0.0;
+        let c = controllability(&a, &b0);
+        assert!(!c.controllable);
+        assert!((c.weakest_mode - a[(7, 7)]).abs() < 1e-12, "{c:?}");
     }
 }

@@ -30,36 +30,7 @@ pub struct Block {
     pub outputs: Vec<usize>,
 }
 
-/// The connected parts of a graph of `n` nodes, as one label per node
-/// (labels 0.. in order of first appearance).
-pub fn components(n: usize, edges: impl IntoIterator<Item = (usize, usize)>) -> Vec<usize> {
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
-    for (a, b) in edges {
-        let (ra, rb) = (root(&mut parent, a), root(&mut parent, b));
-        if ra != rb {
-            parent[ra.max(rb)] = ra.min(rb);
-        }
-    }
-    let mut label = vec![usize::MAX; n];
-    let mut next = 0;
-    (0..n)
-        .map(|i| {
-            let r = root(&mut parent, i);
-            if label[r] == usize::MAX {
-                label[r] = next;
-                next += 1;
-            }
-            label[r]
-        })
-        .collect()
-}
+pub use fsid_base::graph::components;
 
 /// The nonzeros of `m` as (row, column) pairs.
 pub fn nonzeros(m: &DMatrix<f64>) -> impl Iterator<Item = (usize, usize)> + '_ {
@@ -512,12 +483,6 @@ pub fn predicted(model: &LpModel, h: &Horizon, u: &DMatrix<f64>) -> DMatrix<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn components_join_what_the_edges_join() {
-        assert_eq!(components(5, [(0, 3), (4, 1)]), [0, 1, 2, 0, 1]);
-        assert_eq!(components(3, []), [0, 1, 2]);
-    }
 
     /// Two rooms, the second of two states, and a heater in each: two
     /// blocks; a coupling term between the rooms makes one.
