@@ -109,6 +109,17 @@ pub enum LoopError {
         /// How many the plant takes.
         expected: usize,
     },
+    /// The plant gave a number that is no temperature or heat (a diverged
+    /// or broken model): nothing after it is recorded.
+    #[error("the plant's `{signal}` is {value} at t = {time} s: a diverged or broken plant model")]
+    NotFinite {
+        /// Its output (or, for delivered heat, input) name.
+        signal: String,
+        /// What it gave.
+        value: f64,
+        /// When, on the plant's clock, s.
+        time: f64,
+    },
 }
 
 /// Why the loop stopped.
@@ -218,7 +229,7 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         noise: &Normal<f64>,
         record: &mut Record,
     ) -> Result<(), LoopError> {
-        let truth = self.plant.read()?;
+        let truth = self.read(t)?;
         let measured: Vec<f64> = truth.iter().map(|y| y + noise.sample(rng)).collect();
         let clock = Instant::now();
         let u = self.controller.control(t, &measured)?;
@@ -237,16 +248,17 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         row.extend(&u);
         row.push(seconds);
         self.controller.signals(&mut row);
-        let delivered = self.advance(t, truth, &u, rng, noise);
+        // A step is recorded when it is done: one that failed has no row.
+        let delivered = self.advance(t, truth, &u, rng, noise)?;
         if self.plant.takes_setpoints() {
-            match &delivered {
-                Ok(Some(heat)) => row.extend(heat),
-                // A step that failed (or a plant that said nothing) delivered nothing known.
-                _ => row.extend(std::iter::repeat_n(f64::NAN, u.len())),
+            match delivered {
+                Some(heat) => row.extend(heat),
+                // A plant that says nothing of its heat: none known (an empty cell).
+                None => row.extend(std::iter::repeat_n(f64::NAN, u.len())),
             }
         }
         record.rows.push(row);
-        delivered.map(|_| ())
+        Ok(())
     }
 
     /// The plant over one step, in substeps, with the readings in between;
@@ -266,10 +278,11 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         let mut over_step = Applied::default();
         for i in 0..n {
             self.plant.advance(dt, u)?;
-            let y1 = self.plant.read()?;
             let t0 = t + i as f64 * dt;
+            let y1 = self.read(t0 + dt)?;
             match self.plant.delivered() {
                 Some(heat) => {
+                    finite(self.plant.inputs(), &heat, t0 + dt)?;
                     self.kpis.add(t0, &y0, t0 + dt, &y1, &heat);
                     applied.add(&heat);
                     over_step.add(&heat);
@@ -292,6 +305,27 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
             y0 = y1;
         }
         Ok(over_step.take())
+    }
+}
+
+impl<P: Plant, C: Controller> Simulation<P, C> {
+    /// The plant's outputs, refused unless every one is a number.
+    fn read(&mut self, t: f64) -> Result<Vec<f64>, LoopError> {
+        let y = self.plant.read()?;
+        finite(self.plant.outputs(), &y, t)?;
+        Ok(y)
+    }
+}
+
+/// The first of `values` that is not finite, named by `names`, as the error.
+fn finite(names: &[String], values: &[f64], time: f64) -> Result<(), LoopError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(k) => Err(LoopError::NotFinite {
+            signal: names.get(k).cloned().unwrap_or_else(|| format!("#{k}")),
+            value: values[k],
+            time,
+        }),
+        None => Ok(()),
     }
 }
 
@@ -345,6 +379,8 @@ mod tests {
     struct Local {
         time: f64,
         names: (Vec<String>, Vec<String>),
+        /// From when on its reading is NaN (a model that diverged).
+        broken_from: f64,
     }
 
     impl Plant for Local {
@@ -358,7 +394,11 @@ mod tests {
             self.time
         }
         fn read(&mut self) -> Result<Vec<f64>, PlantError> {
-            Ok(vec![20.0])
+            Ok(vec![if self.time < self.broken_from {
+                20.0
+            } else {
+                f64::NAN
+            }])
         }
         fn advance(&mut self, interval: f64, _inputs: &[f64]) -> Result<(), PlantError> {
             self.time += interval;
@@ -395,7 +435,11 @@ mod tests {
     #[test]
     fn the_delivered_heat_reaches_the_controller_before_each_reading() {
         let names = (vec!["T_a".to_string()], vec!["Q_a".to_string()]);
-        let plant = Local { time: 0.0, names };
+        let plant = Local {
+            time: 0.0,
+            names,
+            broken_from: f64::INFINITY,
+        };
         let settings = SimulationSettings {
             end: 2.0 * 1200.0,
             step: 1200.0,
@@ -426,5 +470,42 @@ mod tests {
         assert_eq!(sim.controller.heard, expected);
         // The KPIs count the delivered heat: 10 W over 40 minutes.
         assert!((out.kpis.energy_kwh - 10.0 * 2400.0 / 3.6e6).abs() < 1e-12);
+    }
+
+    /// A plant whose reading turns NaN stops the loop there, naming the
+    /// signal and the time, with the steps done before it kept and no row
+    /// holding the NaN.
+    #[test]
+    fn a_plant_that_gives_nan_stops_the_loop_with_its_name() {
+        let names = (vec!["T_a".to_string()], vec!["Q_a".to_string()]);
+        let plant = Local {
+            time: 0.0,
+            names,
+            broken_from: 3000.0,
+        };
+        let settings = SimulationSettings {
+            end: 5.0 * 1200.0,
+            step: 1200.0,
+            reading: 600.0,
+            noise: 0.0,
+            ..Default::default()
+        };
+        let kpis = KpiCalculator::new(
+            ComfortSchedule::default(),
+            Price::default(),
+            1.0,
+            vec!["a".into()],
+            1200.0,
+        );
+        let mut sim = Simulation::new(plant, Listener::default(), settings, kpis);
+        let out = sim.run(&mut || {});
+        let Stop::Failed { time, error } = &out.stop else {
+            panic!("{:?}", out.stop)
+        };
+        assert_eq!(*time, 2400.0);
+        let text = error.to_string();
+        assert!(text.contains("`T_a` is NaN at t = 3000 s"), "{text}");
+        assert_eq!(out.record.rows.len(), 2);
+        assert!(out.record.rows.iter().flatten().all(|v| v.is_finite()));
     }
 }
