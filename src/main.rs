@@ -652,7 +652,7 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", outputs::as_user_named(&format!("{e:#}")));
             ExitCode::from(1)
         }
     }

@@ -15,6 +15,21 @@ use anyhow::{anyhow, bail, Context, Result};
 
 /// Temporary files and folders that exist now, removed on a signal.
 static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+/// Each `--out` folder's temporary sibling and the folder, so that an error
+/// about a file in the one names it in the other, where the user looks.
+static STAGED: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
+
+/// `message` with every staged folder's temporary name put back as the
+/// `--out` folder the user gave.
+pub fn as_user_named(message: &str) -> String {
+    let mut text = message.to_string();
+    if let Ok(staged) = STAGED.lock() {
+        for (staging, target) in staged.iter().rev() {
+            text = text.replace(staging, target);
+        }
+    }
+    text
+}
 
 /// The file that marks a folder as an fsid result (so that a later run may
 /// replace it), and lists the files fsid wrote there: a file that is not on
@@ -236,6 +251,9 @@ impl OutDir {
         let staging = temporary(parent, &base);
         let _ = std::fs::remove_dir_all(&staging);
         register(&staging);
+        if let Ok(mut staged) = STAGED.lock() {
+            staged.push((staging.display().to_string(), target.display().to_string()));
+        }
         std::fs::create_dir(&staging)
             .with_context(|| format!("{}: cannot create the folder", staging.display()))?;
         Ok(OutDir {

@@ -289,7 +289,8 @@ pub fn finished(o: &Outcome, who: &'static str) -> Result<(), DeployError> {
         Stop::Failed { time, error } => Err(DeployError::Stopped {
             who,
             time: *time,
-            steps: o.kpis.steps,
+            // The steps done and recorded, not the one that failed.
+            steps: o.record.rows.len(),
             error: error.clone(),
         }),
     }

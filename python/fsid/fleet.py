@@ -84,12 +84,12 @@ def _stem(path: str) -> str:
     return name.rsplit(".", 1)[0]
 
 
-def fit_files(paths: Iterable[str], threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
+def fit_files(paths: Any, threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
     """Fit buildings, one CSV or Parquet file each (named by the file's stem):
     the files are read with pandas, then all fitted in one Rust call. A file
     that cannot be read is an error row."""
     frames, errors = [], []
-    for p in paths:
+    for p in _building_files(paths):
         try:
             f = _read(p)
         except Exception as e:  # a damaged file is that building's error row
@@ -186,14 +186,14 @@ def _guided(paths: List[str], workers: int, grain: int = 2) -> List[List[str]]:
     return shares
 
 
-def fit_paths(paths: Iterable[str], threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
+def fit_paths(paths: Any, threads: Optional[int] = None, **options: Any) -> pd.DataFrame:
     """Fit buildings, one file each (named by the file's stem), the CSV files
     read in Rust inside the fit's threads (one Rust call, no Python per
     building: what a cluster's task runs), Parquet files and URLs (``s3://``,
     ``gs://``: what pandas fetches) through pandas (``fit_files``). A file that cannot be read or used is its building's
     error row, the line naming the file, column and row as the CLI's."""
     opts, whole = _options(**options)
-    paths = [str(p) for p in paths]
+    paths = _building_files(paths)
     csv = [p for p in paths if _local_csv(p)]
     parts = []
     if csv:
@@ -206,6 +206,22 @@ def fit_paths(paths: Iterable[str], threads: Optional[int] = None, **options: An
         return pd.DataFrame()
     table = pd.concat(parts, ignore_index=True)
     return table.sort_values(["building", "zone"], na_position="first", ignore_index=True)
+
+
+def _building_files(paths: Any) -> List[str]:
+    """The buildings' files: a folder (as ``fsid fleet fit DIR`` takes it)
+    gives its ``.csv`` and ``.parquet`` entries, sorted (one that is not a
+    file, a folder or a FIFO named ``*.csv``, becomes its error row, as in
+    the CLI); one path is that file; otherwise the paths given."""
+    if isinstance(paths, (str, os.PathLike)):
+        path = os.fspath(paths)
+        if not os.path.isdir(path):
+            return [path]
+        names = sorted(n for n in os.listdir(path) if n.lower().endswith((".csv", ".parquet")))
+        if not names:
+            raise ValueError(f"{path}: no .csv or .parquet file in the folder")
+        return [os.path.join(path, n) for n in names]
+    return [os.fspath(p) for p in paths]
 
 
 def _local_csv(path: str) -> bool:
@@ -260,8 +276,8 @@ def fit_dask(
 
     client = client or default_client()
     _options(**options)  # bad options fail here, not on a worker
-    if isinstance(paths_or_ddf, (list, tuple)):
-        paths = [str(p) for p in paths_or_ddf]
+    if isinstance(paths_or_ddf, (list, tuple, str, os.PathLike)):
+        paths = _building_files(paths_or_ddf)
         workers = _worker_threads(client)
         shares = _balanced(paths, partitions) if partitions else _guided(paths, workers)
         # The shares in their order: the large ones first, the small ones last.
@@ -307,7 +323,7 @@ def _ray():
 
 
 def fit_ray(
-    paths: Iterable[str],
+    paths: Any,
     partitions: Optional[int] = None,
     cpus_per_task: int = 1,
     **options: Any,
@@ -327,7 +343,7 @@ def fit_ray(
     """
     ray = _ray()
     _options(**options)  # bad options fail here, not on a worker
-    paths = [str(p) for p in paths]
+    paths = _building_files(paths)
     if not paths:
         return pd.DataFrame()
     if not ray.is_initialized():

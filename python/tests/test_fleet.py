@@ -117,6 +117,16 @@ def test_dask_on_two_workers_gives_the_same_table(folder, local, client):
         np.testing.assert_allclose(table[c][good], local[c][good], rtol=1e-12, err_msg=c)
 
 
+def test_a_folder_is_taken_as_the_cli_takes_it(folder, local, client, tmp_path):
+    """``fit_dask("folder")`` (and ``fit_paths``) fit the folder's files, as
+    ``fsid fleet fit DIR`` does; a folder without data files is one error."""
+    table = fsid.fleet.fit_dask(str(folder), client=client, **OPTS)
+    assert list(table.building) == list(local.building)
+    assert list(fsid.fleet.fit_paths(folder, **OPTS).building) == list(local.building)
+    with pytest.raises(ValueError, match="no .csv or .parquet file in the folder"):
+        fsid.fleet.fit_paths(tmp_path, **OPTS)
+
+
 def test_dask_shares_the_costliest_first_shrinking_to_single_buildings(tmp_path):
     """fit_dask's shares: every path once, the largest files first, each share
     at most half of what is left per worker, the last ones single files."""

@@ -259,6 +259,39 @@ fn a_parquet_column_nobody_asks_for_may_hold_any_type() {
     assert_eq!(scores("csv/validate.json"), scores("parquet/validate.json"));
 }
 
+/// A disk that fills while fsid writes (here a file-size limit of 40 KiB,
+/// `ulimit -f`, with SIGXFSZ ignored so that a write fails as on a full
+/// disk): one line naming the file as the user named it, exit 1, and no
+/// temporary or half-written output left, whatever the command.
+#[test]
+fn a_full_disk_leaves_nothing_behind() {
+    let dir = workdir();
+    let d = dir.path();
+    let before = listing(d);
+    let runs: [(&str, &str); 3] = [
+        ("excite --days 14 -o e.csv -q", "error: e.csv: cannot write"),
+        ("validate model.json data.csv --out rep -q", "error: rep/"),
+        ("deploy-mpc model.json --days 2 --out o -q", "error: o/"),
+    ];
+    for (args, expect) in runs {
+        let line = format!(
+            "trap '' XFSZ; ulimit -f 40; exec {} {args}",
+            env!("CARGO_BIN_EXE_fsid")
+        );
+        let out = std::process::Command::new("sh")
+            .args(["-c", &line])
+            .current_dir(d)
+            .output()
+            .expect("sh runs");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args}: {err}");
+        assert!(err.starts_with(expect), "{args}: {err}");
+        assert!(err.contains("File too large"), "{args}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args}: {err}");
+        assert_eq!(listing(d), before, "{args} left something");
+    }
+}
+
 /// `fsid demo --out` takes a folder only when it is empty or a result of
 /// fsid's: a user's own `model.json` and `report.html` there stay as they are.
 #[test]
