@@ -263,9 +263,9 @@ struct DeployCli {
     /// A fixed distance inside the comfort bounds instead of chance constraints, K.
     #[arg(long, conflicts_with = "comfort_probability", value_parser = args::non_negative)]
     margin: Option<f64>,
-    /// The observer assimilates a reading every S seconds (the sensors' minute; the step: once per step, the paper's).
-    #[arg(long, value_name = "S", default_value_t = MpcSettings::default().observe_every, value_parser = args::positive)]
-    observe_every: f64,
+    /// The observer assimilates a reading every S seconds (the step: once per step, the paper's) [default: the sensors' minute (MpcSettings' default), or the step if shorter].
+    #[arg(long, value_name = "S", value_parser = args::positive)]
+    observe_every: Option<f64>,
     /// Measurement noise on every zone temperature, degC.
     #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
     noise: f64,
@@ -947,7 +947,9 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         formulation: d.formulation,
         margin: d.margin,
         comfort_probability: d.comfort_probability[0],
-        observe_every: d.observe_every,
+        observe_every: d
+            .observe_every
+            .unwrap_or_else(|| MpcSettings::default().observe_every.min(d.step)),
         observer_noise: d.observer_noise,
         p0: d.p0,
         disturbance: d.disturbance,

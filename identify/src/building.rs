@@ -683,6 +683,13 @@ fn check_holds(jobs: &[ZoneJob], holds: &[(Option<String>, Hold)]) -> Result<(),
 
 /// The zones: every `T_<zone>` column, or those named by `asked`.
 fn zones(data: &impl Columns, asked: &[String]) -> Result<Vec<String>, FitError> {
+    // `T_` alone (a zone name lost in an export) would drop that zone unseen.
+    let prefixes: Vec<&str> = Kind::ALL.iter().map(|k| k.prefix()).collect();
+    if let Some(bare) = data.names().iter().find(|n| prefixes.contains(&n.as_str())) {
+        return Err(FitError::Data(format!(
+            "column `{bare}` names no zone: call it {bare}<zone>, e.g. {bare}living"
+        )));
+    }
     let found = all_zones(data);
     if found.is_empty() {
         return Err(FitError::Data(

@@ -60,6 +60,9 @@ def damaged_data(lines):
     for name, table in [("data_1e300.csv", short), ("data_living_nan.csv", nan)]:
         with open(name, "w") as f:
             f.write("\n".join([header] + [",".join(r) for r in table]) + "\n")
+    # The living room's name lost in an export: a bare `T_`.
+    with open("data_bare_T.csv", "w") as f:
+        f.write("\n".join([header.replace("T_living,", "T_,", 1)] + lines[1:101]) + "\n")
 
 
 if __name__ == "__main__":
