@@ -243,12 +243,24 @@ fn with_limit(
                         .and_then(|v| v.to_str().ok())
                         .unwrap_or("")
                         .to_string();
+                    // axum leaves `Allow` empty where the route's methods
+                    // are not known to it: say so rather than list nothing.
+                    let takes = if allow.is_empty() {
+                        format!("this route does not take {method}")
+                    } else {
+                        format!("this route takes {allow}")
+                    };
                     let mut r = text(
                         StatusCode::METHOD_NOT_ALLOWED,
-                        format!("Method Not Allowed: {method} {path}: this route takes {allow}"),
+                        format!("Method Not Allowed: {method} {path}: {takes}"),
                     );
-                    if let Ok(v) = header::HeaderValue::from_str(&allow) {
-                        r.headers_mut().insert(header::ALLOW, v);
+                    match header::HeaderValue::from_str(&allow) {
+                        Ok(v) if !allow.is_empty() => {
+                            r.headers_mut().insert(header::ALLOW, v);
+                        }
+                        _ => {
+                            r.headers_mut().remove(header::ALLOW);
+                        }
                     }
                     r
                 }
