@@ -47,9 +47,10 @@ pub fn run(args: FleetArgs) -> Result<()> {
         .map_err(|e| crate::args::setting(&e))?;
     let buildings = buildings(&args)?;
     let previous = previous_rows(&args.out)?;
+    // A building whose file is gone since the earlier run is gone from the table.
     let done: BTreeSet<&str> = previous
         .iter()
-        .filter(|r| r.error.is_empty())
+        .filter(|r| r.error.is_empty() && buildings.contains_key(&r.building))
         .map(|r| r.building.as_str())
         .collect();
     let kept: Vec<Row> = previous

@@ -142,6 +142,13 @@ fn a_fleet_is_fitted_as_fit_fits_each_house_resumed_and_read_long() {
         numbers(&again, "seconds")[1..],
         numbers(&df, "seconds")[1..]
     );
+    // A building whose file is gone is gone from the table of the next run.
+    let house2 = std::fs::read(houses.join("house2.csv")).unwrap();
+    std::fs::remove_file(houses.join("house2.csv")).unwrap();
+    run(&args("houses/models.parquet"));
+    let fewer = table(&houses.join("models.parquet"));
+    assert_eq!(texts(&fewer, "building"), ["broken", "house1"]);
+    std::fs::write(houses.join("house2.csv"), house2).unwrap();
 
     // The two houses as one long-format file.
     let mut frames = Vec::new();
