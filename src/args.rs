@@ -124,30 +124,13 @@ pub fn count() -> RangedU64ValueParser<usize> {
 
 /// A day of the year, 1 (1 January 00:00) up to but not including 366.
 pub fn day_of_year(s: &str) -> Result<f64, String> {
-    let v = number(s)?;
-    if (1.0..366.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err("expected a day of the year, 1 to 365".to_string())
-    }
+    number(s)?;
+    fsid_app::days::day_of_year(s)
 }
 
 /// `MM-DD` or a day of the year, as seconds after 1 January 00:00.
 pub fn start_day(s: &str) -> Result<f64, String> {
-    const DAYS: [u32; 12] = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
-    let bad = || "expected MM-DD (such as 12-01) or a day of the year (1 to 365)".to_string();
-    let day = match s.split_once('-') {
-        Some((m, d)) => {
-            let m: usize = m.trim().parse().map_err(|_| bad())?;
-            let d: u32 = d.trim().parse().map_err(|_| bad())?;
-            if !(1..=12).contains(&m) || d == 0 || d > DAYS[m - 1] {
-                return Err(bad());
-            }
-            DAYS[..m - 1].iter().sum::<u32>() as f64 + d as f64
-        }
-        None => day_of_year(s).map_err(|_| bad())?,
-    };
-    Ok((day - 1.0) * 86_400.0)
+    fsid_app::days::start_seconds(s)
 }
 
 /// `LOW..HIGH` in degC, LOW below HIGH.
@@ -278,14 +261,13 @@ pub fn one_of<E: clap::ValueEnum>(s: &str) -> Result<E, String> {
 mod tests {
     use super::*;
 
+    /// The CLI's default `--start` is the deployment's default run.
     #[test]
-    fn start_days_are_checked_against_the_calendar() {
-        assert_eq!(start_day("01-01"), Ok(0.0));
-        assert_eq!(start_day("12-01"), Ok(334.0 * 86_400.0));
-        assert_eq!(start_day("32"), Ok(31.0 * 86_400.0));
-        for bad in ["13-01", "02-30", "366", "0", "x", "NaN"] {
-            assert!(start_day(bad).is_err(), "{bad}");
-        }
+    fn the_default_start_is_the_runs() {
+        assert_eq!(
+            start_day("12-01"),
+            Ok(mpc::deploy::RunSettings::default().start)
+        );
     }
 
     #[test]

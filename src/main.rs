@@ -34,6 +34,7 @@ use anyhow::{anyhow, Result};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
 use identify::building::FitOptions;
 use identify::Settings;
+use mpc::deploy::RunSettings;
 use mpc::settings::MpcSettings;
 
 use crate::table::ReadOptions;
@@ -213,7 +214,7 @@ struct DeployCli {
     #[arg(long, default_value = "12-01", value_parser = args::start_day)]
     start: f64,
     /// Days to run (default: to 31 March).
-    #[arg(long, default_value_t = 121.0, value_parser = args::positive)]
+    #[arg(long, default_value_t = RunSettings::default().days, value_parser = args::positive)]
     days: f64,
     /// Control step, s.
     #[arg(long, default_value_t = MpcSettings::default().step, value_parser = args::positive)]
@@ -267,10 +268,10 @@ struct DeployCli {
     #[arg(long, value_name = "S", value_parser = args::positive)]
     observe_every: Option<f64>,
     /// Measurement noise on every zone temperature, degC.
-    #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
+    #[arg(long, default_value_t = RunSettings::default().noise, value_parser = args::non_negative)]
     noise: f64,
     /// Seed of the measurement noise.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = RunSettings::default().seed)]
     seed: u64,
     /// Output folder.
     #[arg(long, default_value = "mpc")]

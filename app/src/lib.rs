@@ -10,7 +10,9 @@
 //! - [`windows`]: the training and validation rows (the default halves, the
 //!   rest beside one window given, overlap and length checks).
 //! - [`validate`]: the validate loop (every zone scored, its diagnostics).
+//! - [`days`]: `MM-DD` or a day of the year, as `--start` and `start=` take it.
 
+pub mod days;
 pub mod table;
 pub mod validate;
 pub mod windows;

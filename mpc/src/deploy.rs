@@ -89,6 +89,43 @@ pub struct Deployment<'a> {
     pub setpoints: bool,
 }
 
+/// The run around the controller: when, how long, and the readings' noise.
+/// Its `Default` is `fsid deploy-mpc`'s and `fsid.deploy_mpc`'s: the paper's
+/// winter, 1 December to 31 March.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSettings {
+    /// The first step, s of the weather's year.
+    pub start: f64,
+    /// Days to run.
+    pub days: f64,
+    /// Measurement noise on every zone temperature, K.
+    pub noise: f64,
+    /// Seed of the measurement noise.
+    pub seed: u64,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        Self {
+            // 1 December of a year of 365 days: day 335.
+            start: 334.0 * 86_400.0,
+            days: 121.0,
+            noise: 0.3,
+            seed: 1,
+        }
+    }
+}
+
+impl RunSettings {
+    /// Each in its range, by field.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        use identify::settings::{positive_to, within, MAX_DAYS};
+        positive_to("days", self.days, MAX_DAYS, " days")?;
+        within("start", self.start, -1e11, 1e11, " s")?;
+        within("noise", self.noise, 0.0, crate::settings::MAX_SPREAD, " K")
+    }
+}
+
 /// A run of `days` from `start` (s) with `noise` (K) on every reading, and
 /// the controller's settings, each in its range, by field: what
 /// [`Deployment::validate`] checks before it has a model.
@@ -98,10 +135,13 @@ pub fn validate_run(
     noise: f64,
     mpc: &MpcSettings,
 ) -> Result<(), SettingsError> {
-    use identify::settings::{positive_to, within, MAX_DAYS};
-    positive_to("days", days, MAX_DAYS, " days")?;
-    within("start", start, -1e11, 1e11, " s")?;
-    within("noise", noise, 0.0, crate::settings::MAX_SPREAD, " K")?;
+    let run = RunSettings {
+        start,
+        days,
+        noise,
+        seed: 0,
+    };
+    run.validate()?;
     mpc.validate()
 }
 

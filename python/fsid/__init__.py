@@ -26,6 +26,10 @@ __all__ = ["fit", "excite", "deploy_mpc", "Model", "InputError", "structures", "
 
 FORMAT: int = _fsid.FORMAT
 
+# Every keyword default below, from the Rust settings' `Default`s (their only
+# source): `help(fsid.fit)` shows the values `fsid fit --help` shows.
+_D: Dict[str, Dict[str, Any]] = _fsid.defaults()
+
 
 def structures() -> List[str]:
     """The names of every structure fsid can fit (``Ti``, ``TiTe``, ...)."""
@@ -169,11 +173,11 @@ def _names(x: Any, what: str) -> List[str]:
 def _fit_options(
     zone: Any = None,
     structures: Any = None,
-    starts: int = 8,
-    seed: int = 0,
+    starts: int = _D["fit"]["starts"],
+    seed: int = _D["fit"]["seed"],
     select: Optional[str] = None,
-    alpha: float = 0.05,
-    x0_sigma: float = 1.0,
+    alpha: float = _D["fit"]["alpha"],
+    x0_sigma: float = _D["fit"]["x0_sigma"],
     hold: Any = None,
     gain: Optional[Sequence[str]] = None,
 ) -> dict:
@@ -198,12 +202,12 @@ def fit(
     structures: Any = None,
     train: Any = None,
     validate: Any = None,
-    starts: int = 8,
-    seed: int = 0,
+    starts: int = _D["fit"]["starts"],
+    seed: int = _D["fit"]["seed"],
     hold: Any = None,
     select: Optional[str] = None,
-    alpha: float = 0.05,
-    x0_sigma: float = 1.0,
+    alpha: float = _D["fit"]["alpha"],
+    x0_sigma: float = _D["fit"]["x0_sigma"],
     gain: Optional[Sequence[str]] = None,
 ) -> "Model":
     """Fit every zone of ``df`` (or those named by ``zone``) as ``fsid fit`` does.
@@ -390,16 +394,16 @@ def _frame(names: List[str], arrays: List[np.ndarray]) -> pd.DataFrame:
 
 
 def excite(
-    days: float = 31.0,
-    step: float = 3600.0,
+    days: float = _D["excite"]["days"],
+    step: float = _D["excite"]["step"],
     building: Optional[str] = None,
     weather: Optional[str] = None,
-    seed: int = 0,
-    start_day: float = 1.0,
-    noise: float = 0.3,
+    seed: int = _D["excite"]["seed"],
+    start_day: float = _D["excite"]["start_day"],
+    noise: float = _D["excite"]["noise"],
     sensor: str = "living",
-    band: Tuple[float, float] = (21.0, 23.0),
-    power: float = 3000.0,
+    band: Tuple[float, float] = _D["excite"]["band"],
+    power: float = _D["excite"]["power"],
 ) -> pd.DataFrame:
     """Identification data from fsid's emulator, as ``fsid excite`` makes them.
 
@@ -427,45 +431,28 @@ def _path(p: Any) -> Optional[str]:
     return None if p is None else str(p)
 
 
-_MONTH_DAYS = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31]
-
-
 def _start_seconds(start: Any) -> float:
     """``MM-DD`` or a day of the year (1 to 365), as ``fsid deploy-mpc --start``: s of the year."""
-    bad = ValueError(f"start {start!r}: expected MM-DD (such as 12-01) or a day of the year (1 to 365)")
-    if isinstance(start, str) and "-" in start:
-        try:
-            m, d = (int(x) for x in start.split("-"))
-        except ValueError:
-            raise bad from None
-        if not (1 <= m <= 12 and 1 <= d <= _MONTH_DAYS[m - 1]):
-            raise bad
-        day = sum(_MONTH_DAYS[: m - 1]) + d
-    else:
-        try:
-            day = float(start)
-        except (TypeError, ValueError):
-            raise bad from None
-        if not 1 <= day < 366:
-            raise bad
-    return (day - 1) * 86400.0
+    if isinstance(start, bool) or not isinstance(start, (str, int, float, np.integer, np.floating)):
+        raise ValueError(f"start {start!r}: expected MM-DD (such as 12-01) or a day of the year (1 to 365)")
+    return _fsid.start_seconds(str(start))
 
 
 def deploy_mpc(
     model: Any,
-    start: Any = "12-01",
-    days: float = 121.0,
+    start: Any = _D["deploy"]["start_day"],
+    days: float = _D["deploy"]["days"],
     building: Optional[str] = None,
     weather: Optional[str] = None,
     baseline: bool = False,
-    noise: float = 0.3,
-    seed: int = 1,
+    noise: float = _D["deploy"]["noise"],
+    seed: int = _D["deploy"]["seed"],
     **mpc: Any,
 ) -> Tuple[Dict[str, Any], pd.DataFrame]:
     """The model's aggregate as an MPC against fsid's emulator, as ``fsid deploy-mpc``.
 
     ``model``: a ``Model`` or model.json text; ``start``: ``"MM-DD"`` or a
-    day of the year; ``baseline=True`` also runs the thermostat over the same
+    day of the year (default 335: 1 December); ``baseline=True`` also runs the thermostat over the same
     period. ``mpc``: the controller's settings by ``deploy-mpc``'s option
     names (``step``, ``horizon``, ``checkpoints``, ``u_max``, ``weight``,
     ``formulation``, ``margin``, ``comfort_probability``, ``observe_every``,

@@ -1,7 +1,7 @@
 """Type stubs of the native half of fsid (Rust, PyO3). Use the functions of
 `fsid` and `fsid.fleet`; these take the columns as fsid.fit prepares them."""
 
-from typing import Dict, List, Optional, Tuple, TypedDict, Union
+from typing import Any, Dict, List, Optional, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -28,6 +28,8 @@ class FitOptions(TypedDict):
     gain: List[str]
 
 def structures() -> List[str]: ...
+def defaults() -> Dict[str, Dict[str, Any]]: ...
+def start_seconds(start: str) -> float: ...
 def fit(
     time: npt.NDArray[np.float64],
     names: List[str],

@@ -13,7 +13,7 @@ use identify::controller_model::ControllerModel;
 use identify::discretize::Hold;
 use identify::fleet::{self, Loaded};
 use identify::validation;
-use mpc::deploy::{DeployError, Deployment, Forecast, PlantSource};
+use mpc::deploy::{DeployError, Deployment, Forecast, PlantSource, RunSettings};
 use mpc::settings::MpcSettings;
 use nalgebra::DMatrix;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyUntypedArrayMethods};
@@ -766,6 +766,61 @@ fn mpc_settings(d: &Bound<'_, PyDict>) -> PyResult<MpcSettings> {
     Ok(s)
 }
 
+/// Every keyword default of the package's functions, from the Rust
+/// settings' `Default`s (their only source), as `{stage: {keyword: value}}`.
+#[pyfunction]
+fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let (settings, options) = (identify::Settings::default(), FitOptions::default());
+    let fit = PyDict::new(py);
+    fit.set_item("starts", settings.starts)?;
+    fit.set_item("seed", settings.seed)?;
+    fit.set_item("alpha", options.alpha)?;
+    fit.set_item("x0_sigma", options.x0_sigma)?;
+    let e = ExciteSettings::default();
+    let excite = PyDict::new(py);
+    excite.set_item("days", e.days)?;
+    excite.set_item("step", e.step)?;
+    excite.set_item("seed", e.seed)?;
+    excite.set_item("start_day", e.start_day)?;
+    excite.set_item("noise", e.noise)?;
+    excite.set_item("band", e.band)?;
+    excite.set_item("power", e.power)?;
+    let r = RunSettings::default();
+    let deploy = PyDict::new(py);
+    deploy.set_item("start_day", r.start / 86_400.0 + 1.0)?;
+    deploy.set_item("days", r.days)?;
+    deploy.set_item("noise", r.noise)?;
+    deploy.set_item("seed", r.seed)?;
+    let m = MpcSettings::default();
+    let mpc = PyDict::new(py);
+    mpc.set_item("step", m.step)?;
+    mpc.set_item("horizon", m.horizon)?;
+    mpc.set_item("checkpoints", m.checkpoints)?;
+    mpc.set_item("u_max", m.u_max)?;
+    mpc.set_item("weight", m.weight)?;
+    mpc.set_item("comfort_probability", m.comfort_probability)?;
+    mpc.set_item("observe_every", m.observe_every)?;
+    mpc.set_item("observer_noise", m.observer_noise)?;
+    mpc.set_item("p0", m.p0)?;
+    mpc.set_item("formulation", m.formulation.name())?;
+    mpc.set_item("disturbance", m.disturbance.name())?;
+    mpc.set_item("disturbance_noise", m.disturbance_noise)?;
+    mpc.set_item("disturbance_sigma0", m.disturbance_sigma0)?;
+    let all = PyDict::new(py);
+    all.set_item("fit", fit)?;
+    all.set_item("excite", excite)?;
+    all.set_item("deploy", deploy)?;
+    all.set_item("mpc", mpc)?;
+    Ok(all)
+}
+
+/// `MM-DD` or a day of the year as seconds after 1 January (the CLI's `--start`).
+#[pyfunction]
+fn start_seconds(start: &str) -> PyResult<f64> {
+    fsid_app::days::start_seconds(start)
+        .map_err(|e| PyValueError::new_err(format!("start '{start}': {e}")))
+}
+
 /// The structures fsid knows, by name.
 #[pyfunction]
 fn structures() -> Vec<String> {
@@ -785,6 +840,8 @@ fn _fsid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fleet_fit, m)?)?;
     m.add_function(wrap_pyfunction!(fleet_fit_files, m)?)?;
     m.add_function(wrap_pyfunction!(structures, m)?)?;
+    m.add_function(wrap_pyfunction!(defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(start_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(excite, m)?)?;
     m.add_function(wrap_pyfunction!(deploy_mpc, m)?)?;
     m.add("FORMAT", identify::controller_model::FORMAT)?;

@@ -84,3 +84,44 @@ def test_data_sampled_otherwise_than_the_model_is_refused_by_both(fsid_bin, tmp_
     model = str(tmp_path / "model.json")
     assert cli == f"{half_path}: " + str(e.value).replace("the model", model), (cli, str(e.value))
     assert "sampled every 1800 s" in cli
+
+
+def cli_defaults(fsid_bin, command):
+    """``--flag``'s ``[default: V]`` in ``fsid COMMAND --help``, by keyword."""
+    out = subprocess.run([fsid_bin, command, "--help"], capture_output=True, text=True, check=True)
+    found, flag = {}, None
+    for line in out.stdout.splitlines():
+        words = line.strip().split()[:2]  # `-o, --output <OUTPUT>` or `--days <DAYS>`
+        named = [w for w in words if w.startswith("--")]
+        if named:
+            flag = named[0][2:].replace("-", "_")
+        elif words and words[0].startswith("-") and len(words[0]) == 3:
+            flag = None  # a short flag alone
+        if "[default: " in line and flag:
+            found[flag] = line.split("[default: ", 1)[1].split("]", 1)[0]
+    return found
+
+
+@pytest.mark.parametrize(
+    "command, function, keywords",
+    [
+        ("fit", fsid.fit, ["starts", "seed", "alpha"]),
+        ("excite", fsid.excite, ["days", "step", "seed", "noise", "power"]),
+        ("deploy-mpc", fsid.deploy_mpc, ["days", "noise", "seed"]),
+    ],
+)
+def test_python_keywords_default_to_the_clis_values(fsid_bin, command, function, keywords):
+    """Each keyword's default is its flag's, both from the Rust settings'
+    ``Default``: a user who moves between them gets the same run."""
+    import inspect
+
+    flags = cli_defaults(fsid_bin, command)
+    signature = inspect.signature(function).parameters
+    for k in keywords:
+        assert k in flags, (command, k, flags)
+        assert float(signature[k].default) == float(flags[k]), (command, k)
+    if command == "deploy-mpc":
+        assert fsid._start_seconds(signature["start"].default) == fsid._start_seconds(flags["start"])
+        mpc = fsid._D["mpc"]
+        for k in ["step", "horizon", "checkpoints", "weight", "comfort_probability", "observer_noise", "p0"]:
+            assert float(mpc[k]) == float(flags[k]), k
