@@ -73,6 +73,8 @@ pub fn run(args: DemoArgs) -> Result<()> {
         gain_columns: vec![],
         x0_sigma: identify::model::P0.sqrt(),
         holds: vec![],
+        gains: identify::gains::Profile::None,
+        truth_building: None,
         output: model.clone(),
         quiet: args.quiet,
     })?;

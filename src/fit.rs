@@ -47,14 +47,19 @@ pub struct FitArgs {
     pub x0_sigma: f64,
     /// `--hold`: for every input (`None`) or one (by input or column name); the later wins.
     pub holds: Vec<(Option<String>, Hold)>,
+    /// `--gains`: the profile of unmeasured heat learned with the RC parameters.
+    pub gains: identify::gains::Profile,
+    /// `--truth-building`: the emulated building whose schedule the report shows beside the profile.
+    pub truth_building: Option<PathBuf>,
     pub output: PathBuf,
     pub quiet: bool,
 }
 
 pub fn run(args: FitArgs) -> Result<()> {
-    let options = options(&args).networks(user_networks(&args.structure_files)?);
+    let mut options = options(&args).networks(user_networks(&args.structure_files)?);
     options.validate().map_err(|e| crate::args::setting(&e))?;
     let mut table = Table::read(&args.data, &args.read)?;
+    options.gains_calendar = identify::gains::Calendar::of(table.timestamps);
     in_seconds(&mut table, args.time_unit)?;
     let ts = table.sampling_time()?;
     warn_short_step(&table, ts);
@@ -73,8 +78,10 @@ pub fn run(args: FitArgs) -> Result<()> {
     model.fsid_version = env!("CARGO_PKG_VERSION").to_string();
     model.data = source(&table)?;
     if !args.quiet {
+        let truth = crate::gains_report::truth(&table, args.truth_building.as_deref())?;
         for (zone, z) in &model.zones {
             print_table(zone, windows.train.len(), ts, z, whole);
+            crate::gains_report::print(zone, z, model.gains.as_ref(), truth.as_ref());
         }
         if let Some(aggregate) = &model.aggregate {
             print_aggregate(aggregate);
@@ -145,6 +152,8 @@ pub fn options(args: &FitArgs) -> FitOptions {
         x0_sigma: args.x0_sigma,
         holds: args.holds.clone(),
         parallel: true,
+        gains: args.gains,
+        gains_calendar: identify::gains::Calendar::default(),
     }
 }
 

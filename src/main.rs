@@ -15,6 +15,7 @@ mod fit;
 mod fleet;
 mod fleet_excite;
 mod fmu;
+mod gains_report;
 mod loaders;
 mod modelfile;
 mod outputs;
@@ -517,6 +518,12 @@ struct FitOptionsCli {
     /// How inputs are held between samples: zoh (constant, the default) or foh (linear), for every input, or INPUT=zoh|foh for one, by input or column name, e.g. --hold Ta=foh (repeatable; the later wins).
     #[arg(long = "hold", value_name = "[INPUT=]zoh|foh", value_parser = parse_hold)]
     holds: Vec<(Option<String>, identify::discretize::Hold)>,
+    /// Learn a profile of the heat no column measures (people, appliances) into each zone's air, with the RC parameters: none, daily (a constant and two daily harmonics) or weekly (and a weekend modulation). docs/guide/disturbances.md.
+    #[arg(long, default_value = "none", value_parser = args::one_of::<identify::gains::Profile>)]
+    gains: identify::gains::Profile,
+    /// The building of an `fsid excite` record (default: the built-in house), whose gains schedule the fit report shows beside the learned profile.
+    #[arg(long, value_name = "HOUSE.toml")]
+    truth_building: Option<PathBuf>,
 }
 
 impl FitOptionsCli {
@@ -930,6 +937,8 @@ fn fit_args(data: PathBuf, f: FitOptionsCli, output: PathBuf, quiet: bool) -> fi
         gain_columns: f.gain,
         x0_sigma: f.x0_sigma,
         holds: f.holds,
+        gains: f.gains,
+        truth_building: f.truth_building,
         output,
         quiet,
     }

@@ -11,6 +11,21 @@ pub const AMBIENT: &str = "Ta";
 /// The global horizontal solar irradiance, W/m2.
 pub const SOLAR: &str = "Isol";
 
+/// The known signals of a learned gains profile (`fsid fit --gains`): a
+/// small Fourier basis in the time of day and, for a weekly profile, its
+/// weekend modulation. Zone-free, as `Ta`: every zone's profile is its own
+/// coefficients on the same signals (identify's `gains` module makes them).
+pub const GAINS_BASIS: [&str; 8] = [
+    "gains_one",
+    "gains_cos1d",
+    "gains_sin1d",
+    "gains_cos2d",
+    "gains_sin2d",
+    "gains_weekend",
+    "gains_weekend_cos1d",
+    "gains_weekend_sin1d",
+];
+
 /// What a zone's signal is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Kind {

@@ -6,7 +6,7 @@
 //! and the Python package share; reading files, parsing windows and drawing
 //! progress are the callers' (progress through a [`FitProgress`]).
 
-use fsid_base::signals::Kind;
+use fsid_base::signals::{Kind, GAINS_BASIS};
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::sync::Mutex;
@@ -20,6 +20,7 @@ use crate::controller_model::{
 use crate::data::DataError;
 use crate::discretize::Hold;
 use crate::estimate::{Estimate, Flag, Settings};
+use crate::gains::{Calendar, GainsSpec, Profile, WithBasis, ZoneProfile};
 use crate::scales::Scales;
 use crate::settings::SettingsError;
 use crate::structures::file::NetworkStructure;
@@ -266,6 +267,11 @@ pub struct FitOptions {
     /// each building in a rayon pool of one thread, so that the estimator's
     /// own parallel loops (starts, structures of one size) stay on it.
     pub parallel: bool,
+    /// A learned profile of heat no column measures ([`crate::gains`]). Default none.
+    pub gains: Profile,
+    /// How the data's time reads as a time of week. Default: seconds of a
+    /// year whose 1 January is a Monday ([`Calendar::default`]).
+    pub gains_calendar: Calendar,
 }
 
 impl Default for FitOptions {
@@ -283,6 +289,8 @@ impl Default for FitOptions {
             x0_sigma: crate::model::P0.sqrt(),
             holds: Vec::new(),
             parallel: true,
+            gains: Profile::None,
+            gains_calendar: Calendar::default(),
         }
     }
 }
@@ -351,6 +359,12 @@ impl FitOptions {
     /// Heating columns of unknown gain.
     pub fn gain_columns(mut self, columns: Vec<String>) -> Self {
         self.gain_columns = columns;
+        self
+    }
+    /// A learned gains profile, on the data's calendar.
+    pub fn gains(mut self, profile: Profile, calendar: Calendar) -> Self {
+        self.gains = profile;
+        self.gains_calendar = calendar;
         self
     }
     /// The estimator's settings whole.
@@ -477,6 +491,8 @@ pub fn fit_building(
     progress: &dyn FitProgress,
 ) -> Result<Fitted, FitError> {
     options.validate()?;
+    let spec = GainsSpec::new(options.gains, options.gains_calendar);
+    let data = &WithBasis::new(data, spec.as_ref());
     let whole = windows.validate.is_none();
     let select = Select::resolve(options.select, whole)?;
     let rows = windows.train.clone();
@@ -530,9 +546,19 @@ pub fn fit_building(
         log_likelihood: LikelihoodConvention::of(options.x0_sigma),
         zones: BTreeMap::new(),
         aggregate: None,
+        gains: None,
     };
+    // Measured gains are forecast by their own profile: the fit's, else daily.
+    let regression = spec
+        .clone()
+        .or_else(|| GainsSpec::new(Profile::Daily, options.gains_calendar));
     for (job, attempts) in jobs.iter().zip(per_zone) {
-        let zone = zone_of(job, attempts?, select, options.alpha, &scored);
+        let mut zone = zone_of(job, attempts?, select, options.alpha, &scored);
+        if let Some(s) = &spec {
+            zone.gains_profile = ZoneProfile::of_attempt(s, zone.chosen_attempt(), ts);
+        }
+        zone.measured_gains_profile =
+            measured_gains(job, regression.as_ref(), &time[rows.clone()], ts);
         if let Some(w) = absurd_capacity(&job.zone, zone.chosen_attempt()) {
             progress.warning(&w);
             warnings.push(w);
@@ -540,7 +566,24 @@ pub fn fit_building(
         model.zones.insert(job.zone.clone(), zone);
     }
     model.aggregate = Some(Aggregate::of(&model.zones, ts));
+    let measured = model
+        .zones
+        .values()
+        .any(|z| z.measured_gains_profile.is_some());
+    model.gains = if measured { regression } else { spec };
     Ok(Fitted { model, warnings })
+}
+
+/// The regression of a zone's measured gains (`Qg_<zone>`) on the profile's
+/// signals over the training rows, where the zone has the column.
+fn measured_gains(
+    job: &ZoneJob,
+    spec: Option<&GainsSpec>,
+    time: &[f64],
+    ts: f64,
+) -> Option<ZoneProfile> {
+    let q = job.data.input("Qg")?;
+    ZoneProfile::regression(spec?, time, q, ts)
 }
 
 /// Every structure of one zone, in nesting order; the first failure is the zone's error.
@@ -552,8 +595,14 @@ fn fit_zone(
     scored: &Range<usize>,
     progress: &dyn FitProgress,
 ) -> Result<Vec<Attempt>, FitError> {
+    let gains: Vec<String> = options
+        .gains
+        .basis()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     let model_of = |s: &dyn Structure| {
-        ZoneModel::coupled(s, job.options, &job.neighbours, &job.scales)
+        ZoneModel::with_gains(s, job.options, &job.neighbours, &gains, &job.scales)
             .x0_sigma(options.x0_sigma)
             .held(|input| hold_of(&options.holds, input, &job.columns[input]))
     };
@@ -626,6 +675,8 @@ fn zone_of(
         nesting_ok,
         worse_than_mean,
         attempts,
+        gains_profile: None,
+        measured_gains_profile: None,
     }
 }
 
@@ -819,6 +870,9 @@ fn zone_job(
     if internal_gains {
         columns.insert("Qg".to_string(), gains);
     }
+    for signal in options.gains.basis() {
+        columns.insert(signal.to_string(), signal.to_string());
+    }
     let y = data
         .column(&Kind::Temperature.of(zone))
         .map_err(FitError::Column)?;
@@ -905,7 +959,7 @@ fn constant_inputs(job: &ZoneJob) -> Vec<String> {
         .constant_inputs()
         .into_iter()
         // Known internal gains carry no parameter: constant, they are still known heat.
-        .filter(|input| input != "Qg")
+        .filter(|input| input != "Qg" && input != GAINS_BASIS[0])
         .map(|input| {
             let what = match input.as_str() {
                 "Isol" => "the solar aperture Aw",

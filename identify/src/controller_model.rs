@@ -18,8 +18,10 @@ use crate::StateSpace;
 
 /// The model.json layout this fsid writes (docs/reference/model-json.md). 2: the
 /// holds, the nesting flags, the lnL convention and whole-record fits; 3:
-/// the aggregate's air nodes and the floor under an attempt's process noise.
-pub const FORMAT: u32 = 3;
+/// the aggregate's air nodes and the floor under an attempt's process noise;
+/// 4: the learned gains profiles (`gains`, each zone's `gains_profile` and
+/// `measured_gains_profile`).
+pub const FORMAT: u32 = 4;
 
 fn format_one() -> u32 {
     1
@@ -49,6 +51,10 @@ pub struct ControllerModel {
     pub zones: BTreeMap<String, Zone>,
     /// The chosen zone models as one controller model.
     pub aggregate: Option<Aggregate>,
+    /// The gains profiles' signals and calendar (`fsid fit --gains`, or the
+    /// measured gains' regression); absent before format 4 and without them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gains: Option<crate::gains::GainsSpec>,
 }
 
 /// The initial state of the filter behind every `ln L`: `x0` estimated (its
@@ -126,6 +132,13 @@ pub struct Zone {
     pub worse_than_mean: bool,
     /// Every structure fitted, in nesting order.
     pub attempts: Vec<Attempt>,
+    /// The chosen attempt's learned profile of heat no column measures (`fsid fit --gains`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gains_profile: Option<crate::gains::ZoneProfile>,
+    /// The measured `Qg_<zone>` column's regression on the profile's signals:
+    /// what deploy-mpc forecasts it with where no `--gains` file is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured_gains_profile: Option<crate::gains::ZoneProfile>,
 }
 
 fn yes() -> bool {

@@ -24,6 +24,7 @@ pub mod discretize;
 pub mod estimate;
 pub mod fleet;
 pub mod floor;
+pub mod gains;
 pub mod kalman;
 pub mod likelihood;
 pub mod model;

@@ -13,7 +13,7 @@ use crate::discretize::{self, Hold};
 use crate::kalman::{self, FilterRun, KalmanFilter};
 use crate::likelihood::{self, Observations, Sensitivity};
 use crate::params::ParamSpec;
-use crate::rc::RcNetwork;
+use crate::rc::{Gain, RcNetwork};
 use crate::scales::Scales;
 use crate::statespace::StateSpace;
 use crate::structures::{Options, Structure};
@@ -83,11 +83,29 @@ impl ZoneModel {
         neighbours: &[String],
         scales: &Scales,
     ) -> Self {
-        let network = neighbours
+        Self::with_gains(structure, options, neighbours, &[], scales)
+    }
+
+    /// The same, with a learned gains profile: each signal of `gains`
+    /// ([`crate::gains`]) a heat input into the air node `Ti` behind an
+    /// estimated coefficient `qp_<signal>` (W per unit of the signal).
+    pub fn with_gains(
+        structure: &dyn Structure,
+        options: Options,
+        neighbours: &[String],
+        gains: &[String],
+        scales: &Scales,
+    ) -> Self {
+        let mut network = neighbours
             .iter()
             .fold(structure.network(options), |net, n| {
                 net.boundary("Ti", n, &format!("R_{n}"))
             });
+        if network.states().iter().any(|s| s == "Ti") {
+            for g in gains {
+                network = network.heat("Ti", g, Gain::Param(crate::gains::parameter(g)));
+            }
+        }
         let mut specs: Vec<ParamSpec> = network
             .parameters()
             .iter()

@@ -65,6 +65,9 @@ impl Scales {
 
     /// Bounds and start range of a network parameter, by its kind (`R`, `C`, `G` or `A`).
     pub fn network_spec(&self, name: &str) -> ParamSpec {
+        if name.starts_with(crate::gains::PARAMETER_PREFIX) {
+            return self.gains_spec(name);
+        }
         let (lower, upper, transform, start_range) = match &name[..1] {
             "G" => (
                 self.gain * 1e-3,
@@ -102,6 +105,21 @@ impl Scales {
             upper,
             transform,
             start_range,
+            fixed: None,
+        }
+    }
+
+    /// A gains profile's coefficient, W per unit of its signal: of either
+    /// sign, up to what would hold the zone 20 K above ambient (`20 H`, at
+    /// least 500 W), started within a tenth of that around zero.
+    fn gains_spec(&self, name: &str) -> ParamSpec {
+        let bound = (20.0 / self.resistance).max(500.0);
+        ParamSpec {
+            name: name.to_string(),
+            lower: -bound,
+            upper: bound,
+            transform: Transform::Logit,
+            start_range: (-0.1 * bound, 0.1 * bound),
             fixed: None,
         }
     }
