@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use crate::plant::PlantKind;
 use anyhow::{anyhow, bail, Context, Result};
+use identify::controller_model::ControllerModel;
 use mpc::comfort::ComfortSchedule;
 use mpc::controllers::mpc::Mpc;
 use mpc::controllers::mpc::Wiring;
@@ -47,6 +48,9 @@ pub struct DeployArgs {
     pub comfort: Option<PathBuf>,
     pub price: PriceSpec,
     pub forecast: String,
+    /// `--gains`: `profile` (the learned profiles, the measured gains' own),
+    /// `mean` (the profiles' constants alone) or a table of `Qg_<zone>` columns.
+    pub gains: String,
     pub baseline: bool,
     /// The controller's settings; its comfort and price are read from
     /// `comfort` and `price` above when the run starts.
@@ -256,6 +260,7 @@ pub(crate) struct Setup {
     comfort: ComfortSchedule,
     price: Price,
     forecast: Option<Tabulated>,
+    gains: mpc::predictor::GainsInputs,
     zones: Vec<String>,
     floor_area: f64,
 }
@@ -286,8 +291,10 @@ impl Setup {
         let zones = plant.zones()?;
         let floor_area = plant.floor_area();
         let forecast = forecast(&args.forecast)?;
+        let gains = gains(args, &model)?;
         let setup = Self {
             aggregate,
+            gains,
             plant,
             weather,
             comfort,
@@ -305,7 +312,12 @@ impl Setup {
         let name = args.model.display();
         let ss = &self.aggregate.state_space;
         let (outputs, inputs) = self.plant.signals()?;
-        Wiring::new(&ss.inputs, &ss.outputs, &inputs, &outputs)
+        let mut disturbances: Vec<String> = mpc::predictor::DISTURBANCES
+            .iter()
+            .map(|d| d.to_string())
+            .collect();
+        disturbances.extend(self.gains.rows.iter().map(|(n, _)| n.clone()));
+        Wiring::with_disturbances(&ss.inputs, &ss.outputs, &inputs, &outputs, &disturbances)
             .map_err(|e| anyhow!("{name}: {e}"))?;
         if ss.d.iter().any(|v| *v != 0.0) {
             bail!("{name}: the aggregate has a direct feedthrough (D != 0); the MPC needs a strictly proper model");
@@ -362,6 +374,7 @@ impl Setup {
                 None => Forecast::Perfect(self.weather.clone()),
             },
             setpoints: args.mpc_output == mpc::controllers::mpc::Output::Setpoint,
+            gains: self.gains.clone(),
         }
     }
 
@@ -471,6 +484,60 @@ impl Setup {
 // The model's fitness to control (its aggregate, no first-order hold): `mpc::deploy::controllable`.
 
 /// `perfect` (the plant's weather) or `csv:FILE` (columns time, Ta, Isol).
+/// The model's gains inputs and their forecasts, as `--gains` says; a table
+/// is read whole and must cover the run and its last horizon.
+fn gains(args: &DeployArgs, model: &ControllerModel) -> Result<mpc::predictor::GainsInputs> {
+    use mpc::predictor::GainsSource;
+    let name = args.model.display();
+    let table = match args.gains.as_str() {
+        "profile" | "mean" => None,
+        path => Some(gains_table(Path::new(path), args)?),
+    };
+    let mut inputs =
+        mpc::deploy::gains_inputs(model, table.as_ref()).map_err(|e| match &table {
+            Some(_) => anyhow!("{}: {e}", args.gains),
+            None => anyhow!("{name}: {e}"),
+        })?;
+    if args.gains == "mean" {
+        for (input, source) in &mut inputs.rows {
+            if identify::gains::is_basis(input) && input != fsid_base::signals::GAINS_BASIS[0] {
+                *source = GainsSource::Zero;
+            }
+        }
+    }
+    Ok(inputs)
+}
+
+/// A `--gains` file: time and `Qg_<zone>` columns, complete, covering the run.
+fn gains_table(path: &Path, args: &DeployArgs) -> Result<mpc::deploy::GainsTable> {
+    let t = Table::read(path, &ReadOptions::default())?;
+    let names: Vec<String> = t
+        .names()
+        .filter(|n| fsid_base::signals::Kind::Gains.zone(n).is_some())
+        .map(String::from)
+        .collect();
+    let columns = names
+        .iter()
+        .map(|n| Ok((n.clone(), t.complete_column(n)?)))
+        .collect::<Result<Vec<_>>>()?;
+    let end = args.start + args.days * 86_400.0 + args.mpc.horizon as f64 * args.mpc.step;
+    let (first, last) = (t.time.first().copied(), t.time.last().copied());
+    match (first, last) {
+        (Some(a), Some(b)) if t.time.len() >= 2 && a <= args.start && end <= b => {}
+        _ => bail!(
+            "{}: the gains cover {} s to {} s, but the run and its last horizon need {} s to {end} s",
+            path.display(),
+            first.unwrap_or(f64::NAN),
+            last.unwrap_or(f64::NAN),
+            args.start
+        ),
+    }
+    Ok(mpc::deploy::GainsTable {
+        time: t.time.clone(),
+        columns,
+    })
+}
+
 fn forecast(spec: &str) -> Result<Option<Tabulated>> {
     if spec == "perfect" {
         return Ok(None);

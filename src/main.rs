@@ -234,6 +234,9 @@ struct DeployCli {
     /// Weather forecast: `perfect` (the plant's weather file) or `csv:FILE` (time, Ta, Isol).
     #[arg(long, default_value = "perfect", value_parser = args::forecast)]
     forecast: String,
+    /// The model's gains inputs over the horizon: `profile` (the learned profiles of `fit --gains`; measured Qg_<zone> by their own fitted profile), `mean` (the profiles' constants alone), or a CSV/Parquet file of time and Qg_<zone> columns (W) covering the run.
+    #[arg(long, default_value = "profile", value_name = "profile|mean|FILE")]
+    gains: String,
     /// Also run the thermostat baseline (every zone at the comfort lower bound) and compare.
     #[arg(long)]
     baseline: bool,
@@ -976,6 +979,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         comfort: d.comfort,
         price: d.price.unwrap_or(deploy::PriceSpec::Unit),
         forecast: d.forecast,
+        gains: d.gains,
         baseline: d.baseline,
         mpc,
         noise: d.noise,

@@ -17,7 +17,9 @@ use crate::controllers::thermostat::Thermostat;
 use crate::kpi::KpiCalculator;
 use crate::plant::Plant;
 pub use crate::plant::{PlantFailure, PlantSource};
-use crate::predictor::{PerfectForecast, Predictor, Tabulated};
+use crate::predictor::{
+    GainsInputs, GainsSource, PerfectForecast, Predictor, Tabulated, WithGains,
+};
 use crate::settings::{MpcSettings, SettingsError};
 use crate::simulation::{LoopError, Outcome, Simulation, SimulationSettings, Stop};
 
@@ -56,6 +58,72 @@ pub enum DeployError {
     },
 }
 
+/// Measured gains over the run (`deploy-mpc --gains FILE`): time (s, on the
+/// plant's clock) and `Qg_<zone>` columns, W.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GainsTable {
+    /// s, increasing.
+    pub time: Vec<f64>,
+    /// `(Qg_<zone>, W per row)`.
+    pub columns: Vec<(String, Vec<f64>)>,
+}
+
+/// The forecast of every gains input of `model`'s aggregate: a learned
+/// profile's signals from its calendar; a measured `Qg_<zone>` from
+/// `table` where one is given, else from the zone's regression of the
+/// column it was fitted on (`measured_gains_profile`). The error is one line
+/// naming the input.
+pub fn gains_inputs(
+    model: &ControllerModel,
+    table: Option<&GainsTable>,
+) -> Result<GainsInputs, String> {
+    let Some(aggregate) = &model.aggregate else {
+        return Ok(GainsInputs::default());
+    };
+    let mut rows = Vec::new();
+    for input in &aggregate.state_space.inputs {
+        let source = if identify::gains::is_basis(input) {
+            let spec = model.gains.clone().ok_or_else(|| {
+                format!("the model's input {input} is a gains profile's signal, but the model has no `gains`")
+            })?;
+            GainsSource::Signal(spec)
+        } else if let Some(zone) = fsid_base::signals::Kind::Gains.zone(input) {
+            measured_gains(model, zone, input, table)?
+        } else {
+            continue;
+        };
+        rows.push((input.clone(), source));
+    }
+    Ok(GainsInputs { rows })
+}
+
+fn measured_gains(
+    model: &ControllerModel,
+    zone: &str,
+    input: &str,
+    table: Option<&GainsTable>,
+) -> Result<GainsSource, String> {
+    if let Some(t) = table {
+        let (_, values) = t.columns.iter().find(|(n, _)| n == input).ok_or_else(|| {
+            format!("the gains file has no column {input}, an input of the model")
+        })?;
+        return Ok(GainsSource::Table {
+            time: t.time.clone(),
+            values: values.clone(),
+        });
+    }
+    let profile = model
+        .zones
+        .get(zone)
+        .and_then(|z| z.measured_gains_profile.clone());
+    match (model.gains.clone(), profile) {
+        (Some(spec), Some(p)) => Ok(GainsSource::Profile(spec, p)),
+        _ => Err(format!(
+            "the model's input {input} (measured gains) has no forecast: give --gains FILE with a time and a {input} column"
+        )),
+    }
+}
+
 /// The forecast the MPC plans with.
 #[derive(Clone)]
 pub enum Forecast {
@@ -87,6 +155,8 @@ pub struct Deployment<'a> {
     pub forecast: Forecast,
     /// The MPC gives the planned air temperatures as setpoints, not heat.
     pub setpoints: bool,
+    /// The model's gains inputs and their forecasts (none: the weather alone).
+    pub gains: GainsInputs,
 }
 
 /// A run of `days` from `start` (s) with `noise` (K) on every reading, and
@@ -131,10 +201,17 @@ impl Deployment<'_> {
 
     /// A fresh predictor of the run's forecast.
     pub fn predictor(&self) -> Box<dyn Predictor> {
-        match &self.forecast {
+        let weather: Box<dyn Predictor> = match &self.forecast {
             Forecast::Tabulated(t) => Box::new(t.clone()),
             Forecast::Perfect(w) => Box::new(PerfectForecast { weather: w.clone() }),
+        };
+        if self.gains.rows.is_empty() {
+            return weather;
         }
+        Box::new(WithGains {
+            weather,
+            gains: self.gains.clone(),
+        })
     }
 
     fn comfort(&self) -> &ComfortSchedule {

@@ -1,8 +1,11 @@
 //! The predictor: the disturbances over the horizon, `Ta` (degC) and `Isol`
 //! (global horizontal irradiance, W/m2: what `fsid excite` logs as `Isol`).
 //! A perfect forecast reads the plant's own weather; a tabulated forecast
-//! comes from a file.
+//! comes from a file. [`WithGains`] adds the model's gains inputs below them:
+//! a learned profile's signals (known functions of time), and measured
+//! gains `Qg_<zone>` from a table or from their own learned profile.
 
+use identify::gains::{GainsSpec, ZoneProfile};
 use nalgebra::DMatrix;
 use weather::Weather;
 
@@ -34,6 +37,95 @@ pub trait Predictor {
     fn forecast(&mut self, t: f64, step: f64, n: usize) -> Result<DMatrix<f64>, PredictorError>;
     /// Whether it can forecast every time in `from..=to`.
     fn covers(&self, from: f64, to: f64) -> Result<(), PredictorError>;
+    /// The rows of [`Predictor::forecast`], by the model input each feeds.
+    fn names(&self) -> Vec<String> {
+        DISTURBANCES.iter().map(|d| d.to_string()).collect()
+    }
+}
+
+/// Where one gains input's forecast comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GainsSource {
+    /// A signal of the learned profile ([`identify::gains`]), exact at any time.
+    Signal(GainsSpec),
+    /// Measured gains forecast by their learned profile (model.json's
+    /// `measured_gains_profile`), W.
+    Profile(GainsSpec, ZoneProfile),
+    /// Nothing: a profile's signal left out of the forecast (`deploy-mpc
+    /// --gains mean` keeps the profile's constant alone).
+    Zero,
+    /// Measured gains from a table (`--gains FILE`), W, linearly interpolated.
+    Table {
+        /// s, on the plant's clock, increasing.
+        time: Vec<f64>,
+        /// W.
+        values: Vec<f64>,
+    },
+}
+
+impl GainsSource {
+    fn at(&self, t: f64, name: &str) -> f64 {
+        match self {
+            GainsSource::Signal(spec) => spec.value(name, t),
+            GainsSource::Zero => 0.0,
+            GainsSource::Profile(spec, p) => p.at(spec, t),
+            GainsSource::Table { time, values } => {
+                let i = time.partition_point(|&x| x <= t).clamp(1, time.len() - 1);
+                let (t0, t1) = (time[i - 1], time[i]);
+                let f = if t1 > t0 { (t - t0) / (t1 - t0) } else { 0.0 };
+                values[i - 1] + f * (values[i] - values[i - 1])
+            }
+        }
+    }
+}
+
+/// The model's gains inputs, each by name with its source: the rows a
+/// [`WithGains`] predictor adds.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GainsInputs {
+    /// `(model input, source)`, in the order the forecast gives them.
+    pub rows: Vec<(String, GainsSource)>,
+}
+
+/// A weather predictor with the model's gains inputs below its rows.
+pub struct WithGains {
+    /// The weather's forecast (`Ta`, `Isol`).
+    pub weather: Box<dyn Predictor>,
+    /// The gains rows.
+    pub gains: GainsInputs,
+}
+
+impl Predictor for WithGains {
+    fn forecast(&mut self, t: f64, step: f64, n: usize) -> Result<DMatrix<f64>, PredictorError> {
+        let w = self.weather.forecast(t, step, n)?;
+        let rows = self.gains.rows.len();
+        Ok(DMatrix::from_fn(w.nrows() + rows, n, |i, k| {
+            if i < w.nrows() {
+                w[(i, k)]
+            } else {
+                let (name, source) = &self.gains.rows[i - w.nrows()];
+                source.at(t + k as f64 * step, name)
+            }
+        }))
+    }
+
+    fn covers(&self, from: f64, to: f64) -> Result<(), PredictorError> {
+        self.weather.covers(from, to)?;
+        for (name, source) in &self.gains.rows {
+            if let GainsSource::Table { time, .. } = source {
+                let (first, last) = (time[0], time[time.len() - 1]);
+                span_covers(first, last, from, to)
+                    .map_err(|e| PredictorError::Source(format!("column {name}: {e}")))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn names(&self) -> Vec<String> {
+        let mut names = self.weather.names();
+        names.extend(self.gains.rows.iter().map(|(n, _)| n.clone()));
+        names
+    }
 }
 
 /// The plant's own weather: a perfect forecast (the paper's).

@@ -687,6 +687,8 @@ fn deploy_mpc(
             floor_area: source.building.floor_area(),
             forecast: Forecast::Perfect(source.weather.clone()),
             setpoints: false,
+            gains: mpc::deploy::gains_inputs(&m, None)
+                .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("{model}: {e}")))?,
         };
         covers(
             &source.weather,

@@ -138,8 +138,14 @@ impl Mpc {
         )
         .map_err(BuildError::Disturbance)?;
         let ss = &augmented.state_space;
-        let wiring = Wiring::new(&ss.inputs, &ss.outputs, plant_inputs, plant_outputs)
-            .map_err(BuildError::Wiring)?;
+        let wiring = Wiring::with_disturbances(
+            &ss.inputs,
+            &ss.outputs,
+            plant_inputs,
+            plant_outputs,
+            &predictor.names(),
+        )
+        .map_err(BuildError::Wiring)?;
         let (discrete, _) = ss.c2d_with_noise(&augmented.process_covariance, s.step);
         let (bu, bd) = wiring.split(&discrete.b);
         let mut lp_model = LpModel::sampled(discrete.a.clone(), bu, bd, discrete.c.clone());

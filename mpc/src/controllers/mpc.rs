@@ -45,12 +45,37 @@ impl Wiring {
         plant_inputs: &[String],
         plant_outputs: &[String],
     ) -> Result<Self, String> {
+        let weather: Vec<String> = DISTURBANCES.iter().map(|d| d.to_string()).collect();
+        Self::with_disturbances(
+            model_inputs,
+            model_outputs,
+            plant_inputs,
+            plant_outputs,
+            &weather,
+        )
+    }
+
+    /// The same, with the forecast's rows named `disturbances` (the weather's
+    /// `Ta` and `Isol`, then any gains inputs: [`crate::predictor::WithGains`]).
+    pub fn with_disturbances(
+        model_inputs: &[String],
+        model_outputs: &[String],
+        plant_inputs: &[String],
+        plant_outputs: &[String],
+        disturbances: &[String],
+    ) -> Result<Self, String> {
         let find = |names: &[String], n: &str| names.iter().position(|x| x == n);
         for m in model_inputs {
-            if find(plant_inputs, m).is_none() && !DISTURBANCES.contains(&m.as_str()) {
+            if find(plant_inputs, m).is_none() && find(disturbances, m).is_none() {
+                let why = if fsid_base::signals::Kind::Gains.zone(m).is_some() {
+                    ": measured gains need a forecast (deploy-mpc --gains FILE, or a model fitted with their profile)"
+                } else {
+                    ""
+                };
                 return Err(format!(
-                    "the model's input {m} is neither a plant input ({}) nor a forecast disturbance (Ta, Isol)",
-                    plant_inputs.join(", ")
+                    "the model's input {m} is neither a plant input ({}) nor a forecast disturbance ({}){why}",
+                    plant_inputs.join(", "),
+                    disturbances.join(", ")
                 ));
             }
         }
@@ -62,7 +87,7 @@ impl Wiring {
                 })
             })
             .collect::<Result<_, _>>()?;
-        let disturbances = DISTURBANCES
+        let disturbances = disturbances
             .iter()
             .map(|d| {
                 find(model_inputs, d).ok_or_else(|| {
@@ -427,7 +452,7 @@ impl Controller for Mpc {
     }
 
     fn signal_names(&self) -> Vec<String> {
-        let mut names: Vec<String> = DISTURBANCES.iter().map(|d| d.to_string()).collect();
+        let mut names: Vec<String> = self.predictor.names();
         names.extend(
             [
                 "T_low",
