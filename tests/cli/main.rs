@@ -15,5 +15,6 @@ mod fit;
 mod fleet;
 mod fleet_excite;
 mod fmu;
+mod gains;
 mod reference;
 mod serve;
