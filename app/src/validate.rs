@@ -101,6 +101,16 @@ pub struct LjungBox {
 
 /// Every zone of the model scored, in the model's order.
 pub fn run<C: Columns>(r: &ValidateRequest<C>) -> Result<Vec<(String, ZoneScored)>, AppError> {
+    // A learned gains profile's signals are inputs: made from the time column.
+    let data = identify::gains::WithBasis::new(r.data, r.model.gains.as_ref());
+    let r = &ValidateRequest {
+        model: r.model,
+        model_name: r.model_name,
+        data: &data,
+        ts: r.ts,
+        train: r.train.clone(),
+        validate: r.validate.clone(),
+    };
     check_sampling(r)?;
     let mut out = Vec::new();
     for (zone, z) in &r.model.zones {

@@ -176,6 +176,8 @@ def _fit_options(
     x0_sigma: float = 1.0,
     hold: Any = None,
     gain: Optional[Sequence[str]] = None,
+    gains: str = "none",
+    timestamps: bool = False,
 ) -> dict:
     """The fit's keywords as the Rust half takes them (one dict, built once
     for ``fit`` and the fleet's calls alike)."""
@@ -189,6 +191,8 @@ def _fit_options(
         x0_sigma=float(x0_sigma),
         holds=_holds(hold),
         gain=list(gain or []),
+        gains=str(gains),
+        timestamps=bool(timestamps),
     )
 
 
@@ -205,6 +209,7 @@ def fit(
     alpha: float = 0.05,
     x0_sigma: float = 1.0,
     gain: Optional[Sequence[str]] = None,
+    gains: str = "none",
 ) -> "Model":
     """Fit every zone of ``df`` (or those named by ``zone``) as ``fsid fit`` does.
 
@@ -213,6 +218,8 @@ def fit(
     or timestamps), either end ``None``; ``validate="none"`` fits the whole
     record; the defaults are the first and second half. ``hold``: ``"foh"`` or
     ``{"Ta": "foh"}``. ``select``: ``"cv"``, ``"lr"`` or ``"bic"``.
+    ``gains``: ``"none"``, ``"daily"`` or ``"weekly"``, a learned profile of
+    heat no column measures (``fsid fit --gains``; ``Model.gains_profile``).
 
     Raises ``fsid.InputError`` for data fsid cannot use (naming column and
     row), ``ValueError`` for a bad argument.
@@ -223,7 +230,9 @@ def fit(
         raise ValueError(f"seed {seed!r}: a whole number >= 0")
     frame = _Frame(df)
     t, v, whole = _windows(frame, train, validate)
-    options = _fit_options(zone, structures, starts, seed, select, alpha, x0_sigma, hold, gain)
+    options = _fit_options(
+        zone, structures, starts, seed, select, alpha, x0_sigma, hold, gain, gains, frame.timestamps
+    )
     text = _fsid.fit(frame.time, frame.names, frame.columns, t, v, whole, options)
     return Model(text, _checked=True)
 
@@ -306,6 +315,22 @@ class Model:
         df = pd.DataFrame(rows)
         df["std_err"] = df["std_err"].astype(float)
         return df.set_index(["zone", "parameter"])
+
+    @property
+    def gains_profile(self) -> Optional[pd.DataFrame]:
+        """Each zone's learned gains profile (``fit(gains="daily"|"weekly")``),
+        W into its air hour by hour (24 hours from 00:00, or 168 from Monday
+        00:00), one column per zone; ``None`` for a model without one."""
+        profiles = {
+            z: self.json["zones"][z]["gains_profile"]["hourly"]
+            for z in self.zones
+            if self.json["zones"][z].get("gains_profile")
+        }
+        if not profiles:
+            return None
+        df = pd.DataFrame(profiles)
+        df.index.name = "hour"
+        return df
 
     def _chosen_stat(self, key: str) -> pd.Series:
         return pd.Series({z: self._chosen(z)[key] for z in self.zones}, name=key)

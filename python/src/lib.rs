@@ -124,6 +124,18 @@ fn setting_error(e: &identify::SettingsError) -> PyErr {
     PyValueError::new_err(e.named(&keyword(e.field)))
 }
 
+fn gains_profile(s: &str) -> PyResult<identify::gains::Profile> {
+    use identify::gains::Profile;
+    match s {
+        "none" => Ok(Profile::None),
+        "daily" => Ok(Profile::Daily),
+        "weekly" => Ok(Profile::Weekly),
+        _ => Err(PyValueError::new_err(format!(
+            "gains `{s}`: expected none, daily or weekly"
+        ))),
+    }
+}
+
 fn hold(s: &str) -> PyResult<Hold> {
     Hold::parse(s).ok_or_else(|| PyValueError::new_err(format!("hold `{s}`: expected zoh or foh")))
 }
@@ -142,6 +154,8 @@ struct FitKeywords {
     x0_sigma: f64,
     holds: Vec<(Option<String>, String)>,
     gain: Vec<String>,
+    gains: String,
+    timestamps: bool,
 }
 
 impl FitKeywords {
@@ -167,7 +181,11 @@ impl FitKeywords {
             .alpha(self.alpha)
             .x0_sigma(self.x0_sigma)
             .holds(holds)
-            .gain_columns(self.gain);
+            .gain_columns(self.gain)
+            .gains(
+                gains_profile(&self.gains)?,
+                identify::gains::Calendar::of(self.timestamps),
+            );
         o.validate().map_err(|e| setting_error(&e))?;
         Ok(o)
     }

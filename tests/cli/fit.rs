@@ -488,7 +488,7 @@ fn validate_refuses_a_model_from_another_data_set_and_bad_windows() {
     // The file says its layout; one from a newer fsid is refused, one from
     // before the field (format 1) still loads.
     let mut json = read_json(&d.join("living.json"));
-    assert_eq!(json["format"], 3);
+    assert_eq!(json["format"], 4);
     json["format"] = 99.into();
     std::fs::write(d.join("newer.json"), json.to_string()).unwrap();
     fails_with(
