@@ -226,8 +226,10 @@ fn measured_gains_are_forecast_from_a_file_or_their_profile() {
                 "{} s",
                 r[t]
             );
+            checked += 1;
         }
     }
+    assert!(checked >= 47, "{checked} steps compared");
 
     // A file that ends inside the run: one line naming it, nothing written.
     let mut short = String::from("time,Qg_house\n");
