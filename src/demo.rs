@@ -89,6 +89,8 @@ fn steps(args: &DemoArgs, out: &Path) -> Result<f64> {
         gain_columns: vec![],
         x0_sigma: identify::model::P0.sqrt(),
         holds: vec![],
+        gains: identify::gains::Profile::None,
+        truth_building: None,
         output: model.clone(),
         quiet: args.quiet,
     })?;

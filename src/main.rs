@@ -15,6 +15,7 @@ mod fit;
 mod fleet;
 mod fleet_excite;
 mod fmu;
+mod gains_report;
 mod loaders;
 mod modelfile;
 mod outputs;
@@ -234,6 +235,9 @@ struct DeployCli {
     /// Weather forecast: `perfect` (the plant's weather file) or `csv:FILE` (time, Ta, Isol).
     #[arg(long, default_value = "perfect", value_parser = args::forecast)]
     forecast: String,
+    /// The model's gains inputs over the horizon: `profile` (the learned profiles of `fit --gains`; measured Qg_<zone> by their own fitted profile), `mean` (the profiles' constants alone), or a CSV/Parquet file of time and Qg_<zone> columns (W) covering the run.
+    #[arg(long, default_value = "profile", value_name = "profile|mean|FILE")]
+    gains: String,
     /// Also run the thermostat baseline (every zone at the comfort lower bound) and compare.
     #[arg(long)]
     baseline: bool,
@@ -518,6 +522,12 @@ struct FitOptionsCli {
     /// How inputs are held between samples: zoh (constant, the default) or foh (linear), for every input, or INPUT=zoh|foh for one, by input or column name, e.g. --hold Ta=foh (repeatable; the later wins).
     #[arg(long = "hold", value_name = "[INPUT=]zoh|foh", value_parser = parse_hold)]
     holds: Vec<(Option<String>, identify::discretize::Hold)>,
+    /// Learn a profile of the heat no column measures (people, appliances) into each zone's air, with the RC parameters: none, daily (a constant and two daily harmonics) or weekly (and a weekend modulation). docs/guide/disturbances.md.
+    #[arg(long, default_value = "none", value_parser = args::one_of::<identify::gains::Profile>)]
+    gains: identify::gains::Profile,
+    /// The building of an `fsid excite` record (default: the built-in house), whose gains schedule the fit report shows beside the learned profile.
+    #[arg(long, value_name = "HOUSE.toml")]
+    truth_building: Option<PathBuf>,
 }
 
 impl FitOptionsCli {
@@ -931,6 +941,8 @@ fn fit_args(data: PathBuf, f: FitOptionsCli, output: PathBuf, quiet: bool) -> fi
         gain_columns: f.gain,
         x0_sigma: f.x0_sigma,
         holds: f.holds,
+        gains: f.gains,
+        truth_building: f.truth_building,
         output,
         quiet,
     }
@@ -970,6 +982,7 @@ fn deploy_args(d: DeployCli, quiet: bool) -> Result<deploy::DeployArgs> {
         comfort: d.comfort,
         price: d.price.unwrap_or(deploy::PriceSpec::Unit),
         forecast: d.forecast,
+        gains: d.gains,
         baseline: d.baseline,
         mpc,
         noise: d.noise,
