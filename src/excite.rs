@@ -4,6 +4,7 @@
 //! plant choice, the weather's coverage, the progress bar and the file.
 //! `fsid emulator info` describes the building.
 
+use fsid_base::signals::Kind;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Result};
@@ -95,7 +96,10 @@ pub fn run_on(args: ExciteArgs, weather: Weather) -> Result<()> {
             made.rows.len(),
             args.step,
             args.start_day,
-            made.columns.iter().filter(|c| c.starts_with("T_")).count(),
+            made.columns
+                .iter()
+                .filter(|c| Kind::Temperature.zone(c).is_some())
+                .count(),
             args.noise,
             args.seed
         );

@@ -7,6 +7,7 @@
 //! an EnergyPlus model (`--plant energyplus:MODEL.idf` with its plant map
 //! and `--weather FILE.epw`, run in `fsid energyplus-worker`).
 
+use fsid_base::signals::Kind;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 
@@ -140,8 +141,8 @@ impl PlantKind {
     pub fn signals(&self) -> Result<(Vec<String>, Vec<String>)> {
         let zones = self.zones()?;
         Ok((
-            zones.iter().map(|z| format!("T_{z}")).collect(),
-            zones.iter().map(|z| format!("Q_{z}")).collect(),
+            zones.iter().map(|z| Kind::Temperature.of(z)).collect(),
+            zones.iter().map(|z| Kind::Heat.of(z)).collect(),
         ))
     }
 

@@ -971,7 +971,7 @@ fn constant_inputs(job: &ZoneJob) -> Vec<String> {
             let what = match input.as_str() {
                 "Isol" => "the solar aperture Aw",
                 "Ta" => "the resistances to ambient",
-                n if n.starts_with("T_") => "the coupling resistance",
+                n if Kind::Temperature.zone(n).is_some() => "the coupling resistance",
                 _ => "the heating parameters",
             };
             format!(

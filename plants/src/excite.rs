@@ -218,7 +218,7 @@ impl Excitation {
             "time" => None,
             "Ta" => Some(3),
             "Isol" => Some(2),
-            n if n.starts_with("Q_") || n.starts_with("Qg_") => Some(2),
+            n if Kind::Heat.zone(n).is_some() || Kind::Gains.zone(n).is_some() => Some(2),
             _ => Some(4),
         };
         let places: Vec<Option<usize>> = self.columns.iter().map(|c| decimals(c)).collect();

@@ -5,6 +5,7 @@
 //! temperatures of the occupied hours measured from their lower bound.
 //! Pure arithmetic, tested here; the drawing is in `report::deploy`.
 
+use fsid_base::signals::Kind;
 use mpc::comfort::ComfortSchedule;
 use mpc::simulation::Record;
 
@@ -40,10 +41,13 @@ impl Trace {
         Self {
             name: name.to_string(),
             held: held(&time),
-            temps: zones.iter().map(|z| col(&format!("T_{z}"))).collect(),
+            temps: zones
+                .iter()
+                .map(|z| col(&Kind::Temperature.of(z)))
+                .collect(),
             heat_kw: zones
                 .iter()
-                .map(|z| col(&format!("Q_{z}")).iter().map(|q| q / 1000.0).collect())
+                .map(|z| col(&Kind::Heat.of(z)).iter().map(|q| q / 1000.0).collect())
                 .collect(),
             low: bounds.iter().map(|b| b.0).collect(),
             high: bounds.iter().map(|b| b.1).collect(),

@@ -6,6 +6,7 @@
 //! figures 6 and 7) and the section of the HTML page, whose interactive
 //! charts hold every sample.
 
+use fsid_base::signals::Kind;
 use std::path::Path;
 
 use anyhow::Result;
@@ -322,7 +323,7 @@ impl ClosedLoop {
         let three_days = time
             .partition_point(|t| *t < time[0] + 3.0 * 86_400.0 + 1.0)
             .max(2);
-        let outputs: Vec<String> = self.zones.iter().map(|z| format!("T_{z}")).collect();
+        let outputs: Vec<String> = self.zones.iter().map(|z| Kind::Temperature.of(z)).collect();
         let gains: Vec<(String, Vec<f64>)> = self
             .states
             .iter()
@@ -357,7 +358,8 @@ impl ClosedLoop {
             }],
         )?;
         let zone = self.observed_zone();
-        let col = |s: &str| self.column(&format!("T_{zone}{s}"));
+        let measured = Kind::Temperature.of(&zone);
+        let col = |s: &str| self.column(&format!("{measured}{s}"));
         let (truth, measured, predicted, updated) = (
             col(""),
             col("_measured"),
