@@ -8,7 +8,8 @@ ones; the worker's are in its envelope.
 It selects the test case, sets the price scenario, initializes, sets the
 step, reads the forecast of the comfort bounds every step and runs a
 proportional controller on every zone for a number of steps, then asks for
-the KPIs and the results, and stops the test. It writes what it sent and
+the KPIs and the results (every zone's temperature and heat), and stops
+the test. It writes what it sent and
 what it got as JSON, for the Rust side to replay in process and compare.
 
 Usage: boptest_client.py URL TESTCASE OUT.json
@@ -74,7 +75,8 @@ for k in range(STEPS):
 
 kpi = check(requests.get(f"{url}/kpi/{testid}", timeout=TIMEOUT))
 results = check(requests.put(f"{url}/results/{testid}",
-                             json={"point_names": [f"reaTZon_{zones[0]}_y"],
+                             json={"point_names": [f"rea{p}_{z}_y" for z in zones
+                                                   for p in ("TZon", "QHea")],
                                    "start_time": START, "final_time": START + STEPS * STEP},
                              timeout=TIMEOUT))
 stopped = requests.put(f"{url}/stop/{testid}", timeout=TIMEOUT)

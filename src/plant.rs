@@ -249,8 +249,20 @@ impl PlantKind {
 }
 
 impl EnergyPlusKind {
+    /// `model` on `weather` as `map` says, heat mode, its runs in `runs/run-N`.
+    pub fn new(model: PathBuf, map: EnergyPlusMap, weather: PathBuf, runs: PathBuf) -> Self {
+        EnergyPlusKind {
+            model,
+            map,
+            weather: Some(weather),
+            runs,
+            made: AtomicU32::new(0),
+            setpoints: false,
+        }
+    }
+
     /// A run from `start` (fsid's warm-up included) in the next `runs/run-N`.
-    fn make(&self, start: f64) -> Result<EnergyPlusPlant> {
+    pub fn make(&self, start: f64) -> Result<EnergyPlusPlant> {
         if start < 0.0 {
             bail!(
                 "{}: the run would begin {:.0} s before 1 January (fsid's day of warm-up comes first): start on day 2 or later",

@@ -45,6 +45,7 @@ fn house() -> TestCase {
     TestCase::house(&Defaults {
         building: emulator::Building::read(&root.join("datasets/house.toml")).unwrap(),
         weather: weather::Weather::read(&root.join("datasets/weather/Uccle.TMY")).unwrap(),
+        kinds: vec![],
     })
 }
 

@@ -484,7 +484,9 @@ async fn stop(State(s): State<Shared>, Path(id): Path<String>) -> Response {
     let removed = s.tests.lock().expect("the test table").remove(&id);
     match removed {
         Some(entry) => {
-            drop(entry);
+            // A plant in a worker process (EnergyPlus) ends it and waits for
+            // its last output: on the pool, answered when it is done.
+            let _ = tokio::task::spawn_blocking(move || drop(entry)).await;
             release_memory();
             text(StatusCode::OK, "OK")
         }
@@ -609,6 +611,13 @@ async fn put_step(
                 "step = {step}: expected more than 0 and at most {MAX_SPAN} s"
             )));
         }
+        if let Some(dt) = session.case.timestep {
+            if !crate::testcase::whole(step, dt) {
+                return Err(CallError::BadInput(format!(
+                    "step = {step}: expected a whole number of the plant's timestep ({dt} s)"
+                )));
+            }
+        }
         session.step = step;
         Ok(Answer::ok(json!({"step": step})))
     })
@@ -694,7 +703,8 @@ async fn advance(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    let quick = |session: &Session| session.step <= INLINE_SPAN;
+    // A plant with its own timestep (EnergyPlus) takes milliseconds a step: on the pool.
+    let quick = |session: &Session| session.case.timestep.is_none() && session.step <= INLINE_SPAN;
     let ok = "Advanced simulation successfully.";
     call_with((s, id, uri, headers, body), (ok, quick), |session, a| {
         let (u, warnings) = overrides(session, a)?;

@@ -237,6 +237,11 @@ impl Session {
         }
     }
 
+    /// The plant's internal step, s: its own timestep, else [`SUBSTEP`].
+    pub fn substep(&self) -> f64 {
+        self.case.timestep.unwrap_or(SUBSTEP)
+    }
+
     fn plant_error(e: impl std::fmt::Display) -> CallError {
         CallError::Plant(e.to_string())
     }
@@ -254,14 +259,33 @@ impl Session {
                 "warmup_period = {warmup}: expected 0 to {MAX_SPAN} s"
             ));
         }
+        if let Some(dt) = self.case.timestep {
+            if !crate::testcase::whole(start, dt) {
+                return bad(format!(
+                    "start_time = {}: expected a whole number of the plant's timestep ({dt} s)",
+                    shown(start)
+                ));
+            }
+        }
         self.thermostat = Thermostat::new(
             self.case.comfort.clone(),
             self.case.zones.len(),
             self.case.baseline_power,
         );
-        let mut plant = (self.case.plant)(start - warmup);
+        let mut plant = (self.case.plant)(start - warmup).map_err(CallError::Plant)?;
+        // The plant may begin before `start - warmup` (at its own midnight):
+        // its warm-up is then from there.
+        let warmup = start - plant.time();
+        if !(warmup >= -1e-6) {
+            return Err(CallError::Plant(format!(
+                "the plant began at {} s, after start_time {} s",
+                plant.time(),
+                shown(start)
+            )));
+        }
+        let warmup = warmup.max(0.0);
         let baseline = vec![Command::Baseline; self.case.zones.len()];
-        let steps = (warmup / SUBSTEP).ceil() as usize;
+        let steps = (warmup / self.substep() - 1e-9).ceil().max(0.0) as usize;
         let dt = if steps > 0 {
             warmup / steps as f64
         } else {
@@ -334,7 +358,7 @@ impl Session {
             Some(end) => step.min(end - t_start),
             None => step,
         };
-        let n = (span / SUBSTEP).ceil().max(1.0) as usize;
+        let n = (span / self.substep() - 1e-9).ceil().max(1.0) as usize;
         let dt = span / n as f64;
         let (heat_max, thermostat) = (self.case.heat_max, &mut self.thermostat);
         let (Some(plant), Some(history)) = (self.plant.as_mut(), self.history.as_mut()) else {

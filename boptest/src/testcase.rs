@@ -2,6 +2,12 @@
 //! `testcases/house.toml`, the built-in one): the plant, its limits, the
 //! baseline, the comfort schedule, the price scenarios and the time periods.
 //! The point names follow BOPTEST's convention, built from the zone names.
+//!
+//! The plant is fsid's emulator (the file's `building`, else the built-in
+//! house) or one that a `[plant]` table names by its `kind`: this crate
+//! knows only the emulator, the program that serves hands it the other
+//! kinds ([`PlantKind`], in [`Defaults::kinds`]; `fsid serve` wires
+//! EnergyPlus in), so that the server does not depend on them.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -59,6 +65,8 @@ struct TestCaseFile {
     prices: Prices,
     #[serde(default)]
     time_periods: BTreeMap<String, TimePeriod>,
+    /// A plant of another kind than the emulator: `kind` and its own keys.
+    plant: Option<toml::Table>,
 }
 
 fn initial() -> f64 {
@@ -71,8 +79,40 @@ fn step() -> f64 {
     3600.0
 }
 
-/// Makes the plant of one test at a start time, s.
-pub type PlantFactory = Arc<dyn Fn(f64) -> Box<dyn Plant + Send> + Send + Sync>;
+/// Makes the plant of one test at a start time, s. A plant may begin
+/// earlier than asked (an EnergyPlus model begins at a midnight): the test
+/// warms it up under the baseline from its own time on.
+pub type PlantFactory = Arc<dyn Fn(f64) -> Result<Box<dyn Plant + Send>, String> + Send + Sync>;
+
+/// A plant that a test case's `[plant]` table names by its `kind`, as the
+/// program that serves makes it.
+pub trait PlantKind: Send + Sync {
+    /// The `kind` it answers to (`energyplus`).
+    fn kind(&self) -> &str;
+    /// The plant of test case `case` from its `[plant]` table (less
+    /// `kind`; paths relative to `folder`), on `weather`, the test case's
+    /// weather file where it names one. An error names the key, not the
+    /// file (the caller adds the file and the test case).
+    fn read(
+        &self,
+        case: &str,
+        table: &toml::Table,
+        folder: &Path,
+        weather: Option<&Path>,
+    ) -> Result<ServedPlant, String>;
+}
+
+/// What a test case needs to know of a plant of another kind.
+pub struct ServedPlant {
+    /// Its zones, in its inputs' and outputs' order.
+    pub zones: Vec<String>,
+    /// The floor area the KPIs count per, m2.
+    pub floor_area: f64,
+    /// Its own step, s, where it moves only in whole ones.
+    pub timestep: Option<f64>,
+    /// How to make it, once per test.
+    pub plant: PlantFactory,
+}
 
 /// A test case, read and checked.
 #[derive(Clone)]
@@ -103,6 +143,10 @@ pub struct TestCase {
     pub time_periods: BTreeMap<String, TimePeriod>,
     /// How to make the plant (a fresh one per test).
     pub plant: PlantFactory,
+    /// The plant's own step, s, where it moves only in whole ones (the
+    /// test's internal step then, and every step and warm-up a whole
+    /// number of it); `None`: any, run in steps of at most a minute.
+    pub timestep: Option<f64>,
 }
 
 /// The building and weather a test case gets when its file names none.
@@ -111,6 +155,8 @@ pub struct Defaults {
     pub building: Building,
     /// The weather of a test case whose file names none.
     pub weather: Weather,
+    /// The plant kinds a `[plant]` table may name besides the emulator.
+    pub kinds: Vec<Arc<dyn PlantKind>>,
 }
 
 impl TestCase {
@@ -136,10 +182,6 @@ impl TestCase {
     ) -> Result<TestCase, String> {
         let f = file_of(file, text)?;
         let near = |p: &PathBuf| folder.join(p);
-        let building = match &f.building {
-            Some(p) => Building::read(&near(p)).map_err(|e| format!("{file}: building: {e}"))?,
-            None => defaults.building.clone(),
-        };
         let weather = match &f.weather {
             Some(p) => Weather::read(&near(p)).map_err(|e| format!("{file}: weather: {e}"))?,
             None => defaults.weather.clone(),
@@ -151,29 +193,25 @@ impl TestCase {
             None => ComfortSchedule::default(),
         };
         check(file, &f)?;
-        let (initial, plant_weather, plant_building) =
-            (f.initial, weather.clone(), building.clone());
+        let served = match &f.plant {
+            Some(table) => other_kind(file, &f, table, folder, defaults)?,
+            None => emulator(file, &f, folder, defaults, &weather)?,
+        };
         Ok(TestCase {
             name: f.name,
             description: f.description,
-            zones: building.zones.iter().map(|z| z.name.clone()).collect(),
-            floor_area: building.floor_area(),
+            zones: served.zones,
+            floor_area: served.floor_area,
             weather,
             comfort,
-            initial,
+            initial: f.initial,
             heat_max: f.heat_max,
             baseline_power: f.baseline_power,
             step: f.step,
             prices: f.prices,
             time_periods: f.time_periods,
-            plant: Arc::new(move |start| {
-                Box::new(EmulatorPlant::new(
-                    plant_building.clone(),
-                    plant_weather.clone(),
-                    start,
-                    initial,
-                ))
-            }),
+            plant: served.plant,
+            timestep: served.timestep,
         })
     }
 
@@ -207,6 +245,113 @@ impl TestCase {
     pub fn setpoint_activate(&self, zone: usize) -> String {
         format!("oveTSetZon_{}_activate", self.zones[zone])
     }
+}
+
+/// The emulator on the file's building (else the default one) and weather.
+fn emulator(
+    file: &str,
+    f: &TestCaseFile,
+    folder: &Path,
+    defaults: &Defaults,
+    weather: &Weather,
+) -> Result<ServedPlant, String> {
+    let building = match &f.building {
+        Some(p) => Building::read(&folder.join(p)).map_err(|e| format!("{file}: building: {e}"))?,
+        None => defaults.building.clone(),
+    };
+    let (initial, weather, zones, floor_area) = (
+        f.initial,
+        weather.clone(),
+        building.zones.iter().map(|z| z.name.clone()).collect(),
+        building.floor_area(),
+    );
+    Ok(ServedPlant {
+        zones,
+        floor_area,
+        timestep: None,
+        plant: Arc::new(move |start| {
+            Ok(Box::new(EmulatorPlant::new(
+                building.clone(),
+                weather.clone(),
+                start,
+                initial,
+            )) as Box<dyn Plant + Send>)
+        }),
+    })
+}
+
+/// The plant of a `[plant]` table, by the kind its `kind` names.
+fn other_kind(
+    file: &str,
+    f: &TestCaseFile,
+    table: &toml::Table,
+    folder: &Path,
+    defaults: &Defaults,
+) -> Result<ServedPlant, String> {
+    let case = format!("{file}: test case `{}`", f.name);
+    let known: Vec<&str> = defaults.kinds.iter().map(|k| k.kind()).collect();
+    let expected = if known.is_empty() {
+        "this server knows no plant kinds but the emulator (no [plant] table)".to_string()
+    } else {
+        format!("expected kind = {}", known.join(" or "))
+    };
+    if f.building.is_some() {
+        return Err(format!(
+            "{case}: both `building` and [plant]: expected one (the emulator's building, or a plant of another kind)"
+        ));
+    }
+    let name = match table.get("kind") {
+        Some(toml::Value::String(k)) => k.as_str(),
+        Some(v) => {
+            return Err(format!(
+                "{case}: plant.kind is {} {}: {expected}",
+                article(v.type_str()),
+                v.type_str()
+            ))
+        }
+        None => return Err(format!("{case}: missing key `plant.kind`: {expected}")),
+    };
+    let Some(kind) = defaults.kinds.iter().find(|k| k.kind() == name) else {
+        return Err(format!("{case}: plant.kind = \"{name}\": {expected}"));
+    };
+    let mut rest = table.clone();
+    rest.remove("kind");
+    let weather = f.weather.as_ref().map(|w| folder.join(w));
+    let served = kind
+        .read(&f.name, &rest, folder, weather.as_deref())
+        .map_err(|e| format!("{case}: {e}"))?;
+    if let Some(dt) = served.timestep {
+        let mut spans = vec![("step".to_string(), f.step)];
+        for (n, p) in &f.time_periods {
+            for (key, v) in [
+                ("start", p.start),
+                ("warmup", p.warmup),
+                ("length", p.length),
+            ] {
+                spans.push((format!("time_periods.{n}.{key}"), v));
+            }
+        }
+        if let Some((key, v)) = spans.into_iter().find(|(_, v)| !whole(*v, dt)) {
+            return Err(format!(
+                "{case}: {key} = {v}: expected a whole number of the plant's timestep ({dt} s)"
+            ));
+        }
+    }
+    Ok(served)
+}
+
+fn article(word: &str) -> &'static str {
+    if word.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    }
+}
+
+/// Whether `span` is a whole number (0 included) of `step`.
+pub fn whole(span: f64, step: f64) -> bool {
+    let n = span / step;
+    n >= -1e-9 && (n - n.round()).abs() < 1e-6
 }
 
 /// The test case's TOML, read; an error names the file, the test case

@@ -49,11 +49,11 @@ fn breaking(house: &TestCase, name: &str, after: usize, panic: bool) -> TestCase
     case.name = name.into();
     let make = house.plant.clone();
     case.plant = Arc::new(move |start| {
-        Box::new(Breaking {
-            inner: make(start),
+        Ok(Box::new(Breaking {
+            inner: make(start)?,
             left: after,
             panic,
-        })
+        }) as Box<dyn Plant + Send>)
     });
     case
 }

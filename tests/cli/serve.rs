@@ -63,8 +63,15 @@ fn run_script(script: &str, args: &[&str]) -> String {
 
 impl Server {
     fn start() -> Server {
+        Self::start_with(&[], &[])
+    }
+
+    /// `fsid serve` with `args` beside `--bind` and `env` in its environment.
+    fn start_with(args: &[&str], env: &[(&str, &Path)]) -> Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_fsid"))
             .args(["serve", "--bind", "127.0.0.1:0"])
+            .args(args)
+            .envs(env.iter().copied())
             .stdout(Stdio::piped())
             .spawn()
             .expect("fsid serve starts");
@@ -117,6 +124,7 @@ fn house() -> TestCase {
     TestCase::house(&Defaults {
         building: emulator::Building::read(&root().join("datasets/house.toml")).unwrap(),
         weather: weather::Weather::read(&root().join("datasets/weather/Uccle.TMY")).unwrap(),
+        kinds: vec![],
     })
 }
 
@@ -613,4 +621,227 @@ fn deploy_mpc_hands_setpoints_to_a_test_case_that_takes_them() {
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("only a BOPTEST plant"), "{err}");
+}
+
+/// The small office's hours as a comfort file (1 January a Sunday, as in
+/// the model): weekdays 6-22 h 21-24 degC, else 15.6-30 degC.
+const OFFICE_COMFORT: &str = "first_weekday = \"sunday\"\n[weekday]\nfrom = 6.0\nto = 22.0\nlow = 21.0\nhigh = 24.0\n[weekend]\nfrom = 6.0\nto = 6.0\nlow = 15.6\nhigh = 30.0\n[night]\nlow = 15.6\nhigh = 30.0\n";
+
+/// [`OFFICE_COMFORT`]'s bounds at `t`, s of the year, written out again.
+fn office_bounds(t: f64) -> (f64, f64) {
+    let day = (t / 86_400.0).floor();
+    let hour = (t - day * 86_400.0) / 3600.0;
+    // Day 0 a Sunday: Saturday and Sunday are days 6 and 0 of each week.
+    let weekend = matches!(day as i64 % 7, 0 | 6);
+    if !weekend && (6.0..22.0).contains(&hour) {
+        (21.0, 24.0)
+    } else {
+        (15.6, 30.0)
+    }
+}
+
+/// The small office's test case: EnergyPlus's model on Chicago's TMY3,
+/// fsid's plant map, heat up to 15 kW a zone.
+fn office_testcase(d: &Path) -> [f64; 24] {
+    use crate::energyplus::eplus;
+    let dynamic: [f64; 24] =
+        std::array::from_fn(|h| if (7..22).contains(&h) { 0.30 } else { 0.18 });
+    let list = |p: &[f64]| {
+        p.iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    std::fs::create_dir_all(d.join("cases")).unwrap();
+    // Beside the folder: every *.toml in it is a test case.
+    std::fs::write(d.join("office_comfort.toml"), OFFICE_COMFORT).unwrap();
+    let map = root().join("datasets/energyplus/small_office.toml");
+    let case = format!(
+        "name = \"small_office\"\ndescription = \"EnergyPlus's small office, Chicago\"\n\
+         weather = \"{epw}\"\ncomfort = \"../office_comfort.toml\"\nheat_max = 15000.0\n\
+         baseline_power = 15000.0\nstep = 3600.0\n\
+         [prices]\nconstant = 0.25\ndynamic = [{dynamic}]\nhighly_dynamic = [{dynamic}]\n\
+         [plant]\nkind = \"energyplus\"\nmodel = \"{idf}\"\nmap = \"{map}\"\nruns = \"runs\"\n",
+        epw = eplus::chicago().display(),
+        idf = eplus::small_office().display(),
+        map = map.display(),
+        dynamic = list(&dynamic),
+    );
+    std::fs::write(d.join("cases/office.toml"), case).unwrap();
+    dynamic
+}
+
+/// `fsid serve` of EnergyPlus's small office as a BOPTEST test case, driven
+/// by the BOPTEST-style client for two days of hour steps: every zone's
+/// measured temperature and heat is what EnergyPlus reports of the same run
+/// (its `eplusout.eso`), and the served KPIs are the sums of BOPTEST's
+/// definitions over the `/results` trajectory, done here again.
+#[test]
+fn an_energyplus_model_served_as_a_boptest_test_case() {
+    use crate::energyplus::eplus;
+    python_with_requests();
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let dynamic = office_testcase(d);
+    let cases = d.join("cases");
+    let server = Server::start_with(
+        &["--testcases", cases.to_str().unwrap()],
+        &[("FSID_ENERGYPLUS_LIB", &eplus::library())],
+    );
+    let out = d.join("run.json");
+    let client = Command::new("timeout")
+        .arg("120")
+        .arg("python3")
+        .arg(root().join("scripts/boptest_client.py"))
+        .args([server.url.as_str(), "small_office"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        client.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&client.stdout),
+        String::from_utf8_lossy(&client.stderr)
+    );
+    let run: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let zones: Vec<String> = serde_json::from_value(run["zones"].clone()).unwrap();
+    assert_eq!(zones, ["core", "p1", "p2", "p3", "p4"]);
+    let results = &run["results"];
+    let series =
+        |name: &str| -> Vec<f64> { serde_json::from_value(results[name].clone()).unwrap() };
+    let time = series("time");
+    // Two days of ten-minute zone timesteps, from the start on.
+    assert_eq!(time.len(), 2 * 144 + 1);
+    assert_eq!(time[0], 10.0 * 86_400.0);
+
+    // The truth: EnergyPlus's own report of the run (stopped by the client:
+    // its worker has ended). It begins at the warm-up's midnight, a day
+    // (144 steps) before the start; a row holds the end of the step before.
+    let eso = eplus::eso_timestep_series(&cases.join("runs/run-1"));
+    let keys = [
+        "CORE_ZN",
+        "PERIMETER_ZN_1",
+        "PERIMETER_ZN_2",
+        "PERIMETER_ZN_3",
+        "PERIMETER_ZN_4",
+    ];
+    for (zone, key) in zones.iter().zip(keys) {
+        let t = series(&format!("reaTZon_{zone}_y"));
+        let q = series(&format!("reaQHea_{zone}_y"));
+        let reported_t = &eso[&format!("{key}:Zone Mean Air Temperature")];
+        let reported_q = &eso[&format!("{key} FSID HEAT:Other Equipment Convective Heating Rate")];
+        for i in 0..time.len() {
+            let step = 143 + i;
+            assert!(
+                (t[i] - 273.15 - reported_t[step]).abs() < 1e-4,
+                "{zone} at {} s: served {} K, EnergyPlus {} degC",
+                time[i],
+                t[i],
+                reported_t[step]
+            );
+            if i > 0 {
+                assert!(
+                    (q[i] - reported_q[step]).abs() < 0.01,
+                    "{zone} at {} s: served {} W, EnergyPlus {} W",
+                    time[i],
+                    q[i],
+                    reported_q[step]
+                );
+            }
+        }
+    }
+
+    // BOPTEST's KPIs over the trajectory (kpis/kpi_calculator.py's
+    // definitions: trapezoid discomfort per zone, heat per m2, its cost at
+    // the dynamic price of each step's first hour).
+    let floor_area = 511.16;
+    let (mut tdis, mut ener, mut cost) = (0.0, 0.0, 0.0);
+    let deviation = |t: f64, y: f64| {
+        let (low, high) = office_bounds(t);
+        (low - y).max(0.0) + (y - high).max(0.0)
+    };
+    for zone in &zones {
+        let t = series(&format!("reaTZon_{zone}_y"));
+        let q = series(&format!("reaQHea_{zone}_y"));
+        for i in 1..time.len() {
+            let dt = time[i] - time[i - 1];
+            let (a, b) = (t[i - 1] - 273.15, t[i] - 273.15);
+            tdis += 0.5 * (deviation(time[i - 1], a) + deviation(time[i], b)) * dt / 3600.0;
+            let kwh = q[i] * dt / 3.6e6;
+            ener += kwh;
+            let hour = ((time[i - 1] / 3600.0).floor() as usize) % 24;
+            cost += dynamic[hour] * kwh;
+        }
+    }
+    let served = &run["kpi"];
+    let near = |key: &str, ours: f64| {
+        let v = served[key].as_f64().unwrap();
+        assert!(
+            (v - ours).abs() <= 1e-9 * ours.abs().max(1e-6),
+            "{key}: served {v}, from the results {ours}"
+        );
+    };
+    near("tdis_tot", tdis / zones.len() as f64);
+    near("ener_tot", ener / floor_area);
+    near("cost_tot", cost / floor_area);
+    assert!(
+        tdis > 0.0 && ener > 0.0,
+        "tdis {tdis}, ener {ener}: a run that tests something"
+    );
+}
+
+/// A test case whose EnergyPlus `[plant]` is wrong: one line naming the
+/// file, the test case and the key, exit 1.
+#[test]
+fn a_bad_energyplus_testcase_names_the_testcase_and_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    office_testcase(d);
+    let case = std::fs::read_to_string(d.join("cases/office.toml")).unwrap();
+    let fails = |text: &str, expected: &str| {
+        std::fs::write(d.join("cases/office.toml"), text).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_fsid"))
+            .args(["serve", "--bind", "127.0.0.1:0", "--testcases", "cases"])
+            .env("FSID_ENERGYPLUS_LIB", crate::energyplus::eplus::library())
+            .current_dir(d)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(
+            err.contains("office.toml: test case `small_office`: ") && err.contains(expected),
+            "{err}"
+        );
+    };
+    let without = |key: &str| {
+        case.lines()
+            .filter(|l| !l.starts_with(&format!("{key} =")))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    fails(&without("model"), "missing key `plant.model`");
+    fails(&without("map"), "missing key `plant.map`");
+    fails(
+        &case.replace("kind = \"energyplus\"", "kind = \"trnsys\""),
+        "plant.kind = \"trnsys\": expected kind = energyplus",
+    );
+    fails(
+        &format!("{case}timestep = 60\n"),
+        "unknown key `plant.timestep`",
+    );
+    fails(
+        &case.replace("step = 3600.0", "step = 900.0"),
+        "step = 900: expected a whole number of the plant's timestep (600 s)",
+    );
+    fails(&without("weather"), "expected `weather` to name the EPW");
+    let typo = std::fs::read_to_string(root().join("datasets/energyplus/small_office.toml"))
+        .unwrap()
+        .replace("Q_p2 = \"Perimeter_ZN_2\"", "Q_p2 = \"Perimeter_ZN2\"");
+    std::fs::write(d.join("typo.toml"), typo).unwrap();
+    let map = root().join("datasets/energyplus/small_office.toml");
+    fails(
+        &case.replace(map.to_str().unwrap(), d.join("typo.toml").to_str().unwrap()),
+        "inputs.Q_p2 = \"Perimeter_ZN2\"",
+    );
 }

@@ -10,6 +10,7 @@ pub fn defaults() -> Defaults {
     Defaults {
         building: emulator::Building::read(&root.join("datasets/house.toml")).unwrap(),
         weather: weather::Weather::read(&root.join("datasets/weather/Uccle.TMY")).unwrap(),
+        kinds: vec![],
     }
 }
 
