@@ -102,8 +102,19 @@ pub struct Timing {
     pub steps: u64,
     /// EnergyPlus's own time over them, s.
     pub energyplus: f64,
+    /// fsid's time in EnergyPlus's callbacks over them (the data exchange
+    /// API calls, the answers' encoding), s.
+    pub callbacks: f64,
     /// fsid's wall time in them, EnergyPlus's included, s.
     pub wall: f64,
+}
+
+impl Timing {
+    /// The exchange's time a zone timestep, s: the wall time less
+    /// EnergyPlus's own (the callbacks' and the round trip to the run).
+    pub fn exchange_per_step(&self) -> f64 {
+        (self.wall - self.energyplus) / self.steps.max(1) as f64
+    }
 }
 
 enum Link {
@@ -415,6 +426,7 @@ impl Plant for EnergyPlusPlant {
                 outputs,
                 delivered: d,
                 seconds,
+                callbacks,
                 ..
             } = event
             else {
@@ -423,6 +435,7 @@ impl Plant for EnergyPlusPlant {
                 )));
             };
             self.timing.energyplus += seconds;
+            self.timing.callbacks += callbacks;
             self.timing.steps += 1;
             self.steps += 1;
             self.now = outputs;
@@ -453,11 +466,13 @@ impl Drop for EnergyPlusPlant {
     fn drop(&mut self) {
         let t = self.timing;
         if t.steps > 0 {
+            let each = |s: f64| 1e6 * s / t.steps as f64;
             tracing::info!(
-                "EnergyPlus: {} zone timesteps, {:.1} us each in EnergyPlus, {:.1} us each in the exchange",
+                "EnergyPlus: {} zone timesteps, {:.1} us each in EnergyPlus, {:.1} us each in the exchange ({:.1} us of it in the callbacks)",
                 t.steps,
-                1e6 * t.energyplus / t.steps as f64,
-                1e6 * (t.wall - t.energyplus) / t.steps as f64
+                each(t.energyplus),
+                each(t.wall - t.energyplus),
+                each(t.callbacks)
             );
         }
     }

@@ -5,8 +5,11 @@
 //! them), at the end of each system timestep (the heat the HVAC delivered is
 //! summed) and at the end of each zone timestep (the outputs are read). The
 //! callbacks find their run in a thread-local context (they get only
-//! EnergyPlus's state) and talk to fsid over two channels: fsid sends one
-//! step's inputs, EnergyPlus answers with that step's outputs. Warm-up days
+//! EnergyPlus's state) and talk to fsid through an [`Exchange`]: fsid sends
+//! one step's inputs, EnergyPlus answers with that step's outputs; two
+//! channels to a thread of fsid ([`Session`]), or the worker's pipes
+//! straight from the callback (`crate::worker`), one message each way a
+//! zone timestep. Warm-up days
 //! run under the model's own controls; the state at their end is the state
 //! at the first step.
 
@@ -91,8 +94,12 @@ pub enum Event {
         /// Each meter over it, J.
         meters: Vec<f64>,
         /// EnergyPlus's own time on it, s: from the inputs to the outputs,
-        /// and from the last step's outputs to asking for these inputs.
+        /// and from the last step's outputs to asking for these inputs,
+        /// less fsid's time in the callbacks.
         seconds: f64,
+        /// fsid's own time in EnergyPlus's callbacks over it, s: the data
+        /// exchange API calls and the answer's encoding and writing.
+        callbacks: f64,
     },
     /// The run is over before fsid was: why, in one line.
     Ended(String),
@@ -112,8 +119,7 @@ struct Context {
     api: std::sync::Arc<Api>,
     setup: Setup,
     handles: Option<Handles>,
-    events: Sender<Event>,
-    inputs: Receiver<Vec<f64>>,
+    link: Box<dyn Exchange>,
     /// The outputs at the end of the last warm-up step.
     warm: Vec<f64>,
     started: bool,
@@ -125,7 +131,35 @@ struct Context {
     /// then to asking for the next inputs (its own, counted with that step).
     answered: Option<Instant>,
     between: f64,
+    /// fsid's time in the callbacks since the step's inputs came, s.
+    callbacks: f64,
+    /// The time the last step's answer took to go out, s.
+    sending: f64,
     timestep: f64,
+}
+
+/// The run's end of the exchange with fsid, as the callbacks use it.
+pub trait Exchange {
+    /// Tells fsid `event`; false when fsid is gone.
+    fn send(&mut self, event: &Event) -> bool;
+    /// The next zone timestep's inputs; `None` when fsid is gone (the run stops).
+    fn inputs(&mut self) -> Option<Vec<f64>>;
+}
+
+/// The channels to a [`Session`] on another thread of the same process.
+struct Channels {
+    events: Sender<Event>,
+    inputs: Receiver<Vec<f64>>,
+}
+
+impl Exchange for Channels {
+    fn send(&mut self, event: &Event) -> bool {
+        self.events.send(event.clone()).is_ok()
+    }
+
+    fn inputs(&mut self) -> Option<Vec<f64>> {
+        self.inputs.recv().ok()
+    }
 }
 
 thread_local! {
@@ -146,7 +180,13 @@ impl Session {
         let (event_tx, event_rx) = channel();
         let thread = std::thread::Builder::new()
             .name("energyplus".into())
-            .spawn(move || run(api, setup, event_tx, input_rx))
+            .spawn(move || {
+                let link = Channels {
+                    events: event_tx,
+                    inputs: input_rx,
+                };
+                run(api, setup, Box::new(link))
+            })
             .map_err(|e| format!("cannot start EnergyPlus's thread ({e})"))?;
         let mut session = Self {
             inputs: Some(input_tx),
@@ -192,8 +232,9 @@ fn cstring(s: &str) -> CString {
     CString::new(s.replace('\0', " ")).expect("no NUL left")
 }
 
-/// The thread's body: EnergyPlus from start to end, its end told as an event.
-fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Receiver<Vec<f64>>) {
+/// EnergyPlus from start to end on this thread, met through `link`; its
+/// end told as an event.
+pub fn run(api: std::sync::Arc<Api>, setup: Setup, link: Box<dyn Exchange>) {
     // SAFETY: stateNew takes nothing and returns a fresh state, freed below.
     let state = unsafe { (api.state_new)() };
     let folder = setup.folder.clone();
@@ -227,8 +268,7 @@ fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Re
             api: api.clone(),
             setup,
             handles: None,
-            events: events.clone(),
-            inputs,
+            link,
             warm: vec![],
             started: false,
             stopped: false,
@@ -236,6 +276,8 @@ fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Re
             stepping: None,
             answered: None,
             between: 0.0,
+            callbacks: 0.0,
+            sending: 0.0,
             timestep: 0.0,
         })
     });
@@ -245,8 +287,8 @@ fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Re
     let context = RUN.with(|r| r.borrow_mut().take());
     // SAFETY: the run is over; nothing uses the state after this.
     unsafe { (api.state_delete)(state) };
-    let stopped = context.as_ref().is_some_and(|c| c.stopped);
-    if !stopped {
+    let Some(mut context) = context else { return };
+    if !context.stopped {
         let why = match first_error(&folder) {
             Some(e) => e,
             None if rc != 0 => format!(
@@ -255,7 +297,7 @@ fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Re
             ),
             None => "EnergyPlus's run period ended (31 December) before fsid's run did".into(),
         };
-        let _ = events.send(Event::Ended(why));
+        context.link.send(&Event::Ended(why));
     }
 }
 
@@ -295,7 +337,7 @@ impl Context {
                 Ok(h) => self.handles = Some(h),
                 Err(why) => {
                     self.stop(state);
-                    let _ = self.events.send(Event::Ended(why));
+                    self.link.send(&Event::Ended(why));
                     return false;
                 }
             }
@@ -479,15 +521,17 @@ extern "C" fn begin_zone_step(state: State) {
                     day_of_year: doy,
                     day_of_week: dow,
                 };
-                if c.events.send(started).is_err() {
+                if !c.link.send(&started) {
                     return c.stop(state);
                 }
             }
             c.between = c.answered.take().map_or(0.0, |t| t.elapsed().as_secs_f64());
-            let Ok(inputs) = c.inputs.recv() else {
+            let Some(inputs) = c.link.inputs() else {
                 return c.stop(state);
             };
-            c.stepping = Some(Instant::now());
+            let came = Instant::now();
+            c.stepping = Some(came);
+            c.callbacks = 0.0;
             let Some(h) = &c.handles else { return };
             for (&a, v) in h.actuators.iter().zip(&inputs) {
                 // SAFETY: live state, an actuator handle EnergyPlus gave for it.
@@ -498,6 +542,7 @@ extern "C" fn begin_zone_step(state: State) {
                 unsafe { (c.api.set_actuator)(state, a, v) };
             }
             c.delivered_j.iter_mut().for_each(|d| *d = 0.0);
+            c.callbacks += came.elapsed().as_secs_f64();
         },
         state,
     )
@@ -509,11 +554,13 @@ extern "C" fn end_system_step(state: State) {
             if c.stepping.is_none() || !c.ready(state) {
                 return;
             }
+            let entered = Instant::now();
             let Some(h) = &c.handles else { return };
             let values = c.read(state, &h.delivered);
             for (d, v) in c.delivered_j.iter_mut().zip(values) {
                 *d += v;
             }
+            c.callbacks += entered.elapsed().as_secs_f64();
         },
         state,
     )
@@ -525,6 +572,7 @@ extern "C" fn end_zone_step(state: State) {
             if !c.ready(state) {
                 return;
             }
+            let entered = Instant::now();
             let Some(h) = &c.handles else { return };
             let outputs = c.read(state, &h.outputs);
             if c.warming_up(state) || !c.started {
@@ -540,16 +588,23 @@ extern "C" fn end_zone_step(state: State) {
                 // SAFETY: live state, meter handles EnergyPlus gave for it.
                 .map(|&m| unsafe { (c.api.meter_value)(state, m) })
                 .collect();
+            let callbacks = c.callbacks + entered.elapsed().as_secs_f64();
+            // The answer's encoding and writing is measured once it went:
+            // it counts with the next step's.
             let step = Event::Step {
                 outputs,
                 delivered: c.delivered_j.iter().map(|j| j / c.timestep).collect(),
                 meters,
-                seconds: since.elapsed().as_secs_f64() + c.between,
+                seconds: since.elapsed().as_secs_f64() + c.between - callbacks,
+                callbacks: callbacks + c.sending,
             };
-            if c.events.send(step).is_err() {
+            let sent = Instant::now();
+            if !c.link.send(&step) {
                 c.stop(state);
             }
-            c.answered = Some(Instant::now());
+            let now = Instant::now();
+            c.answered = Some(now);
+            c.sending = (now - sent).as_secs_f64();
         },
         state,
     )

@@ -2,16 +2,20 @@
 //! fault, an abort in its C++) ends the worker and not fsid: fsid gets one
 //! line and keeps the rows it had. The worker is any program that calls
 //! [`serve_stdio`] (fsid runs itself as `fsid energyplus-worker`). The
-//! protocol is private to one build: one JSON line each way, the [`Setup`]
-//! first, then a step's inputs in and its [`Event`] out.
+//! protocol is private to one build: the [`Setup`] first, one JSON line;
+//! then, each zone timestep, one frame each way, written by EnergyPlus's
+//! own callback thread straight to the pipe (no thread between, no
+//! polling): a step's inputs in (a count and little-endian f64s), its
+//! [`Event`] out (a step as f64s, the rare others as JSON). A frame is one
+//! `write` and, mostly, one `read`.
 
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::io::{BufRead, BufReader, BufWriter, Read, Write};
 use std::path::Path;
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::sync::Arc;
 
 use crate::library::Api;
-use crate::run::{Event, Session, Setup};
+use crate::run::{Event, Exchange, Setup};
 
 /// The worker's side: serves one run on stdin and stdout. stdout carries
 /// answers only: what EnergyPlus prints there (its "Program terminated"
@@ -32,45 +36,160 @@ pub fn serve_stdio() -> std::io::Result<()> {
     }
     // SAFETY: `answers` is a fresh descriptor nothing else owns.
     let output = unsafe { std::fs::File::from_raw_fd(answers) };
-    serve(BufReader::new(std::io::stdin()), BufWriter::new(output))
+    serve(BufReader::new(std::io::stdin()), output)
 }
 
-fn send(out: &mut impl Write, event: &Event) -> std::io::Result<()> {
-    serde_json::to_writer(&mut *out, event)?;
-    out.write_all(b"\n")?;
-    out.flush()
+/// Frame tags, fsid's side and the worker's.
+const STEP: u8 = 1;
+const JSON: u8 = 2;
+
+/// `event` as one frame: a step as its tag, three counts and its f64s; any
+/// other as its tag, a length and JSON.
+fn encode(event: &Event, frame: &mut Vec<u8>) {
+    frame.clear();
+    match event {
+        Event::Step {
+            outputs,
+            delivered,
+            meters,
+            seconds,
+            callbacks,
+        } => {
+            frame.push(STEP);
+            for n in [outputs.len(), delivered.len(), meters.len()] {
+                frame.extend_from_slice(&(n as u32).to_le_bytes());
+            }
+            let values = outputs.iter().chain(delivered).chain(meters);
+            for v in values.chain([seconds, callbacks]) {
+                frame.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        other => {
+            let text = serde_json::to_vec(other).expect("an event serialises");
+            frame.push(JSON);
+            frame.extend_from_slice(&(text.len() as u32).to_le_bytes());
+            frame.extend_from_slice(&text);
+        }
+    }
+}
+
+fn read_u32(from: &mut impl Read) -> std::io::Result<u32> {
+    let mut b = [0u8; 4];
+    from.read_exact(&mut b)?;
+    Ok(u32::from_le_bytes(b))
+}
+
+fn read_f64s(from: &mut impl Read, n: usize, buffer: &mut Vec<u8>) -> std::io::Result<Vec<f64>> {
+    buffer.resize(8 * n, 0);
+    from.read_exact(buffer)?;
+    Ok(buffer
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .collect())
+}
+
+/// One frame of [`encode`]'s, read back.
+fn decode(from: &mut impl Read, buffer: &mut Vec<u8>) -> std::io::Result<Event> {
+    let mut tag = [0u8; 1];
+    from.read_exact(&mut tag)?;
+    match tag[0] {
+        STEP => {
+            let counts = [read_u32(from)?, read_u32(from)?, read_u32(from)?].map(|n| n as usize);
+            let mut v = read_f64s(from, counts.iter().sum::<usize>() + 2, buffer)?;
+            let callbacks = v.pop().expect("counted");
+            let seconds = v.pop().expect("counted");
+            let meters = v.split_off(counts[0] + counts[1]);
+            let delivered = v.split_off(counts[0]);
+            Ok(Event::Step {
+                outputs: v,
+                delivered,
+                meters,
+                seconds,
+                callbacks,
+            })
+        }
+        JSON => {
+            let n = read_u32(from)? as usize;
+            buffer.resize(n, 0);
+            from.read_exact(buffer)?;
+            serde_json::from_slice(buffer).map_err(std::io::Error::other)
+        }
+        t => Err(std::io::Error::other(format!("frame tag {t}"))),
+    }
+}
+
+/// The worker's pipes, used by EnergyPlus's callback thread itself.
+struct Pipes<R, W> {
+    input: R,
+    output: W,
+    frame: Vec<u8>,
+}
+
+impl<R: Read, W: Write> Exchange for Pipes<R, W> {
+    fn send(&mut self, event: &Event) -> bool {
+        encode(event, &mut self.frame);
+        self.output.write_all(&self.frame).is_ok() && self.output.flush().is_ok()
+    }
+
+    fn inputs(&mut self) -> Option<Vec<f64>> {
+        let n = read_u32(&mut self.input).ok()? as usize;
+        read_f64s(&mut self.input, n, &mut self.frame).ok()
+    }
+}
+
+/// Points this process's stderr at `file`.
+fn stderr_to(file: &Path) -> std::io::Result<()> {
+    use std::os::fd::AsRawFd;
+    unsafe extern "C" {
+        fn dup2(from: i32, to: i32) -> i32;
+    }
+    if let Some(dir) = file.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let f = std::fs::File::create(file)?;
+    // SAFETY: dup2 takes two descriptor numbers and touches no memory; `f`
+    // is open, and descriptor 2 becomes a copy of it (kept after `f` drops).
+    if unsafe { dup2(f.as_raw_fd(), 2) } < 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    Ok(())
 }
 
 /// Serves one run: its setup from `input`, then steps until `input` closes.
-pub fn serve(mut input: impl BufRead, mut output: impl Write) -> std::io::Result<()> {
+/// EnergyPlus runs on this thread, its callbacks reading `input` and
+/// writing `output` themselves.
+pub fn serve(
+    mut input: impl BufRead + Send + 'static,
+    output: impl Write + Send + 'static,
+) -> std::io::Result<()> {
     let mut line = String::new();
     input.read_line(&mut line)?;
     let setup: Setup = serde_json::from_str(&line)
         .map_err(|e| std::io::Error::other(format!("a bad setup ({e})")))?;
+    let mut pipes = Pipes {
+        input,
+        output,
+        frame: Vec::new(),
+    };
+    // EnergyPlus writes its own last words ("Program terminated: ...") to
+    // stderr, which would be a second line beside fsid's one: they go to
+    // the run's folder with the rest of its output.
+    if let Err(e) = stderr_to(&setup.folder.join("energyplus.stderr")) {
+        pipes.send(&Event::Ended(format!(
+            "{}: cannot write EnergyPlus's stderr there ({e})",
+            setup.folder.display()
+        )));
+        return Ok(());
+    }
     let api = match Api::load(&setup.library) {
         Ok(a) => Arc::new(a),
-        Err(e) => return send(&mut output, &Event::Ended(e.to_string())),
-    };
-    let mut session = match Session::start(api, setup) {
-        Ok((s, started)) => {
-            send(&mut output, &started)?;
-            s
-        }
-        Err(why) => return send(&mut output, &Event::Ended(why)),
-    };
-    loop {
-        line.clear();
-        if input.read_line(&mut line)? == 0 {
+        Err(e) => {
+            pipes.send(&Event::Ended(e.to_string()));
             return Ok(());
         }
-        let inputs: Vec<f64> = serde_json::from_str(&line)
-            .map_err(|e| std::io::Error::other(format!("bad inputs ({e})")))?;
-        let event = session.step(inputs).unwrap_or_else(Event::Ended);
-        send(&mut output, &event)?;
-        if matches!(event, Event::Ended(_)) {
-            return Ok(());
-        }
-    }
+    };
+    crate::run::run(api, setup, Box::new(pipes));
+    Ok(())
 }
 
 /// fsid's side: a run in a worker process.
@@ -78,7 +197,8 @@ pub struct Remote {
     child: Child,
     to: Option<BufWriter<ChildStdin>>,
     from: BufReader<ChildStdout>,
-    line: String,
+    frame: Vec<u8>,
+    buffer: Vec<u8>,
 }
 
 impl Remote {
@@ -103,35 +223,41 @@ impl Remote {
             child,
             to: Some(to),
             from,
-            line: String::new(),
+            frame: Vec::new(),
+            buffer: Vec::new(),
         };
-        let text = serde_json::to_string(setup).expect("a setup serialises");
+        let mut text = serde_json::to_vec(setup).expect("a setup serialises");
+        text.push(b'\n');
         let event = remote.exchange(&text, "its start")?;
         Ok((remote, event))
     }
 
-    fn exchange(&mut self, request: &str, during: &str) -> Result<Event, String> {
+    /// Sends `request` (already framed) and reads the answer.
+    fn exchange(&mut self, request: &[u8], during: &str) -> Result<Event, String> {
         let to = self.to.as_mut().expect("a worker not yet dropped");
-        let sent = to
-            .write_all(request.as_bytes())
-            .and_then(|_| to.write_all(b"\n"))
-            .and_then(|_| to.flush());
-        self.line.clear();
-        let read = sent.and_then(|_| self.from.read_line(&mut self.line));
-        match read {
-            Ok(n) if n > 0 => match serde_json::from_str(&self.line) {
-                Ok(Event::Ended(why)) => Err(why),
-                Ok(e) => Ok(e),
-                Err(e) => Err(format!("EnergyPlus's worker answered nonsense ({e})")),
-            },
-            _ => Err(self.died(during)),
+        let sent = to.write_all(request).and_then(|_| to.flush());
+        match sent.and_then(|_| decode(&mut self.from, &mut self.buffer)) {
+            Ok(Event::Ended(why)) => Err(why),
+            Ok(e) => Ok(e),
+            Err(e) if e.kind() == std::io::ErrorKind::Other => {
+                Err(format!("EnergyPlus's worker answered nonsense ({e})"))
+            }
+            Err(_) => Err(self.died(during)),
         }
     }
 
     /// One zone timestep with `inputs`.
     pub fn step(&mut self, inputs: &[f64]) -> Result<Event, String> {
-        let text = serde_json::to_string(inputs).expect("numbers serialise");
-        self.exchange(&text, "a step")
+        self.frame.clear();
+        self.frame
+            .extend_from_slice(&(inputs.len() as u32).to_le_bytes());
+        for v in inputs {
+            self.frame.extend_from_slice(&v.to_le_bytes());
+        }
+        let frame = std::mem::take(&mut self.frame);
+        let answer = self.exchange(&frame, "a step");
+        self.frame = frame;
+        answer
     }
 
     fn died(&mut self, during: &str) -> String {
@@ -174,5 +300,43 @@ impl Drop for Remote {
         }
         let _ = self.child.kill();
         let _ = self.child.wait();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A frame read back is the event written, a step's numbers bit for bit.
+    #[test]
+    fn frames_read_back_as_written() {
+        let events = [
+            Event::Step {
+                outputs: vec![21.5, -0.1, f64::MIN_POSITIVE],
+                delivered: vec![],
+                meters: vec![3.6e6],
+                seconds: 1e-3,
+                callbacks: 2e-6,
+            },
+            Event::Ended("EnergyPlus: a severe error".into()),
+            Event::Started {
+                outputs: vec![19.0],
+                timestep: 600.0,
+                day_of_year: 10,
+                day_of_week: 3,
+            },
+        ];
+        let mut bytes = Vec::new();
+        let mut frame = Vec::new();
+        for e in &events {
+            encode(e, &mut frame);
+            bytes.extend_from_slice(&frame);
+        }
+        let mut from = &bytes[..];
+        let mut buffer = Vec::new();
+        for e in &events {
+            assert_eq!(&decode(&mut from, &mut buffer).unwrap(), e);
+        }
+        assert!(decode(&mut from, &mut buffer).is_err(), "nothing left");
     }
 }

@@ -11,7 +11,7 @@ use std::process::{Command, Output};
 use crate::common::csv;
 
 #[path = "../../energyplus/tests/common/mod.rs"]
-mod eplus;
+pub(crate) mod eplus;
 
 /// fsid with EnergyPlus's library named by the environment, as a user would.
 fn fsid(args: &[&str], dir: &Path) -> Output {
@@ -440,4 +440,104 @@ fn energyplus_killed_mid_run_is_one_line_and_the_rows_before_are_kept() {
         .unwrap_or_else(|| panic!("{e}"));
     let (_, rows) = csv(&d.join("mpc/closed_loop.csv"));
     assert_eq!(rows.len(), steps, "{e}");
+}
+
+/// `excite` for a day of the small office with `plant` and `map`, which must fail: its one line.
+fn excite_fails(plant: &str, map: &Path, d: &Path) -> String {
+    let epw = eplus::chicago();
+    fails(
+        &[
+            "excite",
+            "--plant",
+            plant,
+            "--plant-map",
+            map.to_str().unwrap(),
+            "--weather",
+            epw.to_str().unwrap(),
+            "--start",
+            "9",
+            "--days",
+            "1",
+            "--step",
+            "600",
+            "--sensor",
+            "core",
+        ],
+        d,
+    )
+}
+
+#[test]
+fn a_model_energyplus_rejects_is_its_first_severe_error_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let text = String::from_utf8_lossy(&std::fs::read(eplus::small_office()).unwrap()).into_owned();
+    // A construction of a material the model does not have.
+    std::fs::write(
+        d.join("bad.idf"),
+        format!("{text}\nConstruction, fsid broken, No Such Material;\n"),
+    )
+    .unwrap();
+    let e = excite_fails("energyplus:bad.idf", &map(), d);
+    assert!(
+        e.contains("EnergyPlus: ") && e.contains("eplusout.err"),
+        "{e}"
+    );
+    assert!(e.to_lowercase().contains("no such material"), "{e}");
+}
+
+#[test]
+fn a_zone_name_with_a_typo_is_named_with_the_closest() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let typo = std::fs::read_to_string(map())
+        .unwrap()
+        .replace("Q_p2 = \"Perimeter_ZN_2\"", "Q_p2 = \"Perimeter_ZN2\"");
+    std::fs::write(d.join("typo.toml"), typo).unwrap();
+    let e = excite_fails(&plant(), &d.join("typo.toml"), d);
+    assert!(
+        e.contains("no zone `Perimeter_ZN2` (Q_p2 in the plant map); closest: Perimeter_ZN_2"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_library_that_is_not_energyplus_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("libenergyplusapi.so"), "not a library\n").unwrap();
+    for lib in [
+        d.join("libenergyplusapi.so"),
+        PathBuf::from("/lib/x86_64-linux-gnu/libm.so.6"),
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_fsid"))
+            .args([
+                "excite",
+                "--plant",
+                &plant(),
+                "--plant-map",
+                map().to_str().unwrap(),
+                "--weather",
+                eplus::chicago().to_str().unwrap(),
+                "--start",
+                "9",
+                "--days",
+                "1",
+                "--step",
+                "600",
+                "--sensor",
+                "core",
+            ])
+            .env("FSID_ENERGYPLUS_LIB", &lib)
+            .current_dir(d)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{e}");
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+        assert!(
+            e.contains(&format!("{}: not EnergyPlus's C API", lib.display())),
+            "{e}"
+        );
+    }
 }
