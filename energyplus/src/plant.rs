@@ -103,7 +103,7 @@ pub struct Timing {
     /// EnergyPlus's own time over them, s.
     pub energyplus: f64,
     /// fsid's time in EnergyPlus's callbacks over them (the data exchange
-    /// API calls, the answers' encoding), s.
+    /// API calls), s.
     pub callbacks: f64,
     /// fsid's wall time in them, EnergyPlus's included, s.
     pub wall: f64,

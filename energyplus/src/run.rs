@@ -98,7 +98,7 @@ pub enum Event {
         /// less fsid's time in the callbacks.
         seconds: f64,
         /// fsid's own time in EnergyPlus's callbacks over it, s: the data
-        /// exchange API calls and the answer's encoding and writing.
+        /// exchange API calls (the answer's encoding and sending aside).
         callbacks: f64,
     },
     /// The run is over before fsid was: why, in one line.
@@ -133,8 +133,6 @@ struct Context {
     between: f64,
     /// fsid's time in the callbacks since the step's inputs came, s.
     callbacks: f64,
-    /// The time the last step's answer took to go out, s.
-    sending: f64,
     timestep: f64,
 }
 
@@ -277,7 +275,6 @@ pub fn run(api: std::sync::Arc<Api>, setup: Setup, link: Box<dyn Exchange>) {
             answered: None,
             between: 0.0,
             callbacks: 0.0,
-            sending: 0.0,
             timestep: 0.0,
         })
     });
@@ -588,23 +585,20 @@ extern "C" fn end_zone_step(state: State) {
                 // SAFETY: live state, meter handles EnergyPlus gave for it.
                 .map(|&m| unsafe { (c.api.meter_value)(state, m) })
                 .collect();
+            // The answer's encoding and sending is neither EnergyPlus's
+            // time nor the callbacks': it is the round trip's.
             let callbacks = c.callbacks + entered.elapsed().as_secs_f64();
-            // The answer's encoding and writing is measured once it went:
-            // it counts with the next step's.
             let step = Event::Step {
                 outputs,
                 delivered: c.delivered_j.iter().map(|j| j / c.timestep).collect(),
                 meters,
                 seconds: since.elapsed().as_secs_f64() + c.between - callbacks,
-                callbacks: callbacks + c.sending,
+                callbacks,
             };
-            let sent = Instant::now();
             if !c.link.send(&step) {
                 c.stop(state);
             }
-            let now = Instant::now();
-            c.answered = Some(now);
-            c.sending = (now - sent).as_secs_f64();
+            c.answered = Some(Instant::now());
         },
         state,
     )
