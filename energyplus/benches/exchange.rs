@@ -5,7 +5,9 @@
 //! EnergyPlus itself took (the callbacks' clocks), fsid's time inside the
 //! callbacks (the data exchange API calls, the answer's encoding), and the
 //! exchange (the wall time less EnergyPlus's: the callbacks and the round
-//! trip to the run's thread or process). Run:
+//! trip to the run's thread or process); and the CPU time of both sides
+//! (thread CPU clocks: EnergyPlus's own, and the exchange's, what it ran
+//! whatever the load made it wait). Run:
 //! `cargo bench --workspace --bench exchange` (the tests' EnergyPlus in
 //! target/eplus-venv, or FSID_ENERGYPLUS_LIB).
 
@@ -23,6 +25,8 @@ fn main() {
         fsid_energyplus::worker::serve_stdio().unwrap();
         return;
     }
+    // The CPU times too (the worker inherits the variable).
+    std::env::set_var(fsid_energyplus::run::CPU_TIMING_VAR, "1");
     if std::env::var_os(fsid_energyplus::library::LIBRARY_VAR).is_none() {
         std::env::set_var(fsid_energyplus::library::LIBRARY_VAR, common::library());
     }
@@ -57,7 +61,7 @@ fn main() {
         let t = plant.timing();
         let each = |s: f64| 1e6 * s / t.steps as f64;
         println!(
-            "{name:>10}: {} zone timesteps, per step: wall {:.0} us (loop {:.0} us), EnergyPlus {:.0} us, exchange {:.1} us (callbacks {:.1} us, round trip {:.1} us)",
+            "{name:>10}: {} zone timesteps, per step: wall {:.0} us (loop {:.0} us), EnergyPlus {:.0} us, exchange {:.1} us (callbacks {:.1} us, round trip {:.1} us); CPU: EnergyPlus {:.0} us, exchange {:.1} us",
             t.steps,
             each(t.wall),
             each(total),
@@ -65,6 +69,8 @@ fn main() {
             each(t.wall - t.energyplus),
             each(t.callbacks),
             each(t.wall - t.energyplus - t.callbacks),
+            each(t.cpu_energyplus),
+            each(t.cpu_exchange),
         );
     }
 }

@@ -107,6 +107,12 @@ pub struct Timing {
     pub callbacks: f64,
     /// fsid's wall time in them, EnergyPlus's included, s.
     pub wall: f64,
+    /// CPU time over them, s: EnergyPlus's own, and the exchange's (fsid's
+    /// thread in the steps, and the run's thread in the callbacks; what it
+    /// ran, apart from the waits for a core that a loaded machine adds).
+    pub cpu_energyplus: f64,
+    /// See [`Timing::cpu_energyplus`].
+    pub cpu_exchange: f64,
 }
 
 impl Timing {
@@ -419,14 +425,16 @@ impl Plant for EnergyPlusPlant {
         let n = n.round() as u64;
         let mut delivered = vec![0.0; inputs.len()];
         for _ in 0..n {
-            let t0 = Instant::now();
+            let (t0, cpu0) = (Instant::now(), crate::run::thread_cpu());
             let event = self.link.step(inputs).map_err(PlantError)?;
             self.timing.wall += t0.elapsed().as_secs_f64();
+            self.timing.cpu_exchange += crate::run::thread_cpu() - cpu0;
             let Event::Step {
                 outputs,
                 delivered: d,
                 seconds,
                 callbacks,
+                cpu,
                 ..
             } = event
             else {
@@ -436,6 +444,8 @@ impl Plant for EnergyPlusPlant {
             };
             self.timing.energyplus += seconds;
             self.timing.callbacks += callbacks;
+            self.timing.cpu_energyplus += cpu.energyplus;
+            self.timing.cpu_exchange += cpu.callbacks;
             self.timing.steps += 1;
             self.steps += 1;
             self.now = outputs;
@@ -467,12 +477,21 @@ impl Drop for EnergyPlusPlant {
         let t = self.timing;
         if t.steps > 0 {
             let each = |s: f64| 1e6 * s / t.steps as f64;
+            let cpu = if crate::run::cpu_timing() {
+                format!(
+                    "; CPU time {:.1} us each in EnergyPlus, {:.1} us in the exchange",
+                    each(t.cpu_energyplus),
+                    each(t.cpu_exchange)
+                )
+            } else {
+                String::new()
+            };
             tracing::info!(
-                "EnergyPlus: {} zone timesteps, {:.1} us each in EnergyPlus, {:.1} us each in the exchange ({:.1} us of it in the callbacks)",
+                "EnergyPlus: {} zone timesteps, {:.1} us each in EnergyPlus, {:.1} us each in the exchange ({:.1} us of it in the callbacks){cpu}",
                 t.steps,
                 each(t.energyplus),
                 each(t.wall - t.energyplus),
-                each(t.callbacks)
+                each(t.callbacks),
             );
         }
     }

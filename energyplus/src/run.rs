@@ -100,9 +100,60 @@ pub enum Event {
         /// fsid's own time in EnergyPlus's callbacks over it, s: the data
         /// exchange API calls (the answer's encoding and sending aside).
         callbacks: f64,
+        /// CPU time of the run's thread over it, s: EnergyPlus's own
+        /// (between the callbacks) and fsid's in the callbacks (the API
+        /// calls, waiting for the inputs and sending the answer: the
+        /// exchange's share on this side, load or not).
+        cpu: Cpu,
     },
     /// The run is over before fsid was: why, in one line.
     Ended(String),
+}
+
+/// CPU time, s, split between EnergyPlus and fsid's callbacks.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Cpu {
+    /// EnergyPlus's own, between the callbacks.
+    pub energyplus: f64,
+    /// fsid's, in the callbacks.
+    pub callbacks: f64,
+}
+
+/// The environment variable that asks for the CPU times of the exchange
+/// (`1`): each reading of a thread's CPU clock is a system call, some
+/// 0.6 us, eight of them a zone timestep, so they are off by default.
+pub const CPU_TIMING_VAR: &str = "FSID_ENERGYPLUS_CPU_TIMING";
+
+/// Whether [`CPU_TIMING_VAR`] asks for the CPU times.
+pub fn cpu_timing() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var_os(CPU_TIMING_VAR).is_some_and(|v| v == "1"))
+}
+
+/// This thread's CPU time, s (CLOCK_THREAD_CPUTIME_ID): what it ran,
+/// whatever the machine's load made it wait; 0 unless [`cpu_timing`].
+pub fn thread_cpu() -> f64 {
+    if !cpu_timing() {
+        return 0.0;
+    }
+    #[repr(C)]
+    struct Timespec {
+        seconds: i64,
+        nanoseconds: i64,
+    }
+    unsafe extern "C" {
+        fn clock_gettime(clock: i32, t: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec {
+        seconds: 0,
+        nanoseconds: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec into `t`, which lives here.
+    if unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) } != 0 {
+        return 0.0;
+    }
+    t.seconds as f64 + 1e-9 * t.nanoseconds as f64
 }
 
 /// The handles of a run, resolved once EnergyPlus's data are ready.
@@ -133,6 +184,10 @@ struct Context {
     between: f64,
     /// fsid's time in the callbacks since the step's inputs came, s.
     callbacks: f64,
+    /// CPU time since the last step's answer, and the thread's CPU clock
+    /// when the last callback returned.
+    cpu: Cpu,
+    cpu_mark: f64,
     timestep: f64,
 }
 
@@ -275,6 +330,8 @@ pub fn run(api: std::sync::Arc<Api>, setup: Setup, link: Box<dyn Exchange>) {
             answered: None,
             between: 0.0,
             callbacks: 0.0,
+            cpu: Cpu::default(),
+            cpu_mark: 0.0,
             timestep: 0.0,
         })
     });
@@ -312,11 +369,22 @@ pub fn first_error(folder: &Path) -> Option<String> {
 }
 
 /// Runs `f` on the thread's context, if it has a live one.
+/// The thread's CPU time is EnergyPlus's between callbacks and fsid's in
+/// them (once the run has started).
 fn with_context(f: impl FnOnce(&mut Context, State), state: State) {
     RUN.with(|r| {
         if let Ok(mut c) = r.try_borrow_mut() {
             if let Some(c) = c.as_mut().filter(|c| !c.stopped) {
-                f(c, state)
+                let entered = thread_cpu();
+                if c.started {
+                    c.cpu.energyplus += entered - c.cpu_mark;
+                }
+                f(c, state);
+                let left = thread_cpu();
+                if c.started {
+                    c.cpu.callbacks += left - entered;
+                }
+                c.cpu_mark = left;
             }
         }
     });
@@ -594,6 +662,9 @@ extern "C" fn end_zone_step(state: State) {
                 meters,
                 seconds: since.elapsed().as_secs_f64() + c.between - callbacks,
                 callbacks,
+                // This callback's own CPU time, the answer's sending in it,
+                // counts with the next step's.
+                cpu: std::mem::take(&mut c.cpu),
             };
             if !c.link.send(&step) {
                 c.stop(state);

@@ -15,7 +15,7 @@ use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::sync::Arc;
 
 use crate::library::Api;
-use crate::run::{Event, Exchange, Setup};
+use crate::run::{Cpu, Event, Exchange, Setup};
 
 /// The worker's side: serves one run on stdin and stdout. stdout carries
 /// answers only: what EnergyPlus prints there (its "Program terminated"
@@ -54,13 +54,15 @@ fn encode(event: &Event, frame: &mut Vec<u8>) {
             meters,
             seconds,
             callbacks,
+            cpu,
         } => {
             frame.push(STEP);
             for n in [outputs.len(), delivered.len(), meters.len()] {
                 frame.extend_from_slice(&(n as u32).to_le_bytes());
             }
             let values = outputs.iter().chain(delivered).chain(meters);
-            for v in values.chain([seconds, callbacks]) {
+            let timing = [seconds, callbacks, &cpu.energyplus, &cpu.callbacks];
+            for v in values.chain(timing) {
                 frame.extend_from_slice(&v.to_le_bytes());
             }
         }
@@ -95,7 +97,11 @@ fn decode(from: &mut impl Read, buffer: &mut Vec<u8>) -> std::io::Result<Event> 
     match tag[0] {
         STEP => {
             let counts = [read_u32(from)?, read_u32(from)?, read_u32(from)?].map(|n| n as usize);
-            let mut v = read_f64s(from, counts.iter().sum::<usize>() + 2, buffer)?;
+            let mut v = read_f64s(from, counts.iter().sum::<usize>() + 4, buffer)?;
+            let cpu = Cpu {
+                callbacks: v.pop().expect("counted"),
+                energyplus: v.pop().expect("counted"),
+            };
             let callbacks = v.pop().expect("counted");
             let seconds = v.pop().expect("counted");
             let meters = v.split_off(counts[0] + counts[1]);
@@ -106,6 +112,7 @@ fn decode(from: &mut impl Read, buffer: &mut Vec<u8>) -> std::io::Result<Event> 
                 meters,
                 seconds,
                 callbacks,
+                cpu,
             })
         }
         JSON => {
@@ -317,6 +324,10 @@ mod tests {
                 meters: vec![3.6e6],
                 seconds: 1e-3,
                 callbacks: 2e-6,
+                cpu: Cpu {
+                    energyplus: 9e-4,
+                    callbacks: 3e-6,
+                },
             },
             Event::Ended("EnergyPlus: a severe error".into()),
             Event::Started {
