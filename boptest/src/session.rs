@@ -1,6 +1,7 @@
 //! One running test: its plant, clock, scenario and history, and what each
 //! of BOPTEST's calls does to them, without HTTP. The plant runs in steps of
-//! at most 60 s (the emulator's own); unactivated inputs follow the
+//! at most 60 s (the emulator's own), or in its own timestep where it has
+//! one (an EnergyPlus model's); unactivated inputs follow the
 //! baseline thermostat, decided at every such step on the true zone
 //! temperatures; every step is kept, and the KPIs are integrated over them
 //! by `fsid-loop`'s calculator (BOPTEST's definitions).
