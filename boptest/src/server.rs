@@ -268,22 +268,27 @@ async fn stop_idle(server: Shared) {
     let every = (timeout / 4).clamp(Duration::from_millis(50), Duration::from_secs(5));
     loop {
         tokio::time::sleep(every).await;
-        let mut tests = server.tests.lock().expect("the test table");
-        let before = tests.len();
-        tests.retain(|id, e| {
-            let idle = e
-                .last_call
-                .lock()
-                .map(|t| t.elapsed() < timeout)
-                .unwrap_or(false);
-            if !idle {
-                tracing::info!(id, "stopped after the idle timeout");
-            }
-            idle
-        });
-        let stopped = tests.len() < before;
-        drop(tests);
-        if stopped {
+        let stopped = {
+            let mut tests = server.tests.lock().expect("the test table");
+            let mut stopped = Vec::new();
+            tests.retain(|id, e| {
+                let busy = e
+                    .last_call
+                    .lock()
+                    .map(|t| t.elapsed() < timeout)
+                    .unwrap_or(false);
+                if !busy {
+                    tracing::info!(id, "stopped after the idle timeout");
+                    stopped.push(e.clone());
+                }
+                busy
+            });
+            stopped
+        };
+        if !stopped.is_empty() {
+            // Outside the table's lock and on the pool: a plant in a
+            // worker process (EnergyPlus) waits for it to end.
+            let _ = tokio::task::spawn_blocking(move || drop(stopped)).await;
             release_memory();
         }
     }

@@ -277,7 +277,7 @@ impl Session {
         // The plant may begin before `start - warmup` (at its own midnight):
         // its warm-up is then from there.
         let warmup = start - plant.time();
-        if !(warmup >= -1e-6) {
+        if warmup.is_nan() || warmup < -1e-6 {
             return Err(CallError::Plant(format!(
                 "the plant began at {} s, after start_time {} s",
                 plant.time(),

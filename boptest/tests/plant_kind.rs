@@ -109,7 +109,9 @@ fn a_plant_kind_runs_in_its_own_steps_from_its_own_midnight() {
     assert_eq!(s.time(), Some(start + 1800.0));
     // Its results are every ten minutes: the start and the step's three.
     let name = s.points[0].temperature.clone();
-    let r = s.results(&[name.clone()], start, start + 1800.0).unwrap();
+    let r = s
+        .results(std::slice::from_ref(&name), start, start + 1800.0)
+        .unwrap();
     assert_eq!(r.payload[&name].as_array().unwrap().len(), 4);
 
     let refused = |e: Result<_, CallError>, expected: &str| match e {
