@@ -249,14 +249,31 @@ impl PlantKind {
 }
 
 impl EnergyPlusKind {
-    /// `model` on `weather` as `map` says, heat mode, its runs in `runs/run-N`.
+    /// `model` on `weather` as `map` says, heat mode, its runs in
+    /// `runs/run-N` numbered on from those already there (a server
+    /// started again keeps its earlier runs).
     pub fn new(model: PathBuf, map: EnergyPlusMap, weather: PathBuf, runs: PathBuf) -> Self {
+        let last = std::fs::read_dir(&runs)
+            .map(|entries| {
+                entries
+                    .filter_map(|e| {
+                        e.ok()?
+                            .file_name()
+                            .to_str()?
+                            .strip_prefix("run-")?
+                            .parse()
+                            .ok()
+                    })
+                    .max()
+                    .unwrap_or(0)
+            })
+            .unwrap_or(0);
         EnergyPlusKind {
             model,
             map,
             weather: Some(weather),
             runs,
-            made: AtomicU32::new(0),
+            made: AtomicU32::new(last),
             setpoints: false,
         }
     }
@@ -406,5 +423,27 @@ impl mpc::deploy::PlantSource for Source<'_> {
         self.kind
             .warmed_up_by_itself(start, warm_up)
             .map_err(|e| format!("{e:#}").into())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A server started again on a runs folder numbers on from its runs.
+    #[test]
+    fn energyplus_runs_number_on_from_those_there() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["run-2", "run-10", "run-x", "notes"] {
+            std::fs::create_dir(dir.path().join(name)).unwrap();
+        }
+        let map: EnergyPlusMap = toml::from_str(
+            "floor_area = 1.0\n[outputs]\nT_a = \"Zone Mean Air Temperature:A\"\n[inputs]\nQ_a = \"A\"\n",
+        )
+        .unwrap();
+        let kind =
+            |runs: PathBuf| EnergyPlusKind::new("m.idf".into(), map.clone(), "w.epw".into(), runs);
+        assert_eq!(kind(dir.path().into()).made.load(Ordering::SeqCst), 10);
+        assert_eq!(kind(dir.path().join("none")).made.load(Ordering::SeqCst), 0);
     }
 }
