@@ -643,6 +643,11 @@ fn office_bounds(t: f64) -> (f64, f64) {
 /// The small office's test case: EnergyPlus's model on Chicago's TMY3,
 /// fsid's plant map, heat up to 15 kW a zone.
 fn office_testcase(d: &Path) -> [f64; 24] {
+    office_testcase_of(d, &crate::energyplus::eplus::small_office(), "")
+}
+
+/// [`office_testcase`] of `model`, with `more` at the end of its file.
+fn office_testcase_of(d: &Path, model: &Path, more: &str) -> [f64; 24] {
     use crate::energyplus::eplus;
     let dynamic: [f64; 24] =
         std::array::from_fn(|h| if (7..22).contains(&h) { 0.30 } else { 0.18 });
@@ -661,9 +666,9 @@ fn office_testcase(d: &Path) -> [f64; 24] {
          weather = \"{epw}\"\ncomfort = \"../office_comfort.toml\"\nheat_max = 15000.0\n\
          baseline_power = 15000.0\nstep = 3600.0\n\
          [prices]\nconstant = 0.25\ndynamic = [{dynamic}]\nhighly_dynamic = [{dynamic}]\n\
-         [plant]\nkind = \"energyplus\"\nmodel = \"{idf}\"\nmap = \"{map}\"\nruns = \"runs\"\n",
+         [plant]\nkind = \"energyplus\"\nmodel = \"{idf}\"\nmap = \"{map}\"\nruns = \"runs\"\n{more}",
         epw = eplus::chicago().display(),
-        idf = eplus::small_office().display(),
+        idf = model.display(),
         map = map.display(),
         dynamic = list(&dynamic),
     );
@@ -844,4 +849,39 @@ fn a_bad_energyplus_testcase_names_the_testcase_and_the_key() {
         &case.replace(map.to_str().unwrap(), d.join("typo.toml").to_str().unwrap()),
         "inputs.Q_p2 = \"Perimeter_ZN2\"",
     );
+}
+
+/// BOPTEST's own two clients (`examples/python/interface.py` and
+/// BOPTEST-Gym, replayed call for call, every body's shape checked) on the
+/// small office, its zone timestep made 15 minutes (`Timestep,4;`) so that
+/// Gym's 900 s step is a whole number of it: a two-week time period of hour
+/// steps and 192 quarter-hour steps.
+#[test]
+fn boptests_own_clients_drive_an_energyplus_test_case() {
+    use crate::energyplus::eplus;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let text = String::from_utf8_lossy(&std::fs::read(eplus::small_office()).unwrap())
+        .replace("  Timestep,6;", "  Timestep,4;");
+    assert!(
+        text.contains("  Timestep,4;"),
+        "the model's Timestep object"
+    );
+    std::fs::write(d.join("office15.idf"), text).unwrap();
+    office_testcase_of(
+        d,
+        &d.join("office15.idf"),
+        "[time_periods.peak_heat_day]\nstart = 1209600.0\nwarmup = 604800.0\n",
+    );
+    let cases = d.join("cases");
+    let server = Server::start_with(
+        &["--testcases", cases.to_str().unwrap()],
+        &[("FSID_ENERGYPLUS_LIB", &eplus::library())],
+    );
+    let out = run_script(
+        "boptest_reference_clients.py",
+        &[server.url.as_str(), "small_office"],
+    );
+    assert!(out.contains("interface.py steps 336"), "{out}");
+    assert!(out.contains("gym steps 192"), "{out}");
 }
