@@ -280,22 +280,27 @@ async fn stop_idle(server: Shared) {
     let every = (timeout / 4).clamp(Duration::from_millis(50), Duration::from_secs(5));
     loop {
         tokio::time::sleep(every).await;
-        let mut tests = server.tests.lock().expect("the test table");
-        let before = tests.len();
-        tests.retain(|id, e| {
-            let idle = e
-                .last_call
-                .lock()
-                .map(|t| t.elapsed() < timeout)
-                .unwrap_or(false);
-            if !idle {
-                tracing::info!(id, "stopped after the idle timeout");
-            }
-            idle
-        });
-        let stopped = tests.len() < before;
-        drop(tests);
-        if stopped {
+        let stopped = {
+            let mut tests = server.tests.lock().expect("the test table");
+            let mut stopped = Vec::new();
+            tests.retain(|id, e| {
+                let busy = e
+                    .last_call
+                    .lock()
+                    .map(|t| t.elapsed() < timeout)
+                    .unwrap_or(false);
+                if !busy {
+                    tracing::info!(id, "stopped after the idle timeout");
+                    stopped.push(e.clone());
+                }
+                busy
+            });
+            stopped
+        };
+        if !stopped.is_empty() {
+            // Outside the table's lock and on the pool: a plant in a
+            // worker process (EnergyPlus) waits for it to end.
+            let _ = tokio::task::spawn_blocking(move || drop(stopped)).await;
             release_memory();
         }
     }
@@ -496,7 +501,9 @@ async fn stop(State(s): State<Shared>, Path(id): Path<String>) -> Response {
     let removed = s.tests.lock().expect("the test table").remove(&id);
     match removed {
         Some(entry) => {
-            drop(entry);
+            // A plant in a worker process (EnergyPlus) ends it and waits for
+            // its last output: on the pool, answered when it is done.
+            let _ = tokio::task::spawn_blocking(move || drop(entry)).await;
             release_memory();
             text(StatusCode::OK, "OK")
         }
@@ -621,6 +628,13 @@ async fn put_step(
                 "step = {step}: expected more than 0 and at most {MAX_SPAN} s"
             )));
         }
+        if let Some(dt) = session.case.timestep {
+            if !crate::testcase::whole(step, dt) {
+                return Err(CallError::BadInput(format!(
+                    "step = {step}: expected a whole number of the plant's timestep ({dt} s)"
+                )));
+            }
+        }
         session.step = step;
         Ok(Answer::ok(json!({"step": step})))
     })
@@ -706,7 +720,8 @@ async fn advance(
     headers: HeaderMap,
     body: Bytes,
 ) -> Response {
-    let quick = |session: &Session| session.step <= INLINE_SPAN;
+    // A plant with its own timestep (EnergyPlus) takes milliseconds a step: on the pool.
+    let quick = |session: &Session| session.case.timestep.is_none() && session.step <= INLINE_SPAN;
     let ok = "Advanced simulation successfully.";
     call_with((s, id, uri, headers, body), (ok, quick), |session, a| {
         let (u, warnings) = overrides(session, a)?;

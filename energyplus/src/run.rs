@@ -5,8 +5,11 @@
 //! them), at the end of each system timestep (the heat the HVAC delivered is
 //! summed) and at the end of each zone timestep (the outputs are read). The
 //! callbacks find their run in a thread-local context (they get only
-//! EnergyPlus's state) and talk to fsid over two channels: fsid sends one
-//! step's inputs, EnergyPlus answers with that step's outputs. Warm-up days
+//! EnergyPlus's state) and talk to fsid through an [`Exchange`]: fsid sends
+//! one step's inputs, EnergyPlus answers with that step's outputs; two
+//! channels to a thread of fsid ([`Session`]), or the worker's pipes
+//! straight from the callback (`crate::worker`), one message each way a
+//! zone timestep. Warm-up days
 //! run under the model's own controls; the state at their end is the state
 //! at the first step.
 
@@ -91,11 +94,66 @@ pub enum Event {
         /// Each meter over it, J.
         meters: Vec<f64>,
         /// EnergyPlus's own time on it, s: from the inputs to the outputs,
-        /// and from the last step's outputs to asking for these inputs.
+        /// and from the last step's outputs to asking for these inputs,
+        /// less fsid's time in the callbacks.
         seconds: f64,
+        /// fsid's own time in EnergyPlus's callbacks over it, s: the data
+        /// exchange API calls (the answer's encoding and sending aside).
+        callbacks: f64,
+        /// CPU time of the run's thread over it, s: EnergyPlus's own
+        /// (between the callbacks) and fsid's in the callbacks (the API
+        /// calls, waiting for the inputs and sending the answer: the
+        /// exchange's share on this side, load or not).
+        cpu: Cpu,
     },
     /// The run is over before fsid was: why, in one line.
     Ended(String),
+}
+
+/// CPU time, s, split between EnergyPlus and fsid's callbacks.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Cpu {
+    /// EnergyPlus's own, between the callbacks.
+    pub energyplus: f64,
+    /// fsid's, in the callbacks.
+    pub callbacks: f64,
+}
+
+/// The environment variable that asks for the CPU times of the exchange
+/// (`1`): each reading of a thread's CPU clock is a system call, some
+/// 0.6 us, eight of them a zone timestep, so they are off by default.
+pub const CPU_TIMING_VAR: &str = "FSID_ENERGYPLUS_CPU_TIMING";
+
+/// Whether [`CPU_TIMING_VAR`] asks for the CPU times.
+pub fn cpu_timing() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var_os(CPU_TIMING_VAR).is_some_and(|v| v == "1"))
+}
+
+/// This thread's CPU time, s (CLOCK_THREAD_CPUTIME_ID): what it ran,
+/// whatever the machine's load made it wait; 0 unless [`cpu_timing`].
+pub fn thread_cpu() -> f64 {
+    if !cpu_timing() {
+        return 0.0;
+    }
+    #[repr(C)]
+    struct Timespec {
+        seconds: i64,
+        nanoseconds: i64,
+    }
+    unsafe extern "C" {
+        fn clock_gettime(clock: i32, t: *mut Timespec) -> i32;
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    let mut t = Timespec {
+        seconds: 0,
+        nanoseconds: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec into `t`, which lives here.
+    if unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) } != 0 {
+        return 0.0;
+    }
+    t.seconds as f64 + 1e-9 * t.nanoseconds as f64
 }
 
 /// The handles of a run, resolved once EnergyPlus's data are ready.
@@ -112,8 +170,7 @@ struct Context {
     api: std::sync::Arc<Api>,
     setup: Setup,
     handles: Option<Handles>,
-    events: Sender<Event>,
-    inputs: Receiver<Vec<f64>>,
+    link: Box<dyn Exchange>,
     /// The outputs at the end of the last warm-up step.
     warm: Vec<f64>,
     started: bool,
@@ -125,7 +182,37 @@ struct Context {
     /// then to asking for the next inputs (its own, counted with that step).
     answered: Option<Instant>,
     between: f64,
+    /// fsid's time in the callbacks since the step's inputs came, s.
+    callbacks: f64,
+    /// CPU time since the last step's answer, and the thread's CPU clock
+    /// when the last callback returned.
+    cpu: Cpu,
+    cpu_mark: f64,
     timestep: f64,
+}
+
+/// The run's end of the exchange with fsid, as the callbacks use it.
+pub trait Exchange {
+    /// Tells fsid `event`; false when fsid is gone.
+    fn send(&mut self, event: &Event) -> bool;
+    /// The next zone timestep's inputs; `None` when fsid is gone (the run stops).
+    fn inputs(&mut self) -> Option<Vec<f64>>;
+}
+
+/// The channels to a [`Session`] on another thread of the same process.
+struct Channels {
+    events: Sender<Event>,
+    inputs: Receiver<Vec<f64>>,
+}
+
+impl Exchange for Channels {
+    fn send(&mut self, event: &Event) -> bool {
+        self.events.send(event.clone()).is_ok()
+    }
+
+    fn inputs(&mut self) -> Option<Vec<f64>> {
+        self.inputs.recv().ok()
+    }
 }
 
 thread_local! {
@@ -146,7 +233,13 @@ impl Session {
         let (event_tx, event_rx) = channel();
         let thread = std::thread::Builder::new()
             .name("energyplus".into())
-            .spawn(move || run(api, setup, event_tx, input_rx))
+            .spawn(move || {
+                let link = Channels {
+                    events: event_tx,
+                    inputs: input_rx,
+                };
+                run(api, setup, Box::new(link))
+            })
             .map_err(|e| format!("cannot start EnergyPlus's thread ({e})"))?;
         let mut session = Self {
             inputs: Some(input_tx),
@@ -192,8 +285,9 @@ fn cstring(s: &str) -> CString {
     CString::new(s.replace('\0', " ")).expect("no NUL left")
 }
 
-/// The thread's body: EnergyPlus from start to end, its end told as an event.
-fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Receiver<Vec<f64>>) {
+/// EnergyPlus from start to end on this thread, met through `link`; its
+/// end told as an event.
+pub fn run(api: std::sync::Arc<Api>, setup: Setup, link: Box<dyn Exchange>) {
     // SAFETY: stateNew takes nothing and returns a fresh state, freed below.
     let state = unsafe { (api.state_new)() };
     let folder = setup.folder.clone();
@@ -227,8 +321,7 @@ fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Re
             api: api.clone(),
             setup,
             handles: None,
-            events: events.clone(),
-            inputs,
+            link,
             warm: vec![],
             started: false,
             stopped: false,
@@ -236,6 +329,9 @@ fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Re
             stepping: None,
             answered: None,
             between: 0.0,
+            callbacks: 0.0,
+            cpu: Cpu::default(),
+            cpu_mark: 0.0,
             timestep: 0.0,
         })
     });
@@ -245,8 +341,8 @@ fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Re
     let context = RUN.with(|r| r.borrow_mut().take());
     // SAFETY: the run is over; nothing uses the state after this.
     unsafe { (api.state_delete)(state) };
-    let stopped = context.as_ref().is_some_and(|c| c.stopped);
-    if !stopped {
+    let Some(mut context) = context else { return };
+    if !context.stopped {
         let why = match first_error(&folder) {
             Some(e) => e,
             None if rc != 0 => format!(
@@ -255,7 +351,7 @@ fn run(api: std::sync::Arc<Api>, setup: Setup, events: Sender<Event>, inputs: Re
             ),
             None => "EnergyPlus's run period ended (31 December) before fsid's run did".into(),
         };
-        let _ = events.send(Event::Ended(why));
+        context.link.send(&Event::Ended(why));
     }
 }
 
@@ -273,11 +369,22 @@ pub fn first_error(folder: &Path) -> Option<String> {
 }
 
 /// Runs `f` on the thread's context, if it has a live one.
+/// The thread's CPU time is EnergyPlus's between callbacks and fsid's in
+/// them (once the run has started).
 fn with_context(f: impl FnOnce(&mut Context, State), state: State) {
     RUN.with(|r| {
         if let Ok(mut c) = r.try_borrow_mut() {
             if let Some(c) = c.as_mut().filter(|c| !c.stopped) {
-                f(c, state)
+                let entered = thread_cpu();
+                if c.started {
+                    c.cpu.energyplus += entered - c.cpu_mark;
+                }
+                f(c, state);
+                let left = thread_cpu();
+                if c.started {
+                    c.cpu.callbacks += left - entered;
+                }
+                c.cpu_mark = left;
             }
         }
     });
@@ -295,7 +402,7 @@ impl Context {
                 Ok(h) => self.handles = Some(h),
                 Err(why) => {
                     self.stop(state);
-                    let _ = self.events.send(Event::Ended(why));
+                    self.link.send(&Event::Ended(why));
                     return false;
                 }
             }
@@ -479,15 +586,17 @@ extern "C" fn begin_zone_step(state: State) {
                     day_of_year: doy,
                     day_of_week: dow,
                 };
-                if c.events.send(started).is_err() {
+                if !c.link.send(&started) {
                     return c.stop(state);
                 }
             }
             c.between = c.answered.take().map_or(0.0, |t| t.elapsed().as_secs_f64());
-            let Ok(inputs) = c.inputs.recv() else {
+            let Some(inputs) = c.link.inputs() else {
                 return c.stop(state);
             };
-            c.stepping = Some(Instant::now());
+            let came = Instant::now();
+            c.stepping = Some(came);
+            c.callbacks = 0.0;
             let Some(h) = &c.handles else { return };
             for (&a, v) in h.actuators.iter().zip(&inputs) {
                 // SAFETY: live state, an actuator handle EnergyPlus gave for it.
@@ -498,6 +607,7 @@ extern "C" fn begin_zone_step(state: State) {
                 unsafe { (c.api.set_actuator)(state, a, v) };
             }
             c.delivered_j.iter_mut().for_each(|d| *d = 0.0);
+            c.callbacks += came.elapsed().as_secs_f64();
         },
         state,
     )
@@ -509,11 +619,13 @@ extern "C" fn end_system_step(state: State) {
             if c.stepping.is_none() || !c.ready(state) {
                 return;
             }
+            let entered = Instant::now();
             let Some(h) = &c.handles else { return };
             let values = c.read(state, &h.delivered);
             for (d, v) in c.delivered_j.iter_mut().zip(values) {
                 *d += v;
             }
+            c.callbacks += entered.elapsed().as_secs_f64();
         },
         state,
     )
@@ -525,6 +637,7 @@ extern "C" fn end_zone_step(state: State) {
             if !c.ready(state) {
                 return;
             }
+            let entered = Instant::now();
             let Some(h) = &c.handles else { return };
             let outputs = c.read(state, &h.outputs);
             if c.warming_up(state) || !c.started {
@@ -540,13 +653,20 @@ extern "C" fn end_zone_step(state: State) {
                 // SAFETY: live state, meter handles EnergyPlus gave for it.
                 .map(|&m| unsafe { (c.api.meter_value)(state, m) })
                 .collect();
+            // The answer's encoding and sending is neither EnergyPlus's
+            // time nor the callbacks': it is the round trip's.
+            let callbacks = c.callbacks + entered.elapsed().as_secs_f64();
             let step = Event::Step {
                 outputs,
                 delivered: c.delivered_j.iter().map(|j| j / c.timestep).collect(),
                 meters,
-                seconds: since.elapsed().as_secs_f64() + c.between,
+                seconds: since.elapsed().as_secs_f64() + c.between - callbacks,
+                callbacks,
+                // This callback's own CPU time, the answer's sending in it,
+                // counts with the next step's.
+                cpu: std::mem::take(&mut c.cpu),
             };
-            if c.events.send(step).is_err() {
+            if !c.link.send(&step) {
                 c.stop(state);
             }
             c.answered = Some(Instant::now());
