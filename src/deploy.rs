@@ -94,6 +94,8 @@ pub struct SettingsEcho {
 pub struct Deployed {
     pub mpc: Kpis,
     pub baseline: Option<Kpis>,
+    /// What the baseline is: fsid's thermostat, or the building's own controls.
+    pub baseline_name: &'static str,
     pub seconds: f64,
     pub report: ClosedLoop,
 }
@@ -269,8 +271,8 @@ impl Setup {
         let aggregate = mpc::deploy::controllable(&model, &name.to_string())?.clone();
         let mut plant = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
         if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
-            if args.baseline {
-                bail!("--baseline with --mpc-output setpoint: the baseline thermostat gives heat, not setpoints; run it without --baseline");
+            if args.baseline && !plant.has_own_controls() {
+                bail!("--baseline with --mpc-output setpoint: the baseline is the building's own controls, which only an EnergyPlus plant has here; run it without --baseline");
             }
             plant.take_setpoints()?;
         }
@@ -441,6 +443,11 @@ impl Setup {
         Ok(Deployed {
             mpc,
             baseline: baseline_kpis,
+            baseline_name: if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
+                "own"
+            } else {
+                "thermostat"
+            },
             seconds: clock.elapsed().as_secs_f64(),
             report,
         })
@@ -595,7 +602,7 @@ pub fn summary(d: &Deployed) -> String {
     );
     s += &row("MPC", &d.mpc);
     if let Some(b) = &d.baseline {
-        s += &row("thermostat", b);
+        s += &row(d.baseline_name, b);
     }
     s
 }

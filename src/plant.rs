@@ -251,6 +251,15 @@ impl PlantKind {
 impl EnergyPlusKind {
     /// A run from `start` (fsid's warm-up included) in the next `runs/run-N`.
     fn make(&self, start: f64) -> Result<EnergyPlusPlant> {
+        self.make_with(start, false)
+    }
+
+    /// The untouched model from `start` (its own controls) in the next `runs/run-N`.
+    fn make_untouched(&self, start: f64) -> Result<EnergyPlusPlant> {
+        self.make_with(start, true)
+    }
+
+    fn make_with(&self, start: f64, untouched: bool) -> Result<EnergyPlusPlant> {
         if start < 0.0 {
             bail!(
                 "{}: the run would begin {:.0} s before 1 January (fsid's day of warm-up comes first): start on day 2 or later",
@@ -277,8 +286,12 @@ impl EnergyPlusKind {
             setpoints: self.setpoints,
             isolation,
         };
-        EnergyPlusPlant::new(&self.model, weather, &self.map, &options)
-            .with_context(|| format!("--plant energyplus:{}", self.model.display()))
+        let plant = if untouched {
+            EnergyPlusPlant::untouched(&self.model, weather, &self.map, &options)
+        } else {
+            EnergyPlusPlant::new(&self.model, weather, &self.map, &options)
+        };
+        plant.with_context(|| format!("--plant energyplus:{}", self.model.display()))
     }
 }
 
@@ -304,6 +317,20 @@ impl PlantKind {
             PlantKind::EnergyPlus(e) if e.setpoints => Ok(Some(Box::new(e.make(start)?))),
             _ => Ok(None),
         }
+    }
+
+    /// The plant at `start` under its own controls: an EnergyPlus model
+    /// untouched (setpoint mode's baseline). `None` for other plants.
+    pub fn own_controls(&self, start: f64) -> Result<Option<Box<dyn Plant>>> {
+        match self {
+            PlantKind::EnergyPlus(e) => Ok(Some(Box::new(e.make_untouched(start)?))),
+            _ => Ok(None),
+        }
+    }
+
+    /// Whether [`PlantKind::own_controls`] has a plant to give.
+    pub fn has_own_controls(&self) -> bool {
+        matches!(self, PlantKind::EnergyPlus(_))
     }
 
     /// Drive the plant by air temperature setpoints: a BOPTEST test case
@@ -393,6 +420,15 @@ impl mpc::deploy::PlantSource for Source<'_> {
     ) -> Result<Option<Box<dyn Plant>>, mpc::deploy::PlantFailure> {
         self.kind
             .warmed_up_by_itself(start, warm_up)
+            .map_err(|e| format!("{e:#}").into())
+    }
+
+    fn own_controls(
+        &self,
+        start: f64,
+    ) -> Result<Option<Box<dyn Plant>>, mpc::deploy::PlantFailure> {
+        self.kind
+            .own_controls(start)
             .map_err(|e| format!("{e:#}").into())
     }
 }

@@ -54,6 +54,10 @@ pub struct Kpis {
     pub fallbacks: usize,
     /// Per zone, by name.
     pub zones: BTreeMap<String, ZoneKpis>,
+    /// The final energy the plant tallied itself over the run, kWh by
+    /// name (an EnergyPlus model's meters, by carrier); none for most plants.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub final_energy_kwh: BTreeMap<String, f64>,
 }
 
 /// Accumulates the integrals as the loop runs.
@@ -155,6 +159,7 @@ impl KpiCalculator {
                     )
                 })
                 .collect(),
+            final_energy_kwh: BTreeMap::new(),
         }
     }
 }

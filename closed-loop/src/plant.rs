@@ -44,6 +44,19 @@ pub trait Plant {
     fn timestep(&self) -> Option<f64> {
         None
     }
+    /// Energy the plant tallies itself since it was made, kWh by name,
+    /// where it keeps such (an EnergyPlus model's meters: the final energy
+    /// by carrier, `Heating:NaturalGas`); the KPIs report each over the run.
+    fn energy_tallies(&self) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+    /// The setpoints the plant's own controls held over the last advance,
+    /// degC, where it runs under them and ignores the inputs it is handed
+    /// (the untouched building, setpoint mode's baseline): the record keeps
+    /// these, not the ignored inputs.
+    fn own_setpoints(&self) -> Option<Vec<f64>> {
+        None
+    }
 }
 
 /// Why a plant could not be made (the caller's own error, kept as it said it).
@@ -62,6 +75,13 @@ pub trait PlantSource {
         _start: f64,
         _warm_up: f64,
     ) -> Result<Option<Box<dyn Plant>>, PlantFailure> {
+        Ok(None)
+    }
+
+    /// The plant at `start` under its own controls (the untouched building,
+    /// warmed up by itself), where it has them: setpoint mode's baseline.
+    /// `None`: it has no controls of its own.
+    fn own_controls(&self, _start: f64) -> Result<Option<Box<dyn Plant>>, PlantFailure> {
         Ok(None)
     }
 }
@@ -94,5 +114,11 @@ impl Plant for Box<dyn Plant> {
     }
     fn timestep(&self) -> Option<f64> {
         (**self).timestep()
+    }
+    fn energy_tallies(&self) -> Vec<(String, f64)> {
+        (**self).energy_tallies()
+    }
+    fn own_setpoints(&self) -> Option<Vec<f64>> {
+        (**self).own_setpoints()
     }
 }

@@ -195,6 +195,7 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.settings.seed);
         let noise = Normal::new(0.0, self.settings.noise.max(0.0)).expect("a finite sigma");
         let mut stop = Stop::Finished;
+        let tallied = self.plant.energy_tallies();
         for _ in 0..self.steps() {
             let t = self.plant.time();
             if let Err(error) = self.step(t, &mut rng, &noise, &mut record) {
@@ -204,11 +205,9 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
             }
             on_step();
         }
-        Outcome {
-            record,
-            kpis: self.kpis.finish(self.controller.fallbacks()),
-            stop,
-        }
+        let mut kpis = self.kpis.finish(self.controller.fallbacks());
+        kpis.final_energy_kwh = since(&tallied, &self.plant.energy_tallies());
+        Outcome { record, kpis, stop }
     }
 
     fn step(
@@ -238,6 +237,13 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         row.push(seconds);
         self.controller.signals(&mut row);
         let delivered = self.advance(t, truth, &u, rng, noise);
+        if let Some(own) = self.plant.own_setpoints() {
+            // The plant ran under its own controls: their setpoints, not the ignored inputs.
+            let first = 1 + 2 * self.plant.outputs().len();
+            for (slot, v) in row[first..first + u.len()].iter_mut().zip(own) {
+                *slot = v;
+            }
+        }
         if self.plant.takes_setpoints() {
             match &delivered {
                 Ok(Some(heat)) => row.extend(heat),
@@ -293,6 +299,23 @@ impl<P: Plant, C: Controller> Simulation<P, C> {
         }
         Ok(over_step.take())
     }
+}
+
+/// Each tally's growth from `before` to `after`, by name.
+fn since(
+    before: &[(String, f64)],
+    after: &[(String, f64)],
+) -> std::collections::BTreeMap<String, f64> {
+    after
+        .iter()
+        .map(|(name, a)| {
+            let b = before
+                .iter()
+                .find(|(n, _)| n == name)
+                .map_or(0.0, |(_, b)| *b);
+            (name.clone(), a - b)
+        })
+        .collect()
 }
 
 /// A setpoint input's column: `Q_<zone>` becomes `Tset_<zone>`.

@@ -10,6 +10,12 @@
 //! `Zone Temperature Control` actuator, cooling held at 40 degC), and the
 //! heat the zone's HVAC delivered (`Zone Air System Sensible Heating
 //! Energy`) is read back as [`Plant::delivered`].
+//! The untouched model ([`EnergyPlusPlant::untouched`], setpoint mode's
+//! baseline): no actuator set, the model's own thermostats, schedules and
+//! HVAC; the heat delivered read back as in setpoint mode and the zones'
+//! own heating setpoints (`Zone Thermostat Heating Setpoint Temperature`)
+//! as [`Plant::own_setpoints`]. In every mode the map's `meters` are summed
+//! over the run ([`Plant::energy_tallies`]) and reported by EnergyPlus too.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -132,8 +138,23 @@ pub struct EnergyPlusPlant {
     now: Vec<f64>,
     delivered: Option<Vec<f64>>,
     setpoints: bool,
+    /// The untouched model: the zones' own heating setpoints, read after the outputs.
+    untouched: bool,
+    own_setpoints: Option<Vec<f64>>,
+    meters: Vec<String>,
+    /// Each meter summed since the first step, J.
+    metered: Vec<f64>,
     folder: PathBuf,
     timing: Timing,
+}
+
+/// What fsid does to the model's controls.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Controls {
+    /// fsid's inputs in the actuators (heat or setpoints, as the options say).
+    Fsid,
+    /// None: the model's own.
+    Untouched,
 }
 
 /// `zone` as the model writes it, case aside; else an error with the closest.
@@ -184,6 +205,32 @@ impl EnergyPlusPlant {
         map: &EnergyPlusMap,
         options: &Options,
     ) -> Result<Self, EnergyPlusError> {
+        Self::start(model, weather, map, options, Controls::Fsid)
+    }
+
+    /// The untouched model (its own thermostats, schedules and HVAC; the
+    /// inputs it is handed are ignored), read as in setpoint mode: the
+    /// baseline of setpoint mode.
+    pub fn untouched(
+        model: &Path,
+        weather: &Path,
+        map: &EnergyPlusMap,
+        options: &Options,
+    ) -> Result<Self, EnergyPlusError> {
+        let options = Options {
+            setpoints: true,
+            ..options.clone()
+        };
+        Self::start(model, weather, map, &options, Controls::Untouched)
+    }
+
+    fn start(
+        model: &Path,
+        weather: &Path,
+        map: &EnergyPlusMap,
+        options: &Options,
+        controls: Controls,
+    ) -> Result<Self, EnergyPlusError> {
         let idf = Idf::read(model)?;
         let timestep = idf.timestep()?;
         let day = options.start / 86_400.0;
@@ -193,7 +240,7 @@ impl EnergyPlusPlant {
             .ok_or(EnergyPlusError::Start {
                 start: options.start,
             })?;
-        let setup = Self::setup(&idf, weather, map, options, &period)?;
+        let setup = Self::setup(&idf, weather, map, options, &period, controls)?;
         let started_at = Instant::now();
         let (link, started) = if map.in_process {
             let api = Arc::new(Api::load(&setup.library)?);
@@ -238,6 +285,9 @@ impl EnergyPlusPlant {
                 day as u32 + 1
             )));
         }
+        let untouched = controls == Controls::Untouched;
+        let mut now = outputs;
+        let own_setpoints = untouched.then(|| now.split_off(map.outputs.len()));
         Ok(Self {
             link,
             outputs: map.outputs.keys().cloned().collect(),
@@ -246,9 +296,13 @@ impl EnergyPlusPlant {
             steps: 0,
             timestep,
             timestep_field: format!("Timestep,{};", (3600.0 / timestep).round()),
-            now: outputs,
+            now,
             delivered: None,
             setpoints: options.setpoints,
+            untouched,
+            own_setpoints,
+            metered: vec![0.0; map.meters.len()],
+            meters: map.meters.clone(),
             folder: options.folder.clone(),
             timing: Timing::default(),
         })
@@ -261,6 +315,7 @@ impl EnergyPlusPlant {
         map: &EnergyPlusMap,
         options: &Options,
         period: &RunPeriod,
+        controls: Controls,
     ) -> Result<Setup, EnergyPlusError> {
         let report = |name: &str, key: &str| {
             vec![
@@ -281,7 +336,7 @@ impl EnergyPlusPlant {
                 role: format!("{ours} in the plant map"),
             });
         }
-        let (mut actuators, mut held, mut delivered) = (vec![], vec![], vec![]);
+        let (mut actuators, mut held, mut delivered, mut own) = (vec![], vec![], vec![], vec![]);
         for (ours, zone) in &map.inputs {
             let role = format!("{ours} in the plant map");
             let zone = model_zone(idf, zone, &role)?;
@@ -291,9 +346,23 @@ impl EnergyPlusPlant {
                 key: zone.clone(),
                 role: role.clone(),
             };
-            held.push((setpoint("Cooling Setpoint"), HELD_COOLING));
+            if controls == Controls::Untouched {
+                extra.push(report(
+                    "Zone Thermostat Heating Setpoint Temperature",
+                    &zone,
+                ));
+                own.push(Variable {
+                    name: "Zone Thermostat Heating Setpoint Temperature".into(),
+                    key: zone.clone(),
+                    role: format!("the own heating setpoint for {ours}"),
+                });
+            } else {
+                held.push((setpoint("Cooling Setpoint"), HELD_COOLING));
+            }
             if options.setpoints {
-                actuators.push(setpoint("Heating Setpoint"));
+                if controls == Controls::Fsid {
+                    actuators.push(setpoint("Heating Setpoint"));
+                }
                 extra.push(report("Zone Air System Sensible Heating Rate", &zone));
                 delivered.push(Variable {
                     name: "Zone Air System Sensible Heating Energy".into(),
@@ -330,6 +399,14 @@ impl EnergyPlusPlant {
                 });
                 held.push((setpoint("Heating Setpoint"), HELD_HEATING));
             }
+        }
+        outputs.extend(own);
+        for meter in &map.meters {
+            extra.push(vec![
+                "Output:Meter".into(),
+                meter.clone(),
+                "Timestep".into(),
+            ]);
         }
         if !options.setpoints
             && !idf.has_object("Schedule:Constant", "ALWAYS_ON")
@@ -407,15 +484,16 @@ impl Plant for EnergyPlusPlant {
         }
         let n = n.round() as u64;
         let mut delivered = vec![0.0; inputs.len()];
+        let mut own = vec![0.0; inputs.len()];
         for _ in 0..n {
             let t0 = Instant::now();
             let event = self.link.step(inputs).map_err(PlantError)?;
             self.timing.wall += t0.elapsed().as_secs_f64();
             let Event::Step {
-                outputs,
+                mut outputs,
                 delivered: d,
+                meters,
                 seconds,
-                ..
             } = event
             else {
                 return Err(PlantError(format!(
@@ -425,13 +503,25 @@ impl Plant for EnergyPlusPlant {
             self.timing.energyplus += seconds;
             self.timing.steps += 1;
             self.steps += 1;
+            if self.untouched {
+                let held = outputs.split_off(self.outputs.len());
+                for (sum, h) in own.iter_mut().zip(held) {
+                    *sum += h / n as f64;
+                }
+            }
             self.now = outputs;
             for (sum, d) in delivered.iter_mut().zip(d) {
                 *sum += d / n as f64;
             }
+            for (sum, j) in self.metered.iter_mut().zip(meters) {
+                *sum += j;
+            }
         }
         if self.setpoints {
             self.delivered = Some(delivered);
+        }
+        if self.untouched {
+            self.own_setpoints = Some(own);
         }
         Ok(())
     }
@@ -446,6 +536,18 @@ impl Plant for EnergyPlusPlant {
 
     fn timestep(&self) -> Option<f64> {
         Some(self.timestep)
+    }
+
+    fn energy_tallies(&self) -> Vec<(String, f64)> {
+        self.meters
+            .iter()
+            .zip(&self.metered)
+            .map(|(m, j)| (m.clone(), j / 3.6e6))
+            .collect()
+    }
+
+    fn own_setpoints(&self) -> Option<Vec<f64>> {
+        self.own_setpoints.clone()
     }
 }
 

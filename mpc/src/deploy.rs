@@ -243,11 +243,18 @@ impl Deployment<'_> {
     /// The thermostat in every zone at the comfort schedule's lower bound,
     /// acting every minute as a real one would (every step of a plant that
     /// moves in whole steps, [`Plant::timestep`]), run to the end.
+    ///
+    /// In setpoint mode the baseline is the building's own controls instead:
+    /// the untouched plant ([`PlantSource::own_controls`]) over the same
+    /// period, scored over the same comfort bounds.
     pub fn baseline(
         &self,
         source: &dyn PlantSource,
         on_step: &mut dyn FnMut(),
     ) -> Result<Outcome, DeployError> {
+        if self.setpoints {
+            return self.own_controls(source, on_step);
+        }
         let plant = self.warmed_up(source)?;
         let step = plant_step(plant.as_ref());
         let mut sim = Simulation::new(
@@ -256,6 +263,28 @@ impl Deployment<'_> {
             self.settings(step, step),
             self.kpis(step),
         );
+        let out = sim.run(on_step);
+        finished(&out, "the baseline")?;
+        Ok(out)
+    }
+
+    /// The untouched plant under its own controls, run to the end.
+    fn own_controls(
+        &self,
+        source: &dyn PlantSource,
+        on_step: &mut dyn FnMut(),
+    ) -> Result<Outcome, DeployError> {
+        let plant = source
+            .own_controls(self.start)
+            .map_err(DeployError::Plant)?
+            .ok_or_else(|| {
+                DeployError::Setpoints(
+                    "the baseline in setpoint mode is the building's own controls, and this plant has none (an EnergyPlus model has)".into(),
+                )
+            })?;
+        let step = plant_step(plant.as_ref());
+        let untouched = Untouched(self.comfort().clone());
+        let mut sim = Simulation::new(plant, untouched, self.settings(step, step), self.kpis(step));
         let out = sim.run(on_step);
         finished(&out, "the baseline")?;
         Ok(out)
@@ -279,6 +308,21 @@ impl Deployment<'_> {
             None
         };
         Ok(Ran { mpc, baseline })
+    }
+}
+
+/// The controller of a plant under its own controls, which ignores what it
+/// is handed: the comfort's lower bound, for a record that has no better
+/// (the plant's own setpoints replace it where it reports them).
+struct Untouched(ComfortSchedule);
+
+impl crate::controller::Controller for Untouched {
+    fn control(
+        &mut self,
+        t: f64,
+        measured: &[f64],
+    ) -> Result<Vec<f64>, crate::controller::ControllerError> {
+        Ok(vec![self.0.at(t).0; measured.len()])
     }
 }
 

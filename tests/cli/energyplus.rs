@@ -441,3 +441,123 @@ fn energyplus_killed_mid_run_is_one_line_and_the_rows_before_are_kept() {
     let (_, rows) = csv(&d.join("mpc/closed_loop.csv"));
     assert_eq!(rows.len(), steps, "{e}");
 }
+
+/// The small office's map with the meters of its heating fuel.
+fn metered_map(d: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(map()).unwrap().replace(
+        "first_weekday = \"sunday\"",
+        "first_weekday = \"sunday\"\nmeters = [\"Heating:NaturalGas\"]",
+    );
+    let path = d.join("metered.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// The model's own `HTGSETP_SCH` typed in from the IDF: 21 degC on weekdays
+/// 6-22 h and Saturdays 6-18 h, else 15.6 degC; `t` s of a year whose
+/// 1 January is a Sunday.
+fn own_heating_setpoint(t: f64) -> f64 {
+    let day = (t / 86_400.0).floor();
+    let hour = (t - day * 86_400.0) / 3600.0;
+    let until = match (day as i64) % 7 {
+        0 => 0.0,
+        6 => 18.0,
+        _ => 22.0,
+    };
+    if (6.0..until).contains(&hour) {
+        21.0
+    } else {
+        15.6
+    }
+}
+
+#[test]
+fn in_setpoint_mode_the_baseline_is_the_untouched_model_counted_as_energyplus_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    excite(d, "9", "2", "0", "train.csv");
+    succeed(
+        &[
+            "-q",
+            "fit",
+            "train.csv",
+            "--starts",
+            "1",
+            "--structure",
+            "Ti",
+            "-o",
+            "model.json",
+        ],
+        d,
+    );
+    std::fs::write(d.join("comfort.toml"), COMFORT).unwrap();
+    let (map, plant, epw) = (metered_map(d), plant(), eplus::chicago());
+    succeed(
+        &[
+            "-q",
+            "deploy-mpc",
+            "model.json",
+            "--plant",
+            &plant,
+            "--plant-map",
+            map.to_str().unwrap(),
+            "--weather",
+            epw.to_str().unwrap(),
+            "--comfort",
+            "comfort.toml",
+            "--start",
+            "01-20",
+            "--days",
+            "2",
+            "--observe-every",
+            "600",
+            "--mpc-output",
+            "setpoint",
+            "--baseline",
+            "--out",
+            "sp",
+        ],
+        d,
+    );
+    let k: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("sp/kpis.json")).unwrap()).unwrap();
+    let steps = 2 * 144;
+    // Run 1 the MPC's setpoints, run 2 the untouched model; EnergyPlus's
+    // warm-up is each one's, so its report starts at the first step.
+    for (run, who) in [(1, "mpc"), (2, "baseline")] {
+        let folder = d.join(format!("sp.energyplus/run-{run}"));
+        let eso = eplus::eso_timestep_series(&folder);
+        let delivered: f64 = eso
+            .iter()
+            .filter(|(name, _)| name.ends_with(":Zone Air System Sensible Heating Rate"))
+            .map(|(_, q)| q[..steps].iter().sum::<f64>() * 600.0 / 3.6e6)
+            .sum();
+        let counted = k[who]["energy_kwh"].as_f64().unwrap();
+        assert!(
+            delivered > 1.0 && (delivered - counted).abs() < 1e-6 * delivered,
+            "{who}: {counted} kWh counted, {delivered} kWh delivered as EnergyPlus reports"
+        );
+        let gas: f64 = eplus::mtr_timestep_series(&folder)["Heating:NaturalGas"][..steps]
+            .iter()
+            .sum::<f64>()
+            / 3.6e6;
+        let metered = k[who]["final_energy_kwh"]["Heating:NaturalGas"]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{who}: {k}"));
+        assert!(
+            gas > 1.0 && (gas - metered).abs() < 1e-6 * gas,
+            "{who}: {metered} kWh of gas counted, {gas} kWh metered by EnergyPlus"
+        );
+    }
+    // The untouched model keeps its own schedule, which the record shows.
+    let eso = eplus::eso_timestep_series(&d.join("sp.energyplus/run-2"));
+    let own = &eso["CORE_ZN:Zone Thermostat Heating Setpoint Temperature"];
+    for (k, &s) in own[..steps].iter().enumerate() {
+        let t = 19.0 * 86_400.0 + k as f64 * 600.0;
+        let expected = own_heating_setpoint(t);
+        assert!(
+            (s - expected).abs() < 1e-6,
+            "step {k}: {s}, the schedule {expected}"
+        );
+    }
+}

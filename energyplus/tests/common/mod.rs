@@ -133,3 +133,36 @@ pub fn eso_timestep_series(folder: &Path) -> BTreeMap<String, Vec<f64>> {
     }
     series
 }
+
+/// EnergyPlus's own meter report (`eplusout.mtr`): each timestep-frequency
+/// meter by name (`Heating:NaturalGas`), J per zone timestep, in the run's order.
+pub fn mtr_timestep_series(folder: &Path) -> BTreeMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(folder.join("eplusout.mtr")).expect("eplusout.mtr");
+    let mut names = BTreeMap::new();
+    let mut lines = text.lines();
+    for line in lines.by_ref() {
+        if line.starts_with("End of Data Dictionary") {
+            break;
+        }
+        // `ID,1,Heating:NaturalGas [J] !TimeStep`
+        let f: Vec<&str> = line.splitn(3, ',').collect();
+        if f.len() == 3 && line.ends_with("!TimeStep") {
+            let name = f[2].split(" [").next().unwrap_or("").trim();
+            names.insert(f[0].to_string(), name.to_string());
+        }
+    }
+    let mut series: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for line in lines {
+        let Some((id, value)) = line.split_once(',') else {
+            continue;
+        };
+        if let Some(name) = names.get(id) {
+            let value = value.split(',').next().unwrap_or("").trim();
+            series
+                .entry(name.clone())
+                .or_default()
+                .push(value.parse().expect("a number"));
+        }
+    }
+    series
+}
