@@ -314,6 +314,11 @@ impl Setup {
         }
         let deployment = self.deployment(args);
         let end = deployment.end_with_horizon();
+        if let Some(path) = &args.comfort {
+            self.comfort
+                .covers(args.start, end)
+                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        }
         if let PriceSpec::File(path) = &args.price {
             price_covers(path, &self.price, args.start, end - args.mpc.step)?;
         }

@@ -10,6 +10,7 @@ mod args;
 mod calendar;
 mod demo;
 mod deploy;
+mod energyplus;
 mod excite;
 mod fit;
 mod fleet;
@@ -83,6 +84,9 @@ enum Command {
     /// Serve fsid's plants as BOPTEST test cases behind BOPTEST's REST API.
     #[command(after_help = SERVE_EXAMPLES)]
     Serve(ServeCli),
+    /// EnergyPlus models: `comfort` makes a comfort file from a model's own thermostats.
+    #[command(subcommand, name = "energyplus")]
+    EnergyPlus(EnergyPlusCli),
     /// fsid's own worker process for an FMU (see fmi::worker); not for users.
     #[command(name = "fmu-worker", hide = true)]
     FmuWorker,
@@ -412,6 +416,33 @@ enum FmuCli {
         weather: Option<PathBuf>,
         #[arg(short, long, default_value = "emulator.fmu")]
         output: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum EnergyPlusCli {
+    /// A comfort file (CSV: time, low, high) from the model's own thermostats: the untouched
+    /// model run from --start for --days, low the zones' highest heating setpoint and high their
+    /// lowest cooling setpoint at each zone timestep, as EnergyPlus reports them (its schedules,
+    /// weekends and holidays). For deploy-mpc, cover its run and one horizon more (--days one more).
+    Comfort {
+        /// The EnergyPlus model (.idf or .epJSON).
+        model: PathBuf,
+        /// The plant map (its zones and library, as for --plant energyplus:MODEL).
+        #[arg(long, value_name = "MAP.toml")]
+        plant_map: PathBuf,
+        /// The weather file EnergyPlus runs on (EPW).
+        #[arg(long, value_name = "FILE.epw")]
+        weather: PathBuf,
+        /// First day: MM-DD of the weather year, or the day of the year (1 = 1 January).
+        #[arg(long, value_parser = args::start_day)]
+        start: f64,
+        /// Days to run.
+        #[arg(long, value_parser = args::positive)]
+        days: f64,
+        /// The comfort file to write (.csv).
+        #[arg(long, short)]
+        out: PathBuf,
     },
 }
 
@@ -759,6 +790,21 @@ fn run(cli: Cli) -> Result<()> {
             idle_timeout: x.idle_timeout,
         }),
         Command::FmuWorker => fmi::worker::serve_stdio().map_err(|e| anyhow!("fmu-worker: {e}")),
+        Command::EnergyPlus(EnergyPlusCli::Comfort {
+            model,
+            plant_map,
+            weather,
+            start,
+            days,
+            out,
+        }) => energyplus::comfort(energyplus::ComfortArgs {
+            model,
+            plant_map,
+            weather,
+            start,
+            days,
+            out,
+        }),
         Command::EnergyPlusWorker => {
             fsid_energyplus::worker::serve_stdio().map_err(|e| anyhow!("energyplus-worker: {e}"))
         }

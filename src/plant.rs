@@ -255,7 +255,7 @@ impl EnergyPlusKind {
     }
 
     /// The untouched model from `start` (its own controls) in the next `runs/run-N`.
-    fn make_untouched(&self, start: f64) -> Result<EnergyPlusPlant> {
+    pub(crate) fn make_untouched(&self, start: f64) -> Result<EnergyPlusPlant> {
         self.make_with(start, true)
     }
 

@@ -18,6 +18,17 @@
 //! low = 17.0
 //! high = 26.0
 //! ```
+//!
+//! Or a CSV file (`.csv`) of bounds over time, each row's in force from its
+//! time to the next row's, the last row's time the end of what the file
+//! covers, such as `fsid energyplus comfort` makes
+//! from a model's own thermostat schedule, holidays included:
+//!
+//! ```text
+//! time,low,high          # s of the weather's year, degC, degC
+//! 3715200,15.6,26.7
+//! 3736800,21.0,24.0
+//! ```
 
 use serde::Deserialize;
 use std::path::Path;
@@ -58,6 +69,97 @@ pub struct ComfortSchedule {
     pub weekend: Period,
     /// Every other hour.
     pub night: Bounds,
+    /// Bounds over time (a CSV comfort file): where set, the only bounds.
+    #[serde(skip)]
+    pub series: Option<std::sync::Arc<ComfortSeries>>,
+}
+
+/// Bounds over time: row `k`'s from `time[k]` to `time[k + 1]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComfortSeries {
+    /// Each row's start, s, increasing.
+    pub time: Vec<f64>,
+    /// Lower bounds, degC.
+    pub low: Vec<f64>,
+    /// Upper bounds, degC.
+    pub high: Vec<f64>,
+}
+
+impl ComfortSeries {
+    /// The end of what the rows cover: the last row's time.
+    pub fn end(&self) -> f64 {
+        self.time[self.time.len() - 1]
+    }
+
+    /// The row in force at `t` (the first before the series, the last after it).
+    fn row(&self, t: f64) -> usize {
+        self.time.partition_point(|&s| s <= t).saturating_sub(1)
+    }
+
+    /// Parses a CSV comfort file's `text` (from `file`).
+    fn parse(file: &str, text: &str) -> Result<Self, ComfortError> {
+        let invalid = |line: usize, message: String| ComfortError::Invalid {
+            file: file.into(),
+            message: format!("line {line}: {message}"),
+        };
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
+        let header: Vec<String> = lines
+            .next()
+            .map(|(_, l)| l.split(',').map(|c| c.trim().to_lowercase()).collect())
+            .unwrap_or_default();
+        if header != ["time", "low", "high"] {
+            return Err(invalid(
+                1,
+                "expected the header `time,low,high` (s, degC, degC)".into(),
+            ));
+        }
+        let mut series = Self {
+            time: vec![],
+            low: vec![],
+            high: vec![],
+        };
+        for (i, line) in lines {
+            let values: Vec<f64> = line
+                .split(',')
+                .map(|v| v.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| {
+                    invalid(
+                        i + 1,
+                        format!("`{line}`: expected three numbers, time,low,high"),
+                    )
+                })?;
+            let [t, low, high] = values[..] else {
+                return Err(invalid(
+                    i + 1,
+                    format!("`{line}`: expected three numbers, time,low,high"),
+                ));
+            };
+            let room = MIN_COMFORT..=MAX_COMFORT;
+            if !(t.is_finite() && room.contains(&low) && room.contains(&high) && low <= high) {
+                return Err(invalid(
+                    i + 1,
+                    format!("`{line}`: expected a finite time and {MIN_COMFORT} <= low <= high <= {MAX_COMFORT} degC"),
+                ));
+            }
+            if series.time.last().is_some_and(|&last| t <= last) {
+                return Err(invalid(
+                    i + 1,
+                    format!("time {t}: expected times that increase"),
+                ));
+            }
+            series.time.push(t);
+            series.low.push(low);
+            series.high.push(high);
+        }
+        if series.time.is_empty() {
+            return Err(invalid(2, "no rows: expected time,low,high rows".into()));
+        }
+        Ok(series)
+    }
 }
 
 /// A day of the week.
@@ -100,6 +202,7 @@ impl Default for ComfortSchedule {
                 low: 17.0,
                 high: 26.0,
             },
+            series: None,
         }
     }
 }
@@ -160,6 +263,7 @@ impl ComfortFile {
             weekday: period(self.weekday, d.weekday),
             weekend: period(self.weekend, d.weekend),
             night,
+            series: None,
         }
     }
 }
@@ -242,7 +346,33 @@ impl ComfortSchedule {
             file: file.clone(),
             source,
         })?;
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+        {
+            let series = ComfortSeries::parse(&file, &text)?;
+            return Ok(Self {
+                series: Some(std::sync::Arc::new(series)),
+                ..Self::default()
+            });
+        }
         Self::parse(&file, &text)
+    }
+
+    /// Whether the bounds are known over `from..to` (a CSV file's rows
+    /// cover it; a weekly schedule covers every time); else what is not.
+    pub fn covers(&self, from: f64, to: f64) -> Result<(), String> {
+        let Some(s) = &self.series else {
+            return Ok(());
+        };
+        if s.time[0] > from || s.end() < to {
+            return Err(format!(
+                "the comfort bounds run from t = {} s to t = {} s, but the run and its horizon need them from t = {from} s to t = {to} s",
+                s.time[0],
+                s.end()
+            ));
+        }
+        Ok(())
     }
 
     /// Parses and checks `text` (from `file`); every bound within
@@ -298,6 +428,10 @@ impl ComfortSchedule {
 
     /// The (low, high) bounds at time `t`, s after midnight of day 0.
     pub fn at(&self, t: f64) -> (f64, f64) {
+        if let Some(s) = &self.series {
+            let k = s.row(t);
+            return (s.low[k], s.high[k]);
+        }
         let day = (t / 86_400.0).floor();
         let hour = (t - day * 86_400.0) / 3600.0;
         let period = self.period(day);
@@ -324,6 +458,16 @@ impl ComfortSchedule {
     /// interval, such as 21 degC from 7:00 for the hour 6:00-7:00.
     pub fn strictest(&self, t0: f64, t1: f64) -> (f64, f64) {
         let (mut low, mut high) = self.at(t0);
+        if let Some(s) = &self.series {
+            for k in s.row(t0)..s.time.len() {
+                if s.time[k] > t1 {
+                    break;
+                }
+                low = low.max(s.low[k]);
+                high = high.min(s.high[k]);
+            }
+            return (low, high);
+        }
         let (first, last) = ((t0 / 86_400.0).floor(), (t1 / 86_400.0).floor());
         let mut day = first;
         while day <= last {
@@ -438,6 +582,39 @@ mod tests {
         .unwrap();
         assert_eq!(s.at(8.0 * 3600.0), (15.0, 28.0), "day 0 is a Saturday");
         assert_eq!(s.at(2.0 * 86_400.0 + 8.0 * 3600.0), (21.0, 24.0), "Monday");
+    }
+
+    /// Rows by hand: each in force from its time to the next's.
+    #[test]
+    fn a_csv_file_gives_bounds_over_time() {
+        let text = "time,low,high\n0,15.6,30\n600,21,24\n1200,15.6,30\n";
+        let s = ComfortSchedule {
+            series: Some(std::sync::Arc::new(
+                ComfortSeries::parse("c.csv", text).unwrap(),
+            )),
+            ..Default::default()
+        };
+        assert_eq!(s.at(599.0), (15.6, 30.0));
+        assert_eq!(s.at(600.0), (21.0, 24.0));
+        assert_eq!(s.at(1700.0), (15.6, 30.0));
+        // 0..600 must reach the 21 degC that comes into force at 600.
+        assert_eq!(s.strictest(0.0, 600.0), (21.0, 24.0));
+        assert_eq!(s.strictest(1200.0, 1800.0), (15.6, 30.0));
+        assert!(s.covers(0.0, 1200.0).is_ok());
+        assert!(s.covers(0.0, 1201.0).unwrap_err().contains("to t = 1200 s"));
+        let e = ComfortSeries::parse("c.csv", "time,low,high\n0,15,30\n0,21,24\n").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "c.csv: line 3: time 0: expected times that increase"
+        );
+        let e = ComfortSeries::parse("c.csv", "time,lo,high\n").unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("c.csv: line 1: expected the header"),
+            "{e}"
+        );
+        let e = ComfortSeries::parse("c.csv", "time,low,high\n0,25,20\n").unwrap_err();
+        assert!(e.to_string().contains("line 2: `0,25,20`"), "{e}");
     }
 
     #[test]

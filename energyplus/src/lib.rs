@@ -8,6 +8,7 @@
 
 #![warn(missing_docs)]
 
+pub mod comfort;
 pub mod idf;
 pub mod library;
 pub mod map;

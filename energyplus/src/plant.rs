@@ -34,6 +34,12 @@ use crate::worker::Remote;
 const HELD_HEATING: f64 = 5.0;
 const HELD_COOLING: f64 = 40.0;
 
+/// What the untouched model reports of its own thermostats, per zone.
+const OWN_SETPOINTS: [(&str, &str); 2] = [
+    ("Zone Thermostat Heating Setpoint Temperature", "heating"),
+    ("Zone Thermostat Cooling Setpoint Temperature", "cooling"),
+];
+
 /// Where EnergyPlus runs.
 #[derive(Debug, Clone)]
 pub enum Isolation {
@@ -141,6 +147,7 @@ pub struct EnergyPlusPlant {
     /// The untouched model: the zones' own heating setpoints, read after the outputs.
     untouched: bool,
     own_setpoints: Option<Vec<f64>>,
+    own_cooling: Option<Vec<f64>>,
     meters: Vec<String>,
     /// Each meter summed since the first step, J.
     metered: Vec<f64>,
@@ -287,7 +294,13 @@ impl EnergyPlusPlant {
         }
         let untouched = controls == Controls::Untouched;
         let mut now = outputs;
-        let own_setpoints = untouched.then(|| now.split_off(map.outputs.len()));
+        let (own_setpoints, own_cooling) = if untouched {
+            let mut heating = now.split_off(map.outputs.len());
+            let cooling = heating.split_off(map.inputs.len());
+            (Some(heating), Some(cooling))
+        } else {
+            (None, None)
+        };
         Ok(Self {
             link,
             outputs: map.outputs.keys().cloned().collect(),
@@ -301,6 +314,7 @@ impl EnergyPlusPlant {
             setpoints: options.setpoints,
             untouched,
             own_setpoints,
+            own_cooling,
             metered: vec![0.0; map.meters.len()],
             meters: map.meters.clone(),
             folder: options.folder.clone(),
@@ -336,7 +350,8 @@ impl EnergyPlusPlant {
                 role: format!("{ours} in the plant map"),
             });
         }
-        let (mut actuators, mut held, mut delivered, mut own) = (vec![], vec![], vec![], vec![]);
+        let (mut actuators, mut held, mut delivered) = (vec![], vec![], vec![]);
+        let (mut own, mut own_cooling) = (vec![], vec![]);
         for (ours, zone) in &map.inputs {
             let role = format!("{ours} in the plant map");
             let zone = model_zone(idf, zone, &role)?;
@@ -347,15 +362,18 @@ impl EnergyPlusPlant {
                 role: role.clone(),
             };
             if controls == Controls::Untouched {
-                extra.push(report(
-                    "Zone Thermostat Heating Setpoint Temperature",
-                    &zone,
-                ));
-                own.push(Variable {
-                    name: "Zone Thermostat Heating Setpoint Temperature".into(),
-                    key: zone.clone(),
-                    role: format!("the own heating setpoint for {ours}"),
-                });
+                for (name, what) in OWN_SETPOINTS {
+                    extra.push(report(name, &zone));
+                    let variable = Variable {
+                        name: name.into(),
+                        key: zone.clone(),
+                        role: format!("the own {what} setpoint for {ours}"),
+                    };
+                    match what {
+                        "heating" => own.push(variable),
+                        _ => own_cooling.push(variable),
+                    }
+                }
             } else {
                 held.push((setpoint("Cooling Setpoint"), HELD_COOLING));
             }
@@ -401,6 +419,7 @@ impl EnergyPlusPlant {
             }
         }
         outputs.extend(own);
+        outputs.extend(own_cooling);
         for meter in &map.meters {
             extra.push(vec![
                 "Output:Meter".into(),
@@ -447,6 +466,11 @@ impl EnergyPlusPlant {
         &self.folder
     }
 
+    /// The untouched model's own cooling setpoints over the last advance, degC.
+    pub fn own_cooling_setpoints(&self) -> Option<Vec<f64>> {
+        self.own_cooling.clone()
+    }
+
     /// What the exchange has cost so far.
     pub fn timing(&self) -> Timing {
         self.timing
@@ -484,7 +508,7 @@ impl Plant for EnergyPlusPlant {
         }
         let n = n.round() as u64;
         let mut delivered = vec![0.0; inputs.len()];
-        let mut own = vec![0.0; inputs.len()];
+        let (mut own, mut cooling) = (vec![0.0; inputs.len()], vec![0.0; inputs.len()]);
         for _ in 0..n {
             let t0 = Instant::now();
             let event = self.link.step(inputs).map_err(PlantError)?;
@@ -504,8 +528,12 @@ impl Plant for EnergyPlusPlant {
             self.timing.steps += 1;
             self.steps += 1;
             if self.untouched {
-                let held = outputs.split_off(self.outputs.len());
+                let mut held = outputs.split_off(self.outputs.len());
+                let held_cooling = held.split_off(self.inputs.len());
                 for (sum, h) in own.iter_mut().zip(held) {
+                    *sum += h / n as f64;
+                }
+                for (sum, h) in cooling.iter_mut().zip(held_cooling) {
                     *sum += h / n as f64;
                 }
             }
@@ -522,6 +550,7 @@ impl Plant for EnergyPlusPlant {
         }
         if self.untouched {
             self.own_setpoints = Some(own);
+            self.own_cooling = Some(cooling);
         }
         Ok(())
     }
