@@ -561,3 +561,63 @@ fn in_setpoint_mode_the_baseline_is_the_untouched_model_counted_as_energyplus_re
         );
     }
 }
+
+/// `fsid energyplus comfort` over a Friday, a Saturday, a Sunday and the
+/// model's Presidents Day (Monday 20 February): its bounds are the heating
+/// and cooling setpoints EnergyPlus reports of the same run (eplusout.eso),
+/// at every zone timestep; and on the Friday and the Sunday fsid's own
+/// calendar (the weekly comfort file, 1 January a Sunday as in the model)
+/// agrees with EnergyPlus's run period on the day of the week.
+#[test]
+fn a_comfort_file_from_the_models_own_thermostats_is_what_energyplus_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (map, epw, model) = (map(), eplus::chicago(), eplus::small_office());
+    succeed(
+        &[
+            "-q",
+            "energyplus",
+            "comfort",
+            model.to_str().unwrap(),
+            "--plant-map",
+            map.to_str().unwrap(),
+            "--weather",
+            epw.to_str().unwrap(),
+            "--start",
+            "02-17",
+            "--days",
+            "4",
+            "--out",
+            "own.csv",
+        ],
+        d,
+    );
+    let own = mpc::comfort::ComfortSchedule::read(&d.join("own.csv")).unwrap();
+    let weekly = mpc::comfort::ComfortSchedule::parse("COMFORT", COMFORT).unwrap();
+    let eso = eplus::eso_timestep_series(&d.join("own.csv.energyplus/run-1"));
+    let heating = &eso["CORE_ZN:Zone Thermostat Heating Setpoint Temperature"];
+    let cooling = &eso["CORE_ZN:Zone Thermostat Cooling Setpoint Temperature"];
+    let start = 47.0 * 86_400.0;
+    for k in 0..4 * 144 {
+        let t = start + k as f64 * 600.0;
+        let (low, high) = own.at(t);
+        assert!(
+            (low - heating[k]).abs() < 1e-6 && (high - cooling[k]).abs() < 1e-6,
+            "step {k}: ({low}, {high}) in the file, ({}, {}) reported",
+            heating[k],
+            cooling[k]
+        );
+        let day = k / 144;
+        match day {
+            // Friday and Sunday: fsid's calendar and EnergyPlus's agree.
+            0 | 2 => assert_eq!(low, weekly.at(t).0, "step {k}"),
+            // Saturday: the model's own 6-18 h at 21 degC.
+            1 => assert_eq!(low, own_heating_setpoint(t), "step {k}"),
+            // Presidents Day: set back all day, a holiday fsid's weekly file cannot say.
+            _ => assert_eq!(low, 15.6, "step {k}"),
+        }
+    }
+    // The file covers its four days and no more.
+    assert!(own.covers(start, start + 4.0 * 86_400.0).is_ok());
+    assert!(own.covers(start, start + 4.0 * 86_400.0 + 1.0).is_err());
+}
