@@ -1,7 +1,8 @@
-//! The model as text: an IDF read into objects, what fsid needs from it (its
-//! zones, its `Timestep`), and the working copy EnergyPlus runs: the run
-//! period fsid asks for, the weather-file run on and the sizing-period run
-//! off, fsid's heat inputs and the reports of what fsid exchanged.
+//! The model as text: an IDF read into objects (or an epJSON into its JSON),
+//! what fsid needs from it (its zones, its `Timestep`), and the working copy
+//! EnergyPlus runs, in the model's own format: the run period fsid asks for,
+//! the weather-file run on and the sizing-period run off, fsid's heat inputs
+//! and the reports of what fsid exchanged.
 
 use std::path::Path;
 
@@ -16,11 +17,19 @@ pub enum IdfError {
         /// Why.
         source: std::io::Error,
     },
-    /// An `.epJSON` or other format this reader does not take.
-    #[error("{file}: expected an EnergyPlus .idf model")]
+    /// A format this reader does not take.
+    #[error("{file}: expected an EnergyPlus .idf or .epJSON model")]
     Format {
         /// The model's path.
         file: String,
+    },
+    /// An `.epJSON` that is no JSON object.
+    #[error("{file}: not an epJSON model ({message})")]
+    Json {
+        /// The model's path.
+        file: String,
+        /// What the JSON reader says.
+        message: String,
     },
     /// A field fsid reads is not what EnergyPlus allows.
     #[error("{file}: {object}: {message}")]
@@ -40,6 +49,8 @@ pub struct Idf {
     /// The file it came from, for messages.
     pub file: String,
     objects: Vec<Vec<String>>,
+    /// An epJSON model: its classes, each its objects by name.
+    json: Option<serde_json::Map<String, serde_json::Value>>,
 }
 
 /// When the working copy runs: from 00:00 of `begin` (month, day) to the
@@ -88,22 +99,56 @@ impl Idf {
     /// Reads the model at `path`.
     pub fn read(path: &Path) -> Result<Self, IdfError> {
         let file = path.display().to_string();
-        let is_idf = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("idf"));
-        if !is_idf {
+        let extension = |x: &str| path.extension().is_some_and(|e| e.eq_ignore_ascii_case(x));
+        let (is_idf, is_json) = (extension("idf"), extension("epjson"));
+        if !is_idf && !is_json {
             return Err(IdfError::Format { file });
         }
         let bytes = std::fs::read(path).map_err(|source| IdfError::Read {
             file: file.clone(),
             source,
         })?;
+        if is_json {
+            let json = serde_json::from_slice::<serde_json::Value>(&bytes)
+                .map_err(|e| e.to_string())
+                .and_then(|v| match v {
+                    serde_json::Value::Object(m) => Ok(m),
+                    _ => Err("expected an object of classes".into()),
+                })
+                .map_err(|message| IdfError::Json {
+                    file: file.clone(),
+                    message,
+                })?;
+            return Ok(Self {
+                file,
+                objects: vec![],
+                json: Some(json),
+            });
+        }
         // Reference models carry Latin-1 in their comments (degree signs).
         let text = String::from_utf8_lossy(&bytes);
         Ok(Self {
             objects: parse(&text),
             file,
+            json: None,
         })
+    }
+
+    /// The working copy's file name, in the model's format.
+    pub fn working_name(&self) -> &'static str {
+        if self.json.is_some() {
+            "model.epJSON"
+        } else {
+            "model.idf"
+        }
+    }
+
+    /// An epJSON model's objects of `class` (case aside), by name.
+    fn json_class(&self, class: &str) -> Option<&serde_json::Map<String, serde_json::Value>> {
+        let json = self.json.as_ref()?;
+        json.iter()
+            .find(|(c, _)| c.eq_ignore_ascii_case(class))
+            .and_then(|(_, v)| v.as_object())
     }
 
     fn of_class<'a>(&'a self, class: &'a str) -> impl Iterator<Item = &'a Vec<String>> + 'a {
@@ -114,12 +159,23 @@ impl Idf {
 
     /// Whether the model has an object of `class` named `name` (case aside).
     pub fn has_object(&self, class: &str, name: &str) -> bool {
+        if self.json.is_some() {
+            return self
+                .json_class(class)
+                .is_some_and(|o| o.keys().any(|n| n.eq_ignore_ascii_case(name)));
+        }
         self.of_class(class)
             .any(|o| o.get(1).is_some_and(|n| n.eq_ignore_ascii_case(name)))
     }
 
     /// The zones' names, as the model writes them.
     pub fn zones(&self) -> Vec<String> {
+        if self.json.is_some() {
+            return self
+                .json_class("Zone")
+                .map(|o| o.keys().cloned().collect())
+                .unwrap_or_default();
+        }
         self.of_class("Zone")
             .filter_map(|o| o.get(1).cloned())
             .collect()
@@ -128,10 +184,20 @@ impl Idf {
     /// The zone timestep, s: 3600 over the `Timestep` object's steps per
     /// hour (EnergyPlus's default 6 without one).
     pub fn timestep(&self) -> Result<f64, IdfError> {
-        let Some(o) = self.of_class("Timestep").next() else {
-            return Ok(600.0);
+        let field = if self.json.is_some() {
+            let Some(o) = self.json_class("Timestep").and_then(|o| o.values().next()) else {
+                return Ok(600.0);
+            };
+            o.get("number_of_timesteps_per_hour")
+                .map(|v| v.as_u64().map_or_else(|| v.to_string(), |n| n.to_string()))
+                .unwrap_or_default()
+        } else {
+            let Some(o) = self.of_class("Timestep").next() else {
+                return Ok(600.0);
+            };
+            o.get(1).cloned().unwrap_or_default()
         };
-        let field = o.get(1).map(String::as_str).unwrap_or("");
+        let field = field.as_str();
         match field.parse::<u32>() {
             Ok(n) if n > 0 && 60 % n == 0 => Ok(3600.0 / n as f64),
             _ => Err(IdfError::Field {
@@ -148,6 +214,9 @@ impl Idf {
     /// simulation control, with `run`'s, `extra` objects appended (each
     /// its fields, class first).
     pub fn working_copy(&self, run: &RunPeriod, extra: &[Vec<String>]) -> String {
+        if let Some(json) = &self.json {
+            return working_json(json, run, extra);
+        }
         let replaced = ["RunPeriod", "SimulationControl"];
         let (m, d) = run.begin;
         let (month, day) = (m.to_string(), d.to_string());
@@ -206,6 +275,120 @@ impl Idf {
     }
 }
 
+/// The field names, in the IDF's order after the name, of the classes fsid
+/// writes into a working copy (EnergyPlus 25.2's epJSON schema), and
+/// whether the IDF's first field is the object's name (epJSON's key).
+const JSON_FIELDS: [(&str, bool, &[&str]); 4] = [
+    (
+        "OtherEquipment",
+        true,
+        &[
+            "fuel_type",
+            "zone_or_zonelist_or_space_or_spacelist_name",
+            "schedule_name",
+            "design_level_calculation_method",
+            "design_level",
+            "power_per_zone_floor_area",
+            "power_per_person",
+            "fraction_latent",
+            "fraction_radiant",
+            "fraction_lost",
+        ],
+    ),
+    (
+        "Output:Variable",
+        false,
+        &["key_value", "variable_name", "reporting_frequency"],
+    ),
+    ("Output:Meter", false, &["key_name", "reporting_frequency"]),
+    (
+        "Schedule:Constant",
+        true,
+        &["schedule_type_limits_name", "hourly_value"],
+    ),
+];
+
+/// An IDF field as epJSON has it: a number where it reads as one.
+fn json_value(field: &str) -> serde_json::Value {
+    match field.parse::<f64>() {
+        Ok(v) if v.is_finite() => serde_json::json!(v),
+        _ => serde_json::Value::String(field.to_string()),
+    }
+}
+
+/// The epJSON working copy: the model's classes, `RunPeriod` and
+/// `SimulationControl` replaced as for an IDF, `extra` (IDF fields, class
+/// first, of the classes in [`JSON_FIELDS`]) added.
+fn working_json(
+    model: &serde_json::Map<String, serde_json::Value>,
+    run: &RunPeriod,
+    extra: &[Vec<String>],
+) -> String {
+    use serde_json::{json, Map, Value};
+    let mut out = model.clone();
+    let old_control = model
+        .iter()
+        .find(|(c, _)| c.eq_ignore_ascii_case("SimulationControl"))
+        .and_then(|(_, v)| v.as_object()?.values().next().cloned())
+        .unwrap_or(Value::Null);
+    out.retain(|c, _| {
+        !c.eq_ignore_ascii_case("RunPeriod") && !c.eq_ignore_ascii_case("SimulationControl")
+    });
+    let sizing = |field: &str| old_control.get(field).cloned().unwrap_or(json!("No"));
+    out.insert(
+        "SimulationControl".into(),
+        json!({ "SimulationControl 1": {
+            "do_zone_sizing_calculation": sizing("do_zone_sizing_calculation"),
+            "do_system_sizing_calculation": sizing("do_system_sizing_calculation"),
+            "do_plant_sizing_calculation": sizing("do_plant_sizing_calculation"),
+            "run_simulation_for_sizing_periods": "No",
+            "run_simulation_for_weather_file_run_periods": "Yes",
+            "do_hvac_sizing_simulation_for_sizing_periods": "No",
+            "maximum_number_of_hvac_sizing_simulation_passes": 1
+        }}),
+    );
+    out.insert(
+        "RunPeriod".into(),
+        json!({ "fsid": {
+            "begin_month": run.begin.0,
+            "begin_day_of_month": run.begin.1,
+            "end_month": 12,
+            "end_day_of_month": 31,
+            "day_of_week_for_start_day": run.weekday,
+            "use_weather_file_holidays_and_special_days": "No",
+            "use_weather_file_daylight_saving_period": "No",
+            "apply_weekend_holiday_rule": "No",
+            "use_weather_file_rain_indicators": "Yes",
+            "use_weather_file_snow_indicators": "Yes"
+        }}),
+    );
+    for (n, o) in extra.iter().enumerate() {
+        let (class, named, fields) = JSON_FIELDS
+            .iter()
+            .find(|(c, _, _)| c.eq_ignore_ascii_case(&o[0]))
+            .copied()
+            .expect("fsid writes only the classes of JSON_FIELDS");
+        let (name, values) = if named {
+            (o[1].clone(), &o[2..])
+        } else {
+            (format!("fsid {}", n + 1), &o[1..])
+        };
+        let body: Map<String, Value> = fields
+            .iter()
+            .zip(values)
+            .filter(|(_, v)| !v.is_empty())
+            .map(|(f, v)| (f.to_string(), json_value(v)))
+            .collect();
+        let objects = out
+            .entry(class.to_string())
+            .or_insert_with(|| Value::Object(Map::new()));
+        if let Some(objects) = objects.as_object_mut() {
+            objects.insert(name, Value::Object(body));
+        }
+    }
+    serde_json::to_string_pretty(&Value::Object(out)).expect("JSON serialises")
+}
+
 fn write_object<'a>(out: &mut String, fields: impl Iterator<Item = &'a str>) {
     let fields: Vec<&str> = fields.collect();
     out.push_str(&fields.join(",\n    "));
@@ -246,6 +429,25 @@ mod tests {
         assert_eq!(o[0], vec!["Version", "25.2"]);
         assert_eq!(o[1], vec!["Zone", "Core_ZN", "0"]);
         assert_eq!(o[2], vec!["Timestep", "4"]);
+    }
+
+    #[test]
+    fn an_epjson_that_is_no_object_or_an_other_format_is_named() {
+        let dir = std::env::temp_dir().join(format!("fsid-idf-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bad = dir.join("m.epJSON");
+        std::fs::write(&bad, "[1, 2]").unwrap();
+        let e = Idf::read(&bad).unwrap_err().to_string();
+        assert!(
+            e.ends_with("m.epJSON: not an epJSON model (expected an object of classes)"),
+            "{e}"
+        );
+        let e = Idf::read(&dir.join("m.imf")).unwrap_err().to_string();
+        assert!(
+            e.ends_with("m.imf: expected an EnergyPlus .idf or .epJSON model"),
+            "{e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -446,7 +446,7 @@ impl EnergyPlusPlant {
         std::fs::create_dir_all(folder).map_err(write_error)?;
         // A previous run's error file must not speak for this one.
         let _ = std::fs::remove_file(folder.join("eplusout.err"));
-        let copy = folder.join("model.idf");
+        let copy = folder.join(idf.working_name());
         std::fs::write(&copy, idf.working_copy(period, &extra)).map_err(write_error)?;
         Ok(Setup {
             library: locate(map.library.as_deref())?,

@@ -259,3 +259,47 @@ fn in_setpoint_mode_the_heat_delivered_is_what_energyplus_reports() {
     );
     let _ = set;
 }
+
+/// The model as EnergyPlus's own epJSON runs as its IDF does: the same
+/// heat in, the same temperatures out, and its working copy is epJSON.
+#[test]
+fn an_epjson_model_runs_as_its_idf() {
+    let dir = tempfile::tempdir().unwrap();
+    let epjson = common::small_office_epjson(dir.path());
+    let mut runs = vec![];
+    for (model, name) in [(common::small_office(), "idf"), (epjson, "json")] {
+        let mut plant = EnergyPlusPlant::new(
+            &model,
+            &common::chicago(),
+            &small_office_map(),
+            &options(&dir.path().join(name), 9),
+        )
+        .unwrap();
+        let mut read = vec![plant.read().unwrap()];
+        for k in 0..72 {
+            let u = vec![if k % 12 < 6 { 3000.0 } else { 0.0 }; 5];
+            plant.advance(600.0, &u).unwrap();
+            read.push(plant.read().unwrap());
+        }
+        runs.push((read, plant.folder().to_path_buf()));
+    }
+    let (idf, json) = (&runs[0], &runs[1]);
+    assert!(json.1.join("model.epJSON").is_file());
+    for (k, (a, b)) in idf.0.iter().zip(&json.0).enumerate() {
+        for z in 0..5 {
+            assert!(
+                (a[z] - b[z]).abs() < 1e-6,
+                "step {k} zone {z}: {} vs {}",
+                a[z],
+                b[z]
+            );
+        }
+    }
+    // And what the epJSON run reports is what fsid put in.
+    let eso = common::eso_timestep_series(&json.1);
+    let q = &eso["CORE_ZN FSID HEAT:Other Equipment Convective Heating Rate"];
+    for k in 0..72 {
+        let u = if k % 12 < 6 { 3000.0 } else { 0.0 };
+        assert!((q[k] - u).abs() < 1e-9, "step {k}: {} reported", q[k]);
+    }
+}

@@ -166,3 +166,26 @@ pub fn mtr_timestep_series(folder: &Path) -> BTreeMap<String, Vec<f64>> {
     }
     series
 }
+
+/// The small office converted to epJSON by EnergyPlus itself
+/// (`energyplus --convert-only`, through the wheel's Python API) into `dir`.
+pub fn small_office_epjson(dir: &Path) -> PathBuf {
+    let python = site_packages()
+        .ancestors()
+        .nth(3)
+        .expect("venv/lib/pythonX/site-packages")
+        .join("bin/python3");
+    let script = "import sys\nfrom pyenergyplus.api import EnergyPlusAPI\napi = EnergyPlusAPI()\ns = api.state_manager.new_state()\napi.runtime.set_console_output_status(s, False)\nsys.exit(api.runtime.run_energyplus(s, ['--convert-only', '-d', sys.argv[1], sys.argv[2]]))\n";
+    let out = Command::new(&python)
+        .args(["-c", script])
+        .arg(dir)
+        .arg(small_office())
+        .output()
+        .unwrap_or_else(|e| panic!("{}: {e}", python.display()));
+    assert!(
+        out.status.success(),
+        "energyplus --convert-only: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    dir.join("RefBldgSmallOfficeNew2004_Chicago.epJSON")
+}
