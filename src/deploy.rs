@@ -275,6 +275,14 @@ impl Setup {
                 bail!("--baseline with --mpc-output setpoint: the baseline is the building's own controls, which only an EnergyPlus plant has here; run it without --baseline");
             }
             plant.take_setpoints()?;
+            if let Some(timestep) = plant.timestep()? {
+                if args.mpc.step > timestep {
+                    tracing::warn!(
+                        "--step {} with --mpc-output setpoint: each step's setpoint is the plan's temperature at the step's end, which the plant's HVAC reaches in its first timestep ({timestep} s) and then holds, heating up to a step early; --step {timestep} (with a --horizon of as many hours) plans the pre-heat where it is needed",
+                        args.mpc.step
+                    );
+                }
+            }
         }
         plant.energyplus_files(&args.weather, args.energyplus_runs.clone())?;
         plant.check_step(args.mpc.step, "--step")?;

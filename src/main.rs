@@ -108,6 +108,8 @@ Comfort file (TOML; every key optional):
   [weekday]  from = 7.0, to = 22.0, low = 21.0, high = 24.0
   [weekend]  from = 9.0, to = 23.0, low = 20.0, high = 25.0
   [night]    low = 17.0, high = 26.0
+Or a CSV comfort file: columns time (s), low, high (degC), each row in force
+until the next, the last row's time its end (`fsid energyplus comfort`).
 Price file: CSV with columns time (s) and price (per kWh), a staircase.
 
 Examples:
@@ -228,7 +230,7 @@ struct DeployCli {
     /// Comfort checkpoints per step: the bounds hold every step/N inside it, not only at its end (1: the paper's).
     #[arg(long, default_value_t = MpcSettings::default().checkpoints, value_parser = args::count())]
     checkpoints: usize,
-    /// Comfort schedule (TOML; default: 21-24 degC weekdays 7-22 h, 20-25 weekends 9-23 h, 17-26 at night).
+    /// Comfort schedule (TOML, or a CSV of time,low,high such as `fsid energyplus comfort` makes; default: 21-24 degC weekdays 7-22 h, 20-25 weekends 9-23 h, 17-26 at night).
     #[arg(long, value_name = "FILE")]
     comfort: Option<PathBuf>,
     /// Price of heat: BOPTEST's `constant`, `dynamic` (day/night) or `highly_dynamic` (hourly, day-ahead-like) scenario, EUR/kWh, or a CSV file (time, price per kWh); default 1 per kWh.

@@ -229,6 +229,14 @@ impl PlantKind {
         Ok(())
     }
 
+    /// The plant's own step, s, where it moves only in whole ones (an EnergyPlus model's zone timestep).
+    pub fn timestep(&self) -> Result<Option<f64>> {
+        match self {
+            PlantKind::EnergyPlus(e) => Ok(Some(EnergyPlusPlant::timestep(&e.model)?)),
+            _ => Ok(None),
+        }
+    }
+
     /// Refuses a step the plant cannot take: for an EnergyPlus model, one
     /// that is not a whole number of its zone timesteps.
     pub fn check_step(&self, step: f64, flag: &str) -> Result<()> {
