@@ -298,8 +298,8 @@ fn an_epjson_model_runs_as_its_idf() {
     // And what the epJSON run reports is what fsid put in.
     let eso = common::eso_timestep_series(&json.1);
     let q = &eso["CORE_ZN FSID HEAT:Other Equipment Convective Heating Rate"];
-    for k in 0..72 {
+    for (k, reported) in q.iter().take(72).enumerate() {
         let u = if k % 12 < 6 { 3000.0 } else { 0.0 };
-        assert!((q[k] - u).abs() < 1e-9, "step {k}: {} reported", q[k]);
+        assert!((reported - u).abs() < 1e-9, "step {k}: {reported} reported");
     }
 }

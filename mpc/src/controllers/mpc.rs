@@ -264,20 +264,26 @@ impl Mpc {
 
     /// The setpoints of this step: where the plan heats a zone, the
     /// temperature it plans for the step's end; where it gives the zone no
-    /// heat (or the LP failed), the comfort's lower bound over the step, so
-    /// that the zone floats as planned and the plant's local controller
-    /// heats only to keep the bound. A setpoint on the plan's free-floating
-    /// temperature would have the plant heat wherever the model cools a
-    /// little slower than the house.
+    /// heat (or the LP failed), the comfort's lower bound in force at the
+    /// step's start, so that the zone floats as planned and the plant's
+    /// local controller heats only to keep the bound. A setpoint on the
+    /// plan's free-floating temperature would have the plant heat wherever
+    /// the model cools a little slower than the house; one on the bound that
+    /// comes into force at the step's end (the day's 21 degC at 6:00 for the
+    /// step before) would have it pre-heat a whole step early, where the
+    /// plan saw no need.
     fn setpoints(&self, t: f64, fell_back: bool) -> Vec<f64> {
         let planned = self.plan.as_ref().filter(|_| !fell_back);
-        let bound = self.comfort.strictest(t, t + self.step).0;
+        let bound = self.comfort.at(t).0;
         self.setpoint_rows
             .iter()
             .enumerate()
             .map(|(p, &o)| match planned {
                 Some((plan, _)) if plan.u[(p, 0)] > HEATING => plan.outputs[(o, 0)],
-                _ => bound,
+                // A plan that gives up comfort here (its slack cheaper than
+                // the heat) lets the zone fall to what it planned.
+                Some((plan, _)) => bound.min(plan.outputs[(o, 0)]),
+                None => bound,
             })
             .collect()
     }
@@ -596,6 +602,11 @@ mod tests {
     /// One room, T+ = 0.9 T + 0.1 Ta + 0.002 K/W u per hour, at 21 degC with
     /// Ta = 0, planned at Monday 21:00 under the default schedule.
     fn room(checkpoints: Vec<crate::optimizer::Checkpoint>) -> Mpc {
+        room_at(checkpoints, 21.0)
+    }
+
+    /// [`room`] with its observer sure the air is at `x0` degC.
+    fn room_at(checkpoints: Vec<crate::optimizer::Checkpoint>, x0: f64) -> Mpc {
         use crate::observer::KalmanObserver;
         use crate::optimizer::{LinearMpc, LpModel, LpSettings};
         use crate::predictor::Tabulated;
@@ -617,7 +628,7 @@ mod tests {
             model,
             m(1, 1, 1e-4),
             m(1, 1, 0.09),
-            DVector::from_element(1, 21.0),
+            DVector::from_element(1, x0),
             m(1, 1, 1e-6),
         );
         let wiring = Wiring::new(
@@ -674,6 +685,22 @@ mod tests {
         let mut mpc = room(vec![]);
         let heat = mpc.control(6.0 * 3600.0, &[21.0]).unwrap()[0];
         assert!((heat - 1050.0).abs() < 1e-3, "{heat} W");
+    }
+
+    /// A warm room coasts through the hour before 7:00 to the day's bound:
+    /// the plan gives no heat, and the setpoint is the night's 17 degC in
+    /// force over that hour, not the 21 that starts at its end.
+    #[test]
+    fn a_setpoint_where_the_plan_gives_no_heat_is_the_bound_in_force() {
+        let mut mpc = room_at(vec![], 25.0);
+        mpc.output_setpoints(&names(&["Q_a"])).unwrap();
+        let set = mpc.control(6.0 * 3600.0, &[25.0]).unwrap();
+        assert_eq!(set, vec![17.0]);
+        // Where it heats, the temperature it plans for the step's end.
+        let mut mpc = room(vec![]);
+        mpc.output_setpoints(&names(&["Q_a"])).unwrap();
+        let set = mpc.control(6.0 * 3600.0, &[21.0]).unwrap();
+        assert!((set[0] - 21.0).abs() < 1e-6, "{set:?}");
     }
 
     /// Checkpoints at 6:30 and 7:00 in the step from 6:00: the first keeps
