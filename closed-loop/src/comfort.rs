@@ -426,6 +426,19 @@ impl ComfortSchedule {
         Ok(())
     }
 
+    /// The bounds outside occupied hours: the night's, or a CSV file's
+    /// loosest (its lowest low and highest high), for a report that tells
+    /// occupied hours from the others.
+    pub fn unoccupied(&self) -> (f64, f64) {
+        match &self.series {
+            Some(s) => (
+                s.low.iter().copied().fold(f64::INFINITY, f64::min),
+                s.high.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ),
+            None => (self.night.low, self.night.high),
+        }
+    }
+
     /// The (low, high) bounds at time `t`, s after midnight of day 0.
     pub fn at(&self, t: f64) -> (f64, f64) {
         if let Some(s) = &self.series {
@@ -600,6 +613,7 @@ mod tests {
         // 0..600 must reach the 21 degC that comes into force at 600.
         assert_eq!(s.strictest(0.0, 600.0), (21.0, 24.0));
         assert_eq!(s.strictest(1200.0, 1800.0), (15.6, 30.0));
+        assert_eq!(s.unoccupied(), (15.6, 30.0));
         assert!(s.covers(0.0, 1200.0).is_ok());
         assert!(s.covers(0.0, 1201.0).unwrap_err().contains("to t = 1200 s"));
         let e = ComfortSeries::parse("c.csv", "time,low,high\n0,15,30\n0,21,24\n").unwrap_err();

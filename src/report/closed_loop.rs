@@ -35,7 +35,7 @@ impl Trace {
                 .unwrap_or_else(|| vec![f64::NAN; record.rows.len()])
         };
         let time = col("time");
-        let night = (comfort.night.low, comfort.night.high);
+        let night = comfort.unoccupied();
         let bounds: Vec<(f64, f64)> = time.iter().map(|t| comfort.at(*t)).collect();
         Self {
             name: name.to_string(),
