@@ -98,6 +98,8 @@ pub struct SettingsEcho {
 pub struct Deployed {
     pub mpc: Kpis,
     pub baseline: Option<Kpis>,
+    /// What the baseline is: fsid's thermostat, or the building's own controls.
+    pub baseline_name: &'static str,
     pub seconds: f64,
     pub report: ClosedLoop,
 }
@@ -274,10 +276,18 @@ impl Setup {
         let aggregate = mpc::deploy::controllable(&model, &name.to_string())?.clone();
         let mut plant = PlantKind::new(&args.plant, &args.plant_map, &args.building)?;
         if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
-            if args.baseline {
-                bail!("--baseline with --mpc-output setpoint: the baseline thermostat gives heat, not setpoints; run it without --baseline");
+            if args.baseline && !plant.has_own_controls() {
+                bail!("--baseline with --mpc-output setpoint: the baseline is the building's own controls, which only an EnergyPlus plant has here; run it without --baseline");
             }
             plant.take_setpoints()?;
+            if let Some(timestep) = plant.timestep()? {
+                if args.mpc.step > timestep {
+                    tracing::warn!(
+                        "--step {} with --mpc-output setpoint: each step's setpoint is the plan's temperature at the step's end, which the plant's HVAC reaches in its first timestep ({timestep} s) and then holds, heating up to a step early; --step {timestep} (with a --horizon of as many hours) plans the pre-heat where it is needed",
+                        args.mpc.step
+                    );
+                }
+            }
         }
         plant.energyplus_files(&args.weather, args.energyplus_runs.clone())?;
         plant.check_step(args.mpc.step, "--step")?;
@@ -324,6 +334,11 @@ impl Setup {
         }
         let deployment = self.deployment(args);
         let end = deployment.end_with_horizon();
+        if let Some(path) = &args.comfort {
+            self.comfort
+                .covers(args.start, end)
+                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        }
         if let PriceSpec::File(path) = &args.price {
             price_covers(path, &self.price, args.start, end - args.mpc.step)?;
         }
@@ -454,6 +469,11 @@ impl Setup {
         Ok(Deployed {
             mpc,
             baseline: baseline_kpis,
+            baseline_name: if args.mpc_output == mpc::controllers::mpc::Output::Setpoint {
+                "own"
+            } else {
+                "thermostat"
+            },
             seconds: clock.elapsed().as_secs_f64(),
             report,
         })
@@ -662,7 +682,7 @@ pub fn summary(d: &Deployed) -> String {
     );
     s += &row("MPC", &d.mpc);
     if let Some(b) = &d.baseline {
-        s += &row("thermostat", b);
+        s += &row(d.baseline_name, b);
     }
     s
 }

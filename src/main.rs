@@ -10,6 +10,7 @@ mod args;
 mod calendar;
 mod demo;
 mod deploy;
+mod energyplus;
 mod excite;
 mod fit;
 mod fleet;
@@ -85,6 +86,9 @@ enum Command {
     /// Serve fsid's plants as BOPTEST test cases behind BOPTEST's REST API.
     #[command(after_help = SERVE_EXAMPLES)]
     Serve(ServeCli),
+    /// EnergyPlus models: `comfort` makes a comfort file from a model's own thermostats.
+    #[command(subcommand, name = "energyplus")]
+    EnergyPlus(EnergyPlusCli),
     /// fsid's own worker process for an FMU (see fmi::worker); not for users.
     #[command(name = "fmu-worker", hide = true)]
     FmuWorker,
@@ -106,6 +110,8 @@ Comfort file (TOML; every key optional):
   [weekday]  from = 7.0, to = 22.0, low = 21.0, high = 24.0
   [weekend]  from = 9.0, to = 23.0, low = 20.0, high = 25.0
   [night]    low = 17.0, high = 26.0
+Or a CSV comfort file: columns time (s), low, high (degC), each row in force
+until the next, the last row's time its end (`fsid energyplus comfort`).
 Price file: CSV with columns time (s) and price (per kWh), a staircase.
 
 Examples:
@@ -226,7 +232,7 @@ struct DeployCli {
     /// Comfort checkpoints per step: the bounds hold every step/N inside it, not only at its end (1: the paper's).
     #[arg(long, default_value_t = MpcSettings::default().checkpoints, value_parser = args::count())]
     checkpoints: usize,
-    /// Comfort schedule (TOML; default: 21-24 degC weekdays 7-22 h, 20-25 weekends 9-23 h, 17-26 at night).
+    /// Comfort schedule (TOML, or a CSV of time,low,high such as `fsid energyplus comfort` makes; default: 21-24 degC weekdays 7-22 h, 20-25 weekends 9-23 h, 17-26 at night).
     #[arg(long, value_name = "FILE")]
     comfort: Option<PathBuf>,
     /// Price of heat: BOPTEST's `constant`, `dynamic` (day/night) or `highly_dynamic` (hourly, day-ahead-like) scenario, EUR/kWh, or a CSV file (time, price per kWh); default 1 per kWh.
@@ -417,6 +423,33 @@ enum FmuCli {
         weather: Option<PathBuf>,
         #[arg(short, long, default_value = "emulator.fmu")]
         output: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum EnergyPlusCli {
+    /// A comfort file (CSV: time, low, high) from the model's own thermostats: the untouched
+    /// model run from --start for --days, low the zones' highest heating setpoint and high their
+    /// lowest cooling setpoint at each zone timestep, as EnergyPlus reports them (its schedules,
+    /// weekends and holidays). For deploy-mpc, cover its run and one horizon more (--days one more).
+    Comfort {
+        /// The EnergyPlus model (.idf or .epJSON).
+        model: PathBuf,
+        /// The plant map (its zones and library, as for --plant energyplus:MODEL).
+        #[arg(long, value_name = "MAP.toml")]
+        plant_map: PathBuf,
+        /// The weather file EnergyPlus runs on (EPW).
+        #[arg(long, value_name = "FILE.epw")]
+        weather: PathBuf,
+        /// First day: MM-DD of the weather year, or the day of the year (1 = 1 January).
+        #[arg(long, value_parser = args::start_day)]
+        start: f64,
+        /// Days to run.
+        #[arg(long, value_parser = args::positive)]
+        days: f64,
+        /// The comfort file to write (.csv).
+        #[arg(long, short)]
+        out: PathBuf,
     },
 }
 
@@ -770,6 +803,21 @@ fn run(cli: Cli) -> Result<()> {
             idle_timeout: x.idle_timeout,
         }),
         Command::FmuWorker => fmi::worker::serve_stdio().map_err(|e| anyhow!("fmu-worker: {e}")),
+        Command::EnergyPlus(EnergyPlusCli::Comfort {
+            model,
+            plant_map,
+            weather,
+            start,
+            days,
+            out,
+        }) => energyplus::comfort(energyplus::ComfortArgs {
+            model,
+            plant_map,
+            weather,
+            start,
+            days,
+            out,
+        }),
         Command::EnergyPlusWorker => {
             fsid_energyplus::worker::serve_stdio().map_err(|e| anyhow!("energyplus-worker: {e}"))
         }

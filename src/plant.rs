@@ -230,6 +230,14 @@ impl PlantKind {
         Ok(())
     }
 
+    /// The plant's own step, s, where it moves only in whole ones (an EnergyPlus model's zone timestep).
+    pub fn timestep(&self) -> Result<Option<f64>> {
+        match self {
+            PlantKind::EnergyPlus(e) => Ok(Some(EnergyPlusPlant::timestep(&e.model)?)),
+            _ => Ok(None),
+        }
+    }
+
     /// Refuses a step the plant cannot take: for an EnergyPlus model, one
     /// that is not a whole number of its zone timesteps.
     pub fn check_step(&self, step: f64, flag: &str) -> Result<()> {
@@ -281,6 +289,15 @@ impl EnergyPlusKind {
 
     /// A run from `start` (fsid's warm-up included) in the next `runs/run-N`.
     pub fn make(&self, start: f64) -> Result<EnergyPlusPlant> {
+        self.make_with(start, false)
+    }
+
+    /// The untouched model from `start` (its own controls) in the next `runs/run-N`.
+    pub(crate) fn make_untouched(&self, start: f64) -> Result<EnergyPlusPlant> {
+        self.make_with(start, true)
+    }
+
+    fn make_with(&self, start: f64, untouched: bool) -> Result<EnergyPlusPlant> {
         if start < 0.0 {
             bail!(
                 "{}: the run would begin {:.0} s before 1 January (fsid's day of warm-up comes first): start on day 2 or later",
@@ -307,8 +324,12 @@ impl EnergyPlusKind {
             setpoints: self.setpoints,
             isolation,
         };
-        EnergyPlusPlant::new(&self.model, weather, &self.map, &options)
-            .with_context(|| format!("--plant energyplus:{}", self.model.display()))
+        let plant = if untouched {
+            EnergyPlusPlant::untouched(&self.model, weather, &self.map, &options)
+        } else {
+            EnergyPlusPlant::new(&self.model, weather, &self.map, &options)
+        };
+        plant.with_context(|| format!("--plant energyplus:{}", self.model.display()))
     }
 }
 
@@ -334,6 +355,20 @@ impl PlantKind {
             PlantKind::EnergyPlus(e) if e.setpoints => Ok(Some(Box::new(e.make(start)?))),
             _ => Ok(None),
         }
+    }
+
+    /// The plant at `start` under its own controls: an EnergyPlus model
+    /// untouched (setpoint mode's baseline). `None` for other plants.
+    pub fn own_controls(&self, start: f64) -> Result<Option<Box<dyn Plant>>> {
+        match self {
+            PlantKind::EnergyPlus(e) => Ok(Some(Box::new(e.make_untouched(start)?))),
+            _ => Ok(None),
+        }
+    }
+
+    /// Whether [`PlantKind::own_controls`] has a plant to give.
+    pub fn has_own_controls(&self) -> bool {
+        matches!(self, PlantKind::EnergyPlus(_))
     }
 
     /// Drive the plant by air temperature setpoints: a BOPTEST test case
@@ -423,6 +458,15 @@ impl mpc::deploy::PlantSource for Source<'_> {
     ) -> Result<Option<Box<dyn Plant>>, mpc::deploy::PlantFailure> {
         self.kind
             .warmed_up_by_itself(start, warm_up)
+            .map_err(|e| format!("{e:#}").into())
+    }
+
+    fn own_controls(
+        &self,
+        start: f64,
+    ) -> Result<Option<Box<dyn Plant>>, mpc::deploy::PlantFailure> {
+        self.kind
+            .own_controls(start)
             .map_err(|e| format!("{e:#}").into())
     }
 }

@@ -10,6 +10,12 @@
 //! `Zone Temperature Control` actuator, cooling held at 40 degC), and the
 //! heat the zone's HVAC delivered (`Zone Air System Sensible Heating
 //! Energy`) is read back as [`Plant::delivered`].
+//! The untouched model ([`EnergyPlusPlant::untouched`], setpoint mode's
+//! baseline): no actuator set, the model's own thermostats, schedules and
+//! HVAC; the heat delivered read back as in setpoint mode and the zones'
+//! own heating setpoints (`Zone Thermostat Heating Setpoint Temperature`)
+//! as [`Plant::own_setpoints`]. In every mode the map's `meters` are summed
+//! over the run ([`Plant::energy_tallies`]) and reported by EnergyPlus too.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -27,6 +33,12 @@ use crate::worker::Remote;
 /// off, high enough that its cooling does.
 const HELD_HEATING: f64 = 5.0;
 const HELD_COOLING: f64 = 40.0;
+
+/// What the untouched model reports of its own thermostats, per zone.
+const OWN_SETPOINTS: [(&str, &str); 2] = [
+    ("Zone Thermostat Heating Setpoint Temperature", "heating"),
+    ("Zone Thermostat Cooling Setpoint Temperature", "cooling"),
+];
 
 /// Where EnergyPlus runs.
 #[derive(Debug, Clone)]
@@ -149,8 +161,24 @@ pub struct EnergyPlusPlant {
     now: Vec<f64>,
     delivered: Option<Vec<f64>>,
     setpoints: bool,
+    /// The untouched model: the zones' own heating setpoints, read after the outputs.
+    untouched: bool,
+    own_setpoints: Option<Vec<f64>>,
+    own_cooling: Option<Vec<f64>>,
+    meters: Vec<String>,
+    /// Each meter summed since the first step, J.
+    metered: Vec<f64>,
     folder: PathBuf,
     timing: Timing,
+}
+
+/// What fsid does to the model's controls.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Controls {
+    /// fsid's inputs in the actuators (heat or setpoints, as the options say).
+    Fsid,
+    /// None: the model's own.
+    Untouched,
 }
 
 /// `zone` as the model writes it, case aside; else an error with the closest.
@@ -201,6 +229,32 @@ impl EnergyPlusPlant {
         map: &EnergyPlusMap,
         options: &Options,
     ) -> Result<Self, EnergyPlusError> {
+        Self::start(model, weather, map, options, Controls::Fsid)
+    }
+
+    /// The untouched model (its own thermostats, schedules and HVAC; the
+    /// inputs it is handed are ignored), read as in setpoint mode: the
+    /// baseline of setpoint mode.
+    pub fn untouched(
+        model: &Path,
+        weather: &Path,
+        map: &EnergyPlusMap,
+        options: &Options,
+    ) -> Result<Self, EnergyPlusError> {
+        let options = Options {
+            setpoints: true,
+            ..options.clone()
+        };
+        Self::start(model, weather, map, &options, Controls::Untouched)
+    }
+
+    fn start(
+        model: &Path,
+        weather: &Path,
+        map: &EnergyPlusMap,
+        options: &Options,
+        controls: Controls,
+    ) -> Result<Self, EnergyPlusError> {
         let idf = Idf::read(model)?;
         let timestep = idf.timestep()?;
         let day = options.start / 86_400.0;
@@ -210,7 +264,7 @@ impl EnergyPlusPlant {
             .ok_or(EnergyPlusError::Start {
                 start: options.start,
             })?;
-        let setup = Self::setup(&idf, weather, map, options, &period)?;
+        let setup = Self::setup(&idf, weather, map, options, &period, controls)?;
         let started_at = Instant::now();
         let (link, started) = if map.in_process {
             let api = Arc::new(Api::load(&setup.library)?);
@@ -255,6 +309,15 @@ impl EnergyPlusPlant {
                 day as u32 + 1
             )));
         }
+        let untouched = controls == Controls::Untouched;
+        let mut now = outputs;
+        let (own_setpoints, own_cooling) = if untouched {
+            let mut heating = now.split_off(map.outputs.len());
+            let cooling = heating.split_off(map.inputs.len());
+            (Some(heating), Some(cooling))
+        } else {
+            (None, None)
+        };
         Ok(Self {
             link,
             outputs: map.outputs.keys().cloned().collect(),
@@ -263,9 +326,14 @@ impl EnergyPlusPlant {
             steps: 0,
             timestep,
             timestep_field: format!("Timestep,{};", (3600.0 / timestep).round()),
-            now: outputs,
+            now,
             delivered: None,
             setpoints: options.setpoints,
+            untouched,
+            own_setpoints,
+            own_cooling,
+            metered: vec![0.0; map.meters.len()],
+            meters: map.meters.clone(),
             folder: options.folder.clone(),
             timing: Timing::default(),
         })
@@ -278,6 +346,7 @@ impl EnergyPlusPlant {
         map: &EnergyPlusMap,
         options: &Options,
         period: &RunPeriod,
+        controls: Controls,
     ) -> Result<Setup, EnergyPlusError> {
         let report = |name: &str, key: &str| {
             vec![
@@ -299,6 +368,7 @@ impl EnergyPlusPlant {
             });
         }
         let (mut actuators, mut held, mut delivered) = (vec![], vec![], vec![]);
+        let (mut own, mut own_cooling) = (vec![], vec![]);
         for (ours, zone) in &map.inputs {
             let role = format!("{ours} in the plant map");
             let zone = model_zone(idf, zone, &role)?;
@@ -308,9 +378,26 @@ impl EnergyPlusPlant {
                 key: zone.clone(),
                 role: role.clone(),
             };
-            held.push((setpoint("Cooling Setpoint"), HELD_COOLING));
+            if controls == Controls::Untouched {
+                for (name, what) in OWN_SETPOINTS {
+                    extra.push(report(name, &zone));
+                    let variable = Variable {
+                        name: name.into(),
+                        key: zone.clone(),
+                        role: format!("the own {what} setpoint for {ours}"),
+                    };
+                    match what {
+                        "heating" => own.push(variable),
+                        _ => own_cooling.push(variable),
+                    }
+                }
+            } else {
+                held.push((setpoint("Cooling Setpoint"), HELD_COOLING));
+            }
             if options.setpoints {
-                actuators.push(setpoint("Heating Setpoint"));
+                if controls == Controls::Fsid {
+                    actuators.push(setpoint("Heating Setpoint"));
+                }
                 extra.push(report("Zone Air System Sensible Heating Rate", &zone));
                 delivered.push(Variable {
                     name: "Zone Air System Sensible Heating Energy".into(),
@@ -348,6 +435,15 @@ impl EnergyPlusPlant {
                 held.push((setpoint("Heating Setpoint"), HELD_HEATING));
             }
         }
+        outputs.extend(own);
+        outputs.extend(own_cooling);
+        for meter in &map.meters {
+            extra.push(vec![
+                "Output:Meter".into(),
+                meter.clone(),
+                "Timestep".into(),
+            ]);
+        }
         if !options.setpoints
             && !idf.has_object("Schedule:Constant", "ALWAYS_ON")
             && !idf.has_object("Schedule:Compact", "ALWAYS_ON")
@@ -367,7 +463,7 @@ impl EnergyPlusPlant {
         std::fs::create_dir_all(folder).map_err(write_error)?;
         // A previous run's error file must not speak for this one.
         let _ = std::fs::remove_file(folder.join("eplusout.err"));
-        let copy = folder.join("model.idf");
+        let copy = folder.join(idf.working_name());
         std::fs::write(&copy, idf.working_copy(period, &extra)).map_err(write_error)?;
         Ok(Setup {
             library: locate(map.library.as_deref())?,
@@ -385,6 +481,11 @@ impl EnergyPlusPlant {
     /// The run's folder: the working copy and EnergyPlus's own output.
     pub fn folder(&self) -> &Path {
         &self.folder
+    }
+
+    /// The untouched model's own cooling setpoints over the last advance, degC.
+    pub fn own_cooling_setpoints(&self) -> Option<Vec<f64>> {
+        self.own_cooling.clone()
     }
 
     /// What the exchange has cost so far.
@@ -424,14 +525,16 @@ impl Plant for EnergyPlusPlant {
         }
         let n = n.round() as u64;
         let mut delivered = vec![0.0; inputs.len()];
+        let (mut own, mut cooling) = (vec![0.0; inputs.len()], vec![0.0; inputs.len()]);
         for _ in 0..n {
             let (t0, cpu0) = (Instant::now(), crate::run::thread_cpu());
             let event = self.link.step(inputs).map_err(PlantError)?;
             self.timing.wall += t0.elapsed().as_secs_f64();
             self.timing.cpu_exchange += crate::run::thread_cpu() - cpu0;
             let Event::Step {
-                outputs,
+                mut outputs,
                 delivered: d,
+                meters,
                 seconds,
                 callbacks,
                 cpu,
@@ -448,13 +551,30 @@ impl Plant for EnergyPlusPlant {
             self.timing.cpu_exchange += cpu.callbacks;
             self.timing.steps += 1;
             self.steps += 1;
+            if self.untouched {
+                let mut held = outputs.split_off(self.outputs.len());
+                let held_cooling = held.split_off(self.inputs.len());
+                for (sum, h) in own.iter_mut().zip(held) {
+                    *sum += h / n as f64;
+                }
+                for (sum, h) in cooling.iter_mut().zip(held_cooling) {
+                    *sum += h / n as f64;
+                }
+            }
             self.now = outputs;
             for (sum, d) in delivered.iter_mut().zip(d) {
                 *sum += d / n as f64;
             }
+            for (sum, j) in self.metered.iter_mut().zip(meters) {
+                *sum += j;
+            }
         }
         if self.setpoints {
             self.delivered = Some(delivered);
+        }
+        if self.untouched {
+            self.own_setpoints = Some(own);
+            self.own_cooling = Some(cooling);
         }
         Ok(())
     }
@@ -469,6 +589,18 @@ impl Plant for EnergyPlusPlant {
 
     fn timestep(&self) -> Option<f64> {
         Some(self.timestep)
+    }
+
+    fn energy_tallies(&self) -> Vec<(String, f64)> {
+        self.meters
+            .iter()
+            .zip(&self.metered)
+            .map(|(m, j)| (m.clone(), j / 3.6e6))
+            .collect()
+    }
+
+    fn own_setpoints(&self) -> Option<Vec<f64>> {
+        self.own_setpoints.clone()
     }
 }
 
