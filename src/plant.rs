@@ -72,6 +72,7 @@ impl PlantKind {
             return Ok(PlantKind::Dymola(map));
         }
         if let Some(model) = plant.strip_prefix("energyplus:") {
+            exists(model, "EnergyPlus model (.idf or .epJSON)")?;
             let map = EnergyPlusMap::read(map_path()?)?;
             return Ok(PlantKind::EnergyPlus(EnergyPlusKind {
                 model: PathBuf::from(model),
@@ -102,6 +103,7 @@ impl PlantKind {
                 plant
             );
         };
+        exists(path, "FMU")?;
         Ok(PlantKind::Fmu {
             path: PathBuf::from(path),
             map: read_map()?,
@@ -254,6 +256,15 @@ impl PlantKind {
             );
         }
         Ok(())
+    }
+}
+
+/// The plant's own file first: a missing one is the error, not its map's.
+fn exists(path: &str, what: &str) -> Result<()> {
+    if Path::new(path).is_file() {
+        Ok(())
+    } else {
+        bail!("{path}: no such {what} file")
     }
 }
 

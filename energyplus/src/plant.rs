@@ -43,7 +43,8 @@ const OWN_SETPOINTS: [(&str, &str); 2] = [
 /// Where EnergyPlus runs.
 #[derive(Debug, Clone)]
 pub enum Isolation {
-    /// On a thread of this process.
+    /// On a thread of this process: one at a time (two EnergyPlus runs on
+    /// threads of one process were seen to differ in the fifth decimal).
     InProcess,
     /// In `program args...`, a process that calls [`crate::worker::serve_stdio`].
     Worker {

@@ -36,6 +36,7 @@ fn options(folder: &Path, start_day: u32) -> Options {
 
 #[test]
 fn what_fsid_reads_and_puts_in_is_what_energyplus_reports() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let mut plant = EnergyPlusPlant::new(
         &common::small_office(),
@@ -105,6 +106,7 @@ fn what_fsid_reads_and_puts_in_is_what_energyplus_reports() {
 
 #[test]
 fn a_zone_the_model_lacks_is_named_with_the_closest() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let mut m = small_office_map();
     m.inputs.insert("Q_core".into(), "Core_Zn1".into());
@@ -125,6 +127,7 @@ fn a_zone_the_model_lacks_is_named_with_the_closest() {
 
 #[test]
 fn an_output_energyplus_lacks_is_named_with_the_closest() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let mut m = small_office_map();
     m.outputs
@@ -143,6 +146,7 @@ fn an_output_energyplus_lacks_is_named_with_the_closest() {
 
 #[test]
 fn a_model_energyplus_rejects_gives_its_first_severe_error() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.idf");
     let text = std::fs::read_to_string(common::small_office()).unwrap_or_else(|_| {
@@ -172,6 +176,7 @@ fn a_model_energyplus_rejects_gives_its_first_severe_error() {
 
 #[test]
 fn a_step_that_is_no_whole_number_of_timesteps_is_refused() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let mut plant = EnergyPlusPlant::new(
         &common::small_office(),
@@ -186,6 +191,7 @@ fn a_step_that_is_no_whole_number_of_timesteps_is_refused() {
 
 #[test]
 fn a_missing_library_says_where_it_was_looked_for() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let mut m = small_office_map();
     m.library = Some(dir.path().join("nowhere/libenergyplusapi.so"));
@@ -208,6 +214,7 @@ fn a_missing_library_says_where_it_was_looked_for() {
 
 #[test]
 fn in_setpoint_mode_the_heat_delivered_is_what_energyplus_reports() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let mut plant = EnergyPlusPlant::new(
         &common::small_office(),
@@ -264,6 +271,7 @@ fn in_setpoint_mode_the_heat_delivered_is_what_energyplus_reports() {
 /// heat in, the same temperatures out, and its working copy is epJSON.
 #[test]
 fn an_epjson_model_runs_as_its_idf() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let epjson = common::small_office_epjson(dir.path());
     let mut runs = vec![];

@@ -170,6 +170,24 @@ pub fn sampling_time(time: &[f64]) -> Result<f64, FitError> {
     Ok(ts)
 }
 
+/// A warning where the samples are regular only within [`sampling_time`]'s
+/// 1 %: the filter takes every step as `ts`, so a logger's jitter moves each
+/// sample by up to that much against its inputs. Below a thousandth of the
+/// step (0.9 s in 15 minutes) it is said nothing of.
+fn jitter(time: &[f64], ts: f64) -> Option<String> {
+    let (k, worst) = time
+        .windows(2)
+        .map(|w| (w[1] - w[0] - ts).abs())
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    (worst > 1e-3 * ts).then(|| {
+        format!(
+            "time: the steps vary by up to {worst:.3} s around {ts} s (row {} the most); fsid takes them as regular: resample the file if that much matters",
+            k + 2
+        )
+    })
+}
+
 /// How a zone's structure is chosen. With the `clap` feature a
 /// `clap::ValueEnum` whose values are [`Select::NAMES`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -509,7 +527,10 @@ pub fn fit_building(
         network_columns(data, job, &structures, rows.clone())?;
     }
     check_holds(&jobs, &options.holds)?;
-    let mut warnings = Vec::new();
+    let mut warnings: Vec<String> = jitter(data.time(), ts).into_iter().collect();
+    for w in &warnings {
+        progress.warning(w);
+    }
     for job in &jobs {
         let names: Vec<String> = job.columns.keys().cloned().collect();
         job.record

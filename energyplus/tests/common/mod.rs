@@ -189,3 +189,12 @@ pub fn small_office_epjson(dir: &Path) -> PathBuf {
     );
     dir.join("RefBldgSmallOfficeNew2004_Chicago.epJSON")
 }
+
+/// One in-process EnergyPlus at a time in this test binary: two runs on
+/// threads of one process differ in the fifth decimal (EnergyPlus keeps
+/// some state outside its `state` object), so each test holds this while
+/// its plant lives. The CLI runs each EnergyPlus in a worker process.
+pub fn alone() -> std::sync::MutexGuard<'static, ()> {
+    static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    ONE.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
