@@ -452,19 +452,17 @@ mod tests {
         }
     }
 
-    /// The heat a plant reports is handed on as its mean over each interval
-    /// between readings, before the reading it ends at (and before the next
-    /// decision): 100 W for one minute in ten is 10 W.
-    #[test]
-    fn the_delivered_heat_reaches_the_controller_before_each_reading() {
+    /// `steps` 20-minute steps of a `Local` plant, broken from `broken_from`
+    /// s, under a `Listener`, with a reading every 10 minutes.
+    fn listened(steps: u32, broken_from: f64) -> Simulation<Local, Listener> {
         let names = (vec!["T_a".to_string()], vec!["Q_a".to_string()]);
         let plant = Local {
             time: 0.0,
             names,
-            broken_from: f64::INFINITY,
+            broken_from,
         };
         let settings = SimulationSettings {
-            end: 2.0 * 1200.0,
+            end: f64::from(steps) * 1200.0,
             step: 1200.0,
             reading: 600.0,
             noise: 0.0,
@@ -477,7 +475,15 @@ mod tests {
             vec!["a".into()],
             1200.0,
         );
-        let mut sim = Simulation::new(plant, Listener::default(), settings, kpis);
+        Simulation::new(plant, Listener::default(), settings, kpis)
+    }
+
+    /// The heat a plant reports is handed on as its mean over each interval
+    /// between readings, before the reading it ends at (and before the next
+    /// decision): 100 W for one minute in ten is 10 W.
+    #[test]
+    fn the_delivered_heat_reaches_the_controller_before_each_reading() {
+        let mut sim = listened(2, f64::INFINITY);
         let out = sim.run(&mut || {});
         assert_eq!(out.stop, Stop::Finished);
         let expected = [
@@ -500,27 +506,7 @@ mod tests {
     /// holding the NaN.
     #[test]
     fn a_plant_that_gives_nan_stops_the_loop_with_its_name() {
-        let names = (vec!["T_a".to_string()], vec!["Q_a".to_string()]);
-        let plant = Local {
-            time: 0.0,
-            names,
-            broken_from: 3000.0,
-        };
-        let settings = SimulationSettings {
-            end: 5.0 * 1200.0,
-            step: 1200.0,
-            reading: 600.0,
-            noise: 0.0,
-            ..Default::default()
-        };
-        let kpis = KpiCalculator::new(
-            ComfortSchedule::default(),
-            Price::default(),
-            1.0,
-            vec!["a".into()],
-            1200.0,
-        );
-        let mut sim = Simulation::new(plant, Listener::default(), settings, kpis);
+        let mut sim = listened(5, 3000.0);
         let out = sim.run(&mut || {});
         let Stop::Failed { time, error } = &out.stop else {
             panic!("{:?}", out.stop)
