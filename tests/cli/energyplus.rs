@@ -353,10 +353,9 @@ fn worker_of(parent: u32) -> Option<u32> {
     })
 }
 
-#[test]
-fn energyplus_killed_mid_run_is_one_line_and_the_rows_before_are_kept() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
+/// In `d`: two excited days of the office, `model.json` (Ti per zone, one
+/// start: a model to run, not to judge) and the weekly `comfort.toml`.
+fn small_model(d: &Path) {
     excite(d, "9", "2", "0", "train.csv");
     succeed(
         &[
@@ -373,6 +372,13 @@ fn energyplus_killed_mid_run_is_one_line_and_the_rows_before_are_kept() {
         d,
     );
     std::fs::write(d.join("comfort.toml"), COMFORT).unwrap();
+}
+
+#[test]
+fn energyplus_killed_mid_run_is_one_line_and_the_rows_before_are_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    small_model(d);
     let (map, plant, epw) = (map(), plant(), eplus::chicago());
     let child = Command::new(env!("CARGO_BIN_EXE_fsid"))
         .args([
@@ -575,22 +581,7 @@ fn own_heating_setpoint(t: f64) -> f64 {
 fn in_setpoint_mode_the_baseline_is_the_untouched_model_counted_as_energyplus_reports() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    excite(d, "9", "2", "0", "train.csv");
-    succeed(
-        &[
-            "-q",
-            "fit",
-            "train.csv",
-            "--starts",
-            "1",
-            "--structure",
-            "Ti",
-            "-o",
-            "model.json",
-        ],
-        d,
-    );
-    std::fs::write(d.join("comfort.toml"), COMFORT).unwrap();
+    small_model(d);
     let (map, plant, epw) = (metered_map(d), plant(), eplus::chicago());
     succeed(
         &[
