@@ -315,22 +315,36 @@ fn read_inputs(fmu: &Fmu, path: &Path, args: &SimulateArgs) -> Result<fmi::Input
     ))
 }
 
-/// The emulator's shared library, which cargo builds beside the fsid binary.
+/// Where the emulator's shared library is looked for: `$FSID_EMULATOR_LIB`,
+/// then beside the fsid binary, where cargo builds it (a copied or `cargo
+/// install`ed fsid has no such neighbour: cargo installs binaries only).
+pub const EMULATOR_LIB_VAR: &str = "FSID_EMULATOR_LIB";
+
+/// The emulator's shared library (see [`EMULATOR_LIB_VAR`]).
 fn emulator_library() -> Result<PathBuf> {
+    if let Some(path) = std::env::var_os(EMULATOR_LIB_VAR) {
+        let path = PathBuf::from(path);
+        if path.is_file() {
+            return Ok(path);
+        }
+        bail!(
+            "{EMULATOR_LIB_VAR}={}: no such file; point it at libfsid_emulator.so (`cargo build --release -p fsid-emulator-fmu` makes it in target/release)",
+            path.display()
+        );
+    }
     let exe = std::env::current_exe()?;
     let dir = exe
         .parent()
         .ok_or_else(|| anyhow!("cannot locate the fsid binary"))?;
-    [
+    let tried = [
         dir.join("libfsid_emulator.so"),
         dir.join("deps").join("libfsid_emulator.so"),
-    ]
-    .into_iter()
-    .find(|p| p.is_file())
-    .ok_or_else(|| {
+    ];
+    tried.iter().find(|p| p.is_file()).cloned().ok_or_else(|| {
         anyhow!(
-            "{}: no libfsid_emulator.so beside fsid: build it with `cargo build -p fsid-emulator-fmu`",
-            dir.display()
+            "no libfsid_emulator.so in {} or {}, and {EMULATOR_LIB_VAR} unset: build it with `cargo build --release -p fsid-emulator-fmu` and set {EMULATOR_LIB_VAR} to target/release/libfsid_emulator.so",
+            tried[0].display(),
+            tried[1].display()
         )
     })
 }

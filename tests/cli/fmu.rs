@@ -83,6 +83,51 @@ fn export_info_and_simulate() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("in.csv: not an FMU: not a zip archive"));
 }
 
+/// A copied (or `cargo install`ed) fsid, without the emulator's library
+/// beside it, says in one line how to point it at one; with
+/// `FSID_EMULATOR_LIB` it exports the same FMU.
+#[test]
+fn a_copied_fsid_exports_the_emulator_with_the_library_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let built = std::path::Path::new(env!("CARGO_BIN_EXE_fsid"));
+    let copy = d.join("fsid");
+    if std::fs::hard_link(built, &copy).is_err() {
+        std::fs::copy(built, &copy).unwrap();
+    }
+    let run = |lib: Option<&std::path::Path>| {
+        let mut c = std::process::Command::new(&copy);
+        c.args(["fmu", "export-emulator", "-o", "house.fmu"])
+            .current_dir(d)
+            .env_remove("FSID_EMULATOR_LIB");
+        if let Some(lib) = lib {
+            c.env("FSID_EMULATOR_LIB", lib);
+        }
+        c.output().unwrap()
+    };
+    let out = run(None);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("and FSID_EMULATOR_LIB unset"), "{err}");
+    assert!(!d.join("house.fmu").exists());
+    let lib = [
+        built.with_file_name("libfsid_emulator.so"),
+        built.parent().unwrap().join("deps/libfsid_emulator.so"),
+    ]
+    .into_iter()
+    .find(|p| p.is_file())
+    .expect("cargo built libfsid_emulator.so beside fsid");
+    let out = run(Some(&lib));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let info = succeed(&["fmu", "info", "house.fmu"], d);
+    assert!(info.contains("T_living"), "{info}");
+}
+
 /// `fsid excite` on an FMU plant: the thermostat's heat split over the
 /// map's zones (equally, or by the zones' areas), every zone logged.
 #[test]
