@@ -191,6 +191,14 @@ impl Table {
         for (column, factor) in &self.scales {
             if column == name {
                 values.iter_mut().for_each(|v| *v *= factor);
+                // Scaled, a measurement must still be one.
+                if let Some(row) = values.iter().position(|v| v.abs() > LARGEST) {
+                    bail!(
+                        "{file}: column `{name}`, row {}: {:e} after --scale {name}={factor:e} is no measurement (larger than {LARGEST:e})",
+                        row + 1,
+                        values[row]
+                    );
+                }
             }
         }
         Ok(values)
