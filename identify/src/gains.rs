@@ -48,6 +48,23 @@ pub enum Profile {
 }
 
 impl Profile {
+    /// Every profile, as `--gains` and Python's `gains=` name them.
+    pub const ALL: [Profile; 3] = [Profile::None, Profile::Daily, Profile::Weekly];
+
+    /// Its name: `none`, `daily`, `weekly`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Profile::None => "none",
+            Profile::Daily => "daily",
+            Profile::Weekly => "weekly",
+        }
+    }
+
+    /// The profile named `s`.
+    pub fn parse(s: &str) -> Option<Profile> {
+        Profile::ALL.into_iter().find(|p| p.name() == s)
+    }
+
     /// The signals of the profile, in the order of [`GAINS_BASIS`].
     pub fn basis(self) -> &'static [&'static str] {
         match self {

@@ -180,7 +180,7 @@ def _fit_options(
     x0_sigma: float = _D["fit"]["x0_sigma"],
     hold: Any = None,
     gain: Optional[Sequence[str]] = None,
-    gains: str = "none",
+    gains: str = _D["fit"]["gains"],
     timestamps: bool = False,
 ) -> dict:
     """The fit's keywords as the Rust half takes them (one dict, built once
@@ -213,7 +213,7 @@ def fit(
     alpha: float = _D["fit"]["alpha"],
     x0_sigma: float = _D["fit"]["x0_sigma"],
     gain: Optional[Sequence[str]] = None,
-    gains: str = "none",
+    gains: str = _D["fit"]["gains"],
 ) -> "Model":
     """Fit every zone of ``df`` (or those named by ``zone``) as ``fsid fit`` does.
 

@@ -125,15 +125,9 @@ fn setting_error(e: &identify::SettingsError) -> PyErr {
 }
 
 fn gains_profile(s: &str) -> PyResult<identify::gains::Profile> {
-    use identify::gains::Profile;
-    match s {
-        "none" => Ok(Profile::None),
-        "daily" => Ok(Profile::Daily),
-        "weekly" => Ok(Profile::Weekly),
-        _ => Err(PyValueError::new_err(format!(
-            "gains `{s}`: expected none, daily or weekly"
-        ))),
-    }
+    identify::gains::Profile::parse(s).ok_or_else(|| {
+        PyValueError::new_err(format!("gains `{s}`: expected none, daily or weekly"))
+    })
 }
 
 fn hold(s: &str) -> PyResult<Hold> {
@@ -796,6 +790,7 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     fit.set_item("seed", settings.seed)?;
     fit.set_item("alpha", options.alpha)?;
     fit.set_item("x0_sigma", options.x0_sigma)?;
+    fit.set_item("gains", options.gains.name())?;
     let e = ExciteSettings::default();
     let excite = PyDict::new(py);
     excite.set_item("days", e.days)?;

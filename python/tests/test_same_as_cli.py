@@ -120,6 +120,8 @@ def test_python_keywords_default_to_the_clis_values(fsid_bin, command, function,
     for k in keywords:
         assert k in flags, (command, k, flags)
         assert float(signature[k].default) == float(flags[k]), (command, k)
+    if command == "fit":
+        assert signature["gains"].default == flags["gains"]
     if command == "deploy-mpc":
         assert fsid._start_seconds(signature["start"].default) == fsid._start_seconds(flags["start"])
         mpc = fsid._D["mpc"]
