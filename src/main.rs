@@ -34,6 +34,7 @@ use std::process::ExitCode;
 
 use anyhow::{anyhow, Result};
 use clap::{Args, CommandFactory, FromArgMatches, Parser, Subcommand};
+use fsid_app::fleet_excite::FleetExcite;
 use identify::building::FitOptions;
 use identify::Settings;
 use mpc::deploy::RunSettings;
@@ -150,19 +151,19 @@ struct FleetExciteCli {
     #[arg(long)]
     out: PathBuf,
     /// Seed of the draws and of the measurement noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = FleetExcite::default().seed)]
     seed: u64,
     /// Day of the year of the first sample (1 = 1 January).
-    #[arg(long, default_value_t = 8.0, value_parser = args::day_of_year)]
+    #[arg(long, default_value_t = FleetExcite::default().start_day, value_parser = args::day_of_year)]
     start: f64,
     /// Days of data.
-    #[arg(long, default_value_t = 14.0, value_parser = args::positive)]
+    #[arg(long, default_value_t = FleetExcite::default().days, value_parser = args::positive)]
     days: f64,
     /// Seconds between samples.
-    #[arg(long, default_value_t = 900.0, value_parser = args::positive)]
+    #[arg(long, default_value_t = FleetExcite::default().step, value_parser = args::positive)]
     step: f64,
     /// Standard deviation of the measurement noise, degC.
-    #[arg(long, default_value_t = 0.3, value_parser = args::non_negative)]
+    #[arg(long, default_value_t = FleetExcite::default().noise, value_parser = args::non_negative)]
     noise: f64,
 }
 
@@ -741,13 +742,15 @@ fn run(cli: Cli) -> Result<()> {
             excite::run(x)
         }
         Command::Fleet(FleetCli::Excite(f)) => fleet_excite::run(fleet_excite::FleetArgs {
-            count: f.count as usize,
+            fleet: fsid_app::fleet_excite::FleetExcite {
+                count: f.count as usize,
+                seed: f.seed,
+                start_day: f.start,
+                days: f.days,
+                step: f.step,
+                noise: f.noise,
+            },
             out: f.out,
-            seed: f.seed,
-            start_day: f.start,
-            days: f.days,
-            step: f.step,
-            noise: f.noise,
             quiet: cli.quiet,
         }),
         Command::Emulator(EmulatorCli::Info { building }) => excite::info(&building),

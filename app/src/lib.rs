@@ -10,9 +10,13 @@
 //! - [`windows`]: the training and validation rows (the default halves, the
 //!   rest beside one window given, overlap and length checks).
 //! - [`validate`]: the validate loop (every zone scored, its diagnostics).
+//! - [`fleet_excite`]: the synthetic fleet's design (the houses drawn from
+//!   the seed, their truth, their data), as `fsid fleet excite` and
+//!   `fsid.fleet.excite` make it.
 //! - [`days`]: `MM-DD` or a day of the year, as `--start` and `start=` take it.
 
 pub mod days;
+pub mod fleet_excite;
 pub mod table;
 pub mod validate;
 pub mod windows;
