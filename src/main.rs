@@ -145,7 +145,7 @@ Examples:
 #[derive(Args)]
 struct FleetExciteCli {
     /// How many houses.
-    #[arg(value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    #[arg(value_parser = clap::value_parser!(u32).range(1..=fsid_app::fleet_excite::MAX_HOUSES as i64))]
     count: u32,
     /// The folder to write (replaced whole at the end).
     #[arg(long)]

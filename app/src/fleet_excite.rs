@@ -293,6 +293,9 @@ impl Default for FleetExcite {
     }
 }
 
+/// The largest fleet, houses (as `fsid fleet excite` takes it).
+pub const MAX_HOUSES: usize = 100_000;
+
 /// Why a fleet could not be made; settings errors name the field.
 #[derive(Debug, thiserror::Error)]
 pub enum FleetError {
@@ -328,17 +331,14 @@ pub struct FleetHouse {
 impl FleetExcite {
     /// The fields in their ranges (the settings of each house's excitation included).
     pub fn validate(&self) -> Result<(), FleetError> {
-        if self.count == 0 {
-            return Err(SettingsError::new("count", self.count, "at least 1 house").into());
+        fsid_base::settings::count("count", self.count, 1, MAX_HOUSES, "houses")?;
+        // As asked (the messages show the values given), then as each house runs them.
+        ExciteSettings {
+            start_day: self.start_day,
+            days: self.days,
+            ..self.excite_settings(0)
         }
-        if !(1.0..366.0).contains(&self.start_day) {
-            return Err(SettingsError::new(
-                "start_day",
-                self.start_day,
-                "a day of the year, 1 to 365",
-            )
-            .into());
-        }
+        .validate()?;
         Ok(self.excite_settings(0).validate()?)
     }
 
@@ -519,6 +519,27 @@ mod tests {
             assert!((r.wall_insulation.0..r.wall_insulation.1).contains(&d.wall_insulation));
             assert!((1..=2).contains(&d.storeys) && (0.0..360.0).contains(&d.azimuth));
         }
+    }
+
+    #[test]
+    fn a_request_out_of_range_names_its_field() {
+        let bad = |f: FleetExcite| match f.validate() {
+            Err(FleetError::Settings(e)) => e.field,
+            other => panic!("{other:?}"),
+        };
+        let d = FleetExcite::default;
+        assert_eq!(bad(FleetExcite { count: 0, ..d() }), "count");
+        assert_eq!(bad(FleetExcite { days: -1.0, ..d() }), "days");
+        assert_eq!(
+            bad(FleetExcite {
+                start_day: 0.5,
+                ..d()
+            }),
+            "start_day"
+        );
+        assert_eq!(bad(FleetExcite { noise: -0.1, ..d() }), "noise");
+        assert_eq!(bad(FleetExcite { step: 0.0, ..d() }), "step");
+        assert!(d().validate().is_ok());
     }
 
     #[test]

@@ -96,6 +96,17 @@ def excite(
 ) -> Tuple[List[str], List[npt.NDArray[np.float64]]]:
     """`fsid excite` on the emulator: column names and float64 columns."""
 
+def fleet_excite(
+    count: int,
+    seed: int,
+    start_day: float,
+    days: float,
+    step: float,
+    noise: float,
+    threads: Optional[int] = ...,
+) -> Tuple[str, List[Tuple[str, str, List[str], List[npt.NDArray[np.float64]]]]]:
+    """`fsid fleet excite` in memory: the truths' JSON, and per house its name, building TOML, column names and float64 columns."""
+
 def deploy_mpc(
     model: str,
     start: float,

@@ -16,15 +16,16 @@ so when it is missing.
 
 from __future__ import annotations
 
+import json
 import os
-from typing import Any, Iterable, List, Optional, Tuple
+from typing import Any, Dict, Iterable, List, Optional, Tuple
 
 import numpy as np
 import pandas as pd
 
-from . import _fit_options, _Frame, _fsid, _numbers
+from . import _D, _fit_options, _Frame, _frame, _fsid, _numbers
 
-__all__ = ["fit", "fit_files", "fit_paths", "fit_dask", "fit_ray", "DASK_CONFIG"]
+__all__ = ["fit", "fit_files", "fit_paths", "fit_dask", "fit_ray", "excite", "DASK_CONFIG"]
 
 
 def _options(validate: Any = None, **fit: Any) -> Tuple[dict, bool]:
@@ -363,3 +364,32 @@ def fit_ray(
 def _fit_files_on(paths: List[str], threads: int, options: dict) -> pd.DataFrame:
     """``fit_files`` on ``threads`` threads (a Ray task's CPUs), not the machine's."""
     return fit_files(paths, threads=threads, **options)
+
+
+def excite(
+    count: int,
+    seed: int = _D["fleet_excite"]["seed"],
+    start_day: float = _D["fleet_excite"]["start_day"],
+    days: float = _D["fleet_excite"]["days"],
+    step: float = _D["fleet_excite"]["step"],
+    noise: float = _D["fleet_excite"]["noise"],
+    threads: Optional[int] = None,
+) -> Tuple[Dict[str, pd.DataFrame], pd.DataFrame]:
+    """A synthetic fleet of ``count`` single-family houses, as ``fsid fleet
+    excite`` makes it (the same design, so the same houses for the same
+    ``seed``): ``(houses, truth)``. ``houses``: ``{"house_0001": DataFrame}``,
+    the columns ``time, Ta, Isol, T_house, Q_house, Ttrue_house, Qg_house``
+    as computed (the CLI's CSV rounds them); ``truth``: one row per house,
+    the columns of ``fleet_truth.json`` (what was drawn, ``floor_area``,
+    ``heater_power``, ``ua``, ``ua_ambient``, ``ua_air``, ``ua_ground``,
+    ``capacity``). House ``i`` depends on ``seed`` and ``i`` only.
+    ``threads``: houses made at once (default rayon's).
+    """
+    for name, v in (("count", count), ("seed", seed)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < (1 if name == "count" else 0):
+            raise ValueError(f"{name} {v!r}: a whole number >= {1 if name == 'count' else 0}")
+    text, made = _fsid.fleet_excite(
+        int(count), int(seed), float(start_day), float(days), float(step), float(noise), threads,
+    )
+    houses = {name: _frame(names, arrays) for name, _building, names, arrays in made}
+    return houses, pd.DataFrame(json.loads(text))

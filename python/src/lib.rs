@@ -7,6 +7,7 @@
 
 use std::collections::BTreeMap;
 
+use fsid_app::fleet_excite::{FleetError, FleetExcite, FleetHouse};
 use fsid_app::table::{ReadOptions, Table};
 use identify::building::{self, Columns, FitError, FitOptions, Select, Silent, Windows};
 use identify::controller_model::ControllerModel;
@@ -653,6 +654,70 @@ fn excite(
     Ok((made.columns, arrays))
 }
 
+/// `fsid fleet excite` in memory (`fsid_app::fleet_excite`): the truths as
+/// fleet_truth.json's text, and each house's name, building TOML, column
+/// names and values as computed (the CLI's CSV rounds them).
+#[pyfunction]
+#[pyo3(signature = (count, seed, start_day, days, step, noise, threads=None))]
+#[allow(clippy::too_many_arguments)] // one per keyword of fsid.fleet.excite
+fn fleet_excite(
+    py: Python<'_>,
+    count: usize,
+    seed: u64,
+    start_day: f64,
+    days: f64,
+    step: f64,
+    noise: f64,
+    threads: Option<usize>,
+) -> PyResult<FleetHouses> {
+    let pool = pool(threads)?;
+    let request = FleetExcite {
+        count,
+        seed,
+        start_day,
+        days,
+        step,
+        noise,
+    };
+    let (truths, mut houses) = py
+        .allow_threads(|| {
+            let houses = std::sync::Mutex::new(Vec::with_capacity(count));
+            let run = || {
+                request.run(|h: FleetHouse| -> Result<(), FleetError> {
+                    houses.lock().expect("no panic holds it").push(h);
+                    Ok(())
+                })
+            };
+            let truths = match &pool {
+                Some(p) => p.install(run),
+                None => run(),
+            };
+            truths.map(|t| (t, houses.into_inner().expect("no panic holds it")))
+        })
+        .map_err(fleet_error)?;
+    houses.sort_by(|a, b| a.name.cmp(&b.name));
+    let text =
+        serde_json::to_string(&truths).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let houses = houses
+        .into_iter()
+        .map(|h| {
+            let arrays = columns(py, h.data.columns.len(), &h.data.rows);
+            (h.name, h.building, h.data.columns, arrays)
+        })
+        .collect();
+    Ok((text, houses))
+}
+
+/// The truths' JSON and per house (name, building, columns, values).
+type FleetHouses = (String, Vec<(String, String, Vec<String>, Arrays)>);
+
+fn fleet_error(e: FleetError) -> PyErr {
+    match e {
+        FleetError::Settings(s) => setting_error(&s),
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
+}
+
 fn deploy_error(e: DeployError) -> PyErr {
     match e {
         DeployError::Build(mpc::controllers::from_model::BuildError::Settings(s)) => {
@@ -805,6 +870,13 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     excite.set_item("noise", e.noise)?;
     excite.set_item("band", e.band)?;
     excite.set_item("power", e.power)?;
+    let f = FleetExcite::default();
+    let fleet_excite = PyDict::new(py);
+    fleet_excite.set_item("seed", f.seed)?;
+    fleet_excite.set_item("start_day", f.start_day)?;
+    fleet_excite.set_item("days", f.days)?;
+    fleet_excite.set_item("step", f.step)?;
+    fleet_excite.set_item("noise", f.noise)?;
     let r = RunSettings::default();
     let deploy = PyDict::new(py);
     deploy.set_item("start_day", r.start / 86_400.0 + 1.0)?;
@@ -829,6 +901,7 @@ fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let all = PyDict::new(py);
     all.set_item("fit", fit)?;
     all.set_item("excite", excite)?;
+    all.set_item("fleet_excite", fleet_excite)?;
     all.set_item("deploy", deploy)?;
     all.set_item("mpc", mpc)?;
     Ok(all)
@@ -863,6 +936,7 @@ fn _fsid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(start_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(excite, m)?)?;
+    m.add_function(wrap_pyfunction!(fleet_excite, m)?)?;
     m.add_function(wrap_pyfunction!(deploy_mpc, m)?)?;
     m.add("FORMAT", identify::controller_model::FORMAT)?;
     Ok(())
