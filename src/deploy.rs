@@ -13,13 +13,13 @@ use std::time::Instant;
 
 use crate::plant::PlantKind;
 use anyhow::{anyhow, bail, Context, Result};
+use fsid_app::memory::RunSize;
 use identify::controller_model::ControllerModel;
 use mpc::comfort::ComfortSchedule;
 use mpc::controllers::mpc::Mpc;
 use mpc::controllers::mpc::Wiring;
 use mpc::deploy::{Deployment, Forecast, WARM_UP};
 use mpc::kpi::Kpis;
-use mpc::optimizer::Formulation;
 use mpc::plant::Plant;
 use mpc::predictor::Tabulated;
 use mpc::price::Price;
@@ -186,68 +186,11 @@ pub(crate) fn report_week(args: &DeployArgs) -> Result<Option<f64>> {
     Ok(Some(week))
 }
 
-/// The most memory a deploy-mpc run may plan to take, bytes (docs/guide/errors-and-outputs.md).
-pub const MEMORY_LIMIT: f64 = 4.0 * (1u64 << 30) as f64;
-
-/// Refuse a run whose LP or record would not fit in [`MEMORY_LIMIT`], naming
-/// the option that makes it large, before anything is allocated. The LP is
-/// costed as the solver holds it (about six copies of its nonzeros: matrix,
-/// KKT system and factor), the record as one row of numbers per step.
-fn check_memory(args: &DeployArgs, n: usize, m: usize, p: usize) -> Result<()> {
-    let (lp, record) = memory_needed(args, n, m, p);
-    let gib = |b: f64| b / (1u64 << 30) as f64;
-    if lp > MEMORY_LIMIT {
-        bail!(
-            "--horizon {}: the LP would need about {:.1} GiB, more than the {:.0} GiB limit; shorten the horizon (or --checkpoints)",
-            args.mpc.horizon,
-            gib(lp),
-            gib(MEMORY_LIMIT)
-        );
-    }
-    if record > MEMORY_LIMIT {
-        bail!(
-            "--days {} at --step {} s: the record would need about {:.1} GiB, more than the {:.0} GiB limit; run fewer days or a longer step",
-            args.days,
-            args.mpc.step,
-            gib(record),
-            gib(MEMORY_LIMIT)
-        );
-    }
-    Ok(())
-}
-
-/// The bytes of the LP and of the record of a run, (lp, record).
-fn memory_needed(args: &DeployArgs, n: usize, m: usize, p: usize) -> (f64, f64) {
-    let rows = (args.mpc.horizon * args.mpc.checkpoints) as f64;
-    let nonzeros = match args.mpc.formulation {
-        // Every input's effect on every checkpoint of the horizon before it.
-        Formulation::Condensed => rows * args.mpc.horizon as f64 * m as f64,
-        Formulation::Sparse => rows * (n * n + n * m + p * n + m) as f64,
-        // The dense tableau of the largest block, at worst the whole model:
-        // a row per output and checkpoint (two with several), a column per
-        // heat, slack and row, 8 bytes each (1/12 of the 96 bytes above).
-        Formulation::Simplex => {
-            let rows = 2.0 * rows * p as f64;
-            let columns = rows + (args.mpc.horizon * (m + 2 * p)) as f64;
-            rows * columns / 12.0
-        }
-        // Per stage P, K~, L and the slacks' coupling, 8 bytes each.
-        Formulation::Riccati => {
-            (args.mpc.horizon * (n * n + n * m + m * m + p * (n + m))) as f64 / 12.0
-        }
-    };
-    let lp = 6.0 * 16.0 * nonzeros;
-    let steps = args.days * 86_400.0 / args.mpc.step;
-    let record = 8.0 * steps * (3 * n + 2 * m + 8) as f64;
-    (lp, record)
-}
-
-/// The controller's states: the model's, and a disturbance per output where asked.
-fn controller_states(args: &DeployArgs, ss: &identify::statespace::StateSpace) -> usize {
-    match args.mpc.disturbance {
-        mpc::disturbance::Disturbance::None => ss.n_states(),
-        mpc::disturbance::Disturbance::Integrating => ss.n_states() + ss.n_outputs(),
-    }
+/// Refuse a run whose LP or record would not fit in
+/// `fsid_app::memory::MEMORY_LIMIT`, naming the flag that makes it large.
+fn check_memory(args: &DeployArgs, ss: &identify::statespace::StateSpace) -> Result<()> {
+    fsid_app::memory::check_memory(&args.mpc, args.days, RunSize::of(ss, &args.mpc))
+        .map_err(|e| anyhow!(e.line(|field| format!("--{field}"))))
 }
 
 fn check_stop(o: &Outcome, who: &'static str) -> Result<()> {
@@ -361,12 +304,7 @@ impl Setup {
             (args.start - WARM_UP, end),
             args.weather_hold,
         )?;
-        check_memory(
-            args,
-            controller_states(args, ss),
-            ss.n_inputs(),
-            ss.n_outputs(),
-        )
+        check_memory(args, ss)
     }
 
     /// The run as `mpc::deploy` takes it.
@@ -414,13 +352,8 @@ impl Setup {
     /// Bytes one MPC run plans to take (its LP and its record), as [`check_memory`] costs them.
     pub(crate) fn memory(&self, args: &DeployArgs) -> f64 {
         let ss = &self.aggregate.state_space;
-        let (lp, record) = memory_needed(
-            args,
-            controller_states(args, ss),
-            ss.n_inputs(),
-            ss.n_outputs(),
-        );
-        lp + record
+        let m = fsid_app::memory::memory(&args.mpc, args.days, RunSize::of(ss, &args.mpc));
+        m.lp + m.record
     }
 
     /// The thermostat baseline's loop, warmed up as the MPC's was.

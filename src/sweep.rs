@@ -17,7 +17,7 @@ use mpc::kpi::Kpis;
 use mpc::settings::MpcSettings;
 use mpc::simulation::Record;
 
-use crate::deploy::{close_loop, report_week, DeployArgs, Looped, Setup, MEMORY_LIMIT};
+use crate::deploy::{close_loop, report_week, DeployArgs, Looped, Setup};
 use crate::report::number as f;
 
 /// What a sweep leaves for the summary.
@@ -40,10 +40,8 @@ enum Done {
     Baseline(Box<(Record, Kpis)>),
 }
 
-/// The folder of probability `p`'s run inside `--out`.
-pub fn folder(p: f64) -> String {
-    format!("p{p}")
-}
+use fsid_app::sweep::featured;
+pub use fsid_app::sweep::folder;
 
 /// Runs the sweep over `probabilities` (ascending, distinct: the command line checks).
 pub fn run(args: DeployArgs, probabilities: &[f64]) -> Result<Swept> {
@@ -126,27 +124,11 @@ fn with_probability(args: &DeployArgs, p: f64) -> DeployArgs {
     }
 }
 
-/// The run the report shows in full: the default probability's, or the nearest.
-fn featured(probabilities: &[f64]) -> f64 {
-    let default = MpcSettings::default().comfort_probability;
-    probabilities
-        .iter()
-        .copied()
-        .min_by(|a, b| (a - default).abs().total_cmp(&(b - default).abs()))
-        .unwrap_or(default)
-}
-
-/// Threads for the pool: the cores, no more than the jobs, no more than
-/// the runs that fit in [`MEMORY_LIMIT`] together; one at a time for a
-/// plant outside the process (an FMU, Dymola or a BOPTEST service may not
-/// take several runs at once).
+/// Threads for the pool (`fsid_app::sweep::threads`): the cores, the jobs
+/// and the memory the runs take together bound them.
 fn threads(setup: &Setup, args: &DeployArgs, jobs: usize) -> usize {
-    if !setup.in_process() {
-        return 1;
-    }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let fit = (MEMORY_LIMIT / setup.memory(args).max(1.0)).floor() as usize;
-    cores.min(jobs).min(fit).max(1)
+    fsid_app::sweep::threads(setup.in_process(), setup.memory(args), jobs, cores)
 }
 
 /// Runs every job on `threads` threads; the results in the jobs' order,
@@ -179,27 +161,7 @@ fn pool(
 
 /// `tradeoff.csv`: a row per probability, then the thermostat's (no probability).
 fn write_tradeoff(path: &Path, runs: &[(f64, Kpis)], baseline: Option<&Kpis>) -> Result<()> {
-    let mut text = String::from(
-        "controller,comfort_probability,discomfort_kelvin_hours,energy_kwh,tdis_tot,ener_tot,cost,cost_tot,fallbacks,folder\n",
-    );
-    let row = |name: &str, p: &str, k: &Kpis, folder: &str| {
-        format!(
-            "{name},{p},{},{},{},{},{},{},{},{folder}\n",
-            k.discomfort_kelvin_hours,
-            k.energy_kwh,
-            k.tdis_tot,
-            k.ener_tot,
-            k.cost,
-            k.cost_tot,
-            k.fallbacks
-        )
-    };
-    for (p, k) in runs {
-        text += &row("MPC", &p.to_string(), k, &folder(*p));
-    }
-    if let Some(k) = baseline {
-        text += &row("thermostat", "", k, "");
-    }
+    let text = fsid_app::sweep::tradeoff_csv(runs, baseline);
     crate::outputs::write_file_atomic(path, text.as_bytes())
 }
 

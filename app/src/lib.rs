@@ -13,10 +13,16 @@
 //! - [`fleet_excite`]: the synthetic fleet's design (the houses drawn from
 //!   the seed, their truth, their data), as `fsid fleet excite` and
 //!   `fsid.fleet.excite` make it.
+//! - [`memory`]: what a deploy-mpc run would take in memory, and the
+//!   refusal of one too large.
+//! - [`sweep`]: the probability sweep's rules (folders, the featured run,
+//!   runs side by side, the trade-off table).
 //! - [`days`]: `MM-DD` or a day of the year, as `--start` and `start=` take it.
 
 pub mod days;
 pub mod fleet_excite;
+pub mod memory;
+pub mod sweep;
 pub mod table;
 pub mod validate;
 pub mod windows;

@@ -750,6 +750,9 @@ fn deploy_mpc(
     let ran = py.allow_threads(|| -> PyResult<_> {
         let m = read_model(&model)?;
         let aggregate = mpc::deploy::controllable(&m, "the model").map_err(deploy_error)?;
+        let size = fsid_app::memory::RunSize::of(&aggregate.state_space, &settings);
+        fsid_app::memory::check_memory(&settings, days, size)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let source = EmulatorSource {
             building: plants::defaults::load_building(building.as_deref()).map_err(load_error)?,
             weather: plants::defaults::load_weather(weather.as_deref()).map_err(load_error)?,

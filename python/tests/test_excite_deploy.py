@@ -141,3 +141,19 @@ def test_validate_scores_against_the_truth_as_the_cli_does(cli_run, fsid_bin):
         assert 0.2 < row["rmse_measured_truth"] < 0.4, "the 0.3 K noise excite draws"
     blind = model.validate(df[[c for c in df.columns if not c.startswith("Ttrue_")]])
     assert "rmse_kalman_updated_truth" not in blind.columns
+
+
+def test_deploy_mpc_refuses_a_run_too_large_for_memory_as_the_cli_does(cli_run, fsid_bin):
+    out = subprocess.run(
+        [fsid_bin, "deploy-mpc", "model.json", "--horizon", "100000", "--days", "1", "--out", "big"],
+        cwd=cli_run, capture_output=True, text=True,
+    )
+    assert out.returncode == 1, out.stderr
+    line = out.stderr.strip().splitlines()[-1]
+    cli = line[line.index("--horizon"):]
+    assert cli.startswith("--horizon 100000: the LP would need about "), line
+    model = fsid.Model.load(str(cli_run / "model.json"))
+    with pytest.raises(ValueError) as e:
+        fsid.deploy_mpc(model, days=1, horizon=100000)
+    # The same line, the keywords in place of the flags.
+    assert str(e.value) == cli.replace("--", "")
