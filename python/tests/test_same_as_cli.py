@@ -88,7 +88,7 @@ def test_data_sampled_otherwise_than_the_model_is_refused_by_both(fsid_bin, tmp_
 
 def cli_defaults(fsid_bin, command):
     """``--flag``'s ``[default: V]`` in ``fsid COMMAND --help``, by keyword."""
-    out = subprocess.run([fsid_bin, command, "--help"], capture_output=True, text=True, check=True)
+    out = subprocess.run([fsid_bin, *command.split(), "--help"], capture_output=True, text=True, check=True)
     found, flag = {}, None
     for line in out.stdout.splitlines():
         words = line.strip().split()[:2]  # `-o, --output <OUTPUT>` or `--days <DAYS>`
@@ -108,6 +108,7 @@ def cli_defaults(fsid_bin, command):
         ("fit", fsid.fit, ["starts", "seed", "alpha"]),
         ("excite", fsid.excite, ["days", "step", "seed", "noise", "power"]),
         ("deploy-mpc", fsid.deploy_mpc, ["days", "noise", "seed"]),
+        ("fleet excite", fsid.fleet.excite, ["days", "step", "seed", "noise"]),
     ],
 )
 def test_python_keywords_default_to_the_clis_values(fsid_bin, command, function, keywords):
@@ -120,6 +121,8 @@ def test_python_keywords_default_to_the_clis_values(fsid_bin, command, function,
     for k in keywords:
         assert k in flags, (command, k, flags)
         assert float(signature[k].default) == float(flags[k]), (command, k)
+    if command == "fleet excite":
+        assert float(signature["start_day"].default) == float(flags["start"])
     if command == "deploy-mpc":
         assert fsid._start_seconds(signature["start"].default) == fsid._start_seconds(flags["start"])
         mpc = fsid._D["mpc"]
