@@ -509,6 +509,9 @@ pub fn fit_building(
         network_columns(data, job, &structures, rows.clone())?;
     }
     check_holds(&jobs, &options.holds)?;
+    if options.coupled {
+        check_separate_heating(&jobs)?;
+    }
     let mut warnings = Vec::new();
     for job in &jobs {
         let names: Vec<String> = job.columns.keys().cloned().collect();
@@ -708,6 +711,66 @@ fn hold_of(holds: &[(Option<String>, Hold)], input: &str, column: &str) -> Hold 
         .rev()
         .find(|(name, _)| name.as_deref().is_none_or(|n| n == input || n == column))
         .map_or(Hold::Zoh, |(_, h)| *h)
+}
+
+/// Above this correlation two zones' heat inputs count as one signal.
+const SAME_HEATING: f64 = 0.999;
+
+/// A coupled fit needs each zone heated on its own: where two zones' heat
+/// moves as one signal (one thermostat for the house, the heat split by
+/// floor area), a zone's own heat and its neighbours' (through their
+/// temperatures) cannot be told apart. The fit then lets neighbours stand in
+/// for the zone's own heater, and an MPC that heats zones apart leaves the
+/// zone cold (the built-in house's kitchen: 290 K h in a week).
+fn check_separate_heating(jobs: &[ZoneJob]) -> Result<(), FitError> {
+    let heat: Vec<(&str, &[f64])> = jobs
+        .iter()
+        .filter_map(|j| {
+            let input = ["Q", "Thm", "U"]
+                .into_iter()
+                .find(|i| j.columns.contains_key(*i))?;
+            Some((j.columns[input].as_str(), j.data.input(input)?))
+        })
+        .collect();
+    for (i, (a, qa)) in heat.iter().enumerate() {
+        for (b, qb) in &heat[i + 1..] {
+            let r = correlation(qa, qb);
+            if r > SAME_HEATING {
+                return Err(FitError::Field {
+                    field: "coupled",
+                    value: "true".into(),
+                    why: format!(
+                        "the heat inputs `{a}` and `{b}` move as one signal over the training window (correlation {r:.4}): a coupled fit cannot tell a zone's own heat from its neighbours'; fit the zones uncoupled, or record data with each zone heated on its own"
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Pearson's correlation over the samples finite in both; 0 where either is constant.
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let pairs: Vec<(f64, f64)> = a
+        .iter()
+        .zip(b)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(x, y)| (*x, *y))
+        .collect();
+    let n = pairs.len().max(1) as f64;
+    let (ma, mb) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(sa, sb), (x, y)| (sa + x / n, sb + y / n));
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in &pairs {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma) * (x - ma);
+        sbb += (y - mb) * (y - mb);
+    }
+    if saa <= 0.0 || sbb <= 0.0 {
+        return 0.0;
+    }
+    sab / (saa * sbb).sqrt()
 }
 
 /// `--hold NAME=...` must name an input of the zones fitted.

@@ -621,6 +621,36 @@ fn the_coupled_variant_closes_neighbour_temperatures_in_the_aggregate() {
     );
 }
 
+/// Two rooms heated by one thermostat, its heat split 2:1 (as `fsid excite`
+/// splits it by floor area): their heat inputs are one signal, so a coupled
+/// fit cannot tell a room's own heat from its neighbour's, and is refused.
+#[test]
+fn the_coupled_variant_refuses_zones_heated_as_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ts, n) = (900.0, 1344);
+    let shared = simulate::winter_inputs(n, ts, 21);
+    let heat = simulate::winter_inputs(n, ts, 30)[2].1.clone();
+    let mut csv = String::from("time,Ta,Isol,T_hall,T_bath,Q_hall,Q_bath\n");
+    for k in 0..n {
+        let (ta, q) = (shared[0].1[k], heat[k]);
+        // Any temperatures: the heat inputs alone decide.
+        let t = 20.0 + 0.1 * (k as f64 / 50.0).sin();
+        csv += &format!(
+            "{},{ta},{},{t},{},{q},{}\n",
+            k as f64 * ts,
+            shared[1].1[k],
+            t - 0.5,
+            q / 2.0
+        );
+    }
+    std::fs::write(dir.path().join("house.csv"), csv).unwrap();
+    fails_with(
+        dir.path(),
+        &["fit", "house.csv", "--coupled", "--structure", "Ti", "-q"],
+        &["--coupled", "`Q_hall`", "`Q_bath`", "one signal"],
+    );
+}
+
 /// `fit`, the Dutch house and its reading options (';'-separated, solar in kW/m2), `Thm` renamed `thm`.
 fn dutch_house_args(data: &Path, thm: &str) -> Vec<String> {
     [
