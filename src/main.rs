@@ -525,7 +525,7 @@ struct FitOptionsCli {
     /// Add a second solar aperture `Ae` onto the envelope node, where the structure has one.
     #[arg(long)]
     envelope_aperture: bool,
-    /// The coupled variant: every zone's air also coupled to the other zones' measured temperatures.
+    /// The coupled variant: every zone's air also coupled to the other zones' measured temperatures (each zone must be heated on its own: zones whose heat moves as one signal are refused).
     #[arg(long)]
     coupled: bool,
     /// Initial guesses per structure (Latin hypercube).
