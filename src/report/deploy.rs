@@ -358,7 +358,7 @@ impl ClosedLoop {
             }],
         )?;
         let zone = self.observed_zone();
-        let measured = Kind::Temperature.of(&zone);
+        let measured = Kind::Temperature.of(zone);
         let col = |s: &str| self.column(&format!("{measured}{s}"));
         let (truth, measured, predicted, updated) = (
             col(""),

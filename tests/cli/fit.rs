@@ -631,8 +631,8 @@ fn the_coupled_variant_refuses_zones_heated_as_one() {
     let shared = simulate::winter_inputs(n, ts, 21);
     let heat = simulate::winter_inputs(n, ts, 30)[2].1.clone();
     let mut csv = String::from("time,Ta,Isol,T_hall,T_bath,Q_hall,Q_bath\n");
-    for k in 0..n {
-        let (ta, q) = (shared[0].1[k], heat[k]);
+    for (k, &q) in heat.iter().enumerate() {
+        let ta = shared[0].1[k];
         // Any temperatures: the heat inputs alone decide.
         let t = 20.0 + 0.1 * (k as f64 / 50.0).sin();
         csv += &format!(
