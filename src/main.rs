@@ -275,8 +275,7 @@ struct DeployCli {
     /// A fixed distance inside the comfort bounds instead of chance constraints, K.
     #[arg(long, conflicts_with = "comfort_probability", value_parser = args::non_negative)]
     margin: Option<f64>,
-    /// The observer assimilates a reading every S seconds (the step: once per step, the paper's) [default: the sensors' minute (MpcSettings' default), or the step if shorter].
-    #[arg(long, value_name = "S", value_parser = args::positive)]
+    #[arg(long, value_name = "S", value_parser = args::positive, help = observe_every_help())]
     observe_every: Option<f64>,
     /// Measurement noise on every zone temperature, degC.
     #[arg(long, default_value_t = RunSettings::default().noise, value_parser = args::non_negative)]
@@ -701,6 +700,14 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// `--observe-every`'s help, its default from [`MpcSettings`]'s.
+fn observe_every_help() -> String {
+    format!(
+        "The observer assimilates a reading every S seconds (the step: once per step, the paper's) [default: {} s, the sensors' minute, or the step if shorter]",
+        MpcSettings::default().observe_every
+    )
 }
 
 /// Every option of every command takes a negative number as its value
