@@ -41,9 +41,9 @@
 //! last optimum shifted a stage (its slacks and multipliers pushed off the
 //! boundary), and from a cold start if that fails. Every buffer is
 //! allocated when the optimizer is built: a step allocates only its
-//! returned [`Plan`]. The stage products are written out over contiguous
-//! columns (no packing buffer per product), and the symmetric ones
-//! (`M'WM`, `[A Bu]'P[A Bu]`) form their upper half only.
+//! returned [`Plan`] and, inside nalgebra's `gemm`, matrixmultiply's packing
+//! buffer per product (an allocation-free product was 1.6 times slower:
+//! BENCHMARKS.md).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -186,8 +186,8 @@ struct Scratch {
     coupling: DMatrix<f64>,
     scaled: DMatrix<f64>,
     k_t: DMatrix<f64>,
-    /// `P [A Bu]` of the next stage.
-    pab: DMatrix<f64>,
+    pa: DMatrix<f64>,
+    pb: DMatrix<f64>,
     x: DVector<f64>,
     next: DVector<f64>,
     u: DVector<f64>,
@@ -208,10 +208,11 @@ pub struct RiccatiIpm {
     /// K per kW.
     bu: DMatrix<f64>,
     bd: DMatrix<f64>,
-    /// `[A Bu]`, its transpose and `outputs'`, whose contiguous columns
-    /// the products of the factorisation read.
-    ab: DMatrix<f64>,
-    ab_t: DMatrix<f64>,
+    /// `A'`, `Bu'` and `outputs'`, kept so that every product of the
+    /// factorisation is nalgebra's blocked `gemm` (its `gemm_tr` is a dot
+    /// product per entry, twice as slow here).
+    a_t: DMatrix<f64>,
+    bu_t: DMatrix<f64>,
     outputs_t: DMatrix<f64>,
     /// `[C A_j  C Bu_j]` stacked by checkpoint (row `j ny + o`), Bu in K per kW.
     outputs: DMatrix<f64>,
@@ -263,19 +264,8 @@ impl RiccatiIpm {
         }
         let bu = heat(&model.bu);
         Ok(Self {
-            ab: {
-                let mut ab = DMatrix::zeros(nx, d.nz());
-                ab.view_mut((0, 0), (nx, nx)).copy_from(&model.a);
-                ab.view_mut((0, nx), (nx, nu)).copy_from(&bu);
-                ab
-            },
-            ab_t: {
-                let mut ab_t = DMatrix::zeros(d.nz(), nx);
-                ab_t.view_mut((0, 0), (nx, nx))
-                    .copy_from(&model.a.transpose());
-                ab_t.view_mut((nx, 0), (nu, nx)).copy_from(&bu.transpose());
-                ab_t
-            },
+            a_t: model.a.transpose(),
+            bu_t: bu.transpose(),
             outputs_t: outputs.transpose(),
             a: model.a.clone(),
             bu,
@@ -319,7 +309,8 @@ impl RiccatiIpm {
                 coupling: DMatrix::zeros(ny, d.nz()),
                 scaled: DMatrix::zeros(d.nz(), ny),
                 k_t: DMatrix::zeros(nx, nu),
-                pab: DMatrix::zeros(nx, d.nz()),
+                pa: DMatrix::zeros(nx, nx),
+                pb: DMatrix::zeros(nx, nu),
                 x: DVector::zeros(nx),
                 next: DVector::zeros(nx),
                 u: DVector::zeros(nu),
@@ -590,8 +581,7 @@ impl RiccatiIpm {
                 t.weighted[(r, c)] = t.diff[r] * self.outputs[(r, c)];
             }
         }
-        t.hessian.fill(0.0);
-        gram_upper(1.0, &self.outputs_t, &t.weighted, &mut t.hessian);
+        t.hessian.gemm(1.0, &self.outputs_t, &t.weighted, 0.0);
         for i in 0..d.nu {
             t.hessian[(d.nx + i, d.nx + i)] += w[i] + w[d.up() + i];
         }
@@ -603,7 +593,7 @@ impl RiccatiIpm {
                     t.scaled[(i, o)] = c * t.coupling[(o, i)];
                 }
             }
-            gram_upper(-1.0, &t.scaled, &t.coupling, &mut t.hessian);
+            t.hessian.gemm(-1.0, &t.scaled, &t.coupling, 1.0);
         }
         self.f.coupling[k].copy_from(&t.coupling);
     }
@@ -623,13 +613,17 @@ impl RiccatiIpm {
             self.stage_hessian(k);
             let t = &mut self.tmp;
             let (head, tail) = self.f.p.split_at_mut(k + 1);
-            // The next stage's cost-to-go: H += [A Bu]' P [A Bu].
+            // The next stage's cost-to-go: Q += A'PA, S' += A'P Bu, R += Bu'P Bu.
             if let Some(p) = tail.first() {
-                t.pab.fill(0.0);
-                accumulate(1.0, p, &self.ab, &mut t.pab, false);
-                gram_upper(1.0, &self.ab_t, &t.pab, &mut t.hessian);
+                t.pa.gemm(1.0, p, &self.a, 0.0);
+                t.pb.gemm(1.0, p, &self.bu, 0.0);
+                let mut h = t.hessian.view_mut((0, 0), (d.nx, d.nx));
+                h.gemm(1.0, &self.a_t, &t.pa, 1.0);
+                let mut h = t.hessian.view_mut((0, d.nx), (d.nx, d.nu));
+                h.gemm(1.0, &self.a_t, &t.pb, 1.0);
+                let mut h = t.hessian.view_mut((d.nx, d.nx), (d.nu, d.nu));
+                h.gemm(1.0, &self.bu_t, &t.pb, 1.0);
             }
-            mirror_upper(&mut t.hessian);
             let l = &mut self.f.l[k];
             l.copy_from(&t.hessian.view((d.nx, d.nx), (d.nu, d.nu)));
             if !cholesky(l) {
@@ -644,7 +638,7 @@ impl RiccatiIpm {
             if k >= 1 {
                 let p = &mut head[k];
                 p.copy_from(&t.hessian.view((0, 0), (d.nx, d.nx)));
-                accumulate(-1.0, &t.k_t, &self.f.k[k], p, false);
+                p.gemm(-1.0, &t.k_t, &self.f.k[k], 1.0);
                 symmetrize(p);
             }
         }
@@ -904,165 +898,6 @@ fn right_solve_lower_transposed(l: &DMatrix<f64>, x: &mut DMatrix<f64>) {
         }
         let inv = 1.0 / l[(i, i)];
         col.iter_mut().for_each(|c| *c *= inv);
-    }
-}
-
-/// `a b + c`, fused where the kernel was compiled for FMA.
-#[inline(always)]
-fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA {
-        a.mul_add(b, c)
-    } else {
-        a * b + c
-    }
-}
-
-/// Whether this CPU runs the AVX2 and FMA builds of the stage kernels
-/// (the release build targets baseline x86-64, two lanes without FMA).
-fn wide() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-/// Rows `i0 .. i0 + L` of columns `j0 .. j0 + C` of `out += alpha a b`,
-/// kept in registers over the inner dimension: L C independent chains of
-/// multiply-adds, so that their latency hides (`a` column-major with `n`
-/// rows, `b` with `inner`).
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn block<const L: usize, const C: usize, const FMA: bool>(
-    alpha: f64,
-    a: &[f64],
-    n: usize,
-    b: &[f64],
-    inner: usize,
-    i0: usize,
-    j0: usize,
-    out: &mut [f64],
-) {
-    let mut acc = [[0.0; L]; C];
-    for (c, acc) in acc.iter_mut().enumerate() {
-        let at = (j0 + c) * n + i0;
-        acc.copy_from_slice(&out[at..at + L]);
-    }
-    for r in 0..inner {
-        let a = &a[r * n + i0..r * n + i0 + L];
-        for (c, acc) in acc.iter_mut().enumerate() {
-            let v = alpha * b[(j0 + c) * inner + r];
-            for i in 0..L {
-                acc[i] = madd::<FMA>(v, a[i], acc[i]);
-            }
-        }
-    }
-    for (c, acc) in acc.iter().enumerate() {
-        let at = (j0 + c) * n + i0;
-        out[at..at + L].copy_from_slice(acc);
-    }
-}
-
-/// Columns `j0 .. j0 + C` of `out += alpha a b`, over their first `rows` rows.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn columns<const C: usize, const FMA: bool>(
-    alpha: f64,
-    a: &[f64],
-    n: usize,
-    b: &[f64],
-    inner: usize,
-    j0: usize,
-    rows: usize,
-    out: &mut [f64],
-) {
-    let mut i0 = 0;
-    while i0 + 8 <= rows {
-        block::<8, C, FMA>(alpha, a, n, b, inner, i0, j0, out);
-        i0 += 8;
-    }
-    if i0 + 4 <= rows {
-        block::<4, C, FMA>(alpha, a, n, b, inner, i0, j0, out);
-        i0 += 4;
-    }
-    while i0 < rows {
-        block::<1, C, FMA>(alpha, a, n, b, inner, i0, j0, out);
-        i0 += 1;
-    }
-}
-
-/// `out += alpha a b`, over rows `0 ..= j` of each column j only where
-/// `upper` (the upper half of a symmetric product; the rows below it in a
-/// group of four columns get partial sums, for the caller to overwrite).
-#[inline(always)]
-fn accumulate_with<const FMA: bool>(
-    alpha: f64,
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    out: &mut DMatrix<f64>,
-    upper: bool,
-) {
-    let (n, inner, cols) = (a.nrows(), b.nrows(), out.ncols());
-    let (a, b, out) = (a.as_slice(), b.as_slice(), out.as_mut_slice());
-    let rows = |j_end: usize| if upper { j_end.min(n) } else { n };
-    let mut j0 = 0;
-    while j0 + 4 <= cols {
-        columns::<4, FMA>(alpha, a, n, b, inner, j0, rows(j0 + 4), out);
-        j0 += 4;
-    }
-    while j0 < cols {
-        columns::<1, FMA>(alpha, a, n, b, inner, j0, rows(j0 + 1), out);
-        j0 += 1;
-    }
-}
-
-/// The AVX2 and FMA build of the kernel.
-#[cfg(target_arch = "x86_64")]
-mod wide {
-    use super::*;
-
-    /// # Safety
-    /// The CPU has AVX2 and FMA ([`super::wide`]).
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn accumulate(
-        alpha: f64,
-        a: &DMatrix<f64>,
-        b: &DMatrix<f64>,
-        out: &mut DMatrix<f64>,
-        upper: bool,
-    ) {
-        accumulate_with::<true>(alpha, a, b, out, upper)
-    }
-}
-
-/// `out += alpha a b` (columns contiguous, no packing buffer), over the
-/// upper half only where `upper`.
-fn accumulate(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, out: &mut DMatrix<f64>, upper: bool) {
-    #[cfg(target_arch = "x86_64")]
-    if wide() {
-        // SAFETY: the CPU has AVX2 and FMA.
-        return unsafe { wide::accumulate(alpha, a, b, out, upper) };
-    }
-    accumulate_with::<false>(alpha, a, b, out, upper)
-}
-
-/// The upper half of `alpha a_t b`, added to `out`, where `a_t` is the
-/// transpose of a matrix `a` and the product `a'b` symmetric (`M'WM`,
-/// `[A Bu]'P[A Bu]`).
-fn gram_upper(alpha: f64, a_t: &DMatrix<f64>, b: &DMatrix<f64>, out: &mut DMatrix<f64>) {
-    accumulate(alpha, a_t, b, out, true)
-}
-
-/// The lower half of a square matrix from its upper half.
-fn mirror_upper(m: &mut DMatrix<f64>) {
-    let n = m.nrows();
-    for j in 0..n {
-        for i in j + 1..n {
-            m[(i, j)] = m[(j, i)];
-        }
     }
 }
 
