@@ -151,7 +151,26 @@ struct FilterBlock {
     g: Vec<f64>,
     xw: Vec<f64>,
     rows: Vec<usize>,
+    /// The posterior `P` of the last update that read every output.
+    last_full: Option<Vec<f64>>,
+    /// Once `P` has converged: the filter's fixed prior and posterior `P`
+    /// and gain, so that a step costs `n x (n + inputs)` flops, not `n^3`.
+    steady: Option<Steady>,
 }
+
+/// The steady state of a block's Riccati recursion (see [`STEADY`]).
+struct Steady {
+    prior: Vec<f64>,
+    posterior: Vec<f64>,
+    gain: Vec<f64>,
+}
+
+/// `P` has converged when two updates that read every output leave it
+/// within this share of its largest entry: the time-invariant filter's
+/// covariance and gain then stay where they are (to rounding) while every
+/// reading comes, and are taken as fixed. A missing reading leaves the
+/// steady state, and the recursion runs again.
+const STEADY: f64 = 1e-14;
 
 /// The rows and columns `r`, `c` of `m`, row-major.
 fn pick(m: &DMatrix<f64>, r: &[usize], c: &[usize]) -> Vec<f64> {
@@ -181,6 +200,8 @@ impl FilterBlock {
             g: vec![0.0; p],
             xw: vec![0.0; n],
             rows: Vec::with_capacity(p),
+            last_full: None,
+            steady: None,
             states,
             outputs,
         }
@@ -195,6 +216,10 @@ impl FilterBlock {
             self.xw[i] = ax + (0..nu).map(|j| self.b[i * nu + j] * u[j]).sum::<f64>();
         }
         std::mem::swap(&mut self.x, &mut self.xw);
+        if let Some(steady) = &self.steady {
+            self.p.copy_from_slice(&steady.prior);
+            return;
+        }
         // work = A P, then P = work A' + Q.
         for i in 0..n {
             for j in 0..n {
@@ -233,9 +258,18 @@ impl FilterBlock {
         self.rows
             .extend((0..p).filter(|&o| y[self.outputs[o]].is_finite()));
         let k = self.rows.len();
+        if k < p {
+            // P is the prior now, steady or not: the recursion goes on from it.
+            self.steady = None;
+            self.last_full = None;
+        }
         if k == 0 {
             return Ok(());
         }
+        if self.steady.is_some() {
+            return self.steady_update(y);
+        }
+        let prior = (k == p).then(|| self.p.clone());
         // pct = P C' (n x k), s = C P C' + R (k x k), e = y - C x.
         for i in 0..n {
             for (a, &o) in self.rows.iter().enumerate() {
@@ -293,6 +327,48 @@ impl FilterBlock {
                 self.p[j * n + i] = v;
             }
         }
+        if let Some(prior) = prior {
+            self.settle(prior);
+        }
+        Ok(())
+    }
+
+    /// After an update that read every output: steady if `P` did not move
+    /// since the last such update.
+    fn settle(&mut self, prior: Vec<f64>) {
+        let largest = self.p.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let still = self.last_full.as_ref().is_some_and(|last| {
+            last.iter()
+                .zip(&self.p)
+                .all(|(a, b)| (a - b).abs() <= STEADY * largest)
+        });
+        if still {
+            self.steady = Some(Steady {
+                prior,
+                posterior: self.p.clone(),
+                gain: self.gain.clone(),
+            });
+        }
+        self.last_full = Some(self.p.clone());
+    }
+
+    /// The update in the steady state, every output read: the fixed gain.
+    fn steady_update(&mut self, y: &[f64]) -> Result<(), KalmanError> {
+        let (n, p) = (self.states.len(), self.outputs.len());
+        let steady = self.steady.as_ref().expect("steady");
+        for i in 0..n {
+            self.xw[i] = self.x[i]
+                + (0..p)
+                    .map(|o| steady.gain[i * p + o] * (y[self.outputs[o]] - self.predicted[o]))
+                    .sum::<f64>();
+        }
+        if self.xw.iter().any(|v| !v.is_finite()) {
+            self.gain.fill(0.0);
+            return Err(KalmanError::NonFinite);
+        }
+        std::mem::swap(&mut self.x, &mut self.xw);
+        self.p.copy_from_slice(&steady.posterior);
+        self.gain.copy_from_slice(&steady.gain);
         Ok(())
     }
 
@@ -428,5 +504,54 @@ mod tests {
             assert_relative_eq!(e.covariance, reference.p, epsilon = 1e-12);
             u = Some(DVector::from_vec(vec![1000.0 * (k % 3) as f64, 5.0]));
         }
+    }
+
+    /// Over a long run the blocks reach their steady state and take the
+    /// fixed gain (a step then costs no covariance products); a missing
+    /// reading leaves it and the recursion resumes: the estimates stay
+    /// `identify`'s full filter's, step by step, to rounding.
+    #[test]
+    fn the_steady_state_filter_is_the_full_filter() {
+        let a = DMatrix::from_row_slice(2, 2, &[0.95, 0.03, 0.02, 0.9]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.01, 0.002]);
+        let c = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+        let model = DiscreteStateSpace {
+            a,
+            b,
+            c,
+            d: DMatrix::zeros(1, 1),
+            ts: 60.0,
+            states: vec!["x0".into(), "x1".into()],
+            inputs: vec!["u".into()],
+            outputs: vec!["y0".into()],
+        };
+        let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1e-3, 4e-4]));
+        let r = DMatrix::from_element(1, 1, 0.09);
+        let p0 = DMatrix::from_diagonal(&DVector::from_vec(vec![4.0, 4.0]));
+        let whole = KalmanFilter::new(model, q, r, DVector::from_vec(vec![20.0, 18.0]), p0);
+        let mut fast = KalmanObserver::new(whole.clone());
+        let mut reference = whole;
+        let zero = DVector::zeros(1);
+        let (mut u, mut steady_steps, mut left) = (None::<DVector<f64>>, 0, false);
+        for k in 0..3000 {
+            let t = k as f64 / 50.0;
+            let mut y = DVector::from_vec(vec![20.0 + t.sin()]);
+            if k == 1500 || k == 1501 {
+                y[0] = f64::NAN;
+            }
+            if let Some(u) = &u {
+                reference.predict(u);
+            }
+            reference.update(&y, &zero).unwrap();
+            let e = fast.observe(&y, u.as_ref());
+            assert_relative_eq!(e.x, reference.x, max_relative = 1e-10);
+            assert_relative_eq!(e.covariance, reference.p, max_relative = 1e-10);
+            let steady = fast.blocks[0].steady.is_some();
+            steady_steps += usize::from(steady);
+            left |= k == 1500 && !steady;
+            u = Some(DVector::from_vec(vec![500.0 * (k % 5) as f64]));
+        }
+        assert!(steady_steps > 2000, "{steady_steps} steps steady");
+        assert!(left, "the missing reading left the steady state");
     }
 }
