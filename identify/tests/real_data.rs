@@ -47,33 +47,10 @@ fn dutch_house_likelihood_rises_and_residuals_whiten_from_ti_to_titeth() {
     }
 }
 
-/// Twin house N2, living room, the pseudo-random (ROLBS) heating of days 15 to 28.
-fn twin_house_living_room() -> ZoneData {
-    let rows = common::modelica_table(&common::third_party(
-        "measured/twinhouse_n2_exp1/validationdataN2Exp1.txt",
-    ));
-    let t0 = rows[0][0];
-    let window: Vec<&Vec<f64>> = rows
-        .iter()
-        .filter(|r| r[0] >= t0 + 14.0 * 86_400.0 && r[0] < t0 + 28.0 * 86_400.0)
-        .collect();
-    // 1-based file columns (ValidationDataN2Exp1.columns.tsv): 6 living room air at 125 cm,
-    // 20 living room heating power, 36 ambient, 37 global horizontal irradiance.
-    let col = |c: usize| -> Vec<f64> { window.iter().map(|r| r[c - 1]).collect() };
-    ZoneData {
-        ts: 600.0,
-        y: col(6),
-        inputs: vec![
-            ("Ta".into(), col(36)),
-            ("Isol".into(), col(37)),
-            ("Q".into(), col(20)),
-        ],
-    }
-}
-
 #[test]
 fn twin_house_every_structure_fits_without_failing() {
-    let data = twin_house_living_room();
+    // The living room, the first of TWIN_ZONES.
+    let data = twin_house_zone(TWIN_ZONES[0]);
     assert_eq!(data.len(), 14 * 144);
     for s in structures::all() {
         let model = ZoneModel::new(s, Options::default(), &Scales::from_data(&data));
