@@ -216,25 +216,9 @@ fn the_small_office_excited_fitted_validated_and_controlled() {
 #[test]
 fn a_step_that_is_no_whole_number_of_timesteps_names_the_timestep() {
     let dir = tempfile::tempdir().unwrap();
-    let (map, plant, epw) = (map(), plant(), eplus::chicago());
+    let epw = eplus::chicago();
     let e = fails(
-        &[
-            "excite",
-            "--plant",
-            &plant,
-            "--plant-map",
-            map.to_str().unwrap(),
-            "--weather",
-            epw.to_str().unwrap(),
-            "--start",
-            "9",
-            "--days",
-            "1",
-            "--step",
-            "900",
-            "--sensor",
-            "core",
-        ],
+        &strs(&one_day(&plant(), &map(), Some(&epw), "9", "900")),
         dir.path(),
     );
     assert!(
@@ -250,26 +234,8 @@ fn weather_that_is_no_epw_or_does_not_cover_the_run_is_refused() {
     let d = dir.path();
     let (map, plant, epw) = (map(), plant(), eplus::chicago());
     let run = |weather: &str| {
-        fails(
-            &[
-                "excite",
-                "--plant",
-                &plant,
-                "--plant-map",
-                map.to_str().unwrap(),
-                "--weather",
-                weather,
-                "--start",
-                "40",
-                "--days",
-                "1",
-                "--step",
-                "600",
-                "--sensor",
-                "core",
-            ],
-            d,
-        )
+        let a = one_day(&plant, &map, Some(Path::new(weather)), "40", "600");
+        fails(&strs(&a), d)
     };
     // January alone: the header and 31 days of hours.
     let text = std::fs::read_to_string(&epw).unwrap();
@@ -277,50 +243,16 @@ fn weather_that_is_no_epw_or_does_not_cover_the_run_is_refused() {
     std::fs::write(d.join("january.epw"), january.join("\n") + "\n").unwrap();
     let e = run("january.epw");
     assert!(e.contains("january.epw"), "{e}");
-    let e = fails(
-        &[
-            "excite",
-            "--plant",
-            &plant,
-            "--plant-map",
-            map.to_str().unwrap(),
-            "--start",
-            "9",
-            "--days",
-            "1",
-            "--step",
-            "600",
-            "--sensor",
-            "core",
-        ],
-        d,
-    );
+    let e = fails(&strs(&one_day(&plant, &map, None, "9", "600")), d);
     assert!(e.contains("expected --weather FILE.epw"), "{e}");
-    let _ = epw;
 }
 
 #[test]
 fn without_a_library_fsid_says_where_it_looked() {
     let dir = tempfile::tempdir().unwrap();
-    let (map, plant, epw) = (map(), plant(), eplus::chicago());
+    let epw = eplus::chicago();
     let out = Command::new(env!("CARGO_BIN_EXE_fsid"))
-        .args([
-            "excite",
-            "--plant",
-            &plant,
-            "--plant-map",
-            map.to_str().unwrap(),
-            "--weather",
-            epw.to_str().unwrap(),
-            "--start",
-            "9",
-            "--days",
-            "1",
-            "--step",
-            "600",
-            "--sensor",
-            "core",
-        ])
+        .args(one_day(&plant(), &map(), Some(&epw), "9", "600"))
         .env("FSID_ENERGYPLUS_LIB", dir.path().join("none.so"))
         // A python3 that has no pyenergyplus: none at all on PATH.
         .env("PATH", dir.path())
@@ -448,29 +380,41 @@ fn energyplus_killed_mid_run_is_one_line_and_the_rows_before_are_kept() {
     assert_eq!(rows.len(), steps, "{e}");
 }
 
+/// `excite`'s arguments for a day of the small office from day `start`
+/// at `step` s, with `plant`, `map` and (where given) `weather`, the core
+/// zone's thermostat.
+fn one_day(
+    plant: &str,
+    map: &Path,
+    weather: Option<&Path>,
+    start: &str,
+    step: &str,
+) -> Vec<String> {
+    let mut a: Vec<String> = ["excite", "--plant", plant, "--plant-map"]
+        .map(String::from)
+        .to_vec();
+    a.push(map.display().to_string());
+    if let Some(w) = weather {
+        a.extend(["--weather".to_string(), w.display().to_string()]);
+    }
+    a.extend(
+        [
+            "--start", start, "--days", "1", "--step", step, "--sensor", "core",
+        ]
+        .map(String::from),
+    );
+    a
+}
+
+/// `a` as `fsid` takes them.
+fn strs(a: &[String]) -> Vec<&str> {
+    a.iter().map(String::as_str).collect()
+}
+
 /// `excite` for a day of the small office with `plant` and `map`, which must fail: its one line.
 fn excite_fails(plant: &str, map: &Path, d: &Path) -> String {
     let epw = eplus::chicago();
-    fails(
-        &[
-            "excite",
-            "--plant",
-            plant,
-            "--plant-map",
-            map.to_str().unwrap(),
-            "--weather",
-            epw.to_str().unwrap(),
-            "--start",
-            "9",
-            "--days",
-            "1",
-            "--step",
-            "600",
-            "--sensor",
-            "core",
-        ],
-        d,
-    )
+    fails(&strs(&one_day(plant, map, Some(&epw), "9", "600")), d)
 }
 
 #[test]
@@ -517,23 +461,13 @@ fn a_library_that_is_not_energyplus_is_named() {
         PathBuf::from("/lib/x86_64-linux-gnu/libm.so.6"),
     ] {
         let out = Command::new(env!("CARGO_BIN_EXE_fsid"))
-            .args([
-                "excite",
-                "--plant",
+            .args(one_day(
                 &plant(),
-                "--plant-map",
-                map().to_str().unwrap(),
-                "--weather",
-                eplus::chicago().to_str().unwrap(),
-                "--start",
+                &map(),
+                Some(&eplus::chicago()),
                 "9",
-                "--days",
-                "1",
-                "--step",
                 "600",
-                "--sensor",
-                "core",
-            ])
+            ))
             .env("FSID_ENERGYPLUS_LIB", &lib)
             .current_dir(d)
             .output()
